@@ -1,0 +1,22 @@
+# The third-party packages rangemap's libraries link against. Included both by the build tree
+# and by the installed rangemapConfig.cmake, so the two can never disagree.
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(ZLIB REQUIRED)
+find_package(Threads REQUIRED)
+
+# libzstd ships no CMake package in Debian 12; pkg-config knows it.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(RANGEMAP_ZSTD REQUIRED IMPORTED_TARGET GLOBAL libzstd)
+if(NOT TARGET rangemap::zstd)
+  add_library(rangemap::zstd INTERFACE IMPORTED GLOBAL)
+  target_link_libraries(rangemap::zstd INTERFACE PkgConfig::RANGEMAP_ZSTD)
+endif()
+
+# OctoMap exports un-namespaced targets (octomap, octomath); wrap them once here so the rest of
+# the project and its consumers only ever see rangemap::octomap.
+find_package(octomap REQUIRED)
+if(NOT TARGET rangemap::octomap)
+  add_library(rangemap::octomap INTERFACE IMPORTED GLOBAL)
+  target_link_libraries(rangemap::octomap INTERFACE octomap octomath)
+endif()

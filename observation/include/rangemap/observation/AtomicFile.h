@@ -1,0 +1,18 @@
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace rangemap {
+
+/// Writes `bytes` to `path` atomically: into a temporary file in the same folder, flushed, then
+/// renamed over `path`. A failure (or a crash) leaves any existing file at `path` untouched.
+/// Throws FileError naming the path if the folder is not writable or the disk is full.
+void writeFileAtomically(const std::string& path, std::span<const std::uint8_t> bytes);
+
+/// Compresses bytes into a gzip stream (RFC 1952), as written by MRPT's gzip streams.
+std::vector<std::uint8_t> gzipCompress(std::span<const std::uint8_t> bytes, int level = 1);
+
+}  // namespace rangemap

@@ -1,0 +1,75 @@
+#pragma once
+
+#include <rangemap/observation/RangeImage.h>
+#include <rangemap/observation/TCamera.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+namespace rangemap {
+
+/// The ray through pixel (row r, column c) in the sensor frame (+X forward, +Y left, +Z up),
+/// scaled so that the 3D point of a range value D is D·k:
+/// - range_is_depth (Kinect-like, D along +X): k = (1, −xn, −yn);
+/// - otherwise (D is the Euclidean range): k = (1, −xn, −yn) / |(1, −xn, −yn)|;
+/// with (xn, yn) = ((c − cx)/fx, (r − cy)/fy), first undistorted when the camera has plumb-bob
+/// distortion. Computed in double, returned in float; the LUT stores exactly these values, so
+/// projections with and without it are bit-identical.
+Eigen::Vector3f pixelDirection(const TCamera& cam, int r, int c, bool range_is_depth);
+
+/// Per-pixel ray directions (pixelDirection) of one camera and image size, as three float
+/// planes in row-major pixel order. Immutable once built, so any number of threads may read one.
+class ProjectionLUT {
+ public:
+  ProjectionLUT(const TCamera& cam, int width, int height, bool range_is_depth);
+
+  /// The LUT of (camera, image size, range mode) from a process-wide cache. The key covers every
+  /// field that changes a direction (fx, fy, cx, cy, distortion, width, height, range mode), so
+  /// threads projecting with different cameras at once each get their own correct table. The
+  /// returned pointer stays valid however the cache is flushed. Thread-safe.
+  static std::shared_ptr<const ProjectionLUT> get(const TCamera& cam, int width, int height,
+                                                  bool range_is_depth);
+  /// Empties the cache (for tests and benchmarks). Thread-safe.
+  static void clearCache();
+  /// Number of tables in the cache. Thread-safe.
+  static std::size_t cacheSize();
+
+  int width() const { return width_; }
+  int height() const { return height_; }
+  const float* kx() const { return kx_.data(); }
+  const float* ky() const { return ky_.data(); }
+  const float* kz() const { return kz_.data(); }
+
+ private:
+  int width_, height_;
+  std::vector<float> kx_, ky_, kz_;
+};
+
+/// Destination of a projection: arrays with room for width·height points. `col`/`row` may be
+/// null when pixel indices are not wanted.
+struct PointArrays {
+  float* x = nullptr;
+  float* y = nullptr;
+  float* z = nullptr;
+  std::uint16_t* col = nullptr;
+  std::uint16_t* row = nullptr;
+};
+
+/// Projects every valid pixel of `range` (D > 0 and finite) to 3D, in row-major pixel order,
+/// compacted (invalid pixels leave no gap), and returns the number of points written.
+/// With `T`, points are transformed (p' = R·p + t) on the way out, e.g. sensor → world.
+/// Throws std::invalid_argument if the camera is not valid (fx, fy > 0, all finite), uses an
+/// unsupported distortion model, or the image is larger than 65535 pixels a side.
+/// Thread-safe (the LUT cache is shared safely).
+std::size_t projectRangeImage(const RangeImage& range, const TCamera& cam, bool range_is_depth,
+                              bool use_lut, const PointArrays& out,
+                              const Eigen::Isometry3f* T = nullptr);
+
+/// Throws std::invalid_argument unless `cam` can project an image of width × height.
+void checkProjectable(const TCamera& cam, Eigen::Index width, Eigen::Index height);
+
+}  // namespace rangemap

@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# Installs every Debian package rangemap needs to build, test and benchmark.
+# Idempotent: re-running it on a machine that has everything is a quick no-op.
+set -euo pipefail
+
+packages=(
+  build-essential cmake ninja-build pkg-config
+  libeigen3-dev
+  libopencv-dev
+  liboctomap-dev
+  libpcl-dev
+  libtbb-dev
+  zlib1g-dev libzstd-dev
+  libcli11-dev nlohmann-json3-dev
+  libfmt-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages already installed"
+  exit 0
+fi
+
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+echo "install-deps: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
