@@ -1,1 +1,25 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+# Where the tests find data: the project's own samples, and the shared recorded data next to the
+# checkout (optional: tests that need it skip with a message when it is absent).
+set(RANGEMAP_DATA_DIR ${PROJECT_SOURCE_DIR}/data)
+get_filename_component(RANGEMAP_SHARED_DATA_DIR ${PROJECT_SOURCE_DIR}/../shared/data ABSOLUTE)
+
+add_library(rangemap_test_support INTERFACE)
+target_include_directories(rangemap_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_compile_definitions(rangemap_test_support INTERFACE
+  RANGEMAP_DATA_DIR="${RANGEMAP_DATA_DIR}"
+  RANGEMAP_SHARED_DATA_DIR="${RANGEMAP_SHARED_DATA_DIR}")
+target_link_libraries(rangemap_test_support INTERFACE GTest::gtest_main GTest::gmock)
+
+function(rangemap_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE rangemap_test_support ${ARG_LIBS})
+  rangemap_set_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 300)
+endfunction()
+
+add_subdirectory(observation)
+add_subdirectory(package)

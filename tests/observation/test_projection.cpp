@@ -1,0 +1,172 @@
+#include "ObservationFixtures.h"
+
+#include <rangemap/observation/DepthProjection.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+using namespace rangemap;
+using rangemap::test::makeCamera;
+using rangemap::test::makeObservation;
+
+namespace {
+
+const TCamera kCam = makeCamera(8, 6, 500.0, 400.0, 3.5, 2.25);
+
+float handRange(int r, int c) { return 1.0f + 0.25f * static_cast<float>(r) + 0.125f * static_cast<float>(c); }
+
+}  // namespace
+
+// Seed formula 1 (range_is_depth = true): x = D, y = (cx − c)·x/fx, z = (cy − r)·x/fy.
+TEST(Projection, DepthModeMatchesSeedFormula) {
+  auto obs = makeObservation(kCam, true, handRange);
+  obs.project3DPointsFromDepthImage(false);
+  ASSERT_TRUE(obs.hasPoints3D);
+  ASSERT_EQ(obs.points3D_x.size(), 48u);
+  for (std::size_t i = 0; i < obs.points3D_x.size(); ++i) {
+    const int r = obs.points3D_idxs_y[i], c = obs.points3D_idxs_x[i];
+    const double D = handRange(r, c);
+    EXPECT_FLOAT_EQ(obs.points3D_x[i], static_cast<float>(D));
+    EXPECT_NEAR(obs.points3D_y[i], (kCam.cx - c) * D / kCam.fx, 1e-6);
+    EXPECT_NEAR(obs.points3D_z[i], (kCam.cy - r) * D / kCam.fy, 1e-6);
+  }
+  // A hand-checked pixel: (r, c) = (5, 7), D = 1 + 1.25 + 0.875 = 3.125.
+  EXPECT_FLOAT_EQ(obs.points3D_x.back(), 3.125f);
+  EXPECT_NEAR(obs.points3D_y.back(), (3.5 - 7) * 3.125 / 500.0, 1e-7);   // −0.021875
+  EXPECT_NEAR(obs.points3D_z.back(), (2.25 - 5) * 3.125 / 400.0, 1e-7);  // −0.021484375
+}
+
+// Seed formula 2 (range_is_depth = false): Ky = (cx − c)/fx, Kz = (cy − r)/fy,
+// x = D/√(1 + Ky² + Kz²), y = Ky·x, z = Kz·x.
+TEST(Projection, RangeModeMatchesSeedFormula) {
+  auto obs = makeObservation(kCam, false, handRange);
+  obs.project3DPointsFromDepthImage(true);
+  ASSERT_EQ(obs.points3D_x.size(), 48u);
+  for (std::size_t i = 0; i < obs.points3D_x.size(); ++i) {
+    const int r = obs.points3D_idxs_y[i], c = obs.points3D_idxs_x[i];
+    const double D = handRange(r, c);
+    const double Ky = (kCam.cx - c) / kCam.fx, Kz = (kCam.cy - r) / kCam.fy;
+    const double x = D / std::sqrt(1 + Ky * Ky + Kz * Kz);
+    EXPECT_NEAR(obs.points3D_x[i], x, 1e-6);
+    EXPECT_NEAR(obs.points3D_y[i], Ky * x, 1e-6);
+    EXPECT_NEAR(obs.points3D_z[i], Kz * x, 1e-6);
+  }
+}
+
+TEST(Projection, FlatWallGivesConstantXInDepthMode) {
+  const TCamera cam = makeCamera(640, 480, 525, 525, 319.5, 239.5);
+  auto obs = makeObservation(cam, true, [](int, int) { return 2.5f; });
+  obs.project3DPointsFromDepthImage();
+  ASSERT_EQ(obs.points3D_x.size(), 640u * 480u);
+  for (float x : obs.points3D_x) ASSERT_EQ(x, 2.5f);
+  // The wall spans the field of view: y from +cx/fx·D to −(W−1−cx)/fx·D.
+  EXPECT_NEAR(obs.points3D_y.front(), 319.5 / 525 * 2.5, 1e-5);
+  EXPECT_NEAR(obs.points3D_y.back(), -319.5 / 525 * 2.5, 1e-5);
+}
+
+TEST(Projection, SphereGivesConstantRangeInRangeMode) {
+  const TCamera cam = makeCamera(176, 144, 220, 220, 87.5, 71.5);
+  auto obs = makeObservation(cam, false, [](int, int) { return 3.0f; });
+  obs.project3DPointsFromDepthImage();
+  ASSERT_EQ(obs.points3D_x.size(), 176u * 144u);
+  for (std::size_t i = 0; i < obs.points3D_x.size(); ++i) {
+    const double n = std::sqrt(double(obs.points3D_x[i]) * obs.points3D_x[i] +
+                               double(obs.points3D_y[i]) * obs.points3D_y[i] +
+                               double(obs.points3D_z[i]) * obs.points3D_z[i]);
+    ASSERT_NEAR(n, 3.0, 2e-6) << "point " << i;
+  }
+}
+
+TEST(Projection, InvalidPixelsAreSkippedAndTheCloudIsCompactedRowMajor) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const float inf = std::numeric_limits<float>::infinity();
+  const TCamera cam = makeCamera(4, 3, 100, 100, 1.5, 1);
+  const float values[3][4] = {{1, 0, -1, nan}, {inf, 2, -inf, 0}, {3, 0.5f, 0, 4}};
+  auto obs = makeObservation(cam, true, [&](int r, int c) { return values[r][c]; });
+  for (bool lut : {true, false}) {
+    obs.project3DPointsFromDepthImage(lut);
+    ASSERT_EQ(obs.points3D_x.size(), 5u);
+    const std::uint16_t cols[] = {0, 1, 0, 1, 3}, rows[] = {0, 1, 2, 2, 2};
+    const float xs[] = {1, 2, 3, 0.5f, 4};
+    for (int i = 0; i < 5; ++i) {
+      EXPECT_EQ(obs.points3D_idxs_x[i], cols[i]);
+      EXPECT_EQ(obs.points3D_idxs_y[i], rows[i]);
+      EXPECT_EQ(obs.points3D_x[i], xs[i]);
+    }
+  }
+}
+
+TEST(Projection, LutAndDirectComputationAreIdentical) {
+  TCamera cam = makeCamera(320, 240, 300.2, 301.7, 160.3, 119.8);
+  cam.distortion = DistortionModel::plumb_bob;
+  cam.dist = {0.12, -0.25, 0.001, -0.002, 0.05, 0, 0, 0};
+  for (bool depth : {true, false}) {
+    for (bool distorted : {false, true}) {
+      TCamera c = cam;
+      if (!distorted) c.distortion = DistortionModel::none;
+      auto a = rangemap::test::makeRandomObservation(c, depth, 7);
+      auto b = a;
+      a.project3DPointsFromDepthImage(true);
+      b.project3DPointsFromDepthImage(false);
+      ASSERT_GT(a.points3D_x.size(), 60000u);
+      EXPECT_EQ(a.points3D_x, b.points3D_x);
+      EXPECT_EQ(a.points3D_y, b.points3D_y);
+      EXPECT_EQ(a.points3D_z, b.points3D_z);
+      EXPECT_EQ(a.points3D_idxs_x, b.points3D_idxs_x);
+      EXPECT_EQ(a.points3D_idxs_y, b.points3D_idxs_y);
+    }
+  }
+}
+
+TEST(Projection, TransformIsAppliedOnTheWayOut) {
+  const TCamera cam = makeCamera(64, 48, 60, 60, 31.5, 23.5);
+  auto obs = rangemap::test::makeRandomObservation(cam, true, 3);
+  obs.project3DPointsFromDepthImage();
+  const Pose3D T(1.0, -2.0, 0.5, 0.4, 0.2, -0.1);
+  const Eigen::Isometry3f Tf = T.asIsometry().cast<float>();
+  std::vector<float> x(obs.rangeImage.size()), y(x.size()), z(x.size());
+  for (bool lut : {true, false}) {
+    const std::size_t n = projectRangeImage(obs.rangeImage, cam, true, lut,
+                                            PointArrays{x.data(), y.data(), z.data()}, &Tf);
+    ASSERT_EQ(n, obs.points3D_x.size());
+    for (std::size_t i = 0; i < n; ++i) {
+      const Eigen::Vector3d w = T.composePoint(Eigen::Vector3d(obs.points3D_x[i], obs.points3D_y[i], obs.points3D_z[i]));
+      ASSERT_NEAR(x[i], w.x(), 1e-5);
+      ASSERT_NEAR(y[i], w.y(), 1e-5);
+      ASSERT_NEAR(z[i], w.z(), 1e-5);
+    }
+  }
+}
+
+TEST(Projection, RejectsUnusableCameras) {
+  TCamera cam = makeCamera(4, 4, 0, 0, 2, 2);  // MRPT 2.x default: fx = fy = 0
+  auto obs = makeObservation(cam, true, [](int, int) { return 1.0f; });
+  EXPECT_THROW(obs.project3DPointsFromDepthImage(), std::invalid_argument);
+  obs.cameraParams.fx = obs.cameraParams.fy = 100;
+  obs.cameraParams.cx = NAN;
+  EXPECT_THROW(obs.project3DPointsFromDepthImage(), std::invalid_argument);
+  obs.cameraParams.cx = 2;
+  obs.cameraParams.distortion = DistortionModel::kannala_brandt;
+  EXPECT_THROW(obs.project3DPointsFromDepthImage(), std::invalid_argument);
+  Observation3DRangeScan empty;
+  EXPECT_THROW(empty.project3DPointsFromDepthImage(), std::logic_error);
+}
+
+TEST(Projection, LutCacheIsKeyedByCameraAndSize) {
+  ProjectionLUT::clearCache();
+  const TCamera a = makeCamera(16, 12, 20, 20, 7.5, 5.5);
+  TCamera b = a;
+  b.cx = 8.0;
+  const auto la = ProjectionLUT::get(a, 16, 12, true);
+  EXPECT_EQ(ProjectionLUT::get(a, 16, 12, true), la);  // same key → same table
+  EXPECT_NE(ProjectionLUT::get(b, 16, 12, true), la);
+  EXPECT_NE(ProjectionLUT::get(a, 16, 12, false), la);
+  EXPECT_NE(ProjectionLUT::get(a, 8, 12, true), la);
+  EXPECT_EQ(ProjectionLUT::cacheSize(), 4u);
+  // A flushed cache does not invalidate a table still in use.
+  ProjectionLUT::clearCache();
+  EXPECT_EQ(la->kx()[0], 1.0f);
+  EXPECT_EQ(la->width(), 16);
+}

@@ -1,0 +1,8 @@
+cmake_minimum_required(VERSION 3.22)
+project(rangemap_consumer LANGUAGES CXX)
+find_package(rangemap REQUIRED)
+add_executable(consumer main.cpp)
+target_link_libraries(consumer PRIVATE rangemap::observation)
+if(NOT TARGET rangemap::octomap)
+  message(FATAL_ERROR "rangemap::octomap (the wrapped OctoMap target) is missing")
+endif()

@@ -1,0 +1,54 @@
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+namespace rangemap::test {
+
+/// The project's own sample data (always present).
+inline std::filesystem::path projectData(const std::string& relative) {
+  return std::filesystem::path(RANGEMAP_DATA_DIR) / relative;
+}
+
+/// Shared recorded data beside the checkout; empty when the folder is not there.
+inline std::filesystem::path sharedData(const std::string& relative) {
+  const auto p = std::filesystem::path(RANGEMAP_SHARED_DATA_DIR) / relative;
+  return std::filesystem::exists(p) ? p : std::filesystem::path();
+}
+
+/// A fresh empty folder under the system temporary directory, removed at destruction.
+class TempDir {
+ public:
+  TempDir() {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    std::string name = std::string("rangemap-") + (info ? info->test_suite_name() : "test") + "-" +
+                       (info ? info->name() : "x");
+    for (char& ch : name) {
+      if (ch == '/') ch = '_';
+    }
+    path_ = std::filesystem::temp_directory_path() / name;
+    std::filesystem::remove_all(path_);
+    std::filesystem::create_directories(path_);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  const std::filesystem::path& path() const { return path_; }
+  std::string str(const std::string& file = "") const { return (path_ / file).string(); }
+
+ private:
+  std::filesystem::path path_;
+};
+
+}  // namespace rangemap::test
+
+/// Skips the current test with a visible message when shared data is missing.
+#define RANGEMAP_REQUIRE_SHARED_DATA(path_var, relative)                                   \
+  const auto path_var = ::rangemap::test::sharedData(relative);                           \
+  if (path_var.empty()) {                                                                  \
+    GTEST_SKIP() << "shared data '" << (relative) << "' not found beside the checkout (" \
+                 << RANGEMAP_SHARED_DATA_DIR << "); skipping";                            \
+  }
