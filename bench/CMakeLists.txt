@@ -1,1 +1,15 @@
+find_package(benchmark REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
 
+function(rangemap_add_bench name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE benchmark::benchmark ${ARG_LIBS})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE RANGEMAP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+  rangemap_set_warnings(${name})
+endfunction()
+
+rangemap_add_bench(bench_projection
+  SOURCES bench_projection.cpp
+  LIBS rangemap::observation opencv_imgcodecs)

@@ -1,5 +1,10 @@
 #include <rangemap/observation/DepthProjection.h>
 
+#include "ProjectionKernels.h"
+
+#include <algorithm>
+#include <atomic>
+
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -42,6 +47,8 @@ struct LutKeyHash {
 // table is 3.7 MB.
 constexpr std::size_t kMaxCachedLuts = 16;
 
+std::atomic<ProjectionKernel> g_kernel{ProjectionKernel::automatic};
+
 struct LutCache {
   std::mutex mutex;
   std::unordered_map<LutKey, std::shared_ptr<const ProjectionLUT>, LutKeyHash> tables;
@@ -71,26 +78,6 @@ inline void emitPoint(float px, float py, float pz, int r, int c, const Eigen::M
 }
 
 inline bool isValidRange(float d) { return d > 0.0f && d < std::numeric_limits<float>::infinity(); }
-
-template <bool kTransform>
-std::size_t projectWithLut(const RangeImage& range, const ProjectionLUT& lut, const PointArrays& out,
-                           const Eigen::Matrix3f& R, const Eigen::Vector3f& t) {
-  const int W = static_cast<int>(range.cols());
-  const int H = static_cast<int>(range.rows());
-  const float* D = range.data();
-  const float *kx = lut.kx(), *ky = lut.ky(), *kz = lut.kz();
-  std::size_t n = 0;
-  for (int r = 0; r < H; ++r) {
-    const int row_start = r * W;
-    for (int c = 0; c < W; ++c) {
-      const int i = row_start + c;
-      const float d = D[i];
-      if (!isValidRange(d)) continue;
-      emitPoint<kTransform>(d * kx[i], d * ky[i], d * kz[i], r, c, R, t, out, n++);
-    }
-  }
-  return n;
-}
 
 template <bool kTransform>
 std::size_t projectWithoutLut(const RangeImage& range, const TCamera& cam, bool range_is_depth,
@@ -155,6 +142,7 @@ ProjectionLUT::ProjectionLUT(const TCamera& cam, int width, int height, bool ran
       kz_[i] = k.z();
     }
   }
+  unit_x_ = std::all_of(kx_.begin(), kx_.end(), [](float v) { return v == 1.0f; });
 }
 
 std::shared_ptr<const ProjectionLUT> ProjectionLUT::get(const TCamera& cam, int width, int height,
@@ -195,8 +183,27 @@ std::size_t projectRangeImage(const RangeImage& range, const TCamera& cam, bool 
   }
   const auto lut = ProjectionLUT::get(cam, static_cast<int>(range.cols()),
                                       static_cast<int>(range.rows()), range_is_depth);
-  return T ? projectWithLut<true>(range, *lut, out, R, t)
-           : projectWithLut<false>(range, *lut, out, R, t);
+  Eigen::Matrix<float, 3, 3, Eigen::RowMajor> R_rows = R;
+  const detail::LutKernelInput in{range.data(), static_cast<int>(range.cols()),
+                                  static_cast<int>(range.rows()), lut->unitX() ? nullptr : lut->kx(),
+                                  lut->ky(), lut->kz(), T ? R_rows.data() : nullptr,
+                                  T ? t.data() : nullptr};
+  return activeProjectionKernel() == ProjectionKernel::avx512 ? detail::projectLutAvx512(in, out)
+                                                              : detail::projectLutScalar(in, out);
+}
+
+void setProjectionKernel(ProjectionKernel kernel) {
+  if (kernel == ProjectionKernel::avx512 && !detail::cpuHasAvx512()) {
+    throw std::invalid_argument("setProjectionKernel: this CPU has no AVX-512");
+  }
+  g_kernel = kernel;
+}
+
+ProjectionKernel activeProjectionKernel() {
+  const ProjectionKernel k = g_kernel;
+  if (k != ProjectionKernel::automatic) return k;
+  static const bool avx512 = detail::cpuHasAvx512();
+  return avx512 ? ProjectionKernel::avx512 : ProjectionKernel::scalar;
 }
 
 }  // namespace rangemap

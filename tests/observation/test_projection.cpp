@@ -170,3 +170,48 @@ TEST(Projection, LutCacheIsKeyedByCameraAndSize) {
   EXPECT_EQ(la->kx()[0], 1.0f);
   EXPECT_EQ(la->width(), 16);
 }
+
+TEST(Projection, VectorAndScalarKernelsAreBitIdentical) {
+  setProjectionKernel(ProjectionKernel::scalar);
+  const bool has_avx512 = [] {
+    try {
+      setProjectionKernel(ProjectionKernel::avx512);
+      return true;
+    } catch (const std::invalid_argument&) {
+      return false;
+    }
+  }();
+  setProjectionKernel(ProjectionKernel::automatic);
+  if (!has_avx512) GTEST_SKIP() << "this CPU has no AVX-512; only the scalar kernel runs here";
+  // 37 columns: exercises the masked tail of every row.
+  TCamera cam = makeCamera(37, 29, 40, 41, 18.2, 14.1);
+  cam.distortion = DistortionModel::plumb_bob;
+  cam.dist[0] = 0.05;
+  const Pose3D pose(0.5, -1, 2, 0.3, 0.1, -0.2);
+  const Eigen::Isometry3f T = pose.asIsometry().cast<float>();
+  for (bool depth : {true, false}) {
+    auto obs = rangemap::test::makeRandomObservation(cam, depth, 5);
+    obs.rangeImage(3, 3) = std::numeric_limits<float>::infinity();
+    obs.rangeImage(4, 4) = std::numeric_limits<float>::quiet_NaN();
+    for (const Eigen::Isometry3f* transform : {static_cast<const Eigen::Isometry3f*>(nullptr), &T}) {
+      std::vector<float> x[2], y[2], z[2];
+      std::vector<std::uint16_t> col[2], row[2];
+      std::size_t n[2];
+      for (int k = 0; k < 2; ++k) {
+        setProjectionKernel(k == 0 ? ProjectionKernel::scalar : ProjectionKernel::avx512);
+        const auto size = static_cast<std::size_t>(obs.rangeImage.size());
+        x[k].resize(size), y[k].resize(size), z[k].resize(size), col[k].resize(size), row[k].resize(size);
+        n[k] = projectRangeImage(obs.rangeImage, cam, depth, true,
+                                 PointArrays{x[k].data(), y[k].data(), z[k].data(), col[k].data(), row[k].data()},
+                                 transform);
+      }
+      setProjectionKernel(ProjectionKernel::automatic);
+      ASSERT_EQ(n[0], n[1]);
+      EXPECT_EQ(x[0], x[1]);
+      EXPECT_EQ(y[0], y[1]);
+      EXPECT_EQ(z[0], z[1]);
+      EXPECT_EQ(col[0], col[1]);
+      EXPECT_EQ(row[0], row[1]);
+    }
+  }
+}

@@ -43,9 +43,12 @@ class ProjectionLUT {
   const float* kx() const { return kx_.data(); }
   const float* ky() const { return ky_.data(); }
   const float* kz() const { return kz_.data(); }
+  /// True when every kx is exactly 1 (depth mode), so kernels may skip that plane.
+  bool unitX() const { return unit_x_; }
 
  private:
   int width_, height_;
+  bool unit_x_ = false;
   std::vector<float> kx_, ky_, kz_;
 };
 
@@ -68,6 +71,14 @@ struct PointArrays {
 std::size_t projectRangeImage(const RangeImage& range, const TCamera& cam, bool range_is_depth,
                               bool use_lut, const PointArrays& out,
                               const Eigen::Isometry3f* T = nullptr);
+
+/// The implementation of the LUT projection. `automatic` picks the fastest this CPU runs; all
+/// give bit-identical results. Process-wide; for tests and benchmarks.
+enum class ProjectionKernel { automatic, scalar, avx512 };
+/// Throws std::invalid_argument when asked for a kernel this CPU cannot run.
+void setProjectionKernel(ProjectionKernel kernel);
+/// The kernel in use (never `automatic`).
+ProjectionKernel activeProjectionKernel();
 
 /// Throws std::invalid_argument unless `cam` can project an image of width × height.
 void checkProjectable(const TCamera& cam, Eigen::Index width, Eigen::Index height);
