@@ -1,1 +1,2 @@
-
+find_package(CLI11 REQUIRED)
+add_subdirectory(project-depth)

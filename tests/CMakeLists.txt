@@ -22,4 +22,8 @@ function(rangemap_add_test name)
 endfunction()
 
 add_subdirectory(observation)
-add_subdirectory(package)
+# The consumer links the installed (instrumented) libraries without the sanitizer runtime, so the
+# package check runs in the plain build only.
+if(NOT RANGEMAP_SANITIZE)
+  add_subdirectory(package)
+endif()

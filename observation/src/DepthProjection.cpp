@@ -143,6 +143,11 @@ ProjectionLUT::ProjectionLUT(const TCamera& cam, int width, int height, bool ran
     }
   }
   unit_x_ = std::all_of(kx_.begin(), kx_.end(), [](float v) { return v == 1.0f; });
+  if (range_is_depth && !cam.hasDistortion()) {
+    ky_col_.assign(ky_.begin(), ky_.begin() + width);
+    kz_row_.resize(static_cast<std::size_t>(height));
+    for (int r = 0; r < height; ++r) kz_row_[static_cast<std::size_t>(r)] = kz_[static_cast<std::size_t>(r) * static_cast<std::size_t>(width)];
+  }
 }
 
 std::shared_ptr<const ProjectionLUT> ProjectionLUT::get(const TCamera& cam, int width, int height,
@@ -186,8 +191,9 @@ std::size_t projectRangeImage(const RangeImage& range, const TCamera& cam, bool 
   Eigen::Matrix<float, 3, 3, Eigen::RowMajor> R_rows = R;
   const detail::LutKernelInput in{range.data(), static_cast<int>(range.cols()),
                                   static_cast<int>(range.rows()), lut->unitX() ? nullptr : lut->kx(),
-                                  lut->ky(), lut->kz(), T ? R_rows.data() : nullptr,
-                                  T ? t.data() : nullptr};
+                                  lut->ky(), lut->kz(), lut->separable() ? lut->kyColumn() : nullptr,
+                                  lut->separable() ? lut->kzRow() : nullptr,
+                                  T ? R_rows.data() : nullptr, T ? t.data() : nullptr};
   return activeProjectionKernel() == ProjectionKernel::avx512 ? detail::projectLutAvx512(in, out)
                                                               : detail::projectLutScalar(in, out);
 }

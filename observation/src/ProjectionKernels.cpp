@@ -24,8 +24,8 @@ std::size_t projectLutScalar(const LutKernelInput& in, const PointArrays& out) {
       const float d = in.range[i];
       if (!isValidRange(d)) continue;
       float px = in.kx ? d * in.kx[i] : d;
-      float py = d * in.ky[i];
-      float pz = d * in.kz[i];
+      float py = d * (in.ky_col ? in.ky_col[c] : in.ky[i]);
+      float pz = d * (in.kz_row ? in.kz_row[r] : in.kz[i]);
       if (R) {
         const float wx = R[0] * px + R[1] * py + R[2] * pz + t[0];
         const float wy = R[3] * px + R[4] * py + R[5] * pz + t[1];
@@ -84,8 +84,11 @@ __attribute__((target("avx512f,avx512bw,avx512vl"))) std::size_t projectLutAvx51
       valid = _mm512_mask_cmp_ps_mask(valid, d, inf, _CMP_LT_OQ);
       if (valid == 0) continue;
       __m512 px = in.kx ? _mm512_mul_ps(d, _mm512_maskz_loadu_ps(lanes, in.kx + i)) : d;
-      __m512 py = _mm512_mul_ps(d, _mm512_maskz_loadu_ps(lanes, in.ky + i));
-      __m512 pz = _mm512_mul_ps(d, _mm512_maskz_loadu_ps(lanes, in.kz + i));
+      const __m512 ky = in.ky_col ? _mm512_maskz_loadu_ps(lanes, in.ky_col + c)
+                                  : _mm512_maskz_loadu_ps(lanes, in.ky + i);
+      const __m512 kz = in.kz_row ? _mm512_set1_ps(in.kz_row[r]) : _mm512_maskz_loadu_ps(lanes, in.kz + i);
+      __m512 py = _mm512_mul_ps(d, ky);
+      __m512 pz = _mm512_mul_ps(d, kz);
       if (in.R) {
         const __m512 wx = rotateRow(in.R, in.t[0], px, py, pz);
         const __m512 wy = rotateRow(in.R + 3, in.t[1], px, py, pz);

@@ -7,12 +7,15 @@
 namespace rangemap::detail {
 
 /// Inputs of the LUT projection kernels: a row-major range image, the LUT's three direction
-/// planes (kx null when every kx is 1, as in depth mode), and an optional transform given as a
-/// row-major 3×3 rotation R and a translation t (both null for sensor-frame output).
+/// planes (kx null when every kx is 1, as in depth mode), optionally the separable form of ky and
+/// kz (one value per column and per row; then the planes are not read), and an optional
+/// transform given as a row-major 3×3 rotation R and a translation t (both null for sensor-frame
+/// output).
 struct LutKernelInput {
   const float* range;
   int width, height;
   const float *kx, *ky, *kz;
+  const float *ky_col, *kz_row;
   const float* R;
   const float* t;
 };

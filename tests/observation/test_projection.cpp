@@ -189,7 +189,9 @@ TEST(Projection, VectorAndScalarKernelsAreBitIdentical) {
   cam.dist[0] = 0.05;
   const Pose3D pose(0.5, -1, 2, 0.3, 0.1, -0.2);
   const Eigen::Isometry3f T = pose.asIsometry().cast<float>();
-  for (bool depth : {true, false}) {
+  for (int variant = 0; variant < 4; ++variant) {
+    const bool depth = variant % 2 == 0;  // depth mode without distortion takes the separable path
+    cam.distortion = variant < 2 ? DistortionModel::none : DistortionModel::plumb_bob;
     auto obs = rangemap::test::makeRandomObservation(cam, depth, 5);
     obs.rangeImage(3, 3) = std::numeric_limits<float>::infinity();
     obs.rangeImage(4, 4) = std::numeric_limits<float>::quiet_NaN();

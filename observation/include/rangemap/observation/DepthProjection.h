@@ -45,11 +45,17 @@ class ProjectionLUT {
   const float* kz() const { return kz_.data(); }
   /// True when every kx is exactly 1 (depth mode), so kernels may skip that plane.
   bool unitX() const { return unit_x_; }
+  /// True when ky depends on the column only and kz on the row only (depth mode without
+  /// distortion); kyColumn()/kzRow() then hold them, so kernels read 8 bytes less per pixel.
+  bool separable() const { return !ky_col_.empty(); }
+  const float* kyColumn() const { return ky_col_.data(); }
+  const float* kzRow() const { return kz_row_.data(); }
 
  private:
   int width_, height_;
   bool unit_x_ = false;
   std::vector<float> kx_, ky_, kz_;
+  std::vector<float> ky_col_, kz_row_;
 };
 
 /// Destination of a projection: arrays with room for width·height points. `col`/`row` may be

@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# Builds the benchmarks (Release), runs each beside its baseline in the same binary, and writes
+# bench/RESULTS.md with the machine, build type, date, every figure and every ratio.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+jobs="${RANGEMAP_JOBS:-2}"
+
+scripts/install-deps.sh
+cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build build/release -j "$jobs" --target bench_projection
+mkdir -p build/bench-results
+for b in bench_projection; do
+  build/release/bench/$b --benchmark_repetitions=5 --benchmark_report_aggregates_only=true \
+    --benchmark_out=build/bench-results/$b.json --benchmark_out_format=json
+done
+python3 scripts/bench_report.py build/bench-results bench/RESULTS.md
+echo "wrote bench/RESULTS.md"

@@ -1,0 +1,83 @@
+#!/usr/bin/env python3
+"""Turns Google Benchmark JSON files into bench/RESULTS.md: every median and each ratio of a
+candidate to the baseline it is compared with (baseline time / candidate time: >1 is faster)."""
+import json
+import pathlib
+import platform
+import subprocess
+import sys
+from datetime import datetime, timezone
+
+# (what is compared, baseline benchmark, candidate benchmark)
+COMPARISONS = [
+    ("640x480 TUM frame to world points: LUT (auto kernel) vs naive loop",
+     "BM_NaiveProjectAndTransform", "BM_RangemapProjectAndTransform_LUT"),
+    ("640x480 TUM frame to world points: LUT (scalar kernel) vs naive loop",
+     "BM_NaiveProjectAndTransform", "BM_RangemapProjectAndTransform_LUTScalarKernel"),
+    ("640x480 TUM frame to world points: no LUT vs naive loop",
+     "BM_NaiveProjectAndTransform", "BM_RangemapProjectAndTransform_NoLUT"),
+    ("project3DPointsFromDepthImage: LUT vs no LUT",
+     "BM_Project3DPointsFromDepthImage/lut:0", "BM_Project3DPointsFromDepthImage/lut:1"),
+    ("observation allocate/free per frame: pooled vs unpooled",
+     "BM_ObservationLifecycle_Unpooled", "BM_ObservationLifecycle_Pooled"),
+]
+
+UNIT_TO_MS = {"ns": 1e-6, "us": 1e-3, "ms": 1.0, "s": 1e3}
+
+
+def load(folder):
+    medians, context = {}, None
+    for f in sorted(pathlib.Path(folder).glob("*.json")):
+        data = json.loads(f.read_text())
+        context = context or data["context"]
+        for b in data["benchmarks"]:
+            if b.get("aggregate_name") != "median":
+                continue
+            name = b["run_name"]
+            medians[name] = b["real_time"] * UNIT_TO_MS[b["time_unit"]]
+    return medians, context
+
+
+def cpu_name():
+    try:
+        for line in open("/proc/cpuinfo"):
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor()
+
+
+def main(folder, out):
+    medians, ctx = load(folder)
+    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
+    lines = [
+        "# Benchmark results",
+        "",
+        "Written by `scripts/bench.sh`; do not edit by hand. Each figure is the median of 5",
+        "repetitions, wall time, single thread unless the name says otherwise.",
+        "",
+        f"- date: {datetime.now(timezone.utc).strftime('%Y-%m-%d %H:%M UTC')}",
+        f"- commit: {commit}",
+        f"- machine: {cpu_name()}, {ctx['num_cpus']} cores, {ctx['mhz_per_cpu']} MHz",
+        "- build: CMake Release (-O3), GCC, no -march flags (vector kernels are chosen at run time)",
+        "",
+        "## Comparisons",
+        "",
+        "| work | baseline (ms) | rangemap (ms) | speed-up |",
+        "|---|---|---|---|",
+    ]
+    for title, base, cand in COMPARISONS:
+        if base not in medians or cand not in medians:
+            lines.append(f"| {title} | missing | missing | — |")
+            continue
+        b, c = medians[base], medians[cand]
+        lines.append(f"| {title} | {b:.3f} | {c:.3f} | {b / c:.2f}x |")
+    lines += ["", "## Every benchmark", "", "| benchmark | median (ms) |", "|---|---|"]
+    for name, ms in sorted(medians.items()):
+        lines.append(f"| `{name}` | {ms:.4f} |")
+    pathlib.Path(out).write_text("\n".join(lines) + "\n")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1], sys.argv[2])
