@@ -23,6 +23,8 @@ include(rangemapDependencies)
 include(rangemapLibrary)
 
 add_subdirectory(observation)
+add_subdirectory(maps)
+add_subdirectory(integration)
 if(RANGEMAP_BUILD_APPS)
   add_subdirectory(apps)
 endif()

@@ -4,6 +4,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(ZLIB REQUIRED)
 find_package(Threads REQUIRED)
+find_package(TBB REQUIRED)
 
 # libzstd ships no CMake package in Debian 12; pkg-config knows it.
 find_package(PkgConfig REQUIRED)

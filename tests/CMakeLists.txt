@@ -22,6 +22,7 @@ function(rangemap_add_test name)
 endfunction()
 
 add_subdirectory(observation)
+add_subdirectory(maps)
 # The consumer links the installed (instrumented) libraries without the sanitizer runtime, so the
 # package check runs in the plain build only.
 if(NOT RANGEMAP_SANITIZE)

@@ -1,0 +1,46 @@
+#pragma once
+
+#include <rangemap/integration/MetricMap.h>
+#include <rangemap/integration/ScanBuilder.h>
+#include <rangemap/observation/Observation3DRangeScan.h>
+
+namespace rangemap {
+
+/// Options of one insertion beyond the map's own.
+struct InsertObservationOptions {
+  RangeNoiseModel noise;
+};
+
+/// What insertObservationInto did with one observation.
+struct ObservationInsertStats {
+  ScanBuildStats scan;
+  InsertStats map;
+};
+
+/// Inserts an observation into a map: a point reaches the map as robotPose ⊕ sensorPose ⊕ p
+/// (for every map type; MRPT's COctoMap skips sensorPose for the points). robotPose null means
+/// the identity. Invalid points are counted, never inserted. Returns whether the map changed.
+/// Not thread-safe on the same map.
+template <MetricMap Map>
+bool insertObservationInto(Map& map, const Observation3DRangeScan& obs, const Pose3D* robotPose = nullptr,
+                           const InsertObservationOptions& options = {}, ObservationInsertStats* stats = nullptr) {
+  thread_local Scan scan;  // reused: no allocation per frame in steady state
+  const ScanBuildStats built =
+      buildScan(obs, robotPose ? *robotPose : Pose3D(), map.mapOrigin(), scanFieldsOf(map), options.noise, scan);
+  InsertStats inserted;
+  const bool changed = map.insertScan(scan, &inserted);
+  if (stats) {
+    stats->scan += built;
+    stats->map += inserted;
+  }
+  return changed;
+}
+
+/// The hook behind Observation3DRangeScan::insertObservationInto (found by argument-dependent
+/// lookup when the map type is known).
+template <MetricMap Map>
+bool insertScanIntoMap(const Observation3DRangeScan& obs, Map& map, const Pose3D* robotPose) {
+  return insertObservationInto(map, obs, robotPose);
+}
+
+}  // namespace rangemap

@@ -1,0 +1,45 @@
+#pragma once
+
+#include <rangemap/integration/MetricMap.h>
+#include <rangemap/observation/Observation3DRangeScan.h>
+
+#include <Eigen/Core>
+
+namespace rangemap {
+
+/// Where the per-point range σ of the uncertainty-aware sensor model comes from.
+struct RangeNoiseModel {
+  enum class Source {
+    std_error,        ///< the observation's stdError, the same for every point
+    depth_quadratic,  ///< σ(z) = a + b·z², z the point's depth along the optical axis (+X)
+  };
+  Source source = Source::std_error;
+  double a = 0.0;
+  double b = 0.0;
+};
+
+/// Counts of what happened to an observation's points on their way into a scan.
+struct ScanBuildStats {
+  std::size_t points = 0;   ///< valid points put into the scan
+  std::size_t invalid = 0;  ///< dropped: (0,0,0), NaN or inf
+  bool projected = false;   ///< the range image was projected because there were no points
+
+  ScanBuildStats& operator+=(const ScanBuildStats& o) {
+    points += o.points;
+    invalid += o.invalid;
+    projected = projected || o.projected;
+    return *this;
+  }
+};
+
+/// Turns an observation into a map-frame Scan: T = mapOrigin⁻¹ ⊕ robotPose ⊕ sensorPose (in
+/// double precision), origin = T's translation, each valid point p → T·p. Without points3D but
+/// with a range image, the image is projected on the fly (MRPT would insert nothing); an
+/// externally stored observation is loaded first. Colours come from the intensity image when
+/// asked for and available, σ from `noise` when asked for.
+/// Throws std::invalid_argument if the observation has neither points nor a range image.
+ScanBuildStats buildScan(const Observation3DRangeScan& obs, const Pose3D& robotPose,
+                         const Eigen::Vector3d& mapOrigin, const ScanFields& fields,
+                         const RangeNoiseModel& noise, Scan& out);
+
+}  // namespace rangemap

@@ -1,0 +1,33 @@
+#pragma once
+
+#include <rangemap/observation/RangeImage.h>
+
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace rangemap {
+
+/// What every map inserts: a sensor origin and end points in the map frame (metres, relative to
+/// the map's double-precision origin), optionally with a colour and a 1-σ range uncertainty per
+/// point. Sensor-agnostic: maps know nothing of observation types. Every point must be finite;
+/// the integration layer drops and counts invalid ones before building a scan.
+struct Scan {
+  Eigen::Vector3f origin = Eigen::Vector3f::Zero();
+  std::vector<Eigen::Vector3f> points;
+  /// Empty, or one colour per point.
+  std::vector<RGB8> colours;
+  /// Empty, or one range σ (metres) per point, for the uncertainty-aware sensor model.
+  std::vector<float> sigmas;
+
+  std::size_t size() const { return points.size(); }
+  bool hasColours() const { return !colours.empty(); }
+  bool hasSigmas() const { return !sigmas.empty(); }
+  void clear() {
+    points.clear();
+    colours.clear();
+    sigmas.clear();
+  }
+};
+
+}  // namespace rangemap

@@ -1,0 +1,53 @@
+#include <rangemap/maps/OccupancyOctree.h>
+
+#include "OctoMapUpdate.h"
+
+namespace rangemap {
+
+OccupancyOctree::OccupancyOctree(const OccupancyOptions& options, const Eigen::Vector3d& map_origin)
+    : options_(options), map_origin_(map_origin), tree_(options.resolution) {
+  applyOccupancyOptions(options_, tree_);
+}
+
+bool OccupancyOctree::insertScan(const Scan& scan, InsertStats* stats) {
+  const OctoMapKeying keying(tree_.getResolution());
+  const detail::OctoMapScanUpdate update(keying, scan, options_.max_range, discretize_, threads_);
+  update.forEach([&](const octomap::OcTreeKey& key, bool occupied) { tree_.updateNode(key, occupied, false); });
+  if (stats) *stats += update.stats();
+  return update.stats().free_updates + update.stats().occupied_updates > 0;
+}
+
+std::optional<double> OccupancyOctree::occupancyAt(const Eigen::Vector3d& p) const {
+  const octomap::OcTreeNode* node = tree_.search(p.x(), p.y(), p.z());
+  if (!node) return std::nullopt;
+  return node->getOccupancy();
+}
+
+Occupancy OccupancyOctree::stateAt(const Eigen::Vector3d& p) const {
+  const octomap::OcTreeNode* node = tree_.search(p.x(), p.y(), p.z());
+  if (!node) return Occupancy::unknown;
+  return tree_.isNodeOccupied(node) ? Occupancy::occupied : Occupancy::free;
+}
+
+std::optional<Eigen::Vector3d> OccupancyOctree::castRay(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
+                                                        double max_range) const {
+  octomap::point3d end;
+  const bool hit = tree_.castRay(octomap::point3d(float(origin.x()), float(origin.y()), float(origin.z())),
+                                 octomap::point3d(float(direction.x()), float(direction.y()), float(direction.z())),
+                                 end, /*ignoreUnknownCells=*/true, max_range);
+  if (!hit) return std::nullopt;
+  return Eigen::Vector3d(end.x(), end.y(), end.z());
+}
+
+void OccupancyOctree::forEachOccupiedInBox(
+    const Eigen::Vector3d& min, const Eigen::Vector3d& max,
+    const std::function<void(const Eigen::Vector3d&, double, double)>& visit) const {
+  const octomap::point3d lo(float(min.x()), float(min.y()), float(min.z()));
+  const octomap::point3d hi(float(max.x()), float(max.y()), float(max.z()));
+  for (auto it = tree_.begin_leafs_bbx(lo, hi), end = tree_.end_leafs_bbx(); it != end; ++it) {
+    if (!tree_.isNodeOccupied(*it)) continue;
+    visit(Eigen::Vector3d(it.getX(), it.getY(), it.getZ()), it.getSize(), it->getOccupancy());
+  }
+}
+
+}  // namespace rangemap

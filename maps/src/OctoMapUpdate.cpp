@@ -1,0 +1,174 @@
+#include "OctoMapUpdate.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <atomic>
+#include <iterator>
+
+namespace rangemap::detail {
+namespace {
+
+// Above this many voxels in the scan's key box, de-duplicate with sorted key lists instead of
+// bits (2^28 bits = 32 MB per set).
+constexpr std::size_t kMaxBitSetVoxels = std::size_t{1} << 28;
+constexpr std::size_t kGrain = 512;
+
+std::uint64_t packKey(const octomap::OcTreeKey& k) {
+  return (std::uint64_t{k[2]} << 32) | (std::uint64_t{k[1]} << 16) | k[0];
+}
+octomap::OcTreeKey unpackKey(std::uint64_t v) {
+  return octomap::OcTreeKey(static_cast<octomap::key_type>(v & 0xFFFF),
+                            static_cast<octomap::key_type>((v >> 16) & 0xFFFF),
+                            static_cast<octomap::key_type>(v >> 32));
+}
+
+/// One ray of the scan: where it ends (cut at max range or not) and whether that end is a hit.
+struct Ray {
+  octomap::point3d end;
+  bool hit;
+};
+
+/// End points as OctoMap's computeDiscreteUpdate makes them: one per distinct voxel, at the
+/// voxel centre. The order differs from OctoMap's, which does not change the resulting sets.
+std::vector<octomap::point3d> endPoints(const OctoMapKeying& keying, const Scan& scan, bool discretize,
+                                        InsertStats& stats) {
+  std::vector<octomap::point3d> out;
+  out.reserve(scan.size());
+  std::vector<std::uint64_t> keys;
+  for (const Eigen::Vector3f& p : scan.points) {
+    const octomap::point3d q(p.x(), p.y(), p.z());
+    octomap::OcTreeKey k;
+    if (!keying.coordToKeyChecked(q, k)) {
+      ++stats.out_of_bounds;
+      continue;
+    }
+    if (discretize) {
+      keys.push_back(packKey(k));
+    } else {
+      out.push_back(q);
+    }
+  }
+  if (discretize) {
+    std::sort(keys.begin(), keys.end());
+    keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+    for (std::uint64_t k : keys) out.push_back(keying.keyToCoord(unpackKey(k)));
+  }
+  return out;
+}
+
+std::vector<Ray> cutRays(const octomap::point3d& origin, const std::vector<octomap::point3d>& ends,
+                         double max_range, InsertStats& stats) {
+  std::vector<Ray> rays;
+  rays.reserve(ends.size());
+  for (const octomap::point3d& p : ends) {
+    if (max_range < 0.0 || (p - origin).norm() <= max_range) {
+      rays.push_back({p, true});
+    } else {
+      const octomap::point3d direction = (p - origin).normalized();
+      rays.push_back({origin + direction * static_cast<float>(max_range), false});
+      ++stats.clipped;
+    }
+  }
+  return rays;
+}
+
+/// The key box of the origin and every ray end, widened by 2 voxels for DDA rounding.
+void keyBox(const OctoMapKeying& keying, const octomap::OcTreeKey& origin_key, const std::vector<Ray>& rays,
+            octomap::OcTreeKey& lo, octomap::OcTreeKey& hi) {
+  lo = hi = origin_key;
+  octomap::OcTreeKey k(0, 0, 0);
+  for (const Ray& r : rays) {
+    if (!keying.coordToKeyChecked(r.end, k)) continue;
+    for (int i = 0; i < 3; ++i) {
+      lo[i] = std::min(lo[i], k[i]);
+      hi[i] = std::max(hi[i], k[i]);
+    }
+  }
+  for (int i = 0; i < 3; ++i) {
+    lo[i] = static_cast<octomap::key_type>(std::max(0, lo[i] - 2));
+    hi[i] = static_cast<octomap::key_type>(std::min(65535, hi[i] + 2));
+  }
+}
+
+std::vector<octomap::OcTreeKey> sortedUnique(tbb::enumerable_thread_specific<std::vector<std::uint64_t>>& parts) {
+  std::vector<std::uint64_t> all;
+  for (auto& p : parts) all.insert(all.end(), p.begin(), p.end());
+  std::sort(all.begin(), all.end());
+  all.erase(std::unique(all.begin(), all.end()), all.end());
+  std::vector<octomap::OcTreeKey> out;
+  out.reserve(all.size());
+  for (std::uint64_t v : all) out.push_back(unpackKey(v));
+  return out;
+}
+
+}  // namespace
+
+OctoMapScanUpdate::OctoMapScanUpdate(const OctoMapKeying& keying, const Scan& scan, double max_range,
+                                     bool discretize, int threads) {
+  stats_.points = scan.size();
+  const octomap::point3d origin(scan.origin.x(), scan.origin.y(), scan.origin.z());
+  octomap::OcTreeKey origin_key;
+  if (!keying.coordToKeyChecked(origin, origin_key)) {
+    stats_.out_of_bounds = scan.size();
+    return;
+  }
+  const std::vector<Ray> rays = cutRays(origin, endPoints(keying, scan, discretize, stats_), max_range, stats_);
+
+  octomap::OcTreeKey lo, hi;
+  keyBox(keying, origin_key, rays, lo, hi);
+  const bool use_bits = KeyVoxelSet::bitsFor(lo, hi) <= kMaxBitSetVoxels;
+  if (use_bits) {
+    free_.emplace(lo, hi);
+    occupied_.emplace(lo, hi);
+  }
+  tbb::enumerable_thread_specific<std::vector<std::uint64_t>> free_keys, occupied_keys;
+  std::atomic<std::size_t> out_of_bounds{0};
+
+  auto mark = [&](std::optional<KeyVoxelSet>& bits, tbb::enumerable_thread_specific<std::vector<std::uint64_t>>& list,
+                  const octomap::OcTreeKey& k) {
+    if (bits && bits->contains(k)) {
+      bits->insert(k);
+    } else {
+      list.local().push_back(packKey(k));
+    }
+  };
+  auto trace = [&](const tbb::blocked_range<std::size_t>& range) {
+    for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      const Ray& ray = rays[i];
+      const bool traced = keying.forEachRayKey(origin, ray.end, [&](const octomap::OcTreeKey& k) { mark(free_, free_keys, k); });
+      octomap::OcTreeKey end_key;
+      if (ray.hit && keying.coordToKeyChecked(ray.end, end_key)) {
+        mark(occupied_, occupied_keys, end_key);
+      } else if (!traced) {
+        out_of_bounds.fetch_add(1, std::memory_order_relaxed);
+      }
+    }
+  };
+  const int concurrency = threads > 0 ? threads : tbb::this_task_arena::max_concurrency();
+  tbb::task_arena arena(concurrency);
+  arena.execute([&] { tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rays.size(), kGrain), trace); });
+  stats_.out_of_bounds += out_of_bounds.load();
+
+  free_overflow_ = sortedUnique(free_keys);
+  occupied_overflow_ = sortedUnique(occupied_keys);
+  // Occupied wins over free. Every end key lies inside the box, so with bits the occupied
+  // overflow list is empty and free keys outside the box cannot be occupied.
+  if (use_bits) {
+    free_->subtract(*occupied_);
+  } else {
+    const auto less = [](const octomap::OcTreeKey& a, const octomap::OcTreeKey& b) { return packKey(a) < packKey(b); };
+    std::vector<octomap::OcTreeKey> only_free;
+    std::set_difference(free_overflow_.begin(), free_overflow_.end(), occupied_overflow_.begin(),
+                        occupied_overflow_.end(), std::back_inserter(only_free), less);
+    free_overflow_.swap(only_free);
+  }
+  stats_.free_updates = (free_ ? free_->count() : 0) + free_overflow_.size();
+  stats_.occupied_updates = (occupied_ ? occupied_->count() : 0) + occupied_overflow_.size();
+}
+
+}  // namespace rangemap::detail

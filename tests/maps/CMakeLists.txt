@@ -1,0 +1,7 @@
+find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
+rangemap_add_test(test_maps
+  SOURCES
+    test_octree_parity.cpp
+    test_octree_queries.cpp
+    test_ray_properties.cpp
+  LIBS rangemap::maps opencv_imgcodecs)

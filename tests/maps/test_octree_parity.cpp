@@ -1,0 +1,107 @@
+#include <SyntheticScenes.h>
+#include <TestData.h>
+#include <rangemap/maps/OccupancyOctree.h>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <tuple>
+#include <vector>
+
+using namespace rangemap;
+
+namespace {
+
+using Leaf = std::tuple<unsigned, unsigned, unsigned, unsigned, float>;  // key, depth, log-odds
+
+std::vector<Leaf> leaves(const octomap::OcTree& tree) {
+  std::vector<Leaf> out;
+  for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
+    const octomap::OcTreeKey k = it.getKey();
+    out.emplace_back(k[0], k[1], k[2], it.getDepth(), it->getLogOdds());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+octomap::Pointcloud toOctomap(const Scan& scan) {
+  octomap::Pointcloud cloud;
+  for (const auto& p : scan.points) cloud.push_back(p.x(), p.y(), p.z());
+  return cloud;
+}
+
+/// Inserts the scans both ways and expects identical leaves and log-odds.
+void expectParity(const std::vector<Scan>& scans, double resolution, double max_range, bool discretize) {
+  OccupancyOptions options;
+  options.resolution = resolution;
+  options.max_range = max_range;
+  OccupancyOctree ours(options);
+  ours.setDiscretize(discretize);
+  octomap::OcTree reference(resolution);
+  for (const Scan& scan : scans) {
+    ours.insertScan(scan);
+    reference.insertPointCloud(toOctomap(scan), octomap::point3d(scan.origin.x(), scan.origin.y(), scan.origin.z()),
+                               max_range, /*lazy_eval=*/false, discretize);
+  }
+  const auto a = leaves(ours.octree()), b = leaves(reference);
+  ASSERT_GT(b.size(), 100u);
+  EXPECT_EQ(a.size(), b.size());
+  EXPECT_TRUE(a == b) << "leaves differ (resolution " << resolution << ", max_range " << max_range
+                      << ", discretize " << discretize << ")";
+  EXPECT_EQ(ours.octree().size(), reference.size());
+}
+
+std::vector<Scan> roomScans() {
+  return {test::roomScan({0.3f, -0.2f, 1.2f}, 5.0f, 4.0f, 3.0f, 180, 60),
+          test::roomScan({-1.1f, 0.9f, 1.5f}, 5.0f, 4.0f, 3.0f, 150, 50)};
+}
+
+/// The first shipped TUM frames as map-frame scans (a fixed camera pose per frame).
+std::vector<Scan> tumScans(int frames, int stride) {
+  const char* names[] = {"1305031229.528784", "1305031229.564442", "1305031229.596617"};
+  std::vector<Scan> scans;
+  for (int f = 0; f < frames; ++f) {
+    const cv::Mat raw = cv::imread(test::projectData(std::string("tum_rgbd_fr1_rpy_10/depth/") + names[f] + ".png").string(),
+                                   cv::IMREAD_ANYDEPTH);
+    Scan scan;
+    const Eigen::AngleAxisf R(0.1f * float(f), Eigen::Vector3f(0.2f, 1.0f, 0.1f).normalized());
+    scan.origin = Eigen::Vector3f(1.3f, 0.6f, 1.5f);
+    for (int r = 0; r < raw.rows; r += stride) {
+      for (int c = 0; c < raw.cols; c += stride) {
+        const float d = raw.at<std::uint16_t>(r, c) / 5000.0f;
+        if (d <= 0) continue;
+        const Eigen::Vector3f optical((c - 319.5f) * d / 525.0f, (r - 239.5f) * d / 525.0f, d);
+        scan.points.push_back(scan.origin + R * optical);
+      }
+    }
+    scans.push_back(std::move(scan));
+  }
+  return scans;
+}
+
+}  // namespace
+
+TEST(OctreeParity, SyntheticRoomWithLongRays) { expectParity(roomScans(), 0.05, -1.0, false); }
+TEST(OctreeParity, SyntheticRoomDiscretized) { expectParity(roomScans(), 0.05, -1.0, true); }
+TEST(OctreeParity, SyntheticRoomWithMaxRangeCut) { expectParity(roomScans(), 0.05, 3.0, false); }
+TEST(OctreeParity, SyntheticRoomMaxRangeDiscretized) { expectParity(roomScans(), 0.1, 2.5, true); }
+TEST(OctreeParity, RealTumFrames) { expectParity(tumScans(3, 2), 0.05, -1.0, false); }
+TEST(OctreeParity, RealTumFramesDiscretized) { expectParity(tumScans(3, 1), 0.05, -1.0, true); }
+TEST(OctreeParity, RealTumFramesMaxRangeAt2cm) { expectParity(tumScans(2, 4), 0.02, 1.5, false); }
+
+TEST(OctreeParity, SameTreeForAnyThreadCount) {
+  const auto scans = roomScans();
+  OccupancyOptions options;
+  options.resolution = 0.05;
+  OccupancyOctree one(options), two(options);
+  one.setThreads(1);
+  two.setThreads(2);
+  for (const Scan& s : scans) {
+    one.insertScan(s);
+    two.insertScan(s);
+  }
+  EXPECT_EQ(leaves(one.octree()), leaves(two.octree()));
+}
