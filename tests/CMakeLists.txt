@@ -23,6 +23,7 @@ endfunction()
 
 add_subdirectory(observation)
 add_subdirectory(maps)
+add_subdirectory(integration)
 # The consumer links the installed (instrumented) libraries without the sanitizer runtime, so the
 # package check runs in the plain build only.
 if(NOT RANGEMAP_SANITIZE)

@@ -1,0 +1,5 @@
+find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
+rangemap_add_test(test_integration
+  SOURCES
+    test_insert_observation.cpp
+  LIBS rangemap::integration opencv_imgcodecs)

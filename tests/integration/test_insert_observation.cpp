@@ -1,0 +1,145 @@
+#include <TestData.h>
+#include <rangemap/integration/InsertObservation.h>
+#include <rangemap/maps/OccupancyOctree.h>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include <cmath>
+#include <numbers>
+
+using namespace rangemap;
+
+namespace {
+
+constexpr double kHalfPi = std::numbers::pi / 2;
+
+OccupancyOctree octree(double res = 0.1, const Eigen::Vector3d& origin = Eigen::Vector3d::Zero()) {
+  OccupancyOptions o;
+  o.resolution = res;
+  return OccupancyOctree(o, origin);
+}
+
+Observation3DRangeScan pointObservation(std::vector<Eigen::Vector3f> pts) {
+  Observation3DRangeScan obs;
+  obs.hasPoints3D = true;
+  for (const auto& p : pts) {
+    obs.points3D_x.push_back(p.x());
+    obs.points3D_y.push_back(p.y());
+    obs.points3D_z.push_back(p.z());
+  }
+  return obs;
+}
+
+}  // namespace
+
+// robotPose ⊕ sensorPose ⊕ p, worked by hand: p = (1.03, 0.02, 0.01); sensor at (0,0,1) turned
+// 90° left; robot at (10,0,0) turned 90° left. sensor ⊕ p = (−0.02, 1.03, 1.01);
+// robot ⊕ that = (10 − 1.03, −0.02, 1.01) = (8.97, −0.02, 1.01).
+TEST(InsertObservation, PointsGoThroughRobotAndSensorPoses) {
+  auto map = octree();
+  auto obs = pointObservation({{1.03f, 0.02f, 0.01f}});
+  obs.sensorPose = Pose3D(0, 0, 1, kHalfPi, 0, 0);
+  const Pose3D robot(10, 0, 0, kHalfPi, 0, 0);
+  ObservationInsertStats stats;
+  EXPECT_TRUE(insertObservationInto(map, obs, &robot, {}, &stats));
+  EXPECT_EQ(map.stateAt({8.97, -0.02, 1.01}), Occupancy::occupied);
+  EXPECT_EQ(map.stateAt({9.5, -0.01, 1.005}), Occupancy::free);  // on the ray from (10, 0, 1)
+  EXPECT_EQ(map.stateAt({10.05, 0.05, 1.05}), Occupancy::free);   // the sensor's own voxel
+  EXPECT_EQ(stats.scan.points, 1u);
+  EXPECT_EQ(stats.map.occupied_updates, 1u);
+}
+
+TEST(InsertObservation, MemberTemplateForwardsToTheIntegration) {
+  auto map = octree();
+  const auto obs = pointObservation({{2.05f, 0.05f, 0.05f}});
+  const Pose3D robot(0, 0, 0);
+  EXPECT_TRUE(obs.insertObservationInto(&map, &robot));
+  EXPECT_TRUE(obs.insertObservationInto(&map));  // null robot pose: identity
+  EXPECT_EQ(map.stateAt({2.05, 0.05, 0.05}), Occupancy::occupied);
+}
+
+TEST(InsertObservation, InvalidPointsAreCountedNeverInserted) {
+  auto map = octree();
+  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  const auto obs = pointObservation({{0, 0, 0}, {nan, 1, 1}, {1, inf, 1}, {1.05f, 0.05f, 0.05f}});
+  ObservationInsertStats stats;
+  insertObservationInto(map, obs, nullptr, {}, &stats);
+  EXPECT_EQ(stats.scan.invalid, 3u);
+  EXPECT_EQ(stats.scan.points, 1u);
+  EXPECT_EQ(stats.map.occupied_updates, 1u);
+}
+
+TEST(InsertObservation, RangeImageOnlyIsProjectedOnTheFly) {
+  auto map = octree();
+  Observation3DRangeScan obs;
+  obs.hasRangeImage = true;
+  obs.cameraParams.fx = obs.cameraParams.fy = 10;
+  obs.cameraParams.cx = obs.cameraParams.cy = 3.5;
+  obs.rangeImage_setSize(8, 8);
+  obs.rangeImage.setConstant(2.03f);
+  obs.rangeImage(0, 0) = 0;
+  ObservationInsertStats stats;
+  EXPECT_TRUE(insertObservationInto(map, obs, nullptr, {}, &stats));
+  EXPECT_TRUE(stats.scan.projected);
+  EXPECT_EQ(stats.scan.points, 63u);
+  EXPECT_FALSE(obs.hasPoints3D);  // the observation itself is untouched
+  // Pixel (3, 3): y = z = (3.5 − 3)/10 · 2.03 = 0.1015.
+  EXPECT_EQ(map.stateAt({2.03, 0.1015, 0.1015}), Occupancy::occupied);
+  Observation3DRangeScan empty;
+  EXPECT_THROW(insertObservationInto(map, empty), std::invalid_argument);
+}
+
+// A map whose frame sits at UTM-sized coordinates keeps centimetres: the world point is
+// (500003.07, 4000002.03, 101.01); float world coordinates would be off by up to 0.25 m.
+TEST(InsertObservation, MapOriginKeepsPrecisionAtUtmScale) {
+  const Eigen::Vector3d origin(500000.0, 4000000.0, 100.0);
+  auto map = octree(0.02, origin);
+  const auto obs = pointObservation({{3.0f, 2.0f, 1.0f}});
+  const Pose3D robot(500000.07, 4000000.03, 100.01, 0, 0, 0);
+  insertObservationInto(map, obs, &robot);
+  const Eigen::Vector3d expected = Eigen::Vector3d(500003.07, 4000002.03, 101.01) - origin;
+  EXPECT_EQ(map.stateAt(expected), Occupancy::occupied);
+  EXPECT_EQ(map.stateAt(expected + Eigen::Vector3d(0.02, 0, 0)), Occupancy::unknown);
+}
+
+// The cloud of a real TUM frame, put through the TUM ground-truth pose (an optical-frame camera
+// pose, composed with the optical rotation), lands where TUM's own formula
+// p_world = T_world_cam · K⁻¹·[u v 1]ᵀ·d puts it: every sampled pixel's voxel is occupied, or
+// its neighbour is (a voxel boundary between the two float paths).
+TEST(InsertObservation, TumFrameLandsWhereTumsFormulaPutsIt) {
+  const cv::Mat raw = cv::imread(test::projectData("tum_rgbd_fr1_rpy_10/depth/1305031229.528784.png").string(),
+                                 cv::IMREAD_ANYDEPTH);
+  ASSERT_FALSE(raw.empty());
+  Observation3DRangeScan obs;
+  obs.cameraParams.fx = obs.cameraParams.fy = 525;
+  obs.cameraParams.cx = 319.5;
+  obs.cameraParams.cy = 239.5;
+  obs.hasRangeImage = true;
+  obs.rangeImage_setSize(480, 640);
+  for (int r = 0; r < 480; ++r) {
+    for (int c = 0; c < 640; ++c) obs.rangeImage(r, c) = raw.at<std::uint16_t>(r, c) / 5000.0f;
+  }
+  // groundtruth.txt row 1305031229.5232 (tx ty tz qx qy qz qw), 5 ms before the frame.
+  const Pose3D world_cam = Pose3D::FromQuaternion(1.3001, 0.6882, 1.5745, -0.4843, 0.6818, 0.5482, -0.0115);
+  const Pose3D robot = world_cam + opticalFrameInSensorFrame().inverse();
+  auto map = octree(0.05);
+  insertObservationInto(map, obs, &robot);
+  int checked = 0, matched = 0;
+  for (int r = 0; r < 480; r += 23) {
+    for (int c = 0; c < 640; c += 29) {
+      const double d = raw.at<std::uint16_t>(r, c) / 5000.0;
+      if (d <= 0) continue;
+      const Eigen::Vector3d p = world_cam.composePoint({(c - 319.5) * d / 525, (r - 239.5) * d / 525, d});
+      ++checked;
+      bool found = false;
+      for (int dx = -1; dx <= 1 && !found; ++dx)
+        for (int dy = -1; dy <= 1 && !found; ++dy)
+          for (int dz = -1; dz <= 1 && !found; ++dz)
+            found = map.stateAt(p + 0.05 * Eigen::Vector3d(dx, dy, dz)) == Occupancy::occupied;
+      matched += found;
+    }
+  }
+  ASSERT_GT(checked, 200);
+  EXPECT_EQ(matched, checked);
+}
