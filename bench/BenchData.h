@@ -1,11 +1,17 @@
 #pragma once
 
+#include <rangemap/maps/Scan.h>
 #include <rangemap/observation/Observation3DRangeScan.h>
+
+#include <octomap/Pointcloud.h>
 
 #include <opencv2/imgcodecs.hpp>
 
 #include <stdexcept>
 #include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
 
 namespace rangemap::bench {
 
@@ -26,6 +32,41 @@ inline Observation3DRangeScan tumDepthObservation() {
     for (int c = 0; c < raw.cols; ++c) obs.rangeImage(r, c) = raw.at<std::uint16_t>(r, c) / 5000.0f;
   }
   return obs;
+}
+
+/// The shipped TUM frames' depth file names, in time order.
+inline std::vector<std::string> tumDepthFrames() {
+  return {"1305031229.528784", "1305031229.564442", "1305031229.596617", "1305031229.628790",
+          "1305031229.664358", "1305031229.696843", "1305031229.729077", "1305031229.764869",
+          "1305031229.796923", "1305031229.825630"};
+}
+
+/// A shipped TUM frame as world-frame end points (TUM's formula, a fixed camera pose turned a
+/// little per frame) and its origin: the same input for rangemap and OctoMap.
+inline Scan tumScan(int frame) {
+  const std::string path = std::string(RANGEMAP_DATA_DIR) + "/tum_rgbd_fr1_rpy_10/depth/" +
+                           tumDepthFrames()[static_cast<std::size_t>(frame) % 10] + ".png";
+  const cv::Mat raw = cv::imread(path, cv::IMREAD_ANYDEPTH);
+  if (raw.empty()) throw std::runtime_error("cannot read " + path);
+  Scan scan;
+  scan.origin = Eigen::Vector3f(1.3f, 0.6f, 1.5f);
+  const Eigen::Matrix3f R =
+      Eigen::AngleAxisf(0.05f * float(frame), Eigen::Vector3f(0.2f, 1.0f, 0.1f).normalized()).toRotationMatrix();
+  for (int r = 0; r < raw.rows; ++r) {
+    for (int c = 0; c < raw.cols; ++c) {
+      const float d = raw.at<std::uint16_t>(r, c) / 5000.0f;
+      if (d <= 0) continue;
+      scan.points.push_back(scan.origin + R * Eigen::Vector3f((c - 319.5f) * d / 525.0f, (r - 239.5f) * d / 525.0f, d));
+    }
+  }
+  return scan;
+}
+
+inline octomap::Pointcloud toOctomapCloud(const Scan& scan) {
+  octomap::Pointcloud cloud;
+  cloud.reserve(scan.points.size());
+  for (const auto& p : scan.points) cloud.push_back(p.x(), p.y(), p.z());
+  return cloud;
 }
 
 }  // namespace rangemap::bench
