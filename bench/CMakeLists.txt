@@ -12,7 +12,7 @@ endfunction()
 
 rangemap_add_bench(bench_projection
   SOURCES bench_projection.cpp
-  LIBS rangemap::observation opencv_imgcodecs)
+  LIBS rangemap::maps opencv_imgcodecs)
 
 rangemap_add_bench(bench_octree
   SOURCES bench_octree.cpp

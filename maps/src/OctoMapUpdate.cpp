@@ -1,8 +1,6 @@
 #include "OctoMapUpdate.h"
 
 #include <tbb/blocked_range.h>
-#include <tbb/enumerable_thread_specific.h>
-#include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
@@ -13,9 +11,6 @@
 namespace rangemap::detail {
 namespace {
 
-// Above this many voxels in the scan's key box, de-duplicate with sorted key lists instead of
-// bits (2^28 bits = 32 MB per set).
-constexpr std::size_t kMaxBitSetVoxels = std::size_t{1} << 28;
 constexpr std::size_t kGrain = 512;
 
 std::uint64_t packKey(const octomap::OcTreeKey& k) {
@@ -95,17 +90,6 @@ void keyBox(const OctoMapKeying& keying, const octomap::OcTreeKey& origin_key, c
   }
 }
 
-std::vector<octomap::OcTreeKey> sortedUnique(tbb::enumerable_thread_specific<std::vector<std::uint64_t>>& parts) {
-  std::vector<std::uint64_t> all;
-  for (auto& p : parts) all.insert(all.end(), p.begin(), p.end());
-  std::sort(all.begin(), all.end());
-  all.erase(std::unique(all.begin(), all.end()), all.end());
-  std::vector<octomap::OcTreeKey> out;
-  out.reserve(all.size());
-  for (std::uint64_t v : all) out.push_back(unpackKey(v));
-  return out;
-}
-
 }  // namespace
 
 OctoMapScanUpdate::OctoMapScanUpdate(const OctoMapKeying& keying, const Scan& scan, double max_range,
@@ -121,29 +105,15 @@ OctoMapScanUpdate::OctoMapScanUpdate(const OctoMapKeying& keying, const Scan& sc
 
   octomap::OcTreeKey lo, hi;
   keyBox(keying, origin_key, rays, lo, hi);
-  const bool use_bits = KeyVoxelSet::bitsFor(lo, hi) <= kMaxBitSetVoxels;
-  if (use_bits) {
-    free_.emplace(lo, hi);
-    occupied_.emplace(lo, hi);
-  }
-  tbb::enumerable_thread_specific<std::vector<std::uint64_t>> free_keys, occupied_keys;
+  voxels_.emplace(toIndex(lo), toIndex(hi));
   std::atomic<std::size_t> out_of_bounds{0};
-
-  auto mark = [&](std::optional<KeyVoxelSet>& bits, tbb::enumerable_thread_specific<std::vector<std::uint64_t>>& list,
-                  const octomap::OcTreeKey& k) {
-    if (bits && bits->contains(k)) {
-      bits->insert(k);
-    } else {
-      list.local().push_back(packKey(k));
-    }
-  };
   auto trace = [&](const tbb::blocked_range<std::size_t>& range) {
     for (std::size_t i = range.begin(); i != range.end(); ++i) {
       const Ray& ray = rays[i];
-      const bool traced = keying.forEachRayKey(origin, ray.end, [&](const octomap::OcTreeKey& k) { mark(free_, free_keys, k); });
+      const bool traced = keying.forEachRayKey(origin, ray.end, [&](const octomap::OcTreeKey& k) { voxels_->markFree(toIndex(k)); });
       octomap::OcTreeKey end_key;
       if (ray.hit && keying.coordToKeyChecked(ray.end, end_key)) {
-        mark(occupied_, occupied_keys, end_key);
+        voxels_->markOccupied(toIndex(end_key));
       } else if (!traced) {
         out_of_bounds.fetch_add(1, std::memory_order_relaxed);
       }
@@ -153,22 +123,9 @@ OctoMapScanUpdate::OctoMapScanUpdate(const OctoMapKeying& keying, const Scan& sc
   tbb::task_arena arena(concurrency);
   arena.execute([&] { tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rays.size(), kGrain), trace); });
   stats_.out_of_bounds += out_of_bounds.load();
-
-  free_overflow_ = sortedUnique(free_keys);
-  occupied_overflow_ = sortedUnique(occupied_keys);
-  // Occupied wins over free. Every end key lies inside the box, so with bits the occupied
-  // overflow list is empty and free keys outside the box cannot be occupied.
-  if (use_bits) {
-    free_->subtract(*occupied_);
-  } else {
-    const auto less = [](const octomap::OcTreeKey& a, const octomap::OcTreeKey& b) { return packKey(a) < packKey(b); };
-    std::vector<octomap::OcTreeKey> only_free;
-    std::set_difference(free_overflow_.begin(), free_overflow_.end(), occupied_overflow_.begin(),
-                        occupied_overflow_.end(), std::back_inserter(only_free), less);
-    free_overflow_.swap(only_free);
-  }
-  stats_.free_updates = (free_ ? free_->count() : 0) + free_overflow_.size();
-  stats_.occupied_updates = (occupied_ ? occupied_->count() : 0) + occupied_overflow_.size();
+  voxels_->finish();
+  stats_.free_updates = voxels_->freeCount();
+  stats_.occupied_updates = voxels_->occupiedCount();
 }
 
 }  // namespace rangemap::detail

@@ -1,13 +1,12 @@
 #pragma once
 
-#include "KeyVoxelSet.h"
+#include "VoxelUpdateSet.h"
 
 #include <rangemap/maps/InsertStats.h>
 #include <rangemap/maps/OctoMapRays.h>
 #include <rangemap/maps/Scan.h>
 
 #include <optional>
-#include <vector>
 
 namespace rangemap::detail {
 
@@ -22,18 +21,21 @@ class OctoMapScanUpdate {
   /// order), each in raster order.
   template <class Visit>
   void forEach(Visit&& visit) const {
-    if (free_) free_->forEach([&](const octomap::OcTreeKey& k) { visit(k, false); });
-    for (const auto& k : free_overflow_) visit(k, false);
-    if (occupied_) occupied_->forEach([&](const octomap::OcTreeKey& k) { visit(k, true); });
-    for (const auto& k : occupied_overflow_) visit(k, true);
+    if (!voxels_) return;
+    voxels_->forEachFree([&](const Eigen::Vector3i& v) { visit(toKey(v), false); });
+    voxels_->forEachOccupied([&](const Eigen::Vector3i& v) { visit(toKey(v), true); });
   }
 
   const InsertStats& stats() const { return stats_; }
 
+  static Eigen::Vector3i toIndex(const octomap::OcTreeKey& k) { return {k[0], k[1], k[2]}; }
+  static octomap::OcTreeKey toKey(const Eigen::Vector3i& v) {
+    return octomap::OcTreeKey(static_cast<octomap::key_type>(v.x()), static_cast<octomap::key_type>(v.y()),
+                              static_cast<octomap::key_type>(v.z()));
+  }
+
  private:
-  std::optional<KeyVoxelSet> free_, occupied_;
-  // Keys outside the bit box (only when the box would be too large for bits): sorted, unique.
-  std::vector<octomap::OcTreeKey> free_overflow_, occupied_overflow_;
+  std::optional<VoxelUpdateSet> voxels_;
   InsertStats stats_;
 };
 

@@ -1,0 +1,103 @@
+#pragma once
+
+#include "BoxBitSet.h"
+
+#include <tbb/enumerable_thread_specific.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <iterator>
+#include <optional>
+#include <vector>
+
+namespace rangemap::detail {
+
+/// The free and occupied voxels of one scan, each once, filled by many threads at once and read
+/// in a fixed order afterwards. Voxels inside the scan's box go into bit sets; the rest (or all,
+/// when the box is too large for bits) into per-thread lists that are sorted and de-duplicated.
+/// finish() makes occupied win over free.
+class VoxelUpdateSet {
+ public:
+  /// Above this many voxels in the box, use lists (2^28 bits = 32 MB per set).
+  static constexpr std::size_t kMaxBitSetVoxels = std::size_t{1} << 28;
+
+  VoxelUpdateSet(const Eigen::Vector3i& min, const Eigen::Vector3i& max) {
+    if (BoxBitSet::volume(min, max) <= kMaxBitSetVoxels) {
+      free_bits_.emplace(min, max);
+      occupied_bits_.emplace(min, max);
+    }
+  }
+
+  /// Thread-safe.
+  void markFree(const Eigen::Vector3i& v) { mark(free_bits_, free_lists_, v); }
+  void markOccupied(const Eigen::Vector3i& v) { mark(occupied_bits_, occupied_lists_, v); }
+
+  /// Call once, after all marking.
+  void finish() {
+    free_list_ = sortedUnique(free_lists_);
+    occupied_list_ = sortedUnique(occupied_lists_);
+    if (free_bits_) free_bits_->subtract(*occupied_bits_);
+    std::erase_if(free_list_, [&](std::uint64_t p) {
+      const Eigen::Vector3i v = unpack(p);
+      return (occupied_bits_ && occupied_bits_->contains(v) && occupied_bits_->test(v)) ||
+             std::binary_search(occupied_list_.begin(), occupied_list_.end(), p);
+    });
+    // A listed occupied voxel lies outside the box whenever there are bits, so the free bits
+    // never hold one: subtracting the occupied bits is enough.
+  }
+
+  template <class Visit>
+  void forEachFree(Visit&& visit) const {
+    if (free_bits_) free_bits_->forEach(visit);
+    for (std::uint64_t p : free_list_) visit(unpack(p));
+  }
+
+  template <class Visit>
+  void forEachOccupied(Visit&& visit) const {
+    if (occupied_bits_) occupied_bits_->forEach(visit);
+    for (std::uint64_t p : occupied_list_) visit(unpack(p));
+  }
+
+  std::size_t freeCount() const {
+    return (free_bits_ ? free_bits_->count() : 0) + free_list_.size();
+  }
+  std::size_t occupiedCount() const {
+    return (occupied_bits_ ? occupied_bits_->count() : 0) + occupied_list_.size();
+  }
+
+ private:
+  using Lists = tbb::enumerable_thread_specific<std::vector<std::uint64_t>>;
+
+  // 21 bits per axis, offset so that negative coordinates sort and pack correctly.
+  static std::uint64_t pack(const Eigen::Vector3i& v) {
+    constexpr std::int64_t kOffset = 1 << 20;
+    return (std::uint64_t(v.z() + kOffset) << 42) | (std::uint64_t(v.y() + kOffset) << 21) | std::uint64_t(v.x() + kOffset);
+  }
+  static Eigen::Vector3i unpack(std::uint64_t p) {
+    constexpr std::int64_t kOffset = 1 << 20, kMask = (1 << 21) - 1;
+    return {int(std::int64_t(p & kMask) - kOffset), int(std::int64_t((p >> 21) & kMask) - kOffset),
+            int(std::int64_t(p >> 42) - kOffset)};
+  }
+
+  static void mark(std::optional<BoxBitSet>& bits, Lists& lists, const Eigen::Vector3i& v) {
+    if (bits && bits->contains(v)) {
+      bits->insert(v);
+    } else {
+      lists.local().push_back(pack(v));
+    }
+  }
+
+  static std::vector<std::uint64_t> sortedUnique(Lists& lists) {
+    std::vector<std::uint64_t> all;
+    for (auto& l : lists) all.insert(all.end(), l.begin(), l.end());
+    std::sort(all.begin(), all.end());
+    all.erase(std::unique(all.begin(), all.end()), all.end());
+    return all;
+  }
+
+  std::optional<BoxBitSet> free_bits_, occupied_bits_;
+  Lists free_lists_, occupied_lists_;
+  std::vector<std::uint64_t> free_list_, occupied_list_;
+};
+
+}  // namespace rangemap::detail
