@@ -4,4 +4,5 @@ rangemap_add_test(test_maps
     test_octree_parity.cpp
     test_octree_queries.cpp
     test_ray_properties.cpp
+    test_voxel_map.cpp
   LIBS rangemap::maps opencv_imgcodecs)

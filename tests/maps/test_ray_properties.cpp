@@ -1,4 +1,5 @@
 #include <rangemap/maps/OccupancyOctree.h>
+#include <rangemap/maps/VoxelMap.h>
 
 #include <gtest/gtest.h>
 
@@ -25,7 +26,7 @@ class RayProperties : public ::testing::Test {
   }
 };
 
-using MapTypes = ::testing::Types<OccupancyOctree>;
+using MapTypes = ::testing::Types<OccupancyOctree, VoxelMap>;
 TYPED_TEST_SUITE(RayProperties, MapTypes);
 
 TYPED_TEST(RayProperties, VoxelsBeforeTheEndAreFreeAndTheEndIsOccupied) {

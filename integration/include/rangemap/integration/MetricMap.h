@@ -18,13 +18,6 @@ concept MetricMap = requires(M& map, const Scan& scan, InsertStats* stats) {
   { std::as_const(map).mapOrigin() } -> std::convertible_to<Eigen::Vector3d>;
 };
 
-/// Which optional per-point fields of a Scan a map uses. A map declares them with a member
-/// `ScanFields scanFields() const`; without one it gets neither.
-struct ScanFields {
-  bool colours = false;
-  bool sigmas = false;
-};
-
 template <class M>
 ScanFields scanFieldsOf(const M& map) {
   if constexpr (requires { { map.scanFields() } -> std::convertible_to<ScanFields>; }) {

@@ -30,4 +30,11 @@ struct Scan {
   }
 };
 
+/// Which optional per-point fields of a Scan a map uses. A map declares them with a member
+/// `ScanFields scanFields() const`; without one it gets neither.
+struct ScanFields {
+  bool colours = false;
+  bool sigmas = false;
+};
+
 }  // namespace rangemap

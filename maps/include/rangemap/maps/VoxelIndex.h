@@ -13,9 +13,10 @@ namespace rangemap {
 using VoxelIndex = Eigen::Vector3i;
 
 /// floor(p / res) per axis. Returns false (leaving `out` unspecified) for a non-finite point or
-/// one beyond ±2²³ voxels, the range VoxelMap can address.
-inline bool voxelIndexOf(const Eigen::Vector3f& p, double inv_resolution, VoxelIndex& out) {
-  constexpr double kLimit = double(1 << 23);
+/// one beyond ±2²⁰ voxels (±52 km at 5 cm), the range VoxelMap can address.
+template <class Scalar>
+bool voxelIndexOf(const Eigen::Matrix<Scalar, 3, 1>& p, double inv_resolution, VoxelIndex& out) {
+  constexpr double kLimit = double(1 << 20);
   for (int i = 0; i < 3; ++i) {
     const double v = std::floor(double(p[i]) * inv_resolution);
     if (!(v > -kLimit && v < kLimit)) return false;

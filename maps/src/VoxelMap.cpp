@@ -1,0 +1,407 @@
+#include <rangemap/maps/VoxelMap.h>
+
+#include "VoxelUpdateSet.h"
+
+#include <rangemap/observation/DepthProjection.h>
+
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace rangemap {
+namespace {
+
+constexpr std::size_t kGrain = 256;
+
+/// One ray to cast: its end (cut at max range or not), the end's voxel, whether the end is a
+/// hit, and the range σ of the uncertainty model (0: point hit).
+struct RayEnd {
+  Eigen::Vector3d end;
+  VoxelIndex index;
+  bool hit;
+  float sigma;
+};
+
+// 21 bits per axis: voxel indices are within ±2^20 (voxelIndexOf), block indices within ±2^17.
+constexpr std::int64_t kPackOffset = 1 << 20;
+constexpr std::int64_t kPackMask = (1 << 21) - 1;
+
+std::uint64_t packIndex(const VoxelIndex& v) {
+  return (std::uint64_t(v.z() + kPackOffset) << 42) | (std::uint64_t(v.y() + kPackOffset) << 21) |
+         std::uint64_t(v.x() + kPackOffset);
+}
+
+VoxelIndex unpackIndex(std::uint64_t key) {
+  return {int(std::int64_t(key & kPackMask) - kPackOffset), int(std::int64_t((key >> 21) & kPackMask) - kPackOffset),
+          int(std::int64_t(key >> 42) - kPackOffset)};
+}
+
+template <class Body>
+void parallelFor(int threads, std::size_t n, std::size_t grain, Body&& body) {
+  tbb::task_arena arena(threads > 0 ? threads : tbb::this_task_arena::max_concurrency());
+  arena.execute([&] { tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, grain), body); });
+}
+
+}  // namespace
+
+VoxelMap::VoxelMap(const OccupancyOptions& options, const Eigen::Vector3d& map_origin)
+    : options_(options), map_origin_(map_origin), inv_resolution_(1.0 / options.resolution) {
+  options_.validate();
+  hit_ = logOdds(options_.prob_hit);
+  miss_ = logOdds(options_.prob_miss);
+  clamp_min_ = logOdds(options_.clamp_min);
+  clamp_max_ = logOdds(options_.clamp_max);
+  occupied_log_odds_ = logOdds(options_.occupancy_threshold);
+}
+
+std::uint64_t VoxelMap::blockKey(const VoxelIndex& index) {
+  return packIndex(VoxelIndex(index.x() >> kBlockBits, index.y() >> kBlockBits, index.z() >> kBlockBits));
+}
+
+namespace {
+int localOffset(const VoxelIndex& v) {
+  constexpr int m = VoxelMap::kBlockSize - 1;
+  return (v.x() & m) + VoxelMap::kBlockSize * ((v.y() & m) + VoxelMap::kBlockSize * (v.z() & m));
+}
+}  // namespace
+
+Voxel& VoxelMap::touch(const VoxelIndex& index) {
+  const std::uint64_t key = blockKey(index);
+  if (key != last_key_) {
+    auto& slot = blocks_[key];
+    if (!slot) slot = std::make_unique<Block>();
+    last_key_ = key;
+    last_block_ = slot.get();
+  }
+  return last_block_->voxels[static_cast<std::size_t>(localOffset(index))];
+}
+
+void VoxelMap::applyFree(const VoxelIndex& index) {
+  Voxel& v = touch(index);
+  v.known = true;
+  v.log_odds = std::max(clamp_min_, v.log_odds + miss_);
+}
+
+void VoxelMap::applyHit(const VoxelIndex& index, float update) {
+  Voxel& v = touch(index);
+  v.known = true;
+  v.log_odds = std::clamp(v.log_odds + update, clamp_min_, clamp_max_);
+  if (update > 0 && v.hit_count < 65535) ++v.hit_count;
+}
+
+bool VoxelMap::insertScan(const Scan& scan, InsertStats* stats_out) {
+  InsertStats stats;
+  stats.points = scan.size();
+  const Eigen::Vector3d origin = scan.origin.cast<double>();
+  VoxelIndex origin_index;
+  if (!voxelIndexOf(scan.origin, inv_resolution_, origin_index)) {
+    stats.out_of_bounds = scan.size();
+    if (stats_out) *stats_out += stats;
+    return false;
+  }
+  const bool uncertain = options_.sensor_model == SensorModel::range_uncertainty && scan.hasSigmas();
+  const double extent = options_.sigma_extent;
+
+  // 1. Rays: cut at max range, optionally one per distinct end voxel.
+  std::vector<RayEnd> rays;
+  rays.reserve(scan.size());
+  for (std::size_t i = 0; i < scan.size(); ++i) {
+    VoxelIndex idx;
+    if (!voxelIndexOf(scan.points[i], inv_resolution_, idx)) {
+      ++stats.out_of_bounds;
+      continue;
+    }
+    const Eigen::Vector3d p = scan.points[i].cast<double>();
+    const double range = (p - origin).norm();
+    const float sigma = uncertain ? std::max(0.0f, scan.sigmas[i]) : 0.0f;
+    if (options_.max_range < 0 || range <= options_.max_range) {
+      rays.push_back({p, idx, true, sigma});
+      continue;
+    }
+    const Eigen::Vector3d cut = origin + (p - origin) * (options_.max_range / range);
+    voxelIndexOf(cut, inv_resolution_, idx);
+    rays.push_back({cut, idx, false, 0.0f});
+    ++stats.clipped;
+  }
+  if (discretize_) {
+    std::sort(rays.begin(), rays.end(), [](const RayEnd& a, const RayEnd& b) {
+      return std::make_pair(packIndex(a.index), a.hit) < std::make_pair(packIndex(b.index), b.hit);
+    });
+    std::vector<RayEnd> unique;
+    for (const RayEnd& r : rays) {
+      if (!unique.empty() && unique.back().index == r.index && unique.back().hit == r.hit) {
+        unique.back().sigma = std::max(unique.back().sigma, r.sigma);
+        continue;
+      }
+      unique.push_back({centreOf(r.index), r.index, r.hit, r.sigma});
+    }
+    rays.swap(unique);
+  }
+
+  // 2. The voxel box of all rays (hit bands of the uncertainty model reach past the end).
+  VoxelIndex lo = origin_index, hi = origin_index;
+  int band_voxels = 1;
+  for (const RayEnd& r : rays) {
+    lo = lo.cwiseMin(r.index);
+    hi = hi.cwiseMax(r.index);
+    band_voxels = std::max(band_voxels, 1 + int(std::ceil(extent * r.sigma * inv_resolution_)));
+  }
+  lo.array() -= band_voxels;
+  hi.array() += band_voxels;
+  detail::VoxelUpdateSet updates(lo, hi);
+  // Band voxels of the uncertainty model: the sum and count of the per-ray log-odds updates.
+  struct BandSum {
+    double sum = 0;
+    int count = 0;
+  };
+  tbb::enumerable_thread_specific<std::unordered_map<std::uint64_t, BandSum>> bands;
+
+  // 3. Trace (in parallel; marking is thread-safe and order-free).
+  auto trace = [&](const tbb::blocked_range<std::size_t>& range) {
+    for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      const RayEnd& ray = rays[i];
+      if (ray.sigma <= 0.0f) {
+        walkVoxels(origin, ray.end, options_.resolution, origin_index, ray.index, [&](const VoxelIndex& v) {
+          if (v != ray.index || !ray.hit) updates.markFree(v);  // a cut ray also clears its last voxel
+          return true;
+        });
+        if (ray.hit) updates.markOccupied(ray.index);
+        continue;
+      }
+      // Uncertain range r ± σ: free up to r − band; within ±band the update blends from a miss
+      // to a hit with the Gaussian weight of the voxel's distance to r.
+      const double range_m = (ray.end - origin).norm();
+      const Eigen::Vector3d dir = (ray.end - origin) / std::max(range_m, 1e-9);
+      const double band = extent * ray.sigma;
+      const Eigen::Vector3d far_end = origin + dir * (range_m + band);
+      VoxelIndex far_index;
+      if (!voxelIndexOf(far_end, inv_resolution_, far_index)) far_index = ray.index;
+      auto& local = bands.local();
+      walkVoxels(origin, far_end, options_.resolution, origin_index, far_index, [&](const VoxelIndex& v) {
+        const double t = (centreOf(v) - origin).dot(dir);
+        if (t < range_m - band) {
+          updates.markFree(v);
+          return true;
+        }
+        if (t > range_m + band) return false;
+        const double delta = (t - range_m) / ray.sigma;
+        const double w = std::exp(-0.5 * delta * delta);
+        updates.markOccupied(v);  // band voxels take no plain free update
+        BandSum& b = local[packIndex(v)];
+        b.sum += miss_ + (hit_ - miss_) * w;
+        ++b.count;
+        return true;
+      });
+    }
+  };
+  parallelFor(threads_, rays.size(), kGrain, trace);
+  updates.finish();
+
+  // 4. Apply: free first, then hits (band voxels with their mean update).
+  std::unordered_map<std::uint64_t, BandSum> band_updates;
+  for (auto& local : bands) {
+    for (const auto& [key, b] : local) {
+      BandSum& total = band_updates[key];
+      total.sum += b.sum;
+      total.count += b.count;
+    }
+  }
+  updates.forEachFree([&](const VoxelIndex& v) { applyFree(v); });
+  updates.forEachOccupied([&](const VoxelIndex& v) {
+    const auto it = band_updates.find(packIndex(v));
+    if (it == band_updates.end()) {
+      applyHit(v, hit_);
+    } else {
+      applyHit(v, static_cast<float>(it->second.sum / it->second.count));
+    }
+  });
+
+  // 5. Colour: running mean over hits of each scan's mean colour in the voxel.
+  if (colour_ && scan.hasColours()) {
+    std::unordered_map<std::uint64_t, std::pair<VoxelIndex, Eigen::Vector4d>> sums;
+    for (std::size_t i = 0; i < scan.size(); ++i) {
+      VoxelIndex idx;
+      if (!voxelIndexOf(scan.points[i], inv_resolution_, idx)) continue;
+      const RGB8 c = scan.colours[i];
+      auto& [index, sum] = sums.try_emplace(packIndex(idx), idx, Eigen::Vector4d::Zero()).first->second;
+      sum += Eigen::Vector4d(c.r, c.g, c.b, 1.0);
+    }
+    for (const auto& [key, entry] : sums) {
+      Voxel& v = touch(entry.first);
+      if (!isOccupied(v)) continue;
+      const Eigen::Vector3d mean = entry.second.head<3>() / entry.second.w();
+      const double n = std::max<double>(1, v.hit_count);
+      const Eigen::Vector3d old(v.colour.r, v.colour.g, v.colour.b);
+      const Eigen::Vector3d fused = (old * (n - 1) + mean) / n;
+      v.colour = RGB8{std::uint8_t(std::lround(fused.x())), std::uint8_t(std::lround(fused.y())),
+                      std::uint8_t(std::lround(fused.z()))};
+    }
+  }
+  stats.free_updates = updates.freeCount();
+  stats.occupied_updates = updates.occupiedCount();
+  if (stats_out) *stats_out += stats;
+  return stats.free_updates + stats.occupied_updates > 0;
+}
+
+bool VoxelMap::insertDepthImage(const RangeImage& depth, const TCamera& cam, bool range_is_depth,
+                                const Pose3D& T_map_sensor, float sigma, InsertStats* stats_out) {
+  checkProjectable(cam, depth.cols(), depth.rows());
+  if (cam.hasDistortion()) {
+    throw std::invalid_argument("VoxelMap::insertDepthImage: the camera must be undistorted");
+  }
+  InsertStats stats;
+  float max_depth = 0;
+  for (Eigen::Index i = 0; i < depth.size(); ++i) {
+    const float d = depth.data()[i];
+    if (d > 0 && std::isfinite(d)) max_depth = std::max(max_depth, d), ++stats.points;
+  }
+  if (max_depth == 0) return false;
+  const double margin = std::max(0.5 * std::sqrt(3.0) * options_.resolution,
+                                 options_.sensor_model == SensorModel::range_uncertainty ? options_.sigma_extent * sigma : 0.0);
+  double reach = max_depth + margin;
+  if (options_.max_range > 0) reach = std::min(reach, options_.max_range);
+
+  // The frustum's box: the sensor and the four image corners at the farthest depth (in range
+  // mode every point is nearer along +X than its range, so the same box encloses it).
+  const double W = double(depth.cols()), H = double(depth.rows());
+  Eigen::Vector3d lo = T_map_sensor.translation(), hi = lo;
+  for (const auto& [c, r] : {std::pair{-0.5, -0.5}, {W - 0.5, -0.5}, {-0.5, H - 0.5}, {W - 0.5, H - 0.5}}) {
+    const Eigen::Vector3d p = T_map_sensor.composePoint(reach * Eigen::Vector3d(1, (cam.cx - c) / cam.fx, (cam.cy - r) / cam.fy));
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  VoxelIndex ilo, ihi;
+  if (!voxelIndexOf(lo, inv_resolution_, ilo) || !voxelIndexOf(hi, inv_resolution_, ihi)) {
+    stats.out_of_bounds = stats.points;
+    if (stats_out) *stats_out += stats;
+    return false;
+  }
+  detail::VoxelUpdateSet updates(ilo, ihi);
+  const Pose3D T_sensor_map = T_map_sensor.inverse();
+  const Eigen::Matrix3d R = T_sensor_map.rotation();
+  const Eigen::Vector3d t = T_sensor_map.translation();
+  const int nz = ihi.z() - ilo.z() + 1;
+  parallelFor(threads_, std::size_t(nz), 1, [&](const tbb::blocked_range<std::size_t>& zs) {
+    for (std::size_t zi = zs.begin(); zi != zs.end(); ++zi) {
+      const int z = ilo.z() + int(zi);
+      for (int y = ilo.y(); y <= ihi.y(); ++y) {
+        for (int x = ilo.x(); x <= ihi.x(); ++x) {
+          const VoxelIndex v(x, y, z);
+          const Eigen::Vector3d p = R * centreOf(v) + t;
+          if (p.x() <= 0) continue;
+          const long c = std::lround(cam.cx - cam.fx * p.y() / p.x());
+          const long r = std::lround(cam.cy - cam.fy * p.z() / p.x());
+          if (c < 0 || r < 0 || c >= depth.cols() || r >= depth.rows()) continue;
+          const float D = depth(r, c);
+          if (!(D > 0 && std::isfinite(D))) continue;
+          const double zv = range_is_depth ? p.x() : p.norm();
+          if (options_.max_range > 0 && zv > options_.max_range) continue;
+          if (zv < D - margin) {
+            updates.markFree(v);
+          } else if (zv <= D + margin && (options_.max_range <= 0 || D <= options_.max_range)) {
+            updates.markOccupied(v);
+          }
+        }
+      }
+    }
+  });
+  updates.finish();
+  updates.forEachFree([&](const VoxelIndex& v) { applyFree(v); });
+  updates.forEachOccupied([&](const VoxelIndex& v) { applyHit(v, hit_); });
+  stats.free_updates = updates.freeCount();
+  stats.occupied_updates = updates.occupiedCount();
+  if (stats_out) *stats_out += stats;
+  return stats.free_updates + stats.occupied_updates > 0;
+}
+
+const Voxel* VoxelMap::voxel(const VoxelIndex& index) const {
+  const auto it = blocks_.find(blockKey(index));
+  if (it == blocks_.end()) return nullptr;
+  const Voxel& v = it->second->voxels[static_cast<std::size_t>(localOffset(index))];
+  return v.known ? &v : nullptr;
+}
+
+std::optional<VoxelIndex> VoxelMap::indexOf(const Eigen::Vector3d& p) const {
+  VoxelIndex idx;
+  if (!voxelIndexOf(p, inv_resolution_, idx)) return std::nullopt;
+  return idx;
+}
+
+Eigen::Vector3d VoxelMap::centreOf(const VoxelIndex& index) const {
+  return (index.cast<double>().array() + 0.5) * options_.resolution;
+}
+
+std::optional<double> VoxelMap::occupancyAt(const Eigen::Vector3d& p) const {
+  const auto idx = indexOf(p);
+  const Voxel* v = idx ? voxel(*idx) : nullptr;
+  if (!v) return std::nullopt;
+  return probability(v->log_odds);
+}
+
+Occupancy VoxelMap::stateAt(const Eigen::Vector3d& p) const {
+  const auto idx = indexOf(p);
+  const Voxel* v = idx ? voxel(*idx) : nullptr;
+  if (!v) return Occupancy::unknown;
+  return isOccupied(*v) ? Occupancy::occupied : Occupancy::free;
+}
+
+std::optional<Eigen::Vector3d> VoxelMap::castRay(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
+                                                 double max_range) const {
+  const double length = max_range > 0 ? max_range : 1000 * options_.resolution;
+  const Eigen::Vector3d end = origin + direction.normalized() * length;
+  const auto io = indexOf(origin), ie = indexOf(end);
+  if (!io || !ie) return std::nullopt;
+  std::optional<Eigen::Vector3d> hit;
+  walkVoxels(origin, end, options_.resolution, *io, *ie, [&](const VoxelIndex& v) {
+    const Voxel* vox = voxel(v);
+    if (vox && isOccupied(*vox)) {
+      hit = centreOf(v);
+      return false;
+    }
+    return true;
+  });
+  return hit;
+}
+
+void VoxelMap::forEachOccupiedInBox(const Eigen::Vector3d& min, const Eigen::Vector3d& max,
+                                    const std::function<void(const Eigen::Vector3d&, double, double)>& visit) const {
+  forEachKnownVoxel([&](const VoxelIndex& idx, const Voxel& v) {
+    if (!isOccupied(v)) return;
+    const Eigen::Vector3d c = centreOf(idx);
+    const double h = options_.resolution / 2;
+    if ((c.array() + h < min.array()).any() || (c.array() - h > max.array()).any()) return;
+    visit(c, options_.resolution, probability(v.log_odds));
+  });
+}
+
+void VoxelMap::forEachKnownVoxel(const std::function<void(const VoxelIndex&, const Voxel&)>& visit) const {
+  for (const auto& [key, block] : blocks_) {
+    const VoxelIndex base = unpackIndex(key) * kBlockSize;
+    for (int i = 0; i < kBlockVoxels; ++i) {
+      const Voxel& v = block->voxels[static_cast<std::size_t>(i)];
+      if (!v.known) continue;
+      visit(base + VoxelIndex(i % kBlockSize, (i / kBlockSize) % kBlockSize, i / (kBlockSize * kBlockSize)), v);
+    }
+  }
+}
+
+std::size_t VoxelMap::knownVoxelCount() const {
+  std::size_t n = 0;
+  for (const auto& [key, block] : blocks_) {
+    n += static_cast<std::size_t>(std::count_if(block->voxels.begin(), block->voxels.end(), [](const Voxel& v) { return v.known; }));
+  }
+  return n;
+}
+
+std::size_t VoxelMap::memoryUsage() const {
+  // Blocks, plus the hash map's buckets and nodes (key, pointer, next link).
+  return blocks_.size() * (sizeof(Block) + sizeof(std::uint64_t) + 2 * sizeof(void*)) +
+         blocks_.bucket_count() * sizeof(void*);
+}
+
+}  // namespace rangemap

@@ -1,0 +1,192 @@
+#include <SyntheticScenes.h>
+#include <rangemap/maps/OccupancyOctree.h>
+#include <rangemap/maps/VoxelMap.h>
+
+#include <gtest/gtest.h>
+
+#include <map>
+#include <random>
+#include <set>
+
+using namespace rangemap;
+
+namespace {
+
+OccupancyOptions opts(double res, double max_range = -1) {
+  OccupancyOptions o;
+  o.resolution = res;
+  o.max_range = max_range;
+  return o;
+}
+
+std::map<std::tuple<int, int, int>, std::pair<float, std::uint16_t>> contents(const VoxelMap& m) {
+  std::map<std::tuple<int, int, int>, std::pair<float, std::uint16_t>> out;
+  m.forEachKnownVoxel([&](const VoxelIndex& i, const Voxel& v) { out[{i.x(), i.y(), i.z()}] = {v.log_odds, v.hit_count}; });
+  return out;
+}
+
+std::set<std::tuple<int, int, int>> occupiedOf(const VoxelMap& m) {
+  std::set<std::tuple<int, int, int>> out;
+  m.forEachKnownVoxel([&](const VoxelIndex& i, const Voxel& v) {
+    if (m.isOccupied(v)) out.insert({i.x(), i.y(), i.z()});
+  });
+  return out;
+}
+
+std::set<std::tuple<int, int, int>> stateSetOf(const octomap::OcTree& t, bool occupied) {
+  std::set<std::tuple<int, int, int>> out;
+  for (auto it = t.begin_leafs(), end = t.end_leafs(); it != end; ++it) {
+    if (t.isNodeOccupied(*it) != occupied) continue;
+    const int n = 1 << (16 - it.getDepth());  // a pruned leaf covers n³ voxels
+    const octomap::OcTreeKey k = it.getIndexKey();
+    for (int dz = 0; dz < n; ++dz)
+      for (int dy = 0; dy < n; ++dy)
+        for (int dx = 0; dx < n; ++dx) out.insert({k[0] - 32768 + dx, k[1] - 32768 + dy, k[2] - 32768 + dz});
+  }
+  return out;
+}
+
+}  // namespace
+
+// With discretised end points VoxelMap marks the same occupied voxels as OctoMap's
+// insertPointCloud(discretize = true); its own exact integer walk may differ from OctoMap's
+// float DDA on a few free voxels where a ray grazes a voxel corner.
+TEST(VoxelMap, MatchesOctoMapDiscretizeSemantics) {
+  const Scan scan = test::roomScan({0.31f, -0.23f, 1.27f}, 4.97f, 3.97f, 2.97f, 200, 70, 0.03f);
+  VoxelMap ours(opts(0.1));
+  ours.insertScan(scan);
+  octomap::OcTree ref(0.1);
+  octomap::Pointcloud cloud;
+  for (const auto& p : scan.points) cloud.push_back(p.x(), p.y(), p.z());
+  ref.insertPointCloud(cloud, octomap::point3d(scan.origin.x(), scan.origin.y(), scan.origin.z()), -1, false, true);
+  EXPECT_EQ(occupiedOf(ours), stateSetOf(ref, true));
+  std::set<std::tuple<int, int, int>> ours_free;
+  ours.forEachKnownVoxel([&](const VoxelIndex& i, const Voxel& v) {
+    if (!ours.isOccupied(v)) ours_free.insert({i.x(), i.y(), i.z()});
+  });
+  const auto ref_free = stateSetOf(ref, false);
+  std::size_t common = 0;
+  for (const auto& v : ours_free) common += ref_free.count(v);
+  EXPECT_GT(double(common) / double(std::max(ours_free.size(), ref_free.size())), 0.99);
+}
+
+TEST(VoxelMap, SameMapForAnyThreadCount) {
+  const Scan scan = test::roomScan({0.3f, -0.2f, 1.2f}, 5.0f, 4.0f, 3.0f, 180, 60);
+  for (bool discretize : {true, false}) {
+    VoxelMap one(opts(0.05)), two(opts(0.05));
+    one.setThreads(1), two.setThreads(2);
+    one.setDiscretize(discretize), two.setDiscretize(discretize);
+    one.insertScan(scan), two.insertScan(scan);
+    EXPECT_EQ(contents(one), contents(two));
+  }
+}
+
+TEST(VoxelMap, QueriesOnAKnownRoom) {
+  VoxelMap map(opts(0.1));
+  const Scan scan = test::roomScan({0.0f, 0.0f, 1.5f}, 4.97f, 3.97f, 2.97f, 360, 120, 0.03f);
+  map.insertScan(scan);
+  EXPECT_EQ(map.stateAt({0.0, 0.0, 1.5}), Occupancy::free);
+  EXPECT_EQ(map.stateAt({10.0, 0.0, 1.5}), Occupancy::unknown);
+  EXPECT_EQ(map.stateAt({4.95, 0.05, 1.55}), Occupancy::occupied);
+  const auto hit = map.castRay({0.0, 0.05, 1.55}, {1, 0, 0}, -1);
+  ASSERT_TRUE(hit.has_value());
+  EXPECT_NEAR(hit->x(), 4.95, 1e-9);
+  EXPECT_FALSE(map.castRay({0.0, 0.05, 1.55}, {1, 0, 0}, 3.0).has_value());
+  std::size_t n = 0;
+  map.forEachOccupiedInBox({-1, -1, -0.2}, {1, 1, 0.2}, [&](const Eigen::Vector3d& c, double, double p) {
+    EXPECT_NEAR(c.z(), 0.05, 1e-9);
+    EXPECT_GT(p, 0.5);
+    ++n;
+  });
+  EXPECT_GT(n, 50u);
+  EXPECT_GT(map.knownVoxelCount(), 10000u);
+  EXPECT_GE(map.memoryUsage(), map.blockCount() * sizeof(VoxelMap::Block));
+}
+
+TEST(VoxelMap, ColourIsTheRunningMeanOfHits) {
+  VoxelMap map(opts(0.1));
+  map.setColour(true);
+  Scan scan;
+  scan.origin = Eigen::Vector3f(0.05f, 0.05f, 0.05f);
+  scan.points = {Eigen::Vector3f(1.02f, 0.05f, 0.05f), Eigen::Vector3f(1.08f, 0.05f, 0.05f)};
+  scan.colours = {RGB8{100, 0, 0}, RGB8{200, 0, 0}};
+  map.insertScan(scan);  // mean of the scan: 150
+  scan.colours = {RGB8{50, 0, 0}, RGB8{50, 0, 0}};
+  map.insertScan(scan);  // running mean over 2 hits: (150 + 50) / 2
+  const Voxel* v = map.voxel({10, 0, 0});
+  ASSERT_NE(v, nullptr);
+  EXPECT_EQ(v->hit_count, 2);
+  EXPECT_EQ(v->colour, (RGB8{100, 0, 0}));
+}
+
+// A flat wall at depth 2.03 m seen by an 80×60 camera: the projective insertion marks the wall
+// voxels occupied, the space in front free, and leaves what is behind unknown; it agrees with
+// ray casting the same image on almost every occupied voxel.
+TEST(VoxelMap, ProjectiveInsertionOfAFlatWall) {
+  TCamera cam;
+  cam.ncols = 80, cam.nrows = 60;
+  cam.fx = cam.fy = 60;
+  cam.cx = 39.5, cam.cy = 29.5;
+  RangeImage depth = RangeImage::Constant(60, 80, 2.03f);
+  depth(0, 0) = 0;
+  const Pose3D T(0.01, 0.02, 0.03, 0, 0, 0);
+  VoxelMap projective(opts(0.05));
+  InsertStats stats;
+  projective.insertDepthImage(depth, cam, true, T, 0.0f, &stats);
+  EXPECT_EQ(stats.points, 80u * 60u - 1);
+  EXPECT_EQ(projective.stateAt({2.04, 0.02, 0.03}), Occupancy::occupied);
+  EXPECT_EQ(projective.stateAt({1.0, 0.02, 0.03}), Occupancy::free);
+  EXPECT_EQ(projective.stateAt({2.3, 0.02, 0.03}), Occupancy::unknown);
+  EXPECT_EQ(projective.stateAt({-0.5, 0.02, 0.03}), Occupancy::unknown);  // behind the camera
+
+  Scan scan;
+  scan.origin = T.translation().cast<float>();
+  for (int r = 0; r < 60; ++r)
+    for (int c = 0; c < 80; ++c)
+      if (depth(r, c) > 0)
+        scan.points.push_back(T.composePoint(Eigen::Vector3d(depth(r, c), (39.5 - c) * depth(r, c) / 60, (29.5 - r) * depth(r, c) / 60)).cast<float>());
+  VoxelMap raycast(opts(0.05));
+  raycast.insertScan(scan);
+  const auto a = occupiedOf(projective), b = occupiedOf(raycast);
+  std::size_t common = 0;
+  for (const auto& v : b) common += a.count(v);
+  EXPECT_GT(double(common) / double(b.size()), 0.9);
+}
+
+// A noisy wall (σ = 3 cm at 5 cm voxels) scanned 20 times: the uncertainty-aware model, which
+// spreads weighted hits over the range band and stops free space short of it, keeps more of its
+// occupied voxels within one voxel of the true plane than the point-hit model does.
+TEST(VoxelMap, RangeUncertaintyModelKeepsTheWallThinnerUnderNoise) {
+  const float sigma = 0.03f, wall = 2.0f;
+  auto occupied_near_plane = [&](SensorModel model) {
+    OccupancyOptions o = opts(0.05);
+    o.sensor_model = model;
+    VoxelMap map(o);
+    map.setDiscretize(false);
+    std::mt19937 rng(42);
+    std::normal_distribution<float> noise(0.0f, sigma);
+    for (int s = 0; s < 20; ++s) {
+      Scan scan;
+      scan.origin = Eigen::Vector3f(0.012f, 0.013f, 0.011f);
+      for (float y = -1.0f; y <= 1.0f; y += 0.02f) {
+        for (float z = -1.0f; z <= 1.0f; z += 0.02f) {
+          const Eigen::Vector3f dir = (Eigen::Vector3f(wall, y, z) - scan.origin).normalized();
+          const float range = (Eigen::Vector3f(wall, y, z) - scan.origin).norm() + noise(rng);
+          scan.points.push_back(scan.origin + range * dir);
+          scan.sigmas.push_back(sigma);
+        }
+      }
+      map.insertScan(scan);
+    }
+    std::size_t near = 0, all = 0;
+    map.forEachKnownVoxel([&](const VoxelIndex& i, const Voxel& v) {
+      if (!map.isOccupied(v)) return;
+      ++all;
+      near += std::abs(map.centreOf(i).x() - wall) <= 0.05 + 0.025;
+    });
+    return double(near) / double(std::max<std::size_t>(all, 1));
+  };
+  const double point_hit = occupied_near_plane(SensorModel::point_hit);
+  const double uncertain = occupied_near_plane(SensorModel::range_uncertainty);
+  EXPECT_GT(uncertain, point_hit) << "point hit " << point_hit << ", uncertainty model " << uncertain;
+}
