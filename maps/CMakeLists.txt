@@ -1,6 +1,9 @@
 find_package(TBB REQUIRED)
 rangemap_add_library(maps SOURCES
+  src/ColourOctree.cpp
   src/OccupancyOctree.cpp
+  src/PointCloudMap.cpp
+  src/VoxelCloud.cpp
   src/VoxelMap.cpp
   src/OctoMapUpdate.cpp)
 target_link_libraries(rangemap_maps

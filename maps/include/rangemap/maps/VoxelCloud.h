@@ -1,0 +1,35 @@
+#pragma once
+
+#include <rangemap/maps/ColourOctree.h>
+#include <rangemap/maps/OccupancyOctree.h>
+#include <rangemap/maps/PointCloudMap.h>
+#include <rangemap/maps/VoxelMap.h>
+
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace rangemap {
+
+/// A cloud in a map frame: float points (optionally coloured) and where the frame sits in the
+/// world, in double precision. What the exporters write.
+struct MapCloud {
+  std::vector<Eigen::Vector3f> points;
+  std::vector<RGB8> colours;  ///< empty, or one per point
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+};
+
+/// The centres of every occupied voxel at the finest resolution (pruned octree leaves are
+/// expanded into their voxels), with colours where the map has them.
+MapCloud occupiedVoxelCentres(const OccupancyOctree& map);
+MapCloud occupiedVoxelCentres(const ColourOctree& map);
+MapCloud occupiedVoxelCentres(const VoxelMap& map);
+/// The points of a point-cloud map.
+MapCloud asMapCloud(const PointCloudMap& map);
+
+/// The same occupancy as an OctoMap tree: every known voxel of `map` becomes a leaf with its
+/// log-odds (same resolution, options and origin); the tree is then pruned. Voxels outside
+/// OctoMap's key range are skipped and counted in `skipped`.
+OccupancyOctree toOccupancyOctree(const VoxelMap& map, std::size_t* skipped = nullptr);
+
+}  // namespace rangemap

@@ -1,0 +1,60 @@
+#include <rangemap/maps/ColourOctree.h>
+#include <rangemap/maps/OccupancyOctree.h>
+
+#include "OctoMapUpdate.h"
+
+#include <cmath>
+#include <unordered_map>
+
+namespace rangemap {
+
+ColourOctree::ColourOctree(const OccupancyOptions& options, const Eigen::Vector3d& map_origin)
+    : options_(options), map_origin_(map_origin), tree_(options.resolution) {
+  applyOccupancyOptions(options_, tree_);
+}
+
+bool ColourOctree::insertScan(const Scan& scan, InsertStats* stats) {
+  const OctoMapKeying keying(tree_.getResolution());
+  const detail::OctoMapScanUpdate update(keying, scan, options_.max_range, discretize_, threads_);
+  update.forEach([&](const octomap::OcTreeKey& key, bool occupied) { tree_.updateNode(key, occupied, false); });
+
+  // Mean colour per end voxel of this scan, then one integration per voxel.
+  std::unordered_map<octomap::OcTreeKey, Eigen::Vector4d, octomap::OcTreeKey::KeyHash> sums;
+  for (std::size_t i = 0; i < scan.size(); ++i) {
+    const Eigen::Vector3f& p = scan.points[i];
+    if (options_.max_range >= 0 && (p - scan.origin).norm() > options_.max_range) continue;
+    octomap::OcTreeKey key;
+    if (!keying.coordToKeyChecked(octomap::point3d(p.x(), p.y(), p.z()), key)) continue;
+    const RGB8 c = scan.hasColours() ? scan.colours[i] : RGB8{255, 255, 255};
+    auto [it, inserted] = sums.try_emplace(key, Eigen::Vector4d::Zero());
+    it->second += Eigen::Vector4d(c.r, c.g, c.b, 1.0);
+  }
+  for (const auto& [key, sum] : sums) {
+    const Eigen::Vector3d mean = sum.head<3>() / sum.w();
+    tree_.integrateNodeColor(key, std::uint8_t(std::lround(mean.x())), std::uint8_t(std::lround(mean.y())),
+                             std::uint8_t(std::lround(mean.z())));
+  }
+  if (stats) *stats += update.stats();
+  return update.stats().free_updates + update.stats().occupied_updates > 0;
+}
+
+std::optional<double> ColourOctree::occupancyAt(const Eigen::Vector3d& p) const {
+  const auto* node = tree_.search(p.x(), p.y(), p.z());
+  if (!node) return std::nullopt;
+  return node->getOccupancy();
+}
+
+Occupancy ColourOctree::stateAt(const Eigen::Vector3d& p) const {
+  const auto* node = tree_.search(p.x(), p.y(), p.z());
+  if (!node) return Occupancy::unknown;
+  return tree_.isNodeOccupied(node) ? Occupancy::occupied : Occupancy::free;
+}
+
+std::optional<RGB8> ColourOctree::colourAt(const Eigen::Vector3d& p) const {
+  const auto* node = tree_.search(p.x(), p.y(), p.z());
+  if (!node || !node->isColorSet()) return std::nullopt;
+  const auto c = node->getColor();
+  return RGB8{c.r, c.g, c.b};
+}
+
+}  // namespace rangemap
