@@ -9,3 +9,4 @@ rangemap_add_library(maps SOURCES
 target_link_libraries(rangemap_maps
   PUBLIC rangemap::observation rangemap::octomap Eigen3::Eigen
   PRIVATE TBB::tbb)
+add_subdirectory(io)

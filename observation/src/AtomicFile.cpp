@@ -55,6 +55,25 @@ void writeFileAtomically(const std::string& path, std::span<const std::uint8_t> 
   }
 }
 
+void writeFileAtomicallyWith(const std::string& path, const std::function<void(const std::string&)>& write) {
+  const std::string tmp = temporaryPathFor(path);
+  try {
+    write(tmp);
+  } catch (...) {
+    ::unlink(tmp.c_str());
+    throw;
+  }
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(tmp, ec)) {
+    throw FileError(path, "the writer created no file");
+  }
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    ::unlink(tmp.c_str());
+    throw FileError(path, "cannot rename temporary file into place: " + ec.message());
+  }
+}
+
 std::vector<std::uint8_t> gzipCompress(std::span<const std::uint8_t> bytes, int level) {
   z_stream zs{};
   // windowBits 15 + 16 selects the gzip wrapper instead of zlib's.

@@ -5,4 +5,6 @@ rangemap_add_test(test_maps
     test_octree_queries.cpp
     test_ray_properties.cpp
     test_voxel_map.cpp
-  LIBS rangemap::maps opencv_imgcodecs)
+    test_point_cloud_map.cpp
+    test_exports.cpp
+  LIBS rangemap::maps rangemap::maps_io rangemap::pcl_io opencv_imgcodecs)

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <string>
 #include <vector>
@@ -11,6 +12,12 @@ namespace rangemap {
 /// renamed over `path`. A failure (or a crash) leaves any existing file at `path` untouched.
 /// Throws FileError naming the path if the folder is not writable or the disk is full.
 void writeFileAtomically(const std::string& path, std::span<const std::uint8_t> bytes);
+
+/// For writers that can only write to a named file (e.g. PCL's): calls write(temporary) to
+/// create a temporary file beside `path`, then renames it over `path`. If write throws or creates
+/// nothing, `path` is untouched and the temporary removed; the exception (or a FileError) is
+/// rethrown.
+void writeFileAtomicallyWith(const std::string& path, const std::function<void(const std::string& temporary)>& write);
 
 /// Compresses bytes into a gzip stream (RFC 1952), as written by MRPT's gzip streams.
 std::vector<std::uint8_t> gzipCompress(std::span<const std::uint8_t> bytes, int level = 1);

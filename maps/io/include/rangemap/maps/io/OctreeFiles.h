@@ -1,0 +1,18 @@
+#pragma once
+
+#include <rangemap/maps/ColourOctree.h>
+#include <rangemap/maps/OccupancyOctree.h>
+
+#include <string>
+
+namespace rangemap::io {
+
+/// OctoMap's binary .bt: the maximum-likelihood tree (free/occupied bits per node), as octovis
+/// and OctoMap's tools read it. The tree itself is not changed. Atomic; throws FileError.
+void writeBt(const OccupancyOctree& map, const std::string& path);
+/// OctoMap's full .ot: log-odds per node and the tree class ("OcTree"). Atomic.
+void writeOt(const OccupancyOctree& map, const std::string& path);
+/// .ot of a colour tree ("ColorOcTree"): log-odds and colours. Atomic.
+void writeOt(const ColourOctree& map, const std::string& path);
+
+}  // namespace rangemap::io

@@ -1,0 +1,17 @@
+#pragma once
+
+#include <rangemap/maps/VoxelCloud.h>
+
+#include <string>
+
+namespace rangemap::io {
+
+enum class PcdEncoding { ascii, binary, binary_compressed };
+
+/// Writes a cloud as PCD v0.7 through PCL: FIELDS x y z (and rgb when coloured), float32.
+/// Points are written in world coordinates (map frame + origin, rounded to float); VIEWPOINT is
+/// PCL's default "0 0 0 1 0 0 0" (translation, then the quaternion with w first). ASCII uses
+/// round-trip (max_digits10) precision. Atomic; throws FileError naming the path.
+void writePcd(const MapCloud& cloud, const std::string& path, PcdEncoding encoding = PcdEncoding::binary);
+
+}  // namespace rangemap::io

@@ -1,0 +1,109 @@
+#include <rangemap/maps/io/PreviewPng.h>
+
+#include <rangemap/observation/AtomicFile.h>
+#include <rangemap/observation/FileError.h>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+#include <cstdio>
+
+namespace rangemap::io {
+namespace {
+
+// Previews larger than this a side are refused: a bad resolution would allocate gigabytes.
+constexpr int kMaxSide = 16384;
+
+void checkSize(const std::string& path, double w, double h) {
+  if (!(w >= 1 && h >= 1 && w <= kMaxSide && h <= kMaxSide)) {
+    throw FileError(path, "preview of " + std::to_string(long(w)) + "x" + std::to_string(long(h)) +
+                              " pixels is empty or larger than " + std::to_string(kMaxSide) + " a side");
+  }
+}
+
+/// A bar of a round length (1, 2, 5 × 10^k metres) about a fifth of the image wide, bottom left.
+void drawScaleBar(cv::Mat& img, double metres_per_pixel, int margin) {
+  const double target = img.cols * metres_per_pixel / 5;
+  const double base = std::pow(10.0, std::floor(std::log10(target)));
+  double length = base;
+  for (double m : {2.0, 5.0, 10.0}) {
+    if (base * m <= target) length = base * m;
+  }
+  const int px = std::max(1, int(std::lround(length / metres_per_pixel)));
+  const cv::Point a(margin, img.rows - margin), b(margin + px, img.rows - margin);
+  cv::line(img, a, b, cv::Scalar(0, 0, 0), 3);
+  char label[32];
+  std::snprintf(label, sizeof label, length >= 1 ? "%.0f m" : "%.2g m", length);
+  cv::putText(img, label, cv::Point(margin, img.rows - margin - 8), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1,
+              cv::LINE_AA);
+}
+
+void writePng(const cv::Mat& img, const std::string& path) {
+  std::vector<std::uint8_t> bytes;
+  if (!cv::imencode(".png", img, bytes)) throw FileError(path, "OpenCV could not encode the PNG");
+  writeFileAtomically(path, bytes);
+}
+
+}  // namespace
+
+void writeTopViewPng(const MapCloud& occupied, double resolution, const std::string& path) {
+  if (occupied.points.empty()) throw FileError(path, "nothing to draw: no occupied voxels");
+  Eigen::Vector3f lo = occupied.points.front(), hi = lo;
+  for (const auto& p : occupied.points) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  const int margin = 40;
+  const double w = std::ceil((hi.x() - lo.x()) / resolution) + 1, h = std::ceil((hi.y() - lo.y()) / resolution) + 1;
+  checkSize(path, w, h);
+  // Highest occupied voxel per column.
+  cv::Mat top(int(h), int(w), CV_32FC1, cv::Scalar(-INFINITY));
+  for (const auto& p : occupied.points) {
+    const int c = int((p.x() - lo.x()) / resolution), r = int(h) - 1 - int((p.y() - lo.y()) / resolution);
+    float& z = top.at<float>(std::clamp(r, 0, top.rows - 1), std::clamp(c, 0, top.cols - 1));
+    z = std::max(z, p.z());
+  }
+  const float zspan = std::max(hi.z() - lo.z(), 1e-6f);
+  cv::Mat grey(top.size(), CV_8UC1), mask(top.size(), CV_8UC1);
+  for (int r = 0; r < top.rows; ++r) {
+    for (int c = 0; c < top.cols; ++c) {
+      const float z = top.at<float>(r, c);
+      mask.at<std::uint8_t>(r, c) = std::isfinite(z) ? 255 : 0;
+      grey.at<std::uint8_t>(r, c) = std::isfinite(z) ? std::uint8_t(std::lround(255.0f * (z - lo.z()) / zspan)) : 0;
+    }
+  }
+  cv::Mat coloured;
+  cv::applyColorMap(grey, coloured, cv::COLORMAP_TURBO);
+  cv::Mat canvas(top.rows + 2 * margin, top.cols + 2 * margin, CV_8UC3, cv::Scalar(255, 255, 255));
+  coloured.copyTo(canvas(cv::Rect(margin, margin, top.cols, top.rows)), mask);
+  drawScaleBar(canvas, resolution, margin / 2);
+  char legend[96];
+  std::snprintf(legend, sizeof legend, "height %.2f m (blue) .. %.2f m (red)", double(lo.z() + occupied.origin.z()),
+                double(hi.z() + occupied.origin.z()));
+  cv::putText(canvas, legend, cv::Point(margin / 2, margin / 2), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1,
+              cv::LINE_AA);
+  writePng(canvas, path);
+}
+
+void writeSlicePng(const std::function<Occupancy(const Eigen::Vector3d&)>& state, const Eigen::Vector2d& min,
+                   const Eigen::Vector2d& max, double z, double resolution, const std::string& path) {
+  const double w = std::ceil((max.x() - min.x()) / resolution), h = std::ceil((max.y() - min.y()) / resolution);
+  checkSize(path, w, h);
+  const int margin = 40;
+  cv::Mat canvas(int(h) + 2 * margin, int(w) + 2 * margin, CV_8UC3, cv::Scalar(255, 255, 255));
+  for (int r = 0; r < int(h); ++r) {
+    for (int c = 0; c < int(w); ++c) {
+      const Eigen::Vector3d p(min.x() + (c + 0.5) * resolution, max.y() - (r + 0.5) * resolution, z);
+      const Occupancy s = state(p);
+      const std::uint8_t v = s == Occupancy::occupied ? 0 : (s == Occupancy::free ? 255 : 160);
+      canvas.at<cv::Vec3b>(margin + r, margin + c) = cv::Vec3b(v, v, v);
+    }
+  }
+  cv::rectangle(canvas, cv::Rect(margin - 1, margin - 1, int(w) + 2, int(h) + 2), cv::Scalar(0, 0, 255), 1);
+  drawScaleBar(canvas, resolution, margin / 2);
+  char title[64];
+  std::snprintf(title, sizeof title, "slice z = %.2f m (black occupied, grey unknown)", z);
+  cv::putText(canvas, title, cv::Point(margin / 2, margin / 2), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1,
+              cv::LINE_AA);
+  writePng(canvas, path);
+}
+
+}  // namespace rangemap::io

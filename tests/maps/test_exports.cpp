@@ -1,0 +1,199 @@
+#include <SyntheticScenes.h>
+#include <TestData.h>
+#include <rangemap/maps/VoxelCloud.h>
+#include <rangemap/maps/io/OctreeFiles.h>
+#include <rangemap/maps/io/PcdFile.h>
+#include <rangemap/maps/io/PlyFile.h>
+#include <rangemap/maps/io/PreviewPng.h>
+#include <rangemap/observation/FileError.h>
+
+#include <gtest/gtest.h>
+#include <octomap/AbstractOcTree.h>
+#include <opencv2/imgcodecs.hpp>
+#include <pcl/io/pcd_io.h>
+#include <pcl/io/ply_io.h>
+#include <pcl/point_types.h>
+
+#include <fstream>
+#include <memory>
+
+using namespace rangemap;
+using rangemap::test::TempDir;
+
+namespace {
+
+OccupancyOptions opts(double res) {
+  OccupancyOptions o;
+  o.resolution = res;
+  return o;
+}
+
+Scan room() { return test::roomScan({0.1f, 0.2f, 1.3f}, 2.97f, 1.97f, 2.47f, 120, 40, 0.03f); }
+
+std::string firstLines(const std::string& path, int n) {
+  std::ifstream in(path);
+  std::string out, line;
+  for (int i = 0; i < n && std::getline(in, line); ++i) out += line + "\n";
+  return out;
+}
+
+}  // namespace
+
+TEST(Exports, BtAndOtAreReadBackByOctoMap) {
+  TempDir dir;
+  OccupancyOctree map(opts(0.1));
+  map.insertScan(room());
+  io::writeBt(map, dir.str("m.bt"));
+  io::writeOt(map, dir.str("m.ot"));
+
+  octomap::OcTree bt(0.1);
+  ASSERT_TRUE(bt.readBinary(dir.str("m.bt")));
+  EXPECT_DOUBLE_EQ(bt.getResolution(), 0.1);
+  std::size_t checked = 0;
+  for (auto it = map.octree().begin_leafs(), end = map.octree().end_leafs(); it != end; ++it, ++checked) {
+    const octomap::OcTreeNode* n = bt.search(it.getKey());
+    ASSERT_NE(n, nullptr);
+    EXPECT_EQ(bt.isNodeOccupied(n), map.octree().isNodeOccupied(*it));
+  }
+  EXPECT_GT(checked, 1000u);
+
+  std::unique_ptr<octomap::AbstractOcTree> ot(octomap::AbstractOcTree::read(dir.str("m.ot")));
+  auto* tree = dynamic_cast<octomap::OcTree*>(ot.get());
+  ASSERT_NE(tree, nullptr);
+  EXPECT_EQ(tree->size(), map.octree().size());
+  for (auto it = map.octree().begin_leafs(), end = map.octree().end_leafs(); it != end; ++it) {
+    const octomap::OcTreeNode* n = tree->search(it.getKey());
+    ASSERT_NE(n, nullptr);
+    EXPECT_EQ(n->getLogOdds(), it->getLogOdds());
+  }
+}
+
+TEST(Exports, ColourOctreeOtKeepsColours) {
+  TempDir dir;
+  ColourOctree map(opts(0.1));
+  Scan scan = room();
+  for (const auto& p : scan.points) scan.colours.push_back(RGB8{std::uint8_t(p.z() * 80), 10, 200});
+  map.insertScan(scan);
+  io::writeOt(map, dir.str("c.ot"));
+  std::unique_ptr<octomap::AbstractOcTree> ot(octomap::AbstractOcTree::read(dir.str("c.ot")));
+  auto* tree = dynamic_cast<octomap::ColorOcTree*>(ot.get());
+  ASSERT_NE(tree, nullptr) << "read back as " << (ot ? ot->getTreeType() : "nothing");
+  std::size_t coloured = 0;
+  for (auto it = map.octree().begin_leafs(), end = map.octree().end_leafs(); it != end; ++it) {
+    const auto* n = tree->search(it.getKey());
+    ASSERT_NE(n, nullptr);
+    EXPECT_EQ(n->getColor(), it->getColor());
+    coloured += it->isColorSet();
+  }
+  EXPECT_GT(coloured, 500u);
+}
+
+TEST(Exports, PcdInEveryEncodingIsReadBackByPcl) {
+  TempDir dir;
+  MapCloud cloud;
+  cloud.origin = Eigen::Vector3d(100.0, -20.0, 3.0);
+  for (int i = 0; i < 500; ++i) {
+    cloud.points.emplace_back(0.001f * float(i) + 0.1f / 3.0f, std::sin(float(i)), 1.0f / float(i + 1));
+    cloud.colours.push_back(RGB8{std::uint8_t(i), std::uint8_t(255 - i % 256), 7});
+  }
+  for (auto enc : {io::PcdEncoding::ascii, io::PcdEncoding::binary, io::PcdEncoding::binary_compressed}) {
+    const std::string path = dir.str("c" + std::to_string(int(enc)) + ".pcd");
+    io::writePcd(cloud, path, enc);
+    pcl::PointCloud<pcl::PointXYZRGB> back;
+    ASSERT_EQ(pcl::io::loadPCDFile(path, back), 0);
+    ASSERT_EQ(back.size(), cloud.points.size());
+    for (std::size_t i = 0; i < back.size(); ++i) {
+      const Eigen::Vector3f w = (cloud.points[i].cast<double>() + cloud.origin).cast<float>();
+      EXPECT_EQ(back[i].x, w.x());  // exact, ASCII included (round-trip precision)
+      EXPECT_EQ(back[i].y, w.y());
+      EXPECT_EQ(back[i].z, w.z());
+      EXPECT_EQ(back[i].r, cloud.colours[i].r);
+      EXPECT_EQ(back[i].g, cloud.colours[i].g);
+    }
+    EXPECT_NE(firstLines(path, 11).find("VIEWPOINT 0 0 0 1 0 0 0\n"), std::string::npos);
+  }
+}
+
+TEST(Exports, PlyAsciiAndBinaryAreReadBackByPcl) {
+  TempDir dir;
+  MapCloud cloud;
+  for (int i = 0; i < 100; ++i) {
+    cloud.points.emplace_back(float(i) / 7.0f, -float(i), 0.5f);
+    cloud.colours.push_back(RGB8{std::uint8_t(i), 1, 2});
+  }
+  for (auto enc : {io::PlyEncoding::ascii, io::PlyEncoding::binary_little_endian}) {
+    const std::string path = dir.str(enc == io::PlyEncoding::ascii ? "a.ply" : "b.ply");
+    io::writePly(cloud, path, enc);
+    pcl::PointCloud<pcl::PointXYZRGB> back;
+    pcl::PLYReader reader;
+    ASSERT_EQ(reader.read(path, back), 0);
+    ASSERT_EQ(back.size(), 100u);
+    EXPECT_EQ(back[50].x, 50.0f / 7.0f);
+    EXPECT_EQ(back[50].y, -50.0f);
+    EXPECT_EQ(back[50].r, 50);
+    EXPECT_EQ(back[50].b, 2);
+  }
+}
+
+TEST(Exports, PngPreviewsShowTheMap) {
+  TempDir dir;
+  VoxelMap map(opts(0.05));
+  map.insertScan(room());
+  const MapCloud occupied = occupiedVoxelCentres(map);
+  io::writeTopViewPng(occupied, 0.05, dir.str("top.png"));
+  const cv::Mat top = cv::imread(dir.str("top.png"));
+  ASSERT_FALSE(top.empty());
+  // The room is 6 m × 4 m at 5 cm, plus margins.
+  EXPECT_NEAR(top.cols, 120 + 1 + 80, 3);
+  EXPECT_NEAR(top.rows, 80 + 1 + 80, 3);
+  // The scale bar: black pixels in the bottom-left corner.
+  EXPECT_EQ(top.at<cv::Vec3b>(top.rows - 20, 22), cv::Vec3b(0, 0, 0));
+  io::writeSlicePng([&](const Eigen::Vector3d& p) { return map.stateAt(p); }, {-3.5, -2.5}, {3.5, 2.5}, 1.3, 0.05,
+                    dir.str("slice.png"));
+  const cv::Mat slice = cv::imread(dir.str("slice.png"));
+  ASSERT_FALSE(slice.empty());
+  // Centre of the room: free (white); outside the walls: unknown (grey); a wall: occupied.
+  EXPECT_EQ(slice.at<cv::Vec3b>(40 + 50, 40 + 70), cv::Vec3b(255, 255, 255));
+  EXPECT_EQ(slice.at<cv::Vec3b>(40 + 2, 40 + 2), cv::Vec3b(160, 160, 160));
+  int black = 0;  // wall voxels cut by the slice
+  for (int r = 40; r < slice.rows - 40; ++r)
+    for (int c = 40; c < slice.cols - 40; ++c) black += slice.at<cv::Vec3b>(r, c) == cv::Vec3b(0, 0, 0);
+  EXPECT_GT(black, 20);
+}
+
+TEST(Exports, VoxelMapConvertsToAnOctoMapTree) {
+  VoxelMap voxels(opts(0.1));
+  const Scan scan = room();
+  voxels.insertScan(scan);
+  voxels.insertScan(scan);
+  const OccupancyOctree tree = toOccupancyOctree(voxels);
+  std::size_t n = 0;
+  voxels.forEachKnownVoxel([&](const VoxelIndex& i, const Voxel& v) {
+    const Eigen::Vector3d c = voxels.centreOf(i);
+    const auto p = tree.occupancyAt(c);
+    ASSERT_TRUE(p.has_value());
+    EXPECT_NEAR(*p, probability(v.log_odds), 1e-6);
+    ++n;
+  });
+  EXPECT_EQ(n, voxels.knownVoxelCount());
+  EXPECT_EQ(occupiedVoxelCentres(tree).points.size(), occupiedVoxelCentres(voxels).points.size());
+}
+
+TEST(Exports, FailuresLeaveExistingFilesAndNameThePath) {
+  TempDir dir;
+  const std::string path = dir.str("keep.pcd");
+  std::ofstream(path) << "previous map";
+  MapCloud empty;
+  EXPECT_THROW(io::writePcd(empty, path), FileError);
+  std::ifstream in(path);
+  EXPECT_EQ(std::string((std::istreambuf_iterator<char>(in)), {}), "previous map");
+  MapCloud one;
+  one.points.emplace_back(1, 2, 3);
+  try {
+    io::writePly(one, dir.str("missing/dir/x.ply"));
+    FAIL();
+  } catch (const FileError& e) {
+    EXPECT_NE(std::string(e.what()).find("missing/dir/x.ply"), std::string::npos);
+  }
+  EXPECT_THROW(io::writePcd(one, dir.str("missing/dir/x.pcd")), FileError);
+}
