@@ -155,10 +155,14 @@ TEST(Exports, PngPreviewsShowTheMap) {
   // Centre of the room: free (white); outside the walls: unknown (grey); a wall: occupied.
   EXPECT_EQ(slice.at<cv::Vec3b>(40 + 50, 40 + 70), cv::Vec3b(255, 255, 255));
   EXPECT_EQ(slice.at<cv::Vec3b>(40 + 2, 40 + 2), cv::Vec3b(160, 160, 160));
-  int black = 0;  // wall voxels cut by the slice
-  for (int r = 40; r < slice.rows - 40; ++r)
-    for (int c = 40; c < slice.cols - 40; ++c) black += slice.at<cv::Vec3b>(r, c) == cv::Vec3b(0, 0, 0);
-  EXPECT_GT(black, 20);
+  // A slice through the floor voxels (floor at z = 0.03, voxels [0, 0.05)): mostly occupied.
+  io::writeSlicePng([&](const Eigen::Vector3d& p) { return map.stateAt(p); }, {-3.5, -2.5}, {3.5, 2.5}, 0.025, 0.05,
+                    dir.str("floor.png"));
+  const cv::Mat floor = cv::imread(dir.str("floor.png"));
+  int black = 0;
+  for (int r = 40; r < floor.rows - 40; ++r)
+    for (int c = 40; c < floor.cols - 40; ++c) black += floor.at<cv::Vec3b>(r, c) == cv::Vec3b(0, 0, 0);
+  EXPECT_GT(black, 200);
 }
 
 TEST(Exports, VoxelMapConvertsToAnOctoMapTree) {
