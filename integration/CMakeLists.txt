@@ -1,3 +1,3 @@
 rangemap_add_library(integration SOURCES
   src/ScanBuilder.cpp)
-target_link_libraries(rangemap_integration PUBLIC rangemap::maps rangemap::observation)
+target_link_libraries(rangemap_integration PUBLIC rangemap::maps rangemap::observation TBB::tbb)

@@ -4,6 +4,7 @@
 #include "OctoMapUpdate.h"
 
 #include <cmath>
+#include <stdexcept>
 #include <unordered_map>
 
 namespace rangemap {
@@ -11,6 +12,10 @@ namespace rangemap {
 ColourOctree::ColourOctree(const OccupancyOptions& options, const Eigen::Vector3d& map_origin)
     : options_(options), map_origin_(map_origin), tree_(options.resolution) {
   applyOccupancyOptions(options_, tree_);
+  if (options_.sensor_model != SensorModel::point_hit) {
+    throw std::invalid_argument(
+        "ColourOctree reproduces OctoMap's point-hit sensor model only; use VoxelMap for range_uncertainty");
+  }
 }
 
 bool ColourOctree::insertScan(const Scan& scan, InsertStats* stats) {

@@ -2,11 +2,17 @@
 
 #include "OctoMapUpdate.h"
 
+#include <stdexcept>
+
 namespace rangemap {
 
 OccupancyOctree::OccupancyOctree(const OccupancyOptions& options, const Eigen::Vector3d& map_origin)
     : options_(options), map_origin_(map_origin), tree_(options.resolution) {
   applyOccupancyOptions(options_, tree_);
+  if (options_.sensor_model != SensorModel::point_hit) {
+    throw std::invalid_argument(
+        "OccupancyOctree reproduces OctoMap's point-hit sensor model only; use VoxelMap for range_uncertainty");
+  }
 }
 
 bool OccupancyOctree::insertScan(const Scan& scan, InsertStats* stats) {

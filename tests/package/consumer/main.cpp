@@ -1,9 +1,14 @@
-// An outside project using the installed rangemap: projects a tiny depth image.
+// An outside project using the installed rangemap: projects a tiny depth image, inserts it into
+// an OctoMap octree through the integration, and writes the map as .bt.
+#include <rangemap/integration/InsertObservation.h>
+#include <rangemap/maps/OccupancyOctree.h>
+#include <rangemap/maps/io/OctreeFiles.h>
 #include <rangemap/observation/Observation3DRangeScan.h>
 
 #include <cstdio>
+#include <filesystem>
 
-int main() {
+int main(int argc, char** argv) {
   rangemap::Observation3DRangeScan obs;
   obs.hasRangeImage = true;
   obs.cameraParams.fx = obs.cameraParams.fy = 10;
@@ -11,6 +16,12 @@ int main() {
   obs.rangeImage_setSize(4, 4);
   obs.rangeImage.setConstant(2.0f);
   obs.project3DPointsFromDepthImage();
-  std::printf("consumer: %zu points\n", obs.points3D_x.size());
-  return obs.points3D_x.size() == 16 ? 0 : 1;
+
+  rangemap::OccupancyOctree map;
+  const rangemap::Pose3D robot(1, 2, 0, 0.5, 0, 0);
+  if (!obs.insertObservationInto(&map, &robot)) return 1;
+  const std::string out = (std::filesystem::path(argc > 1 ? argv[1] : ".") / "consumer.bt").string();
+  rangemap::io::writeBt(map, out);
+  std::printf("consumer: %zu points, %zu leaves, wrote %s\n", obs.points3D_x.size(), map.leafCount(), out.c_str());
+  return obs.points3D_x.size() == 16 && std::filesystem::file_size(out) > 0 ? 0 : 1;
 }

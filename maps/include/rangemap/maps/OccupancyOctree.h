@@ -30,6 +30,9 @@ namespace rangemap {
 /// Coordinates are in the map frame; `mapOrigin()` is where that frame sits in the world, in
 /// double precision, so UTM-sized world coordinates keep their centimetres.
 ///
+/// Only the point-hit sensor model: the constructor throws std::invalid_argument for
+/// range_uncertainty (VoxelMap implements it).
+///
 /// Thread-safety: const queries may run concurrently with each other, never with an insertion.
 class OccupancyOctree {
  public:

@@ -1,0 +1,95 @@
+#pragma once
+
+#include <rangemap/integration/InsertObservation.h>
+
+#include <tbb/parallel_pipeline.h>
+#include <tbb/task_arena.h>
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <span>
+#include <stdexcept>
+
+namespace rangemap {
+
+/// An observation with the robot pose it was taken at.
+struct PosedObservation {
+  std::shared_ptr<const Observation3DRangeScan> observation;
+  Pose3D robotPose;
+};
+
+struct BatchInsertOptions {
+  /// Threads for building scans (projection, transforms); 0: all hardware threads.
+  int threads = 0;
+  /// Observations in flight at once: bounds memory whatever the length of the input.
+  std::size_t in_flight = 8;
+  InsertObservationOptions insert;
+};
+
+/// Inserts a stream of observations: `next()` yields them in order (nothing at the end). Scans
+/// are built on many threads while earlier ones are inserted; insertion itself runs in input
+/// order, one scan at a time, so the map is the same for any thread count. `next` is called from
+/// one thread at a time. Returns the summed statistics.
+template <MetricMap Map>
+ObservationInsertStats insertObservations(Map& map, const std::function<std::optional<PosedObservation>()>& next,
+                                          const BatchInsertOptions& options = {}) {
+  struct Job {
+    PosedObservation input;
+    Scan scan;
+    ScanBuildStats built;
+  };
+  ObservationInsertStats total;
+  const ScanFields fields = scanFieldsOf(map);
+  const Eigen::Vector3d origin = map.mapOrigin();
+  tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency());
+  arena.execute([&] {
+    tbb::parallel_pipeline(
+        std::max<std::size_t>(1, options.in_flight),
+        tbb::make_filter<void, std::shared_ptr<Job>>(tbb::filter_mode::serial_in_order,
+                                                     [&](tbb::flow_control& fc) -> std::shared_ptr<Job> {
+                                                       auto item = next();
+                                                       if (!item) {
+                                                         fc.stop();
+                                                         return nullptr;
+                                                       }
+                                                       auto job = std::make_shared<Job>();
+                                                       job->input = std::move(*item);
+                                                       return job;
+                                                     }) &
+            tbb::make_filter<std::shared_ptr<Job>, std::shared_ptr<Job>>(
+                tbb::filter_mode::parallel,
+                [&](std::shared_ptr<Job> job) {
+                  job->built = buildScan(*job->input.observation, job->input.robotPose, origin, fields,
+                                         options.insert.noise, job->scan);
+                  return job;
+                }) &
+            tbb::make_filter<std::shared_ptr<Job>, void>(tbb::filter_mode::serial_in_order,
+                                                         [&](std::shared_ptr<Job> job) {
+                                                           InsertStats inserted;
+                                                           map.insertScan(job->scan, &inserted);
+                                                           total.scan += job->built;
+                                                           total.map += inserted;
+                                                         }));
+  });
+  return total;
+}
+
+/// The same over observations and robot poses held in memory (equal lengths).
+template <MetricMap Map>
+ObservationInsertStats insertObservations(Map& map, std::span<const std::shared_ptr<const Observation3DRangeScan>> observations,
+                                          std::span<const Pose3D> robotPoses, const BatchInsertOptions& options = {}) {
+  if (observations.size() != robotPoses.size()) {
+    throw std::invalid_argument("insertObservations: " + std::to_string(observations.size()) + " observations but " +
+                                std::to_string(robotPoses.size()) + " poses");
+  }
+  std::size_t i = 0;
+  return insertObservations(map, std::function<std::optional<PosedObservation>()>([&]() -> std::optional<PosedObservation> {
+                              if (i == observations.size()) return std::nullopt;
+                              const std::size_t k = i++;
+                              return PosedObservation{observations[k], robotPoses[k]};
+                            }),
+                            options);
+}
+
+}  // namespace rangemap
