@@ -19,3 +19,4 @@ target_link_libraries(rangemap_observation
   PRIVATE ZLIB::ZLIB rangemap::zstd Threads::Threads)
 # The vector kernels must round exactly like the scalar one: no multiply-add contraction.
 set_source_files_properties(src/ProjectionKernels.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+add_subdirectory(io)

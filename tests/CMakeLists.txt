@@ -18,10 +18,12 @@ function(rangemap_add_test name)
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE rangemap_test_support ${ARG_LIBS})
   rangemap_set_warnings(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 300)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120
+                       PROPERTIES TIMEOUT 300 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 endfunction()
 
 add_subdirectory(observation)
+add_subdirectory(observation_io)
 add_subdirectory(maps)
 add_subdirectory(integration)
 # The consumer links the installed (instrumented) libraries without the sanitizer runtime, so the

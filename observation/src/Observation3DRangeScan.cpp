@@ -41,6 +41,7 @@ void Observation3DRangeScan::resizePoints3DVectors(std::size_t nPoints) {
   points3D_idxs_x.resize(nPoints);
   points3D_idxs_y.resize(nPoints);
   if (pointsHaveColour()) points3D_rgb.resize(nPoints);
+  if (!points3D_intensity.empty()) points3D_intensity.resize(nPoints);
 }
 
 void Observation3DRangeScan::rangeImage_setSize(int HEIGHT, int WIDTH) {
@@ -120,6 +121,7 @@ void Observation3DRangeScan::load() const {
     self.points3D_idxs_x.assign(points3D_x.size(), 0);
     self.points3D_idxs_y.assign(points3D_x.size(), 0);
     self.points3D_rgb.clear();
+    self.points3D_intensity.clear();
     m_points3D_loaded = true;
   }
   if (m_rangeImage_external_stored && !m_rangeImage_loaded) {
@@ -134,6 +136,7 @@ void Observation3DRangeScan::unload() {
     for (auto* v : {&points3D_x, &points3D_y, &points3D_z}) std::vector<float>().swap(*v);
     for (auto* v : {&points3D_idxs_x, &points3D_idxs_y}) std::vector<std::uint16_t>().swap(*v);
     std::vector<RGB8>().swap(points3D_rgb);
+    std::vector<float>().swap(points3D_intensity);
     m_points3D_loaded = false;
   }
   if (m_rangeImage_external_stored) {
@@ -157,6 +160,7 @@ void Observation3DRangeScan::swap(Observation3DRangeScan& o) noexcept {
   points3D_idxs_x.swap(o.points3D_idxs_x);
   points3D_idxs_y.swap(o.points3D_idxs_y);
   points3D_rgb.swap(o.points3D_rgb);
+  points3D_intensity.swap(o.points3D_intensity);
   swap(hasRangeImage, o.hasRangeImage);
   rangeImage.swap(o.rangeImage);
   swap(range_is_depth, o.range_is_depth);

@@ -51,6 +51,7 @@ void Observation3DRangeScan::project3DPointsFromDepthImage(const ProjectionOptio
   load();
   checkProjectable(cameraParams, rangeImage.cols(), rangeImage.rows());
   points3D_rgb.clear();
+  points3D_intensity.clear();
   resizePoints3DVectors(static_cast<std::size_t>(rangeImage.size()));
   const PointArrays out{points3D_x.data(), points3D_y.data(), points3D_z.data(),
                         points3D_idxs_x.data(), points3D_idxs_y.data()};
@@ -103,6 +104,7 @@ void Observation3DRangeScan::computePointColours(bool only_points_with_colour) {
     points3D_idxs_x[m] = points3D_idxs_x[i];
     points3D_idxs_y[m] = points3D_idxs_y[i];
     points3D_rgb[m] = points3D_rgb[i];
+    if (!points3D_intensity.empty()) points3D_intensity[m] = points3D_intensity[i];
     ++m;
   }
   resizePoints3DVectors(m);

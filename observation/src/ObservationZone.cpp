@@ -85,6 +85,7 @@ void Observation3DRangeScan::getZoneAsObs(Observation3DRangeScan& obs, const uns
       zone.points3D_idxs_x.push_back(static_cast<std::uint16_t>(c - c1));
       zone.points3D_idxs_y.push_back(static_cast<std::uint16_t>(r - r1));
       if (colour) zone.points3D_rgb.push_back(points3D_rgb[i]);
+      if (points3D_intensity.size() == n) zone.points3D_intensity.push_back(points3D_intensity[i]);
     }
   }
   obs.swap(zone);

@@ -68,6 +68,8 @@ class Observation3DRangeScan {
   std::vector<std::uint16_t> points3D_idxs_x, points3D_idxs_y;
   /// Optional colour per point (empty, or one per point), filled by projection on request.
   std::vector<RGB8> points3D_rgb;
+  /// Optional intensity per point (empty, or one per point), e.g. LiDAR reflectance.
+  std::vector<float> points3D_intensity;
 
   // ---- range image -----------------------------------------------------------------------
   bool hasRangeImage = false;

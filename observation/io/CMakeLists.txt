@@ -1,0 +1,7 @@
+rangemap_add_library(observation_io SOURCES
+  src/KittiSequence.cpp
+  src/Trajectory.cpp
+  src/TumRgbdFolder.cpp)
+target_link_libraries(rangemap_observation_io
+  PUBLIC rangemap::observation
+  PRIVATE opencv_imgcodecs)

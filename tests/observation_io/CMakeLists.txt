@@ -1,0 +1,5 @@
+rangemap_add_test(test_observation_io
+  SOURCES
+    test_trajectory.cpp
+    test_tum_kitti.cpp
+  LIBS rangemap::observation_io)
