@@ -1,2 +1,3 @@
 find_package(CLI11 REQUIRED)
 add_subdirectory(project-depth)
+add_subdirectory(map-build)

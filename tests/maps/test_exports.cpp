@@ -143,9 +143,9 @@ TEST(Exports, PngPreviewsShowTheMap) {
   io::writeTopViewPng(occupied, 0.05, dir.str("top.png"));
   const cv::Mat top = cv::imread(dir.str("top.png"));
   ASSERT_FALSE(top.empty());
-  // The room is 6 m × 4 m at 5 cm, plus margins.
-  EXPECT_NEAR(top.cols, 120 + 1 + 80, 3);
-  EXPECT_NEAR(top.rows, 80 + 1 + 80, 3);
+  // The room is 6 m × 4 m at 5 cm: 121 × 81 voxels, drawn 6 pixels each (800 / 121), plus margins.
+  EXPECT_NEAR(top.cols, 6 * 121 + 80, 12);
+  EXPECT_NEAR(top.rows, 6 * 81 + 80, 12);
   // The scale bar: black pixels in the bottom-left corner.
   EXPECT_EQ(top.at<cv::Vec3b>(top.rows - 20, 22), cv::Vec3b(0, 0, 0));
   io::writeSlicePng([&](const Eigen::Vector3d& p) { return map.stateAt(p); }, {-3.5, -2.5}, {3.5, 2.5}, 1.3, 0.05,

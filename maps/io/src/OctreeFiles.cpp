@@ -21,6 +21,12 @@ void writeBt(const OccupancyOctree& map, const std::string& path) {
   writeStream(path, os);
 }
 
+void writeBt(const ColourOctree& map, const std::string& path) {
+  std::ostringstream os;
+  if (!map.octree().writeBinaryConst(os)) throw FileError(path, "OctoMap could not serialise the tree");
+  writeStream(path, os);
+}
+
 void writeOt(const OccupancyOctree& map, const std::string& path) {
   std::ostringstream os;
   if (!map.octree().write(os)) throw FileError(path, "OctoMap could not serialise the tree");

@@ -57,7 +57,9 @@ void writeTopViewPng(const MapCloud& occupied, double resolution, const std::str
   // Highest occupied voxel per column.
   cv::Mat top(int(h), int(w), CV_32FC1, cv::Scalar(-INFINITY));
   for (const auto& p : occupied.points) {
-    const int c = int((p.x() - lo.x()) / resolution), r = int(h) - 1 - int((p.y() - lo.y()) / resolution);
+    // Voxel centres are whole multiples of the resolution apart: round, never truncate.
+    const int c = int(std::lround((p.x() - lo.x()) / resolution));
+    const int r = int(h) - 1 - int(std::lround((p.y() - lo.y()) / resolution));
     float& z = top.at<float>(std::clamp(r, 0, top.rows - 1), std::clamp(c, 0, top.cols - 1));
     z = std::max(z, p.z());
   }
@@ -72,11 +74,16 @@ void writeTopViewPng(const MapCloud& occupied, double resolution, const std::str
   }
   cv::Mat coloured;
   cv::applyColorMap(grey, coloured, cv::COLORMAP_TURBO);
-  cv::Mat canvas(top.rows + 2 * margin, top.cols + 2 * margin, CV_8UC3, cv::Scalar(255, 255, 255));
-  coloured.copyTo(canvas(cv::Rect(margin, margin, top.cols, top.rows)), mask);
-  drawScaleBar(canvas, resolution, margin / 2);
+  // Small maps are drawn with several pixels per voxel so that the preview is readable.
+  const int scale = std::clamp(800 / std::max(top.cols, top.rows), 1, 16);
+  cv::resize(coloured, coloured, cv::Size(), scale, scale, cv::INTER_NEAREST);
+  cv::resize(mask, mask, cv::Size(), scale, scale, cv::INTER_NEAREST);
+  const int width = std::max(coloured.cols + 2 * margin, 420);
+  cv::Mat canvas(coloured.rows + 2 * margin, width, CV_8UC3, cv::Scalar(255, 255, 255));
+  coloured.copyTo(canvas(cv::Rect(margin, margin, coloured.cols, coloured.rows)), mask);
+  drawScaleBar(canvas, resolution / scale, margin / 2);
   char legend[96];
-  std::snprintf(legend, sizeof legend, "height %.2f m (blue) .. %.2f m (red)", double(lo.z() + occupied.origin.z()),
+  std::snprintf(legend, sizeof legend, "top view, height %.2f m (blue) to %.2f m (red)", double(lo.z() + occupied.origin.z()),
                 double(hi.z() + occupied.origin.z()));
   cv::putText(canvas, legend, cv::Point(margin / 2, margin / 2), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1,
               cv::LINE_AA);

@@ -10,6 +10,8 @@ namespace rangemap::io {
 /// OctoMap's binary .bt: the maximum-likelihood tree (free/occupied bits per node), as octovis
 /// and OctoMap's tools read it. The tree itself is not changed. Atomic; throws FileError.
 void writeBt(const OccupancyOctree& map, const std::string& path);
+/// .bt of a colour tree: occupancy only (.bt cannot hold colour).
+void writeBt(const ColourOctree& map, const std::string& path);
 /// OctoMap's full .ot: log-odds per node and the tree class ("OcTree"). Atomic.
 void writeOt(const OccupancyOctree& map, const std::string& path);
 /// .ot of a colour tree ("ColorOcTree"): log-odds and colours. Atomic.

@@ -1,0 +1,15 @@
+find_package(nlohmann_json REQUIRED)
+add_executable(map-build
+  Cli.cpp
+  Config.cpp
+  Input.cpp
+  MapSet.cpp
+  Progress.cpp
+  RawlogSource.cpp
+  Run.cpp
+  main.cpp)
+target_link_libraries(map-build PRIVATE
+  rangemap::integration rangemap::maps_io rangemap::observation_io CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_compile_definitions(map-build PRIVATE RANGEMAP_VERSION="${PROJECT_VERSION}")
+rangemap_set_warnings(map-build)
+install(TARGETS map-build RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,155 @@
+#include "Cli.h"
+
+#include <CLI/CLI.hpp>
+
+#include <fstream>
+#include <iostream>
+
+#ifndef RANGEMAP_VERSION
+#define RANGEMAP_VERSION "unknown"
+#endif
+
+namespace rangemap::app {
+namespace {
+
+constexpr const char* kExamples = R"(Examples:
+  # TUM RGB-D folder (its groundtruth.txt gives the poses) to an OctoMap, a cloud and a preview
+  map-build data/tum_rgbd_fr1_rpy_10 -o map.bt -o map.pcd -o map.png
+
+  # the same, bit-identical to OctoMap's own insertPointCloud, 2 cm voxels, 2 threads
+  map-build data/tum_rgbd_fr1_rpy_10 --octomap-exact --resolution 0.02 --threads 2 -o map.ot
+
+  # a KITTI sequence with its poses, every second scan, LiDAR range cut at 50 m
+  map-build kitti/sequences/00 --poses kitti/poses/00.txt --every 2 --max-range 50 -o map.pcd
+
+  # an MRPT rawlog plus a TUM-format trajectory, settings from a file, statistics as JSON
+  map-build run.rawlog --poses run_poses.txt --config build.json --stats stats.json -o map.bt
+
+  # what an input holds
+  map-build --info run.rawlog --json
+
+Config files are JSON objects whose keys are long option names, e.g.
+  {"resolution": 0.1, "max-range": 4.0, "map": "points"}
+--set key=value sets one of them; the command line overrides both.
+Exit codes: 0 success, 1 runtime error, 2 usage error.)";
+
+/// "key": value pairs of a JSON object turned into "--key value ..." arguments.
+std::vector<std::string> jsonToArgs(const nlohmann::json& j, const std::string& source) {
+  if (!j.is_object()) throw CLI::ValidationError("--config", source + ": expected a JSON object");
+  std::vector<std::string> args;
+  for (const auto& [key, value] : j.items()) {
+    if (value.is_boolean()) {
+      args.push_back("--" + key + "=" + (value.get<bool>() ? "true" : "false"));
+    } else if (value.is_array()) {
+      args.push_back("--" + key);
+      for (const auto& v : value) args.push_back(v.is_string() ? v.get<std::string>() : v.dump());
+    } else {
+      args.push_back("--" + key);
+      args.push_back(value.is_string() ? value.get<std::string>() : value.dump());
+    }
+  }
+  return args;
+}
+
+/// Finds --config FILE and --set k=v in argv and turns them into leading arguments, so that the
+/// rest of the command line overrides them.
+std::vector<std::string> presetArgs(int argc, char** argv) {
+  std::vector<std::string> args;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const bool is_config = a == "--config" || a.rfind("--config=", 0) == 0;
+    const bool is_set = a == "--set" || a.rfind("--set=", 0) == 0;
+    if (!is_config && !is_set) continue;
+    std::string value = a.find('=') != std::string::npos ? a.substr(a.find('=') + 1) : (i + 1 < argc ? argv[++i] : "");
+    if (is_config) {
+      std::ifstream in(value);
+      if (!in) throw CLI::ValidationError("--config", value + ": cannot open");
+      nlohmann::json j;
+      try {
+        in >> j;
+      } catch (const nlohmann::json::exception& e) {
+        throw CLI::ValidationError("--config", value + ": " + e.what());
+      }
+      const auto more = jsonToArgs(j, value);
+      args.insert(args.end(), more.begin(), more.end());
+    } else {
+      const auto eq = value.find('=');
+      if (eq == std::string::npos || eq == 0) throw CLI::ValidationError("--set", "expected key=value, got '" + value + "'");
+      args.push_back("--" + value.substr(0, eq));
+      args.push_back(value.substr(eq + 1));
+    }
+  }
+  return args;
+}
+
+}  // namespace
+
+std::optional<MapBuildConfig> parseCommandLine(int argc, char** argv, int& exit_code) {
+  MapBuildConfig c;
+  CLI::App app{"map-build: builds metric maps (OctoMap .bt/.ot, .pcd, .ply, .png) from range and depth logs\n"
+               "(MRPT .rawlog, TUM RGB-D folders, KITTI odometry sequences) and their poses."};
+  app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+  app.footer(kExamples);
+  app.set_version_flag("--version", std::string("map-build (rangemap) ") + RANGEMAP_VERSION);
+  app.add_option("input", c.input, "rawlog file, TUM RGB-D folder or KITTI sequence folder")->required();
+  app.add_option("--format", c.format, "input type (default: detected from the content)")
+      ->check(CLI::IsMember({"auto", "rawlog", "tum", "kitti"}));
+  app.add_option("--poses", c.poses, "trajectory file (TUM: t tx ty tz qx qy qz qw; KITTI: 12 numbers)");
+  app.add_option("-o,--output", c.outputs, "output map; the extension picks the format: .bt .ot .pcd .ply .png")
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  app.add_flag("--info", c.info, "describe the input instead of building maps");
+  app.add_flag("--json", c.json, "with --info: print JSON");
+  app.add_option("--resolution", c.resolution, "voxel edge in metres")->check(CLI::Range(1e-4, 100.0));
+  app.add_option("--max-range", c.max_range, "cut rays longer than this (metres; < 0: no limit)");
+  app.add_option("--threads", c.threads, "worker threads (0: all)")->check(CLI::Range(0, 1024));
+  app.add_option("--map", c.map, "map behind .pcd/.ply/.png")->check(CLI::IsMember({"voxel", "octree", "points"}));
+  app.add_flag("--octomap-exact", c.octomap_exact, "build .bt/.ot exactly as OctoMap's insertPointCloud would");
+  app.add_flag("--colour,--color", c.colour, "keep colour: colour octree in .ot, RGB in .pcd/.ply");
+  app.add_option("--discretize", c.discretize, "voxel map: one ray per distinct end voxel (true/false)");
+  app.add_option("--sensor-model", c.sensor_model, "point: OctoMap's point hits; range: range-uncertainty model")
+      ->check(CLI::IsMember({"point", "range"}));
+  app.add_option("--prob-hit", c.prob_hit, "occupied update probability")->check(CLI::Range(0.5, 1.0));
+  app.add_option("--prob-miss", c.prob_miss, "free update probability")->check(CLI::Range(0.0, 0.5));
+  app.add_option("--clamp-min", c.clamp_min, "lower clamping probability")->check(CLI::Range(0.0, 0.5));
+  app.add_option("--clamp-max", c.clamp_max, "upper clamping probability")->check(CLI::Range(0.5, 1.0));
+  app.add_option("--sigma-a", c.sigma_a, "range model: σ(z) = a + b·z² (metres)")->check(CLI::NonNegativeNumber);
+  app.add_option("--sigma-b", c.sigma_b, "range model: σ(z) = a + b·z² (1/metres)")->check(CLI::NonNegativeNumber);
+  app.add_option("--sigma-extent", c.sigma_extent, "range model: half-width of the hit band in σ")->check(CLI::PositiveNumber);
+  app.add_option("--intrinsics", c.intrinsics, "depth camera fx fy cx cy (pixels)")->expected(4);
+  app.add_option("--depth-factor", c.depth_factor, "TUM: depth image units per metre")->check(CLI::PositiveNumber);
+  app.add_option("--max-gap", c.max_gap, "longest gap between poses to interpolate across (seconds)")->check(CLI::PositiveNumber);
+  app.add_option("--first", c.first, "first frame to use (0-based)");
+  app.add_option("--count", c.count, "number of frames to use (0: all)");
+  app.add_option("--every", c.every, "use every N-th frame")->check(CLI::PositiveNumber);
+  app.add_option("--bbox", c.bbox, "keep end points inside xmin ymin zmin xmax ymax zmax (world, metres)")->expected(6);
+  app.add_option("--pcd-encoding", c.pcd_encoding, "ascii | binary | binary_compressed")
+      ->check(CLI::IsMember({"ascii", "binary", "binary_compressed"}));
+  app.add_option("--ply-encoding", c.ply_encoding, "ascii | binary")->check(CLI::IsMember({"ascii", "binary"}));
+  app.add_option("--stats", c.stats, "write the run's statistics and effective configuration as JSON");
+  app.add_flag("-q,--quiet", c.quiet, "no progress and no summary");
+  std::string config_file;
+  std::vector<std::string> sets;
+  app.add_option("--config", config_file, "JSON file of options (keys are long option names)");
+  app.add_option("--set", sets, "set one option as key=value")->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  try {
+    std::vector<std::string> args = presetArgs(argc, argv);
+    for (int i = 1; i < argc; ++i) args.push_back(argv[i]);
+    std::reverse(args.begin(), args.end());  // CLI11 takes a vector in reverse order
+    app.parse(args);
+    if (c.outputs.empty() && !c.info) throw CLI::RequiredError("-o (an output) or --info");
+    for (const auto& out : c.outputs) {
+      const auto dot = out.rfind('.');
+      const std::string ext = dot == std::string::npos ? "" : out.substr(dot);
+      if (ext != ".bt" && ext != ".ot" && ext != ".pcd" && ext != ".ply" && ext != ".png") {
+        throw CLI::ValidationError("-o", "'" + out + "': unknown extension (use .bt .ot .pcd .ply .png)");
+      }
+    }
+    if (!(c.clamp_min < c.clamp_max)) throw CLI::ValidationError("--clamp-min", "must be below --clamp-max");
+  } catch (const CLI::ParseError& e) {
+    exit_code = app.exit(e) == 0 ? 0 : 2;
+    return std::nullopt;
+  }
+  return c;
+}
+
+}  // namespace rangemap::app

@@ -1,0 +1,36 @@
+#include "Config.h"
+
+namespace rangemap::app {
+
+nlohmann::json MapBuildConfig::toJson() const {
+  return {{"input", input},
+          {"format", format},
+          {"poses", poses},
+          {"outputs", outputs},
+          {"resolution", resolution},
+          {"max-range", max_range},
+          {"threads", threads},
+          {"map", map},
+          {"octomap-exact", octomap_exact},
+          {"colour", colour},
+          {"discretize", discretize},
+          {"sensor-model", sensor_model},
+          {"prob-hit", prob_hit},
+          {"prob-miss", prob_miss},
+          {"clamp-min", clamp_min},
+          {"clamp-max", clamp_max},
+          {"sigma-a", sigma_a},
+          {"sigma-b", sigma_b},
+          {"sigma-extent", sigma_extent},
+          {"intrinsics", intrinsics},
+          {"depth-factor", depth_factor},
+          {"max-gap", max_gap},
+          {"first", first},
+          {"count", count},
+          {"every", every},
+          {"bbox", bbox},
+          {"pcd-encoding", pcd_encoding},
+          {"ply-encoding", ply_encoding}};
+}
+
+}  // namespace rangemap::app

@@ -1,0 +1,47 @@
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace rangemap::app {
+
+/// Everything map-build was asked to do, after the config file, --set and the command line.
+struct MapBuildConfig {
+  std::string input;
+  std::string format = "auto";  ///< auto | rawlog | tum | kitti
+  std::string poses;
+  std::vector<std::string> outputs;
+  bool info = false;
+  bool json = false;
+
+  double resolution = 0.05;
+  double max_range = -1.0;
+  int threads = 0;
+  std::string map = "voxel";  ///< the map behind .pcd/.ply/.png: voxel | octree | points
+  bool octomap_exact = false; ///< .bt/.ot from OctoMap-identical insertion
+  bool colour = false;        ///< colour octree for .ot, colours in .pcd/.ply
+  bool discretize = true;     ///< VoxelMap: one ray per distinct end voxel
+
+  std::string sensor_model = "point";  ///< point | range
+  double prob_hit = 0.7, prob_miss = 0.4, clamp_min = 0.1192, clamp_max = 0.971;
+  double sigma_a = 0.0, sigma_b = 0.0;  ///< σ(z) = a + b·z²; both 0: the observation's stdError
+  double sigma_extent = 2.0;
+
+  std::vector<double> intrinsics;  ///< fx fy cx cy
+  double depth_factor = 5000.0;
+  double max_gap = 0.1;
+  std::size_t first = 0, count = 0, every = 1;
+  std::vector<double> bbox;  ///< xmin ymin zmin xmax ymax zmax
+  std::string pcd_encoding = "binary";  ///< ascii | binary | binary_compressed
+  std::string ply_encoding = "binary";  ///< ascii | binary
+  std::string stats;
+  bool quiet = false;
+
+  nlohmann::json toJson() const;
+};
+
+}  // namespace rangemap::app

@@ -1,0 +1,45 @@
+#pragma once
+
+#include "Config.h"
+
+#include <rangemap/observation/Observation3DRangeScan.h>
+#include <rangemap/observation/io/Trajectory.h>
+
+#include <nlohmann/json.hpp>
+
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+
+namespace rangemap::app {
+
+/// One frame of the input: its position in the input, its time and the observation.
+struct Frame {
+  std::size_t index;
+  double time;  ///< seconds (Unix time for TUM and rawlogs, sequence time for KITTI)
+  std::shared_ptr<Observation3DRangeScan> observation;
+};
+
+/// A log of observations, read one frame at a time (memory stays bounded).
+class FrameSource {
+ public:
+  virtual ~FrameSource() = default;
+  /// The next frame, or nothing at the end. Throws FileError on bad data.
+  virtual std::optional<Frame> next() = 0;
+  /// Poses that come with the input (TUM groundtruth.txt, KITTI poses/NN.txt), if any.
+  virtual std::optional<io::Trajectory> ownPoses() const = 0;
+  /// Reads poses from a user's file, in the convention of this input (e.g. KITTI cam0 poses
+  /// become LiDAR poses).
+  virtual io::Trajectory loadPoses(const std::string& path) const { return io::Trajectory::load(path); }
+  /// What the input holds (for --info); may read the whole input.
+  virtual nlohmann::json describe() = 0;
+  /// Frames skipped by the reader itself, by reason (e.g. classes a rawlog reader steps over).
+  virtual std::map<std::string, std::size_t> skipped() const { return {}; }
+  virtual std::string kind() const = 0;
+};
+
+/// Opens the input as configured (--format, or detected from the content). Throws FileError.
+std::unique_ptr<FrameSource> openInput(const MapBuildConfig& config);
+
+}  // namespace rangemap::app

@@ -1,0 +1,192 @@
+#include "MapSet.h"
+
+#include <rangemap/maps/VoxelCloud.h>
+#include <rangemap/maps/io/OctreeFiles.h>
+#include <rangemap/maps/io/PcdFile.h>
+#include <rangemap/maps/io/PlyFile.h>
+#include <rangemap/maps/io/PreviewPng.h>
+
+#include <stdexcept>
+
+namespace rangemap::app {
+namespace {
+
+std::string extensionOf(const std::string& path) {
+  const auto dot = path.rfind('.');
+  return dot == std::string::npos ? "" : path.substr(dot);
+}
+
+OccupancyOptions occupancyOptions(const MapBuildConfig& c) {
+  OccupancyOptions o;
+  o.resolution = c.resolution;
+  o.max_range = c.max_range;
+  o.prob_hit = c.prob_hit;
+  o.prob_miss = c.prob_miss;
+  o.clamp_min = c.clamp_min;
+  o.clamp_max = c.clamp_max;
+  o.sensor_model = c.sensor_model == "range" ? SensorModel::range_uncertainty : SensorModel::point_hit;
+  o.sigma_extent = c.sigma_extent;
+  o.validate();
+  return o;
+}
+
+nlohmann::json statsJson(const InsertStats& s) {
+  return {{"points", s.points},
+          {"out_of_bounds", s.out_of_bounds},
+          {"clipped_at_max_range", s.clipped},
+          {"free_updates", s.free_updates},
+          {"occupied_updates", s.occupied_updates}};
+}
+
+}  // namespace
+
+MapSet::MapSet(const MapBuildConfig& config) : config_(config) {
+  bool want_octree = false, want_cloud = false;
+  for (const auto& out : config.outputs) {
+    const std::string ext = extensionOf(out);
+    want_octree |= ext == ".bt" || ext == ".ot";
+    want_cloud |= ext == ".pcd" || ext == ".ply" || ext == ".png";
+  }
+  const OccupancyOptions options = occupancyOptions(config);
+  const bool range_model = options.sensor_model == SensorModel::range_uncertainty;
+  const bool exact_octree = want_octree && (config.octomap_exact || config.colour);
+  if (range_model && (exact_octree || (want_cloud && config.map == "octree"))) {
+    throw std::invalid_argument("--sensor-model range needs the voxel map: OctoMap's trees (--octomap-exact, --colour "
+                                "octree, --map octree) use the point-hit model");
+  }
+  if (exact_octree && config.colour) {
+    colour_octree_ = std::make_unique<ColourOctree>(options);
+    colour_octree_->setThreads(config.threads);
+  } else if (exact_octree || (want_cloud && config.map == "octree")) {
+    octree_ = std::make_unique<OccupancyOctree>(options);
+    octree_->setThreads(config.threads);
+  }
+  if ((want_octree && !exact_octree) || (want_cloud && config.map == "voxel")) {
+    voxels_ = std::make_unique<VoxelMap>(options);
+    voxels_->setThreads(config.threads);
+    voxels_->setColour(config.colour);
+    voxels_->setDiscretize(config.discretize);
+  }
+  if (want_cloud && config.map == "points") {
+    PointCloudMapOptions po;
+    po.colour = config.colour;
+    points_ = std::make_unique<PointCloudMap>(po);
+  }
+  fields_.colours = config.colour;
+  fields_.sigmas = range_model;
+}
+
+const Scan& MapSet::cropped(const Scan& scan) {
+  if (config_.bbox.size() != 6) return scan;
+  const Eigen::Vector3f lo(float(config_.bbox[0]), float(config_.bbox[1]), float(config_.bbox[2]));
+  const Eigen::Vector3f hi(float(config_.bbox[3]), float(config_.bbox[4]), float(config_.bbox[5]));
+  crop_.clear();
+  crop_.origin = scan.origin;
+  for (std::size_t i = 0; i < scan.size(); ++i) {
+    const Eigen::Vector3f& p = scan.points[i];
+    if ((p.array() < lo.array()).any() || (p.array() > hi.array()).any()) {
+      ++outside_box_;
+      continue;
+    }
+    crop_.points.push_back(p);
+    if (scan.hasColours()) crop_.colours.push_back(scan.colours[i]);
+    if (scan.hasSigmas()) crop_.sigmas.push_back(scan.sigmas[i]);
+  }
+  return crop_;
+}
+
+bool MapSet::insertScan(const Scan& input, InsertStats* stats) {
+  const Scan& scan = cropped(input);
+  bool changed = false;
+  auto insert = [&](auto& map, InsertStats& own) {
+    if (!map) return;
+    InsertStats s;
+    changed |= map->insertScan(scan, &s);
+    own += s;
+    if (stats) *stats += s;
+  };
+  insert(voxels_, voxel_stats_);
+  insert(octree_, octree_stats_);
+  insert(colour_octree_, colour_stats_);
+  insert(points_, point_stats_);
+  return changed;
+}
+
+void MapSet::writeOutputs(const std::function<std::string(const std::string&)>& temporary) const {
+  std::optional<OccupancyOctree> converted;  // the voxel map as an OctoMap tree, made once
+  auto octree = [&]() -> const OccupancyOctree& {
+    if (octree_) return *octree_;
+    if (!converted) converted.emplace(toOccupancyOctree(*voxels_));
+    return *converted;
+  };
+  auto cloud = [&]() -> MapCloud {
+    if (config_.map == "points") {
+      PointCloudMap copy = *points_;
+      copy.voxelDownsample(config_.resolution);
+      return asMapCloud(copy);
+    }
+    if (config_.map == "octree") return colour_octree_ ? occupiedVoxelCentres(*colour_octree_) : occupiedVoxelCentres(octree());
+    return occupiedVoxelCentres(*voxels_);
+  };
+  std::optional<MapCloud> cached_cloud;
+  auto the_cloud = [&]() -> const MapCloud& {
+    if (!cached_cloud) cached_cloud = cloud();
+    return *cached_cloud;
+  };
+  for (const auto& out : config_.outputs) {
+    const std::string ext = extensionOf(out), tmp = temporary(out);
+    if (ext == ".bt") {
+      if (colour_octree_) {
+        io::writeBt(*colour_octree_, tmp);
+      } else {
+        io::writeBt(octree(), tmp);
+      }
+    } else if (ext == ".ot") {
+      if (colour_octree_) {
+        io::writeOt(*colour_octree_, tmp);
+      } else {
+        io::writeOt(octree(), tmp);
+      }
+    } else if (ext == ".pcd") {
+      const auto enc = config_.pcd_encoding == "ascii"    ? io::PcdEncoding::ascii
+                       : config_.pcd_encoding == "binary" ? io::PcdEncoding::binary
+                                                          : io::PcdEncoding::binary_compressed;
+      io::writePcd(the_cloud(), tmp, enc);
+    } else if (ext == ".ply") {
+      io::writePly(the_cloud(), tmp, config_.ply_encoding == "ascii" ? io::PlyEncoding::ascii : io::PlyEncoding::binary_little_endian);
+    } else if (ext == ".png") {
+      io::writeTopViewPng(the_cloud(), config_.resolution, tmp);
+    }
+  }
+}
+
+nlohmann::json MapSet::summary() const {
+  nlohmann::json j = nlohmann::json::object();
+  if (voxels_) {
+    j["voxel_map"] = {{"known_voxels", voxels_->knownVoxelCount()},
+                      {"blocks", voxels_->blockCount()},
+                      {"memory_bytes", voxels_->memoryUsage()},
+                      {"updates", statsJson(voxel_stats_)}};
+  }
+  if (octree_) {
+    j["octree"] = {{"leaves", octree_->leafCount()},
+                   {"nodes", octree_->octree().size()},
+                   {"memory_bytes", octree_->memoryUsage()},
+                   {"octomap_exact", true},
+                   {"updates", statsJson(octree_stats_)}};
+  }
+  if (colour_octree_) {
+    j["colour_octree"] = {{"leaves", colour_octree_->octree().getNumLeafNodes()},
+                          {"nodes", colour_octree_->octree().size()},
+                          {"memory_bytes", colour_octree_->octree().memoryUsage()},
+                          {"updates", statsJson(colour_stats_)}};
+  }
+  if (points_) {
+    j["point_cloud"] = {{"points", points_->size()},
+                        {"memory_bytes", points_->size() * (sizeof(Eigen::Vector3f) + (config_.colour ? 3 : 0))},
+                        {"updates", statsJson(point_stats_)}};
+  }
+  return j;
+}
+
+}  // namespace rangemap::app

@@ -1,0 +1,50 @@
+#pragma once
+
+#include "Config.h"
+
+#include <rangemap/integration/MetricMap.h>
+#include <rangemap/maps/ColourOctree.h>
+#include <rangemap/maps/OccupancyOctree.h>
+#include <rangemap/maps/PointCloudMap.h>
+#include <rangemap/maps/VoxelMap.h>
+
+#include <nlohmann/json.hpp>
+
+#include <memory>
+#include <optional>
+
+namespace rangemap::app {
+
+/// The maps the requested outputs need (and only those), fed together as one MetricMap.
+class MapSet {
+ public:
+  /// Throws std::invalid_argument for option combinations that cannot work (a usage error).
+  explicit MapSet(const MapBuildConfig& config);
+
+  bool insertScan(const Scan& scan, InsertStats* stats);
+  ScanFields scanFields() const { return fields_; }
+  Eigen::Vector3d mapOrigin() const { return Eigen::Vector3d::Zero(); }
+
+  /// Writes every output to `temporary(output)`; the caller renames them into place.
+  void writeOutputs(const std::function<std::string(const std::string&)>& temporary) const;
+
+  /// Per-map statistics: updates, leaves or voxels, memory.
+  nlohmann::json summary() const;
+  /// End points dropped because they fell outside --bbox.
+  std::size_t outsideBox() const { return outside_box_; }
+
+ private:
+  const Scan& cropped(const Scan& scan);
+
+  MapBuildConfig config_;
+  ScanFields fields_;
+  std::unique_ptr<VoxelMap> voxels_;
+  std::unique_ptr<OccupancyOctree> octree_;
+  std::unique_ptr<ColourOctree> colour_octree_;
+  std::unique_ptr<PointCloudMap> points_;
+  InsertStats voxel_stats_, octree_stats_, colour_stats_, point_stats_;
+  Scan crop_;
+  std::size_t outside_box_ = 0;
+};
+
+}  // namespace rangemap::app
