@@ -26,6 +26,9 @@ add_subdirectory(observation)
 add_subdirectory(observation_io)
 add_subdirectory(maps)
 add_subdirectory(integration)
+if(RANGEMAP_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
 # The consumer links the installed (instrumented) libraries without the sanitizer runtime, so the
 # package check runs in the plain build only.
 if(NOT RANGEMAP_SANITIZE)

@@ -1,0 +1,264 @@
+// End-to-end tests: they run the built map-build binary on real data and check its outputs with
+// the libraries that own the formats (OctoMap, PCL) and with TUM's own projection formula.
+#include <TestData.h>
+#include <rangemap/integration/ScanBuilder.h>
+#include <rangemap/observation/io/KittiSequence.h>
+#include <rangemap/observation/io/TumRgbdFolder.h>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <octomap/AbstractOcTree.h>
+#include <octomap/OcTree.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/point_types.h>
+
+#include <csignal>
+#include <fstream>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <unordered_map>
+#include <unordered_set>
+
+using namespace rangemap;
+using rangemap::test::TempDir;
+using ::testing::HasSubstr;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int code;
+  std::string err;
+};
+
+/// Runs map-build with the arguments; returns its exit code and standard error.
+Result mapBuild(const std::vector<std::string>& args) {
+  std::string cmd = std::string("'") + MAP_BUILD + "'";
+  for (const auto& a : args) cmd += " '" + a + "'";
+  cmd += " 2>&1 >/dev/null";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+  const int status = ::pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), out};
+}
+
+std::string shippedTum() { return test::projectData("tum_rgbd_fr1_rpy_10").string(); }
+
+std::string readAll(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), {});
+}
+
+/// A hash grid for nearest-neighbour distances between clouds.
+class Grid {
+ public:
+  Grid(const std::vector<Eigen::Vector3d>& pts, double cell) : pts_(pts), cell_(cell) {
+    for (std::size_t i = 0; i < pts.size(); ++i) map_.emplace(key(pts[i], 0, 0, 0), i);
+  }
+  double nearest(const Eigen::Vector3d& p) const {
+    double best = 1e9;
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          const auto [lo, hi] = map_.equal_range(key(p, dx, dy, dz));
+          for (auto it = lo; it != hi; ++it) best = std::min(best, (pts_[it->second] - p).norm());
+        }
+    return best;
+  }
+
+ private:
+  std::int64_t key(const Eigen::Vector3d& p, int dx, int dy, int dz) const {
+    const auto c = (p / cell_).array().floor().cast<std::int64_t>();
+    return ((c.x() + dx) * 73856093) ^ ((c.y() + dy) * 19349663) ^ ((c.z() + dz) * 83492791);
+  }
+  std::vector<Eigen::Vector3d> pts_;
+  double cell_;
+  std::unordered_multimap<std::int64_t, std::size_t> map_;
+};
+
+std::vector<Eigen::Vector3d> loadPcd(const std::string& path) {
+  pcl::PointCloud<pcl::PointXYZ> pc;
+  EXPECT_EQ(pcl::io::loadPCDFile(path, pc), 0) << path;
+  std::vector<Eigen::Vector3d> out;
+  for (const auto& p : pc) out.emplace_back(p.x, p.y, p.z);
+  return out;
+}
+
+/// The map's cloud and TUM's own cloud (p_world = T_world_cam · K⁻¹·[u v 1]ᵀ·d, every pixel of
+/// every frame) coincide within one voxel: every map point has a TUM point in its voxel or a
+/// neighbouring one. The other way round, occupancy can clear a voxel that one frame hit and
+/// others saw through, so at least `min_covered` of TUM's sampled points have a map point near.
+void expectTumFormulaCloud(const std::string& folder_path, const std::vector<Eigen::Vector3d>& map_points, double res,
+                           double min_covered) {
+  const io::TumRgbdFolder folder(folder_path);
+  const io::Trajectory gt = *folder.groundTruth();
+  const TCamera& K = folder.camera();
+  auto voxel = [&](const Eigen::Vector3d& p) { return (p / res).array().floor().cast<std::int64_t>().eval(); };
+  auto pack = [](const Eigen::Array<std::int64_t, 3, 1>& v) { return (v.x() * 73856093) ^ (v.y() * 19349663) ^ (v.z() * 83492791); };
+  std::unordered_set<std::int64_t> tum_voxels;
+  std::vector<Eigen::Vector3d> tum_sample;
+  for (std::size_t f = 0; f < folder.size(); ++f) {
+    const auto obs = folder.load(f);
+    const auto T = gt.at(folder.timestamp(f), 0.1);
+    ASSERT_TRUE(T.has_value());
+    for (int r = 0; r < 480; ++r) {
+      for (int c = 0; c < 640; ++c) {
+        const double d = obs->rangeImage(r, c);
+        if (!(d > 0)) continue;
+        const Eigen::Vector3d p = T->composePoint({(c - K.cx) * d / K.fx, (r - K.cy) * d / K.fy, d});
+        tum_voxels.insert(pack(voxel(p)));
+        if (r % 37 == 5 && c % 41 == 5 && f % 3 == 0) tum_sample.push_back(p);
+      }
+    }
+  }
+  std::size_t near_tum = 0;
+  for (const auto& m : map_points) {
+    bool found = false;
+    for (int dx = -1; dx <= 1 && !found; ++dx)
+      for (int dy = -1; dy <= 1 && !found; ++dy)
+        for (int dz = -1; dz <= 1 && !found; ++dz) found = tum_voxels.count(pack(voxel(m) + Eigen::Array<std::int64_t, 3, 1>(dx, dy, dz)));
+    near_tum += found;
+  }
+  ASSERT_GT(map_points.size(), 1000u);
+  EXPECT_EQ(near_tum, map_points.size());
+  const Grid grid(map_points, res);
+  std::size_t covered = 0;
+  for (const auto& p : tum_sample) covered += grid.nearest(p) <= res * std::sqrt(3.0) / 2 + 1e-6;
+  EXPECT_GE(double(covered), min_covered * double(tum_sample.size())) << covered << " of " << tum_sample.size();
+}
+
+}  // namespace
+
+TEST(MapBuild, TumSampleToBtOtPcdPngReadBackByTheirOwners) {
+  TempDir dir;
+  const auto r = mapBuild({shippedTum(), "-o", dir.str("m.bt"), "-o", dir.str("m.ot"), "-o", dir.str("m.pcd"), "-o",
+                           dir.str("m.png"), "--stats", dir.str("stats.json")});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("10 frames used of 10 read"));
+  octomap::OcTree bt(0.05);
+  ASSERT_TRUE(bt.readBinary(dir.str("m.bt")));
+  EXPECT_GT(bt.getNumLeafNodes(), 1000u);
+  std::unique_ptr<octomap::AbstractOcTree> ot(octomap::AbstractOcTree::read(dir.str("m.ot")));
+  ASSERT_NE(dynamic_cast<octomap::OcTree*>(ot.get()), nullptr);
+  expectTumFormulaCloud(shippedTum(), loadPcd(dir.str("m.pcd")), 0.05, 0.97);
+  EXPECT_TRUE(fs::file_size(dir.str("m.png")) > 1000);
+  const std::string stats = readAll(dir.str("stats.json"));
+  EXPECT_THAT(stats, HasSubstr("\"frames_per_second\""));
+  EXPECT_THAT(stats, HasSubstr("\"resolution\": 0.05"));
+}
+
+TEST(MapBuild, SharedTumSixtyFramesMatchTumsFormula) {
+  RANGEMAP_REQUIRE_SHARED_DATA(path, "tum_rgbd_fr1_rpy");
+  TempDir dir;
+  const auto r = mapBuild({path.string(), "-o", dir.str("m.pcd"), "-o", dir.str("m.bt"), "--threads", "2"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("60 frames used of 60 read"));
+  expectTumFormulaCloud(path.string(), loadPcd(dir.str("m.pcd")), 0.05, 0.85);
+}
+
+// --octomap-exact .ot equals inserting the same frames with octomap::OcTree::insertPointCloud.
+TEST(MapBuild, OctomapExactEqualsInsertPointCloud) {
+  TempDir dir;
+  const auto r = mapBuild({shippedTum(), "--octomap-exact", "--count", "4", "--max-range", "2.5", "-o", dir.str("m.ot")});
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::unique_ptr<octomap::AbstractOcTree> read(octomap::AbstractOcTree::read(dir.str("m.ot")));
+  auto* ours = dynamic_cast<octomap::OcTree*>(read.get());
+  ASSERT_NE(ours, nullptr);
+
+  const io::TumRgbdFolder folder(shippedTum());
+  const io::Trajectory gt = *folder.groundTruth();
+  octomap::OcTree reference(0.05);
+  for (std::size_t f = 0; f < 4; ++f) {
+    Scan scan;
+    buildScan(*folder.load(f), *gt.at(folder.timestamp(f), 0.1), Eigen::Vector3d::Zero(), {}, {}, scan);
+    octomap::Pointcloud cloud;
+    for (const auto& p : scan.points) cloud.push_back(p.x(), p.y(), p.z());
+    reference.insertPointCloud(cloud, octomap::point3d(scan.origin.x(), scan.origin.y(), scan.origin.z()), 2.5, false, false);
+  }
+  ASSERT_EQ(ours->size(), reference.size());
+  std::size_t n = 0;
+  for (auto it = reference.begin_leafs(), end = reference.end_leafs(); it != end; ++it, ++n) {
+    const octomap::OcTreeNode* node = ours->search(it.getKey(), it.getDepth());
+    ASSERT_NE(node, nullptr);
+    ASSERT_EQ(node->getLogOdds(), it->getLogOdds());
+  }
+  EXPECT_GT(n, 5000u);
+}
+
+TEST(MapBuild, KittiScansOverlapThroughTheirPoses) {
+  RANGEMAP_REQUIRE_SHARED_DATA(path, "kitti_odometry_00_excerpt/sequences/00");
+  TempDir dir;
+  for (int k = 0; k < 2; ++k) {
+    const auto r = mapBuild({path.string(), "--first", std::to_string(k), "--count", "1", "--map", "points", "--resolution",
+                             "0.02", "-o", dir.str("s" + std::to_string(k) + ".pcd")});
+    ASSERT_EQ(r.code, 0) << r.err;
+  }
+  const auto a = loadPcd(dir.str("s0.pcd")), b = loadPcd(dir.str("s1.pcd"));
+  const Grid grid(a, 0.5);
+  std::vector<double> d;
+  for (std::size_t i = 0; i < b.size(); i += 5) d.push_back(grid.nearest(b[i]));
+  std::nth_element(d.begin(), d.begin() + long(d.size() / 2), d.end());
+  EXPECT_LT(d[d.size() / 2], 0.05);
+  // And the whole excerpt into one map.
+  const auto all = mapBuild({path.string(), "-o", dir.str("all.pcd"), "--resolution", "0.1"});
+  EXPECT_EQ(all.code, 0) << all.err;
+  EXPECT_THAT(all.err, HasSubstr("4 frames used of 4 read"));
+}
+
+TEST(MapBuild, UsageErrorsExitTwo) {
+  EXPECT_EQ(mapBuild({}).code, 2);
+  EXPECT_EQ(mapBuild({shippedTum()}).code, 2);  // no output
+  EXPECT_EQ(mapBuild({shippedTum(), "-o", "x.foo"}).code, 2);
+  EXPECT_EQ(mapBuild({shippedTum(), "-o", "x.bt", "--no-such-option"}).code, 2);
+  EXPECT_EQ(mapBuild({shippedTum(), "-o", "x.bt", "--resolution", "-1"}).code, 2);
+  EXPECT_EQ(mapBuild({shippedTum(), "-o", "x.bt", "--octomap-exact", "--sensor-model", "range"}).code, 2);
+  EXPECT_EQ(mapBuild({"--help"}).code, 0);
+  EXPECT_EQ(mapBuild({"--version"}).code, 0);
+}
+
+TEST(MapBuild, MissingOrCorruptInputExitsOneAndKeepsExistingOutputs) {
+  TempDir dir;
+  const std::string out = dir.str("keep.bt");
+  std::ofstream(out) << "an older map";
+  auto r = mapBuild({dir.str("nowhere"), "-o", out});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr(dir.str("nowhere")));
+  // A TUM folder whose depth.txt has a bad line: the message names the file and the line.
+  fs::create_directories(dir.path() / "rgbd_dataset_freiburg1_bad");
+  std::ofstream(dir.str("rgbd_dataset_freiburg1_bad/depth.txt")) << "# depth\n1305031229.5 depth/a.png\nabc depth/b.png\n";
+  r = mapBuild({dir.str("rgbd_dataset_freiburg1_bad"), "-o", out});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("depth.txt:3"));
+  // A listed depth image that is not there.
+  std::ofstream(dir.str("rgbd_dataset_freiburg1_bad/depth.txt")) << "1305031229.5 depth/a.png\n";
+  r = mapBuild({dir.str("rgbd_dataset_freiburg1_bad"), "-o", out});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("depth/a.png"));
+  EXPECT_EQ(readAll(out), "an older map");
+  // No temporary files are left behind.
+  for (const auto& e : fs::directory_iterator(dir.path())) EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << e.path();
+}
+
+TEST(MapBuild, SigintLeavesNoPartialOutput) {
+  TempDir dir;
+  const std::string out = dir.str("slow.ot");
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    // Fine voxels and exact OctoMap insertion: long enough to be interrupted.
+    ::execl(MAP_BUILD, MAP_BUILD, shippedTum().c_str(), "--octomap-exact", "--resolution", "0.004", "--threads", "1", "-q",
+            "-o", out.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  ::usleep(700 * 1000);
+  ::kill(pid, SIGINT);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status) || WIFSIGNALED(status));
+  if (WIFEXITED(status)) {
+    EXPECT_EQ(WEXITSTATUS(status), 1);
+  }
+  EXPECT_FALSE(fs::exists(out));
+  for (const auto& e : fs::directory_iterator(dir.path())) ADD_FAILURE() << "left behind: " << e.path();
+}
