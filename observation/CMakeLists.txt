@@ -16,7 +16,7 @@ rangemap_add_library(observation SOURCES
   src/TCamera.cpp)
 target_link_libraries(rangemap_observation
   PUBLIC Eigen3::Eigen opencv_core
-  PRIVATE ZLIB::ZLIB rangemap::zstd Threads::Threads)
+  PRIVATE opencv_imgcodecs ZLIB::ZLIB rangemap::zstd Threads::Threads)
 # The vector kernels must round exactly like the scalar one: no multiply-add contraction.
 set_source_files_properties(src/ProjectionKernels.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 add_subdirectory(io)

@@ -1,7 +1,10 @@
 rangemap_add_library(observation_io SOURCES
   src/KittiSequence.cpp
+  src/MrptArchive.cpp
+  src/MrptClasses.cpp
+  src/RawlogReader.cpp
   src/Trajectory.cpp
   src/TumRgbdFolder.cpp)
 target_link_libraries(rangemap_observation_io
   PUBLIC rangemap::observation
-  PRIVATE opencv_imgcodecs)
+  PRIVATE opencv_imgcodecs opencv_imgproc ZLIB::ZLIB)

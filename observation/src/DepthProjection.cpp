@@ -98,14 +98,16 @@ std::size_t projectWithoutLut(const RangeImage& range, const TCamera& cam, bool 
 }  // namespace
 
 Eigen::Vector3f pixelDirection(const TCamera& cam, int r, int c, bool range_is_depth) {
-  double xn = (c - cam.cx) / cam.fx;
-  double yn = (r - cam.cy) / cam.fy;
-  if (cam.hasDistortion()) {
-    const Eigen::Vector2d u = undistortPlumbBob(cam, xn, yn);
-    xn = u.x();
-    yn = u.y();
+  if (!cam.hasDistortion()) {
+    // MRPT computes these in float; doing the same reproduces its stored clouds bit for bit.
+    const float ky = (static_cast<float>(cam.cx) - static_cast<float>(c)) / static_cast<float>(cam.fx);
+    const float kz = (static_cast<float>(cam.cy) - static_cast<float>(r)) / static_cast<float>(cam.fy);
+    if (range_is_depth) return {1.0f, ky, kz};
+    const Eigen::Vector3d k(1.0, ky, kz);
+    return (k / k.norm()).cast<float>();
   }
-  Eigen::Vector3d k(1.0, -xn, -yn);
+  const Eigen::Vector2d u = undistortPlumbBob(cam, (c - cam.cx) / cam.fx, (r - cam.cy) / cam.fy);
+  Eigen::Vector3d k(1.0, -u.x(), -u.y());
   if (!range_is_depth) k /= k.norm();
   return k.cast<float>();
 }

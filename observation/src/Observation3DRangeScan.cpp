@@ -2,7 +2,10 @@
 
 #include <rangemap/observation/ExternalStorageFiles.h>
 #include <rangemap/observation/LazyLoadPath.h>
+#include <rangemap/observation/FileError.h>
 #include <rangemap/observation/ObservationMemoryPool.h>
+
+#include <opencv2/imgcodecs.hpp>
 
 #include <utility>
 
@@ -111,6 +114,28 @@ void Observation3DRangeScan::rangeImage_setExternalStorage(const std::string& fi
   hasRangeImage = true;
 }
 
+void Observation3DRangeScan::intensityImage_setExternalStorage(const std::string& fileName) {
+  m_intensity_external_file = fileName;
+  hasIntensityImage = true;
+  intensityImage.release();
+}
+
+void Observation3DRangeScan::confidenceImage_setExternalStorage(const std::string& fileName) {
+  m_confidence_external_file = fileName;
+  hasConfidenceImage = true;
+  confidenceImage.release();
+}
+
+namespace {
+
+cv::Mat readExternalImage(const std::string& path, int flags) {
+  cv::Mat img = cv::imread(path, flags);
+  if (img.empty()) throw FileError(path, "missing or unreadable external image");
+  return img;
+}
+
+}  // namespace
+
 void Observation3DRangeScan::load() const {
   // MRPT's load() is const and fills the delayed-load fields in place; so does this one.
   auto& self = const_cast<Observation3DRangeScan&>(*this);
@@ -129,6 +154,12 @@ void Observation3DRangeScan::load() const {
                                             m_rangeImage_external_encoding, rangeUnits);
     m_rangeImage_loaded = true;
   }
+  if (!m_intensity_external_file.empty() && intensityImage.empty()) {
+    self.intensityImage = readExternalImage(resolveExternalPath(m_intensity_external_file), cv::IMREAD_UNCHANGED);
+  }
+  if (!m_confidence_external_file.empty() && confidenceImage.empty()) {
+    self.confidenceImage = readExternalImage(resolveExternalPath(m_confidence_external_file), cv::IMREAD_GRAYSCALE);
+  }
 }
 
 void Observation3DRangeScan::unload() {
@@ -143,6 +174,8 @@ void Observation3DRangeScan::unload() {
     rangeImage = RangeImage();
     m_rangeImage_loaded = false;
   }
+  if (!m_intensity_external_file.empty()) intensityImage.release();
+  if (!m_confidence_external_file.empty()) confidenceImage.release();
 }
 
 // ---- poses and copies ----------------------------------------------------------------------
@@ -184,6 +217,8 @@ void Observation3DRangeScan::swap(Observation3DRangeScan& o) noexcept {
   m_rangeImage_external_file.swap(o.m_rangeImage_external_file);
   swap(m_rangeImage_external_encoding, o.m_rangeImage_external_encoding);
   m_external_base_dir.swap(o.m_external_base_dir);
+  m_intensity_external_file.swap(o.m_intensity_external_file);
+  m_confidence_external_file.swap(o.m_confidence_external_file);
   swap(m_points3D_loaded, o.m_points3D_loaded);
   swap(m_rangeImage_loaded, o.m_rangeImage_loaded);
 }

@@ -1,5 +1,6 @@
 rangemap_add_test(test_observation_io
   SOURCES
+    test_rawlog_reader.cpp
     test_trajectory.cpp
     test_tum_kitti.cpp
   LIBS rangemap::observation_io)

@@ -159,12 +159,22 @@ class Observation3DRangeScan {
   /// Clears the "externally stored" flag of the range image, and nothing else.
   void rangeImage_forceResetExternalStorage() { m_rangeImage_external_stored = false; }
 
+  /// Marks the intensity (or confidence) image as a delayed-load image file (png, jpg, …), as a
+  /// rawlog reader does for MRPT's external CImages; load() reads it, unload() frees it.
+  void intensityImage_setExternalStorage(const std::string& fileName);
+  void confidenceImage_setExternalStorage(const std::string& fileName);
+  bool intensityImage_isExternallyStored() const { return !m_intensity_external_file.empty(); }
+  bool confidenceImage_isExternallyStored() const { return !m_confidence_external_file.empty(); }
+  std::string intensityImage_getExternalStorageFileAbsolutePath() const {
+    return resolveExternalPath(m_intensity_external_file);
+  }
+
   /// The folder relative external file names are resolved against; empty means the
   /// process-wide base (getLazyLoadPathBase()).
   void setExternalStorageBaseDir(const std::string& dir) { m_external_base_dir = dir; }
   const std::string& externalStorageBaseDir() const { return m_external_base_dir; }
 
-  /// Makes sure externally stored points and range image are in memory. No effect when nothing
+  /// Makes sure externally stored points, range image and images are in memory. No effect when nothing
   /// is external or it is already loaded. Throws FileError naming the file on a missing or
   /// corrupt file. Not thread-safe on the same observation.
   void load() const;
@@ -227,6 +237,7 @@ class Observation3DRangeScan {
   std::string m_rangeImage_external_file;
   RangeFileEncoding m_rangeImage_external_encoding = RangeFileEncoding::units_uint16;
   std::string m_external_base_dir;
+  std::string m_intensity_external_file, m_confidence_external_file;
   // Whether the externally stored fields are currently in memory.
   mutable bool m_points3D_loaded = true;
   mutable bool m_rangeImage_loaded = true;

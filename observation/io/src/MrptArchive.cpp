@@ -1,0 +1,82 @@
+#include "MrptArchive.h"
+
+#include <algorithm>
+
+namespace rangemap::io::detail {
+
+std::string bareClassName(const std::string& name) {
+  const auto colons = name.rfind("::");
+  std::string bare = colons == std::string::npos ? name : name.substr(colons + 2);
+  if (bare == "CMatrix") return "CMatrixF";
+  if (bare == "CMRPTImage") return "CImage";
+  if (bare == "CSensorialFrame") return "CSensoryFrame";
+  return bare;
+}
+
+std::string MrptArchive::readString(const char* what, std::uint32_t max_length) {
+  const std::uint64_t at = in_.offset();
+  const auto n = in_.readValue<std::uint32_t>(what);
+  if (n > max_length) fail(std::string(what) + ": string length " + std::to_string(n) + " is not plausible", at);
+  std::string s(n, '\0');
+  in_.readExact(s.data(), n, what);
+  return s;
+}
+
+void MrptArchive::skipBytes(std::uint64_t n, const char* what) {
+  char buf[4096];
+  while (n > 0) {
+    const std::size_t m = static_cast<std::size_t>(std::min<std::uint64_t>(n, sizeof buf));
+    in_.readExact(buf, m, what);
+    n -= m;
+  }
+}
+
+std::optional<ObjectHeader> MrptArchive::readHeaderOrEnd() {
+  const std::uint64_t at = in_.offset();
+  std::uint8_t first = 0;
+  if (in_.read(&first, 1) == 0) return std::nullopt;
+  if ((first & 0x80) == 0) {
+    fail("not an MRPT object here (first byte 0x" + std::to_string(first) +
+             "): a legacy pre-0.5.5 stream, or not a rawlog",
+         at);
+  }
+  const std::size_t length = first & 0x7F;
+  if (length == 0 || length > 120) fail("class name length " + std::to_string(length) + " is not valid", at);
+  ObjectHeader h;
+  h.offset = at;
+  h.name.resize(length);
+  in_.readExact(h.name.data(), length, "class name");
+  if (!std::all_of(h.name.begin(), h.name.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == ':' || c == '_'; })) {
+    fail("class name is not printable: the data is corrupt", at);
+  }
+  h.is_null = h.name == "nullptr";
+  h.version = h.is_null ? 0 : in_.readValue<std::uint8_t>("serialization version");
+  h.bare = bareClassName(h.name);
+  return h;
+}
+
+ObjectHeader MrptArchive::readHeader(const char* what) {
+  auto h = readHeaderOrEnd();
+  if (!h) fail(std::string("truncated: end of data where ") + what + " should start");
+  return *h;
+}
+
+ObjectHeader MrptArchive::expectHeader(std::initializer_list<const char*> bare_names, const char* what) {
+  ObjectHeader h = readHeader(what);
+  for (const char* n : bare_names) {
+    if (h.bare == n) return h;
+  }
+  fail(std::string("expected ") + what + ", found class '" + h.name + "'", h.offset);
+}
+
+void MrptArchive::readEndMarker(const ObjectHeader& cls) {
+  const std::uint64_t at = in_.offset();
+  const auto marker = in_.readValue<std::uint8_t>("end-of-object marker");
+  if (marker != 0x88) {
+    fail("end-of-object marker 0x88 missing after " + cls.name + " v" + std::to_string(cls.version) +
+             " (started at byte " + std::to_string(cls.offset) + "): corrupt data or an unsupported layout",
+         at);
+  }
+}
+
+}  // namespace rangemap::io::detail

@@ -1,0 +1,64 @@
+#pragma once
+
+#include <rangemap/observation/CompressedInputFile.h>
+#include <rangemap/observation/FileError.h>
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace rangemap::io::detail {
+
+/// The header of a framed MRPT object (mrpt-reference §1.2).
+struct ObjectHeader {
+  std::string name;      ///< as stored
+  std::string bare;      ///< namespace stripped and aliases resolved (CMatrix → CMatrixF, …)
+  std::uint8_t version;
+  bool is_null;          ///< "nullptr" (no version, no payload)
+  std::uint64_t offset;  ///< of the header's first byte in the decompressed stream
+};
+
+/// Reads MRPT's CArchive encoding: little-endian primitives, length-prefixed strings and
+/// vectors, framed objects. Every error is a FileError naming the file and the byte offset;
+/// lengths are checked against sane limits before anything is allocated.
+class MrptArchive {
+ public:
+  explicit MrptArchive(CompressedInputFile& in) : in_(in) {}
+
+  template <class T>
+  T read(const char* what) {
+    return in_.readValue<T>(what);
+  }
+  bool readBool(const char* what) { return in_.readValue<std::uint8_t>(what) != 0; }
+  std::string readString(const char* what, std::uint32_t max_length = 1u << 20);
+  template <class T>
+  void readArray(std::vector<T>& out, std::uint64_t count, const char* what) {
+    in_.readArray(out, count, what);
+  }
+  void readBytes(void* dst, std::size_t n, const char* what) { in_.readExact(dst, n, what); }
+  void skipBytes(std::uint64_t n, const char* what);
+
+  /// The next object header; nothing when the stream ends exactly here (a clean end of file).
+  std::optional<ObjectHeader> readHeaderOrEnd();
+  /// The next object header; the end of the stream here is an error.
+  ObjectHeader readHeader(const char* what);
+  /// A header that must be of class `bare` (one of `alt`); throws otherwise.
+  ObjectHeader expectHeader(std::initializer_list<const char*> bare_names, const char* what);
+  /// The 0x88 end-of-object marker of `cls`.
+  void readEndMarker(const ObjectHeader& cls);
+
+  [[noreturn]] void fail(const std::string& what, std::optional<std::uint64_t> at = {}) const {
+    throw FileError(in_.path(), what, at ? at : std::optional<std::uint64_t>(in_.offset()));
+  }
+  std::uint64_t offset() const { return in_.offset(); }
+  const std::string& path() const { return in_.path(); }
+
+ private:
+  CompressedInputFile& in_;
+};
+
+/// "mrpt::obs::CSensoryFrame" → "CSensoryFrame", then MRPT's registered aliases.
+std::string bareClassName(const std::string& name);
+
+}  // namespace rangemap::io::detail

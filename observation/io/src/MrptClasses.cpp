@@ -1,0 +1,410 @@
+#include "MrptClasses.h"
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <zlib.h>
+
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <string>
+
+namespace rangemap::io::detail {
+namespace {
+
+// Larger images than this (a side) do not exist in practice; bigger headers are corrupt.
+constexpr std::int64_t kMaxImageSide = 1 << 15;
+constexpr std::uint64_t kMaxImageBytes = std::uint64_t{1} << 28;
+constexpr std::uint32_t kMaxPoints = 1u << 26;
+
+Pose3D poseFromMatrix(MrptArchive& ar, const Eigen::MatrixXd& m, std::uint64_t at) {
+  if (m.rows() != 4 || m.cols() != 4) ar.fail("CPose3D: expected a 4x4 matrix", at);
+  const Eigen::Matrix3d R = m.topLeftCorner<3, 3>();
+  try {
+    return Pose3D::FromQuaternion(m.topRightCorner<3, 1>(), Eigen::Quaterniond(R));
+  } catch (const std::invalid_argument& e) {
+    ar.fail(std::string("CPose3D: ") + e.what(), at);
+  }
+}
+
+void checkSide(MrptArchive& ar, std::int64_t v, const char* what, std::uint64_t at) {
+  if (v < 0 || v > kMaxImageSide) ar.fail(std::string(what) + " = " + std::to_string(v) + " is not plausible", at);
+}
+
+cv::Mat decodeJpeg(MrptArchive& ar, std::uint64_t at) {
+  const auto n = ar.read<std::uint32_t>("JPEG size");
+  if (n > kMaxImageBytes) ar.fail("JPEG size " + std::to_string(n) + " is not plausible", at);
+  std::vector<std::uint8_t> bytes;
+  ar.readArray(bytes, n, "JPEG data");
+  cv::Mat img = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
+  if (img.empty()) ar.fail("CImage: the JPEG data does not decode", at);
+  return img;
+}
+
+/// Rows of `row_bytes` useful bytes each, `stride` apart, into a packed image of `type`.
+cv::Mat packRows(const std::vector<std::uint8_t>& data, int w, int h, int type, std::size_t row_bytes, std::size_t stride) {
+  cv::Mat img(h, w, type);
+  for (int r = 0; r < h; ++r) std::memcpy(img.ptr(r), data.data() + std::size_t(r) * stride, row_bytes);
+  return img;
+}
+
+cv::Mat readGreyV2to9(MrptArchive& ar, std::uint8_t version, std::uint64_t at) {
+  const auto w = ar.read<std::int32_t>("image width"), h = ar.read<std::int32_t>("image height");
+  checkSide(ar, w, "image width", at);
+  checkSide(ar, h, "image height", at);
+  ar.read<std::int32_t>("image origin");
+  const auto size = ar.read<std::int32_t>("image size");
+  int depth = 0;
+  if (version >= 9) depth = ar.read<std::int32_t>("pixel depth");
+  if (depth != 0 && depth != 2) ar.fail("CImage: unsupported grey pixel depth " + std::to_string(depth), at);
+  const std::size_t bpp = depth == 2 ? 2 : 1;
+  const std::size_t row_bytes = std::size_t(w) * bpp;
+  if (size < 0 || std::uint64_t(size) > kMaxImageBytes || std::size_t(size) < row_bytes * std::size_t(h)) {
+    ar.fail("CImage: image size " + std::to_string(size) + " does not fit " + std::to_string(w) + "x" + std::to_string(h), at);
+  }
+  const bool zip = version >= 5 ? ar.readBool("isZip") : (version == 3 || (version == 4 && size > 16384));
+  std::vector<std::uint8_t> data;
+  if (zip) {
+    const auto zlen = ar.read<std::uint32_t>("compressed size");
+    // Deflate cannot compress more than 1032:1; a larger claim is corrupt, not a big image.
+    if (zlen > kMaxImageBytes || std::uint64_t(size) > std::uint64_t(zlen) * 1032 + 64) {
+      ar.fail("CImage: compressed size " + std::to_string(zlen) + " cannot hold " + std::to_string(size) + " bytes", at);
+    }
+    std::vector<std::uint8_t> z;
+    ar.readArray(z, zlen, "compressed image");
+    data.resize(static_cast<std::size_t>(size));
+    uLongf out_len = static_cast<uLongf>(data.size());
+    if (uncompress(data.data(), &out_len, z.data(), zlen) != Z_OK || out_len != data.size()) {
+      ar.fail("CImage: the zlib data does not inflate to " + std::to_string(size) + " bytes", at);
+    }
+  } else {
+    ar.readArray(data, static_cast<std::uint64_t>(size), "grey pixels");
+  }
+  if (h == 0 || w == 0) return {};
+  return packRows(data, w, h, bpp == 2 ? CV_16UC1 : CV_8UC1, row_bytes, std::size_t(size) / std::size_t(h));
+}
+
+cv::Mat readColourV2to9(MrptArchive& ar, std::uint8_t version, std::uint64_t at) {
+  if (version < 7) return decodeJpeg(ar, at);
+  const auto w = ar.read<std::int32_t>("image width"), h = ar.read<std::int32_t>("image height");
+  if (w >= 1 && h >= 1) return decodeJpeg(ar, at);
+  if (w < 0 && h < 0 && version >= 8) {
+    checkSide(ar, -std::int64_t(w), "image width", at);
+    checkSide(ar, -std::int64_t(h), "image height", at);
+    cv::Mat img(-h, -w, CV_8UC3);
+    for (int r = 0; r < img.rows; ++r) ar.readBytes(img.ptr(r), std::size_t(img.cols) * 3, "BGR pixels");
+    return img;
+  }
+  return {};
+}
+
+MrptImage readImageV10(MrptArchive& ar, std::uint64_t at) {
+  MrptImage out;
+  if (ar.readBool("isExternal")) {
+    out.external_file = ar.readString("external image file");
+    return out;
+  }
+  const bool colour = ar.readBool("hasColor");
+  const auto w = ar.read<std::int32_t>("image width"), h = ar.read<std::int32_t>("image height");
+  checkSide(ar, w, "image width", at);
+  checkSide(ar, h, "image height", at);
+  if (colour) {
+    cv::Mat rgb(h, w, CV_8UC3);
+    for (int r = 0; r < h; ++r) ar.readBytes(rgb.ptr(r), std::size_t(w) * 3, "RGB pixels");
+    cv::cvtColor(rgb, out.pixels, cv::COLOR_RGB2BGR);
+    return out;
+  }
+  const auto size = ar.read<std::uint32_t>("image size");
+  const auto depth = ar.read<std::int32_t>("pixel depth");
+  const std::size_t bpp = depth == 2 ? 2 : (depth == 0 ? 1 : 0);
+  if (bpp == 0) ar.fail("CImage: unsupported grey pixel depth " + std::to_string(depth), at);
+  if (size != std::uint64_t(w) * std::uint64_t(h) * bpp) ar.fail("CImage: image size does not match its dimensions", at);
+  std::vector<std::uint8_t> data;
+  ar.readArray(data, size, "grey pixels");
+  if (h > 0 && w > 0) out.pixels = packRows(data, w, h, bpp == 2 ? CV_16UC1 : CV_8UC1, std::size_t(w) * bpp, std::size_t(w) * bpp);
+  return out;
+}
+
+}  // namespace
+
+Eigen::MatrixXd readMatrix(MrptArchive& ar, std::uint32_t max_elements) {
+  const ObjectHeader h = ar.expectHeader({"CMatrixF", "CMatrixD"}, "a CMatrix");
+  if (h.version != 0) ar.fail(h.name + ": unsupported version " + std::to_string(h.version), h.offset);
+  const auto rows = ar.read<std::uint32_t>("matrix rows"), cols = ar.read<std::uint32_t>("matrix cols");
+  if (std::uint64_t(rows) * cols > max_elements) {
+    ar.fail(h.name + ": " + std::to_string(rows) + "x" + std::to_string(cols) + " is not plausible here", h.offset);
+  }
+  Eigen::MatrixXd m(rows, cols);
+  if (h.bare == "CMatrixD") {
+    std::vector<double> v;
+    ar.readArray(v, std::uint64_t(rows) * cols, "matrix elements");
+    m = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(v.data(), rows, cols);
+  } else {
+    std::vector<float> v;
+    ar.readArray(v, std::uint64_t(rows) * cols, "matrix elements");
+    m = Eigen::Map<Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(v.data(), rows, cols).cast<double>();
+  }
+  ar.readEndMarker(h);
+  return m;
+}
+
+Pose3D readPose3D(MrptArchive& ar) {
+  const ObjectHeader h = ar.expectHeader({"CPose3D"}, "a CPose3D");
+  Pose3D pose;
+  switch (h.version) {
+    case 0:
+    case 1:
+      pose = poseFromMatrix(ar, readMatrix(ar, 16), h.offset);
+      break;
+    case 2: {
+      double v[7];
+      for (double& x : v) x = ar.read<double>("CPose3D v2");
+      try {
+        pose = Pose3D::FromQuaternion(v[0], v[1], v[2], v[3], v[4], v[5], v[6]);
+      } catch (const std::invalid_argument& e) {
+        ar.fail(std::string("CPose3D: ") + e.what(), h.offset);
+      }
+      break;
+    }
+    case 3: {
+      double v[12];
+      for (double& x : v) x = ar.read<double>("CPose3D v3");
+      Eigen::Matrix3d R;
+      R << v[3], v[4], v[5], v[6], v[7], v[8], v[9], v[10], v[11];
+      try {
+        // Re-orthonormalise: a bit flip in a rotation entry is rejected below, float-printed
+        // matrices of older tools are not.
+        pose = Pose3D::FromQuaternion(Eigen::Vector3d(v[0], v[1], v[2]), Eigen::Quaterniond(R));
+        if ((pose.rotation() - R).cwiseAbs().maxCoeff() > 1e-4) throw std::invalid_argument("the matrix is not a rotation");
+      } catch (const std::invalid_argument& e) {
+        ar.fail(std::string("CPose3D: ") + e.what(), h.offset);
+      }
+      break;
+    }
+    default:
+      ar.fail("CPose3D: unsupported version " + std::to_string(h.version), h.offset);
+  }
+  ar.readEndMarker(h);
+  return pose;
+}
+
+TCamera readTCamera(MrptArchive& ar) {
+  const ObjectHeader h = ar.expectHeader({"TCamera"}, "a TCamera");
+  if (h.version > 6) ar.fail("TCamera: unsupported version " + std::to_string(h.version), h.offset);
+  TCamera cam;
+  cam.focalLengthMeters = ar.read<double>("focalLengthMeters");
+  const int n_dist = h.version >= 3 ? 8 : 5;
+  for (int i = 0; i < n_dist; ++i) cam.dist[std::size_t(i)] = ar.read<double>("distortion");
+  if (h.version >= 4) {
+    cam.fx = ar.read<double>("fx"), cam.fy = ar.read<double>("fy");
+    cam.cx = ar.read<double>("cx"), cam.cy = ar.read<double>("cy");
+  } else {
+    const Eigen::MatrixXd K = readMatrix(ar, 9);
+    if (K.rows() != 3 || K.cols() != 3) ar.fail("TCamera: the intrinsic matrix is not 3x3", h.offset);
+    cam.fx = K(0, 0), cam.fy = K(1, 1), cam.cx = K(0, 2), cam.cy = K(1, 2);
+    if (h.version == 0) readMatrix(ar, 5);  // an old 1x5 distortion copy, discarded
+  }
+  if (h.version >= 2) {
+    cam.nrows = ar.read<std::uint32_t>("nrows");
+    cam.ncols = ar.read<std::uint32_t>("ncols");
+  }
+  if (h.version >= 5) cam.cameraName = ar.readString("cameraName", 4096);
+  cam.distortion = DistortionModel::plumb_bob;
+  if (h.version >= 6) {
+    const auto model = ar.read<std::uint8_t>("distortion model");
+    if (model > 2) ar.fail("TCamera: unknown distortion model " + std::to_string(model), h.offset);
+    cam.distortion = static_cast<DistortionModel>(model);
+  }
+  ar.readEndMarker(h);
+  return cam;
+}
+
+MrptImage readImage(MrptArchive& ar) {
+  const ObjectHeader h = ar.expectHeader({"CImage"}, "a CImage");
+  MrptImage out;
+  switch (h.version) {
+    case 0: {
+      const auto w = ar.read<std::uint32_t>("image width"), hh = ar.read<std::uint32_t>("image height");
+      const auto channels = ar.read<std::uint32_t>("channels");
+      ar.read<std::uint8_t>("originTopLeft");
+      const auto len = ar.read<std::uint32_t>("image bytes");
+      checkSide(ar, w, "image width", h.offset);
+      checkSide(ar, hh, "image height", h.offset);
+      if ((channels != 1 && channels != 3) || len > kMaxImageBytes || len < std::uint64_t(w) * hh * channels) {
+        ar.fail("CImage v0: inconsistent size fields", h.offset);
+      }
+      std::vector<std::uint8_t> data;
+      ar.readArray(data, len, "pixels");
+      if (hh > 0) out.pixels = packRows(data, int(w), int(hh), channels == 3 ? CV_8UC3 : CV_8UC1, std::size_t(w) * channels, len / hh);
+      break;
+    }
+    case 1:
+      out.pixels = decodeJpeg(ar, h.offset);
+      break;
+    case 2: case 3: case 4: case 5: case 6: case 7: case 8: case 9:
+      if (h.version >= 6 && ar.readBool("isExternal")) {
+        out.external_file = ar.readString("external image file");
+        break;
+      }
+      out.pixels = ar.read<std::uint8_t>("hasColor") ? readColourV2to9(ar, h.version, h.offset) : readGreyV2to9(ar, h.version, h.offset);
+      break;
+    case 10:
+      out = readImageV10(ar, h.offset);
+      break;
+    case 100:
+      if (ar.readBool("isExternal")) out.external_file = ar.readString("external image file");
+      break;
+    default:
+      ar.fail("CImage: unsupported version " + std::to_string(h.version), h.offset);
+  }
+  ar.readEndMarker(h);
+  return out;
+}
+
+namespace {
+
+void readPoints(MrptArchive& ar, const ObjectHeader& h, Observation3DRangeScan& obs) {
+  const std::uint64_t at = ar.offset();
+  const auto n = ar.read<std::uint32_t>("point count");
+  if (n > kMaxPoints) ar.fail("point count " + std::to_string(n) + " is not plausible", at);
+  ar.readArray(obs.points3D_x, n, "points3D_x");
+  ar.readArray(obs.points3D_y, n, "points3D_y");
+  ar.readArray(obs.points3D_z, n, "points3D_z");
+  if (h.version == 0) ar.skipBytes(n, "validRange");
+  if (h.version >= 8) {
+    ar.readArray(obs.points3D_idxs_x, n, "points3D_idxs_x");
+    ar.readArray(obs.points3D_idxs_y, n, "points3D_idxs_y");
+  }
+}
+
+void readRangeImage(MrptArchive& ar, const ObjectHeader& h, Observation3DRangeScan& obs) {
+  if (h.version < 9) {
+    const Eigen::MatrixXd m = readMatrix(ar, std::uint32_t(kMaxImageSide) * 4096);
+    obs.rangeImage = m.cast<float>();
+    return;
+  }
+  const std::uint64_t at = ar.offset();
+  const auto rows = ar.read<std::uint32_t>("range rows"), cols = ar.read<std::uint32_t>("range cols");
+  checkSide(ar, rows, "range image rows", at);
+  checkSide(ar, cols, "range image cols", at);
+  std::vector<std::uint16_t> v;
+  ar.readArray(v, std::uint64_t(rows) * cols, "range values");
+  obs.rangeImage.resize(rows, cols);
+  // rangeUnits is a decimal (0.001 m) stored as a float; scaling by that float (0.0010000000475)
+  // adds up to 2.4e-7 m at a few metres, so scale by the decimal it stands for instead.
+  char text[32];
+  const auto [end, ec] = std::to_chars(text, text + sizeof text, obs.rangeUnits);
+  const double units = ec == std::errc() ? std::strtod(std::string(text, end).c_str(), nullptr) : double(obs.rangeUnits);
+  for (std::size_t i = 0; i < v.size(); ++i) obs.rangeImage.data()[i] = static_cast<float>(v[i] * units);
+}
+
+void attachImage(const MrptImage& img, cv::Mat& target, bool intensity, Observation3DRangeScan& obs) {
+  if (img.external_file.empty()) {
+    target = img.pixels;
+  } else if (intensity) {
+    obs.intensityImage_setExternalStorage(img.external_file);
+  } else {
+    obs.confidenceImage_setExternalStorage(img.external_file);
+  }
+}
+
+void skipPixelLabels(MrptArchive& ar, std::uint64_t at) {
+  const auto block_version = ar.read<std::uint8_t>("pixel labels version");
+  if (block_version != 1) ar.fail("pixel labels: unsupported block version " + std::to_string(block_version), at);
+  const auto width = ar.read<std::uint8_t>("pixel label bytes");
+  if (width != 1 && width != 2 && width != 4 && width != 8) ar.fail("pixel labels: bad bit-field width", at);
+  const auto rows = ar.read<std::uint32_t>("label rows"), cols = ar.read<std::uint32_t>("label cols");
+  checkSide(ar, rows, "label rows", at);
+  checkSide(ar, cols, "label cols", at);
+  ar.skipBytes(std::uint64_t(rows) * cols * width, "pixel labels");
+  // std::map<uint32, std::string> of label names.
+  ar.readString("map tag", 64);
+  ar.readString("key type", 64);
+  ar.readString("value type", 64);
+  const auto n = ar.read<std::uint32_t>("label count");
+  if (n > (1u << 16)) ar.fail("pixel labels: label count is not plausible", at);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    ar.read<std::uint32_t>("label id");
+    ar.readString("label name", 4096);
+  }
+}
+
+void skipLayers(MrptArchive& ar, const Observation3DRangeScan& obs, std::uint64_t at) {
+  const auto layers = ar.read<std::uint8_t>("range layer count");
+  for (unsigned i = 0; i < layers; ++i) {
+    ar.readString("layer name", 4096);
+    // Written as (cols, rows), read back as (rows, cols): only the product matters.
+    const auto a = ar.read<std::uint32_t>("layer dimension"), b = ar.read<std::uint32_t>("layer dimension");
+    if (std::uint64_t(a) * b != std::uint64_t(obs.rangeImage.size())) {
+      ar.fail("range layer of " + std::to_string(a) + "x" + std::to_string(b) + " does not match the range image", at);
+    }
+    ar.skipBytes(std::uint64_t(a) * b * 2, "range layer");
+  }
+}
+
+}  // namespace
+
+std::shared_ptr<Observation3DRangeScan> readObservation3DPayload(MrptArchive& ar, const ObjectHeader& h,
+                                                                 const std::string& images_dir) {
+  if (h.version > 10) ar.fail("CObservation3DRangeScan: unsupported version " + std::to_string(h.version), h.offset);
+  auto obs = std::make_shared<Observation3DRangeScan>();
+  obs->setExternalStorageBaseDir(images_dir);
+  obs->maxRange = ar.read<float>("maxRange");
+  obs->sensorPose = readPose3D(ar);
+  obs->hasPoints3D = h.version >= 1 ? ar.readBool("hasPoints3D") : true;
+  if (obs->hasPoints3D) readPoints(ar, h, *obs);
+  if (h.version >= 1) {
+    obs->hasRangeImage = ar.readBool("hasRangeImage");
+    if (h.version >= 9) obs->rangeUnits = ar.read<float>("rangeUnits");
+    if (!(obs->rangeUnits > 0 && std::isfinite(obs->rangeUnits))) ar.fail("rangeUnits must be > 0", h.offset);
+    if (obs->hasRangeImage) readRangeImage(ar, h, *obs);
+    obs->hasIntensityImage = ar.readBool("hasIntensityImage");
+    if (obs->hasIntensityImage) attachImage(readImage(ar), obs->intensityImage, true, *obs);
+    obs->hasConfidenceImage = ar.readBool("hasConfidenceImage");
+    if (obs->hasConfidenceImage) attachImage(readImage(ar), obs->confidenceImage, false, *obs);
+  }
+  if (h.version >= 2) obs->cameraParams = readTCamera(ar);
+  if (h.version >= 4) {
+    obs->cameraParamsIntensity = readTCamera(ar);
+    obs->relativePoseIntensityWRTDepth = readPose3D(ar);
+  } else {
+    // Before v4 the intensity camera is the depth camera and the relative pose the identity
+    // (not the "cameras coincide" rotation).
+    obs->cameraParamsIntensity = obs->cameraParams;
+    obs->relativePoseIntensityWRTDepth = Pose3D();
+  }
+  obs->stdError = ar.read<float>("stdError");
+  obs->timestamp = ar.read<std::uint64_t>("timestamp");
+  obs->sensorLabel = ar.readString("sensorLabel", 4096);
+  if (h.version >= 3) {
+    const bool points_external = ar.readBool("points3D external flag");
+    const std::string points_file = ar.readString("points3D external file", 4096);
+    const bool range_external = ar.readBool("rangeImage external flag");
+    const std::string range_file = ar.readString("rangeImage external file", 4096);
+    if (points_external) obs->points3D_setExternalStorage(points_file);
+    if (range_external) {
+      obs->rangeImage_setExternalStorage(range_file, h.version < 9 ? RangeFileEncoding::legacy_float_matrix
+                                                                   : RangeFileEncoding::units_uint16);
+      // The old rgbd_dataset2rawlog tool wrote 640x480 cameras with ncols and nrows swapped.
+      if (h.version < 9 && obs->cameraParams.ncols == 480 && obs->cameraParams.nrows == 640) {
+        std::swap(obs->cameraParams.ncols, obs->cameraParams.nrows);
+      }
+    }
+  }
+  obs->range_is_depth = h.version >= 5 ? ar.readBool("range_is_depth") : true;
+  if (h.version >= 6) {
+    const auto channel = ar.read<std::int8_t>("intensityImageChannel");
+    obs->intensityImageChannel = channel == 1 ? IntensityChannel::infrared : IntensityChannel::visible;
+  }
+  if (h.version >= 7 && ar.readBool("hasPixelLabels")) skipPixelLabels(ar, h.offset);
+  if (h.version >= 10) skipLayers(ar, *obs, h.offset);
+  // MRPT fixes a camera whose size disagrees with the range image to the image's size.
+  if (obs->hasRangeImage && !obs->rangeImage_isExternallyStored() &&
+      (obs->cameraParams.ncols != obs->rangeImage.cols() || obs->cameraParams.nrows != obs->rangeImage.rows())) {
+    obs->cameraParams.ncols = static_cast<std::uint32_t>(obs->rangeImage.cols());
+    obs->cameraParams.nrows = static_cast<std::uint32_t>(obs->rangeImage.rows());
+  }
+  return obs;
+}
+
+}  // namespace rangemap::io::detail
