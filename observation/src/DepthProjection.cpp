@@ -99,7 +99,7 @@ std::size_t projectWithoutLut(const RangeImage& range, const TCamera& cam, bool 
 
 Eigen::Vector3f pixelDirection(const TCamera& cam, int r, int c, bool range_is_depth) {
   if (!cam.hasDistortion()) {
-    // MRPT computes these in float; doing the same reproduces its stored clouds bit for bit.
+    // MRPT computes these in float; doing the same reproduces its stored clouds to one float ulp.
     const float ky = (static_cast<float>(cam.cx) - static_cast<float>(c)) / static_cast<float>(cam.fx);
     const float kz = (static_cast<float>(cam.cy) - static_cast<float>(r)) / static_cast<float>(cam.fy);
     if (range_is_depth) return {1.0f, ky, kz};

@@ -17,8 +17,8 @@ namespace rangemap {
 /// - range_is_depth (Kinect-like, D along +X): k = (1, −xn, −yn);
 /// - otherwise (D is the Euclidean range): k = (1, −xn, −yn) / |(1, −xn, −yn)|;
 /// with (xn, yn) = ((c − cx)/fx, (r − cy)/fy), first undistorted when the camera has plumb-bob
-/// distortion. Without distortion −xn and −yn are computed in float as MRPT does (so clouds match
-/// MRPT's bit for bit); with it, in double. The LUT stores exactly these values, so projections
+/// distortion. Without distortion −xn and −yn are computed in float as MRPT does (clouds match
+/// MRPT's to one float ulp); with it, in double. The LUT stores exactly these values, so projections
 /// with and without it are bit-identical.
 Eigen::Vector3f pixelDirection(const TCamera& cam, int r, int c, bool range_is_depth);
 
