@@ -262,3 +262,49 @@ TEST(MapBuild, SigintLeavesNoPartialOutput) {
   EXPECT_FALSE(fs::exists(out));
   for (const auto& e : fs::directory_iterator(dir.path())) ADD_FAILURE() << "left behind: " << e.path();
 }
+
+TEST(MapBuild, MrptRawlogToBtAndPcd) {
+  RANGEMAP_REQUIRE_SHARED_DATA(path, "mrpt/tests_rgbd.rawlog");
+  TempDir dir;
+  const auto r = mapBuild({path.string(), "-o", dir.str("r.bt"), "-o", dir.str("r.pcd")});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("1 frames used of 1 read"));
+  octomap::OcTree bt(0.05);
+  ASSERT_TRUE(bt.readBinary(dir.str("r.bt")));
+  EXPECT_GT(bt.getNumLeafNodes(), 1000u);
+  EXPECT_GT(loadPcd(dir.str("r.pcd")).size(), 1000u);
+}
+
+// --info on every shared MRPT file: the right count, or the clear stop message; never a crash.
+TEST(MapBuild, InfoOnEveryMrptFile) {
+  RANGEMAP_REQUIRE_SHARED_DATA(dir, "mrpt");
+  const std::vector<std::pair<std::string, std::string>> expected = {
+      {"tests_rgbd.rawlog", "\"CObservation3DRangeScan\": 1"},
+      {"tests_rgbd_mrpt1.rawlog", "\"CObservation3DRangeScan\": 1"},
+      {"test-3d-obs-ground.rawlog", "\"CObservation3DRangeScan\": 1"},
+      {"localization_demo.rawlog", "stopped at class 'CActionRobotMovement2D'"},
+      {"test-imu-obs-format3.rawlog", "stopped at class 'mrpt::obs::CObservationIMU'"},
+      {"kf-slam_demo.rawlog", "stopped at class 'mrpt::obs::CObservationBearingRange'"}};
+  for (const auto& [file, text] : expected) {
+    const std::string cmd = std::string("'") + MAP_BUILD + "' --info --json '" + (dir / file).string() + "'";
+    FILE* p = ::popen(cmd.c_str(), "r");
+    std::string out;
+    char buf[4096];
+    while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+    EXPECT_EQ(WEXITSTATUS(::pclose(p)), 0) << file;
+    EXPECT_THAT(out, HasSubstr(text)) << file;
+  }
+}
+
+TEST(MapBuild, TruncatedRawlogExitsOneNamingTheOffset) {
+  RANGEMAP_REQUIRE_SHARED_DATA(path, "mrpt/tests_rgbd.rawlog");
+  TempDir dir;
+  const std::string bytes = readAll(path.string());
+  std::ofstream(dir.str("cut.rawlog"), std::ios::binary).write(bytes.data(), std::streamsize(bytes.size() / 2));
+  std::ofstream(dir.str("m.bt")) << "previous";
+  const auto r = mapBuild({dir.str("cut.rawlog"), "-o", dir.str("m.bt")});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("cut.rawlog"));
+  EXPECT_THAT(r.err, HasSubstr("byte"));
+  EXPECT_EQ(readAll(dir.str("m.bt")), "previous");
+}
