@@ -17,3 +17,11 @@ rangemap_add_bench(bench_projection
 rangemap_add_bench(bench_octree
   SOURCES bench_octree.cpp
   LIBS rangemap::maps opencv_imgcodecs)
+
+# pcl::VoxelGrid is only the baseline of a benchmark: its library is found here, not for the project.
+find_library(RANGEMAP_BENCH_PCL_FILTERS pcl_filters)
+if(RANGEMAP_BENCH_PCL_FILTERS)
+  rangemap_add_bench(bench_voxel_map
+    SOURCES bench_voxel_map.cpp
+    LIBS rangemap::maps rangemap::pcl_io ${RANGEMAP_BENCH_PCL_FILTERS} opencv_imgcodecs)
+endif()

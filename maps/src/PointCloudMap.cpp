@@ -105,34 +105,36 @@ bool PointCloudMap::insertScan(const Scan& scan, InsertStats* stats) {
 void PointCloudMap::voxelDownsample(double leaf) {
   if (!(leaf > 0)) throw std::invalid_argument("voxelDownsample: leaf must be > 0");
   const double inv = 1.0 / leaf;
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(points_.size());
+  // Sum per cell in a hash map (cells are few next to points), then emit cells in key order.
+  struct Sum {
+    Eigen::Vector3d p = Eigen::Vector3d::Zero();
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    std::uint32_t n = 0;
+  };
+  std::unordered_map<std::uint64_t, Sum> cells;
+  cells.reserve(points_.size() / 16 + 16);
   for (std::size_t i = 0; i < points_.size(); ++i) {
     const Eigen::Vector3f& p = points_[i];
-    keyed[i] = {packCell(std::int64_t(std::floor(p.x() * inv)), std::int64_t(std::floor(p.y() * inv)),
-                         std::int64_t(std::floor(p.z() * inv))),
-                static_cast<std::uint32_t>(i)};
+    Sum& s = cells[packCell(std::int64_t(std::floor(p.x() * inv)), std::int64_t(std::floor(p.y() * inv)),
+                            std::int64_t(std::floor(p.z() * inv)))];
+    s.p += p.cast<double>();
+    if (options_.colour) s.c += Eigen::Vector3d(colours_[i].r, colours_[i].g, colours_[i].b);
+    ++s.n;
   }
-  std::sort(keyed.begin(), keyed.end());
+  std::vector<std::pair<std::uint64_t, const Sum*>> order;
+  order.reserve(cells.size());
+  for (const auto& [key, sum] : cells) order.emplace_back(key, &sum);
+  std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   std::vector<Eigen::Vector3f> out;
   std::vector<RGB8> out_colours;
-  for (std::size_t a = 0; a < keyed.size();) {
-    std::size_t b = a;
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    Eigen::Vector3d csum = Eigen::Vector3d::Zero();
-    for (; b < keyed.size() && keyed[b].first == keyed[a].first; ++b) {
-      sum += points_[keyed[b].second].cast<double>();
-      if (options_.colour) {
-        const RGB8& c = colours_[keyed[b].second];
-        csum += Eigen::Vector3d(c.r, c.g, c.b);
-      }
-    }
-    const double n = double(b - a);
-    out.push_back((sum / n).cast<float>());
+  out.reserve(order.size());
+  for (const auto& [key, sum] : order) {
+    const double n = double(sum->n);
+    out.push_back((sum->p / n).cast<float>());
     if (options_.colour) {
-      out_colours.push_back(RGB8{std::uint8_t(std::lround(csum.x() / n)), std::uint8_t(std::lround(csum.y() / n)),
-                                 std::uint8_t(std::lround(csum.z() / n))});
+      out_colours.push_back(RGB8{std::uint8_t(std::lround(sum->c.x() / n)), std::uint8_t(std::lround(sum->c.y() / n)),
+                                 std::uint8_t(std::lround(sum->c.z() / n))});
     }
-    a = b;
   }
   points_.swap(out);
   colours_.swap(out_colours);

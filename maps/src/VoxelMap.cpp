@@ -41,6 +41,43 @@ VoxelIndex unpackIndex(std::uint64_t key) {
           int(std::int64_t(key >> 42) - kPackOffset)};
 }
 
+/// One ray per distinct (end voxel, hit) pair, to the voxel centre, keeping the largest σ.
+/// De-duplicated in a bit box when the ends span a small enough box (the usual case: a sort of
+/// every point costs more than the rays), by sorting otherwise.
+void discretizeRays(std::vector<RayEnd>& rays, double resolution) {
+  if (rays.empty()) return;
+  auto centre = [&](const VoxelIndex& i) { return ((i.cast<double>().array() + 0.5) * resolution).matrix().eval(); };
+  VoxelIndex lo = rays.front().index, hi = lo;
+  bool any_sigma = false;
+  for (const RayEnd& r : rays) {
+    lo = lo.cwiseMin(r.index);
+    hi = hi.cwiseMax(r.index);
+    any_sigma |= r.sigma > 0;
+  }
+  if (!any_sigma && detail::BoxBitSet::volume(lo, hi) <= detail::VoxelUpdateSet::kMaxBitSetVoxels) {
+    detail::BoxBitSet hits(lo, hi), cuts(lo, hi);
+    for (const RayEnd& r : rays) (r.hit ? hits : cuts).insert(r.index);
+    std::vector<RayEnd> unique;
+    unique.reserve(hits.count() + cuts.count());
+    hits.forEach([&](const VoxelIndex& v) { unique.push_back({centre(v), v, true, 0.0f}); });
+    cuts.forEach([&](const VoxelIndex& v) { unique.push_back({centre(v), v, false, 0.0f}); });
+    rays.swap(unique);
+    return;
+  }
+  std::sort(rays.begin(), rays.end(), [](const RayEnd& a, const RayEnd& b) {
+    return std::make_pair(packIndex(a.index), a.hit) < std::make_pair(packIndex(b.index), b.hit);
+  });
+  std::vector<RayEnd> unique;
+  for (const RayEnd& r : rays) {
+    if (!unique.empty() && unique.back().index == r.index && unique.back().hit == r.hit) {
+      unique.back().sigma = std::max(unique.back().sigma, r.sigma);
+      continue;
+    }
+    unique.push_back({centre(r.index), r.index, r.hit, r.sigma});
+  }
+  rays.swap(unique);
+}
+
 template <class Body>
 void parallelFor(int threads, std::size_t n, std::size_t grain, Body&& body) {
   tbb::task_arena arena(threads > 0 ? threads : tbb::this_task_arena::max_concurrency());
@@ -128,20 +165,7 @@ bool VoxelMap::insertScan(const Scan& scan, InsertStats* stats_out) {
     rays.push_back({cut, idx, false, 0.0f});
     ++stats.clipped;
   }
-  if (discretize_) {
-    std::sort(rays.begin(), rays.end(), [](const RayEnd& a, const RayEnd& b) {
-      return std::make_pair(packIndex(a.index), a.hit) < std::make_pair(packIndex(b.index), b.hit);
-    });
-    std::vector<RayEnd> unique;
-    for (const RayEnd& r : rays) {
-      if (!unique.empty() && unique.back().index == r.index && unique.back().hit == r.hit) {
-        unique.back().sigma = std::max(unique.back().sigma, r.sigma);
-        continue;
-      }
-      unique.push_back({centreOf(r.index), r.index, r.hit, r.sigma});
-    }
-    rays.swap(unique);
-  }
+  if (discretize_) discretizeRays(rays, options_.resolution);
 
   // 2. The voxel box of all rays (hit bands of the uncertainty model reach past the end).
   VoxelIndex lo = origin_index, hi = origin_index;

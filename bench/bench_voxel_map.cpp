@@ -1,0 +1,123 @@
+// VoxelMap insertion beside OctoMap's insertPointCloud on the same real TUM frames, and
+// PointCloudMap's voxel down-sampling beside pcl::VoxelGrid on the same cloud.
+#include "BenchData.h"
+
+#include <rangemap/maps/PointCloudMap.h>
+#include <rangemap/maps/VoxelMap.h>
+
+#include <benchmark/benchmark.h>
+#include <octomap/OcTree.h>
+#include <pcl/filters/voxel_grid.h>
+#include <pcl/point_types.h>
+
+using namespace rangemap;
+
+namespace {
+
+const std::vector<Scan>& frames() {
+  static const std::vector<Scan> scans = [] {
+    std::vector<Scan> s;
+    for (int f = 0; f < 10; ++f) s.push_back(bench::tumScan(f));
+    return s;
+  }();
+  return scans;
+}
+
+OccupancyOptions options(double res) {
+  OccupancyOptions o;
+  o.resolution = res;
+  return o;
+}
+
+void BM_OctoMapInsertPointCloudDiscretized(benchmark::State& state) {
+  const double res = double(state.range(0)) / 100.0;
+  std::vector<octomap::Pointcloud> clouds;
+  for (const Scan& s : frames()) clouds.push_back(bench::toOctomapCloud(s));
+  std::size_t i = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    auto tree = std::make_unique<octomap::OcTree>(res);
+    const Scan& s = frames()[i % frames().size()];
+    state.ResumeTiming();
+    tree->insertPointCloud(clouds[i % clouds.size()], octomap::point3d(s.origin.x(), s.origin.y(), s.origin.z()), -1, false, true);
+    state.PauseTiming();
+    tree.reset();
+    ++i;
+    state.ResumeTiming();
+  }
+}
+BENCHMARK(BM_OctoMapInsertPointCloudDiscretized)->Arg(5)->Arg(2)->ArgName("res_cm")->Unit(benchmark::kMillisecond)->Iterations(10);
+
+// Ray casting, one ray per distinct end voxel (the semantics of OctoMap's discretize=true).
+void BM_VoxelMapRayCast(benchmark::State& state) {
+  const double res = double(state.range(0)) / 100.0;
+  const int threads = int(state.range(1));
+  std::size_t i = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    auto map = std::make_unique<VoxelMap>(options(res));
+    map->setThreads(threads);
+    state.ResumeTiming();
+    map->insertScan(frames()[i % frames().size()]);
+    state.PauseTiming();
+    map.reset();
+    ++i;
+    state.ResumeTiming();
+  }
+}
+BENCHMARK(BM_VoxelMapRayCast)->Args({5, 1})->Args({5, 2})->Args({2, 1})->Args({2, 2})->ArgNames({"res_cm", "threads"})
+    ->Unit(benchmark::kMillisecond)->Iterations(10);
+
+void BM_VoxelMapProjective(benchmark::State& state) {
+  const double res = double(state.range(0)) / 100.0;
+  const int threads = int(state.range(1));
+  const Observation3DRangeScan obs = bench::tumDepthObservation();
+  const Pose3D pose(1.3, 0.6, 1.5, 0.2, 0.3, 0.1);
+  for (auto _ : state) {
+    state.PauseTiming();
+    auto map = std::make_unique<VoxelMap>(options(res));
+    map->setThreads(threads);
+    state.ResumeTiming();
+    map->insertDepthImage(obs.rangeImage, obs.cameraParams, true, pose);
+    state.PauseTiming();
+    map.reset();
+    state.ResumeTiming();
+  }
+}
+BENCHMARK(BM_VoxelMapProjective)->Args({5, 1})->Args({5, 2})->ArgNames({"res_cm", "threads"})->Unit(benchmark::kMillisecond)->Iterations(10);
+
+void BM_PclVoxelGrid(benchmark::State& state) {
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
+  for (const auto& p : frames()[0].points) cloud->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+  pcl::PointCloud<pcl::PointXYZ> out;
+  for (auto _ : state) {
+    pcl::VoxelGrid<pcl::PointXYZ> grid;
+    grid.setInputCloud(cloud);
+    grid.setLeafSize(0.05f, 0.05f, 0.05f);
+    grid.filter(out);
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.counters["points_out"] = double(out.size());
+}
+BENCHMARK(BM_PclVoxelGrid)->Unit(benchmark::kMillisecond);
+
+void BM_PointCloudMapVoxelDownsample(benchmark::State& state) {
+  PointCloudMapOptions o;
+  o.minDistBetweenLaserPoints = 0;
+  PointCloudMap full(o);
+  full.insertScan(frames()[0]);
+  std::size_t n = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    PointCloudMap copy = full;
+    state.ResumeTiming();
+    copy.voxelDownsample(0.05);
+    n = copy.size();
+  }
+  state.counters["points_out"] = double(n);
+}
+BENCHMARK(BM_PointCloudMapVoxelDownsample)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
