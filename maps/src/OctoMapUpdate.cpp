@@ -49,9 +49,22 @@ std::vector<octomap::point3d> endPoints(const OctoMapKeying& keying, const Scan&
     }
   }
   if (discretize) {
-    std::sort(keys.begin(), keys.end());
-    keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
-    for (std::uint64_t k : keys) out.push_back(keying.keyToCoord(unpackKey(k)));
+    // Distinct end voxels: in a bit box when it is small enough, else by sorting.
+    Eigen::Vector3i lo(65535, 65535, 65535), hi(0, 0, 0);
+    for (std::uint64_t k : keys) {
+      const Eigen::Vector3i v = OctoMapScanUpdate::toIndex(unpackKey(k));
+      lo = lo.cwiseMin(v);
+      hi = hi.cwiseMax(v);
+    }
+    if (!keys.empty() && BoxBitSet::volume(lo, hi) <= VoxelUpdateSet::kMaxBitSetVoxels) {
+      BoxBitSet distinct(lo, hi);
+      for (std::uint64_t k : keys) distinct.insert(OctoMapScanUpdate::toIndex(unpackKey(k)));
+      distinct.forEach([&](const Eigen::Vector3i& v) { out.push_back(keying.keyToCoord(OctoMapScanUpdate::toKey(v))); });
+    } else {
+      std::sort(keys.begin(), keys.end());
+      keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+      for (std::uint64_t k : keys) out.push_back(keying.keyToCoord(unpackKey(k)));
+    }
   }
   return out;
 }
