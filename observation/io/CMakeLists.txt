@@ -3,6 +3,7 @@ rangemap_add_library(observation_io SOURCES
   src/MrptArchive.cpp
   src/MrptClasses.cpp
   src/RawlogReader.cpp
+  src/RawlogWriter.cpp
   src/Trajectory.cpp
   src/TumRgbdFolder.cpp)
 target_link_libraries(rangemap_observation_io

@@ -8,7 +8,7 @@
 #include <charconv>
 #include <filesystem>
 #include <fstream>
-#include <regex>
+#include <cctype>
 #include <sstream>
 
 namespace rangemap::io {
@@ -30,13 +30,24 @@ bool TumRgbdFolder::looksLike(const std::string& folder) {
 }
 
 std::optional<TCamera> TumRgbdFolder::publishedCamera(const std::string& name) {
-  static const std::regex pattern(R"((freiburg|fr)([123])(_|$|[^0-9]))", std::regex::icase);
-  std::smatch m;
-  if (!std::regex_search(name, m, pattern)) return std::nullopt;
-  switch (m[2].str()[0]) {
+  std::string lower(name);
+  for (char& ch : lower) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  // "freiburgN" or "frN", N in 1..3, not followed by another digit.
+  char which = 0;
+  for (const std::string prefix : {"freiburg", "fr"}) {
+    for (std::size_t at = lower.find(prefix); at != std::string::npos && !which; at = lower.find(prefix, at + 1)) {
+      const std::size_t d = at + prefix.size();
+      if (d < lower.size() && lower[d] >= '1' && lower[d] <= '3' && (d + 1 == lower.size() || !std::isdigit(static_cast<unsigned char>(lower[d + 1])))) {
+        which = lower[d];
+      }
+    }
+    if (which) break;
+  }
+  switch (which) {
     case '1': return pinhole(517.3, 516.5, 318.6, 255.3);
     case '2': return pinhole(520.9, 521.0, 325.1, 249.7);
-    default: return pinhole(535.4, 539.2, 320.1, 247.6);
+    case '3': return pinhole(535.4, 539.2, 320.1, 247.6);
+    default: return std::nullopt;
   }
 }
 

@@ -168,6 +168,8 @@ class Observation3DRangeScan {
   std::string intensityImage_getExternalStorageFileAbsolutePath() const {
     return resolveExternalPath(m_intensity_external_file);
   }
+  const std::string& intensityImage_getExternalStorageFile() const { return m_intensity_external_file; }
+  const std::string& confidenceImage_getExternalStorageFile() const { return m_confidence_external_file; }
 
   /// The folder relative external file names are resolved against; empty means the
   /// process-wide base (getLazyLoadPathBase()).
