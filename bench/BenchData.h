@@ -62,6 +62,16 @@ inline Scan tumScan(int frame) {
   return scan;
 }
 
+/// The 10 shipped frames as scans, built once.
+inline const std::vector<Scan>& tumScans() {
+  static const std::vector<Scan> scans = [] {
+    std::vector<Scan> s;
+    for (int f = 0; f < 10; ++f) s.push_back(tumScan(f));
+    return s;
+  }();
+  return scans;
+}
+
 inline octomap::Pointcloud toOctomapCloud(const Scan& scan) {
   octomap::Pointcloud cloud;
   cloud.reserve(scan.points.size());

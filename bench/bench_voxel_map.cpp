@@ -14,14 +14,7 @@ using namespace rangemap;
 
 namespace {
 
-const std::vector<Scan>& frames() {
-  static const std::vector<Scan> scans = [] {
-    std::vector<Scan> s;
-    for (int f = 0; f < 10; ++f) s.push_back(bench::tumScan(f));
-    return s;
-  }();
-  return scans;
-}
+const std::vector<Scan>& frames() { return bench::tumScans(); }
 
 OccupancyOptions options(double res) {
   OccupancyOptions o;

@@ -15,6 +15,7 @@ packages=(
   libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3
+  clang
 )
 
 missing=()

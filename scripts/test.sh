@@ -18,3 +18,29 @@ cmake -S . -B build/sanitize -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRANGEM
 cmake --build build/sanitize -j "$jobs"
 ASAN_OPTIONS="detect_leaks=1:abort_on_error=1" UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
   ctest --test-dir build/sanitize -j "$jobs" --output-on-failure
+
+echo "== libFuzzer: rawlog reader and trajectory parser, bounded time =="
+fuzz_seconds="${RANGEMAP_FUZZ_SECONDS:-45}"
+cmake -S . -B build/fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
+      -DRANGEMAP_BUILD_FUZZERS=ON -DRANGEMAP_BUILD_TESTS=OFF -DRANGEMAP_BUILD_BENCH=OFF -DRANGEMAP_BUILD_APPS=OFF
+cmake --build build/fuzz -j "$jobs" --target fuzz_rawlog fuzz_trajectory
+corpus="$(mktemp -d)"
+trap 'rm -rf "$corpus"' EXIT
+mkdir -p "$corpus/rawlog" "$corpus/trajectory"
+# Seeds: the shared MRPT rawlogs (decompressed, so mutations reach the object layouts) when
+# they are there, and the project's own trajectory files.
+shared=../shared/data
+if [ -d "$shared/mrpt" ]; then
+  for f in test-3d-obs-ground test-imu-obs-format3 localization_demo kf-slam_demo; do
+    [ -f "$shared/mrpt/$f.rawlog" ] && zcat "$shared/mrpt/$f.rawlog" > "$corpus/rawlog/$f" || true
+  done
+else
+  echo "fuzz: ../shared/data not found; the rawlog fuzzer starts from an empty corpus"
+fi
+head -40 data/tum_rgbd_fr1_rpy_10/groundtruth.txt > "$corpus/trajectory/tum.txt"
+printf '1 0 0 0 0 1 0 0 0 0 1 0\n1 0 0 1.5 0 1 0 0 0 0 1 -2\n' > "$corpus/trajectory/kitti.txt"
+for t in rawlog trajectory; do
+  build/fuzz/tests/fuzz/fuzz_$t -max_total_time="$fuzz_seconds" -max_len=400000 -rss_limit_mb=2048 \
+    -timeout=20 -print_final_stats=1 -artifact_prefix="build/fuzz/crash-$t-" "$corpus/$t" 2>&1 | tail -n 12
+done
+echo "fuzz: no crash in ${fuzz_seconds} s per target"

@@ -59,42 +59,6 @@ LutCache& lutCache() {
   return cache;
 }
 
-template <bool kTransform>
-inline void emitPoint(float px, float py, float pz, int r, int c, const Eigen::Matrix3f& R,
-                      const Eigen::Vector3f& t, const PointArrays& out, std::size_t n) {
-  if constexpr (kTransform) {
-    const float wx = R(0, 0) * px + R(0, 1) * py + R(0, 2) * pz + t.x();
-    const float wy = R(1, 0) * px + R(1, 1) * py + R(1, 2) * pz + t.y();
-    const float wz = R(2, 0) * px + R(2, 1) * py + R(2, 2) * pz + t.z();
-    px = wx, py = wy, pz = wz;
-  }
-  out.x[n] = px;
-  out.y[n] = py;
-  out.z[n] = pz;
-  if (out.col) {
-    out.col[n] = static_cast<std::uint16_t>(c);
-    out.row[n] = static_cast<std::uint16_t>(r);
-  }
-}
-
-inline bool isValidRange(float d) { return d > 0.0f && d < std::numeric_limits<float>::infinity(); }
-
-template <bool kTransform>
-std::size_t projectWithoutLut(const RangeImage& range, const TCamera& cam, bool range_is_depth,
-                              const PointArrays& out, const Eigen::Matrix3f& R,
-                              const Eigen::Vector3f& t) {
-  std::size_t n = 0;
-  for (int r = 0; r < range.rows(); ++r) {
-    for (int c = 0; c < range.cols(); ++c) {
-      const float d = range(r, c);
-      if (!isValidRange(d)) continue;
-      const Eigen::Vector3f k = pixelDirection(cam, r, c, range_is_depth);
-      emitPoint<kTransform>(d * k.x(), d * k.y(), d * k.z(), r, c, R, t, out, n++);
-    }
-  }
-  return n;
-}
-
 }  // namespace
 
 Eigen::Vector3f pixelDirection(const TCamera& cam, int r, int c, bool range_is_depth) {
@@ -182,20 +146,17 @@ std::size_t projectRangeImage(const RangeImage& range, const TCamera& cam, bool 
                               bool use_lut, const PointArrays& out, const Eigen::Isometry3f* T) {
   checkProjectable(cam, range.cols(), range.rows());
   if (range.size() == 0) return 0;
-  const Eigen::Matrix3f R = T ? Eigen::Matrix3f(T->linear()) : Eigen::Matrix3f::Identity();
-  const Eigen::Vector3f t = T ? Eigen::Vector3f(T->translation()) : Eigen::Vector3f::Zero();
-  if (!use_lut) {
-    return T ? projectWithoutLut<true>(range, cam, range_is_depth, out, R, t)
-             : projectWithoutLut<false>(range, cam, range_is_depth, out, R, t);
-  }
-  const auto lut = ProjectionLUT::get(cam, static_cast<int>(range.cols()),
-                                      static_cast<int>(range.rows()), range_is_depth);
-  Eigen::Matrix<float, 3, 3, Eigen::RowMajor> R_rows = R;
-  const detail::LutKernelInput in{range.data(), static_cast<int>(range.cols()),
-                                  static_cast<int>(range.rows()), lut->unitX() ? nullptr : lut->kx(),
-                                  lut->ky(), lut->kz(), lut->separable() ? lut->kyColumn() : nullptr,
-                                  lut->separable() ? lut->kzRow() : nullptr,
-                                  T ? R_rows.data() : nullptr, T ? t.data() : nullptr};
+  const int W = static_cast<int>(range.cols()), H = static_cast<int>(range.rows());
+  // Without the cache the table is built for this call alone: each direction is still computed
+  // once, by the same function, so both ways give the same bits through the same kernels.
+  const std::shared_ptr<const ProjectionLUT> lut =
+      use_lut ? ProjectionLUT::get(cam, W, H, range_is_depth) : std::make_shared<const ProjectionLUT>(cam, W, H, range_is_depth);
+  Eigen::Matrix<float, 3, 3, Eigen::RowMajor> R;
+  Eigen::Vector3f t;
+  if (T) R = T->linear(), t = T->translation();
+  const detail::LutKernelInput in{range.data(), W, H, lut->unitX() ? nullptr : lut->kx(), lut->ky(), lut->kz(),
+                                  lut->separable() ? lut->kyColumn() : nullptr, lut->separable() ? lut->kzRow() : nullptr,
+                                  T ? R.data() : nullptr, T ? t.data() : nullptr};
   return activeProjectionKernel() == ProjectionKernel::avx512 ? detail::projectLutAvx512(in, out)
                                                               : detail::projectLutScalar(in, out);
 }

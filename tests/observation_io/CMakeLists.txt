@@ -4,4 +4,4 @@ rangemap_add_test(test_observation_io
     test_rawlog_writer.cpp
     test_trajectory.cpp
     test_tum_kitti.cpp
-  LIBS rangemap::observation_io)
+  LIBS rangemap::observation_io ZLIB::ZLIB rangemap::zstd)

@@ -7,6 +7,8 @@
 #include <opencv2/core.hpp>
 
 #include <fstream>
+#include <zlib.h>
+#include <zstd.h>
 
 using namespace rangemap;
 using namespace rangemap::io;
@@ -122,4 +124,82 @@ TEST(RawlogWriter, UnfinishedWritesLeaveTheOldFile) {
   for (const auto& e : std::filesystem::directory_iterator(dir.path())) files += e.is_regular_file();
   EXPECT_EQ(files, 1u);
   EXPECT_THROW(RawlogWriter(dir.str("no/such/dir/x.rawlog")), FileError);
+}
+
+namespace {
+
+std::vector<std::uint8_t> plainObject(const Observation3DRangeScan& obs, const TempDir& dir) {
+  {
+    RawlogWriter w(dir.str("one.rawlog"));
+    w.write(obs);
+    w.close();
+  }
+  gzFile f = gzopen(dir.str("one.rawlog").c_str(), "rb");
+  std::vector<std::uint8_t> out;
+  std::uint8_t buf[1 << 16];
+  int n;
+  while ((n = gzread(f, buf, sizeof buf)) > 0) out.insert(out.end(), buf, buf + n);
+  gzclose(f);
+  return out;
+}
+
+void save(const std::string& path, const std::vector<std::uint8_t>& bytes) {
+  std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+}
+
+void framed(std::vector<std::uint8_t>& out, const std::string& cls, std::uint8_t version) {
+  out.push_back(std::uint8_t(0x80 | cls.size()));
+  out.insert(out.end(), cls.begin(), cls.end());
+  out.push_back(version);
+}
+
+template <class T>
+void put(std::vector<std::uint8_t>& out, T v) {
+  const auto* p = reinterpret_cast<const std::uint8_t*>(&v);
+  out.insert(out.end(), p, p + sizeof(T));
+}
+
+}  // namespace
+
+// The same observation stored plain, gzip, zstd, inside a 1.x sensory frame and inside the rare
+// single-CRawlog layout: the reader gives the same observation every time.
+TEST(RawlogWriter, CompressionsAndContainersAllRead) {
+  TempDir dir;
+  const Observation3DRangeScan obs = sample();
+  const std::vector<std::uint8_t> object = plainObject(obs, dir);
+  save(dir.str("plain.rawlog"), object);
+  std::vector<std::uint8_t> z(ZSTD_compressBound(object.size()));
+  z.resize(ZSTD_compress(z.data(), z.size(), object.data(), object.size(), 3));
+  save(dir.str("zstd.rawlog"), z);
+  std::vector<std::uint8_t> sf;
+  framed(sf, "CSensoryFrame", 2);
+  put<std::uint32_t>(sf, 1);
+  sf.insert(sf.end(), object.begin(), object.end());
+  sf.push_back(0x88);
+  save(dir.str("sf.rawlog"), sf);
+  std::vector<std::uint8_t> rl;
+  framed(rl, "mrpt::obs::CRawlog", 1);
+  put<std::uint32_t>(rl, 1);
+  rl.insert(rl.end(), object.begin(), object.end());
+  framed(rl, "CObservationComment", 1);
+  put<std::uint32_t>(rl, 5);
+  for (char c : std::string("hello")) rl.push_back(std::uint8_t(c));
+  put<std::uint64_t>(rl, 0);
+  put<std::uint32_t>(rl, 0);
+  rl.push_back(0x88);
+  rl.push_back(0x88);
+  save(dir.str("crawlog.rawlog"), rl);
+  for (const char* name : {"one.rawlog", "plain.rawlog", "zstd.rawlog", "sf.rawlog", "crawlog.rawlog"}) {
+    RawlogReader reader(dir.str(name));
+    const auto read = reader.next();
+    ASSERT_TRUE(read) << name;
+    EXPECT_EQ(read->points3D_x, obs.points3D_x) << name;
+    EXPECT_EQ(read->sensorLabel, "KINECT") << name;
+    EXPECT_FALSE(reader.next()) << name;
+    EXPECT_FALSE(reader.stopped().has_value()) << name;
+  }
+  RawlogReader r(dir.str("crawlog.rawlog"));
+  while (r.next()) {
+  }
+  EXPECT_EQ(r.comment(), "hello");
 }

@@ -70,6 +70,9 @@ TEST(Trajectory, QuaternionsAreCheckedAndNormalised) {
   expectErrorAtLine(write(dir, "seven.txt", "1 0 0 0 0 0 1\n"), 1, "expected 8 numbers");
   expectErrorAtLine(write(dir, "order.txt", "2 0 0 0 0 0 0 1\n1 0 0 0 0 0 0 1\n"), 2, "does not increase");
   expectErrorAtLine(write(dir, "text.txt", "1 0 0 zero 0 0 0 1\n"), 1, "not a number");
+  // Found by fuzz_trajectory: a quaternion whose squared norm overflows.
+  expectErrorAtLine(write(dir, "huge.txt", "1 0 0 0 0 0 1e200 1e200\n"), 1, "too large");
+  expectErrorAtLine(write(dir, "hugek.txt", "1e200 0 0 0 0 1 0 0 0 0 1 0\n"), 1, "");
   EXPECT_THROW(Trajectory::load(write(dir, "empty.txt", "# nothing\n")), FileError);
   EXPECT_THROW(Trajectory::load(dir.str("missing.txt")), FileError);
 }
@@ -87,6 +90,7 @@ TEST(Trajectory, KittiRowsWithAndWithoutIndexAndTimes) {
   EXPECT_EQ(b.poses()[0].time, 5.0);
   EXPECT_EQ(b.poses()[1].time, 7.0);
   expectErrorAtLine(write(dir, "bad.txt", "2 0 0 0 0 2 0 0 0 0 2 0\n"), 1, "not a rotation");
+  expectErrorAtLine(write(dir, "index.txt", "-3 1 0 0 0 0 1 0 0 0 0 1 0\n"), 1, "frame index");
 }
 
 // The shipped TUM ground truth: every depth frame has a pose interpolated between samples less

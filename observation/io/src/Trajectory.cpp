@@ -16,11 +16,16 @@ Pose3D tumPose(const std::vector<double>& v, detail::NumberLines& lines, std::ve
   const Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);  // file order qx qy qz qw
   const double n = q.norm();
   if (!(n > 1e-9)) lines.fail("zero quaternion");
+  if (!std::isfinite(n)) lines.fail("quaternion too large to normalise");
   if (std::abs(n - 1.0) > 1e-3) {
     warnings.push_back(lines.path() + ":" + std::to_string(lines.line()) + ": quaternion norm " + std::to_string(n) +
                        " normalised");
   }
-  return Pose3D::FromQuaternion(Eigen::Vector3d(v[1], v[2], v[3]), q);
+  try {
+    return Pose3D::FromQuaternion(Eigen::Vector3d(v[1], v[2], v[3]), q);
+  } catch (const std::invalid_argument& e) {
+    lines.fail(e.what());
+  }
 }
 
 Pose3D kittiPose(const double* m, detail::NumberLines& lines) {
@@ -31,8 +36,11 @@ Pose3D kittiPose(const double* m, detail::NumberLines& lines) {
   // rotation to begin with.
   const double err = (R * R.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
   if (err > 1e-3 || R.determinant() < 0) lines.fail("the 3x3 block is not a rotation (|R·Rᵀ − I| = " + std::to_string(err) + ")");
-  const Eigen::Quaterniond q(R);
-  return Pose3D::FromQuaternion(Eigen::Vector3d(m[3], m[7], m[11]), q);
+  try {
+    return Pose3D::FromQuaternion(Eigen::Vector3d(m[3], m[7], m[11]), Eigen::Quaterniond(R));
+  } catch (const std::invalid_argument& e) {
+    lines.fail(e.what());
+  }
 }
 
 }  // namespace
@@ -57,6 +65,9 @@ Trajectory Trajectory::load(const std::string& path, TrajectoryFormat format, co
       sp = {v[0], tumPose(v, lines, out.warnings_)};
     } else {
       if (v.size() != 12 && v.size() != 13) lines.fail("a KITTI pose line has 12 numbers, found " + std::to_string(v.size()));
+      if (v.size() == 13 && !(v[0] >= 0 && v[0] < 1e9 && v[0] == std::floor(v[0]))) {
+        lines.fail("the leading frame index is not a whole number >= 0");
+      }
       const std::size_t frame = v.size() == 13 ? static_cast<std::size_t>(v[0]) : index;
       double t = static_cast<double>(frame);
       if (kitti_times) {

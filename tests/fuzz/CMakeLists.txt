@@ -1,0 +1,6 @@
+# libFuzzer targets (clang only): built by scripts/test.sh in a build of their own.
+foreach(target fuzz_rawlog fuzz_trajectory)
+  add_executable(${target} ${target}.cpp)
+  target_link_libraries(${target} PRIVATE rangemap::observation_io)
+  target_link_options(${target} PRIVATE -fsanitize=fuzzer)
+endforeach()
