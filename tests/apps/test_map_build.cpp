@@ -282,7 +282,7 @@ TEST(MapBuild, InfoOnEveryMrptFile) {
       {"tests_rgbd.rawlog", "\"CObservation3DRangeScan\": 1"},
       {"tests_rgbd_mrpt1.rawlog", "\"CObservation3DRangeScan\": 1"},
       {"test-3d-obs-ground.rawlog", "\"CObservation3DRangeScan\": 1"},
-      {"localization_demo.rawlog", "stopped at class 'CActionRobotMovement2D'"},
+      {"localization_demo.rawlog", "\"CObservation2DRangeScan\": 37"},
       {"test-imu-obs-format3.rawlog", "stopped at class 'mrpt::obs::CObservationIMU'"},
       {"kf-slam_demo.rawlog", "stopped at class 'mrpt::obs::CObservationBearingRange'"}};
   for (const auto& [file, text] : expected) {

@@ -115,8 +115,19 @@ TEST(RawlogReader, GroundObservationPassesMrptsFloorHistogram) {
   EXPECT_FALSE(reader.stopped().has_value());
 }
 
+// 2D range scans and odometry actions have known layouts: they are stepped over and counted
+// (and every one of them must end on its end-of-object marker, which checks the layouts).
+TEST(RawlogReader, KnownClassesAreSkippedAndCounted) {
+  RANGEMAP_REQUIRE_SHARED_DATA(path, "mrpt/localization_demo.rawlog");
+  RawlogReader reader(path.string());
+  EXPECT_FALSE(reader.next());
+  EXPECT_FALSE(reader.stopped().has_value());
+  EXPECT_EQ(reader.skipped().at("CActionRobotMovement2D"), 37u);
+  EXPECT_EQ(reader.skipped().at("CObservation2DRangeScan"), 37u);
+}
+
 TEST(RawlogReader, FilesWithOtherClassesStopWithAClearMessage) {
-  for (const char* name : {"mrpt/localization_demo.rawlog", "mrpt/test-imu-obs-format3.rawlog", "mrpt/kf-slam_demo.rawlog"}) {
+  for (const char* name : {"mrpt/test-imu-obs-format3.rawlog", "mrpt/kf-slam_demo.rawlog"}) {
     RANGEMAP_REQUIRE_SHARED_DATA(path, name);
     RawlogReader reader(path.string());
     EXPECT_FALSE(reader.next());

@@ -42,6 +42,8 @@ namespace {
 
 constexpr std::uint32_t kMaxChildren = 1u << 24;
 
+void readPose3DForSkip(detail::MrptArchive& ar) { detail::readPose3D(ar); }
+
 std::uint64_t childCount(detail::MrptArchive& ar, const detail::ObjectHeader& h) {
   if (h.bare == "CSensoryFrame") {
     if (h.version > 2) ar.fail("CSensoryFrame: unsupported version " + std::to_string(h.version), h.offset);
@@ -54,6 +56,58 @@ std::uint64_t childCount(detail::MrptArchive& ar, const detail::ObjectHeader& h)
   const auto n = ar.read<std::uint32_t>("object count");
   if (n > kMaxChildren) ar.fail(h.name + ": object count " + std::to_string(n) + " is not plausible", at);
   return n;
+}
+
+/// CPose2D: v0 three floats, v1 three doubles (x, y, phi).
+bool skipPose2D(detail::MrptArchive& ar) {
+  const detail::ObjectHeader h = ar.readHeader("a CPose2D");
+  if (h.bare != "CPose2D" || h.version > 1) return false;
+  ar.skipBytes(h.version == 0 ? 12 : 24, "CPose2D");
+  ar.readEndMarker(h);
+  return true;
+}
+
+/// CObservation2DRangeScan v0–v7 (MRPT's layouts; the payload after the header).
+bool skip2DRangeScan(detail::MrptArchive& ar, const detail::ObjectHeader& h) {
+  if (h.version > 7) return false;
+  ar.read<float>("aperture");
+  ar.readBool("rightToLeft");
+  ar.read<float>("maxRange");
+  readPose3DForSkip(ar);
+  if (h.version < 6) detail::readMatrix(ar, 36);  // sensor pose covariance, dropped in v6
+  const std::uint64_t at = ar.offset();
+  const auto n = ar.read<std::uint32_t>("scan size");
+  if (n > (1u << 24)) ar.fail("2D scan size " + std::to_string(n) + " is not plausible", at);
+  ar.skipBytes(std::uint64_t(n) * 4, "ranges");
+  if (h.version >= 1) ar.skipBytes(n, "validRange");
+  if (h.version >= 2) ar.read<float>("stdError");
+  if (h.version >= 3) ar.read<std::uint64_t>("timestamp");
+  if (h.version >= 4) ar.read<float>("beamAperture");
+  if (h.version >= 5) {
+    ar.readString("sensorLabel", 4096);
+    ar.read<double>("deltaPitch");
+  }
+  if (h.version >= 7 && ar.readBool("hasIntensity")) ar.skipBytes(std::uint64_t(n) * 4, "intensity");
+  return true;
+}
+
+/// CActionRobotMovement2D v4–v6 holding raw odometry (the common case); anything else is not
+/// stepped over.
+bool skipRobotMovement2D(detail::MrptArchive& ar, const detail::ObjectHeader& h) {
+  if (h.version < 4 || h.version > 6) return false;
+  if (ar.read<std::int32_t>("estimation method") != 0) return false;  // not emOdometry
+  if (!skipPose2D(ar)) return false;
+  ar.read<std::int32_t>("motion model");
+  ar.skipBytes(6 * 4, "Gaussian motion model");
+  ar.read<std::int32_t>("particle count");
+  ar.skipBytes(4 * 4, "Thrun motion model");
+  if (h.version >= 5) ar.skipBytes(2 * 4, "additional std");
+  ar.readBool("hasVelocities");
+  ar.skipBytes(2 * 4, "velocities");
+  ar.readBool("hasEncodersInfo");
+  ar.skipBytes(2 * 4, "encoder ticks");
+  if (h.version >= 6) ar.read<std::uint64_t>("timestamp");
+  return true;
 }
 
 }  // namespace
@@ -96,6 +150,16 @@ std::shared_ptr<Observation3DRangeScan> RawlogReader::next() {
       comment_ = ar.readString("comment text");
       ar.read<std::uint64_t>("comment timestamp");
       ar.readString("comment sensor label", 4096);
+      ar.readEndMarker(*h);
+      ++skipped_[h->bare];
+      continue;
+    }
+    // Classes with a known layout are stepped over and counted. A skipper that returns false
+    // has read nothing it cannot explain only when it fails before consuming payload; after
+    // that a mismatch shows as a missing end marker (a FileError).
+    const bool skipped = (h->bare == "CObservation2DRangeScan" && skip2DRangeScan(ar, *h)) ||
+                         (h->bare == "CActionRobotMovement2D" && skipRobotMovement2D(ar, *h));
+    if (skipped) {
       ar.readEndMarker(*h);
       ++skipped_[h->bare];
       continue;

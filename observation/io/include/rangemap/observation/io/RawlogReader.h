@@ -23,7 +23,9 @@ struct RawlogStop {
 /// layouts (actions + sensory frames, observations only), a leading CObservationComment and the
 /// single-CRawlog variant are understood, with MRPT 1.x bare or ≥ 2.0 namespaced class names.
 ///
-/// MRPT objects carry no length, so a class this reader cannot parse cannot be stepped over:
+/// Classes with a known layout are stepped over and counted in skipped(): CObservationComment,
+/// CObservation2DRangeScan (v0–v7) and CActionRobotMovement2D (v4–v6, raw odometry). MRPT
+/// objects carry no length, so any other class cannot be stepped over:
 /// reading stops there, next() returns nothing and stopped() says which class, where, and how
 /// many observations were read; those stay usable. Truncated or corrupt data is a FileError
 /// naming the file and the byte offset.
