@@ -131,145 +131,174 @@ void VoxelMap::applyHit(const VoxelIndex& index, float update) {
   if (update > 0 && v.hit_count < 65535) ++v.hit_count;
 }
 
-bool VoxelMap::insertScan(const Scan& scan, InsertStats* stats_out) {
-  InsertStats stats;
-  stats.points = scan.size();
-  const Eigen::Vector3d origin = scan.origin.cast<double>();
-  VoxelIndex origin_index;
-  if (!voxelIndexOf(scan.origin, inv_resolution_, origin_index)) {
-    stats.out_of_bounds = scan.size();
-    if (stats_out) *stats_out += stats;
-    return false;
-  }
-  const bool uncertain = options_.sensor_model == SensorModel::range_uncertainty && scan.hasSigmas();
-  const double extent = options_.sigma_extent;
+namespace {
 
-  // 1. Rays: cut at max range, optionally one per distinct end voxel.
+/// The scan's rays: cut at max range (a cut ray is not a hit), σ from the scan when the
+/// uncertainty model is on; points outside the addressable range are counted and dropped.
+std::vector<RayEnd> raysOf(const Scan& scan, const Eigen::Vector3d& origin, const OccupancyOptions& options,
+                           double inv_resolution, bool uncertain, InsertStats& stats) {
   std::vector<RayEnd> rays;
   rays.reserve(scan.size());
   for (std::size_t i = 0; i < scan.size(); ++i) {
     VoxelIndex idx;
-    if (!voxelIndexOf(scan.points[i], inv_resolution_, idx)) {
+    if (!voxelIndexOf(scan.points[i], inv_resolution, idx)) {
       ++stats.out_of_bounds;
       continue;
     }
     const Eigen::Vector3d p = scan.points[i].cast<double>();
     const double range = (p - origin).norm();
     const float sigma = uncertain ? std::max(0.0f, scan.sigmas[i]) : 0.0f;
-    if (options_.max_range < 0 || range <= options_.max_range) {
+    if (options.max_range < 0 || range <= options.max_range) {
       rays.push_back({p, idx, true, sigma});
       continue;
     }
-    const Eigen::Vector3d cut = origin + (p - origin) * (options_.max_range / range);
-    voxelIndexOf(cut, inv_resolution_, idx);
+    const Eigen::Vector3d cut = origin + (p - origin) * (options.max_range / range);
+    voxelIndexOf(cut, inv_resolution, idx);
     rays.push_back({cut, idx, false, 0.0f});
     ++stats.clipped;
   }
-  if (discretize_) discretizeRays(rays, options_.resolution);
+  return rays;
+}
 
-  // 2. The voxel box of all rays (hit bands of the uncertainty model reach past the end).
+/// The voxel box of all rays, widened by the uncertainty model's hit bands.
+std::pair<VoxelIndex, VoxelIndex> rayBox(const std::vector<RayEnd>& rays, const VoxelIndex& origin_index, double extent,
+                                         double inv_resolution) {
   VoxelIndex lo = origin_index, hi = origin_index;
   int band_voxels = 1;
   for (const RayEnd& r : rays) {
     lo = lo.cwiseMin(r.index);
     hi = hi.cwiseMax(r.index);
-    band_voxels = std::max(band_voxels, 1 + int(std::ceil(extent * r.sigma * inv_resolution_)));
+    band_voxels = std::max(band_voxels, 1 + int(std::ceil(extent * r.sigma * inv_resolution)));
   }
-  lo.array() -= band_voxels;
-  hi.array() += band_voxels;
-  detail::VoxelUpdateSet updates(lo, hi);
-  // Band voxels of the uncertainty model: the sum and count of the per-ray log-odds updates.
-  struct BandSum {
-    double sum = 0;
-    int count = 0;
-  };
-  tbb::enumerable_thread_specific<std::unordered_map<std::uint64_t, BandSum>> bands;
+  return {lo.array() - band_voxels, hi.array() + band_voxels};
+}
 
-  // 3. Trace (in parallel; marking is thread-safe and order-free).
-  auto trace = [&](const tbb::blocked_range<std::size_t>& range) {
-    for (std::size_t i = range.begin(); i != range.end(); ++i) {
-      const RayEnd& ray = rays[i];
-      if (ray.sigma <= 0.0f) {
-        walkVoxels(origin, ray.end, options_.resolution, origin_index, ray.index, [&](const VoxelIndex& v) {
-          if (v != ray.index || !ray.hit) updates.markFree(v);  // a cut ray also clears its last voxel
-          return true;
-        });
-        if (ray.hit) updates.markOccupied(ray.index);
-        continue;
-      }
-      // Uncertain range r ± σ: free up to r − band; within ±band the update blends from a miss
-      // to a hit with the Gaussian weight of the voxel's distance to r.
-      const double range_m = (ray.end - origin).norm();
-      const Eigen::Vector3d dir = (ray.end - origin) / std::max(range_m, 1e-9);
-      const double band = extent * ray.sigma;
-      const Eigen::Vector3d far_end = origin + dir * (range_m + band);
-      VoxelIndex far_index;
-      if (!voxelIndexOf(far_end, inv_resolution_, far_index)) far_index = ray.index;
-      auto& local = bands.local();
-      walkVoxels(origin, far_end, options_.resolution, origin_index, far_index, [&](const VoxelIndex& v) {
-        const double t = (centreOf(v) - origin).dot(dir);
-        if (t < range_m - band) {
-          updates.markFree(v);
-          return true;
-        }
-        if (t > range_m + band) return false;
-        const double delta = (t - range_m) / ray.sigma;
-        const double w = std::exp(-0.5 * delta * delta);
-        updates.markOccupied(v);  // band voxels take no plain free update
-        BandSum& b = local[packIndex(v)];
-        b.sum += miss_ + (hit_ - miss_) * w;
-        ++b.count;
-        return true;
-      });
+/// Sum and count of the per-ray log-odds updates of the uncertainty model's band voxels.
+struct BandSum {
+  double sum = 0;
+  int count = 0;
+};
+using BandSums = std::unordered_map<std::uint64_t, BandSum>;
+
+/// What the ray-casting pass needs to know of the map.
+struct TraceContext {
+  Eigen::Vector3d origin;
+  VoxelIndex origin_index;
+  double resolution, inv_resolution, extent;
+  float hit, miss;
+};
+
+/// A point-hit ray: free up to its end voxel, which is occupied (a cut ray clears it instead).
+void tracePointRay(const TraceContext& ctx, const RayEnd& ray, detail::VoxelUpdateSet& updates) {
+  walkVoxels(ctx.origin, ray.end, ctx.resolution, ctx.origin_index, ray.index, [&](const VoxelIndex& v) {
+    if (v != ray.index || !ray.hit) updates.markFree(v);
+    return true;
+  });
+  if (ray.hit) updates.markOccupied(ray.index);
+}
+
+/// An uncertain range r ± σ: free up to r − band; within ±band the update blends from a miss to
+/// a hit with the Gaussian weight of the voxel's distance to r.
+void traceUncertainRay(const TraceContext& ctx, const RayEnd& ray, detail::VoxelUpdateSet& updates, BandSums& bands) {
+  const double range = (ray.end - ctx.origin).norm();
+  const Eigen::Vector3d dir = (ray.end - ctx.origin) / std::max(range, 1e-9);
+  const double band = ctx.extent * ray.sigma;
+  const Eigen::Vector3d far_end = ctx.origin + dir * (range + band);
+  VoxelIndex far_index;
+  if (!voxelIndexOf(far_end, ctx.inv_resolution, far_index)) far_index = ray.index;
+  walkVoxels(ctx.origin, far_end, ctx.resolution, ctx.origin_index, far_index, [&](const VoxelIndex& v) {
+    const Eigen::Vector3d centre = (v.cast<double>().array() + 0.5) * ctx.resolution;
+    const double t = (centre - ctx.origin).dot(dir);
+    if (t < range - band) {
+      updates.markFree(v);
+      return true;
     }
-  };
-  parallelFor(threads_, rays.size(), kGrain, trace);
-  updates.finish();
+    if (t > range + band) return false;
+    const double delta = (t - range) / ray.sigma;
+    updates.markOccupied(v);  // band voxels take no plain free update
+    BandSum& b = bands[packIndex(v)];
+    b.sum += ctx.miss + (ctx.hit - ctx.miss) * std::exp(-0.5 * delta * delta);
+    ++b.count;
+    return true;
+  });
+}
 
-  // 4. Apply: free first, then hits (band voxels with their mean update).
-  std::unordered_map<std::uint64_t, BandSum> band_updates;
+/// Casts every ray on the map's threads; returns the band sums (empty for point hits).
+BandSums traceRays(const TraceContext& ctx, const std::vector<RayEnd>& rays, int threads, detail::VoxelUpdateSet& updates) {
+  tbb::enumerable_thread_specific<BandSums> bands;
+  parallelFor(threads, rays.size(), kGrain, [&](const tbb::blocked_range<std::size_t>& range) {
+    for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      if (rays[i].sigma <= 0.0f) {
+        tracePointRay(ctx, rays[i], updates);
+      } else {
+        traceUncertainRay(ctx, rays[i], updates, bands.local());
+      }
+    }
+  });
+  updates.finish();
+  BandSums merged;
   for (auto& local : bands) {
     for (const auto& [key, b] : local) {
-      BandSum& total = band_updates[key];
+      BandSum& total = merged[key];
       total.sum += b.sum;
       total.count += b.count;
     }
   }
+  return merged;
+}
+
+}  // namespace
+
+bool VoxelMap::insertScan(const Scan& scan, InsertStats* stats_out) {
+  InsertStats stats;
+  stats.points = scan.size();
+  TraceContext c{scan.origin.cast<double>(), VoxelIndex::Zero(), options_.resolution, inv_resolution_,
+                 options_.sigma_extent, hit_, miss_};
+  if (!voxelIndexOf(scan.origin, inv_resolution_, c.origin_index)) {
+    stats.out_of_bounds = scan.size();
+    if (stats_out) *stats_out += stats;
+    return false;
+  }
+  const bool uncertain = options_.sensor_model == SensorModel::range_uncertainty && scan.hasSigmas();
+  std::vector<RayEnd> rays = raysOf(scan, c.origin, options_, inv_resolution_, uncertain, stats);
+  if (discretize_) discretizeRays(rays, options_.resolution);
+  const auto [lo, hi] = rayBox(rays, c.origin_index, c.extent, inv_resolution_);
+  detail::VoxelUpdateSet updates(lo, hi);
+  const BandSums bands = traceRays(c, rays, threads_, updates);
+
+  // Free first, then hits (band voxels with their mean update).
   updates.forEachFree([&](const VoxelIndex& v) { applyFree(v); });
   updates.forEachOccupied([&](const VoxelIndex& v) {
-    const auto it = band_updates.find(packIndex(v));
-    if (it == band_updates.end()) {
-      applyHit(v, hit_);
-    } else {
-      applyHit(v, static_cast<float>(it->second.sum / it->second.count));
-    }
+    const auto it = bands.find(packIndex(v));
+    applyHit(v, it == bands.end() ? hit_ : static_cast<float>(it->second.sum / it->second.count));
   });
-
-  // 5. Colour: running mean over hits of each scan's mean colour in the voxel.
-  if (colour_ && scan.hasColours()) {
-    std::unordered_map<std::uint64_t, std::pair<VoxelIndex, Eigen::Vector4d>> sums;
-    for (std::size_t i = 0; i < scan.size(); ++i) {
-      VoxelIndex idx;
-      if (!voxelIndexOf(scan.points[i], inv_resolution_, idx)) continue;
-      const RGB8 c = scan.colours[i];
-      auto& [index, sum] = sums.try_emplace(packIndex(idx), idx, Eigen::Vector4d::Zero()).first->second;
-      sum += Eigen::Vector4d(c.r, c.g, c.b, 1.0);
-    }
-    for (const auto& [key, entry] : sums) {
-      Voxel& v = touch(entry.first);
-      if (!isOccupied(v)) continue;
-      const Eigen::Vector3d mean = entry.second.head<3>() / entry.second.w();
-      const double n = std::max<double>(1, v.hit_count);
-      const Eigen::Vector3d old(v.colour.r, v.colour.g, v.colour.b);
-      const Eigen::Vector3d fused = (old * (n - 1) + mean) / n;
-      v.colour = RGB8{std::uint8_t(std::lround(fused.x())), std::uint8_t(std::lround(fused.y())),
-                      std::uint8_t(std::lround(fused.z()))};
-    }
-  }
+  if (colour_ && scan.hasColours()) fuseColours(scan);
   stats.free_updates = updates.freeCount();
   stats.occupied_updates = updates.occupiedCount();
   if (stats_out) *stats_out += stats;
   return stats.free_updates + stats.occupied_updates > 0;
+}
+
+void VoxelMap::fuseColours(const Scan& scan) {
+  // Running mean over hits of each scan's mean colour in the voxel.
+  std::unordered_map<std::uint64_t, std::pair<VoxelIndex, Eigen::Vector4d>> sums;
+  for (std::size_t i = 0; i < scan.size(); ++i) {
+    VoxelIndex idx;
+    if (!voxelIndexOf(scan.points[i], inv_resolution_, idx)) continue;
+    const RGB8 c = scan.colours[i];
+    auto& [index, sum] = sums.try_emplace(packIndex(idx), idx, Eigen::Vector4d::Zero()).first->second;
+    sum += Eigen::Vector4d(c.r, c.g, c.b, 1.0);
+  }
+  for (const auto& [key, entry] : sums) {
+    Voxel& v = touch(entry.first);
+    if (!isOccupied(v)) continue;
+    const Eigen::Vector3d mean = entry.second.head<3>() / entry.second.w();
+    const double n = std::max<double>(1, v.hit_count);
+    const Eigen::Vector3d old(v.colour.r, v.colour.g, v.colour.b);
+    const Eigen::Vector3d fused = (old * (n - 1) + mean) / n;
+    v.colour = RGB8{std::uint8_t(std::lround(fused.x())), std::uint8_t(std::lround(fused.y())),
+                    std::uint8_t(std::lround(fused.z()))};
+  }
 }
 
 bool VoxelMap::insertDepthImage(const RangeImage& depth, const TCamera& cam, bool range_is_depth,

@@ -102,6 +102,7 @@ class VoxelMap {
   void applyFree(const VoxelIndex& index);
   /// Adds a log-odds update to an occupied-side voxel (counted as a hit when positive).
   void applyHit(const VoxelIndex& index, float update);
+  void fuseColours(const Scan& scan);
   static std::uint64_t blockKey(const VoxelIndex& index);
 
   OccupancyOptions options_;
