@@ -27,7 +27,7 @@ class TumSource : public FrameSource {
   std::optional<Frame> next() override {
     if (i_ >= folder_.size()) return std::nullopt;
     const std::size_t k = i_++;
-    return Frame{k, folder_.timestamp(k), folder_.load(k)};
+    return Frame{k, folder_.timestamp(k), nullptr, [this, k] { return std::shared_ptr<const Observation3DRangeScan>(folder_.load(k)); }};
   }
   std::optional<io::Trajectory> ownPoses() const override { return folder_.groundTruth(); }
   std::string kind() const override { return "tum"; }
@@ -52,6 +52,7 @@ class TumSource : public FrameSource {
   static io::TumRgbdOptions options(const MapBuildConfig& c) {
     io::TumRgbdOptions o;
     o.depth_factor = c.depth_factor;
+    o.colour = c.colour || c.info;  // colour frames cost a PNG decode each: only when asked for
     if (c.intrinsics.size() == 4) {
       TCamera cam;
       cam.fx = c.intrinsics[0], cam.fy = c.intrinsics[1], cam.cx = c.intrinsics[2], cam.cy = c.intrinsics[3];
@@ -71,7 +72,7 @@ class KittiSource : public FrameSource {
   std::optional<Frame> next() override {
     if (i_ >= seq_.size()) return std::nullopt;
     const std::size_t k = i_++;
-    return Frame{k, seq_.timestamp(k), seq_.load(k)};
+    return Frame{k, seq_.timestamp(k), nullptr, [this, k] { return std::shared_ptr<const Observation3DRangeScan>(seq_.load(k)); }};
   }
   std::optional<io::Trajectory> ownPoses() const override {
     const std::string file = seq_.defaultPosesFile();

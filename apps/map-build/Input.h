@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -14,11 +15,13 @@
 
 namespace rangemap::app {
 
-/// One frame of the input: its position in the input, its time and the observation.
+/// One frame of the input: its position in the input, its time and the observation, or a
+/// function that loads it (so that image decoding can run on worker threads).
 struct Frame {
   std::size_t index;
   double time;  ///< seconds (Unix time for TUM and rawlogs, sequence time for KITTI)
-  std::shared_ptr<Observation3DRangeScan> observation;
+  std::shared_ptr<const Observation3DRangeScan> observation;
+  std::function<std::shared_ptr<const Observation3DRangeScan>()> load = {};
 };
 
 /// A log of observations, read one frame at a time (memory stays bounded).

@@ -148,7 +148,7 @@ int run(const MapBuildConfig& config) {
         robot = *p;
       }
       ++counts.used;
-      return PosedObservation{frame->observation, robot};
+      return PosedObservation{frame->observation, robot, frame->load};
     }
     return std::nullopt;
   };

@@ -13,10 +13,12 @@
 
 namespace rangemap {
 
-/// An observation with the robot pose it was taken at.
+/// An observation with the robot pose it was taken at. Instead of the observation itself it may
+/// carry `load`, which reads it (e.g. decodes its images) on a worker thread.
 struct PosedObservation {
   std::shared_ptr<const Observation3DRangeScan> observation;
   Pose3D robotPose;
+  std::function<std::shared_ptr<const Observation3DRangeScan>()> load = {};
 };
 
 struct BatchInsertOptions {
@@ -27,8 +29,8 @@ struct BatchInsertOptions {
   InsertObservationOptions insert;
 };
 
-/// Inserts a stream of observations: `next()` yields them in order (nothing at the end). Scans
-/// are built on many threads while earlier ones are inserted; insertion itself runs in input
+/// Inserts a stream of observations: `next()` yields them in order (nothing at the end). Loading
+/// (PosedObservation::load) and scan building run on many threads while earlier ones are inserted; insertion itself runs in input
 /// order, one scan at a time, so the map is the same for any thread count. `next` is called from
 /// one thread at a time. Returns the summed statistics.
 template <MetricMap Map>
@@ -60,8 +62,10 @@ ObservationInsertStats insertObservations(Map& map, const std::function<std::opt
             tbb::make_filter<std::shared_ptr<Job>, std::shared_ptr<Job>>(
                 tbb::filter_mode::parallel,
                 [&](std::shared_ptr<Job> job) {
+                  if (!job->input.observation) job->input.observation = job->input.load();
                   job->built = buildScan(*job->input.observation, job->input.robotPose, origin, fields,
                                          options.insert.noise, job->scan);
+                  job->input.observation.reset();  // free the images as soon as the scan exists
                   return job;
                 }) &
             tbb::make_filter<std::shared_ptr<Job>, void>(tbb::filter_mode::serial_in_order,
