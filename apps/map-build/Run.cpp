@@ -154,6 +154,7 @@ int run(const MapBuildConfig& config) {
   };
   BatchInsertOptions batch;
   batch.threads = config.threads;
+  batch.cancelled = [] { return g_interrupted != 0; };
   if (config.sigma_a > 0 || config.sigma_b > 0) {
     batch.insert.noise = {RangeNoiseModel::Source::depth_quadratic, config.sigma_a, config.sigma_b};
   }

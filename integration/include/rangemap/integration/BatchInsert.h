@@ -27,6 +27,9 @@ struct BatchInsertOptions {
   /// Observations in flight at once: bounds memory whatever the length of the input.
   std::size_t in_flight = 8;
   InsertObservationOptions insert;
+  /// Polled between observations; once it returns true, observations not yet inserted are
+  /// dropped and the call returns (the map holds the ones inserted before).
+  std::function<bool()> cancelled = {};
 };
 
 /// Inserts a stream of observations: `next()` yields them in order (nothing at the end). Loading
@@ -62,6 +65,7 @@ ObservationInsertStats insertObservations(Map& map, const std::function<std::opt
             tbb::make_filter<std::shared_ptr<Job>, std::shared_ptr<Job>>(
                 tbb::filter_mode::parallel,
                 [&](std::shared_ptr<Job> job) {
+                  if (options.cancelled && options.cancelled()) return job;
                   if (!job->input.observation) job->input.observation = job->input.load();
                   job->built = buildScan(*job->input.observation, job->input.robotPose, origin, fields,
                                          options.insert.noise, job->scan);
@@ -70,6 +74,7 @@ ObservationInsertStats insertObservations(Map& map, const std::function<std::opt
                 }) &
             tbb::make_filter<std::shared_ptr<Job>, void>(tbb::filter_mode::serial_in_order,
                                                          [&](std::shared_ptr<Job> job) {
+                                                           if (options.cancelled && options.cancelled()) return;
                                                            InsertStats inserted;
                                                            map.insertScan(job->scan, &inserted);
                                                            total.scan += job->built;
