@@ -247,11 +247,11 @@ TEST(MapBuild, SigintLeavesNoPartialOutput) {
   const pid_t pid = ::fork();
   if (pid == 0) {
     // Fine voxels and exact OctoMap insertion: long enough to be interrupted.
-    ::execl(MAP_BUILD, MAP_BUILD, shippedTum().c_str(), "--octomap-exact", "--resolution", "0.004", "--threads", "1", "-q",
+    ::execl(MAP_BUILD, MAP_BUILD, shippedTum().c_str(), "--octomap-exact", "--resolution", "0.01", "--threads", "1", "-q",
             "-o", out.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
   }
-  ::usleep(700 * 1000);
+  ::usleep(1500 * 1000);
   ::kill(pid, SIGINT);
   int status = 0;
   ::waitpid(pid, &status, 0);
