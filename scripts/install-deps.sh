@@ -12,7 +12,6 @@ packages=(
   libtbb-dev
   zlib1g-dev libzstd-dev
   libcli11-dev nlohmann-json3-dev
-  libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3
   clang
