@@ -5,6 +5,7 @@ rangemap_add_library(observation SOURCES
   src/DepthProjection.cpp
   src/ExternalStorageFiles.cpp
   src/FileError.cpp
+  src/IntensityColourSampler.cpp
   src/LazyLoadPath.cpp
   src/Observation3DRangeScan.cpp
   src/ObservationMemoryPool.cpp

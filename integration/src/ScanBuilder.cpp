@@ -1,6 +1,9 @@
 #include <rangemap/integration/ScanBuilder.h>
 
 #include <rangemap/observation/DepthProjection.h>
+#include <rangemap/observation/IntensityColourSampler.h>
+
+#include <optional>
 
 #include <cmath>
 #include <stdexcept>
@@ -25,19 +28,6 @@ bool isValidPoint(float x, float y, float z) {
 float sigmaOf(const RangeNoiseModel& noise, float std_error, float depth) {
   if (noise.source == RangeNoiseModel::Source::std_error) return std_error;
   return static_cast<float>(noise.a + noise.b * double(depth) * double(depth));
-}
-
-RGB8 colourOf(const cv::Mat& img, int r, int c) {
-  if (r < 0 || c < 0 || r >= img.rows || c >= img.cols) return {255, 255, 255};
-  if (img.type() == CV_8UC3) {
-    const auto& p = img.at<cv::Vec3b>(r, c);
-    return {p[2], p[1], p[0]};
-  }
-  if (img.type() == CV_8UC1) {
-    const auto g = img.at<std::uint8_t>(r, c);
-    return {g, g, g};
-  }
-  return {255, 255, 255};
 }
 
 }  // namespace
@@ -73,27 +63,22 @@ ScanBuildStats buildScan(const Observation3DRangeScan& obs, const Pose3D& robotP
   }
 
   const bool colours = fields.colours && obs.hasIntensityImage && !obs.intensityImage.empty();
-  const bool precomputed_colours = colours && obs.points3D_rgb.size() == n && obs.hasPoints3D;
-  const bool same_pixel = colours && obs.doDepthAndIntensityCamerasCoincide() && pcol;
+  const bool precomputed_colours = colours && obs.hasPoints3D && obs.points3D_rgb.size() == n;
+  std::optional<IntensityColourSampler> sample;
+  if (colours && !precomputed_colours) sample.emplace(obs);
   out.points.reserve(n);
   for (std::size_t i = 0; i < n; ++i) {
     if (!isValidPoint(px[i], py[i], pz[i])) {
       ++stats.invalid;
       continue;
     }
-    out.points.emplace_back(R * Eigen::Vector3f(px[i], py[i], pz[i]) + t);
+    const Eigen::Vector3f p(px[i], py[i], pz[i]);
+    out.points.emplace_back(R * p + t);
     if (fields.sigmas) out.sigmas.push_back(sigmaOf(noise, obs.stdError, px[i]));
     if (precomputed_colours) {
       out.colours.push_back(obs.points3D_rgb[i]);
-    } else if (same_pixel) {
-      out.colours.push_back(colourOf(obs.intensityImage, prow[i], pcol[i]));
-    } else if (colours) {
-      // Separate cameras: project into the intensity camera (as computePointColours does).
-      const Eigen::Vector3d q = obs.relativePoseIntensityWRTDepth.inverseComposePoint(Eigen::Vector3d(px[i], py[i], pz[i]));
-      const TCamera& ci = obs.cameraParamsIntensity;
-      const int c = q.z() > 0 ? static_cast<int>(std::lround(ci.cx + ci.fx * q.x() / q.z())) : -1;
-      const int r = q.z() > 0 ? static_cast<int>(std::lround(ci.cy + ci.fy * q.y() / q.z())) : -1;
-      out.colours.push_back(colourOf(obs.intensityImage, r, c));
+    } else if (sample) {
+      out.colours.push_back((*sample)(p, prow ? prow[i] : -1, pcol ? pcol[i] : -1).value_or(RGB8{255, 255, 255}));
     }
   }
   stats.points = out.points.size();

@@ -1,4 +1,5 @@
 #include <rangemap/observation/DepthProjection.h>
+#include <rangemap/observation/IntensityColourSampler.h>
 #include <rangemap/observation/Observation3DRangeScan.h>
 
 #include <opencv2/core.hpp>
@@ -8,36 +9,7 @@
 
 namespace rangemap {
 namespace {
-
 constexpr RGB8 kWhite{255, 255, 255};
-
-RGB8 pixelColour(const cv::Mat& img, int r, int c) {
-  switch (img.type()) {
-    case CV_8UC1: {
-      const auto g = img.at<std::uint8_t>(r, c);
-      return {g, g, g};
-    }
-    case CV_16UC1: {
-      const auto g = static_cast<std::uint8_t>(img.at<std::uint16_t>(r, c) >> 8);
-      return {g, g, g};
-    }
-    case CV_8UC3: {
-      const auto& p = img.at<cv::Vec3b>(r, c);
-      return {p[2], p[1], p[0]};
-    }
-    case CV_8UC4: {
-      const auto& p = img.at<cv::Vec4b>(r, c);
-      return {p[2], p[1], p[0]};
-    }
-    default:
-      throw std::invalid_argument("intensityImage: unsupported pixel type " + std::to_string(img.type()));
-  }
-}
-
-bool inside(const cv::Mat& img, long r, long c) {
-  return r >= 0 && c >= 0 && r < img.rows && c < img.cols;
-}
-
 }  // namespace
 
 void Observation3DRangeScan::project3DPointsFromDepthImage(bool PROJ3D_USE_LUT) {
@@ -62,34 +34,17 @@ void Observation3DRangeScan::project3DPointsFromDepthImage(const ProjectionOptio
 }
 
 void Observation3DRangeScan::computePointColours(bool only_points_with_colour) {
-  if (!hasIntensityImage || intensityImage.empty()) {
-    throw std::logic_error("computePointColours: no intensity image");
-  }
   load();
+  const IntensityColourSampler sample(*this);
   const std::size_t n = points3D_x.size();
-  const bool same_pixel = doDepthAndIntensityCamerasCoincide() && points3D_idxs_x.size() == n;
-  const Pose3D depth_in_intensity = relativePoseIntensityWRTDepth.inverse();
-  const TCamera& ci = cameraParamsIntensity;
-  if (!same_pixel && !ci.isValid()) {
-    throw std::invalid_argument("computePointColours: cameraParamsIntensity is not set");
-  }
+  const bool indexed = points3D_idxs_x.size() == n && points3D_idxs_y.size() == n;
   points3D_rgb.assign(n, kWhite);
   std::vector<bool> keep(only_points_with_colour ? n : 0, true);
   for (std::size_t i = 0; i < n; ++i) {
-    long r = -1, c = -1;
-    if (same_pixel) {
-      r = points3D_idxs_y[i];
-      c = points3D_idxs_x[i];
-    } else {
-      const Eigen::Vector3d p = depth_in_intensity.composePoint(
-          Eigen::Vector3d(points3D_x[i], points3D_y[i], points3D_z[i]));
-      if (p.z() > 0) {
-        c = std::lround(ci.cx + ci.fx * p.x() / p.z());
-        r = std::lround(ci.cy + ci.fy * p.y() / p.z());
-      }
-    }
-    if (inside(intensityImage, r, c)) {
-      points3D_rgb[i] = pixelColour(intensityImage, static_cast<int>(r), static_cast<int>(c));
+    const auto colour = sample(Eigen::Vector3f(points3D_x[i], points3D_y[i], points3D_z[i]),
+                               indexed ? points3D_idxs_y[i] : -1, indexed ? points3D_idxs_x[i] : -1);
+    if (colour) {
+      points3D_rgb[i] = *colour;
     } else if (only_points_with_colour) {
       keep[i] = false;
     }
