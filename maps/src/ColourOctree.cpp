@@ -2,6 +2,7 @@
 #include <rangemap/maps/OccupancyOctree.h>
 
 #include "OctoMapUpdate.h"
+#include "OctreeBatchUpdate.h"
 
 #include <cmath>
 #include <stdexcept>
@@ -21,7 +22,7 @@ ColourOctree::ColourOctree(const OccupancyOptions& options, const Eigen::Vector3
 bool ColourOctree::insertScan(const Scan& scan, InsertStats* stats) {
   const OctoMapKeying keying(tree_.getResolution());
   const detail::OctoMapScanUpdate update(keying, scan, options_.max_range, discretize_, threads_);
-  update.forEach([&](const octomap::OcTreeKey& key, bool occupied) { tree_.updateNode(key, occupied, false); });
+  detail::OctreeBatchUpdate(tree_, update).apply();
 
   // Mean colour per end voxel of this scan, then one integration per voxel.
   std::unordered_map<octomap::OcTreeKey, Eigen::Vector4d, octomap::OcTreeKey::KeyHash> sums;

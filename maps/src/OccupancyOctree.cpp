@@ -1,6 +1,7 @@
 #include <rangemap/maps/OccupancyOctree.h>
 
 #include "OctoMapUpdate.h"
+#include "OctreeBatchUpdate.h"
 
 #include <stdexcept>
 
@@ -18,7 +19,7 @@ OccupancyOctree::OccupancyOctree(const OccupancyOptions& options, const Eigen::V
 bool OccupancyOctree::insertScan(const Scan& scan, InsertStats* stats) {
   const OctoMapKeying keying(tree_.getResolution());
   const detail::OctoMapScanUpdate update(keying, scan, options_.max_range, discretize_, threads_);
-  update.forEach([&](const octomap::OcTreeKey& key, bool occupied) { tree_.updateNode(key, occupied, false); });
+  detail::OctreeBatchUpdate(tree_, update).apply();
   if (stats) *stats += update.stats();
   return update.stats().free_updates + update.stats().occupied_updates > 0;
 }

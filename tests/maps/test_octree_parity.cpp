@@ -105,3 +105,15 @@ TEST(OctreeParity, SameTreeForAnyThreadCount) {
   }
   EXPECT_EQ(leaves(one.octree()), leaves(two.octree()));
 }
+
+// Many scans over the same space drive voxels into the clamping bounds (OctoMap's early abort)
+// and whole regions into pruned nodes that later scans expand again: the batched tree update
+// must still end with OctoMap's leaves.
+TEST(OctreeParity, RepeatedScansWithClampingAndPruning) {
+  std::vector<Scan> scans;
+  for (int i = 0; i < 12; ++i) {
+    scans.push_back(test::roomScan({0.3f + 0.02f * float(i % 3), -0.2f, 1.2f}, 2.0f, 1.5f, 2.0f, 90, 40));
+  }
+  expectParity(scans, 0.1, -1.0, false);
+  expectParity(scans, 0.1, 1.5, true);
+}
