@@ -283,7 +283,7 @@ TEST(MapBuild, InfoOnEveryMrptFile) {
       {"tests_rgbd_mrpt1.rawlog", "\"CObservation3DRangeScan\": 1"},
       {"test-3d-obs-ground.rawlog", "\"CObservation3DRangeScan\": 1"},
       {"localization_demo.rawlog", "\"CObservation2DRangeScan\": 37"},
-      {"test-imu-obs-format3.rawlog", "stopped at class 'mrpt::obs::CObservationIMU'"},
+      {"test-imu-obs-format3.rawlog", "\"CObservationIMU\": 1"},
       {"kf-slam_demo.rawlog", "stopped at class 'mrpt::obs::CObservationBearingRange'"}};
   for (const auto& [file, text] : expected) {
     const std::string cmd = std::string("'") + MAP_BUILD + "' --info --json '" + (dir / file).string() + "'";

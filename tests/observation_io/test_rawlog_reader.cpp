@@ -126,8 +126,16 @@ TEST(RawlogReader, KnownClassesAreSkippedAndCounted) {
   EXPECT_EQ(reader.skipped().at("CObservation2DRangeScan"), 37u);
 }
 
+TEST(RawlogReader, ImuObservationsAreSkippedAndCounted) {
+  RANGEMAP_REQUIRE_SHARED_DATA(path, "mrpt/test-imu-obs-format3.rawlog");
+  RawlogReader reader(path.string());
+  EXPECT_FALSE(reader.next());
+  EXPECT_FALSE(reader.stopped().has_value());
+  EXPECT_EQ(reader.skipped().at("CObservationIMU"), 1u);
+}
+
 TEST(RawlogReader, FilesWithOtherClassesStopWithAClearMessage) {
-  for (const char* name : {"mrpt/test-imu-obs-format3.rawlog", "mrpt/kf-slam_demo.rawlog"}) {
+  for (const char* name : {"mrpt/kf-slam_demo.rawlog"}) {
     RANGEMAP_REQUIRE_SHARED_DATA(path, name);
     RawlogReader reader(path.string());
     EXPECT_FALSE(reader.next());
@@ -137,11 +145,11 @@ TEST(RawlogReader, FilesWithOtherClassesStopWithAClearMessage) {
     EXPECT_THAT(reader.stopped()->message, HasSubstr("byte"));
     EXPECT_FALSE(reader.next());  // and stays stopped
   }
-  RANGEMAP_REQUIRE_SHARED_DATA(imu, "mrpt/test-imu-obs-format3.rawlog");
-  RawlogReader r(imu.string());
+  RANGEMAP_REQUIRE_SHARED_DATA(kf, "mrpt/kf-slam_demo.rawlog");
+  RawlogReader r(kf.string());
   r.next();
-  EXPECT_EQ(r.stopped()->class_name, "mrpt::obs::CObservationIMU");
-  EXPECT_EQ(r.stopped()->offset, 0u);
+  EXPECT_EQ(r.stopped()->class_name, "mrpt::obs::CObservationBearingRange");
+  EXPECT_EQ(r.stopped()->offset, 30u);
 }
 
 // A rawlog truncated at any byte, or with any byte flipped, is a FileError (or a clean stop at

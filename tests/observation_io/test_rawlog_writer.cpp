@@ -189,7 +189,23 @@ TEST(RawlogWriter, CompressionsAndContainersAllRead) {
   rl.push_back(0x88);
   rl.push_back(0x88);
   save(dir.str("crawlog.rawlog"), rl);
-  for (const char* name : {"one.rawlog", "plain.rawlog", "zstd.rawlog", "sf.rawlog", "crawlog.rawlog"}) {
+  // An odometry observation (v2: pose, label, time, encoders, velocities) before the scan.
+  std::vector<std::uint8_t> odo;
+  framed(odo, "mrpt::obs::CObservationOdometry", 2);
+  framed(odo, "mrpt::poses::CPose2D", 1);
+  for (double v : {1.0, 2.0, 0.5}) put(odo, v);
+  odo.push_back(0x88);
+  put<std::uint32_t>(odo, 0);
+  put<std::uint64_t>(odo, 123);
+  odo.push_back(1);
+  put<std::int32_t>(odo, 10);
+  put<std::int32_t>(odo, 11);
+  odo.push_back(1);
+  for (double v : {0.1, 0.0, 0.2}) put(odo, v);
+  odo.push_back(0x88);
+  odo.insert(odo.end(), object.begin(), object.end());
+  save(dir.str("odo.rawlog"), odo);
+  for (const char* name : {"one.rawlog", "plain.rawlog", "zstd.rawlog", "sf.rawlog", "crawlog.rawlog", "odo.rawlog"}) {
     RawlogReader reader(dir.str(name));
     const auto read = reader.next();
     ASSERT_TRUE(read) << name;
@@ -202,4 +218,8 @@ TEST(RawlogWriter, CompressionsAndContainersAllRead) {
   while (r.next()) {
   }
   EXPECT_EQ(r.comment(), "hello");
+  RawlogReader o(dir.str("odo.rawlog"));
+  while (o.next()) {
+  }
+  EXPECT_EQ(o.skipped().at("CObservationOdometry"), 1u);
 }

@@ -110,6 +110,42 @@ bool skipRobotMovement2D(detail::MrptArchive& ar, const detail::ObjectHeader& h)
   return true;
 }
 
+/// CObservationOdometry v0–v2.
+bool skipOdometry(detail::MrptArchive& ar, const detail::ObjectHeader& h) {
+  if (h.version > 2) return false;
+  if (!skipPose2D(ar)) return false;
+  ar.readString("sensorLabel", 4096);
+  ar.read<std::uint64_t>("timestamp");
+  if (h.version >= 1) {
+    const bool encoders = ar.readBool("hasEncodersInfo");
+    if (encoders || h.version < 2) ar.skipBytes(2 * 4, "encoder ticks");
+    const bool velocities = ar.readBool("hasVelocities");
+    if (h.version < 2) {
+      ar.skipBytes(2 * 4, "velocities");
+    } else if (velocities) {
+      ar.skipBytes(3 * 8, "velocity twist");
+    }
+  }
+  return true;
+}
+
+/// CObservationIMU v1–v3 (v4 stores fixed-size arrays whose length changed across MRPT
+/// releases, so it is not stepped over).
+bool skipImu(detail::MrptArchive& ar, const detail::ObjectHeader& h) {
+  if (h.version < 1 || h.version > 3) return false;
+  readPose3DForSkip(ar);
+  const std::uint64_t at = ar.offset();
+  const auto flags = ar.read<std::uint32_t>("dataIsPresent size");
+  if (flags > 1024) ar.fail("IMU: field count " + std::to_string(flags) + " is not plausible", at);
+  ar.skipBytes(flags, "dataIsPresent");
+  ar.read<std::uint64_t>("timestamp");
+  const auto values = ar.read<std::uint32_t>("rawMeasurements size");
+  if (values > 1024) ar.fail("IMU: measurement count " + std::to_string(values) + " is not plausible", at);
+  ar.skipBytes(std::uint64_t(values) * 8, "rawMeasurements");
+  ar.readString("sensorLabel", 4096);
+  return true;
+}
+
 }  // namespace
 
 std::shared_ptr<Observation3DRangeScan> RawlogReader::next() {
@@ -158,7 +194,9 @@ std::shared_ptr<Observation3DRangeScan> RawlogReader::next() {
     // has read nothing it cannot explain only when it fails before consuming payload; after
     // that a mismatch shows as a missing end marker (a FileError).
     const bool skipped = (h->bare == "CObservation2DRangeScan" && skip2DRangeScan(ar, *h)) ||
-                         (h->bare == "CActionRobotMovement2D" && skipRobotMovement2D(ar, *h));
+                         (h->bare == "CActionRobotMovement2D" && skipRobotMovement2D(ar, *h)) ||
+                         (h->bare == "CObservationOdometry" && skipOdometry(ar, *h)) ||
+                         (h->bare == "CObservationIMU" && skipImu(ar, *h));
     if (skipped) {
       ar.readEndMarker(*h);
       ++skipped_[h->bare];
