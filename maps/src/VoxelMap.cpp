@@ -11,6 +11,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <optional>
 #include <stdexcept>
 
 namespace rangemap {
@@ -133,30 +135,72 @@ void VoxelMap::applyHit(const VoxelIndex& index, float update) {
 
 namespace {
 
-/// The scan's rays: cut at max range (a cut ray is not a hit), σ from the scan when the
-/// uncertainty model is on; points outside the addressable range are counted and dropped.
+/// Where the ray to one point ends: the point itself, or cut at max range (then not a hit).
+/// False for a point outside the addressable range.
+bool rayEndOf(const Eigen::Vector3f& point, const Eigen::Vector3d& origin, const OccupancyOptions& options,
+              double inv_resolution, RayEnd& out) {
+  if (!voxelIndexOf(point, inv_resolution, out.index)) return false;
+  out.end = point.cast<double>();
+  out.hit = true;
+  out.sigma = 0.0f;
+  const double range = (out.end - origin).norm();
+  if (options.max_range < 0 || range <= options.max_range) return true;
+  out.end = origin + (out.end - origin) * (options.max_range / range);
+  voxelIndexOf(out.end, inv_resolution, out.index);
+  out.hit = false;
+  return true;
+}
+
+/// The scan's rays: cut at max range, σ from the scan when the uncertainty model is on; points
+/// outside the addressable range are counted and dropped.
 std::vector<RayEnd> raysOf(const Scan& scan, const Eigen::Vector3d& origin, const OccupancyOptions& options,
                            double inv_resolution, bool uncertain, InsertStats& stats) {
   std::vector<RayEnd> rays;
   rays.reserve(scan.size());
+  RayEnd ray;
   for (std::size_t i = 0; i < scan.size(); ++i) {
-    VoxelIndex idx;
-    if (!voxelIndexOf(scan.points[i], inv_resolution, idx)) {
+    if (!rayEndOf(scan.points[i], origin, options, inv_resolution, ray)) {
       ++stats.out_of_bounds;
       continue;
     }
-    const Eigen::Vector3d p = scan.points[i].cast<double>();
-    const double range = (p - origin).norm();
-    const float sigma = uncertain ? std::max(0.0f, scan.sigmas[i]) : 0.0f;
-    if (options.max_range < 0 || range <= options.max_range) {
-      rays.push_back({p, idx, true, sigma});
+    if (!ray.hit) ++stats.clipped;
+    if (uncertain && ray.hit) ray.sigma = std::max(0.0f, scan.sigmas[i]);
+    rays.push_back(ray);
+  }
+  return rays;
+}
+
+/// One ray per distinct (end voxel, hit) pair straight from the scan, without materialising a
+/// ray per point: a first pass finds the box of the end voxels, a second marks them in bits.
+/// Nothing when the box is too large for bits (the caller then sorts).
+std::optional<std::vector<RayEnd>> distinctRaysOf(const Scan& scan, const Eigen::Vector3d& origin,
+                                                  const OccupancyOptions& options, double inv_resolution,
+                                                  InsertStats& stats) {
+  RayEnd ray;
+  VoxelIndex lo = VoxelIndex::Constant(std::numeric_limits<int>::max()), hi = -lo;
+  std::size_t valid = 0;
+  for (const Eigen::Vector3f& p : scan.points) {
+    if (!rayEndOf(p, origin, options, inv_resolution, ray)) continue;
+    lo = lo.cwiseMin(ray.index);
+    hi = hi.cwiseMax(ray.index);
+    ++valid;
+  }
+  if (valid == 0 || detail::BoxBitSet::volume(lo, hi) > detail::VoxelUpdateSet::kMaxBitSetVoxels) return std::nullopt;
+  detail::BoxBitSet hits(lo, hi), cuts(lo, hi);
+  for (const Eigen::Vector3f& p : scan.points) {
+    if (!rayEndOf(p, origin, options, inv_resolution, ray)) {
+      ++stats.out_of_bounds;
       continue;
     }
-    const Eigen::Vector3d cut = origin + (p - origin) * (options.max_range / range);
-    voxelIndexOf(cut, inv_resolution, idx);
-    rays.push_back({cut, idx, false, 0.0f});
-    ++stats.clipped;
+    if (!ray.hit) ++stats.clipped;
+    (ray.hit ? hits : cuts).insert(ray.index);
   }
+  const double res = 1.0 / inv_resolution;
+  auto centre = [&](const VoxelIndex& i) { return ((i.cast<double>().array() + 0.5) * res).matrix().eval(); };
+  std::vector<RayEnd> rays;
+  rays.reserve(hits.count() + cuts.count());
+  hits.forEach([&](const VoxelIndex& v) { rays.push_back({centre(v), v, true, 0.0f}); });
+  cuts.forEach([&](const VoxelIndex& v) { rays.push_back({centre(v), v, false, 0.0f}); });
   return rays;
 }
 
@@ -260,8 +304,15 @@ bool VoxelMap::insertScan(const Scan& scan, InsertStats* stats_out) {
     return false;
   }
   const bool uncertain = options_.sensor_model == SensorModel::range_uncertainty && scan.hasSigmas();
-  std::vector<RayEnd> rays = raysOf(scan, c.origin, options_, inv_resolution_, uncertain, stats);
-  if (discretize_) discretizeRays(rays, options_.resolution);
+  std::optional<std::vector<RayEnd>> distinct;
+  if (discretize_ && !uncertain) distinct = distinctRaysOf(scan, c.origin, options_, inv_resolution_, stats);
+  std::vector<RayEnd> rays;
+  if (distinct) {
+    rays = std::move(*distinct);
+  } else {
+    rays = raysOf(scan, c.origin, options_, inv_resolution_, uncertain, stats);
+    if (discretize_) discretizeRays(rays, options_.resolution);
+  }
   const auto [lo, hi] = rayBox(rays, c.origin_index, c.extent, inv_resolution_);
   detail::VoxelUpdateSet updates(lo, hi);
   const BandSums bands = traceRays(c, rays, threads_, updates);
