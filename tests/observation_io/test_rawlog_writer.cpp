@@ -205,7 +205,28 @@ TEST(RawlogWriter, CompressionsAndContainersAllRead) {
   odo.push_back(0x88);
   odo.insert(odo.end(), object.begin(), object.end());
   save(dir.str("odo.rawlog"), odo);
-  for (const char* name : {"one.rawlog", "plain.rawlog", "zstd.rawlog", "sf.rawlog", "crawlog.rawlog", "odo.rawlog"}) {
+  // An MRPT 2.x action collection with one odometry action (CActionRobotMovement2D v7), then the scan.
+  std::vector<std::uint8_t> act;
+  framed(act, "mrpt::obs::CActionCollection", 0);
+  put<std::uint32_t>(act, 1);
+  framed(act, "mrpt::obs::CActionRobotMovement2D", 7);
+  put<std::int32_t>(act, 0);  // emOdometry
+  framed(act, "mrpt::poses::CPose2D", 1);
+  for (double v : {0.1, 0.0, 0.01}) put(act, v);
+  act.push_back(0x88);
+  put<std::int32_t>(act, 0);                       // Gaussian model
+  for (int k = 0; k < 6; ++k) put(act, 0.01f);     // a1..a4, minStdXY, minStdPHI
+  put<std::uint32_t>(act, 300);                    // particles
+  for (int k = 0; k < 6; ++k) put(act, 0.001f);    // Thrun alfas and additional std
+  act.push_back(1);                                // hasVelocities
+  for (double v : {0.5, 0.0, 0.1}) put(act, v);
+  act.push_back(0);                                // no encoders: no ticks in v7
+  put<std::uint64_t>(act, 42);
+  act.push_back(0x88);
+  act.push_back(0x88);
+  act.insert(act.end(), object.begin(), object.end());
+  save(dir.str("act.rawlog"), act);
+  for (const char* name : {"one.rawlog", "plain.rawlog", "zstd.rawlog", "sf.rawlog", "crawlog.rawlog", "odo.rawlog", "act.rawlog"}) {
     RawlogReader reader(dir.str(name));
     const auto read = reader.next();
     ASSERT_TRUE(read) << name;

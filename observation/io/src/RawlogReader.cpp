@@ -91,10 +91,10 @@ bool skip2DRangeScan(detail::MrptArchive& ar, const detail::ObjectHeader& h) {
   return true;
 }
 
-/// CActionRobotMovement2D v4–v6 holding raw odometry (the common case); anything else is not
+/// CActionRobotMovement2D v4–v7 holding raw odometry (the common case); anything else is not
 /// stepped over.
 bool skipRobotMovement2D(detail::MrptArchive& ar, const detail::ObjectHeader& h) {
-  if (h.version < 4 || h.version > 6) return false;
+  if (h.version < 4 || h.version > 7) return false;
   if (ar.read<std::int32_t>("estimation method") != 0) return false;  // not emOdometry
   if (!skipPose2D(ar)) return false;
   ar.read<std::int32_t>("motion model");
@@ -102,10 +102,14 @@ bool skipRobotMovement2D(detail::MrptArchive& ar, const detail::ObjectHeader& h)
   ar.read<std::int32_t>("particle count");
   ar.skipBytes(4 * 4, "Thrun motion model");
   if (h.version >= 5) ar.skipBytes(2 * 4, "additional std");
-  ar.readBool("hasVelocities");
-  ar.skipBytes(2 * 4, "velocities");
-  ar.readBool("hasEncodersInfo");
-  ar.skipBytes(2 * 4, "encoder ticks");
+  const bool velocities = ar.readBool("hasVelocities");
+  if (h.version >= 7) {
+    if (velocities) ar.skipBytes(3 * 8, "velocity twist");
+  } else {
+    ar.skipBytes(2 * 4, "velocities");
+  }
+  const bool encoders = ar.readBool("hasEncodersInfo");
+  if (h.version < 7 || encoders) ar.skipBytes(2 * 4, "encoder ticks");
   if (h.version >= 6) ar.read<std::uint64_t>("timestamp");
   return true;
 }
