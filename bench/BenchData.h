@@ -7,6 +7,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -70,6 +71,42 @@ inline const std::vector<Scan>& tumScans() {
     return s;
   }();
   return scans;
+}
+
+/// A synthetic 640×480 depth frame from the middle of a 10 m × 8 m × 3 m room, as world points:
+/// rays of 2–5 m, about 100 voxels each at 5 cm.
+inline Scan roomScan() {
+  Scan scan;
+  scan.origin = Eigen::Vector3f(0.3f, -0.2f, 1.4f);
+  const float fx = 320.0f, cx = 319.5f, cy = 239.5f;
+  for (int r = 0; r < 480; ++r) {
+    for (int c = 0; c < 640; ++c) {
+      // Camera looking along +X: ray (1, (cx − c)/fx, (cy − r)/fx) in the world.
+      const Eigen::Vector3f d = Eigen::Vector3f(1.0f, (cx - float(c)) / fx, (cy - float(r)) / fx).normalized();
+      float t = 1e9f;
+      const float lo[3] = {-5.0f, -4.0f, 0.0f}, hi[3] = {5.0f, 4.0f, 3.0f};
+      for (int k = 0; k < 3; ++k) {
+        if (d[k] > 1e-6f) t = std::min(t, (hi[k] - scan.origin[k]) / d[k]);
+        if (d[k] < -1e-6f) t = std::min(t, (lo[k] - scan.origin[k]) / d[k]);
+      }
+      scan.points.push_back(scan.origin + t * d);
+    }
+  }
+  return scan;
+}
+
+/// A KITTI Velodyne scan from the shared data beside the checkout, in the LiDAR frame; empty
+/// when the data is not there.
+inline Scan kittiScan() {
+  Scan scan;
+  const std::string path =
+      std::string(RANGEMAP_DATA_DIR) + "/../../shared/data/kitti_odometry_00_excerpt/sequences/00/velodyne/000094.bin";
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return scan;
+  float v[4];
+  while (std::fread(v, sizeof(float), 4, f) == 4) scan.points.emplace_back(v[0], v[1], v[2]);
+  std::fclose(f);
+  return scan;
 }
 
 inline octomap::Pointcloud toOctomapCloud(const Scan& scan) {

@@ -3,6 +3,7 @@
 #include "BenchData.h"
 
 #include <rangemap/maps/OccupancyOctree.h>
+#include <rangemap/maps/VoxelMap.h>
 
 #include <benchmark/benchmark.h>
 
@@ -58,6 +59,59 @@ void BM_RangemapOccupancyOctree(benchmark::State& state) {
 BENCHMARK(BM_RangemapOccupancyOctree)
     ->Args({5, 0, 1})->Args({5, 0, 2})->Args({5, 1, 1})->Args({5, 1, 2})
     ->ArgNames({"res_cm", "discretize", "threads"})->Unit(benchmark::kMillisecond)->Iterations(10);
+
+// The synthetic room: long rays (~100 voxels at 5 cm), where ray tracing dominates.
+void BM_OctoMapRoom(benchmark::State& state) {
+  const Scan scan = bench::roomScan();
+  const octomap::Pointcloud cloud = bench::toOctomapCloud(scan);
+  const double res = double(state.range(0)) / 100.0;
+  for (auto _ : state) {
+    octomap::OcTree tree(res);
+    tree.insertPointCloud(cloud, octomap::point3d(scan.origin.x(), scan.origin.y(), scan.origin.z()), -1, false, false);
+    benchmark::DoNotOptimize(tree.size());
+  }
+}
+BENCHMARK(BM_OctoMapRoom)->Arg(5)->Arg(2)->ArgName("res_cm")->Unit(benchmark::kMillisecond)->Iterations(2);
+
+void BM_RangemapOctreeRoom(benchmark::State& state) {
+  const Scan scan = bench::roomScan();
+  OccupancyOptions options;
+  options.resolution = double(state.range(0)) / 100.0;
+  for (auto _ : state) {
+    OccupancyOctree map(options);
+    map.setThreads(int(state.range(1)));
+    map.insertScan(scan);
+    benchmark::DoNotOptimize(map.leafCount());
+  }
+}
+BENCHMARK(BM_RangemapOctreeRoom)->Args({5, 2})->Args({2, 2})->ArgNames({"res_cm", "threads"})
+    ->Unit(benchmark::kMillisecond)->Iterations(2);
+
+// Memory per known voxel after the 10 shipped frames at 5 cm: OctoMap's memoryUsage() beside
+// VoxelMap's, as counters (the time is not the point of this one).
+void BM_MemoryPerVoxel(benchmark::State& state) {
+  OccupancyOptions options;
+  options.resolution = 0.05;
+  double octomap_bytes = 0, voxel_bytes = 0, leaves = 0, voxels = 0;
+  for (auto _ : state) {
+    OccupancyOctree octree(options);
+    VoxelMap voxel(options);
+    voxel.setDiscretize(false);  // the same rays as the octree
+    for (const Scan& s : frames()) {
+      octree.insertScan(s);
+      voxel.insertScan(s);
+    }
+    octomap_bytes = double(octree.memoryUsage());
+    voxel_bytes = double(voxel.memoryUsage());
+    leaves = double(octree.leafCount());
+    voxels = double(voxel.knownVoxelCount());
+  }
+  state.counters["octomap_bytes_per_leaf"] = octomap_bytes / leaves;
+  state.counters["voxelmap_bytes_per_voxel"] = voxel_bytes / voxels;
+  state.counters["octomap_MB"] = octomap_bytes / 1e6;
+  state.counters["voxelmap_MB"] = voxel_bytes / 1e6;
+}
+BENCHMARK(BM_MemoryPerVoxel)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 }  // namespace
 

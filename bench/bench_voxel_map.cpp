@@ -79,6 +79,31 @@ void BM_VoxelMapProjective(benchmark::State& state) {
 }
 BENCHMARK(BM_VoxelMapProjective)->Args({5, 1})->Args({5, 2})->ArgNames({"res_cm", "threads"})->Unit(benchmark::kMillisecond)->Iterations(10);
 
+// One KITTI Velodyne scan (~120 k points, rays up to 80 m) at 0.1 m, from the LiDAR origin.
+void BM_OctoMapKitti(benchmark::State& state) {
+  const Scan scan = bench::kittiScan();
+  if (scan.points.empty()) return state.SkipWithError("shared KITTI data not found");
+  const octomap::Pointcloud cloud = bench::toOctomapCloud(scan);
+  for (auto _ : state) {
+    octomap::OcTree tree(0.1);
+    tree.insertPointCloud(cloud, octomap::point3d(0, 0, 0), -1, false, false);
+    benchmark::DoNotOptimize(tree.size());
+  }
+}
+BENCHMARK(BM_OctoMapKitti)->Unit(benchmark::kMillisecond)->Iterations(2);
+
+void BM_VoxelMapKitti(benchmark::State& state) {
+  const Scan scan = bench::kittiScan();
+  if (scan.points.empty()) return state.SkipWithError("shared KITTI data not found");
+  for (auto _ : state) {
+    VoxelMap map(options(0.1));
+    map.setThreads(2);
+    map.insertScan(scan);
+    benchmark::DoNotOptimize(map.blockCount());
+  }
+}
+BENCHMARK(BM_VoxelMapKitti)->Unit(benchmark::kMillisecond)->Iterations(5);
+
 void BM_PclVoxelGrid(benchmark::State& state) {
   pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
   for (const auto& p : frames()[0].points) cloud->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));

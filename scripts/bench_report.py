@@ -40,13 +40,25 @@ COMPARISONS = [
      "BM_VoxelMapProjective/res_cm:5/threads:2/iterations:10"),
     ("voxel down-sampling at 5 cm of a TUM frame: PointCloudMap vs pcl::VoxelGrid",
      "BM_PclVoxelGrid", "BM_PointCloudMapVoxelDownsample"),
+    ("OctoMap-exact insertion, synthetic room (long rays) at 5 cm, 2 threads vs OctoMap",
+     "BM_OctoMapRoom/res_cm:5/iterations:2", "BM_RangemapOctreeRoom/res_cm:5/threads:2/iterations:2"),
+    ("OctoMap-exact insertion, synthetic room (long rays) at 2 cm, 2 threads vs OctoMap",
+     "BM_OctoMapRoom/res_cm:2/iterations:2", "BM_RangemapOctreeRoom/res_cm:2/threads:2/iterations:2"),
+    ("VoxelMap ray casting of a KITTI scan at 0.1 m, 2 threads vs OctoMap insertPointCloud",
+     "BM_OctoMapKitti/iterations:2", "BM_VoxelMapKitti/iterations:5"),
+]
+
+# (what is compared, benchmark, counter of the baseline, counter of rangemap)
+COUNTER_COMPARISONS = [
+    ("memory per known voxel, 10 TUM frames at 5 cm (bytes): VoxelMap vs OctoMap memoryUsage()",
+     "BM_MemoryPerVoxel/iterations:1", "octomap_bytes_per_leaf", "voxelmap_bytes_per_voxel"),
 ]
 
 UNIT_TO_MS = {"ns": 1e-6, "us": 1e-3, "ms": 1.0, "s": 1e3}
 
 
 def load(folder):
-    medians, context = {}, None
+    medians, counters, context = {}, {}, None
     for f in sorted(pathlib.Path(folder).glob("*.json")):
         data = json.loads(f.read_text())
         context = context or data["context"]
@@ -55,7 +67,8 @@ def load(folder):
                 continue
             name = b["run_name"]
             medians[name] = b["real_time"] * UNIT_TO_MS[b["time_unit"]]
-    return medians, context
+            counters[name] = {k: v for k, v in b.items() if isinstance(v, (int, float))}
+    return medians, counters, context
 
 
 def cpu_name():
@@ -69,7 +82,7 @@ def cpu_name():
 
 
 def main(folder, out):
-    medians, ctx = load(folder)
+    medians, counters, ctx = load(folder)
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
     lines = [
         "# Benchmark results",
@@ -94,6 +107,12 @@ def main(folder, out):
             continue
         b, c = medians[base], medians[cand]
         lines.append(f"| {title} | {b:.3f} | {c:.3f} | {b / c:.2f}x |")
+    for title, bench, base, cand in COUNTER_COMPARISONS:
+        c = counters.get(bench, {})
+        if base in c and cand in c:
+            lines.append(f"| {title} | {c[base]:.1f} | {c[cand]:.1f} | {c[base] / c[cand]:.2f}x (less is better) |")
+        else:
+            lines.append(f"| {title} | missing | missing | — |")
     lines += ["", "## Every benchmark", "", "| benchmark | median (ms) |", "|---|---|"]
     for name, ms in sorted(medians.items()):
         lines.append(f"| `{name}` | {ms:.4f} |")
