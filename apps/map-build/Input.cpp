@@ -31,6 +31,7 @@ class TumSource : public FrameSource {
   }
   std::optional<io::Trajectory> ownPoses() const override { return folder_.groundTruth(); }
   std::string kind() const override { return "tum"; }
+  std::optional<std::size_t> sizeHint() const override { return folder_.size(); }
   nlohmann::json describe() override {
     std::vector<double> times;
     for (std::size_t k = 0; k < folder_.size(); ++k) times.push_back(folder_.timestamp(k));
@@ -85,6 +86,7 @@ class KittiSource : public FrameSource {
     return probe.format() == io::TrajectoryFormat::kitti ? seq_.lidarPoses(path) : probe;
   }
   std::string kind() const override { return "kitti"; }
+  std::optional<std::size_t> sizeHint() const override { return seq_.size(); }
   nlohmann::json describe() override {
     std::vector<double> times;
     for (std::size_t k = 0; k < seq_.size(); ++k) times.push_back(seq_.timestamp(k));

@@ -40,6 +40,8 @@ class FrameSource {
   /// Frames skipped by the reader itself, by reason (e.g. classes a rawlog reader steps over).
   virtual std::map<std::string, std::size_t> skipped() const { return {}; }
   virtual std::string kind() const = 0;
+  /// How many frames the input holds, when that is known without reading it all.
+  virtual std::optional<std::size_t> sizeHint() const { return std::nullopt; }
 };
 
 /// Opens the input as configured (--format, or detected from the content). Throws FileError.

@@ -125,7 +125,7 @@ int run(const MapBuildConfig& config) {
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
   FrameCounts counts;
-  Progress progress(std::nullopt, !config.quiet);
+  Progress progress(source->sizeHint(), !config.quiet);
   const auto start = std::chrono::steady_clock::now();
   auto next = [&]() -> std::optional<PosedObservation> {
     while (!g_interrupted) {
