@@ -3,11 +3,14 @@
 #include <rangemap/maps/Scan.h>
 #include <rangemap/observation/Observation3DRangeScan.h>
 
+#include <benchmark/benchmark.h>
+#include <octomap/OcTree.h>
 #include <octomap/Pointcloud.h>
 
 #include <opencv2/imgcodecs.hpp>
 
 #include <cstdio>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -114,6 +117,28 @@ inline octomap::Pointcloud toOctomapCloud(const Scan& scan) {
   cloud.reserve(scan.points.size());
   for (const auto& p : scan.points) cloud.push_back(p.x(), p.y(), p.z());
   return cloud;
+}
+
+/// The OctoMap baseline: insertPointCloud (lazy_eval = false) of the shipped frames, in turn,
+/// each into a fresh tree, timing the insertion only.
+inline void runOctoMapOnTumFrames(benchmark::State& state, double resolution, bool discretize) {
+  const std::vector<Scan>& frames = tumScans();
+  std::vector<octomap::Pointcloud> clouds;
+  for (const Scan& s : frames) clouds.push_back(toOctomapCloud(s));
+  std::size_t i = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    auto tree = std::make_unique<octomap::OcTree>(resolution);
+    const Scan& s = frames[i % frames.size()];
+    state.ResumeTiming();
+    tree->insertPointCloud(clouds[i % clouds.size()], octomap::point3d(s.origin.x(), s.origin.y(), s.origin.z()), -1,
+                           false, discretize);
+    benchmark::DoNotOptimize(tree.get());
+    state.PauseTiming();
+    tree.reset();
+    ++i;
+    state.ResumeTiming();
+  }
 }
 
 }  // namespace rangemap::bench

@@ -14,24 +14,7 @@ namespace {
 const std::vector<Scan>& frames() { return bench::tumScans(); }
 
 void BM_OctoMapInsertPointCloud(benchmark::State& state) {
-  const double res = static_cast<double>(state.range(0)) / 100.0;
-  const bool discretize = state.range(1) != 0;
-  std::vector<octomap::Pointcloud> clouds;
-  for (const Scan& s : frames()) clouds.push_back(bench::toOctomapCloud(s));
-  std::size_t i = 0;
-  for (auto _ : state) {
-    state.PauseTiming();
-    auto tree = std::make_unique<octomap::OcTree>(res);
-    const Scan& s = frames()[i % frames().size()];
-    state.ResumeTiming();
-    tree->insertPointCloud(clouds[i % clouds.size()], octomap::point3d(s.origin.x(), s.origin.y(), s.origin.z()), -1,
-                           false, discretize);
-    benchmark::DoNotOptimize(tree.get());
-    state.PauseTiming();
-    tree.reset();
-    ++i;
-    state.ResumeTiming();
-  }
+  bench::runOctoMapOnTumFrames(state, double(state.range(0)) / 100.0, state.range(1) != 0);
 }
 BENCHMARK(BM_OctoMapInsertPointCloud)->Args({5, 0})->Args({5, 1})->ArgNames({"res_cm", "discretize"})
     ->Unit(benchmark::kMillisecond)->Iterations(10);

@@ -23,21 +23,7 @@ OccupancyOptions options(double res) {
 }
 
 void BM_OctoMapInsertPointCloudDiscretized(benchmark::State& state) {
-  const double res = double(state.range(0)) / 100.0;
-  std::vector<octomap::Pointcloud> clouds;
-  for (const Scan& s : frames()) clouds.push_back(bench::toOctomapCloud(s));
-  std::size_t i = 0;
-  for (auto _ : state) {
-    state.PauseTiming();
-    auto tree = std::make_unique<octomap::OcTree>(res);
-    const Scan& s = frames()[i % frames().size()];
-    state.ResumeTiming();
-    tree->insertPointCloud(clouds[i % clouds.size()], octomap::point3d(s.origin.x(), s.origin.y(), s.origin.z()), -1, false, true);
-    state.PauseTiming();
-    tree.reset();
-    ++i;
-    state.ResumeTiming();
-  }
+  bench::runOctoMapOnTumFrames(state, double(state.range(0)) / 100.0, true);
 }
 BENCHMARK(BM_OctoMapInsertPointCloudDiscretized)->Arg(5)->Arg(2)->ArgName("res_cm")->Unit(benchmark::kMillisecond)->Iterations(10);
 
