@@ -2,6 +2,7 @@ rangemap_add_library(observation_io SOURCES
   src/KittiSequence.cpp
   src/MrptArchive.cpp
   src/MrptClasses.cpp
+  src/MrptImage.cpp
   src/RawlogReader.cpp
   src/RawlogWriter.cpp
   src/Trajectory.cpp

@@ -14,6 +14,13 @@ struct MrptImage {
   std::string external_file;
 };
 
+// Larger images than this (a side, or bytes) do not exist in practice; bigger headers are corrupt.
+constexpr std::int64_t kMaxImageSide = 1 << 15;
+constexpr std::uint64_t kMaxImageBytes = std::uint64_t{1} << 28;
+
+/// Fails unless 0 ≤ v ≤ kMaxImageSide.
+void checkSide(MrptArchive& ar, std::int64_t v, const char* what, std::uint64_t at);
+
 /// Each reads one framed object of its class, header to end marker included.
 Pose3D readPose3D(MrptArchive& ar);
 Eigen::MatrixXd readMatrix(MrptArchive& ar, std::uint32_t max_elements);
