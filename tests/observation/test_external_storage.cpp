@@ -21,15 +21,6 @@ using ::testing::HasSubstr;
 
 namespace {
 
-std::vector<std::uint8_t> gunzipFile(const std::string& path) {
-  gzFile f = gzopen(path.c_str(), "rb");
-  std::vector<std::uint8_t> out;
-  std::uint8_t buf[4096];
-  int n;
-  while ((n = gzread(f, buf, sizeof buf)) > 0) out.insert(out.end(), buf, buf + n);
-  gzclose(f);
-  return out;
-}
 
 void writeBytes(const std::string& path, const std::vector<std::uint8_t>& bytes) {
   std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()),
@@ -66,7 +57,7 @@ TEST(ExternalStorage, PointsBinaryRoundTripUsesMrptLayout) {
 
   // The file is gzip holding three MRPT vectors: uint32 n then n float32, for x, y, z.
   EXPECT_EQ(detectCompression(dir.str("obs0_points.bin")), Compression::gzip);
-  const auto raw = gunzipFile(dir.str("obs0_points.bin"));
+  const auto raw = rangemap::test::readGzipFile(dir.str("obs0_points.bin"));
   ASSERT_EQ(raw.size(), 12 + 12 * x.size());
   std::uint32_t n;
   std::memcpy(&n, raw.data(), 4);
@@ -117,7 +108,7 @@ TEST(ExternalStorage, RangeImageRoundTripInUint16Units) {
   obs.rangeImage_convertToExternalStorage("obs0_range.bin", dir.str());
   EXPECT_TRUE(obs.rangeImage_isExternallyStored());
   EXPECT_EQ(obs.rangeImage.size(), 0);
-  const auto raw = gunzipFile(dir.str("obs0_range.bin"));
+  const auto raw = rangemap::test::readGzipFile(dir.str("obs0_range.bin"));
   ASSERT_EQ(raw.size(), 8 + 2u * 32 * 24);
   std::uint32_t rows, cols;
   std::memcpy(&rows, raw.data(), 4);

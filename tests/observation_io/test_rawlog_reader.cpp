@@ -23,15 +23,6 @@ std::vector<std::shared_ptr<Observation3DRangeScan>> readAll(RawlogReader& r) {
   return out;
 }
 
-std::vector<std::uint8_t> gunzip(const std::string& path) {
-  gzFile f = gzopen(path.c_str(), "rb");
-  std::vector<std::uint8_t> out;
-  std::uint8_t buf[1 << 16];
-  int n;
-  while ((n = gzread(f, buf, sizeof buf)) > 0) out.insert(out.end(), buf, buf + n);
-  gzclose(f);
-  return out;
-}
 
 void writeBytes(const std::string& path, const std::uint8_t* data, std::size_t n) {
   std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(n));
@@ -157,7 +148,7 @@ TEST(RawlogReader, FilesWithOtherClassesStopWithAClearMessage) {
 TEST(RawlogReader, TruncationAndBitFlipsGiveErrorsNotCrashes) {
   RANGEMAP_REQUIRE_SHARED_DATA(path, "mrpt/test-3d-obs-ground.rawlog");
   TempDir dir;
-  const auto raw = gunzip(path.string());
+  const auto raw = rangemap::test::readGzipFile(path.string());
   ASSERT_EQ(raw.size(), 320022u);
   std::mt19937 rng(1);
   const std::string file = dir.str("damaged.rawlog");

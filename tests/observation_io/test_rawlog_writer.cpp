@@ -134,13 +134,7 @@ std::vector<std::uint8_t> plainObject(const Observation3DRangeScan& obs, const T
     w.write(obs);
     w.close();
   }
-  gzFile f = gzopen(dir.str("one.rawlog").c_str(), "rb");
-  std::vector<std::uint8_t> out;
-  std::uint8_t buf[1 << 16];
-  int n;
-  while ((n = gzread(f, buf, sizeof buf)) > 0) out.insert(out.end(), buf, buf + n);
-  gzclose(f);
-  return out;
+  return rangemap::test::readGzipFile(dir.str("one.rawlog"));
 }
 
 void save(const std::string& path, const std::vector<std::uint8_t>& bytes) {

@@ -1,9 +1,12 @@
 #pragma once
 
 #include <gtest/gtest.h>
+#include <zlib.h>
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace rangemap::test {
 
@@ -16,6 +19,18 @@ inline std::filesystem::path projectData(const std::string& relative) {
 inline std::filesystem::path sharedData(const std::string& relative) {
   const auto p = std::filesystem::path(RANGEMAP_SHARED_DATA_DIR) / relative;
   return std::filesystem::exists(p) ? p : std::filesystem::path();
+}
+
+/// The decompressed bytes of a gzip (or plain) file, read with zlib independently of the project.
+inline std::vector<std::uint8_t> readGzipFile(const std::string& path) {
+  gzFile f = gzopen(path.c_str(), "rb");
+  std::vector<std::uint8_t> out;
+  if (!f) return out;
+  std::uint8_t buf[1 << 16];
+  int n;
+  while ((n = gzread(f, buf, sizeof buf)) > 0) out.insert(out.end(), buf, buf + n);
+  gzclose(f);
+  return out;
 }
 
 /// A fresh empty folder under the system temporary directory, removed at destruction.
