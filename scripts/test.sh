@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Sets up, builds and runs rangemap's whole test suite, twice: a Release build with warnings as
-# errors, then an AddressSanitizer + UndefinedBehaviorSanitizer build. Usable on a fresh machine.
+# errors, then an AddressSanitizer + UndefinedBehaviorSanitizer build; then runs the libFuzzer
+# targets for a bounded time. Usable on a fresh machine.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs="${RANGEMAP_JOBS:-2}"

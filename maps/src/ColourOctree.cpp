@@ -13,18 +13,13 @@ namespace rangemap {
 ColourOctree::ColourOctree(const OccupancyOptions& options, const Eigen::Vector3d& map_origin)
     : options_(options), map_origin_(map_origin), tree_(options.resolution) {
   applyOccupancyOptions(options_, tree_);
-  if (options_.sensor_model != SensorModel::point_hit) {
-    throw std::invalid_argument(
-        "ColourOctree reproduces OctoMap's point-hit sensor model only; use VoxelMap for range_uncertainty");
-  }
 }
 
 bool ColourOctree::insertScan(const Scan& scan, InsertStats* stats) {
-  const OctoMapKeying keying(tree_.getResolution());
-  const detail::OctoMapScanUpdate update(keying, scan, options_.max_range, discretize_, threads_);
-  detail::OctreeBatchUpdate(tree_, update).apply();
+  const InsertStats inserted = detail::insertOctoMapScan(tree_, scan, options_.max_range, discretize_, threads_);
 
   // Mean colour per end voxel of this scan, then one integration per voxel.
+  const OctoMapKeying keying(tree_.getResolution());
   std::unordered_map<octomap::OcTreeKey, Eigen::Vector4d, octomap::OcTreeKey::KeyHash> sums;
   for (std::size_t i = 0; i < scan.size(); ++i) {
     const Eigen::Vector3f& p = scan.points[i];
@@ -32,7 +27,7 @@ bool ColourOctree::insertScan(const Scan& scan, InsertStats* stats) {
     octomap::OcTreeKey key;
     if (!keying.coordToKeyChecked(octomap::point3d(p.x(), p.y(), p.z()), key)) continue;
     const RGB8 c = scan.hasColours() ? scan.colours[i] : RGB8{255, 255, 255};
-    auto [it, inserted] = sums.try_emplace(key, Eigen::Vector4d::Zero());
+    auto it = sums.try_emplace(key, Eigen::Vector4d::Zero()).first;
     it->second += Eigen::Vector4d(c.r, c.g, c.b, 1.0);
   }
   for (const auto& [key, sum] : sums) {
@@ -40,8 +35,8 @@ bool ColourOctree::insertScan(const Scan& scan, InsertStats* stats) {
     tree_.integrateNodeColor(key, std::uint8_t(std::lround(mean.x())), std::uint8_t(std::lround(mean.y())),
                              std::uint8_t(std::lround(mean.z())));
   }
-  if (stats) *stats += update.stats();
-  return update.stats().free_updates + update.stats().occupied_updates > 0;
+  if (stats) *stats += inserted;
+  return inserted.free_updates + inserted.occupied_updates > 0;
 }
 
 std::optional<double> ColourOctree::occupancyAt(const Eigen::Vector3d& p) const {

@@ -10,18 +10,12 @@ namespace rangemap {
 OccupancyOctree::OccupancyOctree(const OccupancyOptions& options, const Eigen::Vector3d& map_origin)
     : options_(options), map_origin_(map_origin), tree_(options.resolution) {
   applyOccupancyOptions(options_, tree_);
-  if (options_.sensor_model != SensorModel::point_hit) {
-    throw std::invalid_argument(
-        "OccupancyOctree reproduces OctoMap's point-hit sensor model only; use VoxelMap for range_uncertainty");
-  }
 }
 
 bool OccupancyOctree::insertScan(const Scan& scan, InsertStats* stats) {
-  const OctoMapKeying keying(tree_.getResolution());
-  const detail::OctoMapScanUpdate update(keying, scan, options_.max_range, discretize_, threads_);
-  detail::OctreeBatchUpdate(tree_, update).apply();
-  if (stats) *stats += update.stats();
-  return update.stats().free_updates + update.stats().occupied_updates > 0;
+  const InsertStats inserted = detail::insertOctoMapScan(tree_, scan, options_.max_range, discretize_, threads_);
+  if (stats) *stats += inserted;
+  return inserted.free_updates + inserted.occupied_updates > 0;
 }
 
 std::optional<double> OccupancyOctree::occupancyAt(const Eigen::Vector3d& p) const {

@@ -103,4 +103,13 @@ class OctreeBatchUpdate {
   std::vector<Item> items_;
 };
 
+/// One scan into an OctoMap tree with insertPointCloud's semantics (see OccupancyOctree).
+template <class Tree>
+InsertStats insertOctoMapScan(Tree& tree, const Scan& scan, double max_range, bool discretize, int threads) {
+  const OctoMapKeying keying(tree.getResolution());
+  const OctoMapScanUpdate update(keying, scan, max_range, discretize, threads);
+  OctreeBatchUpdate<Tree>(tree, update).apply();
+  return update.stats();
+}
+
 }  // namespace rangemap::detail

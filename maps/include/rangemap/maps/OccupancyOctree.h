@@ -76,9 +76,14 @@ class OccupancyOctree {
 };
 
 /// Configures an OctoMap tree's hit/miss probabilities, clamping and occupancy threshold.
+/// OctoMap trees follow its point-hit model only: range_uncertainty is std::invalid_argument.
 template <class Tree>
 void applyOccupancyOptions(const OccupancyOptions& options, Tree& tree) {
   options.validate();
+  if (options.sensor_model != SensorModel::point_hit) {
+    throw std::invalid_argument(
+        "OctoMap trees reproduce OctoMap's point-hit sensor model only; use VoxelMap for range_uncertainty");
+  }
   tree.setProbHit(options.prob_hit);
   tree.setProbMiss(options.prob_miss);
   tree.setClampingThresMin(options.clamp_min);
