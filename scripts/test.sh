@@ -40,6 +40,10 @@ else
 fi
 head -40 data/tum_rgbd_fr1_rpy_10/groundtruth.txt > "$corpus/trajectory/tum.txt"
 printf '1 0 0 0 0 1 0 0 0 0 1 0\n1 0 0 1.5 0 1 0 0 0 0 1 -2\n' > "$corpus/trajectory/kitti.txt"
+# Inputs that once crashed a target start every run, so a regression shows up in the first second.
+for t in rawlog trajectory; do
+  [ -d "tests/fuzz/regressions/$t" ] && cp tests/fuzz/regressions/$t/* "$corpus/$t/" || true
+done
 for t in rawlog trajectory; do
   build/fuzz/tests/fuzz/fuzz_$t -max_total_time="$fuzz_seconds" -max_len=400000 -rss_limit_mb=2048 \
     -timeout=20 -print_final_stats=1 -artifact_prefix="build/fuzz/crash-$t-" "$corpus/$t" 2>&1 | tail -n 12
