@@ -29,6 +29,7 @@ struct CompressedInputFile::Impl {
   std::vector<unsigned char> zin;
   ZSTD_inBuffer zin_view{nullptr, 0, 0};
   bool eof = false;
+  std::vector<unsigned char> unread;  // bytes handed back by unread(), next byte last
 
   ~Impl() {
     if (raw) std::fclose(raw);
@@ -66,6 +67,25 @@ CompressedInputFile::CompressedInputFile(const std::string& path)
 CompressedInputFile::~CompressedInputFile() = default;
 
 std::size_t CompressedInputFile::read(void* dst, std::size_t n) {
+  auto* out = static_cast<unsigned char*>(dst);
+  std::size_t given = 0;
+  auto& back = impl_->unread;
+  while (given < n && !back.empty()) {
+    out[given++] = back.back();
+    back.pop_back();
+  }
+  offset_ += given;
+  return given + readStream(out + given, n - given);
+}
+
+void CompressedInputFile::unread(const void* src, std::size_t n) {
+  if (n > offset_) throw FileError(path_, "unread before the start of the stream", offset_);
+  const auto* bytes = static_cast<const unsigned char*>(src);
+  for (std::size_t i = n; i-- > 0;) impl_->unread.push_back(bytes[i]);
+  offset_ -= n;
+}
+
+std::size_t CompressedInputFile::readStream(void* dst, std::size_t n) {
   if (n == 0 || impl_->eof) return 0;
   std::size_t got = 0;
   switch (compression_) {
@@ -121,6 +141,6 @@ void CompressedInputFile::readExact(void* dst, std::size_t n, const char* what) 
   }
 }
 
-bool CompressedInputFile::eof() const { return impl_->eof; }
+bool CompressedInputFile::eof() const { return impl_->eof && impl_->unread.empty(); }
 
 }  // namespace rangemap

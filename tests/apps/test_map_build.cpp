@@ -284,7 +284,7 @@ TEST(MapBuild, InfoOnEveryMrptFile) {
       {"test-3d-obs-ground.rawlog", "\"CObservation3DRangeScan\": 1"},
       {"localization_demo.rawlog", "\"CObservation2DRangeScan\": 37"},
       {"test-imu-obs-format3.rawlog", "\"CObservationIMU\": 1"},
-      {"kf-slam_demo.rawlog", "stopped at class 'mrpt::obs::CObservationBearingRange'"}};
+      {"kf-slam_demo.rawlog", "\"CObservationBearingRange\": "}};
   for (const auto& [file, text] : expected) {
     const std::string cmd = std::string("'") + MAP_BUILD + "' --info --json '" + (dir / file).string() + "'";
     FILE* p = ::popen(cmd.c_str(), "r");

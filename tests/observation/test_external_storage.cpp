@@ -260,3 +260,31 @@ TEST(ExternalStorage, FailedWriteLeavesExistingFileUntouched) {
   for (const auto& e : std::filesystem::directory_iterator(dir.path())) files += e.is_regular_file();
   EXPECT_EQ(files, 1u);
 }
+
+// A look-ahead hands bytes back: they are read again, in order, with the offset moved back,
+// for plain, gzip and zstd streams alike, also when the look-ahead reached the end.
+TEST(CompressedInput, UnreadBytesAreReadAgain) {
+  TempDir dir;
+  std::vector<std::uint8_t> raw(1000);
+  for (std::size_t i = 0; i < raw.size(); ++i) raw[i] = std::uint8_t(i * 7);
+  std::vector<std::uint8_t> z(ZSTD_compressBound(raw.size()));
+  z.resize(ZSTD_compress(z.data(), z.size(), raw.data(), raw.size(), 1));
+  writeBytes(dir.str("plain"), raw);
+  writeBytes(dir.str("gz"), gzipCompress(raw));
+  writeBytes(dir.str("zst"), z);
+  for (const char* name : {"plain", "gz", "zst"}) {
+    CompressedInputFile in(dir.str(name));
+    std::vector<std::uint8_t> got(600);
+    ASSERT_EQ(in.read(got.data(), 600), 600u);
+    in.unread(got.data() + 100, 500);
+    EXPECT_EQ(in.offset(), 100u);
+    std::vector<std::uint8_t> rest(2000);
+    rest.resize(in.read(rest.data(), rest.size()));
+    EXPECT_EQ(rest, std::vector<std::uint8_t>(raw.begin() + 100, raw.end())) << name;
+    EXPECT_TRUE(in.eof());
+    in.unread(rest.data() + rest.size() - 3, 3);
+    EXPECT_FALSE(in.eof());
+    EXPECT_EQ(in.readValue<std::uint8_t>("last bytes"), raw[997]);
+    EXPECT_EQ(in.offset(), 998u);
+  }
+}

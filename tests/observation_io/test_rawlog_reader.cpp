@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <zlib.h>
 
+#include <cstring>
 #include <fstream>
 #include <random>
 
@@ -125,22 +126,163 @@ TEST(RawlogReader, ImuObservationsAreSkippedAndCounted) {
   EXPECT_EQ(reader.skipped().at("CObservationIMU"), 1u);
 }
 
-TEST(RawlogReader, FilesWithOtherClassesStopWithAClearMessage) {
-  for (const char* name : {"mrpt/kf-slam_demo.rawlog"}) {
-    RANGEMAP_REQUIRE_SHARED_DATA(path, name);
-    RawlogReader reader(path.string());
-    EXPECT_FALSE(reader.next());
-    ASSERT_TRUE(reader.stopped().has_value()) << name;
-    EXPECT_EQ(reader.stopped()->observations_read, 0u);
-    EXPECT_THAT(reader.stopped()->message, HasSubstr(path.string()));
-    EXPECT_THAT(reader.stopped()->message, HasSubstr("byte"));
-    EXPECT_FALSE(reader.next());  // and stays stopped
+// Landmark observations and MRPT 2.x odometry actions (v7) are stepped over: the whole file
+// reads to its last byte, every object ending on its end marker.
+TEST(RawlogReader, BearingRangeAndOdometryActionsAreSkipped) {
+  RANGEMAP_REQUIRE_SHARED_DATA(path, "mrpt/kf-slam_demo.rawlog");
+  RawlogReader reader(path.string());
+  EXPECT_FALSE(reader.next());
+  EXPECT_FALSE(reader.stopped().has_value()) << reader.stopped()->message;
+  EXPECT_GT(reader.skipped().at("CObservationBearingRange"), 0u);
+  EXPECT_EQ(reader.skipped().at("CObservationBearingRange"), reader.skipped().at("CActionRobotMovement2D"));
+}
+
+namespace {
+
+void appendHeader(std::vector<std::uint8_t>& out, const std::string& name, std::uint8_t version) {
+  out.push_back(std::uint8_t(0x80 | name.size()));
+  out.insert(out.end(), name.begin(), name.end());
+  out.push_back(version);
+}
+
+template <class T>
+void appendValue(std::vector<std::uint8_t>& out, T v) {
+  const auto* b = reinterpret_cast<const std::uint8_t*>(&v);
+  out.insert(out.end(), b, b + sizeof(T));
+}
+
+std::uint32_t u32At(const std::vector<std::uint8_t>& b, std::size_t at) {
+  std::uint32_t v;
+  std::memcpy(&v, b.data() + at, 4);
+  return v;
+}
+
+/// The pieces of MRPT's CObservationIMU v3 test object, to re-encode in other versions.
+struct ImuV3 {
+  std::vector<std::uint8_t> header, pose, flags, timestamp, values, label;
+};
+
+ImuV3 splitImuV3(const std::vector<std::uint8_t>& raw) {
+  ImuV3 p;
+  std::size_t at = 1 + (raw[0] & 0x7f);
+  p.header.assign(raw.begin(), raw.begin() + long(at));
+  ++at;  // version
+  const std::size_t pose_length = 1 + (raw[at] & 0x7f) + 1 + 12 * 8 + 1;
+  p.pose.assign(raw.begin() + long(at), raw.begin() + long(at + pose_length));
+  at += pose_length;
+  const std::uint32_t n_flags = u32At(raw, at);
+  p.flags.assign(raw.begin() + long(at + 4), raw.begin() + long(at + 4 + n_flags));
+  at += 4 + n_flags;
+  p.timestamp.assign(raw.begin() + long(at), raw.begin() + long(at + 8));
+  at += 8;
+  const std::uint32_t n_values = u32At(raw, at);
+  p.values.assign(raw.begin() + long(at + 4), raw.begin() + long(at + 4 + 8 * n_values));
+  at += 4 + 8 * n_values;
+  p.label.assign(raw.begin() + long(at), raw.begin() + long(at + 4 + u32At(raw, at)));
+  return p;
+}
+
+/// The same IMU reading as MRPT writes it in v4 (std::array members, no length prefixes), with
+/// the first `fields` fields, as an MRPT release with that many IMU fields would.
+std::vector<std::uint8_t> imuV4(const ImuV3& p, std::size_t fields) {
+  std::vector<std::uint8_t> out = p.header;
+  out.push_back(4);
+  out.insert(out.end(), p.pose.begin(), p.pose.end());
+  out.insert(out.end(), p.flags.begin(), p.flags.begin() + long(fields));
+  out.insert(out.end(), p.timestamp.begin(), p.timestamp.end());
+  out.insert(out.end(), p.values.begin(), p.values.begin() + long(8 * fields));
+  out.insert(out.end(), p.label.begin(), p.label.end());
+  out.push_back(0x88);
+  return out;
+}
+
+}  // namespace
+
+// v4's arrays carry no length, and MRPT's IMU field count has changed between releases: each
+// object is stepped over whatever its count, also through gzip, and a cut one is an error.
+TEST(RawlogReader, ImuV4IsSkippedWhateverItsFieldCount) {
+  RANGEMAP_REQUIRE_SHARED_DATA(path, "mrpt/test-imu-obs-format3.rawlog");
+  const auto parts = splitImuV3(rangemap::test::readGzipFile(path.string()));
+  ASSERT_EQ(parts.flags.size(), 31u);
+  std::vector<std::uint8_t> log;
+  for (std::size_t fields : {31u, 25u, 21u, 31u}) {
+    const auto obj = imuV4(parts, fields);
+    log.insert(log.end(), obj.begin(), obj.end());
   }
-  RANGEMAP_REQUIRE_SHARED_DATA(kf, "mrpt/kf-slam_demo.rawlog");
-  RawlogReader r(kf.string());
-  r.next();
-  EXPECT_EQ(r.stopped()->class_name, "mrpt::obs::CObservationBearingRange");
-  EXPECT_EQ(r.stopped()->offset, 30u);
+  TempDir dir;
+  for (const bool gz : {false, true}) {
+    const std::string file = dir.str(gz ? "imu4.rawlog.gz" : "imu4.rawlog");
+    const auto bytes = gz ? gzipCompress(log) : log;
+    writeBytes(file, bytes.data(), bytes.size());
+    RawlogReader reader(file);
+    EXPECT_FALSE(reader.next());
+    EXPECT_FALSE(reader.stopped().has_value()) << reader.stopped()->message;
+    EXPECT_EQ(reader.skipped().at("CObservationIMU"), 4u);
+  }
+  const std::string cut = dir.str("cut.rawlog");
+  writeBytes(cut, log.data(), log.size() - 5);
+  RawlogReader reader(cut);
+  EXPECT_THROW(
+      {
+        while (reader.next()) {
+        }
+      },
+      FileError);
+}
+
+// Covariance-carrying landmark observations (v3) hold one framed 3x3 CMatrixF per landmark.
+TEST(RawlogReader, BearingRangeWithCovariancesIsSkipped) {
+  std::vector<std::uint8_t> log;
+  appendHeader(log, "mrpt::obs::CObservationBearingRange", 3);
+  for (float f : {0.f, 6.f, 3.14f, 3.14f}) appendValue(log, f);
+  appendHeader(log, "mrpt::poses::CPose3D", 3);
+  for (double v : {0., 0., 0., 1., 0., 0., 0., 1., 0., 0., 0., 1.}) appendValue(log, v);  // x y z R
+  log.push_back(0x88);
+  appendValue(log, std::uint64_t{133000000000000000});
+  log.push_back(1);  // validCovariances
+  appendValue(log, std::uint32_t{2});
+  for (int k = 0; k < 2; ++k) {
+    for (float f : {2.f, 0.1f, 0.f}) appendValue(log, f);
+    appendValue(log, std::int32_t{k});
+    appendHeader(log, "mrpt::math::CMatrixF", 0);
+    appendValue(log, std::uint32_t{3});
+    appendValue(log, std::uint32_t{3});
+    for (int i = 0; i < 9; ++i) appendValue(log, i % 4 == 0 ? 0.01f : 0.f);
+    log.push_back(0x88);
+  }
+  appendValue(log, std::uint32_t{2});
+  log.push_back('B');
+  log.push_back('R');
+  log.push_back(0x88);
+  TempDir dir;
+  writeBytes(dir.str("br.rawlog"), log.data(), log.size());
+  RawlogReader reader(dir.str("br.rawlog"));
+  EXPECT_FALSE(reader.next());
+  EXPECT_FALSE(reader.stopped().has_value()) << reader.stopped()->message;
+  EXPECT_EQ(reader.skipped().at("CObservationBearingRange"), 1u);
+}
+
+// A class without a known layout cannot be stepped over (MRPT objects have no length field):
+// reading stops there, naming the file, the class and the byte, and stays stopped.
+TEST(RawlogReader, AnUnknownClassStopsWithAClearMessage) {
+  RANGEMAP_REQUIRE_SHARED_DATA(path, "mrpt/test-imu-obs-format3.rawlog");
+  auto log = rangemap::test::readGzipFile(path.string());
+  const std::size_t unknown_at = log.size();
+  appendHeader(log, "mrpt::obs::CObservationSomethingNew", 0);
+  for (int i = 0; i < 64; ++i) log.push_back(std::uint8_t(i));
+  TempDir dir;
+  const std::string file = dir.str("new.rawlog");
+  writeBytes(file, log.data(), log.size());
+  RawlogReader reader(file);
+  EXPECT_FALSE(reader.next());
+  ASSERT_TRUE(reader.stopped().has_value());
+  EXPECT_EQ(reader.stopped()->class_name, "mrpt::obs::CObservationSomethingNew");
+  EXPECT_EQ(reader.stopped()->offset, unknown_at);
+  EXPECT_EQ(reader.stopped()->observations_read, 0u);
+  EXPECT_EQ(reader.skipped().at("CObservationIMU"), 1u);
+  EXPECT_THAT(reader.stopped()->message, HasSubstr(file));
+  EXPECT_THAT(reader.stopped()->message, HasSubstr("byte " + std::to_string(unknown_at)));
+  EXPECT_FALSE(reader.next());  // and stays stopped
 }
 
 // A rawlog truncated at any byte, or with any byte flipped, is a FileError (or a clean stop at

@@ -38,6 +38,10 @@ class MrptArchive {
   }
   void readBytes(void* dst, std::size_t n, const char* what) { in_.readExact(dst, n, what); }
   void skipBytes(std::uint64_t n, const char* what);
+  /// Reads up to n bytes (fewer only at the end of the stream) and returns how many.
+  std::size_t readUpTo(void* dst, std::size_t n) { return in_.read(dst, n); }
+  /// Gives the last n bytes read back to the stream (after a look-ahead).
+  void unread(const void* src, std::size_t n) { in_.unread(src, n); }
 
   /// The next object header; nothing when the stream ends exactly here (a clean end of file).
   std::optional<ObjectHeader> readHeaderOrEnd();

@@ -3,7 +3,9 @@
 #include "MrptArchive.h"
 #include "MrptClasses.h"
 
+#include <cstring>
 #include <filesystem>
+#include <optional>
 
 namespace rangemap::io {
 namespace fs = std::filesystem;
@@ -133,11 +135,8 @@ bool skipOdometry(detail::MrptArchive& ar, const detail::ObjectHeader& h) {
   return true;
 }
 
-/// CObservationIMU v1–v3 (v4 stores fixed-size arrays whose length changed across MRPT
-/// releases, so it is not stepped over).
-bool skipImu(detail::MrptArchive& ar, const detail::ObjectHeader& h) {
-  if (h.version < 1 || h.version > 3) return false;
-  readPose3DForSkip(ar);
+/// CObservationIMU v1–v3: length-prefixed vectors.
+void skipImuVectors(detail::MrptArchive& ar) {
   const std::uint64_t at = ar.offset();
   const auto flags = ar.read<std::uint32_t>("dataIsPresent size");
   if (flags > 1024) ar.fail("IMU: field count " + std::to_string(flags) + " is not plausible", at);
@@ -147,6 +146,84 @@ bool skipImu(detail::MrptArchive& ar, const detail::ObjectHeader& h) {
   if (values > 1024) ar.fail("IMU: measurement count " + std::to_string(values) + " is not plausible", at);
   ar.skipBytes(std::uint64_t(values) * 8, "rawMeasurements");
   ar.readString("sensorLabel", 4096);
+}
+
+/// Whether `bytes` hold a CObservationIMU v4 payload (after the sensor pose) with `fields`
+/// fields: that many 0/1 flags, a timestamp, that many doubles and a printable sensor label,
+/// then the end-of-object marker. Returns the payload length without the marker.
+std::optional<std::size_t> imuV4Length(const std::vector<std::uint8_t>& bytes, std::size_t fields) {
+  const std::size_t label_at = fields + 8 + 8 * fields;
+  if (bytes.size() < label_at + 4) return std::nullopt;
+  for (std::size_t i = 0; i < fields; ++i) {
+    if (bytes[i] > 1) return std::nullopt;
+  }
+  std::uint32_t label_length = 0;
+  std::memcpy(&label_length, bytes.data() + label_at, 4);
+  const std::size_t end = label_at + 4 + std::size_t{label_length};
+  if (label_length > 4096 || bytes.size() <= end || bytes[end] != 0x88) return std::nullopt;
+  for (std::size_t i = label_at + 4; i < end; ++i) {
+    if (bytes[i] < 0x20 || bytes[i] == 0x7f) return std::nullopt;
+  }
+  return end;
+}
+
+/// CObservationIMU v4 stores std::array members with no length prefix, and their length is
+/// MRPT's count of IMU fields when the file was written (31 today; the enum has grown over the
+/// releases). The count is found by looking ahead for the one length at which the layout ends
+/// on the end marker; the bytes read past it are handed back.
+void skipImuArrays(detail::MrptArchive& ar) {
+  constexpr std::size_t kMinFields = 15, kMaxFields = 64;
+  const std::uint64_t at = ar.offset();
+  std::vector<std::uint8_t> ahead(kMaxFields * 9 + 12 + 4096 + 1);
+  ahead.resize(ar.readUpTo(ahead.data(), ahead.size()));
+  std::optional<std::size_t> length;
+  std::size_t fields = 0;
+  for (std::size_t n = kMinFields; n <= kMaxFields; ++n) {
+    const auto candidate = imuV4Length(ahead, n);
+    if (!candidate) continue;
+    if (length) ar.fail("CObservationIMU v4: the field count is ambiguous (" + std::to_string(fields) + " or " +
+                            std::to_string(n) + ")", at);
+    length = candidate;
+    fields = n;
+  }
+  if (!length) ar.fail("CObservationIMU v4: no field count between 15 and 64 fits the data", at);
+  ar.unread(ahead.data() + *length, ahead.size() - *length);
+}
+
+bool skipImu(detail::MrptArchive& ar, const detail::ObjectHeader& h) {
+  if (h.version < 1 || h.version > 4) return false;
+  readPose3DForSkip(ar);
+  if (h.version == 4) {
+    skipImuArrays(ar);
+  } else {
+    skipImuVectors(ar);
+  }
+  return true;
+}
+
+/// CObservationBearingRange v0–v3 (landmark observations: range, yaw, pitch and an ID each).
+bool skipBearingRange(detail::MrptArchive& ar, const detail::ObjectHeader& h) {
+  if (h.version > 3) return false;
+  ar.skipBytes(h.version >= 3 ? 4 * 4 : 3 * 4, "sensor distances and field of view");
+  readPose3DForSkip(ar);
+  if (h.version >= 2) ar.read<std::uint64_t>("timestamp");
+  bool covariances = false;
+  if (h.version >= 3) {
+    covariances = ar.readBool("validCovariances");
+    if (!covariances) ar.skipBytes(3 * 4, "sensor std");
+  }
+  const std::uint64_t at = ar.offset();
+  const auto n = ar.read<std::uint32_t>("landmark count");
+  if (n > (1u << 24)) ar.fail("bearing-range: landmark count " + std::to_string(n) + " is not plausible", at);
+  if (!covariances) {
+    ar.skipBytes(std::uint64_t(n) * 16, "landmarks");
+  } else {
+    for (std::uint32_t i = 0; i < n; ++i) {
+      ar.skipBytes(16, "landmark");
+      detail::readMatrix(ar, 9);
+    }
+  }
+  if (h.version >= 1) ar.readString("sensorLabel", 4096);
   return true;
 }
 
@@ -200,7 +277,8 @@ std::shared_ptr<Observation3DRangeScan> RawlogReader::next() {
     const bool skipped = (h->bare == "CObservation2DRangeScan" && skip2DRangeScan(ar, *h)) ||
                          (h->bare == "CActionRobotMovement2D" && skipRobotMovement2D(ar, *h)) ||
                          (h->bare == "CObservationOdometry" && skipOdometry(ar, *h)) ||
-                         (h->bare == "CObservationIMU" && skipImu(ar, *h));
+                         (h->bare == "CObservationIMU" && skipImu(ar, *h)) ||
+                         (h->bare == "CObservationBearingRange" && skipBearingRange(ar, *h));
     if (skipped) {
       ar.readEndMarker(*h);
       ++skipped_[h->bare];

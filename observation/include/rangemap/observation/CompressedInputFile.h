@@ -27,7 +27,10 @@ class CompressedInputFile {
   std::size_t read(void* dst, std::size_t n);
   /// Reads exactly n bytes or throws FileError("truncated ... while reading <what>").
   void readExact(void* dst, std::size_t n, const char* what);
-  /// True once a read has hit the end of the stream.
+  /// Hands the last n bytes read back to the stream: the next reads return them again and the
+  /// offset moves back by n. For readers that must look ahead to tell layouts apart.
+  void unread(const void* src, std::size_t n);
+  /// True once a read has hit the end of the stream (and nothing handed back is left).
   bool eof() const;
 
   /// Reads `count` little-endian PODs into out, growing it in bounded chunks so that a corrupt
@@ -56,6 +59,8 @@ class CompressedInputFile {
   Compression compression() const { return compression_; }
 
  private:
+  std::size_t readStream(void* dst, std::size_t n);
+
   struct Impl;
   std::unique_ptr<Impl> impl_;
   std::string path_;

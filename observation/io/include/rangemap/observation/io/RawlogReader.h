@@ -24,9 +24,9 @@ struct RawlogStop {
 /// single-CRawlog variant are understood, with MRPT 1.x bare or ≥ 2.0 namespaced class names.
 ///
 /// Classes with a known layout are stepped over and counted in skipped(): CObservationComment,
-/// CObservation2DRangeScan (v0–v7), CObservationOdometry (v0–v2), CObservationIMU (v1–v3) and
-/// CActionRobotMovement2D (v4–v7, raw odometry). MRPT
-/// objects carry no length, so any other class cannot be stepped over:
+/// CObservation2DRangeScan (v0–v7), CObservationOdometry (v0–v2), CObservationIMU (v1–v4, v4
+/// with any field count), CObservationBearingRange (v0–v3) and CActionRobotMovement2D (v4–v7,
+/// raw odometry). MRPT objects carry no length, so any other class cannot be stepped over:
 /// reading stops there, next() returns nothing and stopped() says which class, where, and how
 /// many observations were read; those stay usable. Truncated or corrupt data is a FileError
 /// naming the file and the byte offset.
