@@ -6,7 +6,9 @@
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 
+#include <algorithm>
 #include <fstream>
+#include <functional>
 #include <zlib.h>
 #include <zstd.h>
 
@@ -106,6 +108,34 @@ TEST(RawlogWriter, RealMrptFileSurvivesARoundTrip) {
   EXPECT_EQ(cv::norm(copy->intensityImage, original->intensityImage, cv::NORM_INF), 0);
   EXPECT_EQ(copy->timestamp, original->timestamp);
   EXPECT_TRUE(copy->relativePoseIntensityWRTDepth.isApprox(original->relativePoseIntensityWRTDepth, 1e-15));
+}
+
+// No MRPT to open what the writer writes, so the nested objects are held to MRPT's own bytes:
+// the sensor pose, both cameras, the colour image and the depth-to-colour pose of MRPT 2.x's
+// tests_rgbd.rawlog (CPose3D v3, TCamera v4, CImage v9) come out of the writer byte for byte.
+TEST(RawlogWriter, NestedObjectsAreByteIdenticalToMrpts) {
+  RANGEMAP_REQUIRE_SHARED_DATA(path, "mrpt/tests_rgbd.rawlog");
+  const auto mrpt = rangemap::test::readGzipFile(path.string());
+  TempDir dir;
+  RawlogReader in(path.string());
+  const auto original = in.next();
+  ASSERT_TRUE(original);
+  {
+    RawlogWriter w(dir.str("copy.rawlog"));
+    w.write(*original);
+    w.close();
+  }
+  const auto ours = rangemap::test::readGzipFile(dir.str("copy.rawlog"));
+  // (offset, length) of each framed object in MRPT's file, header to end marker.
+  const std::vector<std::pair<std::size_t, std::size_t>> spans = {
+      {40, 119}, {4986178, 921631}, {5907809, 133}, {5907942, 133}, {5908075, 119}};
+  std::size_t from = 0;
+  for (const auto& [at, length] : spans) {
+    const auto first = mrpt.begin() + long(at), last = first + long(length);
+    const auto found = std::search(ours.begin() + long(from), ours.end(), std::boyer_moore_horspool_searcher(first, last));
+    ASSERT_NE(found, ours.end()) << "MRPT's object at byte " << at << " is not in the writer's output";
+    from = std::size_t(found - ours.begin()) + length;  // and in MRPT's order
+  }
 }
 
 TEST(RawlogWriter, UnfinishedWritesLeaveTheOldFile) {

@@ -67,8 +67,14 @@ Pose3D readPose3D(MrptArchive& ar) {
       Eigen::Matrix3d R;
       R << v[3], v[4], v[5], v[6], v[7], v[8], v[9], v[10], v[11];
       try {
-        // Re-orthonormalise: a bit flip in a rotation entry is rejected below, float-printed
-        // matrices of older tools are not.
+        // A rotation within 1e-6 is kept as stored, as MRPT does, so that it is written back
+        // bit for bit. Coarser ones (float-printed matrices of older tools) are re-orthonormalised;
+        // a bit flip in a rotation entry is still rejected below.
+        pose = Pose3D::FromTranslationAndRowMajorRotation(v);
+        break;
+      } catch (const std::invalid_argument&) {
+      }
+      try {
         pose = Pose3D::FromQuaternion(Eigen::Vector3d(v[0], v[1], v[2]), Eigen::Quaterniond(R));
         if ((pose.rotation() - R).cwiseAbs().maxCoeff() > 1e-4) throw std::invalid_argument("the matrix is not a rotation");
       } catch (const std::invalid_argument& e) {
