@@ -1,5 +1,7 @@
 #include "OctoMapUpdate.h"
 
+#include "BoxBitSet.h"
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
@@ -56,7 +58,7 @@ std::vector<octomap::point3d> endPoints(const OctoMapKeying& keying, const Scan&
       lo = lo.cwiseMin(v);
       hi = hi.cwiseMax(v);
     }
-    if (!keys.empty() && BoxBitSet::volume(lo, hi) <= VoxelUpdateSet::kMaxBitSetVoxels) {
+    if (!keys.empty() && BoxBitSet::volume(lo, hi) <= RasterVoxelUpdateSet::kMaxBitSetVoxels) {
       BoxBitSet distinct(lo, hi);
       for (std::uint64_t k : keys) distinct.insert(OctoMapScanUpdate::toIndex(unpackKey(k)));
       distinct.forEach([&](const Eigen::Vector3i& v) { out.push_back(keying.keyToCoord(OctoMapScanUpdate::toKey(v))); });

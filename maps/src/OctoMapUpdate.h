@@ -35,7 +35,7 @@ class OctoMapScanUpdate {
   }
 
  private:
-  std::optional<VoxelUpdateSet> voxels_;
+  std::optional<RasterVoxelUpdateSet> voxels_;
   InsertStats stats_;
 };
 

@@ -18,7 +18,8 @@
 namespace rangemap {
 namespace {
 
-constexpr std::size_t kGrain = 256;
+constexpr std::size_t kGrain = 256;        // rays per task
+constexpr std::size_t kPointGrain = 16384;  // points per task
 
 /// One ray to cast: its end (cut at max range or not), the end's voxel, whether the end is a
 /// hit, and the range σ of the uncertainty model (0: point hit).
@@ -56,8 +57,8 @@ void discretizeRays(std::vector<RayEnd>& rays, double resolution) {
     hi = hi.cwiseMax(r.index);
     any_sigma |= r.sigma > 0;
   }
-  if (!any_sigma && detail::BoxBitSet::volume(lo, hi) <= detail::VoxelUpdateSet::kMaxBitSetVoxels) {
-    detail::BoxBitSet hits(lo, hi), cuts(lo, hi);
+  if (!any_sigma && detail::BlockBitSet::volume(lo, hi) <= detail::VoxelUpdateSet::kMaxBitSetVoxels) {
+    detail::BlockBitSet hits(lo, hi), cuts(lo, hi);
     for (const RayEnd& r : rays) (r.hit ? hits : cuts).insert(r.index);
     std::vector<RayEnd> unique;
     unique.reserve(hits.count() + cuts.count());
@@ -109,28 +110,64 @@ int localOffset(const VoxelIndex& v) {
 }
 }  // namespace
 
+VoxelMap::Block& VoxelMap::blockAt(std::uint64_t key) {
+  auto& slot = blocks_[key];
+  if (!slot) slot = std::make_unique<Block>();
+  return *slot;
+}
+
 Voxel& VoxelMap::touch(const VoxelIndex& index) {
   const std::uint64_t key = blockKey(index);
   if (key != last_key_) {
-    auto& slot = blocks_[key];
-    if (!slot) slot = std::make_unique<Block>();
+    last_block_ = &blockAt(key);
     last_key_ = key;
-    last_block_ = slot.get();
   }
   return last_block_->voxels[static_cast<std::size_t>(localOffset(index))];
 }
 
-void VoxelMap::applyFree(const VoxelIndex& index) {
-  Voxel& v = touch(index);
+void VoxelMap::applyFree(Voxel& v) const {
   v.known = true;
   v.log_odds = std::max(clamp_min_, v.log_odds + miss_);
 }
 
-void VoxelMap::applyHit(const VoxelIndex& index, float update) {
-  Voxel& v = touch(index);
+void VoxelMap::applyHit(Voxel& v, float update) const {
   v.known = true;
   v.log_odds = std::clamp(v.log_odds + update, clamp_min_, clamp_max_);
   if (update > 0 && v.hit_count < 65535) ++v.hit_count;
+}
+
+namespace {
+template <class Visit>
+void forEachBit(const std::uint64_t* words, Visit&& visit) {
+  for (int w = 0; w < detail::BlockBitSet::kWordsPerBlock; ++w) {
+    for (std::uint64_t bits = words[w]; bits; bits &= bits - 1) visit(64 * w + __builtin_ctzll(bits));
+  }
+}
+}  // namespace
+
+void VoxelMap::applyUpdates(const detail::VoxelUpdateSet& updates, const std::function<float(const VoxelIndex&)>& hit_update) {
+  // The bit sets' blocks are the map's blocks: look each up once (serially: the hash map is not
+  // thread-safe), then update them in parallel. A voxel is never both free and occupied here.
+  if (const detail::BlockBitSet* free = updates.freeBits()) {
+    const detail::BlockBitSet& occupied = *updates.occupiedBits();
+    std::vector<std::pair<std::size_t, Block*>> work;
+    for (std::size_t b = 0; b < free->blockCount(); ++b) {
+      if (free->blockEmpty(b) && occupied.blockEmpty(b)) continue;
+      work.emplace_back(b, &blockAt(packIndex(free->blockCoordinates(b))));
+    }
+    parallelFor(threads_, work.size(), 8, [&](const tbb::blocked_range<std::size_t>& range) {
+      for (std::size_t k = range.begin(); k != range.end(); ++k) {
+        const auto [b, block] = work[k];
+        forEachBit(free->blockWords(b), [&](int i) { applyFree(block->voxels[std::size_t(i)]); });
+        const VoxelIndex base = free->blockCoordinates(b) * kBlockSize;
+        forEachBit(occupied.blockWords(b), [&](int i) {
+          applyHit(block->voxels[std::size_t(i)], hit_update(base + detail::BlockBitSet::localVoxel(i)));
+        });
+      }
+    });
+  }
+  updates.forEachListedFree([&](const VoxelIndex& v) { applyFree(touch(v)); });
+  updates.forEachListedOccupied([&](const VoxelIndex& v) { applyHit(touch(v), hit_update(v)); });
 }
 
 namespace {
@@ -143,9 +180,10 @@ bool rayEndOf(const Eigen::Vector3f& point, const Eigen::Vector3d& origin, const
   out.end = point.cast<double>();
   out.hit = true;
   out.sigma = 0.0f;
-  const double range = (out.end - origin).norm();
-  if (options.max_range < 0 || range <= options.max_range) return true;
-  out.end = origin + (out.end - origin) * (options.max_range / range);
+  if (options.max_range < 0) return true;
+  const double range_squared = (out.end - origin).squaredNorm();
+  if (range_squared <= options.max_range * options.max_range) return true;
+  out.end = origin + (out.end - origin) * (options.max_range / std::sqrt(range_squared));
   voxelIndexOf(out.end, inv_resolution, out.index);
   out.hit = false;
   return true;
@@ -170,31 +208,60 @@ std::vector<RayEnd> raysOf(const Scan& scan, const Eigen::Vector3d& origin, cons
   return rays;
 }
 
+// A point's end voxel, packed, with this bit set when its ray is cut at max range.
+constexpr std::uint64_t kCutBit = std::uint64_t{1} << 63;
+constexpr std::uint64_t kNoEnd = ~std::uint64_t{0};  // out of the addressable range
+
+/// The end voxels' box and what was counted on the way, per thread.
+struct EndBox {
+  VoxelIndex lo = VoxelIndex::Constant(std::numeric_limits<int>::max());
+  VoxelIndex hi = VoxelIndex::Constant(std::numeric_limits<int>::min());
+  std::size_t valid = 0, clipped = 0;
+};
+
 /// One ray per distinct (end voxel, hit) pair straight from the scan, without materialising a
-/// ray per point: a first pass finds the box of the end voxels, a second marks them in bits.
-/// Nothing when the box is too large for bits (the caller then sorts).
+/// ray per point: a parallel pass finds every point's end voxel and their box, a second marks
+/// them in bits. Nothing when the box is too large for bits (the caller then sorts).
 std::optional<std::vector<RayEnd>> distinctRaysOf(const Scan& scan, const Eigen::Vector3d& origin,
-                                                  const OccupancyOptions& options, double inv_resolution,
+                                                  const OccupancyOptions& options, double inv_resolution, int threads,
                                                   InsertStats& stats) {
-  RayEnd ray;
-  VoxelIndex lo = VoxelIndex::Constant(std::numeric_limits<int>::max()), hi = -lo;
-  std::size_t valid = 0;
-  for (const Eigen::Vector3f& p : scan.points) {
-    if (!rayEndOf(p, origin, options, inv_resolution, ray)) continue;
-    lo = lo.cwiseMin(ray.index);
-    hi = hi.cwiseMax(ray.index);
-    ++valid;
-  }
-  if (valid == 0 || detail::BoxBitSet::volume(lo, hi) > detail::VoxelUpdateSet::kMaxBitSetVoxels) return std::nullopt;
-  detail::BoxBitSet hits(lo, hi), cuts(lo, hi);
-  for (const Eigen::Vector3f& p : scan.points) {
-    if (!rayEndOf(p, origin, options, inv_resolution, ray)) {
-      ++stats.out_of_bounds;
-      continue;
+  const std::size_t n = scan.size();
+  std::vector<std::uint64_t> ends(n);
+  tbb::enumerable_thread_specific<EndBox> boxes;
+  parallelFor(threads, n, kPointGrain, [&](const tbb::blocked_range<std::size_t>& range) {
+    EndBox& box = boxes.local();
+    RayEnd ray;
+    for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      if (!rayEndOf(scan.points[i], origin, options, inv_resolution, ray)) {
+        ends[i] = kNoEnd;
+        continue;
+      }
+      box.lo = box.lo.cwiseMin(ray.index);
+      box.hi = box.hi.cwiseMax(ray.index);
+      ++box.valid;
+      box.clipped += ray.hit ? 0 : 1;
+      ends[i] = packIndex(ray.index) | (ray.hit ? 0 : kCutBit);
     }
-    if (!ray.hit) ++stats.clipped;
-    (ray.hit ? hits : cuts).insert(ray.index);
+  });
+  const EndBox box = boxes.combine([](EndBox a, const EndBox& b) {
+    a.lo = a.lo.cwiseMin(b.lo);
+    a.hi = a.hi.cwiseMax(b.hi);
+    a.valid += b.valid;
+    a.clipped += b.clipped;
+    return a;
+  });
+  if (box.valid == 0 || detail::BlockBitSet::volume(box.lo, box.hi) > detail::VoxelUpdateSet::kMaxBitSetVoxels) {
+    return std::nullopt;
   }
+  stats.out_of_bounds += n - box.valid;
+  stats.clipped += box.clipped;
+  detail::BlockBitSet hits(box.lo, box.hi), cuts(box.lo, box.hi);
+  parallelFor(threads, n, kPointGrain, [&](const tbb::blocked_range<std::size_t>& range) {
+    for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      if (ends[i] == kNoEnd) continue;
+      (ends[i] & kCutBit ? cuts : hits).insert(unpackIndex(ends[i] & ~kCutBit));
+    }
+  });
   const double res = 1.0 / inv_resolution;
   auto centre = [&](const VoxelIndex& i) { return ((i.cast<double>().array() + 0.5) * res).matrix().eval(); };
   std::vector<RayEnd> rays;
@@ -305,7 +372,7 @@ bool VoxelMap::insertScan(const Scan& scan, InsertStats* stats_out) {
   }
   const bool uncertain = options_.sensor_model == SensorModel::range_uncertainty && scan.hasSigmas();
   std::optional<std::vector<RayEnd>> distinct;
-  if (discretize_ && !uncertain) distinct = distinctRaysOf(scan, c.origin, options_, inv_resolution_, stats);
+  if (discretize_ && !uncertain) distinct = distinctRaysOf(scan, c.origin, options_, inv_resolution_, threads_, stats);
   std::vector<RayEnd> rays;
   if (distinct) {
     rays = std::move(*distinct);
@@ -317,11 +384,11 @@ bool VoxelMap::insertScan(const Scan& scan, InsertStats* stats_out) {
   detail::VoxelUpdateSet updates(lo, hi);
   const BandSums bands = traceRays(c, rays, threads_, updates);
 
-  // Free first, then hits (band voxels with their mean update).
-  updates.forEachFree([&](const VoxelIndex& v) { applyFree(v); });
-  updates.forEachOccupied([&](const VoxelIndex& v) {
+  // Band voxels take their mean update, other occupied ones a plain hit.
+  applyUpdates(updates, [&](const VoxelIndex& v) {
+    if (bands.empty()) return hit_;
     const auto it = bands.find(packIndex(v));
-    applyHit(v, it == bands.end() ? hit_ : static_cast<float>(it->second.sum / it->second.count));
+    return it == bands.end() ? hit_ : static_cast<float>(it->second.sum / it->second.count);
   });
   if (colour_ && scan.hasColours()) fuseColours(scan);
   stats.free_updates = updates.freeCount();
@@ -415,8 +482,7 @@ bool VoxelMap::insertDepthImage(const RangeImage& depth, const TCamera& cam, boo
     }
   });
   updates.finish();
-  updates.forEachFree([&](const VoxelIndex& v) { applyFree(v); });
-  updates.forEachOccupied([&](const VoxelIndex& v) { applyHit(v, hit_); });
+  applyUpdates(updates, [&](const VoxelIndex&) { return hit_; });
   stats.free_updates = updates.freeCount();
   stats.occupied_updates = updates.occupiedCount();
   if (stats_out) *stats_out += stats;

@@ -1,5 +1,6 @@
 #pragma once
 
+#include "BlockBitSet.h"
 #include "BoxBitSet.h"
 
 #include <tbb/enumerable_thread_specific.h>
@@ -13,16 +14,19 @@
 namespace rangemap::detail {
 
 /// The free and occupied voxels of one scan, each once, filled by many threads at once and read
-/// in a fixed order afterwards. Voxels inside the scan's box go into bit sets; the rest (or all,
+/// in a fixed order afterwards. Voxels inside the scan's box go into block-major bit sets; the rest (or all,
 /// when the box is too large for bits) into per-thread lists that are sorted and de-duplicated.
-/// finish() makes occupied win over free.
-class VoxelUpdateSet {
+/// finish() makes occupied win over free. `Bits` is the bit-set layout: block-major
+/// (BlockBitSet) where updates are applied block by block, raster (BoxBitSet) where keys are
+/// walked in order afterwards.
+template <class Bits>
+class BasicVoxelUpdateSet {
  public:
   /// Above this many voxels in the box, use lists (2^28 bits = 32 MB per set).
   static constexpr std::size_t kMaxBitSetVoxels = std::size_t{1} << 28;
 
-  VoxelUpdateSet(const Eigen::Vector3i& min, const Eigen::Vector3i& max) {
-    if (BoxBitSet::volume(min, max) <= kMaxBitSetVoxels) {
+  BasicVoxelUpdateSet(const Eigen::Vector3i& min, const Eigen::Vector3i& max) {
+    if (Bits::volume(min, max) <= kMaxBitSetVoxels) {
       free_bits_.emplace(min, max);
       occupied_bits_.emplace(min, max);
     }
@@ -58,6 +62,18 @@ class VoxelUpdateSet {
     for (std::uint64_t p : occupied_list_) visit(unpack(p));
   }
 
+  /// The bit sets (nothing when the box was too large for bits) and the voxels listed outside them.
+  const Bits* freeBits() const { return free_bits_ ? &*free_bits_ : nullptr; }
+  const Bits* occupiedBits() const { return occupied_bits_ ? &*occupied_bits_ : nullptr; }
+  template <class Visit>
+  void forEachListedFree(Visit&& visit) const {
+    for (std::uint64_t p : free_list_) visit(unpack(p));
+  }
+  template <class Visit>
+  void forEachListedOccupied(Visit&& visit) const {
+    for (std::uint64_t p : occupied_list_) visit(unpack(p));
+  }
+
   std::size_t freeCount() const {
     return (free_bits_ ? free_bits_->count() : 0) + free_list_.size();
   }
@@ -79,7 +95,7 @@ class VoxelUpdateSet {
             int(std::int64_t(p >> 42) - kOffset)};
   }
 
-  static void mark(std::optional<BoxBitSet>& bits, Lists& lists, const Eigen::Vector3i& v) {
+  static void mark(std::optional<Bits>& bits, Lists& lists, const Eigen::Vector3i& v) {
     if (bits && bits->contains(v)) {
       bits->insert(v);
     } else {
@@ -95,9 +111,12 @@ class VoxelUpdateSet {
     return all;
   }
 
-  std::optional<BoxBitSet> free_bits_, occupied_bits_;
+  std::optional<Bits> free_bits_, occupied_bits_;
   Lists free_lists_, occupied_lists_;
   std::vector<std::uint64_t> free_list_, occupied_list_;
 };
+
+using VoxelUpdateSet = BasicVoxelUpdateSet<BlockBitSet>;
+using RasterVoxelUpdateSet = BasicVoxelUpdateSet<BoxBitSet>;
 
 }  // namespace rangemap::detail

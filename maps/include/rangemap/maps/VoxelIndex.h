@@ -18,9 +18,12 @@ template <class Scalar>
 bool voxelIndexOf(const Eigen::Matrix<Scalar, 3, 1>& p, double inv_resolution, VoxelIndex& out) {
   constexpr double kLimit = double(1 << 20);
   for (int i = 0; i < 3; ++i) {
-    const double v = std::floor(double(p[i]) * inv_resolution);
-    if (!(v > -kLimit && v < kLimit)) return false;
-    out[i] = static_cast<int>(v);
+    const double v = double(p[i]) * inv_resolution;
+    if (!(v >= 1 - kLimit && v < kLimit)) return false;
+    // floor by truncation: std::floor is a library sequence on baseline x86-64 (no SSE4.1),
+    // and this runs once per point.
+    const int t = static_cast<int>(v);
+    out[i] = t - (v < double(t));
   }
   return true;
 }

@@ -15,6 +15,12 @@
 #include <unordered_map>
 
 namespace rangemap {
+namespace detail {
+class BlockBitSet;
+template <class Bits>
+class BasicVoxelUpdateSet;
+using VoxelUpdateSet = BasicVoxelUpdateSet<BlockBitSet>;
+}  // namespace detail
 
 /// One voxel of a VoxelMap.
 struct Voxel {
@@ -98,10 +104,14 @@ class VoxelMap {
   bool isOccupied(const Voxel& v) const { return v.known && v.log_odds >= occupied_log_odds_; }
 
  private:
+  Block& blockAt(std::uint64_t key);
   Voxel& touch(const VoxelIndex& index);
-  void applyFree(const VoxelIndex& index);
+  void applyFree(Voxel& v) const;
   /// Adds a log-odds update to an occupied-side voxel (counted as a hit when positive).
-  void applyHit(const VoxelIndex& index, float update);
+  void applyHit(Voxel& v, float update) const;
+  /// Applies a scan's de-duplicated updates: a miss to each free voxel, hit_update(v) to each
+  /// occupied one.
+  void applyUpdates(const detail::VoxelUpdateSet& updates, const std::function<float(const VoxelIndex&)>& hit_update);
   void fuseColours(const Scan& scan);
   static std::uint64_t blockKey(const VoxelIndex& index);
 
