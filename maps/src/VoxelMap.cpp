@@ -10,6 +10,7 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -172,20 +173,27 @@ void VoxelMap::applyUpdates(const detail::VoxelUpdateSet& updates, const std::fu
 
 namespace {
 
+// Kept out of line so that rayEndOf's common path inlines into the per-point loops.
+[[gnu::noinline]] void cutAtMaxRange(const Eigen::Vector3d& origin, double max_range, double range_squared,
+                                     double inv_resolution, RayEnd& out) {
+  out.end = origin + (out.end - origin) * (max_range / std::sqrt(range_squared));
+  voxelIndexOf(out.end, inv_resolution, out.index);
+  out.hit = false;
+}
+
 /// Where the ray to one point ends: the point itself, or cut at max range (then not a hit).
 /// False for a point outside the addressable range.
-bool rayEndOf(const Eigen::Vector3f& point, const Eigen::Vector3d& origin, const OccupancyOptions& options,
-              double inv_resolution, RayEnd& out) {
+inline bool rayEndOf(const Eigen::Vector3f& point, const Eigen::Vector3d& origin, const OccupancyOptions& options,
+                     double inv_resolution, RayEnd& out) {
   if (!voxelIndexOf(point, inv_resolution, out.index)) return false;
   out.end = point.cast<double>();
   out.hit = true;
   out.sigma = 0.0f;
   if (options.max_range < 0) return true;
   const double range_squared = (out.end - origin).squaredNorm();
-  if (range_squared <= options.max_range * options.max_range) return true;
-  out.end = origin + (out.end - origin) * (options.max_range / std::sqrt(range_squared));
-  voxelIndexOf(out.end, inv_resolution, out.index);
-  out.hit = false;
+  if (range_squared > options.max_range * options.max_range) {
+    cutAtMaxRange(origin, options.max_range, range_squared, inv_resolution, out);
+  }
   return true;
 }
 
@@ -229,19 +237,26 @@ std::optional<std::vector<RayEnd>> distinctRaysOf(const Scan& scan, const Eigen:
   std::vector<std::uint64_t> ends(n);
   tbb::enumerable_thread_specific<EndBox> boxes;
   parallelFor(threads, n, kPointGrain, [&](const tbb::blocked_range<std::size_t>& range) {
-    EndBox& box = boxes.local();
+    // Locals, not the thread's EndBox: stores through `ends` would otherwise force every
+    // update of the box out to memory.
+    EndBox local;
     RayEnd ray;
     for (std::size_t i = range.begin(); i != range.end(); ++i) {
       if (!rayEndOf(scan.points[i], origin, options, inv_resolution, ray)) {
         ends[i] = kNoEnd;
         continue;
       }
-      box.lo = box.lo.cwiseMin(ray.index);
-      box.hi = box.hi.cwiseMax(ray.index);
-      ++box.valid;
-      box.clipped += ray.hit ? 0 : 1;
+      local.lo = local.lo.cwiseMin(ray.index);
+      local.hi = local.hi.cwiseMax(ray.index);
+      ++local.valid;
+      local.clipped += ray.hit ? 0 : 1;
       ends[i] = packIndex(ray.index) | (ray.hit ? 0 : kCutBit);
     }
+    EndBox& box = boxes.local();
+    box.lo = box.lo.cwiseMin(local.lo);
+    box.hi = box.hi.cwiseMax(local.hi);
+    box.valid += local.valid;
+    box.clipped += local.clipped;
   });
   const EndBox box = boxes.combine([](EndBox a, const EndBox& b) {
     a.lo = a.lo.cwiseMin(b.lo);
@@ -419,6 +434,57 @@ void VoxelMap::fuseColours(const Scan& scan) {
   }
 }
 
+namespace {
+
+/// The pixel whose square [i − ½, i + ½) holds image coordinate u (truncation: no libm call).
+inline int nearestPixel(double u) {
+  const double v = u + 0.5;
+  if (!(v > -1.0 && v < 1e9)) return -1;
+  const int t = static_cast<int>(v);
+  return t - (v < double(t));
+}
+
+/// The camera's view frustum in the sensor frame (+X forward, image left = +Y, up = +Z) as
+/// half-spaces a·p + b ≥ 0: in front, within `reach` along X, and inside the image's four
+/// edges (pixel squares included).
+struct FrustumPlanes {
+  std::array<Eigen::Vector3d, 6> a;
+  std::array<double, 6> b;
+
+  /// The z indices in [lo, hi] whose points p0 + z·step lie in all half-spaces, widened by one
+  /// voxel on each side for rounding (the caller tests each voxel exactly). Empty: z0 > z1.
+  std::pair<int, int> interval(const Eigen::Vector3d& p0, const Eigen::Vector3d& step, int lo, int hi) const {
+    double z0 = lo, z1 = hi;
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      const double g0 = a[k].dot(p0) + b[k], slope = a[k].dot(step);
+      if (slope > 0) {
+        z0 = std::max(z0, std::ceil(-g0 / slope) - 1);
+      } else if (slope < 0) {
+        z1 = std::min(z1, std::floor(-g0 / slope) + 1);
+      } else if (g0 < 0) {
+        return {1, 0};
+      }
+    }
+    if (!(z0 <= z1)) return {1, 0};
+    return {int(z0), int(z1)};
+  }
+};
+
+FrustumPlanes frustumPlanes(const TCamera& cam, Eigen::Index cols, Eigen::Index rows, double reach) {
+  const double W = double(cols), H = double(rows);
+  FrustumPlanes f;
+  f.a = {Eigen::Vector3d(1, 0, 0),
+         Eigen::Vector3d(-1, 0, 0),
+         Eigen::Vector3d(cam.cx + 0.5, -cam.fx, 0),       // column ≥ −½
+         Eigen::Vector3d(W - 0.5 - cam.cx, cam.fx, 0),    // column < W − ½
+         Eigen::Vector3d(cam.cy + 0.5, 0, -cam.fy),       // row ≥ −½
+         Eigen::Vector3d(H - 0.5 - cam.cy, 0, cam.fy)};   // row < H − ½
+  f.b = {0, reach, 0, 0, 0, 0};
+  return f;
+}
+
+}  // namespace
+
 bool VoxelMap::insertDepthImage(const RangeImage& depth, const TCamera& cam, bool range_is_depth,
                                 const Pose3D& T_map_sensor, float sigma, InsertStats* stats_out) {
   checkProjectable(cam, depth.cols(), depth.rows());
@@ -456,26 +522,32 @@ bool VoxelMap::insertDepthImage(const RangeImage& depth, const TCamera& cam, boo
   const Pose3D T_sensor_map = T_map_sensor.inverse();
   const Eigen::Matrix3d R = T_sensor_map.rotation();
   const Eigen::Vector3d t = T_sensor_map.translation();
-  const int nz = ihi.z() - ilo.z() + 1;
-  parallelFor(threads_, std::size_t(nz), 1, [&](const tbb::blocked_range<std::size_t>& zs) {
-    for (std::size_t zi = zs.begin(); zi != zs.end(); ++zi) {
-      const int z = ilo.z() + int(zi);
+  const FrustumPlanes frustum = frustumPlanes(cam, depth.cols(), depth.rows(), reach);
+  // Along a column of voxels (x, y fixed) the sensor-frame centre moves linearly with z, so
+  // the frustum cuts out one interval of z: only those voxels are projected.
+  const Eigen::Vector3d step = R.col(2) * options_.resolution;
+  const int nx = ihi.x() - ilo.x() + 1;
+  parallelFor(threads_, std::size_t(nx), 1, [&](const tbb::blocked_range<std::size_t>& xs) {
+    for (std::size_t xi = xs.begin(); xi != xs.end(); ++xi) {
+      const int x = ilo.x() + int(xi);
       for (int y = ilo.y(); y <= ihi.y(); ++y) {
-        for (int x = ilo.x(); x <= ihi.x(); ++x) {
-          const VoxelIndex v(x, y, z);
-          const Eigen::Vector3d p = R * centreOf(v) + t;
+        const Eigen::Vector3d p0 = R * centreOf(VoxelIndex(x, y, 0)) + t;
+        const auto [z0, z1] = frustum.interval(p0, step, ilo.z(), ihi.z());
+        for (int z = z0; z <= z1; ++z) {
+          const Eigen::Vector3d p = p0 + double(z) * step;
           if (p.x() <= 0) continue;
-          const long c = std::lround(cam.cx - cam.fx * p.y() / p.x());
-          const long r = std::lround(cam.cy - cam.fy * p.z() / p.x());
+          const double inv_x = 1.0 / p.x();
+          const int c = nearestPixel(cam.cx - cam.fx * p.y() * inv_x);
+          const int r = nearestPixel(cam.cy - cam.fy * p.z() * inv_x);
           if (c < 0 || r < 0 || c >= depth.cols() || r >= depth.rows()) continue;
           const float D = depth(r, c);
           if (!(D > 0 && std::isfinite(D))) continue;
           const double zv = range_is_depth ? p.x() : p.norm();
           if (options_.max_range > 0 && zv > options_.max_range) continue;
           if (zv < D - margin) {
-            updates.markFree(v);
+            updates.markFree(VoxelIndex(x, y, z));
           } else if (zv <= D + margin && (options_.max_range <= 0 || D <= options_.max_range)) {
-            updates.markOccupied(v);
+            updates.markOccupied(VoxelIndex(x, y, z));
           }
         }
       }

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <map>
 #include <random>
 #include <set>
@@ -151,6 +152,58 @@ TEST(VoxelMap, ProjectiveInsertionOfAFlatWall) {
   std::size_t common = 0;
   for (const auto& v : b) common += a.count(v);
   EXPECT_GT(double(common) / double(b.size()), 0.9);
+}
+
+// Projective insertion against its definition, voxel by voxel: every voxel centre of a box
+// around the camera is projected onto the pixel whose square holds it and compared with the
+// depth there (free in front of D − margin, occupied within ±margin, otherwise untouched). A
+// tilted camera, a depth image with steps, holes, NaN and a max range that cuts some pixels.
+TEST(VoxelMap, ProjectiveInsertionEqualsItsDefinition) {
+  TCamera cam;
+  cam.ncols = 64, cam.nrows = 48;
+  cam.fx = 50, cam.fy = 52;
+  cam.cx = 31.2, cam.cy = 24.7;
+  RangeImage depth(48, 64);
+  for (int r = 0; r < 48; ++r)
+    for (int c = 0; c < 64; ++c) depth(r, c) = 0.8f + 0.03f * float(c) + (r > 30 ? 0.4f : 0.0f);
+  depth(5, 5) = 0;
+  depth(6, 6) = std::numeric_limits<float>::quiet_NaN();
+  const Pose3D T(0.31, -0.22, 1.07, 0.4, -0.3, 0.2);
+  for (const bool range_is_depth : {true, false}) {
+    OccupancyOptions o = opts(0.1, 2.4);
+    VoxelMap map(o);
+    map.setThreads(2);
+    map.insertDepthImage(depth, cam, range_is_depth, T);
+    const double margin = 0.5 * std::sqrt(3.0) * 0.1;
+    const Pose3D inv = T.inverse();
+    std::size_t known = 0;
+    for (int x = -30; x <= 36; ++x) {
+      for (int y = -30; y <= 30; ++y) {
+        for (int z = -20; z <= 40; ++z) {
+          const Eigen::Vector3d centre = (Eigen::Vector3d(x, y, z).array() + 0.5) * 0.1;
+          const Eigen::Vector3d p = inv.composePoint(centre);
+          Occupancy expected = Occupancy::unknown;
+          const double u = cam.cx - cam.fx * p.y() / p.x(), v = cam.cy - cam.fy * p.z() / p.x();
+          const double c = std::floor(u + 0.5), r = std::floor(v + 0.5);
+          if (p.x() > 0 && c >= 0 && r >= 0 && c < 64 && r < 48) {
+            const float D = depth(int(r), int(c));
+            const double zv = range_is_depth ? p.x() : p.norm();
+            if (D > 0 && std::isfinite(D) && zv <= o.max_range) {
+              if (zv < D - margin) {
+                expected = Occupancy::free;
+              } else if (zv <= D + margin && D <= o.max_range) {
+                expected = Occupancy::occupied;
+              }
+            }
+          }
+          known += expected != Occupancy::unknown;
+          ASSERT_EQ(map.stateAt(centre), expected) << "voxel " << x << " " << y << " " << z << " depth mode " << range_is_depth;
+        }
+      }
+    }
+    EXPECT_GT(known, 2000u);
+    EXPECT_EQ(known, map.knownVoxelCount());
+  }
 }
 
 // A noisy wall (σ = 3 cm at 5 cm voxels) scanned 20 times: the uncertainty-aware model, which

@@ -68,7 +68,9 @@ class VoxelMap {
   bool insertScan(const Scan& scan, InsertStats* stats = nullptr);
 
   /// Projective insertion of an organised depth image seen from T_map_sensor (sensor frame:
-  /// +X forward). A voxel whose centre projects onto a valid pixel of depth D at depth z is
+  /// +X forward). Only voxels whose centres lie in the view frustum are visited (one interval
+  /// per column of voxels). A voxel whose centre projects into the square of a valid pixel of
+  /// depth D, at depth z, is
   /// free when z < D − margin and occupied when |z − D| ≤ margin, where margin is half a voxel
   /// diagonal or sigma_extent·σ (range_uncertainty), whichever is larger. Voxels beyond
   /// max_range, behind the surface, or on invalid pixels are left alone.
