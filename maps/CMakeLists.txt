@@ -5,6 +5,7 @@ rangemap_add_library(maps SOURCES
   src/PointCloudMap.cpp
   src/VoxelCloud.cpp
   src/VoxelMap.cpp
+  src/EndVoxels.cpp
   src/OctoMapUpdate.cpp)
 target_link_libraries(rangemap_maps
   PUBLIC rangemap::observation rangemap::octomap Eigen3::Eigen

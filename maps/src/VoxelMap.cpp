@@ -1,5 +1,7 @@
 #include <rangemap/maps/VoxelMap.h>
 
+#include "EndVoxels.h"
+#include "PackedVoxelIndex.h"
 #include "VoxelUpdateSet.h"
 
 #include <rangemap/observation/DepthProjection.h>
@@ -31,19 +33,9 @@ struct RayEnd {
   float sigma;
 };
 
-// 21 bits per axis: voxel indices are within ±2^20 (voxelIndexOf), block indices within ±2^17.
-constexpr std::int64_t kPackOffset = 1 << 20;
-constexpr std::int64_t kPackMask = (1 << 21) - 1;
-
-std::uint64_t packIndex(const VoxelIndex& v) {
-  return (std::uint64_t(v.z() + kPackOffset) << 42) | (std::uint64_t(v.y() + kPackOffset) << 21) |
-         std::uint64_t(v.x() + kPackOffset);
-}
-
-VoxelIndex unpackIndex(std::uint64_t key) {
-  return {int(std::int64_t(key & kPackMask) - kPackOffset), int(std::int64_t((key >> 21) & kPackMask) - kPackOffset),
-          int(std::int64_t(key >> 42) - kPackOffset)};
-}
+// Voxel indices are within ±2^20 (voxelIndexOf), block indices within ±2^17: both pack.
+std::uint64_t packIndex(const VoxelIndex& v) { return detail::packVoxelIndex(v); }
+VoxelIndex unpackIndex(std::uint64_t key) { return detail::unpackVoxelIndex(key); }
 
 /// One ray per distinct (end voxel, hit) pair, to the voxel centre, keeping the largest σ.
 /// De-duplicated in a bit box when the ends span a small enough box (the usual case: a sort of
@@ -218,7 +210,6 @@ std::vector<RayEnd> raysOf(const Scan& scan, const Eigen::Vector3d& origin, cons
 
 // A point's end voxel, packed, with this bit set when its ray is cut at max range.
 constexpr std::uint64_t kCutBit = std::uint64_t{1} << 63;
-constexpr std::uint64_t kNoEnd = ~std::uint64_t{0};  // out of the addressable range
 
 /// The end voxels' box and what was counted on the way, per thread.
 struct EndBox {
@@ -232,25 +223,26 @@ struct EndBox {
 /// them in bits. Nothing when the box is too large for bits (the caller then sorts).
 std::optional<std::vector<RayEnd>> distinctRaysOf(const Scan& scan, const Eigen::Vector3d& origin,
                                                   const OccupancyOptions& options, double inv_resolution, int threads,
-                                                  InsertStats& stats) {
+                                                  std::vector<std::uint64_t>& ends, InsertStats& stats) {
   const std::size_t n = scan.size();
-  std::vector<std::uint64_t> ends(n);
+  ends.resize(n);  // every entry is written below; kept between scans to spare the page faults
   tbb::enumerable_thread_specific<EndBox> boxes;
   parallelFor(threads, n, kPointGrain, [&](const tbb::blocked_range<std::size_t>& range) {
-    // Locals, not the thread's EndBox: stores through `ends` would otherwise force every
-    // update of the box out to memory.
-    EndBox local;
-    RayEnd ray;
-    for (std::size_t i = range.begin(); i != range.end(); ++i) {
-      if (!rayEndOf(scan.points[i], origin, options, inv_resolution, ray)) {
-        ends[i] = kNoEnd;
-        continue;
+    const std::size_t begin = range.begin(), count = range.size();
+    const detail::EndVoxelBox run = detail::packEndVoxels(scan.points.data() + begin, count, inv_resolution, ends.data() + begin);
+    EndBox local{run.lo, run.hi, run.valid, 0};
+    if (options.max_range >= 0) {
+      // Rays longer than max_range end where they are cut, inside the box of origin and point.
+      const double limit = options.max_range * options.max_range;
+      RayEnd ray;
+      for (std::size_t i = begin; i != begin + count; ++i) {
+        if (ends[i] == detail::kNoEnd || (scan.points[i].cast<double>() - origin).squaredNorm() <= limit) continue;
+        rayEndOf(scan.points[i], origin, options, inv_resolution, ray);
+        ends[i] = packIndex(ray.index) | kCutBit;
+        local.lo = local.lo.cwiseMin(ray.index);
+        local.hi = local.hi.cwiseMax(ray.index);
+        ++local.clipped;
       }
-      local.lo = local.lo.cwiseMin(ray.index);
-      local.hi = local.hi.cwiseMax(ray.index);
-      ++local.valid;
-      local.clipped += ray.hit ? 0 : 1;
-      ends[i] = packIndex(ray.index) | (ray.hit ? 0 : kCutBit);
     }
     EndBox& box = boxes.local();
     box.lo = box.lo.cwiseMin(local.lo);
@@ -272,9 +264,13 @@ std::optional<std::vector<RayEnd>> distinctRaysOf(const Scan& scan, const Eigen:
   stats.clipped += box.clipped;
   detail::BlockBitSet hits(box.lo, box.hi), cuts(box.lo, box.hi);
   parallelFor(threads, n, kPointGrain, [&](const tbb::blocked_range<std::size_t>& range) {
+    // Neighbouring points of a depth image mostly share their end voxel: skip repeats.
+    std::uint64_t previous = detail::kNoEnd;
     for (std::size_t i = range.begin(); i != range.end(); ++i) {
-      if (ends[i] == kNoEnd) continue;
-      (ends[i] & kCutBit ? cuts : hits).insert(unpackIndex(ends[i] & ~kCutBit));
+      const std::uint64_t end = ends[i];
+      if (end == detail::kNoEnd || end == previous) continue;
+      previous = end;
+      (end & kCutBit ? cuts : hits).insert(unpackIndex(end & ~kCutBit));
     }
   });
   const double res = 1.0 / inv_resolution;
@@ -315,11 +311,21 @@ struct TraceContext {
 };
 
 /// A point-hit ray: free up to its end voxel, which is occupied (a cut ray clears it instead).
+/// The walk stays in the box of its two end voxels, inside the update set's box, so free voxels
+/// go straight into the bits when there are bits.
 void tracePointRay(const TraceContext& ctx, const RayEnd& ray, detail::VoxelUpdateSet& updates) {
-  walkVoxels(ctx.origin, ray.end, ctx.resolution, ctx.origin_index, ray.index, [&](const VoxelIndex& v) {
-    if (v != ray.index || !ray.hit) updates.markFree(v);
-    return true;
-  });
+  if (detail::BlockBitSet* free = updates.freeBitsCoveringTheBox()) {
+    walkVoxels(ctx.origin, ray.end, ctx.resolution, ctx.origin_index, ray.index, [&](const VoxelIndex& v) {
+      free->insert(v);
+      return true;
+    });
+  } else {
+    walkVoxels(ctx.origin, ray.end, ctx.resolution, ctx.origin_index, ray.index, [&](const VoxelIndex& v) {
+      updates.markFree(v);
+      return true;
+    });
+  }
+  // The end voxel was marked free above; occupied wins in finish().
   if (ray.hit) updates.markOccupied(ray.index);
 }
 
@@ -387,7 +393,7 @@ bool VoxelMap::insertScan(const Scan& scan, InsertStats* stats_out) {
   }
   const bool uncertain = options_.sensor_model == SensorModel::range_uncertainty && scan.hasSigmas();
   std::optional<std::vector<RayEnd>> distinct;
-  if (discretize_ && !uncertain) distinct = distinctRaysOf(scan, c.origin, options_, inv_resolution_, threads_, stats);
+  if (discretize_ && !uncertain) distinct = distinctRaysOf(scan, c.origin, options_, inv_resolution_, threads_, end_buffer_, stats);
   std::vector<RayEnd> rays;
   if (distinct) {
     rays = std::move(*distinct);

@@ -2,6 +2,7 @@
 
 #include "BlockBitSet.h"
 #include "BoxBitSet.h"
+#include "PackedVoxelIndex.h"
 
 #include <tbb/enumerable_thread_specific.h>
 
@@ -31,6 +32,10 @@ class BasicVoxelUpdateSet {
       occupied_bits_.emplace(min, max);
     }
   }
+
+  /// Whether every voxel of the box given at construction goes into bits: then callers that
+  /// stay inside that box may mark through the bit sets directly (no containment test).
+  Bits* freeBitsCoveringTheBox() { return free_bits_ ? &*free_bits_ : nullptr; }
 
   /// Thread-safe.
   void markFree(const Eigen::Vector3i& v) { mark(free_bits_, free_lists_, v); }
@@ -84,16 +89,8 @@ class BasicVoxelUpdateSet {
  private:
   using Lists = tbb::enumerable_thread_specific<std::vector<std::uint64_t>>;
 
-  // 21 bits per axis, offset so that negative coordinates sort and pack correctly.
-  static std::uint64_t pack(const Eigen::Vector3i& v) {
-    constexpr std::int64_t kOffset = 1 << 20;
-    return (std::uint64_t(v.z() + kOffset) << 42) | (std::uint64_t(v.y() + kOffset) << 21) | std::uint64_t(v.x() + kOffset);
-  }
-  static Eigen::Vector3i unpack(std::uint64_t p) {
-    constexpr std::int64_t kOffset = 1 << 20, kMask = (1 << 21) - 1;
-    return {int(std::int64_t(p & kMask) - kOffset), int(std::int64_t((p >> 21) & kMask) - kOffset),
-            int(std::int64_t(p >> 42) - kOffset)};
-  }
+  static std::uint64_t pack(const Eigen::Vector3i& v) { return packVoxelIndex(v); }
+  static Eigen::Vector3i unpack(std::uint64_t p) { return unpackVoxelIndex(p); }
 
   static void mark(std::optional<Bits>& bits, Lists& lists, const Eigen::Vector3i& v) {
     if (bits && bits->contains(v)) {

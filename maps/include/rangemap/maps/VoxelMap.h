@@ -125,6 +125,7 @@ class VoxelMap {
   bool colour_ = false;
   int threads_ = 0;
   std::unordered_map<std::uint64_t, std::unique_ptr<Block>> blocks_;
+  std::vector<std::uint64_t> end_buffer_;  // scratch of insertScan: each point's end voxel
   // The block of the last touch(): updates come in raster order, mostly within one block.
   std::uint64_t last_key_ = ~std::uint64_t{0};
   Block* last_block_ = nullptr;
