@@ -25,3 +25,14 @@ if(RANGEMAP_BENCH_PCL_FILTERS)
     SOURCES bench_voxel_map.cpp
     LIBS rangemap::maps rangemap::pcl_io ${RANGEMAP_BENCH_PCL_FILTERS} opencv_imgcodecs)
 endif()
+
+# map-build end to end: needs the app, and the shared TUM frames at run time.
+if(TARGET map-build)
+  get_filename_component(RANGEMAP_BENCH_SHARED_DATA ${PROJECT_SOURCE_DIR}/../shared/data ABSOLUTE)
+  rangemap_add_bench(bench_map_build
+    SOURCES bench_map_build.cpp
+    LIBS rangemap::observation_io rangemap::octomap opencv_imgcodecs)
+  target_compile_definitions(bench_map_build PRIVATE MAP_BUILD="$<TARGET_FILE:map-build>"
+                             RANGEMAP_SHARED_DATA_DIR="${RANGEMAP_BENCH_SHARED_DATA}")
+  add_dependencies(bench_map_build map-build)
+endif()

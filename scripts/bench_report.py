@@ -46,6 +46,8 @@ COMPARISONS = [
      "BM_OctoMapRoom/res_cm:2/iterations:2", "BM_RangemapOctreeRoom/res_cm:2/threads:2/iterations:2"),
     ("VoxelMap ray casting of a KITTI scan at 0.1 m, 2 threads vs OctoMap insertPointCloud",
      "BM_OctoMapKitti/iterations:2", "BM_VoxelMapKitti/iterations:5"),
+    ("map-build, 60 shared TUM frames at 5 cm to .bt (VoxelMap), wall clock of the process vs an OpenCV + OctoMap loop",
+     "BM_OpenCvOctoMapLoopTum60/iterations:1/real_time", "BM_MapBuildTum60/iterations:1/real_time"),
 ]
 
 # (what is compared, benchmark, counter of the baseline, counter of rangemap)
@@ -89,7 +91,8 @@ def main(folder, out):
         "",
         "Written by `scripts/bench.sh`; do not edit by hand. Each figure is the median of 5",
         "repetitions (insertion benchmarks: of 10 frames into a fresh map each), wall time, single",
-        "thread unless the name says otherwise. Inputs: the shipped TUM fr1 frames.",
+        "thread unless the name says otherwise. Inputs: the shipped TUM fr1 frames; the map-build row",
+        "and the KITTI rows read the shared data beside the checkout.",
         "",
         f"- date: {datetime.now(timezone.utc).strftime('%Y-%m-%d %H:%M UTC')}",
         f"- commit: {commit}",
