@@ -46,6 +46,55 @@ class OctoMapKeying {
                             static_cast<float>(keyToCoord(key[2])));
   }
 
+  /// OctoMap's 3D-DDA state of one ray after computeRayKeys' set-up: the current key, the end
+  /// key, the step per axis and the parametric distances, all computed exactly as OctoMap does.
+  struct RayWalk {
+    octomap::OcTreeKey current, end;
+    int step[3];
+    double t_max[3], t_delta[3];
+    float length;
+  };
+
+  /// computeRayKeys' set-up for the ray origin → end. False when origin or end is outside the
+  /// key range (OctoMap warns and returns no keys); `walk.current == walk.end` when the ray
+  /// stays in one voxel (no keys). Otherwise the first key is walk.current, and nextRayKey
+  /// gives the rest.
+  bool startRay(const octomap::point3d& origin, const octomap::point3d& end, RayWalk& walk) const {
+    if (!coordToKeyChecked(origin, walk.current) || !coordToKeyChecked(end, walk.end)) return false;
+    if (walk.current == walk.end) return true;
+    octomap::point3d direction = end - origin;
+    walk.length = static_cast<float>(direction.norm());
+    direction /= walk.length;
+    for (unsigned i = 0; i < 3; ++i) {
+      walk.step[i] = direction(i) > 0.0 ? 1 : (direction(i) < 0.0 ? -1 : 0);
+      if (walk.step[i] != 0) {
+        double border = keyToCoord(walk.current[i]);
+        border += static_cast<float>(walk.step[i] * resolution_ * 0.5);
+        walk.t_max[i] = (border - origin(i)) / direction(i);
+        walk.t_delta[i] = resolution_ / std::fabs(direction(i));
+      } else {
+        walk.t_max[i] = std::numeric_limits<double>::max();
+        walk.t_delta[i] = std::numeric_limits<double>::max();
+      }
+    }
+    return true;
+  }
+
+  /// One DDA step: false when the walk is over (it met the end voxel, or went past the ray's
+  /// length through rounding, where OctoMap stops too); otherwise walk.current is the next key.
+  static bool nextRayKey(RayWalk& walk) {
+    unsigned dim;
+    if (walk.t_max[0] < walk.t_max[1]) {
+      dim = walk.t_max[0] < walk.t_max[2] ? 0 : 2;
+    } else {
+      dim = walk.t_max[1] < walk.t_max[2] ? 1 : 2;
+    }
+    walk.current[dim] = static_cast<octomap::key_type>(walk.current[dim] + walk.step[dim]);
+    walk.t_max[dim] += walk.t_delta[dim];
+    if (walk.current == walk.end) return false;
+    return std::min(std::min(walk.t_max[0], walk.t_max[1]), walk.t_max[2]) <= walk.length;
+  }
+
   /// Calls visit(key) for every key octomap::OcTree::computeRayKeys(origin, end) would return
   /// (the voxels a ray crosses from origin's voxel up to, not including, end's voxel), in the
   /// same order, with the same 3D-DDA (Amanatides & Woo) arithmetic, but without OctoMap's
@@ -53,45 +102,12 @@ class OctoMapKeying {
   /// key range (where OctoMap warns and returns false).
   template <class Visit>
   bool forEachRayKey(const octomap::point3d& origin, const octomap::point3d& end, Visit&& visit) const {
-    octomap::OcTreeKey key_origin, key_end;
-    if (!coordToKeyChecked(origin, key_origin) || !coordToKeyChecked(end, key_end)) return false;
-    if (key_origin == key_end) return true;
-    visit(key_origin);
-
-    octomap::point3d direction = end - origin;
-    const float length = static_cast<float>(direction.norm());
-    direction /= length;
-
-    int step[3];
-    double t_max[3];
-    double t_delta[3];
-    octomap::OcTreeKey current = key_origin;
-    for (unsigned i = 0; i < 3; ++i) {
-      step[i] = direction(i) > 0.0 ? 1 : (direction(i) < 0.0 ? -1 : 0);
-      if (step[i] != 0) {
-        double border = keyToCoord(current[i]);
-        border += static_cast<float>(step[i] * resolution_ * 0.5);
-        t_max[i] = (border - origin(i)) / direction(i);
-        t_delta[i] = resolution_ / std::fabs(direction(i));
-      } else {
-        t_max[i] = std::numeric_limits<double>::max();
-        t_delta[i] = std::numeric_limits<double>::max();
-      }
-    }
-    while (true) {
-      unsigned dim;
-      if (t_max[0] < t_max[1]) {
-        dim = t_max[0] < t_max[2] ? 0 : 2;
-      } else {
-        dim = t_max[1] < t_max[2] ? 1 : 2;
-      }
-      current[dim] = static_cast<octomap::key_type>(current[dim] + step[dim]);
-      t_max[dim] += t_delta[dim];
-      if (current == key_end) return true;
-      // Past the ray's length without meeting end's voxel (rounding): OctoMap stops here too.
-      if (std::min(std::min(t_max[0], t_max[1]), t_max[2]) > length) return true;
-      visit(current);
-    }
+    RayWalk walk;
+    if (!startRay(origin, end, walk)) return false;
+    if (walk.current == walk.end) return true;
+    visit(walk.current);
+    while (nextRayKey(walk)) visit(walk.current);
+    return true;
   }
 
  private:
