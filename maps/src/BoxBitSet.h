@@ -27,8 +27,16 @@ class BoxBitSet {
   }
 
   /// Thread-safe. v must be inside the box.
-  void insert(const Eigen::Vector3i& v) {
-    const std::size_t i = index(v);
+  void insert(const Eigen::Vector3i& v) { insertBit(index(v)); }
+
+  /// The box's first voxel, its size per axis, and raw access to a bit (index: x fastest, then
+  /// y, then z, from min) for kernels that compute indices themselves.
+  const Eigen::Vector3i& min() const { return min_; }
+  const Eigen::Vector3i& dims() const { return dims_; }
+  /// The words, bit i of the set being bit i % 64 of word i / 64 (read by vector kernels).
+  const std::uint64_t* words() const { return words_.data(); }
+  /// Thread-safe. Sets bit i.
+  void insertBit(std::size_t i) {
     std::atomic_ref<std::uint64_t> word(words_[i >> 6]);
     const std::uint64_t bit = std::uint64_t{1} << (i & 63);
     if ((word.load(std::memory_order_relaxed) & bit) == 0) word.fetch_or(bit, std::memory_order_relaxed);

@@ -1,6 +1,7 @@
 #include "OctoMapUpdate.h"
 
 #include "BoxBitSet.h"
+#include "OctoMapRayKernel.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -8,6 +9,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <functional>
 #include <iterator>
 
 namespace rangemap::detail {
@@ -122,17 +124,36 @@ OctoMapScanUpdate::OctoMapScanUpdate(const OctoMapKeying& keying, const Scan& sc
   keyBox(keying, origin_key, rays, lo, hi);
   voxels_.emplace(toIndex(lo), toIndex(hi));
   std::atomic<std::size_t> out_of_bounds{0};
+  const std::function<void(const octomap::OcTreeKey&)> mark_outside = [&](const octomap::OcTreeKey& k) {
+    voxels_->markFree(toIndex(k));
+  };
   auto trace = [&](const tbb::blocked_range<std::size_t>& range) {
+    std::vector<OctoMapKeying::RayWalk> walks;
+    walks.reserve(range.size());
+    std::size_t missed = 0;
     for (std::size_t i = range.begin(); i != range.end(); ++i) {
       const Ray& ray = rays[i];
-      const bool traced = keying.forEachRayKey(origin, ray.end, [&](const octomap::OcTreeKey& k) { voxels_->markFree(toIndex(k)); });
+      OctoMapKeying::RayWalk walk;
+      const bool traced = keying.startRay(origin, ray.end, walk);
+      if (traced) walks.push_back(walk);
       octomap::OcTreeKey end_key;
       if (ray.hit && keying.coordToKeyChecked(ray.end, end_key)) {
         voxels_->markOccupied(toIndex(end_key));
       } else if (!traced) {
-        out_of_bounds.fetch_add(1, std::memory_order_relaxed);
+        ++missed;
       }
     }
+    if (BoxBitSet* free = voxels_->freeBitsCoveringTheBox()) {
+      markRayKeys(walks.data(), walks.size(), *free, mark_outside);
+    } else {
+      for (OctoMapKeying::RayWalk& walk : walks) {
+        if (walk.current == walk.end) continue;
+        do {
+          mark_outside(walk.current);
+        } while (OctoMapKeying::nextRayKey(walk));
+      }
+    }
+    if (missed) out_of_bounds.fetch_add(missed, std::memory_order_relaxed);
   };
   const int concurrency = threads > 0 ? threads : tbb::this_task_arena::max_concurrency();
   tbb::task_arena arena(concurrency);

@@ -8,6 +8,7 @@ rangemap_add_test(test_maps
     test_point_cloud_map.cpp
     test_exports.cpp
     test_end_voxels.cpp
+    test_ray_kernel.cpp
   LIBS rangemap::maps rangemap::maps_io rangemap::pcl_io opencv_imgcodecs)
 # White-box tests of the maps library's internal kernels.
 target_include_directories(test_maps PRIVATE ${PROJECT_SOURCE_DIR}/maps/src)

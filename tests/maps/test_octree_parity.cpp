@@ -2,12 +2,15 @@
 #include <TestData.h>
 #include <rangemap/maps/OccupancyOctree.h>
 
+#include "OctoMapRayKernel.h"
+
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <cstdio>
 #include <tuple>
 #include <vector>
 
@@ -33,8 +36,36 @@ octomap::Pointcloud toOctomap(const Scan& scan) {
   return cloud;
 }
 
-/// Inserts the scans both ways and expects identical leaves and log-odds.
+/// Forces a free-space walker for its lifetime.
+struct RayKernelScope {
+  explicit RayKernelScope(detail::RayKernel k) { detail::setRayKernel(k); }
+  ~RayKernelScope() { detail::setRayKernel(detail::RayKernel::automatic); }
+};
+
+/// The walkers this CPU can run: the scalar one always, the vector one where it exists.
+std::vector<detail::RayKernel> rayKernels() {
+  std::vector<detail::RayKernel> out{detail::RayKernel::scalar};
+  const RayKernelScope automatic(detail::RayKernel::automatic);
+  if (detail::activeRayKernel() == detail::RayKernel::avx512) {
+    out.push_back(detail::RayKernel::avx512);
+  } else {
+    std::printf("note: this CPU has no AVX-512; only the scalar ray walker is checked\n");
+  }
+  return out;
+}
+
+void expectParityWith(const std::vector<Scan>& scans, double resolution, double max_range, bool discretize);
+
+/// Inserts the scans both ways and expects identical leaves and log-odds, with every walker.
 void expectParity(const std::vector<Scan>& scans, double resolution, double max_range, bool discretize) {
+  for (const detail::RayKernel kernel : rayKernels()) {
+    SCOPED_TRACE(kernel == detail::RayKernel::scalar ? "scalar ray walker" : "AVX-512 ray walker");
+    const RayKernelScope scope(kernel);
+    expectParityWith(scans, resolution, max_range, discretize);
+  }
+}
+
+void expectParityWith(const std::vector<Scan>& scans, double resolution, double max_range, bool discretize) {
   OccupancyOptions options;
   options.resolution = resolution;
   options.max_range = max_range;

@@ -50,9 +50,9 @@ class OctoMapKeying {
   /// key, the step per axis and the parametric distances, all computed exactly as OctoMap does.
   struct RayWalk {
     octomap::OcTreeKey current, end;
-    int step[3];
-    double t_max[3], t_delta[3];
-    float length;
+    int step[3] = {0, 0, 0};
+    double t_max[3] = {0, 0, 0}, t_delta[3] = {0, 0, 0};
+    float length = 0;
   };
 
   /// computeRayKeys' set-up for the ray origin → end. False when origin or end is outside the

@@ -1,0 +1,199 @@
+#include "OctoMapRayKernel.h"
+
+#include <atomic>
+
+#if defined(__GNUC__) && !defined(__clang__)
+// GCC 12 reports the "undefined" operand inside AVX-512 intrinsics as maybe uninitialised.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+#define RANGEMAP_HAVE_AVX512_RAYS 1
+#endif
+
+namespace rangemap::detail {
+namespace {
+
+std::atomic<RayKernel> g_kernel{RayKernel::automatic};
+
+bool cpuRunsAvx512() {
+#ifdef RANGEMAP_HAVE_AVX512_RAYS
+  static const bool yes = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
+  return yes;
+#else
+  return false;
+#endif
+}
+
+/// Sets key (x, y, z) in the box's bits, or hands it to `outside`.
+struct KeyMarker {
+  BoxBitSet& free;
+  const std::function<void(const octomap::OcTreeKey&)>& outside;
+  Eigen::Vector3i lo, dims;
+
+  void operator()(int x, int y, int z) const {
+    const unsigned dx = unsigned(x - lo.x()), dy = unsigned(y - lo.y()), dz = unsigned(z - lo.z());
+    if (dx < unsigned(dims.x()) && dy < unsigned(dims.y()) && dz < unsigned(dims.z())) {
+      free.insertBit((std::size_t(dz) * std::size_t(dims.y()) + dy) * std::size_t(dims.x()) + dx);
+    } else {
+      outside(octomap::OcTreeKey(octomap::key_type(x), octomap::key_type(y), octomap::key_type(z)));
+    }
+  }
+};
+
+void markRayKeysScalar(const OctoMapKeying::RayWalk* walks, std::size_t n, const KeyMarker& mark) {
+  for (std::size_t i = 0; i < n; ++i) {
+    OctoMapKeying::RayWalk w = walks[i];
+    if (w.current == w.end) continue;
+    do {
+      mark(w.current[0], w.current[1], w.current[2]);
+    } while (OctoMapKeying::nextRayKey(w));
+  }
+}
+
+#ifdef RANGEMAP_HAVE_AVX512_RAYS
+/// Per-lane state of the eight rays in flight, as arrays (to fill lanes) and as registers.
+struct LaneArrays {
+  alignas(64) double tm[3][8], td[3][8], len[8];
+  alignas(32) int cur[3][8], end[3][8], step[3][8];
+};
+struct LaneRegisters {
+  __m512d T[3], D[3], L;
+  __m256i C[3], E[3], S[3];
+};
+
+[[gnu::target("avx512f,avx512vl")]] void loadLanes(__mmask8 lanes, const LaneArrays& a, LaneRegisters& r) {
+  for (int k = 0; k < 3; ++k) {
+    r.T[k] = _mm512_mask_load_pd(r.T[k], lanes, a.tm[k]);
+    r.D[k] = _mm512_mask_load_pd(r.D[k], lanes, a.td[k]);
+    r.C[k] = _mm256_mask_load_epi32(r.C[k], lanes, a.cur[k]);
+    r.E[k] = _mm256_mask_load_epi32(r.E[k], lanes, a.end[k]);
+    r.S[k] = _mm256_mask_load_epi32(r.S[k], lanes, a.step[k]);
+  }
+  r.L = _mm512_mask_load_pd(r.L, lanes, a.len);
+}
+
+/// Eight rays stepped together, one per lane of double-precision vectors: the same comparisons,
+/// additions and minimum as nextRayKey, so every lane visits exactly the scalar walk's keys. A
+/// lane whose ray ends takes the next ray at once.
+[[gnu::target("avx512f,avx512vl")]] void markRayKeysAvx512(const OctoMapKeying::RayWalk* walks, std::size_t n,
+                                                           const KeyMarker& mark) {
+  LaneArrays lanes;
+  std::size_t next = 0;
+  // Puts the next walk with at least one key into lane l and marks that first key.
+  auto fill = [&](int l) {
+    while (next < n) {
+      const OctoMapKeying::RayWalk& w = walks[next++];
+      if (w.current == w.end) continue;
+      mark(w.current[0], w.current[1], w.current[2]);
+      for (int a = 0; a < 3; ++a) {
+        lanes.tm[a][l] = w.t_max[a];
+        lanes.td[a][l] = w.t_delta[a];
+        lanes.cur[a][l] = w.current[a];
+        lanes.end[a][l] = w.end[a];
+        lanes.step[a][l] = w.step[a];
+      }
+      lanes.len[l] = double(w.length);
+      return true;
+    }
+    return false;
+  };
+  __mmask8 active = 0;
+  for (int l = 0; l < 8; ++l) {
+    if (fill(l)) active = __mmask8(active | (1u << l));
+  }
+  LaneRegisters r;
+  for (int a = 0; a < 3; ++a) {
+    r.T[a] = r.D[a] = _mm512_setzero_pd();
+    r.C[a] = r.E[a] = r.S[a] = _mm256_setzero_si256();
+  }
+  r.L = _mm512_setzero_pd();
+  loadLanes(0xFF, lanes, r);
+  __m512d (&T)[3] = r.T;
+  __m512d (&D)[3] = r.D;
+  __m256i (&C)[3] = r.C;
+  __m256i (&E)[3] = r.E;
+  __m256i (&S)[3] = r.S;
+  const __m256i lo[3] = {_mm256_set1_epi32(mark.lo.x()), _mm256_set1_epi32(mark.lo.y()), _mm256_set1_epi32(mark.lo.z())};
+  const __m256i dims[3] = {_mm256_set1_epi32(mark.dims.x()), _mm256_set1_epi32(mark.dims.y()), _mm256_set1_epi32(mark.dims.z())};
+  const __m256i key_mask = _mm256_set1_epi32(0xFFFF);  // keys are 16-bit and wrap as OctoMap's do
+  const __m256i low6 = _mm256_set1_epi32(63);
+  alignas(32) int bit_index[8];
+  while (active) {
+    const __mmask8 lt01 = _mm512_cmp_pd_mask(T[0], T[1], _CMP_LT_OQ);
+    const __mmask8 lt02 = _mm512_cmp_pd_mask(T[0], T[2], _CMP_LT_OQ);
+    const __mmask8 lt12 = _mm512_cmp_pd_mask(T[1], T[2], _CMP_LT_OQ);
+    const __mmask8 along[3] = {__mmask8(active & lt01 & lt02), __mmask8(active & ~lt01 & lt12),
+                               __mmask8(active & ~((lt01 & lt02) | (~lt01 & lt12)))};
+    for (int a = 0; a < 3; ++a) {
+      C[a] = _mm256_and_si256(_mm256_mask_add_epi32(C[a], along[a], C[a], S[a]), key_mask);
+      T[a] = _mm512_mask_add_pd(T[a], along[a], T[a], D[a]);
+    }
+    const __mmask8 at_end = __mmask8(_mm256_cmpeq_epi32_mask(C[0], E[0]) & _mm256_cmpeq_epi32_mask(C[1], E[1]) &
+                                     _mm256_cmpeq_epi32_mask(C[2], E[2]));
+    const __m512d t_min = _mm512_min_pd(_mm512_min_pd(T[0], T[1]), T[2]);
+    const __mmask8 go = __mmask8(active & ~at_end & _mm512_cmp_pd_mask(t_min, r.L, _CMP_LE_OQ));
+    if (go) {
+      __m256i d[3];
+      __mmask8 inside = go;
+      for (int a = 0; a < 3; ++a) {
+        d[a] = _mm256_sub_epi32(C[a], lo[a]);
+        inside = __mmask8(inside & _mm256_cmplt_epu32_mask(d[a], dims[a]));
+      }
+      const __m256i index =
+          _mm256_add_epi32(d[0], _mm256_mullo_epi32(dims[0], _mm256_add_epi32(d[1], _mm256_mullo_epi32(dims[1], d[2]))));
+      // Most keys are set already (rays share the voxels near the sensor): test all eight bits
+      // with one gather, and go to memory one lane at a time only for the new ones.
+      const __m512i words = _mm512_mask_i32gather_epi64(_mm512_setzero_si512(), inside, _mm256_srli_epi32(index, 6),
+                                                        reinterpret_cast<const long long*>(mark.free.words()), 8);
+      const __m512i bits = _mm512_sllv_epi64(_mm512_set1_epi64(1), _mm512_cvtepu32_epi64(_mm256_and_si256(index, low6)));
+      if (const unsigned fresh = _mm512_mask_testn_epi64_mask(inside, words, bits)) {
+        _mm256_store_si256(reinterpret_cast<__m256i*>(bit_index), index);
+        for (unsigned m = fresh; m; m &= m - 1) mark.free.insertBit(std::size_t(unsigned(bit_index[__builtin_ctz(m)])));
+      }
+      if (const unsigned out = unsigned(go & ~inside)) {
+        alignas(32) int k[3][8];
+        for (int a = 0; a < 3; ++a) _mm256_store_si256(reinterpret_cast<__m256i*>(k[a]), C[a]);
+        for (unsigned m = out; m; m &= m - 1) {
+          const int l = __builtin_ctz(m);
+          mark.outside(octomap::OcTreeKey(octomap::key_type(k[0][l]), octomap::key_type(k[1][l]), octomap::key_type(k[2][l])));
+        }
+      }
+    }
+    if (const unsigned done = unsigned(active & ~go)) {
+      __mmask8 refilled = 0;
+      for (unsigned m = done; m; m &= m - 1) {
+        const int l = __builtin_ctz(m);
+        if (fill(l)) {
+          refilled = __mmask8(refilled | (1u << l));
+        } else {
+          active = __mmask8(active & ~(1u << l));
+        }
+      }
+      if (refilled) loadLanes(refilled, lanes, r);
+    }
+  }
+}
+#endif
+
+}  // namespace
+
+void setRayKernel(RayKernel kernel) { g_kernel.store(kernel, std::memory_order_relaxed); }
+
+RayKernel activeRayKernel() {
+  const RayKernel k = g_kernel.load(std::memory_order_relaxed);
+  if (k == RayKernel::scalar || !cpuRunsAvx512()) return RayKernel::scalar;
+  return RayKernel::avx512;
+}
+
+void markRayKeys(const OctoMapKeying::RayWalk* walks, std::size_t n, BoxBitSet& free,
+                 const std::function<void(const octomap::OcTreeKey&)>& outside) {
+  const KeyMarker mark{free, outside, free.min(), free.dims()};
+#ifdef RANGEMAP_HAVE_AVX512_RAYS
+  if (activeRayKernel() == RayKernel::avx512) return markRayKeysAvx512(walks, n, mark);
+#endif
+  markRayKeysScalar(walks, n, mark);
+}
+
+}  // namespace rangemap::detail
