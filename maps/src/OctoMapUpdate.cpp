@@ -4,6 +4,7 @@
 #include "OctoMapRayKernel.h"
 
 #include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
@@ -26,16 +27,18 @@ octomap::OcTreeKey unpackKey(std::uint64_t v) {
                             static_cast<octomap::key_type>(v >> 32));
 }
 
-/// One ray of the scan: where it ends (cut at max range or not) and whether that end is a hit.
+/// One ray of the scan: where it ends (cut at max range or not), whether that end is a hit, and
+/// whether it is cast at all (its point lies inside the key range).
 struct Ray {
   octomap::point3d end;
   bool hit;
+  bool valid;
 };
 
 /// End points as OctoMap's computeDiscreteUpdate makes them: one per distinct voxel, at the
 /// voxel centre. The order differs from OctoMap's, which does not change the resulting sets.
-std::vector<octomap::point3d> endPoints(const OctoMapKeying& keying, const Scan& scan, bool discretize,
-                                        InsertStats& stats) {
+std::vector<octomap::point3d> discreteEndPoints(const OctoMapKeying& keying, const Scan& scan, InsertStats& stats) {
+  constexpr bool discretize = true;
   std::vector<octomap::point3d> out;
   out.reserve(scan.size());
   std::vector<std::uint64_t> keys;
@@ -73,38 +76,61 @@ std::vector<octomap::point3d> endPoints(const OctoMapKeying& keying, const Scan&
   return out;
 }
 
-std::vector<Ray> cutRays(const octomap::point3d& origin, const std::vector<octomap::point3d>& ends,
-                         double max_range, InsertStats& stats) {
-  std::vector<Ray> rays;
-  rays.reserve(ends.size());
-  for (const octomap::point3d& p : ends) {
-    if (max_range < 0.0 || (p - origin).norm() <= max_range) {
-      rays.push_back({p, true});
-    } else {
-      const octomap::point3d direction = (p - origin).normalized();
-      rays.push_back({origin + direction * static_cast<float>(max_range), false});
-      ++stats.clipped;
+/// The key box of the ray ends and what was counted on the way, per thread.
+struct RayBox {
+  octomap::OcTreeKey lo{65535, 65535, 65535}, hi{0, 0, 0};
+  std::size_t out_of_bounds = 0, clipped = 0;
+};
+
+/// The rays to end_at(0..n−1), cut at max range as OctoMap's computeUpdate cuts them, and the key
+/// box of their ends, in parallel. Points outside the key range are counted and not cast.
+template <class EndAt>
+std::vector<Ray> raysTo(std::size_t n, EndAt&& end_at, const OctoMapKeying& keying, const octomap::point3d& origin,
+                        double max_range, RayBox& box) {
+  std::vector<Ray> rays(n);
+  tbb::enumerable_thread_specific<RayBox> boxes;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096), [&](const tbb::blocked_range<std::size_t>& range) {
+    RayBox local;
+    octomap::OcTreeKey k;
+    for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      const octomap::point3d p = end_at(i);
+      Ray& ray = rays[i];
+      ray.valid = keying.coordToKeyChecked(p, k);
+      if (!ray.valid) {
+        ++local.out_of_bounds;
+        continue;
+      }
+      if (max_range < 0.0 || (p - origin).norm() <= max_range) {
+        ray.end = p;
+        ray.hit = true;
+      } else {
+        ray.end = origin + (p - origin).normalized() * static_cast<float>(max_range);
+        ray.hit = false;
+        ++local.clipped;
+        if (!keying.coordToKeyChecked(ray.end, k)) continue;
+      }
+      for (int a = 0; a < 3; ++a) {
+        local.lo[a] = std::min(local.lo[a], k[a]);
+        local.hi[a] = std::max(local.hi[a], k[a]);
+      }
     }
+    RayBox& b = boxes.local();
+    for (int a = 0; a < 3; ++a) {
+      b.lo[a] = std::min(b.lo[a], local.lo[a]);
+      b.hi[a] = std::max(b.hi[a], local.hi[a]);
+    }
+    b.out_of_bounds += local.out_of_bounds;
+    b.clipped += local.clipped;
+  });
+  for (const RayBox& b : boxes) {
+    for (int a = 0; a < 3; ++a) {
+      box.lo[a] = std::min(box.lo[a], b.lo[a]);
+      box.hi[a] = std::max(box.hi[a], b.hi[a]);
+    }
+    box.out_of_bounds += b.out_of_bounds;
+    box.clipped += b.clipped;
   }
   return rays;
-}
-
-/// The key box of the origin and every ray end, widened by 2 voxels for DDA rounding.
-void keyBox(const OctoMapKeying& keying, const octomap::OcTreeKey& origin_key, const std::vector<Ray>& rays,
-            octomap::OcTreeKey& lo, octomap::OcTreeKey& hi) {
-  lo = hi = origin_key;
-  octomap::OcTreeKey k(0, 0, 0);
-  for (const Ray& r : rays) {
-    if (!keying.coordToKeyChecked(r.end, k)) continue;
-    for (int i = 0; i < 3; ++i) {
-      lo[i] = std::min(lo[i], k[i]);
-      hi[i] = std::max(hi[i], k[i]);
-    }
-  }
-  for (int i = 0; i < 3; ++i) {
-    lo[i] = static_cast<octomap::key_type>(std::max(0, lo[i] - 2));
-    hi[i] = static_cast<octomap::key_type>(std::min(65535, hi[i] + 2));
-  }
 }
 
 }  // namespace
@@ -118,10 +144,29 @@ OctoMapScanUpdate::OctoMapScanUpdate(const OctoMapKeying& keying, const Scan& sc
     stats_.out_of_bounds = scan.size();
     return;
   }
-  const std::vector<Ray> rays = cutRays(origin, endPoints(keying, scan, discretize, stats_), max_range, stats_);
-
+  const int concurrency = threads > 0 ? threads : tbb::this_task_arena::max_concurrency();
+  tbb::task_arena arena(concurrency);
+  // The key box of the origin and every ray end, widened by 2 voxels for DDA rounding.
+  RayBox box;
+  box.lo = box.hi = origin_key;
+  std::vector<Ray> rays;
+  arena.execute([&] {
+    if (discretize) {
+      const std::vector<octomap::point3d> ends = discreteEndPoints(keying, scan, stats_);
+      rays = raysTo(ends.size(), [&](std::size_t i) { return ends[i]; }, keying, origin, max_range, box);
+    } else {
+      const auto& points = scan.points;
+      rays = raysTo(points.size(), [&](std::size_t i) { return octomap::point3d(points[i].x(), points[i].y(), points[i].z()); },
+                    keying, origin, max_range, box);
+    }
+  });
+  stats_.out_of_bounds += box.out_of_bounds;
+  stats_.clipped += box.clipped;
   octomap::OcTreeKey lo, hi;
-  keyBox(keying, origin_key, rays, lo, hi);
+  for (int i = 0; i < 3; ++i) {
+    lo[i] = static_cast<octomap::key_type>(std::max(0, box.lo[i] - 2));
+    hi[i] = static_cast<octomap::key_type>(std::min(65535, box.hi[i] + 2));
+  }
   voxels_.emplace(toIndex(lo), toIndex(hi));
   std::atomic<std::size_t> out_of_bounds{0};
   const std::function<void(const octomap::OcTreeKey&)> mark_outside = [&](const octomap::OcTreeKey& k) {
@@ -133,6 +178,7 @@ OctoMapScanUpdate::OctoMapScanUpdate(const OctoMapKeying& keying, const Scan& sc
     std::size_t missed = 0;
     for (std::size_t i = range.begin(); i != range.end(); ++i) {
       const Ray& ray = rays[i];
+      if (!ray.valid) continue;
       OctoMapKeying::RayWalk walk;
       const bool traced = keying.startRay(origin, ray.end, walk);
       if (traced) walks.push_back(walk);
@@ -155,8 +201,6 @@ OctoMapScanUpdate::OctoMapScanUpdate(const OctoMapKeying& keying, const Scan& sc
     }
     if (missed) out_of_bounds.fetch_add(missed, std::memory_order_relaxed);
   };
-  const int concurrency = threads > 0 ? threads : tbb::this_task_arena::max_concurrency();
-  tbb::task_arena arena(concurrency);
   arena.execute([&] { tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rays.size(), kGrain), trace); });
   stats_.out_of_bounds += out_of_bounds.load();
   voxels_->finish();

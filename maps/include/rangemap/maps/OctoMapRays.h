@@ -25,10 +25,13 @@ class OctoMapKeying {
   double resolution() const { return resolution_; }
 
   bool coordToKeyChecked(double coordinate, octomap::key_type& key) const {
-    const double scaled = std::floor(factor_ * coordinate);
-    // Reject before the int conversion, which is undefined for huge values.
+    const double scaled = factor_ * coordinate;
+    // floor(scaled) is in [−32768, 32768) exactly when scaled is. Rejected before the int
+    // conversion, which is undefined for huge values.
     if (!(scaled >= -kTreeMaxVal && scaled < kTreeMaxVal)) return false;
-    key = static_cast<octomap::key_type>(static_cast<int>(scaled) + kTreeMaxVal);
+    // floor by truncation: std::floor is a library sequence on baseline x86-64 (no SSE4.1).
+    const int truncated = static_cast<int>(scaled);
+    key = static_cast<octomap::key_type>(truncated - (scaled < double(truncated)) + kTreeMaxVal);
     return true;
   }
 
