@@ -1,7 +1,11 @@
 #pragma once
 
+#include <array>
 #include <atomic>
+#include <cstddef>
 #include <cstdint>
+#include <memory>
+#include <mutex>
 #include <vector>
 
 #include <Eigen/Core>
@@ -14,23 +18,41 @@ namespace rangemap::detail {
 /// instead of one per voxel, and blocks can be updated in parallel. Many threads may insert at
 /// once (relaxed atomic OR). Iteration order is fixed (blocks in raster order, then voxels), so
 /// results do not depend on the thread count.
+///
+/// A small box holds all its blocks. A large one (a LiDAR scan's box of hundreds of millions of
+/// voxels, mostly never crossed) holds a 4-byte slot per block and allocates a block's words the
+/// first time a voxel in it is inserted.
 class BlockBitSet {
  public:
   static constexpr int kBits = 3;
   static constexpr int kWordsPerBlock = (1 << (3 * kBits)) / 64;
+  /// Up to this many voxels every block is allocated up front (8 MB of bits).
+  static constexpr std::size_t kMaxDenseVoxels = std::size_t{1} << 26;
+  /// Up to this many blocks a set can be built at all (a 64 MB slot table).
+  static constexpr std::size_t kMaxBlocks = std::size_t{1} << 24;
 
   BlockBitSet(const Eigen::Vector3i& min, const Eigen::Vector3i& max)
       : block_min_(shiftDown(min)),
         block_dims_((shiftDown(max) - block_min_).array() + 1),
         voxel_min_(block_min_ * (1 << kBits)),
         voxel_end_(voxel_min_ + block_dims_ * (1 << kBits)),
-        words_(blockCount() * kWordsPerBlock) {}
+        dense_(volume(min, max) <= kMaxDenseVoxels) {
+    if (dense_) {
+      words_.assign(blockCount() * kWordsPerBlock, 0);
+    } else {
+      slots_ = std::make_unique<std::atomic<std::uint32_t>[]>(blockCount());
+      for (std::size_t b = 0; b < blockCount(); ++b) slots_[b].store(0, std::memory_order_relaxed);
+      chunks_ = std::make_unique<std::atomic<std::uint64_t*>[]>(blockCount() / kChunkBlocks + 1);
+      for (std::size_t c = 0; c <= blockCount() / kChunkBlocks; ++c) chunks_[c].store(nullptr, std::memory_order_relaxed);
+    }
+  }
 
   /// How many voxels a set over this box would hold (its box rounded out to whole blocks).
   static std::size_t volume(const Eigen::Vector3i& min, const Eigen::Vector3i& max) {
-    const Eigen::Vector3i d = (shiftDown(max) - shiftDown(min)).array() + 1;
-    return std::size_t(d.x()) * std::size_t(d.y()) * std::size_t(d.z()) << (3 * kBits);
+    return blocks(min, max) << (3 * kBits);
   }
+  /// Whether a set over this box can be built.
+  static bool fits(const Eigen::Vector3i& min, const Eigen::Vector3i& max) { return blocks(min, max) <= kMaxBlocks; }
 
   bool contains(const Eigen::Vector3i& v) const {
     return (v.array() >= voxel_min_.array()).all() && (v.array() < voxel_end_.array()).all();
@@ -38,20 +60,27 @@ class BlockBitSet {
 
   /// Thread-safe. v must be inside the box.
   void insert(const Eigen::Vector3i& v) {
-    const std::size_t i = index(v);
-    std::atomic_ref<std::uint64_t> word(words_[i >> 6]);
+    const std::size_t b = blockIndex(v);
+    const int i = localIndex(v);
+    std::uint64_t* words = dense_ ? words_.data() + b * kWordsPerBlock : sparseBlock(b);
+    std::atomic_ref<std::uint64_t> word(words[i >> 6]);
     const std::uint64_t bit = std::uint64_t{1} << (i & 63);
     if ((word.load(std::memory_order_relaxed) & bit) == 0) word.fetch_or(bit, std::memory_order_relaxed);
   }
 
   bool test(const Eigen::Vector3i& v) const {
-    const std::size_t i = index(v);
-    return (words_[i >> 6] >> (i & 63)) & 1u;
+    const int i = localIndex(v);
+    return (blockWords(blockIndex(v))[i >> 6] >> (i & 63)) & 1u;
   }
 
-  /// this ∖ other (both over the same box).
+  /// this ∖ other (both over the same box). Not thread-safe.
   void subtract(const BlockBitSet& other) {
-    for (std::size_t w = 0; w < words_.size(); ++w) words_[w] &= ~other.words_[w];
+    for (std::size_t b = 0; b < blockCount(); ++b) {
+      if (!dense_ && slots_[b].load(std::memory_order_relaxed) == 0) continue;  // nothing to remove
+      std::uint64_t* mine = mutableBlockWords(b);
+      const std::uint64_t* theirs = other.blockWords(b);
+      for (int w = 0; w < kWordsPerBlock; ++w) mine[w] &= ~theirs[w];
+    }
   }
 
   std::size_t blockCount() const {
@@ -63,57 +92,110 @@ class BlockBitSet {
     return block_min_ + Eigen::Vector3i(int(b % dx), int((b / dx) % dy), int(b / (dx * dy)));
   }
   /// The kWordsPerBlock words of block b; bit j of word w is local voxel 64·w + j.
-  const std::uint64_t* blockWords(std::size_t b) const { return words_.data() + b * kWordsPerBlock; }
+  const std::uint64_t* blockWords(std::size_t b) const {
+    if (dense_) return words_.data() + b * kWordsPerBlock;
+    const std::uint32_t slot = slots_[b].load(std::memory_order_acquire);
+    return slot == 0 || slot == kBusy ? kEmptyBlock.data() : slotWords(slot);
+  }
   bool blockEmpty(std::size_t b) const {
+    const std::uint64_t* words = blockWords(b);
     std::uint64_t any = 0;
-    for (int w = 0; w < kWordsPerBlock; ++w) any |= words_[b * kWordsPerBlock + std::size_t(w)];
+    for (int w = 0; w < kWordsPerBlock; ++w) any |= words[w];
     return any == 0;
   }
 
   template <class Visit>
   void forEach(Visit&& visit) const {
-    for (std::size_t w = 0; w < words_.size(); ++w) {
-      std::uint64_t bits = words_[w];
-      while (bits) {
-        const std::size_t i = (w << 6) + static_cast<std::size_t>(__builtin_ctzll(bits));
-        bits &= bits - 1;
-        visit(at(i));
+    for (std::size_t b = 0; b < blockCount(); ++b) {
+      const std::uint64_t* words = blockWords(b);
+      const Eigen::Vector3i base = blockCoordinates(b) * (1 << kBits);
+      for (int w = 0; w < kWordsPerBlock; ++w) {
+        for (std::uint64_t bits = words[w]; bits; bits &= bits - 1) {
+          visit(Eigen::Vector3i(base + localVoxel(64 * w + __builtin_ctzll(bits))));
+        }
       }
     }
   }
 
   std::size_t count() const {
     std::size_t n = 0;
-    for (std::uint64_t w : words_) n += static_cast<std::size_t>(__builtin_popcountll(w));
+    for (std::size_t b = 0; b < blockCount(); ++b) {
+      const std::uint64_t* words = blockWords(b);
+      for (int w = 0; w < kWordsPerBlock; ++w) n += static_cast<std::size_t>(__builtin_popcountll(words[w]));
+    }
     return n;
   }
 
-  /// The voxel offset inside its block of local bit i, and back (x fastest).
+  /// The voxel offset inside its block of local bit i (x fastest).
   static Eigen::Vector3i localVoxel(int i) {
     constexpr int m = (1 << kBits) - 1;
     return {i & m, (i >> kBits) & m, i >> (2 * kBits)};
   }
 
  private:
+  static constexpr std::size_t kChunkBlocks = 4096;  // blocks allocated together in sparse mode
+  static constexpr std::uint32_t kBusy = ~std::uint32_t{0};  // a slot being allocated
+  static constexpr std::array<std::uint64_t, kWordsPerBlock> kEmptyBlock{};
+
   static Eigen::Vector3i shiftDown(const Eigen::Vector3i& v) {
     return {v.x() >> kBits, v.y() >> kBits, v.z() >> kBits};
   }
-
-  std::size_t index(const Eigen::Vector3i& v) const {
-    constexpr int m = (1 << kBits) - 1;
-    const Eigen::Vector3i b = shiftDown(v) - block_min_;
-    const std::size_t block =
-        (std::size_t(b.z()) * std::size_t(block_dims_.y()) + std::size_t(b.y())) * std::size_t(block_dims_.x()) +
-        std::size_t(b.x());
-    const int local = (v.x() & m) | ((v.y() & m) << kBits) | ((v.z() & m) << (2 * kBits));
-    return (block << (3 * kBits)) | std::size_t(local);
+  static std::size_t blocks(const Eigen::Vector3i& min, const Eigen::Vector3i& max) {
+    const Eigen::Vector3i d = (shiftDown(max) - shiftDown(min)).array() + 1;
+    return std::size_t(d.x()) * std::size_t(d.y()) * std::size_t(d.z());
   }
-  Eigen::Vector3i at(std::size_t i) const {
-    return blockCoordinates(i >> (3 * kBits)) * (1 << kBits) + localVoxel(int(i & ((1u << (3 * kBits)) - 1)));
+
+  std::size_t blockIndex(const Eigen::Vector3i& v) const {
+    const Eigen::Vector3i b = shiftDown(v) - block_min_;
+    return (std::size_t(b.z()) * std::size_t(block_dims_.y()) + std::size_t(b.y())) * std::size_t(block_dims_.x()) +
+           std::size_t(b.x());
+  }
+  static int localIndex(const Eigen::Vector3i& v) {
+    constexpr int m = (1 << kBits) - 1;
+    return (v.x() & m) | ((v.y() & m) << kBits) | ((v.z() & m) << (2 * kBits));
+  }
+
+  std::uint64_t* slotWords(std::uint32_t slot) const {
+    const std::size_t s = slot - 1;
+    return chunks_[s / kChunkBlocks].load(std::memory_order_acquire) + (s % kChunkBlocks) * kWordsPerBlock;
+  }
+  std::uint64_t* mutableBlockWords(std::size_t b) {
+    return dense_ ? words_.data() + b * kWordsPerBlock : sparseBlock(b);
+  }
+
+  /// Block b's words in sparse mode, allocated (zeroed) by the first thread that needs them:
+  /// it marks the block busy, takes the next slot and publishes it; others wait for that.
+  std::uint64_t* sparseBlock(std::size_t b) {
+    std::uint32_t slot = slots_[b].load(std::memory_order_acquire);
+    while (slot == 0 || slot == kBusy) {
+      if (slot == 0 && slots_[b].compare_exchange_weak(slot, kBusy, std::memory_order_acquire)) {
+        const std::size_t s = next_slot_.fetch_add(1, std::memory_order_relaxed);  // < blockCount()
+        const std::size_t chunk = s / kChunkBlocks;
+        if (chunks_[chunk].load(std::memory_order_acquire) == nullptr) {
+          const std::lock_guard<std::mutex> lock(chunk_mutex_);
+          if (chunks_[chunk].load(std::memory_order_relaxed) == nullptr) {
+            owned_.push_back(std::make_unique<std::uint64_t[]>(kChunkBlocks * kWordsPerBlock));
+            chunks_[chunk].store(owned_.back().get(), std::memory_order_release);
+          }
+        }
+        slot = static_cast<std::uint32_t>(s + 1);
+        slots_[b].store(slot, std::memory_order_release);
+        break;
+      }
+      slot = slots_[b].load(std::memory_order_acquire);
+    }
+    return slotWords(slot);
   }
 
   Eigen::Vector3i block_min_, block_dims_, voxel_min_, voxel_end_;
-  std::vector<std::uint64_t> words_;
+  bool dense_;
+  std::vector<std::uint64_t> words_;  // dense mode
+  // Sparse mode: per block 0 (none yet) or 1 + its slot in the chunks.
+  std::unique_ptr<std::atomic<std::uint32_t>[]> slots_;
+  std::unique_ptr<std::atomic<std::uint64_t*>[]> chunks_;
+  std::atomic<std::size_t> next_slot_{0};
+  std::mutex chunk_mutex_;
+  std::vector<std::unique_ptr<std::uint64_t[]>> owned_;
 };
 
 }  // namespace rangemap::detail

@@ -22,6 +22,11 @@ class BoxBitSet {
     return std::size_t(d.x()) * std::size_t(d.y()) * std::size_t(d.z());
   }
 
+  /// Whether a set over this box is small enough to build (2^28 bits = 32 MB).
+  static bool fits(const Eigen::Vector3i& min, const Eigen::Vector3i& max) {
+    return volume(min, max) <= (std::size_t{1} << 28);
+  }
+
   bool contains(const Eigen::Vector3i& v) const {
     return ((v - min_).array() >= 0).all() && ((v - min_).array() < dims_.array()).all();
   }

@@ -63,7 +63,7 @@ std::vector<octomap::point3d> discreteEndPoints(const OctoMapKeying& keying, con
       lo = lo.cwiseMin(v);
       hi = hi.cwiseMax(v);
     }
-    if (!keys.empty() && BoxBitSet::volume(lo, hi) <= RasterVoxelUpdateSet::kMaxBitSetVoxels) {
+    if (!keys.empty() && BoxBitSet::fits(lo, hi)) {
       BoxBitSet distinct(lo, hi);
       for (std::uint64_t k : keys) distinct.insert(OctoMapScanUpdate::toIndex(unpackKey(k)));
       distinct.forEach([&](const Eigen::Vector3i& v) { out.push_back(keying.keyToCoord(OctoMapScanUpdate::toKey(v))); });

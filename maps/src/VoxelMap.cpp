@@ -50,7 +50,7 @@ void discretizeRays(std::vector<RayEnd>& rays, double resolution) {
     hi = hi.cwiseMax(r.index);
     any_sigma |= r.sigma > 0;
   }
-  if (!any_sigma && detail::BlockBitSet::volume(lo, hi) <= detail::VoxelUpdateSet::kMaxBitSetVoxels) {
+  if (!any_sigma && detail::BlockBitSet::fits(lo, hi)) {
     detail::BlockBitSet hits(lo, hi), cuts(lo, hi);
     for (const RayEnd& r : rays) (r.hit ? hits : cuts).insert(r.index);
     std::vector<RayEnd> unique;
@@ -257,7 +257,7 @@ std::optional<std::vector<RayEnd>> distinctRaysOf(const Scan& scan, const Eigen:
     a.clipped += b.clipped;
     return a;
   });
-  if (box.valid == 0 || detail::BlockBitSet::volume(box.lo, box.hi) > detail::VoxelUpdateSet::kMaxBitSetVoxels) {
+  if (box.valid == 0 || !detail::BlockBitSet::fits(box.lo, box.hi)) {
     return std::nullopt;
   }
   stats.out_of_bounds += n - box.valid;

@@ -23,11 +23,9 @@ namespace rangemap::detail {
 template <class Bits>
 class BasicVoxelUpdateSet {
  public:
-  /// Above this many voxels in the box, use lists (2^28 bits = 32 MB per set).
-  static constexpr std::size_t kMaxBitSetVoxels = std::size_t{1} << 28;
 
   BasicVoxelUpdateSet(const Eigen::Vector3i& min, const Eigen::Vector3i& max) {
-    if (Bits::volume(min, max) <= kMaxBitSetVoxels) {
+    if (Bits::fits(min, max)) {
       free_bits_.emplace(min, max);
       occupied_bits_.emplace(min, max);
     }

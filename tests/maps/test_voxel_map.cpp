@@ -82,6 +82,36 @@ TEST(VoxelMap, SameMapForAnyThreadCount) {
   }
 }
 
+// A scan whose box spans hundreds of millions of voxels (LiDAR-like: a few returns 150 m away)
+// keeps its updates in blocks allocated on demand rather than in one dense bit box. The room's
+// voxels on the side the far rays never reach must come out as with the room alone (a small,
+// dense box), for one thread and for two.
+TEST(VoxelMap, HugeScanBoxesGiveTheSameUpdates) {
+  const Scan room = test::roomScan({0.3f, -0.2f, 1.2f}, 5.0f, 4.0f, 3.0f, 180, 60);
+  Scan wide = room;
+  for (int i = 0; i < 50; ++i) wide.points.emplace_back(0.3f - 250.0f, -0.2f + 0.5f * float(i - 25), 1.2f + 0.2f * float(i % 7));
+  // The voxels with x beyond the sensor's, which the far rays (towards −x) never cross.
+  auto beyond_origin = [](const VoxelMap& m) {
+    std::map<std::tuple<int, int, int>, std::pair<float, std::uint16_t>> out;
+    m.forEachKnownVoxel([&](const VoxelIndex& i, const Voxel& v) {
+      if (i.x() > int(0.4 / 0.05)) out[{i.x(), i.y(), i.z()}] = {v.log_odds, v.hit_count};
+    });
+    return out;
+  };
+  for (const bool discretize : {true, false}) {
+    for (const int threads : {1, 2}) {
+      VoxelMap small(opts(0.05)), huge(opts(0.05));
+      small.setDiscretize(discretize), huge.setDiscretize(discretize);
+      small.setThreads(threads), huge.setThreads(threads);
+      small.insertScan(room);
+      huge.insertScan(wide);
+      const auto a = beyond_origin(small), b = beyond_origin(huge);
+      ASSERT_GT(a.size(), 5000u);
+      EXPECT_TRUE(a == b) << "discretize " << discretize << ", threads " << threads;
+    }
+  }
+}
+
 TEST(VoxelMap, QueriesOnAKnownRoom) {
   VoxelMap map(opts(0.1));
   const Scan scan = test::roomScan({0.0f, 0.0f, 1.5f}, 4.97f, 3.97f, 2.97f, 360, 120, 0.03f);
