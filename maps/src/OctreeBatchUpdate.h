@@ -2,6 +2,9 @@
 
 #include "OctoMapUpdate.h"
 
+#include <tbb/parallel_sort.h>
+#include <tbb/task_arena.h>
+
 #include <algorithm>
 #include <cstdint>
 #include <vector>
@@ -24,54 +27,66 @@ class OctreeBatchUpdate {
  public:
   using Node = typename Tree::NodeType;
 
-  OctreeBatchUpdate(Tree& tree, const OctoMapScanUpdate& update) : tree_(tree) {
-    const float hit = tree.getProbHitLog(), miss = tree.getProbMissLog();
-    update.forEach([&](const octomap::OcTreeKey& k, bool occupied) { items_.push_back({morton(k), k, occupied ? hit : miss}); });
-    std::sort(items_.begin(), items_.end(), [](const Item& a, const Item& b) { return a.code < b.code; });
+  OctreeBatchUpdate(Tree& tree, const OctoMapScanUpdate& update, int threads)
+      : tree_(tree), hit_(tree.getProbHitLog()), miss_(tree.getProbMissLog()) {
+    update.forEach([&](const octomap::OcTreeKey& k, bool occupied) { codes_.push_back((morton(k) << 1) | occupied); });
+    // Keys are distinct, so the occupied bit below the Morton code never decides the order.
+    tbb::task_arena arena(threads > 0 ? threads : tbb::this_task_arena::max_concurrency());
+    arena.execute([&] { tbb::parallel_sort(codes_.begin(), codes_.end()); });
   }
 
   void apply() {
-    if (items_.empty()) return;
+    if (codes_.empty()) return;
     // OctoMap's own call for the first key creates the root when the tree is empty.
     std::size_t first = 0;
     if (!tree_.getRoot()) {
-      tree_.updateNode(items_.front().key, items_.front().update, false);
+      tree_.updateNode(keyOf(codes_.front()), updateOf(codes_.front()), false);
       first = 1;
     }
-    if (first < items_.size()) descend(tree_.getRoot(), 0, first, items_.size(), false);
+    if (first < codes_.size()) descend(tree_.getRoot(), 0, first, codes_.size(), false);
   }
 
  private:
-  struct Item {
-    std::uint64_t code;
-    octomap::OcTreeKey key;
-    float update;
-  };
-
   static constexpr unsigned kDepth = 16;
 
-  static unsigned childAt(const octomap::OcTreeKey& k, unsigned depth) {
-    const unsigned bit = kDepth - 1 - depth;
-    return ((k[0] >> bit) & 1u) | (((k[1] >> bit) & 1u) << 1) | (((k[2] >> bit) & 1u) << 2);
-  }
+  /// The child of a node at `depth` on the path of the key with this code (x bit, y bit << 1,
+  /// z bit << 2: OctoMap's child order).
+  static unsigned childAt(std::uint64_t code, unsigned depth) { return unsigned(code >> (3 * (kDepth - 1 - depth) + 1)) & 7u; }
 
-  static std::uint64_t morton(const octomap::OcTreeKey& k) {
-    std::uint64_t code = 0;
-    for (unsigned d = 0; d < kDepth; ++d) code = (code << 3) | childAt(k, d);
-    return code;
+  /// 16-bit key → its bits spread three apart (bit i to bit 3i).
+  static std::uint64_t spread(std::uint64_t v) {
+    v = (v | (v << 16)) & 0x0000FF0000FFull;
+    v = (v | (v << 8)) & 0x00F00F00F00Full;
+    v = (v | (v << 4)) & 0x0C30C30C30C3ull;
+    v = (v | (v << 2)) & 0x249249249249ull;
+    return v;
   }
+  static std::uint64_t compact(std::uint64_t v) {
+    v &= 0x249249249249ull;
+    v = (v | (v >> 2)) & 0x0C30C30C30C3ull;
+    v = (v | (v >> 4)) & 0x00F00F00F00Full;
+    v = (v | (v >> 8)) & 0x0000FF0000FFull;
+    v = (v | (v >> 16)) & 0xFFFFull;
+    return v;
+  }
+  static std::uint64_t morton(const octomap::OcTreeKey& k) { return spread(k[0]) | (spread(k[1]) << 1) | (spread(k[2]) << 2); }
+  static octomap::OcTreeKey keyOf(std::uint64_t code) {
+    const std::uint64_t m = code >> 1;
+    return octomap::OcTreeKey(octomap::key_type(compact(m)), octomap::key_type(compact(m >> 1)), octomap::key_type(compact(m >> 2)));
+  }
+  float updateOf(std::uint64_t code) const { return (code & 1) ? hit_ : miss_; }
 
   bool clampedFor(const Node* node, float update) const {
     const float v = node->getLogOdds();
     return (update >= 0 && v >= tree_.getClampingThresMaxLog()) || (update <= 0 && v <= tree_.getClampingThresMinLog());
   }
 
-  /// Keeps, in order, the items of [b, e) whose update a childless node of this value would not
+  /// Keeps, in order, the codes of [b, e) whose update a childless node of this value would not
   /// abort; returns the new end.
   std::size_t dropAborted(const Node* node, std::size_t b, std::size_t e) {
-    return static_cast<std::size_t>(std::stable_partition(items_.begin() + long(b), items_.begin() + long(e),
-                                                          [&](const Item& it) { return !clampedFor(node, it.update); }) -
-                                    items_.begin());
+    return static_cast<std::size_t>(std::stable_partition(codes_.begin() + long(b), codes_.begin() + long(e),
+                                                          [&](std::uint64_t c) { return !clampedFor(node, updateOf(c)); }) -
+                                    codes_.begin());
   }
 
   void descend(Node* node, unsigned depth, std::size_t b, std::size_t e, bool just_created) {
@@ -80,14 +95,14 @@ class OctreeBatchUpdate {
       if (b == e) return;
     }
     if (depth == kDepth) {
-      tree_.updateNodeLogOdds(node, items_[b].update);  // keys are distinct: one item here
+      tree_.updateNodeLogOdds(node, updateOf(codes_[b]));  // keys are distinct: one code here
       return;
     }
     if (!just_created && !tree_.nodeHasChildren(node)) tree_.expandNode(node);  // a pruned node
     for (std::size_t i = b; i < e;) {
-      const unsigned pos = childAt(items_[i].key, depth);
+      const unsigned pos = childAt(codes_[i], depth);
       std::size_t j = i + 1;
-      while (j < e && childAt(items_[j].key, depth) == pos) ++j;
+      while (j < e && childAt(codes_[j], depth) == pos) ++j;
       bool created = false;
       if (!tree_.nodeChildExists(node, pos)) {
         tree_.createNodeChild(node, pos);
@@ -100,7 +115,8 @@ class OctreeBatchUpdate {
   }
 
   Tree& tree_;
-  std::vector<Item> items_;
+  float hit_, miss_;
+  std::vector<std::uint64_t> codes_;  // Morton code << 1 | occupied, sorted
 };
 
 /// One scan into an OctoMap tree with insertPointCloud's semantics (see OccupancyOctree).
@@ -108,7 +124,7 @@ template <class Tree>
 InsertStats insertOctoMapScan(Tree& tree, const Scan& scan, double max_range, bool discretize, int threads) {
   const OctoMapKeying keying(tree.getResolution());
   const OctoMapScanUpdate update(keying, scan, max_range, discretize, threads);
-  OctreeBatchUpdate<Tree>(tree, update).apply();
+  OctreeBatchUpdate<Tree>(tree, update, threads).apply();
   return update.stats();
 }
 
