@@ -68,6 +68,19 @@ class BlockBitSet {
     if ((word.load(std::memory_order_relaxed) & bit) == 0) word.fetch_or(bit, std::memory_order_relaxed);
   }
 
+  /// For vector kernels, in the all-blocks layout only: the words (block b's at 8·b), the first
+  /// block's grid coordinates and the box size in blocks; bit i is block i >> 9, local i & 511.
+  bool dense() const { return dense_; }
+  const std::uint64_t* denseWords() const { return words_.data(); }
+  const Eigen::Vector3i& blockMin() const { return block_min_; }
+  const Eigen::Vector3i& blockDims() const { return block_dims_; }
+  /// Thread-safe, all-blocks layout only. Sets bit i.
+  void insertDenseBit(std::size_t i) {
+    std::atomic_ref<std::uint64_t> word(words_[i >> 6]);
+    const std::uint64_t bit = std::uint64_t{1} << (i & 63);
+    if ((word.load(std::memory_order_relaxed) & bit) == 0) word.fetch_or(bit, std::memory_order_relaxed);
+  }
+
   bool test(const Eigen::Vector3i& v) const {
     const int i = localIndex(v);
     return (blockWords(blockIndex(v))[i >> 6] >> (i & 63)) & 1u;

@@ -28,14 +28,13 @@ bool cpuRunsAvx512() {
 
 /// Sets key (x, y, z) in the box's bits, or hands it to `outside`.
 struct KeyMarker {
-  BoxBitSet& free;
+  BlockBitSet& free;
   const std::function<void(const octomap::OcTreeKey&)>& outside;
-  Eigen::Vector3i lo, dims;
 
   void operator()(int x, int y, int z) const {
-    const unsigned dx = unsigned(x - lo.x()), dy = unsigned(y - lo.y()), dz = unsigned(z - lo.z());
-    if (dx < unsigned(dims.x()) && dy < unsigned(dims.y()) && dz < unsigned(dims.z())) {
-      free.insertBit((std::size_t(dz) * std::size_t(dims.y()) + dy) * std::size_t(dims.x()) + dx);
+    const Eigen::Vector3i v(x, y, z);
+    if (free.contains(v)) {
+      free.insert(v);
     } else {
       outside(octomap::OcTreeKey(octomap::key_type(x), octomap::key_type(y), octomap::key_type(z)));
     }
@@ -115,8 +114,11 @@ struct LaneRegisters {
   __m256i (&C)[3] = r.C;
   __m256i (&E)[3] = r.E;
   __m256i (&S)[3] = r.S;
-  const __m256i lo[3] = {_mm256_set1_epi32(mark.lo.x()), _mm256_set1_epi32(mark.lo.y()), _mm256_set1_epi32(mark.lo.z())};
-  const __m256i dims[3] = {_mm256_set1_epi32(mark.dims.x()), _mm256_set1_epi32(mark.dims.y()), _mm256_set1_epi32(mark.dims.z())};
+  const Eigen::Vector3i& block_min = mark.free.blockMin();
+  const Eigen::Vector3i& block_dims = mark.free.blockDims();
+  const __m256i lo[3] = {_mm256_set1_epi32(block_min.x()), _mm256_set1_epi32(block_min.y()), _mm256_set1_epi32(block_min.z())};
+  const __m256i dims[3] = {_mm256_set1_epi32(block_dims.x()), _mm256_set1_epi32(block_dims.y()), _mm256_set1_epi32(block_dims.z())};
+  const __m256i seven = _mm256_set1_epi32(7);
   const __m256i key_mask = _mm256_set1_epi32(0xFFFF);  // keys are 16-bit and wrap as OctoMap's do
   const __m256i low6 = _mm256_set1_epi32(63);
   alignas(32) int bit_index[8];
@@ -135,22 +137,27 @@ struct LaneRegisters {
     const __m512d t_min = _mm512_min_pd(_mm512_min_pd(T[0], T[1]), T[2]);
     const __mmask8 go = __mmask8(active & ~at_end & _mm512_cmp_pd_mask(t_min, r.L, _CMP_LE_OQ));
     if (go) {
+      // BlockBitSet's layout: bit = block index << 9 | x & 7 | (y & 7) << 3 | (z & 7) << 6.
       __m256i d[3];
       __mmask8 inside = go;
       for (int a = 0; a < 3; ++a) {
-        d[a] = _mm256_sub_epi32(C[a], lo[a]);
+        d[a] = _mm256_sub_epi32(_mm256_srli_epi32(C[a], 3), lo[a]);
         inside = __mmask8(inside & _mm256_cmplt_epu32_mask(d[a], dims[a]));
       }
-      const __m256i index =
+      const __m256i block =
           _mm256_add_epi32(d[0], _mm256_mullo_epi32(dims[0], _mm256_add_epi32(d[1], _mm256_mullo_epi32(dims[1], d[2]))));
+      const __m256i local = _mm256_or_si256(
+          _mm256_and_si256(C[0], seven),
+          _mm256_or_si256(_mm256_slli_epi32(_mm256_and_si256(C[1], seven), 3), _mm256_slli_epi32(_mm256_and_si256(C[2], seven), 6)));
+      const __m256i index = _mm256_or_si256(_mm256_slli_epi32(block, 9), local);
       // Most keys are set already (rays share the voxels near the sensor): test all eight bits
       // with one gather, and go to memory one lane at a time only for the new ones.
       const __m512i words = _mm512_mask_i32gather_epi64(_mm512_setzero_si512(), inside, _mm256_srli_epi32(index, 6),
-                                                        reinterpret_cast<const long long*>(mark.free.words()), 8);
+                                                        reinterpret_cast<const long long*>(mark.free.denseWords()), 8);
       const __m512i bits = _mm512_sllv_epi64(_mm512_set1_epi64(1), _mm512_cvtepu32_epi64(_mm256_and_si256(index, low6)));
       if (const unsigned fresh = _mm512_mask_testn_epi64_mask(inside, words, bits)) {
         _mm256_store_si256(reinterpret_cast<__m256i*>(bit_index), index);
-        for (unsigned m = fresh; m; m &= m - 1) mark.free.insertBit(std::size_t(unsigned(bit_index[__builtin_ctz(m)])));
+        for (unsigned m = fresh; m; m &= m - 1) mark.free.insertDenseBit(std::size_t(unsigned(bit_index[__builtin_ctz(m)])));
       }
       if (const unsigned out = unsigned(go & ~inside)) {
         alignas(32) int k[3][8];
@@ -187,11 +194,12 @@ RayKernel activeRayKernel() {
   return RayKernel::avx512;
 }
 
-void markRayKeys(const OctoMapKeying::RayWalk* walks, std::size_t n, BoxBitSet& free,
+void markRayKeys(const OctoMapKeying::RayWalk* walks, std::size_t n, BlockBitSet& free,
                  const std::function<void(const octomap::OcTreeKey&)>& outside) {
-  const KeyMarker mark{free, outside, free.min(), free.dims()};
+  const KeyMarker mark{free, outside};
 #ifdef RANGEMAP_HAVE_AVX512_RAYS
-  if (activeRayKernel() == RayKernel::avx512) return markRayKeysAvx512(walks, n, mark);
+  // The gather needs every block's words in place (boxes up to 2^26 voxels).
+  if (free.dense() && activeRayKernel() == RayKernel::avx512) return markRayKeysAvx512(walks, n, mark);
 #endif
   markRayKeysScalar(walks, n, mark);
 }

@@ -1,6 +1,6 @@
 #pragma once
 
-#include "BoxBitSet.h"
+#include "BlockBitSet.h"
 
 #include <rangemap/maps/OctoMapRays.h>
 
@@ -19,7 +19,7 @@ RayKernel activeRayKernel();
 /// Marks in `free` every key that OctoMapKeying::forEachRayKey visits for each started walk
 /// (startRay's result; walks of one voxel mark nothing), and hands keys outside free's box to
 /// `outside`. Thread-safe on `free` (many threads may walk into it at once).
-void markRayKeys(const OctoMapKeying::RayWalk* walks, std::size_t n, BoxBitSet& free,
+void markRayKeys(const OctoMapKeying::RayWalk* walks, std::size_t n, BlockBitSet& free,
                  const std::function<void(const octomap::OcTreeKey&)>& outside);
 
 }  // namespace rangemap::detail

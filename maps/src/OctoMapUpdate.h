@@ -6,7 +6,9 @@
 #include <rangemap/maps/OctoMapRays.h>
 #include <rangemap/maps/Scan.h>
 
+#include <cstdint>
 #include <optional>
+#include <vector>
 
 namespace rangemap::detail {
 
@@ -17,14 +19,10 @@ class OctoMapScanUpdate {
   OctoMapScanUpdate(const OctoMapKeying& keying, const Scan& scan, double max_range, bool discretize,
                     int threads);
 
-  /// Calls visit(key, occupied): every free voxel first, then every occupied one (OctoMap's
-  /// order), each in raster order.
-  template <class Visit>
-  void forEach(Visit&& visit) const {
-    if (!voxels_) return;
-    voxels_->forEachFree([&](const Eigen::Vector3i& v) { visit(toKey(v), false); });
-    voxels_->forEachOccupied([&](const Eigen::Vector3i& v) { visit(toKey(v), true); });
-  }
+  /// Every update as (Morton code of its key) << 1 | occupied, in increasing order: the order
+  /// of a depth-first walk of the tree. Blocks of the bit sets are visited in Morton order and
+  /// their voxels emitted in Morton order, so no sort of the voxels is needed.
+  std::vector<std::uint64_t> sortedCodes(int threads) const;
 
   const InsertStats& stats() const { return stats_; }
 
@@ -35,7 +33,7 @@ class OctoMapScanUpdate {
   }
 
  private:
-  std::optional<RasterVoxelUpdateSet> voxels_;
+  std::optional<VoxelUpdateSet> voxels_;
   InsertStats stats_;
 };
 

@@ -2,8 +2,7 @@
 
 #include "OctoMapUpdate.h"
 
-#include <tbb/parallel_sort.h>
-#include <tbb/task_arena.h>
+#include "Morton.h"
 
 #include <algorithm>
 #include <cstdint>
@@ -28,12 +27,7 @@ class OctreeBatchUpdate {
   using Node = typename Tree::NodeType;
 
   OctreeBatchUpdate(Tree& tree, const OctoMapScanUpdate& update, int threads)
-      : tree_(tree), hit_(tree.getProbHitLog()), miss_(tree.getProbMissLog()) {
-    update.forEach([&](const octomap::OcTreeKey& k, bool occupied) { codes_.push_back((morton(k) << 1) | occupied); });
-    // Keys are distinct, so the occupied bit below the Morton code never decides the order.
-    tbb::task_arena arena(threads > 0 ? threads : tbb::this_task_arena::max_concurrency());
-    arena.execute([&] { tbb::parallel_sort(codes_.begin(), codes_.end()); });
-  }
+      : tree_(tree), hit_(tree.getProbHitLog()), miss_(tree.getProbMissLog()), codes_(update.sortedCodes(threads)) {}
 
   void apply() {
     if (codes_.empty()) return;
@@ -53,27 +47,7 @@ class OctreeBatchUpdate {
   /// z bit << 2: OctoMap's child order).
   static unsigned childAt(std::uint64_t code, unsigned depth) { return unsigned(code >> (3 * (kDepth - 1 - depth) + 1)) & 7u; }
 
-  /// 16-bit key → its bits spread three apart (bit i to bit 3i).
-  static std::uint64_t spread(std::uint64_t v) {
-    v = (v | (v << 16)) & 0x0000FF0000FFull;
-    v = (v | (v << 8)) & 0x00F00F00F00Full;
-    v = (v | (v << 4)) & 0x0C30C30C30C3ull;
-    v = (v | (v << 2)) & 0x249249249249ull;
-    return v;
-  }
-  static std::uint64_t compact(std::uint64_t v) {
-    v &= 0x249249249249ull;
-    v = (v | (v >> 2)) & 0x0C30C30C30C3ull;
-    v = (v | (v >> 4)) & 0x00F00F00F00Full;
-    v = (v | (v >> 8)) & 0x0000FF0000FFull;
-    v = (v | (v >> 16)) & 0xFFFFull;
-    return v;
-  }
-  static std::uint64_t morton(const octomap::OcTreeKey& k) { return spread(k[0]) | (spread(k[1]) << 1) | (spread(k[2]) << 2); }
-  static octomap::OcTreeKey keyOf(std::uint64_t code) {
-    const std::uint64_t m = code >> 1;
-    return octomap::OcTreeKey(octomap::key_type(compact(m)), octomap::key_type(compact(m >> 1)), octomap::key_type(compact(m >> 2)));
-  }
+  static octomap::OcTreeKey keyOf(std::uint64_t code) { return keyOfMorton(code >> 1); }
   float updateOf(std::uint64_t code) const { return (code & 1) ? hit_ : miss_; }
 
   bool clampedFor(const Node* node, float update) const {
@@ -116,7 +90,7 @@ class OctreeBatchUpdate {
 
   Tree& tree_;
   float hit_, miss_;
-  std::vector<std::uint64_t> codes_;  // Morton code << 1 | occupied, sorted
+  std::vector<std::uint64_t> codes_;  // OctoMapScanUpdate::sortedCodes
 };
 
 /// One scan into an OctoMap tree with insertPointCloud's semantics (see OccupancyOctree).

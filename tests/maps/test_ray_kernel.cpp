@@ -59,7 +59,7 @@ TEST(RayKernel, VectorWalkerVisitsExactlyTheScalarKeys) {
         std::printf("note: no AVX-512 on this CPU; the vector walker is not checked here\n");
         continue;
       }
-      detail::BoxBitSet bits(lo, hi);
+      detail::BlockBitSet bits(lo, hi);
       std::set<Key> got, outside;
       detail::markRayKeys(walks.data(), walks.size(), bits,
                           [&](const octomap::OcTreeKey& k) { outside.emplace(k[0], k[1], k[2]); });
