@@ -47,7 +47,7 @@ MapCloud occupiedVoxelCentres(const VoxelMap& map) {
   map.forEachKnownVoxel([&](const VoxelIndex& i, const Voxel& v) {
     if (!map.isOccupied(v)) return;
     out.points.push_back(map.centreOf(i).cast<float>());
-    if (colour) out.colours.push_back(v.colour);
+    if (colour) out.colours.push_back(map.colourOf(i).value_or(RGB8{}));
   });
   return out;
 }

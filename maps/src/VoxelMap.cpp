@@ -431,12 +431,15 @@ void VoxelMap::fuseColours(const Scan& scan) {
   for (const auto& [key, entry] : sums) {
     Voxel& v = touch(entry.first);
     if (!isOccupied(v)) continue;
+    auto& colours = last_block_->colours;
+    if (!colours) colours = std::make_unique<std::array<RGB8, kBlockVoxels>>();
+    RGB8& colour = (*colours)[static_cast<std::size_t>(localOffset(entry.first))];
     const Eigen::Vector3d mean = entry.second.head<3>() / entry.second.w();
     const double n = std::max<double>(1, v.hit_count);
-    const Eigen::Vector3d old(v.colour.r, v.colour.g, v.colour.b);
+    const Eigen::Vector3d old(colour.r, colour.g, colour.b);
     const Eigen::Vector3d fused = (old * (n - 1) + mean) / n;
-    v.colour = RGB8{std::uint8_t(std::lround(fused.x())), std::uint8_t(std::lround(fused.y())),
-                    std::uint8_t(std::lround(fused.z()))};
+    colour = RGB8{std::uint8_t(std::lround(fused.x())), std::uint8_t(std::lround(fused.y())),
+                  std::uint8_t(std::lround(fused.z()))};
   }
 }
 
@@ -574,6 +577,14 @@ const Voxel* VoxelMap::voxel(const VoxelIndex& index) const {
   return v.known ? &v : nullptr;
 }
 
+std::optional<RGB8> VoxelMap::colourOf(const VoxelIndex& index) const {
+  const auto it = blocks_.find(blockKey(index));
+  if (it == blocks_.end() || !it->second->colours) return std::nullopt;
+  const auto offset = static_cast<std::size_t>(localOffset(index));
+  if (!it->second->voxels[offset].known) return std::nullopt;
+  return (*it->second->colours)[offset];
+}
+
 std::optional<VoxelIndex> VoxelMap::indexOf(const Eigen::Vector3d& p) const {
   VoxelIndex idx;
   if (!voxelIndexOf(p, inv_resolution_, idx)) return std::nullopt;
@@ -647,9 +658,11 @@ std::size_t VoxelMap::knownVoxelCount() const {
 }
 
 std::size_t VoxelMap::memoryUsage() const {
-  // Blocks, plus the hash map's buckets and nodes (key, pointer, next link).
+  // Blocks and their colours, plus the hash map's buckets and nodes (key, pointer, next link).
+  std::size_t colours = 0;
+  for (const auto& [key, block] : blocks_) colours += block->colours ? sizeof(*block->colours) : 0;
   return blocks_.size() * (sizeof(Block) + sizeof(std::uint64_t) + 2 * sizeof(void*)) +
-         blocks_.bucket_count() * sizeof(void*);
+         blocks_.bucket_count() * sizeof(void*) + colours;
 }
 
 }  // namespace rangemap

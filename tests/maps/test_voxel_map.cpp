@@ -147,7 +147,7 @@ TEST(VoxelMap, ColourIsTheRunningMeanOfHits) {
   const Voxel* v = map.voxel({10, 0, 0});
   ASSERT_NE(v, nullptr);
   EXPECT_EQ(v->hit_count, 2);
-  EXPECT_EQ(v->colour, (RGB8{100, 0, 0}));
+  EXPECT_EQ(map.colourOf({10, 0, 0}), (RGB8{100, 0, 0}));
 }
 
 // A flat wall at depth 2.03 m seen by an 80×60 camera: the projective insertion marks the wall

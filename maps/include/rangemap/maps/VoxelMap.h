@@ -22,13 +22,14 @@ class BasicVoxelUpdateSet;
 using VoxelUpdateSet = BasicVoxelUpdateSet<BlockBitSet>;
 }  // namespace detail
 
-/// One voxel of a VoxelMap.
+/// One voxel of a VoxelMap (8 bytes; its colour, when the map keeps colour, is stored beside
+/// it: see VoxelMap::colourOf).
 struct Voxel {
   float log_odds = 0.0f;        ///< occupancy log-odds, clamped to the options' bounds
   std::uint16_t hit_count = 0;  ///< occupied updates so far (saturates at 65535)
   bool known = false;           ///< observed at least once
-  RGB8 colour;                  ///< running mean of the colours of its hits
 };
+static_assert(sizeof(Voxel) == 8, "a voxel is meant to take 8 bytes");
 
 /// rangemap's own sparse voxel grid: blocks of 8×8×8 voxels in a hash map, float log-odds, a
 /// hit count and an optional colour per voxel. The fast path for large scans and LiDAR.
@@ -60,6 +61,9 @@ class VoxelMap {
   static constexpr int kBlockVoxels = kBlockSize * kBlockSize * kBlockSize;
   struct Block {
     std::array<Voxel, kBlockVoxels> voxels;
+    /// The running mean colour of each voxel's hits; allocated with the block's first colour,
+    /// so maps without colour do not pay for it.
+    std::unique_ptr<std::array<RGB8, kBlockVoxels>> colours;
   };
 
   explicit VoxelMap(const OccupancyOptions& options = {}, const Eigen::Vector3d& map_origin = Eigen::Vector3d::Zero());
@@ -89,6 +93,9 @@ class VoxelMap {
 
   // ---- queries (map-frame coordinates) --------------------------------------------------
   const Voxel* voxel(const VoxelIndex& index) const;
+  /// The running mean colour of a known voxel's hits; nothing for an unknown voxel or when no
+  /// colour was ever fused into its block.
+  std::optional<RGB8> colourOf(const VoxelIndex& index) const;
   std::optional<VoxelIndex> indexOf(const Eigen::Vector3d& p) const;
   Eigen::Vector3d centreOf(const VoxelIndex& index) const;
   std::optional<double> occupancyAt(const Eigen::Vector3d& p) const;
