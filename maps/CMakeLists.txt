@@ -6,7 +6,7 @@ rangemap_add_library(maps SOURCES
   src/VoxelCloud.cpp
   src/VoxelMap.cpp
   src/EndVoxels.cpp
-  src/OctoMapRayKernel.cpp
+  src/RayKernels.cpp
   src/OctoMapUpdate.cpp)
 target_link_libraries(rangemap_maps
   PUBLIC rangemap::observation rangemap::octomap Eigen3::Eigen

@@ -2,7 +2,7 @@
 
 #include "BoxBitSet.h"
 #include "Morton.h"
-#include "OctoMapRayKernel.h"
+#include "RayKernels.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>

@@ -2,6 +2,7 @@
 
 #include "EndVoxels.h"
 #include "PackedVoxelIndex.h"
+#include "RayKernels.h"
 #include "VoxelUpdateSet.h"
 
 #include <rangemap/observation/DepthProjection.h>
@@ -358,14 +359,25 @@ void traceUncertainRay(const TraceContext& ctx, const RayEnd& ray, detail::Voxel
 /// Casts every ray on the map's threads; returns the band sums (empty for point hits).
 BandSums traceRays(const TraceContext& ctx, const std::vector<RayEnd>& rays, int threads, detail::VoxelUpdateSet& updates) {
   tbb::enumerable_thread_specific<BandSums> bands;
+  detail::BlockBitSet* free = updates.freeBitsCoveringTheBox();
+  const std::function<void(const VoxelIndex&)> mark_free = [&](const VoxelIndex& v) { updates.markFree(v); };
   parallelFor(threads, rays.size(), kGrain, [&](const tbb::blocked_range<std::size_t>& range) {
+    // Point rays go to the batch walker (eight at a time where the CPU has AVX-512); the end
+    // voxel it marks free loses to occupied in finish().
+    std::vector<VoxelWalk> walks;
+    walks.reserve(free ? range.size() : 0);
     for (std::size_t i = range.begin(); i != range.end(); ++i) {
-      if (rays[i].sigma <= 0.0f) {
-        tracePointRay(ctx, rays[i], updates);
+      const RayEnd& ray = rays[i];
+      if (ray.sigma > 0.0f) {
+        traceUncertainRay(ctx, ray, updates, bands.local());
+      } else if (free) {
+        walks.push_back(startVoxelWalk(ctx.origin, ray.end, ctx.resolution, ctx.origin_index, ray.index));
+        if (ray.hit) updates.markOccupied(ray.index);
       } else {
-        traceUncertainRay(ctx, rays[i], updates, bands.local());
+        tracePointRay(ctx, ray, updates);
       }
     }
+    if (!walks.empty()) detail::markVoxelWalks(walks.data(), walks.size(), *free, mark_free);
   });
   updates.finish();
   BandSums merged;

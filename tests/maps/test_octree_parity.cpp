@@ -2,7 +2,7 @@
 #include <TestData.h>
 #include <rangemap/maps/OccupancyOctree.h>
 
-#include "OctoMapRayKernel.h"
+#include "RayKernels.h"
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>

@@ -2,7 +2,7 @@
 // random directions, axis-parallel and diagonal rays (steps of 0 and ties between axes), rays
 // inside one voxel, rays from voxel borders, rays leaving the bit box (keys handed on), long
 // and short rays mixed so that lanes refill at different times.
-#include "OctoMapRayKernel.h"
+#include "RayKernels.h"
 
 #include <gtest/gtest.h>
 
@@ -69,6 +69,54 @@ TEST(RayKernel, VectorWalkerVisitsExactlyTheScalarKeys) {
         EXPECT_FALSE(bits.contains({std::get<0>(k), std::get<1>(k), std::get<2>(k)}));
         got.insert(k);
       }
+      EXPECT_EQ(got, expected) << (kernel == detail::RayKernel::scalar ? "scalar" : "avx512");
+    }
+    detail::setRayKernel(detail::RayKernel::automatic);
+  }
+}
+
+// The same for VoxelMap's walks (first and last voxel included): random rays around negative
+// and positive coordinates, axis-parallel and diagonal ones, zero-length ones, and a box that
+// leaves some voxels to `outside`.
+TEST(RayKernel, VectorVoxelWalkerVisitsExactlyTheScalarVoxels) {
+  const double res = 0.05;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  for (const Eigen::Vector3d& origin : {Eigen::Vector3d(0.01, 0.02, 0.03), Eigen::Vector3d(-1.234, 0.5, -0.75)}) {
+    std::vector<Eigen::Vector3d> ends;
+    for (int i = 0; i < 3000; ++i) ends.push_back(origin + Eigen::Vector3d(u(rng), u(rng), u(rng)));
+    for (double d : {0.0, 0.05, 0.5, -1.7}) {
+      ends.push_back(origin + Eigen::Vector3d(d, 0, 0));
+      ends.push_back(origin + Eigen::Vector3d(0, d, d));
+      ends.push_back(origin + Eigen::Vector3d(d, -d, d));
+    }
+    VoxelIndex io;
+    ASSERT_TRUE(voxelIndexOf(origin, 1 / res, io));
+    std::set<Key> expected;
+    std::vector<VoxelWalk> walks;
+    for (const auto& e : ends) {
+      VoxelIndex ie;
+      ASSERT_TRUE(voxelIndexOf(e, 1 / res, ie));
+      walks.push_back(startVoxelWalk(origin, e, res, io, ie));
+      walkVoxels(origin, e, res, io, ie, [&](const VoxelIndex& v) {
+        expected.emplace(v.x(), v.y(), v.z());
+        return true;
+      });
+    }
+    const Eigen::Vector3i lo = io.array() - 40, hi = io.array() + 50;
+    for (const detail::RayKernel kernel : {detail::RayKernel::scalar, detail::RayKernel::avx512}) {
+      detail::setRayKernel(kernel);
+      if (kernel == detail::RayKernel::avx512 && detail::activeRayKernel() != detail::RayKernel::avx512) continue;
+      detail::BlockBitSet bits(lo, hi);
+      std::set<Key> got;
+      std::size_t outside = 0;
+      detail::markVoxelWalks(walks.data(), walks.size(), bits, [&](const VoxelIndex& v) {
+        EXPECT_FALSE(bits.contains(v));
+        got.emplace(v.x(), v.y(), v.z());
+        ++outside;
+      });
+      bits.forEach([&](const Eigen::Vector3i& v) { got.emplace(v.x(), v.y(), v.z()); });
+      EXPECT_GT(outside, 0u);
       EXPECT_EQ(got, expected) << (kernel == detail::RayKernel::scalar ? "scalar" : "avx512");
     }
     detail::setRayKernel(detail::RayKernel::automatic);

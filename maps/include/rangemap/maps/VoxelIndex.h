@@ -28,6 +28,49 @@ bool voxelIndexOf(const Eigen::Matrix<Scalar, 3, 1>& p, double inv_resolution, V
   return true;
 }
 
+/// The state of walkVoxels' integer walk: the current voxel, the end voxel, the steps left and
+/// the parametric distances to the next border per axis.
+struct VoxelWalk {
+  VoxelIndex current, end;
+  int steps = 0;
+  int step[3] = {0, 0, 0};
+  double t_max[3] = {0, 0, 0}, t_delta[3] = {0, 0, 0};
+};
+
+/// The walk from a's voxel ia to b's voxel ib (its first voxel is walk.current).
+inline VoxelWalk startVoxelWalk(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double resolution, const VoxelIndex& ia,
+                                const VoxelIndex& ib) {
+  VoxelWalk w;
+  w.current = ia;
+  w.end = ib;
+  const Eigen::Vector3d d = b - a;
+  for (int i = 0; i < 3; ++i) {
+    w.step[i] = ib[i] > ia[i] ? 1 : (ib[i] < ia[i] ? -1 : 0);
+    w.steps += std::abs(ib[i] - ia[i]);
+    if (w.step[i] != 0 && d[i] != 0.0) {
+      const double border = (ia[i] + (w.step[i] > 0 ? 1 : 0)) * resolution;
+      w.t_max[i] = (border - a[i]) / d[i];
+      w.t_delta[i] = resolution / std::abs(d[i]);
+    } else {
+      w.t_max[i] = w.t_delta[i] = std::numeric_limits<double>::infinity();
+    }
+  }
+  return w;
+}
+
+/// One step to the next voxel (call only while walk.steps > 0): the axis whose border is
+/// nearest, or, when rounding picks an axis that has already reached the end's coordinate, the
+/// first that has not.
+inline void stepVoxelWalk(VoxelWalk& w) {
+  int dim = w.t_max[0] < w.t_max[1] ? (w.t_max[0] < w.t_max[2] ? 0 : 2) : (w.t_max[1] < w.t_max[2] ? 1 : 2);
+  if (w.current[dim] == w.end[dim]) {
+    dim = w.current[0] != w.end[0] ? 0 : (w.current[1] != w.end[1] ? 1 : 2);
+  }
+  w.current[dim] += w.step[dim];
+  w.t_max[dim] += w.t_delta[dim];
+  --w.steps;
+}
+
 /// The voxels a segment crosses from a's voxel to b's voxel, both included, visited in order by
 /// an exact integer walk (Amanatides & Woo with the step count fixed in advance, so it always
 /// ends in b's voxel). visit(index) returns false to stop early; the function returns whether
@@ -35,32 +78,11 @@ bool voxelIndexOf(const Eigen::Matrix<Scalar, 3, 1>& p, double inv_resolution, V
 template <class Visit>
 bool walkVoxels(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double resolution, const VoxelIndex& ia,
                 const VoxelIndex& ib, Visit&& visit) {
-  VoxelIndex cur = ia;
-  const Eigen::Vector3d d = b - a;
-  int step[3];
-  double t_max[3], t_delta[3];
-  int steps = 0;
-  for (int i = 0; i < 3; ++i) {
-    step[i] = ib[i] > ia[i] ? 1 : (ib[i] < ia[i] ? -1 : 0);
-    steps += std::abs(ib[i] - ia[i]);
-    if (step[i] != 0 && d[i] != 0.0) {
-      const double border = (ia[i] + (step[i] > 0 ? 1 : 0)) * resolution;
-      t_max[i] = (border - a[i]) / d[i];
-      t_delta[i] = resolution / std::abs(d[i]);
-    } else {
-      t_max[i] = t_delta[i] = std::numeric_limits<double>::infinity();
-    }
-  }
-  if (!visit(cur)) return false;
-  for (int s = 0; s < steps; ++s) {
-    int dim = t_max[0] < t_max[1] ? (t_max[0] < t_max[2] ? 0 : 2) : (t_max[1] < t_max[2] ? 1 : 2);
-    // Rounding may pick an axis that has already reached b's coordinate; take one that has not.
-    if (cur[dim] == ib[dim]) {
-      dim = cur[0] != ib[0] ? 0 : (cur[1] != ib[1] ? 1 : 2);
-    }
-    cur[dim] += step[dim];
-    t_max[dim] += t_delta[dim];
-    if (!visit(cur)) return false;
+  VoxelWalk w = startVoxelWalk(a, b, resolution, ia, ib);
+  if (!visit(w.current)) return false;
+  while (w.steps > 0) {
+    stepVoxelWalk(w);
+    if (!visit(w.current)) return false;
   }
   return true;
 }

@@ -3,14 +3,15 @@
 #include "BlockBitSet.h"
 
 #include <rangemap/maps/OctoMapRays.h>
+#include <rangemap/maps/VoxelIndex.h>
 
 #include <cstddef>
 #include <functional>
 
 namespace rangemap::detail {
 
-/// Which walker traces OctoMap-exact free space: picked from the CPU, or forced (tests check
-/// that both give the same keys).
+/// Which walkers trace free space (OctoMap-exact keys, VoxelMap voxels): picked from the CPU,
+/// or forced (tests check that both give the same voxels).
 enum class RayKernel { automatic, scalar, avx512 };
 void setRayKernel(RayKernel kernel);
 /// The walker that runs: scalar or avx512 (never automatic).
@@ -21,5 +22,10 @@ RayKernel activeRayKernel();
 /// `outside`. Thread-safe on `free` (many threads may walk into it at once).
 void markRayKeys(const OctoMapKeying::RayWalk* walks, std::size_t n, BlockBitSet& free,
                  const std::function<void(const octomap::OcTreeKey&)>& outside);
+
+/// Marks in `free` every voxel of each walk (startVoxelWalk's result), first and last voxel
+/// included, and hands voxels outside free's box to `outside`. Thread-safe on `free`.
+void markVoxelWalks(const VoxelWalk* walks, std::size_t n, BlockBitSet& free,
+                    const std::function<void(const VoxelIndex&)>& outside);
 
 }  // namespace rangemap::detail

@@ -1,0 +1,361 @@
+#include "RayKernels.h"
+
+#include <atomic>
+
+#if defined(__GNUC__) && !defined(__clang__)
+// GCC 12 reports the "undefined" operand inside AVX-512 intrinsics as maybe uninitialised.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+#define RANGEMAP_HAVE_AVX512_RAYS 1
+#endif
+
+namespace rangemap::detail {
+namespace {
+
+std::atomic<RayKernel> g_kernel{RayKernel::automatic};
+
+bool cpuRunsAvx512() {
+#ifdef RANGEMAP_HAVE_AVX512_RAYS
+  static const bool yes = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
+  return yes;
+#else
+  return false;
+#endif
+}
+
+/// Sets key (x, y, z) in the box's bits, or hands it to `outside`.
+struct KeyMarker {
+  BlockBitSet& free;
+  const std::function<void(const octomap::OcTreeKey&)>& outside;
+
+  void operator()(int x, int y, int z) const {
+    const Eigen::Vector3i v(x, y, z);
+    if (free.contains(v)) {
+      free.insert(v);
+    } else {
+      outside(octomap::OcTreeKey(octomap::key_type(x), octomap::key_type(y), octomap::key_type(z)));
+    }
+  }
+};
+
+void markRayKeysScalar(const OctoMapKeying::RayWalk* walks, std::size_t n, const KeyMarker& mark) {
+  for (std::size_t i = 0; i < n; ++i) {
+    OctoMapKeying::RayWalk w = walks[i];
+    if (w.current == w.end) continue;
+    do {
+      mark(w.current[0], w.current[1], w.current[2]);
+    } while (OctoMapKeying::nextRayKey(w));
+  }
+}
+
+#ifdef RANGEMAP_HAVE_AVX512_RAYS
+/// Per-lane state of the eight rays in flight, as arrays (to fill lanes) and as registers.
+struct LaneArrays {
+  alignas(64) double tm[3][8], td[3][8], len[8];
+  alignas(32) int cur[3][8], end[3][8], step[3][8];
+};
+struct LaneRegisters {
+  __m512d T[3], D[3], L;
+  __m256i C[3], E[3], S[3];
+};
+
+[[gnu::target("avx512f,avx512vl")]] void loadLanes(__mmask8 lanes, const LaneArrays& a, LaneRegisters& r) {
+  for (int k = 0; k < 3; ++k) {
+    r.T[k] = _mm512_mask_load_pd(r.T[k], lanes, a.tm[k]);
+    r.D[k] = _mm512_mask_load_pd(r.D[k], lanes, a.td[k]);
+    r.C[k] = _mm256_mask_load_epi32(r.C[k], lanes, a.cur[k]);
+    r.E[k] = _mm256_mask_load_epi32(r.E[k], lanes, a.end[k]);
+    r.S[k] = _mm256_mask_load_epi32(r.S[k], lanes, a.step[k]);
+  }
+  r.L = _mm512_mask_load_pd(r.L, lanes, a.len);
+}
+
+/// Sets the voxels of the lanes in `go` (coordinates C, in grid or key units) in a dense
+/// BlockBitSet: bit = block index << 9 | x & 7 | (y & 7) << 3 | (z & 7) << 6. Most voxels are set
+/// already (rays share the voxels near the sensor), so all eight bits are tested with one gather
+/// and memory is written one lane at a time only for new ones. Returns the lanes outside the set.
+struct DenseLaneMarker {
+  BlockBitSet& bits;
+  __m256i lo[3], dims[3];
+
+  [[gnu::target("avx512f,avx512vl")]] explicit DenseLaneMarker(BlockBitSet& b) : bits(b) {
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = _mm256_set1_epi32(b.blockMin()[a]);
+      dims[a] = _mm256_set1_epi32(b.blockDims()[a]);
+    }
+  }
+
+  [[gnu::target("avx512f,avx512vl")]] unsigned mark(const __m256i (&C)[3], __mmask8 go) {
+    const __m256i seven = _mm256_set1_epi32(7);
+    __m256i d[3];
+    __mmask8 inside = go;
+    for (int a = 0; a < 3; ++a) {
+      d[a] = _mm256_sub_epi32(_mm256_srai_epi32(C[a], 3), lo[a]);
+      inside = __mmask8(inside & _mm256_cmplt_epu32_mask(d[a], dims[a]));
+    }
+    const __m256i block =
+        _mm256_add_epi32(d[0], _mm256_mullo_epi32(dims[0], _mm256_add_epi32(d[1], _mm256_mullo_epi32(dims[1], d[2]))));
+    const __m256i local = _mm256_or_si256(
+        _mm256_and_si256(C[0], seven),
+        _mm256_or_si256(_mm256_slli_epi32(_mm256_and_si256(C[1], seven), 3), _mm256_slli_epi32(_mm256_and_si256(C[2], seven), 6)));
+    const __m256i index = _mm256_or_si256(_mm256_slli_epi32(block, 9), local);
+    const __m512i words = _mm512_mask_i32gather_epi64(_mm512_setzero_si512(), inside, _mm256_srli_epi32(index, 6),
+                                                      reinterpret_cast<const long long*>(bits.denseWords()), 8);
+    const __m512i bit = _mm512_sllv_epi64(_mm512_set1_epi64(1), _mm512_cvtepu32_epi64(_mm256_and_si256(index, _mm256_set1_epi32(63))));
+    if (const unsigned fresh = _mm512_mask_testn_epi64_mask(inside, words, bit)) {
+      alignas(32) int bit_index[8];
+      _mm256_store_si256(reinterpret_cast<__m256i*>(bit_index), index);
+      for (unsigned m = fresh; m; m &= m - 1) bits.insertDenseBit(std::size_t(unsigned(bit_index[__builtin_ctz(m)])));
+    }
+    return unsigned(go & ~inside);
+  }
+};
+
+/// The coordinates of the lanes in `lanes`, for the rare scalar fall-backs.
+template <class Visit>
+[[gnu::target("avx512f,avx512vl")]] void forEachLane(const __m256i (&C)[3], unsigned lanes, Visit&& visit) {
+  alignas(32) int k[3][8];
+  for (int a = 0; a < 3; ++a) _mm256_store_si256(reinterpret_cast<__m256i*>(k[a]), C[a]);
+  for (unsigned m = lanes; m; m &= m - 1) {
+    const int l = __builtin_ctz(m);
+    visit(k[0][l], k[1][l], k[2][l]);
+  }
+}
+
+/// Eight rays stepped together, one per lane of double-precision vectors: the same comparisons,
+/// additions and minimum as nextRayKey, so every lane visits exactly the scalar walk's keys. A
+/// lane whose ray ends takes the next ray at once.
+[[gnu::target("avx512f,avx512vl")]] void markRayKeysAvx512(const OctoMapKeying::RayWalk* walks, std::size_t n,
+                                                           const KeyMarker& mark) {
+  LaneArrays lanes;
+  std::size_t next = 0;
+  // Puts the next walk with at least one key into lane l and marks that first key.
+  auto fill = [&](int l) {
+    while (next < n) {
+      const OctoMapKeying::RayWalk& w = walks[next++];
+      if (w.current == w.end) continue;
+      mark(w.current[0], w.current[1], w.current[2]);
+      for (int a = 0; a < 3; ++a) {
+        lanes.tm[a][l] = w.t_max[a];
+        lanes.td[a][l] = w.t_delta[a];
+        lanes.cur[a][l] = w.current[a];
+        lanes.end[a][l] = w.end[a];
+        lanes.step[a][l] = w.step[a];
+      }
+      lanes.len[l] = double(w.length);
+      return true;
+    }
+    return false;
+  };
+  __mmask8 active = 0;
+  for (int l = 0; l < 8; ++l) {
+    if (fill(l)) active = __mmask8(active | (1u << l));
+  }
+  LaneRegisters r;
+  for (int a = 0; a < 3; ++a) {
+    r.T[a] = r.D[a] = _mm512_setzero_pd();
+    r.C[a] = r.E[a] = r.S[a] = _mm256_setzero_si256();
+  }
+  r.L = _mm512_setzero_pd();
+  loadLanes(0xFF, lanes, r);
+  __m512d (&T)[3] = r.T;
+  __m512d (&D)[3] = r.D;
+  __m256i (&C)[3] = r.C;
+  __m256i (&E)[3] = r.E;
+  __m256i (&S)[3] = r.S;
+  DenseLaneMarker marker(mark.free);
+  const __m256i key_mask = _mm256_set1_epi32(0xFFFF);  // keys are 16-bit and wrap as OctoMap's do
+  while (active) {
+    const __mmask8 lt01 = _mm512_cmp_pd_mask(T[0], T[1], _CMP_LT_OQ);
+    const __mmask8 lt02 = _mm512_cmp_pd_mask(T[0], T[2], _CMP_LT_OQ);
+    const __mmask8 lt12 = _mm512_cmp_pd_mask(T[1], T[2], _CMP_LT_OQ);
+    const __mmask8 along[3] = {__mmask8(active & lt01 & lt02), __mmask8(active & ~lt01 & lt12),
+                               __mmask8(active & ~((lt01 & lt02) | (~lt01 & lt12)))};
+    for (int a = 0; a < 3; ++a) {
+      C[a] = _mm256_and_si256(_mm256_mask_add_epi32(C[a], along[a], C[a], S[a]), key_mask);
+      T[a] = _mm512_mask_add_pd(T[a], along[a], T[a], D[a]);
+    }
+    const __mmask8 at_end = __mmask8(_mm256_cmpeq_epi32_mask(C[0], E[0]) & _mm256_cmpeq_epi32_mask(C[1], E[1]) &
+                                     _mm256_cmpeq_epi32_mask(C[2], E[2]));
+    const __m512d t_min = _mm512_min_pd(_mm512_min_pd(T[0], T[1]), T[2]);
+    const __mmask8 go = __mmask8(active & ~at_end & _mm512_cmp_pd_mask(t_min, r.L, _CMP_LE_OQ));
+    if (go) {
+      if (const unsigned out = marker.mark(C, go)) {
+        forEachLane(C, out, [&](int x, int y, int z) {
+          mark.outside(octomap::OcTreeKey(octomap::key_type(x), octomap::key_type(y), octomap::key_type(z)));
+        });
+      }
+    }
+    if (const unsigned done = unsigned(active & ~go)) {
+      __mmask8 refilled = 0;
+      for (unsigned m = done; m; m &= m - 1) {
+        const int l = __builtin_ctz(m);
+        if (fill(l)) {
+          refilled = __mmask8(refilled | (1u << l));
+        } else {
+          active = __mmask8(active & ~(1u << l));
+        }
+      }
+      if (refilled) loadLanes(refilled, lanes, r);
+    }
+  }
+}
+
+/// Per-lane state of eight VoxelMap walks, as arrays (to fill lanes) and as registers.
+struct WalkLaneArrays {
+  alignas(64) double tm[3][8], td[3][8];
+  alignas(32) int cur[3][8], end[3][8], step[3][8], left[8];
+};
+struct WalkLaneRegisters {
+  __m512d T[3], D[3];
+  __m256i C[3], E[3], S[3], left;
+};
+
+[[gnu::target("avx512f,avx512vl")]] void loadWalkLanes(__mmask8 m, const WalkLaneArrays& a, WalkLaneRegisters& r) {
+  for (int k = 0; k < 3; ++k) {
+    r.T[k] = _mm512_mask_load_pd(r.T[k], m, a.tm[k]);
+    r.D[k] = _mm512_mask_load_pd(r.D[k], m, a.td[k]);
+    r.C[k] = _mm256_mask_load_epi32(r.C[k], m, a.cur[k]);
+    r.E[k] = _mm256_mask_load_epi32(r.E[k], m, a.end[k]);
+    r.S[k] = _mm256_mask_load_epi32(r.S[k], m, a.step[k]);
+  }
+  r.left = _mm256_mask_load_epi32(r.left, m, a.left);
+}
+
+/// Eight VoxelMap walks stepped together: the same comparisons, fix-up and additions as
+/// stepVoxelWalk, so every lane visits exactly the scalar walk's voxels.
+[[gnu::target("avx512f,avx512vl")]] void markVoxelWalksAvx512(const VoxelWalk* walks, std::size_t n, BlockBitSet& free,
+                                                              const std::function<void(const VoxelIndex&)>& outside) {
+  WalkLaneArrays lanes;
+  auto mark_one = [&](const VoxelIndex& v) {
+    if (free.contains(v)) {
+      free.insert(v);
+    } else {
+      outside(v);
+    }
+  };
+  std::size_t next = 0;
+  // Puts the next walk with a step left into lane l; marks each walk's first voxel.
+  auto fill = [&](int l) {
+    while (next < n) {
+      const VoxelWalk& w = walks[next++];
+      mark_one(w.current);
+      if (w.steps == 0) continue;
+      for (int a = 0; a < 3; ++a) {
+        lanes.tm[a][l] = w.t_max[a];
+        lanes.td[a][l] = w.t_delta[a];
+        lanes.cur[a][l] = w.current[a];
+        lanes.end[a][l] = w.end[a];
+        lanes.step[a][l] = w.step[a];
+      }
+      lanes.left[l] = w.steps;
+      return true;
+    }
+    return false;
+  };
+  __mmask8 active = 0;
+  for (int l = 0; l < 8; ++l) {
+    if (fill(l)) active = __mmask8(active | (1u << l));
+  }
+  WalkLaneRegisters r;
+  for (int a = 0; a < 3; ++a) {
+    r.T[a] = r.D[a] = _mm512_setzero_pd();
+    r.C[a] = r.E[a] = r.S[a] = _mm256_setzero_si256();
+  }
+  r.left = _mm256_setzero_si256();
+  loadWalkLanes(0xFF, lanes, r);
+  __m512d (&T)[3] = r.T;
+  __m512d (&D)[3] = r.D;
+  __m256i (&C)[3] = r.C;
+  __m256i (&E)[3] = r.E;
+  __m256i (&S)[3] = r.S;
+  __m256i& left = r.left;
+  DenseLaneMarker marker(free);
+  const __m256i one = _mm256_set1_epi32(1);
+  while (active) {
+    const __mmask8 lt01 = _mm512_cmp_pd_mask(T[0], T[1], _CMP_LT_OQ);
+    const __mmask8 lt02 = _mm512_cmp_pd_mask(T[0], T[2], _CMP_LT_OQ);
+    const __mmask8 lt12 = _mm512_cmp_pd_mask(T[1], T[2], _CMP_LT_OQ);
+    unsigned along[3] = {unsigned(active & lt01 & lt02), unsigned(active & ~lt01 & lt12), 0};
+    along[2] = unsigned(active) & ~(along[0] | along[1]);
+    // An axis that has already reached the end's coordinate gives way to the first that has not.
+    const unsigned at[3] = {_mm256_cmpeq_epi32_mask(C[0], E[0]), _mm256_cmpeq_epi32_mask(C[1], E[1]),
+                            _mm256_cmpeq_epi32_mask(C[2], E[2])};
+    const unsigned stuck = (along[0] & at[0]) | (along[1] & at[1]) | (along[2] & at[2]);
+    if (stuck) {
+      for (unsigned& a : along) a &= ~stuck;
+      along[0] |= stuck & ~at[0];
+      along[1] |= stuck & at[0] & ~at[1];
+      along[2] |= stuck & at[0] & at[1];
+    }
+    for (int a = 0; a < 3; ++a) {
+      C[a] = _mm256_mask_add_epi32(C[a], __mmask8(along[a]), C[a], S[a]);
+      T[a] = _mm512_mask_add_pd(T[a], __mmask8(along[a]), T[a], D[a]);
+    }
+    left = _mm256_mask_sub_epi32(left, active, left, one);
+    if (const unsigned out = marker.mark(C, active)) {
+      forEachLane(C, out, [&](int x, int y, int z) { outside(VoxelIndex(x, y, z)); });
+    }
+    if (const unsigned done = unsigned(active & _mm256_cmpeq_epi32_mask(left, _mm256_setzero_si256()))) {
+      __mmask8 refilled = 0;
+      for (unsigned m = done; m; m &= m - 1) {
+        const int l = __builtin_ctz(m);
+        if (fill(l)) {
+          refilled = __mmask8(refilled | (1u << l));
+        } else {
+          active = __mmask8(active & ~(1u << l));
+        }
+      }
+      if (refilled) loadWalkLanes(refilled, lanes, r);
+    }
+  }
+}
+#endif
+
+}  // namespace
+
+void setRayKernel(RayKernel kernel) { g_kernel.store(kernel, std::memory_order_relaxed); }
+
+RayKernel activeRayKernel() {
+  const RayKernel k = g_kernel.load(std::memory_order_relaxed);
+  if (k == RayKernel::scalar || !cpuRunsAvx512()) return RayKernel::scalar;
+  return RayKernel::avx512;
+}
+
+void markRayKeys(const OctoMapKeying::RayWalk* walks, std::size_t n, BlockBitSet& free,
+                 const std::function<void(const octomap::OcTreeKey&)>& outside) {
+  const KeyMarker mark{free, outside};
+#ifdef RANGEMAP_HAVE_AVX512_RAYS
+  // The gather needs every block's words in place (boxes up to 2^26 voxels).
+  if (free.dense() && activeRayKernel() == RayKernel::avx512) return markRayKeysAvx512(walks, n, mark);
+#endif
+  markRayKeysScalar(walks, n, mark);
+}
+
+}  // namespace rangemap::detail
+
+namespace rangemap::detail {
+
+void markVoxelWalks(const VoxelWalk* walks, std::size_t n, BlockBitSet& free,
+                    const std::function<void(const VoxelIndex&)>& outside) {
+#ifdef RANGEMAP_HAVE_AVX512_RAYS
+  if (free.dense() && activeRayKernel() == RayKernel::avx512) return markVoxelWalksAvx512(walks, n, free, outside);
+#endif
+  for (std::size_t i = 0; i < n; ++i) {
+    VoxelWalk w = walks[i];
+    while (true) {
+      if (free.contains(w.current)) {
+        free.insert(w.current);
+      } else {
+        outside(w.current);
+      }
+      if (w.steps == 0) break;
+      stepVoxelWalk(w);
+    }
+  }
+}
+
+}  // namespace rangemap::detail
