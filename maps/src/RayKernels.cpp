@@ -77,15 +77,23 @@ struct LaneRegisters {
 /// BlockBitSet: bit = block index << 9 | x & 7 | (y & 7) << 3 | (z & 7) << 6. Most voxels are set
 /// already (rays share the voxels near the sensor), so all eight bits are tested with one gather
 /// and memory is written one lane at a time only for new ones. Returns the lanes outside the set.
+///
+/// Each lane keeps the last word it read: a ray's next voxel is often in the same word, and a
+/// cached word can only lack bits set since (never show a bit that is not set), so it is read
+/// again only when the lane moves to another word, and a clear bit is checked in memory.
 struct DenseLaneMarker {
   BlockBitSet& bits;
   __m256i lo[3], dims[3];
+  __m512i cached_words;
+  __m256i cached_index;
 
   [[gnu::target("avx512f,avx512vl")]] explicit DenseLaneMarker(BlockBitSet& b) : bits(b) {
     for (int a = 0; a < 3; ++a) {
       lo[a] = _mm256_set1_epi32(b.blockMin()[a]);
       dims[a] = _mm256_set1_epi32(b.blockDims()[a]);
     }
+    cached_words = _mm512_setzero_si512();
+    cached_index = _mm256_set1_epi32(-1);
   }
 
   [[gnu::target("avx512f,avx512vl")]] unsigned mark(const __m256i (&C)[3], __mmask8 go) {
@@ -102,13 +110,22 @@ struct DenseLaneMarker {
         _mm256_and_si256(C[0], seven),
         _mm256_or_si256(_mm256_slli_epi32(_mm256_and_si256(C[1], seven), 3), _mm256_slli_epi32(_mm256_and_si256(C[2], seven), 6)));
     const __m256i index = _mm256_or_si256(_mm256_slli_epi32(block, 9), local);
-    const __m512i words = _mm512_mask_i32gather_epi64(_mm512_setzero_si512(), inside, _mm256_srli_epi32(index, 6),
-                                                      reinterpret_cast<const long long*>(bits.denseWords()), 8);
+    const __m256i word_index = _mm256_srli_epi32(index, 6);
+    const __mmask8 moved = __mmask8(inside & ~_mm256_cmpeq_epi32_mask(word_index, cached_index));
+    // Gathered into zeros, then blended: merging into the cache would chain every gather to the
+    // previous step's.
+    if (moved) {
+      const __m512i read = _mm512_mask_i32gather_epi64(_mm512_setzero_si512(), moved, word_index,
+                                                       reinterpret_cast<const long long*>(bits.denseWords()), 8);
+      cached_words = _mm512_mask_blend_epi64(moved, cached_words, read);
+      cached_index = _mm256_mask_mov_epi32(cached_index, moved, word_index);
+    }
     const __m512i bit = _mm512_sllv_epi64(_mm512_set1_epi64(1), _mm512_cvtepu32_epi64(_mm256_and_si256(index, _mm256_set1_epi32(63))));
-    if (const unsigned fresh = _mm512_mask_testn_epi64_mask(inside, words, bit)) {
+    if (const __mmask8 fresh = _mm512_mask_testn_epi64_mask(inside, cached_words, bit)) {
       alignas(32) int bit_index[8];
       _mm256_store_si256(reinterpret_cast<__m256i*>(bit_index), index);
       for (unsigned m = fresh; m; m &= m - 1) bits.insertDenseBit(std::size_t(unsigned(bit_index[__builtin_ctz(m)])));
+      cached_words = _mm512_mask_or_epi64(cached_words, fresh, cached_words, bit);
     }
     return unsigned(go & ~inside);
   }
