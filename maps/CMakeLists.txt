@@ -12,3 +12,6 @@ target_link_libraries(rangemap_maps
   PUBLIC rangemap::observation rangemap::octomap Eigen3::Eigen
   PRIVATE TBB::tbb)
 add_subdirectory(io)
+
+# The vector ray walkers must repeat OctoMap's scalar arithmetic exactly: no fused multiply-add.
+set_source_files_properties(src/RayKernels.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")

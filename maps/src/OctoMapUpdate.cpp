@@ -14,6 +14,7 @@
 #include <atomic>
 #include <functional>
 #include <iterator>
+#include <memory>
 
 namespace rangemap::detail {
 namespace {
@@ -175,22 +176,30 @@ OctoMapScanUpdate::OctoMapScanUpdate(const OctoMapKeying& keying, const Scan& sc
     voxels_->markFree(toIndex(k));
   };
   auto trace = [&](const tbb::blocked_range<std::size_t>& range) {
-    std::vector<OctoMapKeying::RayWalk> walks;
-    walks.reserve(range.size());
-    std::size_t missed = 0;
+    // The origin's key is valid, so a ray is traced exactly when its end's key is: then a hit
+    // marks that key occupied; an untraced ray is counted out of bounds.
+    std::vector<octomap::point3d> ends;
+    std::vector<char> hits;
+    ends.reserve(range.size());
+    hits.reserve(range.size());
     for (std::size_t i = range.begin(); i != range.end(); ++i) {
-      const Ray& ray = rays[i];
-      if (!ray.valid) continue;
-      OctoMapKeying::RayWalk walk;
-      const bool traced = keying.startRay(origin, ray.end, walk);
-      if (traced) walks.push_back(walk);
-      octomap::OcTreeKey end_key;
-      if (ray.hit && keying.coordToKeyChecked(ray.end, end_key)) {
-        voxels_->markOccupied(toIndex(end_key));
-      } else if (!traced) {
-        ++missed;
-      }
+      if (!rays[i].valid) continue;
+      ends.push_back(rays[i].end);
+      hits.push_back(rays[i].hit);
     }
+    std::vector<OctoMapKeying::RayWalk> walks(ends.size());
+    std::unique_ptr<bool[]> traced(new bool[ends.size()]);
+    startRays(keying, origin, ends.data(), ends.size(), walks.data(), traced.get());
+    std::size_t missed = 0, kept = 0;
+    for (std::size_t i = 0; i < ends.size(); ++i) {
+      if (!traced[i]) {
+        ++missed;
+        continue;
+      }
+      if (hits[i]) voxels_->markOccupied(toIndex(walks[i].end));
+      walks[kept++] = walks[i];
+    }
+    walks.resize(kept);
     if (BlockBitSet* free = voxels_->freeBitsCoveringTheBox()) {
       markRayKeys(walks.data(), walks.size(), *free, mark_outside);
     } else {

@@ -1,6 +1,7 @@
 #include "RayKernels.h"
 
 #include <atomic>
+#include <limits>
 
 #if defined(__GNUC__) && !defined(__clang__)
 // GCC 12 reports the "undefined" operand inside AVX-512 intrinsics as maybe uninitialised.
@@ -242,6 +243,83 @@ struct WalkLaneRegisters {
   r.left = _mm256_mask_load_epi32(r.left, m, a.left);
 }
 
+/// startRay for eight rays per step (see startRays). Every operation is the scalar one's, in
+/// the same precision and order: float direction, float squared norm, double square root cast
+/// to float, float division, then double borders and distances. This file is compiled without
+/// floating-point contraction, so no multiply-add is fused.
+[[gnu::target("avx512f,avx512vl")]] void startRaysAvx512(const OctoMapKeying& keying, const octomap::point3d& origin,
+                                                         const octomap::point3d* ends, std::size_t n,
+                                                         OctoMapKeying::RayWalk* walks, bool* traced) {
+  octomap::OcTreeKey origin_key;
+  keying.coordToKeyChecked(origin, origin_key);
+  const double res = keying.resolution(), factor = 1.0 / res;
+  const __m512d scale = _mm512_set1_pd(factor);
+  const __m512d key_low = _mm512_set1_pd(-OctoMapKeying::kTreeMaxVal), key_high = _mm512_set1_pd(OctoMapKeying::kTreeMaxVal);
+  const __m256i key_offset = _mm256_set1_epi32(OctoMapKeying::kTreeMaxVal);
+  const float half_up = static_cast<float>(1 * res * 0.5), half_down = static_cast<float>(-1 * res * 0.5);
+  __m256 o[3];
+  __m512d o_d[3], border_up[3], border_down[3];
+  for (int a = 0; a < 3; ++a) {
+    o[a] = _mm256_set1_ps(origin(a));
+    o_d[a] = _mm512_set1_pd(double(origin(a)));
+    const double centre = keying.keyToCoord(origin_key[a]);
+    border_up[a] = _mm512_set1_pd(centre + double(half_up));
+    border_down[a] = _mm512_set1_pd(centre + double(half_down));
+  }
+  const __m256i lane3 = _mm256_setr_epi32(0, 3, 6, 9, 12, 15, 18, 21);
+  const __m512d big = _mm512_set1_pd(std::numeric_limits<double>::max()), res_d = _mm512_set1_pd(res);
+  const __m256 zero = _mm256_setzero_ps();
+  const __m256 sign = _mm256_set1_ps(-0.0f);
+  std::size_t i = 0;
+  for (; i + 8 <= n; i += 8) {
+    const float* base = &ends[i](0);
+    __m256 e[3], d[3];
+    __mmask8 in = 0xFF;
+    __m256i key[3];
+    for (int a = 0; a < 3; ++a) {
+      e[a] = _mm256_i32gather_ps(base + a, lane3, 4);
+      const __m512d v = _mm512_mul_pd(scale, _mm512_cvtps_pd(e[a]));
+      in = __mmask8(in & _mm512_cmp_pd_mask(v, key_low, _CMP_GE_OQ) & _mm512_cmp_pd_mask(v, key_high, _CMP_LT_OQ));
+      key[a] = _mm256_add_epi32(_mm512_cvttpd_epi32(_mm512_maskz_roundscale_pd(in, v, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC)),
+                                key_offset);
+      d[a] = _mm256_sub_ps(e[a], o[a]);
+    }
+    const __m256 norm_sq = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(d[0], d[0]), _mm256_mul_ps(d[1], d[1])), _mm256_mul_ps(d[2], d[2]));
+    const __m256 length = _mm512_cvtpd_ps(_mm512_sqrt_pd(_mm512_cvtps_pd(norm_sq)));
+    alignas(64) double t_max[3][8], t_delta[3][8];
+    alignas(32) int keys[3][8], steps[3][8];
+    alignas(32) float lengths[8];
+    _mm256_store_ps(lengths, length);
+    for (int a = 0; a < 3; ++a) {
+      const __m256 dir = _mm256_div_ps(d[a], length);
+      const __mmask8 up = _mm256_cmp_ps_mask(dir, zero, _CMP_GT_OQ), down = _mm256_cmp_ps_mask(dir, zero, _CMP_LT_OQ);
+      const __m512d dir_d = _mm512_cvtps_pd(dir);
+      const __m512d border = _mm512_mask_blend_pd(up, border_down[a], border_up[a]);
+      const __m512d tm = _mm512_div_pd(_mm512_sub_pd(border, o_d[a]), dir_d);
+      const __m512d td = _mm512_div_pd(res_d, _mm512_cvtps_pd(_mm256_andnot_ps(sign, dir)));
+      const __mmask8 moving = __mmask8(up | down);
+      _mm512_store_pd(t_max[a], _mm512_mask_blend_pd(moving, big, tm));
+      _mm512_store_pd(t_delta[a], _mm512_mask_blend_pd(moving, big, td));
+      _mm256_store_si256(reinterpret_cast<__m256i*>(keys[a]), key[a]);
+      _mm256_store_si256(reinterpret_cast<__m256i*>(steps[a]),
+                         _mm256_mask_mov_epi32(_mm256_maskz_mov_epi32(down, _mm256_set1_epi32(-1)), up, _mm256_set1_epi32(1)));
+    }
+    for (int l = 0; l < 8; ++l) {
+      traced[i + std::size_t(l)] = (in >> l) & 1;
+      OctoMapKeying::RayWalk& w = walks[i + std::size_t(l)];
+      w.current = origin_key;
+      for (int a = 0; a < 3; ++a) {
+        w.end[a] = static_cast<octomap::key_type>(keys[a][l]);
+        w.step[a] = steps[a][l];
+        w.t_max[a] = t_max[a][l];
+        w.t_delta[a] = t_delta[a][l];
+      }
+      w.length = lengths[l];
+    }
+  }
+  for (; i < n; ++i) traced[i] = keying.startRay(origin, ends[i], walks[i]);
+}
+
 /// Eight VoxelMap walks stepped together: the same comparisons, fix-up and additions as
 /// stepVoxelWalk, so every lane visits exactly the scalar walk's voxels.
 [[gnu::target("avx512f,avx512vl")]] void markVoxelWalksAvx512(const VoxelWalk* walks, std::size_t n, BlockBitSet& free,
@@ -340,6 +418,14 @@ RayKernel activeRayKernel() {
   const RayKernel k = g_kernel.load(std::memory_order_relaxed);
   if (k == RayKernel::scalar || !cpuRunsAvx512()) return RayKernel::scalar;
   return RayKernel::avx512;
+}
+
+void startRays(const OctoMapKeying& keying, const octomap::point3d& origin, const octomap::point3d* ends, std::size_t n,
+               OctoMapKeying::RayWalk* walks, bool* traced) {
+#ifdef RANGEMAP_HAVE_AVX512_RAYS
+  if (activeRayKernel() == RayKernel::avx512) return startRaysAvx512(keying, origin, ends, n, walks, traced);
+#endif
+  for (std::size_t i = 0; i < n; ++i) traced[i] = keying.startRay(origin, ends[i], walks[i]);
 }
 
 void markRayKeys(const OctoMapKeying::RayWalk* walks, std::size_t n, BlockBitSet& free,

@@ -17,6 +17,12 @@ void setRayKernel(RayKernel kernel);
 /// The walker that runs: scalar or avx512 (never automatic).
 RayKernel activeRayKernel();
 
+/// OctoMapKeying::startRay(origin, ends[i], walks[i]) for n rays from one origin, with traced[i]
+/// its result; eight rays at a time where the CPU has AVX-512, with the same operations in the
+/// same precision, so the walks are identical bit for bit. The origin must be inside the key range.
+void startRays(const OctoMapKeying& keying, const octomap::point3d& origin, const octomap::point3d* ends, std::size_t n,
+               OctoMapKeying::RayWalk* walks, bool* traced);
+
 /// Marks in `free` every key that OctoMapKeying::forEachRayKey visits for each started walk
 /// (startRay's result; walks of one voxel mark nothing), and hands keys outside free's box to
 /// `outside`. Thread-safe on `free` (many threads may walk into it at once).

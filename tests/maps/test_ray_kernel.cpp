@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <memory>
 #include <random>
 #include <set>
 #include <tuple>
@@ -121,4 +122,35 @@ TEST(RayKernel, VectorVoxelWalkerVisitsExactlyTheScalarVoxels) {
     }
     detail::setRayKernel(detail::RayKernel::automatic);
   }
+}
+
+// The batch ray set-up gives computeRayKeys' walk bit for bit: keys, steps, distances, length,
+// and whether the ray is traced (ends outside the key range are not).
+TEST(RayKernel, BatchRayStartEqualsStartRay) {
+  const OctoMapKeying keying(0.05);
+  const octomap::point3d origin(0.125f, -0.3f, 1.1f);
+  auto ends = awkwardEnds(origin);
+  ends.push_back(octomap::point3d(5000.0f, 0.0f, 0.0f));  // beyond the key range at 5 cm
+  ends.push_back(octomap::point3d(0.0f, -1700.0f, 0.0f));
+  for (const detail::RayKernel kernel : {detail::RayKernel::scalar, detail::RayKernel::avx512}) {
+    detail::setRayKernel(kernel);
+    if (kernel == detail::RayKernel::avx512 && detail::activeRayKernel() != detail::RayKernel::avx512) continue;
+    std::vector<OctoMapKeying::RayWalk> walks(ends.size());
+    std::unique_ptr<bool[]> traced(new bool[ends.size()]);
+    detail::startRays(keying, origin, ends.data(), ends.size(), walks.data(), traced.get());
+    for (std::size_t i = 0; i < ends.size(); ++i) {
+      OctoMapKeying::RayWalk expected;
+      ASSERT_EQ(traced[i], keying.startRay(origin, ends[i], expected)) << "ray " << i;
+      if (!traced[i]) continue;
+      ASSERT_TRUE(walks[i].current == expected.current && walks[i].end == expected.end) << "ray " << i;
+      if (expected.current == expected.end) continue;  // no walk: the rest is not used
+      for (int a = 0; a < 3; ++a) {
+        EXPECT_EQ(walks[i].step[a], expected.step[a]) << "ray " << i;
+        EXPECT_EQ(walks[i].t_max[a], expected.t_max[a]) << "ray " << i;
+        EXPECT_EQ(walks[i].t_delta[a], expected.t_delta[a]) << "ray " << i;
+      }
+      EXPECT_EQ(walks[i].length, expected.length) << "ray " << i;
+    }
+  }
+  detail::setRayKernel(detail::RayKernel::automatic);
 }
