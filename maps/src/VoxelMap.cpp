@@ -513,11 +513,17 @@ bool VoxelMap::insertDepthImage(const RangeImage& depth, const TCamera& cam, boo
     throw std::invalid_argument("VoxelMap::insertDepthImage: the camera must be undistorted");
   }
   InsertStats stats;
+  // Written without branches so that it vectorises: a valid depth is positive and finite
+  // (NaN fails both comparisons).
   float max_depth = 0;
+  std::size_t valid = 0;
+  const float* d = depth.data();
   for (Eigen::Index i = 0; i < depth.size(); ++i) {
-    const float d = depth.data()[i];
-    if (d > 0 && std::isfinite(d)) max_depth = std::max(max_depth, d), ++stats.points;
+    const bool ok = d[i] > 0.0f && d[i] <= std::numeric_limits<float>::max();
+    max_depth = ok && d[i] > max_depth ? d[i] : max_depth;
+    valid += ok;
   }
+  stats.points = valid;
   if (max_depth == 0) return false;
   const double margin = std::max(0.5 * std::sqrt(3.0) * options_.resolution,
                                  options_.sensor_model == SensorModel::range_uncertainty ? options_.sigma_extent * sigma : 0.0);
