@@ -53,17 +53,28 @@ void markRayKeysScalar(const OctoMapKeying::RayWalk* walks, std::size_t n, const
 }
 
 #ifdef RANGEMAP_HAVE_AVX512_RAYS
-/// Per-lane state of the eight rays in flight, as arrays (to fill lanes) and as registers.
+/// Per-lane state of the eight walks in flight, as arrays (to fill lanes) and as registers:
+/// distances to the next border and their steps, current and end voxel, step per axis, and
+/// either the ray's length (OctoMap walks) or the steps left (VoxelMap walks).
 struct LaneArrays {
   alignas(64) double tm[3][8], td[3][8], len[8];
-  alignas(32) int cur[3][8], end[3][8], step[3][8];
+  alignas(32) int cur[3][8], end[3][8], step[3][8], left[8];
 };
 struct LaneRegisters {
   __m512d T[3], D[3], L;
-  __m256i C[3], E[3], S[3];
+  __m256i C[3], E[3], S[3], left;
 };
 
+/// Loads the lanes in `lanes` from the arrays (all lanes: registers start from zeros).
 [[gnu::target("avx512f,avx512vl")]] void loadLanes(__mmask8 lanes, const LaneArrays& a, LaneRegisters& r) {
+  if (lanes == 0xFF) {
+    for (int k = 0; k < 3; ++k) {
+      r.T[k] = r.D[k] = _mm512_setzero_pd();
+      r.C[k] = r.E[k] = r.S[k] = _mm256_setzero_si256();
+    }
+    r.L = _mm512_setzero_pd();
+    r.left = _mm256_setzero_si256();
+  }
   for (int k = 0; k < 3; ++k) {
     r.T[k] = _mm512_mask_load_pd(r.T[k], lanes, a.tm[k]);
     r.D[k] = _mm512_mask_load_pd(r.D[k], lanes, a.td[k]);
@@ -72,6 +83,34 @@ struct LaneRegisters {
     r.S[k] = _mm256_mask_load_epi32(r.S[k], lanes, a.step[k]);
   }
   r.L = _mm512_mask_load_pd(r.L, lanes, a.len);
+  r.left = _mm256_mask_load_epi32(r.left, lanes, a.left);
+}
+
+/// Gives every lane a walk (fill(l) puts the next one into lane l, false when none are left)
+/// and returns the lanes that have one.
+template <class Fill>
+__mmask8 fillLanes(Fill&& fill) {
+  __mmask8 active = 0;
+  for (int l = 0; l < 8; ++l) {
+    if (fill(l)) active = __mmask8(active | (1u << l));
+  }
+  return active;
+}
+
+/// Gives the lanes in `done` their next walk and reloads them; lanes left without one leave
+/// `active`.
+template <class Fill>
+void refillLanes(unsigned done, __mmask8& active, Fill&& fill, const LaneArrays& lanes, LaneRegisters& r) {
+  __mmask8 refilled = 0;
+  for (unsigned m = done; m; m &= m - 1) {
+    const int l = __builtin_ctz(m);
+    if (fill(l)) {
+      refilled = __mmask8(refilled | (1u << l));
+    } else {
+      active = __mmask8(active & ~(1u << l));
+    }
+  }
+  if (refilled) loadLanes(refilled, lanes, r);
 }
 
 /// Sets the voxels of the lanes in `go` (coordinates C, in grid or key units) in a dense
@@ -168,16 +207,8 @@ template <class Visit>
     }
     return false;
   };
-  __mmask8 active = 0;
-  for (int l = 0; l < 8; ++l) {
-    if (fill(l)) active = __mmask8(active | (1u << l));
-  }
+  __mmask8 active = fillLanes(fill);
   LaneRegisters r;
-  for (int a = 0; a < 3; ++a) {
-    r.T[a] = r.D[a] = _mm512_setzero_pd();
-    r.C[a] = r.E[a] = r.S[a] = _mm256_setzero_si256();
-  }
-  r.L = _mm512_setzero_pd();
   loadLanes(0xFF, lanes, r);
   __m512d (&T)[3] = r.T;
   __m512d (&D)[3] = r.D;
@@ -207,40 +238,8 @@ template <class Visit>
         });
       }
     }
-    if (const unsigned done = unsigned(active & ~go)) {
-      __mmask8 refilled = 0;
-      for (unsigned m = done; m; m &= m - 1) {
-        const int l = __builtin_ctz(m);
-        if (fill(l)) {
-          refilled = __mmask8(refilled | (1u << l));
-        } else {
-          active = __mmask8(active & ~(1u << l));
-        }
-      }
-      if (refilled) loadLanes(refilled, lanes, r);
-    }
+    if (const unsigned done = unsigned(active & ~go)) refillLanes(done, active, fill, lanes, r);
   }
-}
-
-/// Per-lane state of eight VoxelMap walks, as arrays (to fill lanes) and as registers.
-struct WalkLaneArrays {
-  alignas(64) double tm[3][8], td[3][8];
-  alignas(32) int cur[3][8], end[3][8], step[3][8], left[8];
-};
-struct WalkLaneRegisters {
-  __m512d T[3], D[3];
-  __m256i C[3], E[3], S[3], left;
-};
-
-[[gnu::target("avx512f,avx512vl")]] void loadWalkLanes(__mmask8 m, const WalkLaneArrays& a, WalkLaneRegisters& r) {
-  for (int k = 0; k < 3; ++k) {
-    r.T[k] = _mm512_mask_load_pd(r.T[k], m, a.tm[k]);
-    r.D[k] = _mm512_mask_load_pd(r.D[k], m, a.td[k]);
-    r.C[k] = _mm256_mask_load_epi32(r.C[k], m, a.cur[k]);
-    r.E[k] = _mm256_mask_load_epi32(r.E[k], m, a.end[k]);
-    r.S[k] = _mm256_mask_load_epi32(r.S[k], m, a.step[k]);
-  }
-  r.left = _mm256_mask_load_epi32(r.left, m, a.left);
 }
 
 /// startRay for eight rays per step (see startRays). Every operation is the scalar one's, in
@@ -324,7 +323,7 @@ struct WalkLaneRegisters {
 /// stepVoxelWalk, so every lane visits exactly the scalar walk's voxels.
 [[gnu::target("avx512f,avx512vl")]] void markVoxelWalksAvx512(const VoxelWalk* walks, std::size_t n, BlockBitSet& free,
                                                               const std::function<void(const VoxelIndex&)>& outside) {
-  WalkLaneArrays lanes;
+  LaneArrays lanes;
   auto mark_one = [&](const VoxelIndex& v) {
     if (free.contains(v)) {
       free.insert(v);
@@ -351,17 +350,9 @@ struct WalkLaneRegisters {
     }
     return false;
   };
-  __mmask8 active = 0;
-  for (int l = 0; l < 8; ++l) {
-    if (fill(l)) active = __mmask8(active | (1u << l));
-  }
-  WalkLaneRegisters r;
-  for (int a = 0; a < 3; ++a) {
-    r.T[a] = r.D[a] = _mm512_setzero_pd();
-    r.C[a] = r.E[a] = r.S[a] = _mm256_setzero_si256();
-  }
-  r.left = _mm256_setzero_si256();
-  loadWalkLanes(0xFF, lanes, r);
+  __mmask8 active = fillLanes(fill);
+  LaneRegisters r;
+  loadLanes(0xFF, lanes, r);
   __m512d (&T)[3] = r.T;
   __m512d (&D)[3] = r.D;
   __m256i (&C)[3] = r.C;
@@ -395,16 +386,7 @@ struct WalkLaneRegisters {
       forEachLane(C, out, [&](int x, int y, int z) { outside(VoxelIndex(x, y, z)); });
     }
     if (const unsigned done = unsigned(active & _mm256_cmpeq_epi32_mask(left, _mm256_setzero_si256()))) {
-      __mmask8 refilled = 0;
-      for (unsigned m = done; m; m &= m - 1) {
-        const int l = __builtin_ctz(m);
-        if (fill(l)) {
-          refilled = __mmask8(refilled | (1u << l));
-        } else {
-          active = __mmask8(active & ~(1u << l));
-        }
-      }
-      if (refilled) loadWalkLanes(refilled, lanes, r);
+      refillLanes(done, active, fill, lanes, r);
     }
   }
 }
