@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <optional>
 #include <stdexcept>
@@ -513,16 +514,21 @@ bool VoxelMap::insertDepthImage(const RangeImage& depth, const TCamera& cam, boo
     throw std::invalid_argument("VoxelMap::insertDepthImage: the camera must be undistorted");
   }
   InsertStats stats;
-  // Written without branches so that it vectorises: a valid depth is positive and finite
-  // (NaN fails both comparisons).
-  float max_depth = 0;
+  // On the bit patterns, so that it vectorises (a float max reduction does not without
+  // fast-math): a depth is valid when positive and finite, i.e. 0 < bits < those of +inf, and
+  // such floats order as their bits do.
+  std::int32_t max_bits = 0;
   std::size_t valid = 0;
   const float* d = depth.data();
   for (Eigen::Index i = 0; i < depth.size(); ++i) {
-    const bool ok = d[i] > 0.0f && d[i] <= std::numeric_limits<float>::max();
-    max_depth = ok && d[i] > max_depth ? d[i] : max_depth;
+    std::int32_t bits;
+    std::memcpy(&bits, d + i, sizeof bits);
+    const bool ok = (bits > 0) & (bits < 0x7f800000);
+    max_bits = std::max(max_bits, ok ? bits : 0);
     valid += ok;
   }
+  float max_depth;
+  std::memcpy(&max_depth, &max_bits, sizeof max_depth);
   stats.points = valid;
   if (max_depth == 0) return false;
   const double margin = std::max(0.5 * std::sqrt(3.0) * options_.resolution,

@@ -198,12 +198,16 @@ TEST(VoxelMap, ProjectiveInsertionEqualsItsDefinition) {
     for (int c = 0; c < 64; ++c) depth(r, c) = 0.8f + 0.03f * float(c) + (r > 30 ? 0.4f : 0.0f);
   depth(5, 5) = 0;
   depth(6, 6) = std::numeric_limits<float>::quiet_NaN();
+  depth(7, 7) = std::numeric_limits<float>::infinity();
+  depth(8, 8) = -1.0f;
   const Pose3D T(0.31, -0.22, 1.07, 0.4, -0.3, 0.2);
   for (const bool range_is_depth : {true, false}) {
     OccupancyOptions o = opts(0.1, 2.4);
     VoxelMap map(o);
     map.setThreads(2);
-    map.insertDepthImage(depth, cam, range_is_depth, T);
+    InsertStats stats;
+    map.insertDepthImage(depth, cam, range_is_depth, T, 0.0f, &stats);
+    EXPECT_EQ(stats.points, 64u * 48u - 4);  // the hole, NaN, infinity and −1 are not depths
     const double margin = 0.5 * std::sqrt(3.0) * 0.1;
     const Pose3D inv = T.inverse();
     std::size_t known = 0;
