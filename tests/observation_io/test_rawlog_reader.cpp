@@ -262,6 +262,34 @@ TEST(RawlogReader, BearingRangeWithCovariancesIsSkipped) {
   EXPECT_EQ(reader.skipped().at("CObservationBearingRange"), 1u);
 }
 
+// A camera image observation (v4) assembled from MRPT's own objects in tests_rgbd.rawlog (its
+// sensor pose, a TCamera v4 and the CImage v9), between two IMU readings: it is stepped over
+// and the reading after it is found.
+TEST(RawlogReader, ImageObservationsAreSkipped) {
+  RANGEMAP_REQUIRE_SHARED_DATA(rgbd, "mrpt/tests_rgbd.rawlog");
+  RANGEMAP_REQUIRE_SHARED_DATA(imu, "mrpt/test-imu-obs-format3.rawlog");
+  const auto mrpt = rangemap::test::readGzipFile(rgbd.string());
+  const auto imu_object = rangemap::test::readGzipFile(imu.string());
+  auto span = [&](std::size_t at, std::size_t length) {
+    return std::vector<std::uint8_t>(mrpt.begin() + long(at), mrpt.begin() + long(at + length));
+  };
+  std::vector<std::uint8_t> log = imu_object;
+  appendHeader(log, "mrpt::obs::CObservationImage", 4);
+  for (const auto& part : {span(40, 119), span(5907809, 133), span(4986178, 921630)}) log.insert(log.end(), part.begin(), part.end());
+  appendValue(log, std::uint64_t{133000000000000000});
+  appendValue(log, std::uint32_t{3});
+  for (char c : std::string("CAM")) log.push_back(std::uint8_t(c));
+  log.push_back(0x88);
+  log.insert(log.end(), imu_object.begin(), imu_object.end());
+  TempDir dir;
+  writeBytes(dir.str("img.rawlog"), log.data(), log.size());
+  RawlogReader reader(dir.str("img.rawlog"));
+  EXPECT_FALSE(reader.next());
+  EXPECT_FALSE(reader.stopped().has_value()) << reader.stopped()->message;
+  EXPECT_EQ(reader.skipped().at("CObservationImage"), 1u);
+  EXPECT_EQ(reader.skipped().at("CObservationIMU"), 2u);
+}
+
 // A class without a known layout cannot be stepped over (MRPT objects have no length field):
 // reading stops there, naming the file, the class and the byte, and stays stopped.
 TEST(RawlogReader, AnUnknownClassStopsWithAClearMessage) {

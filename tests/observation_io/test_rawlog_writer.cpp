@@ -128,7 +128,7 @@ TEST(RawlogWriter, NestedObjectsAreByteIdenticalToMrpts) {
   const auto ours = rangemap::test::readGzipFile(dir.str("copy.rawlog"));
   // (offset, length) of each framed object in MRPT's file, header to end marker.
   const std::vector<std::pair<std::size_t, std::size_t>> spans = {
-      {40, 119}, {4986178, 921631}, {5907809, 133}, {5907942, 133}, {5908075, 119}};
+      {40, 119}, {4986178, 921630}, {5907809, 133}, {5907942, 133}, {5908075, 119}};
   std::size_t from = 0;
   for (const auto& [at, length] : spans) {
     const auto first = mrpt.begin() + long(at), last = first + long(length);

@@ -227,6 +227,23 @@ bool skipBearingRange(detail::MrptArchive& ar, const detail::ObjectHeader& h) {
   return true;
 }
 
+/// CObservationImage v0–v4 (a camera pose, its intrinsics, one image).
+bool skipImageObservation(detail::MrptArchive& ar, const detail::ObjectHeader& h) {
+  if (h.version > 4) return false;
+  readPose3DForSkip(ar);
+  if (h.version >= 4) {
+    detail::readTCamera(ar);
+  } else {
+    detail::readMatrix(ar, 64);  // distortion
+    detail::readMatrix(ar, 64);  // intrinsics
+  }
+  detail::readImage(ar);
+  if (h.version >= 1) ar.read<std::uint64_t>("timestamp");
+  if (h.version == 2 || h.version == 3) ar.read<double>("focal length");
+  if (h.version >= 3) ar.readString("sensorLabel", 4096);
+  return true;
+}
+
 }  // namespace
 
 std::shared_ptr<Observation3DRangeScan> RawlogReader::next() {
@@ -278,7 +295,8 @@ std::shared_ptr<Observation3DRangeScan> RawlogReader::next() {
                          (h->bare == "CActionRobotMovement2D" && skipRobotMovement2D(ar, *h)) ||
                          (h->bare == "CObservationOdometry" && skipOdometry(ar, *h)) ||
                          (h->bare == "CObservationIMU" && skipImu(ar, *h)) ||
-                         (h->bare == "CObservationBearingRange" && skipBearingRange(ar, *h));
+                         (h->bare == "CObservationBearingRange" && skipBearingRange(ar, *h)) ||
+                         (h->bare == "CObservationImage" && skipImageObservation(ar, *h));
     if (skipped) {
       ar.readEndMarker(*h);
       ++skipped_[h->bare];

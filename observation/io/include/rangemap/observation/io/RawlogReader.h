@@ -25,8 +25,8 @@ struct RawlogStop {
 ///
 /// Classes with a known layout are stepped over and counted in skipped(): CObservationComment,
 /// CObservation2DRangeScan (v0–v7), CObservationOdometry (v0–v2), CObservationIMU (v1–v4, v4
-/// with any field count), CObservationBearingRange (v0–v3) and CActionRobotMovement2D (v4–v7,
-/// raw odometry). MRPT objects carry no length, so any other class cannot be stepped over:
+/// with any field count), CObservationBearingRange (v0–v3), CObservationImage (v0–v4) and
+/// CActionRobotMovement2D (v4–v7, raw odometry). MRPT objects carry no length, so any other class cannot be stepped over:
 /// reading stops there, next() returns nothing and stopped() says which class, where, and how
 /// many observations were read; those stay usable. Truncated or corrupt data is a FileError
 /// naming the file and the byte offset.
