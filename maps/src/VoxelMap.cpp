@@ -312,22 +312,13 @@ struct TraceContext {
   float hit, miss;
 };
 
-/// A point-hit ray: free up to its end voxel, which is occupied (a cut ray clears it instead).
-/// The walk stays in the box of its two end voxels, inside the update set's box, so free voxels
-/// go straight into the bits when there are bits.
+/// A point-hit ray, when the update set has no bits (a box too large even for blocks): free up
+/// to its end voxel, which is occupied (a cut ray clears it instead).
 void tracePointRay(const TraceContext& ctx, const RayEnd& ray, detail::VoxelUpdateSet& updates) {
-  if (detail::BlockBitSet* free = updates.freeBitsCoveringTheBox()) {
-    walkVoxels(ctx.origin, ray.end, ctx.resolution, ctx.origin_index, ray.index, [&](const VoxelIndex& v) {
-      free->insert(v);
-      return true;
-    });
-  } else {
-    walkVoxels(ctx.origin, ray.end, ctx.resolution, ctx.origin_index, ray.index, [&](const VoxelIndex& v) {
-      updates.markFree(v);
-      return true;
-    });
-  }
-  // The end voxel was marked free above; occupied wins in finish().
+  walkVoxels(ctx.origin, ray.end, ctx.resolution, ctx.origin_index, ray.index, [&](const VoxelIndex& v) {
+    if (v != ray.index || !ray.hit) updates.markFree(v);
+    return true;
+  });
   if (ray.hit) updates.markOccupied(ray.index);
 }
 
