@@ -3,6 +3,7 @@
 
 #include "OctoMapUpdate.h"
 #include "OctreeBatchUpdate.h"
+#include "OctreeQueries.h"
 
 #include <cmath>
 #include <stdexcept>
@@ -39,17 +40,9 @@ bool ColourOctree::insertScan(const Scan& scan, InsertStats* stats) {
   return inserted.free_updates + inserted.occupied_updates > 0;
 }
 
-std::optional<double> ColourOctree::occupancyAt(const Eigen::Vector3d& p) const {
-  const auto* node = tree_.search(p.x(), p.y(), p.z());
-  if (!node) return std::nullopt;
-  return node->getOccupancy();
-}
+std::optional<double> ColourOctree::occupancyAt(const Eigen::Vector3d& p) const { return detail::occupancyIn(tree_, p); }
 
-Occupancy ColourOctree::stateAt(const Eigen::Vector3d& p) const {
-  const auto* node = tree_.search(p.x(), p.y(), p.z());
-  if (!node) return Occupancy::unknown;
-  return tree_.isNodeOccupied(node) ? Occupancy::occupied : Occupancy::free;
-}
+Occupancy ColourOctree::stateAt(const Eigen::Vector3d& p) const { return detail::stateIn(tree_, p); }
 
 std::optional<RGB8> ColourOctree::colourAt(const Eigen::Vector3d& p) const {
   const auto* node = tree_.search(p.x(), p.y(), p.z());

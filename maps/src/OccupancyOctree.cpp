@@ -2,6 +2,7 @@
 
 #include "OctoMapUpdate.h"
 #include "OctreeBatchUpdate.h"
+#include "OctreeQueries.h"
 
 #include <stdexcept>
 
@@ -18,17 +19,9 @@ bool OccupancyOctree::insertScan(const Scan& scan, InsertStats* stats) {
   return inserted.free_updates + inserted.occupied_updates > 0;
 }
 
-std::optional<double> OccupancyOctree::occupancyAt(const Eigen::Vector3d& p) const {
-  const octomap::OcTreeNode* node = tree_.search(p.x(), p.y(), p.z());
-  if (!node) return std::nullopt;
-  return node->getOccupancy();
-}
+std::optional<double> OccupancyOctree::occupancyAt(const Eigen::Vector3d& p) const { return detail::occupancyIn(tree_, p); }
 
-Occupancy OccupancyOctree::stateAt(const Eigen::Vector3d& p) const {
-  const octomap::OcTreeNode* node = tree_.search(p.x(), p.y(), p.z());
-  if (!node) return Occupancy::unknown;
-  return tree_.isNodeOccupied(node) ? Occupancy::occupied : Occupancy::free;
-}
+Occupancy OccupancyOctree::stateAt(const Eigen::Vector3d& p) const { return detail::stateIn(tree_, p); }
 
 std::optional<Eigen::Vector3d> OccupancyOctree::castRay(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
                                                         double max_range) const {
