@@ -52,6 +52,20 @@ ScanBuildStats buildScan(const Observation3DRangeScan& obs, const Pose3D& robotP
     if (obs.points3D_idxs_x.size() == n) pcol = obs.points3D_idxs_x.data(), prow = obs.points3D_idxs_y.data();
   } else if (obs.hasRangeImage) {
     scratch.reserve(static_cast<std::size_t>(obs.rangeImage.size()));
+    if (!fields.colours && !fields.sigmas) {
+      // Nothing below needs sensor-frame points: the projection kernel places them in the map
+      // frame itself (valid points only), which is several times faster than a loop here.
+      Eigen::Isometry3f Tf = Eigen::Isometry3f::Identity();
+      Tf.linear() = R;
+      Tf.translation() = t;
+      n = projectRangeImage(obs.rangeImage, obs.cameraParams, obs.range_is_depth, true,
+                            PointArrays{scratch.x.data(), scratch.y.data(), scratch.z.data(), nullptr, nullptr}, &Tf);
+      out.points.resize(n);
+      for (std::size_t i = 0; i < n; ++i) out.points[i] = Eigen::Vector3f(scratch.x[i], scratch.y[i], scratch.z[i]);
+      stats.projected = true;
+      stats.points = n;
+      return stats;
+    }
     n = projectRangeImage(obs.rangeImage, obs.cameraParams, obs.range_is_depth, true,
                           PointArrays{scratch.x.data(), scratch.y.data(), scratch.z.data(), scratch.col.data(),
                                       scratch.row.data()});
