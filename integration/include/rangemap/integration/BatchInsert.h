@@ -7,6 +7,7 @@
 
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <span>
 #include <stdexcept>
@@ -45,6 +46,10 @@ ObservationInsertStats insertObservations(Map& map, const std::function<std::opt
     ScanBuildStats built;
   };
   ObservationInsertStats total;
+  // Finished jobs are handed back to the first stage, so their scans keep their capacity: a
+  // frame's megabytes of points are not allocated (and faulted in) afresh every time.
+  std::vector<std::shared_ptr<Job>> spare;
+  std::mutex spare_mutex;
   const ScanFields fields = scanFieldsOf(map);
   const Eigen::Vector3d origin = map.mapOrigin();
   tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency());
@@ -58,8 +63,17 @@ ObservationInsertStats insertObservations(Map& map, const std::function<std::opt
                                                          fc.stop();
                                                          return nullptr;
                                                        }
-                                                       auto job = std::make_shared<Job>();
+                                                       std::shared_ptr<Job> job;
+                                                       {
+                                                         const std::lock_guard<std::mutex> lock(spare_mutex);
+                                                         if (!spare.empty()) {
+                                                           job = std::move(spare.back());
+                                                           spare.pop_back();
+                                                         }
+                                                       }
+                                                       if (!job) job = std::make_shared<Job>();
                                                        job->input = std::move(*item);
+                                                       job->built = {};
                                                        return job;
                                                      }) &
             tbb::make_filter<std::shared_ptr<Job>, std::shared_ptr<Job>>(
@@ -79,6 +93,9 @@ ObservationInsertStats insertObservations(Map& map, const std::function<std::opt
                                                            map.insertScan(job->scan, &inserted);
                                                            total.scan += job->built;
                                                            total.map += inserted;
+                                                           job->input = {};
+                                                           const std::lock_guard<std::mutex> lock(spare_mutex);
+                                                           spare.push_back(std::move(job));
                                                          }));
   });
   return total;
