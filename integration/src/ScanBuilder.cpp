@@ -53,8 +53,8 @@ ScanBuildStats buildScan(const Observation3DRangeScan& obs, const Pose3D& robotP
   } else if (obs.hasRangeImage) {
     scratch.reserve(static_cast<std::size_t>(obs.rangeImage.size()));
     if (!fields.colours && !fields.sigmas) {
-      // Nothing below needs sensor-frame points: the projection kernel places them in the map
-      // frame itself (valid points only), which is several times faster than a loop here.
+      // Nothing below needs sensor-frame points: the projection kernel (vectorised where the CPU
+      // allows) places the valid points in the map frame itself.
       Eigen::Isometry3f Tf = Eigen::Isometry3f::Identity();
       Tf.linear() = R;
       Tf.translation() = t;

@@ -139,10 +139,15 @@ class BlockBitSet {
     return n;
   }
 
-  /// The voxel offset inside its block of local bit i (x fastest).
+  /// The voxel offset inside its block of local bit i (x fastest), and back: the layout of a
+  /// VoxelMap block too.
   static Eigen::Vector3i localVoxel(int i) {
     constexpr int m = (1 << kBits) - 1;
     return {i & m, (i >> kBits) & m, i >> (2 * kBits)};
+  }
+  static int localIndex(const Eigen::Vector3i& v) {
+    constexpr int m = (1 << kBits) - 1;
+    return (v.x() & m) | ((v.y() & m) << kBits) | ((v.z() & m) << (2 * kBits));
   }
 
  private:
@@ -163,11 +168,6 @@ class BlockBitSet {
     return (std::size_t(b.z()) * std::size_t(block_dims_.y()) + std::size_t(b.y())) * std::size_t(block_dims_.x()) +
            std::size_t(b.x());
   }
-  static int localIndex(const Eigen::Vector3i& v) {
-    constexpr int m = (1 << kBits) - 1;
-    return (v.x() & m) | ((v.y() & m) << kBits) | ((v.z() & m) << (2 * kBits));
-  }
-
   std::uint64_t* slotWords(std::uint32_t slot) const {
     const std::size_t s = slot - 1;
     return chunks_[s / kChunkBlocks].load(std::memory_order_acquire) + (s % kChunkBlocks) * kWordsPerBlock;

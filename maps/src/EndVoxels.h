@@ -18,7 +18,7 @@ struct EndVoxelBox {
 
 /// ends[i] = the packed voxel index (packVoxelIndex) of points[i], or kNoEnd when voxelIndexOf
 /// rejects it; returns their box. The per-point pass of ray casting: written without branches
-/// so that it vectorises, and built for AVX2 as well as for baseline x86-64, chosen at load time.
+/// so that it vectorises, with an AVX2 version chosen at run time where the CPU has it.
 EndVoxelBox packEndVoxels(const Eigen::Vector3f* points, std::size_t n, double inv_resolution, std::uint64_t* ends);
 
 }  // namespace rangemap::detail

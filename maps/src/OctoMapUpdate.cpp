@@ -1,7 +1,7 @@
 #include "OctoMapUpdate.h"
 
-#include "BoxBitSet.h"
 #include "Morton.h"
+#include "PackedVoxelIndex.h"
 #include "RayKernels.h"
 
 #include <tbb/blocked_range.h>
@@ -21,15 +21,6 @@ namespace {
 
 constexpr std::size_t kGrain = 512;
 
-std::uint64_t packKey(const octomap::OcTreeKey& k) {
-  return (std::uint64_t{k[2]} << 32) | (std::uint64_t{k[1]} << 16) | k[0];
-}
-octomap::OcTreeKey unpackKey(std::uint64_t v) {
-  return octomap::OcTreeKey(static_cast<octomap::key_type>(v & 0xFFFF),
-                            static_cast<octomap::key_type>((v >> 16) & 0xFFFF),
-                            static_cast<octomap::key_type>(v >> 32));
-}
-
 /// One ray of the scan: where it ends (cut at max range or not), whether that end is a hit, and
 /// whether it is cast at all (its point lies inside the key range).
 struct Ray {
@@ -41,40 +32,32 @@ struct Ray {
 /// End points as OctoMap's computeDiscreteUpdate makes them: one per distinct voxel, at the
 /// voxel centre. The order differs from OctoMap's, which does not change the resulting sets.
 std::vector<octomap::point3d> discreteEndPoints(const OctoMapKeying& keying, const Scan& scan, InsertStats& stats) {
-  constexpr bool discretize = true;
-  std::vector<octomap::point3d> out;
-  out.reserve(scan.size());
-  std::vector<std::uint64_t> keys;
+  std::vector<Eigen::Vector3i> keys;
+  keys.reserve(scan.size());
+  Eigen::Vector3i lo(65535, 65535, 65535), hi(0, 0, 0);
   for (const Eigen::Vector3f& p : scan.points) {
-    const octomap::point3d q(p.x(), p.y(), p.z());
     octomap::OcTreeKey k;
-    if (!keying.coordToKeyChecked(q, k)) {
+    if (!keying.coordToKeyChecked(octomap::point3d(p.x(), p.y(), p.z()), k)) {
       ++stats.out_of_bounds;
       continue;
     }
-    if (discretize) {
-      keys.push_back(packKey(k));
-    } else {
-      out.push_back(q);
-    }
+    keys.push_back(OctoMapScanUpdate::toIndex(k));
+    lo = lo.cwiseMin(keys.back());
+    hi = hi.cwiseMax(keys.back());
   }
-  if (discretize) {
-    // Distinct end voxels: in a bit box when it is small enough, else by sorting.
-    Eigen::Vector3i lo(65535, 65535, 65535), hi(0, 0, 0);
-    for (std::uint64_t k : keys) {
-      const Eigen::Vector3i v = OctoMapScanUpdate::toIndex(unpackKey(k));
-      lo = lo.cwiseMin(v);
-      hi = hi.cwiseMax(v);
-    }
-    if (!keys.empty() && BoxBitSet::fits(lo, hi)) {
-      BoxBitSet distinct(lo, hi);
-      for (std::uint64_t k : keys) distinct.insert(OctoMapScanUpdate::toIndex(unpackKey(k)));
-      distinct.forEach([&](const Eigen::Vector3i& v) { out.push_back(keying.keyToCoord(OctoMapScanUpdate::toKey(v))); });
-    } else {
-      std::sort(keys.begin(), keys.end());
-      keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
-      for (std::uint64_t k : keys) out.push_back(keying.keyToCoord(unpackKey(k)));
-    }
+  std::vector<octomap::point3d> out;
+  auto add = [&](const Eigen::Vector3i& v) { out.push_back(keying.keyToCoord(OctoMapScanUpdate::toKey(v))); };
+  // Distinct end voxels: in bits when the box allows, else by sorting.
+  if (!keys.empty() && BlockBitSet::fits(lo, hi)) {
+    BlockBitSet distinct(lo, hi);
+    for (const Eigen::Vector3i& v : keys) distinct.insert(v);
+    distinct.forEach(add);
+  } else {
+    std::vector<std::uint64_t> packed(keys.size());
+    for (std::size_t i = 0; i < keys.size(); ++i) packed[i] = packVoxelIndex(keys[i]);
+    std::sort(packed.begin(), packed.end());
+    packed.erase(std::unique(packed.begin(), packed.end()), packed.end());
+    for (std::uint64_t k : packed) add(unpackVoxelIndex(k));
   }
   return out;
 }
@@ -172,9 +155,10 @@ OctoMapScanUpdate::OctoMapScanUpdate(const OctoMapKeying& keying, const Scan& sc
   }
   voxels_.emplace(toIndex(lo), toIndex(hi));
   std::atomic<std::size_t> out_of_bounds{0};
-  const std::function<void(const octomap::OcTreeKey&)> mark_outside = [&](const octomap::OcTreeKey& k) {
+  const std::function<void(const octomap::OcTreeKey&)> mark_listed = [&](const octomap::OcTreeKey& k) {
     voxels_->markFree(toIndex(k));
   };
+  BlockBitSet* free = voxels_->freeBitsCoveringTheBox();
   auto trace = [&](const tbb::blocked_range<std::size_t>& range) {
     // The origin's key is valid, so a ray is traced exactly when its end's key is: then a hit
     // marks that key occupied; an untraced ray is counted out of bounds.
@@ -200,16 +184,7 @@ OctoMapScanUpdate::OctoMapScanUpdate(const OctoMapKeying& keying, const Scan& sc
       walks[kept++] = walks[i];
     }
     walks.resize(kept);
-    if (BlockBitSet* free = voxels_->freeBitsCoveringTheBox()) {
-      markRayKeys(walks.data(), walks.size(), *free, mark_outside);
-    } else {
-      for (OctoMapKeying::RayWalk& walk : walks) {
-        if (walk.current == walk.end) continue;
-        do {
-          mark_outside(walk.current);
-        } while (OctoMapKeying::nextRayKey(walk));
-      }
-    }
+    markRayKeys(walks.data(), walks.size(), free, mark_listed);
     if (missed) out_of_bounds.fetch_add(missed, std::memory_order_relaxed);
   };
   arena.execute([&] { tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rays.size(), kGrain), trace); });
@@ -218,10 +193,6 @@ OctoMapScanUpdate::OctoMapScanUpdate(const OctoMapKeying& keying, const Scan& sc
   stats_.free_updates = voxels_->freeCount();
   stats_.occupied_updates = voxels_->occupiedCount();
 }
-
-}  // namespace rangemap::detail
-
-namespace rangemap::detail {
 
 std::vector<std::uint64_t> OctoMapScanUpdate::sortedCodes(int threads) const {
   std::vector<std::uint64_t> codes;

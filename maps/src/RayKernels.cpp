@@ -27,28 +27,41 @@ bool cpuRunsAvx512() {
 #endif
 }
 
-/// Sets key (x, y, z) in the box's bits, or hands it to `outside`.
-struct KeyMarker {
-  BlockBitSet& free;
-  const std::function<void(const octomap::OcTreeKey&)>& outside;
+/// Sets a voxel in the bits when they hold it; hands it to `outside` otherwise (also when there
+/// are no bits at all).
+struct BoxMarker {
+  BlockBitSet* free;
+  const std::function<void(const VoxelIndex&)>& outside;
 
-  void operator()(int x, int y, int z) const {
-    const Eigen::Vector3i v(x, y, z);
-    if (free.contains(v)) {
-      free.insert(v);
+  void operator()(const VoxelIndex& v) const {
+    if (free && free->contains(v)) {
+      free->insert(v);
     } else {
-      outside(octomap::OcTreeKey(octomap::key_type(x), octomap::key_type(y), octomap::key_type(z)));
+      outside(v);
     }
   }
 };
 
-void markRayKeysScalar(const OctoMapKeying::RayWalk* walks, std::size_t n, const KeyMarker& mark) {
+VoxelIndex indexOfKey(const octomap::OcTreeKey& k) { return {k[0], k[1], k[2]}; }
+
+void markRayKeysScalar(const OctoMapKeying::RayWalk* walks, std::size_t n, const BoxMarker& mark) {
   for (std::size_t i = 0; i < n; ++i) {
     OctoMapKeying::RayWalk w = walks[i];
     if (w.current == w.end) continue;
     do {
-      mark(w.current[0], w.current[1], w.current[2]);
+      mark(indexOfKey(w.current));
     } while (OctoMapKeying::nextRayKey(w));
+  }
+}
+
+void markVoxelWalksScalar(const VoxelWalk* walks, std::size_t n, const BoxMarker& mark) {
+  for (std::size_t i = 0; i < n; ++i) {
+    VoxelWalk w = walks[i];
+    mark(w.current);
+    while (w.steps > 0) {
+      stepVoxelWalk(w);
+      mark(w.current);
+    }
   }
 }
 
@@ -111,6 +124,30 @@ void refillLanes(unsigned done, __mmask8& active, Fill&& fill, const LaneArrays&
     }
   }
   if (refilled) loadLanes(refilled, lanes, r);
+}
+
+/// Copies a walk's border distances, voxels and steps into lane l (OctoMap and VoxelMap walks
+/// name them alike).
+template <class Walk>
+void putLane(LaneArrays& lanes, int l, const Walk& w) {
+  for (int a = 0; a < 3; ++a) {
+    lanes.tm[a][l] = w.t_max[a];
+    lanes.td[a][l] = w.t_delta[a];
+    lanes.cur[a][l] = w.current[a];
+    lanes.end[a][l] = w.end[a];
+    lanes.step[a][l] = w.step[a];
+  }
+}
+
+/// Per active lane, the axis whose border is nearest, as both walkers choose it: x when
+/// t_x < t_y and t_x < t_z, else z when t_x < t_y, else y when t_y < t_z, else z.
+[[gnu::target("avx512f,avx512vl"), gnu::always_inline]] inline void nearestAxes(const __m512d (&T)[3], unsigned active, unsigned (&along)[3]) {
+  const unsigned lt01 = _mm512_cmp_pd_mask(T[0], T[1], _CMP_LT_OQ);
+  const unsigned lt02 = _mm512_cmp_pd_mask(T[0], T[2], _CMP_LT_OQ);
+  const unsigned lt12 = _mm512_cmp_pd_mask(T[1], T[2], _CMP_LT_OQ);
+  along[0] = active & lt01 & lt02;
+  along[1] = active & ~lt01 & lt12;
+  along[2] = active & ~(along[0] | along[1]);
 }
 
 /// Sets the voxels of the lanes in `go` (coordinates C, in grid or key units) in a dense
@@ -186,7 +223,7 @@ template <class Visit>
 /// additions and minimum as nextRayKey, so every lane visits exactly the scalar walk's keys. A
 /// lane whose ray ends takes the next ray at once.
 [[gnu::target("avx512f,avx512vl")]] void markRayKeysAvx512(const OctoMapKeying::RayWalk* walks, std::size_t n,
-                                                           const KeyMarker& mark) {
+                                                           const BoxMarker& mark) {
   LaneArrays lanes;
   std::size_t next = 0;
   // Puts the next walk with at least one key into lane l and marks that first key.
@@ -194,14 +231,8 @@ template <class Visit>
     while (next < n) {
       const OctoMapKeying::RayWalk& w = walks[next++];
       if (w.current == w.end) continue;
-      mark(w.current[0], w.current[1], w.current[2]);
-      for (int a = 0; a < 3; ++a) {
-        lanes.tm[a][l] = w.t_max[a];
-        lanes.td[a][l] = w.t_delta[a];
-        lanes.cur[a][l] = w.current[a];
-        lanes.end[a][l] = w.end[a];
-        lanes.step[a][l] = w.step[a];
-      }
+      mark(indexOfKey(w.current));
+      putLane(lanes, l, w);
       lanes.len[l] = double(w.length);
       return true;
     }
@@ -210,32 +241,22 @@ template <class Visit>
   __mmask8 active = fillLanes(fill);
   LaneRegisters r;
   loadLanes(0xFF, lanes, r);
-  __m512d (&T)[3] = r.T;
-  __m512d (&D)[3] = r.D;
-  __m256i (&C)[3] = r.C;
-  __m256i (&E)[3] = r.E;
-  __m256i (&S)[3] = r.S;
-  DenseLaneMarker marker(mark.free);
+  DenseLaneMarker marker(*mark.free);
   const __m256i key_mask = _mm256_set1_epi32(0xFFFF);  // keys are 16-bit and wrap as OctoMap's do
   while (active) {
-    const __mmask8 lt01 = _mm512_cmp_pd_mask(T[0], T[1], _CMP_LT_OQ);
-    const __mmask8 lt02 = _mm512_cmp_pd_mask(T[0], T[2], _CMP_LT_OQ);
-    const __mmask8 lt12 = _mm512_cmp_pd_mask(T[1], T[2], _CMP_LT_OQ);
-    const __mmask8 along[3] = {__mmask8(active & lt01 & lt02), __mmask8(active & ~lt01 & lt12),
-                               __mmask8(active & ~((lt01 & lt02) | (~lt01 & lt12)))};
+    unsigned along[3];
+    nearestAxes(r.T, active, along);
     for (int a = 0; a < 3; ++a) {
-      C[a] = _mm256_and_si256(_mm256_mask_add_epi32(C[a], along[a], C[a], S[a]), key_mask);
-      T[a] = _mm512_mask_add_pd(T[a], along[a], T[a], D[a]);
+      r.C[a] = _mm256_and_si256(_mm256_mask_add_epi32(r.C[a], __mmask8(along[a]), r.C[a], r.S[a]), key_mask);
+      r.T[a] = _mm512_mask_add_pd(r.T[a], __mmask8(along[a]), r.T[a], r.D[a]);
     }
-    const __mmask8 at_end = __mmask8(_mm256_cmpeq_epi32_mask(C[0], E[0]) & _mm256_cmpeq_epi32_mask(C[1], E[1]) &
-                                     _mm256_cmpeq_epi32_mask(C[2], E[2]));
-    const __m512d t_min = _mm512_min_pd(_mm512_min_pd(T[0], T[1]), T[2]);
+    const __mmask8 at_end = __mmask8(_mm256_cmpeq_epi32_mask(r.C[0], r.E[0]) & _mm256_cmpeq_epi32_mask(r.C[1], r.E[1]) &
+                                     _mm256_cmpeq_epi32_mask(r.C[2], r.E[2]));
+    const __m512d t_min = _mm512_min_pd(_mm512_min_pd(r.T[0], r.T[1]), r.T[2]);
     const __mmask8 go = __mmask8(active & ~at_end & _mm512_cmp_pd_mask(t_min, r.L, _CMP_LE_OQ));
     if (go) {
-      if (const unsigned out = marker.mark(C, go)) {
-        forEachLane(C, out, [&](int x, int y, int z) {
-          mark.outside(octomap::OcTreeKey(octomap::key_type(x), octomap::key_type(y), octomap::key_type(z)));
-        });
+      if (const unsigned out = marker.mark(r.C, go)) {
+        forEachLane(r.C, out, [&](int x, int y, int z) { mark.outside(VoxelIndex(x, y, z)); });
       }
     }
     if (const unsigned done = unsigned(active & ~go)) refillLanes(done, active, fill, lanes, r);
@@ -321,30 +342,16 @@ template <class Visit>
 
 /// Eight VoxelMap walks stepped together: the same comparisons, fix-up and additions as
 /// stepVoxelWalk, so every lane visits exactly the scalar walk's voxels.
-[[gnu::target("avx512f,avx512vl")]] void markVoxelWalksAvx512(const VoxelWalk* walks, std::size_t n, BlockBitSet& free,
-                                                              const std::function<void(const VoxelIndex&)>& outside) {
+[[gnu::target("avx512f,avx512vl")]] void markVoxelWalksAvx512(const VoxelWalk* walks, std::size_t n, const BoxMarker& mark) {
   LaneArrays lanes;
-  auto mark_one = [&](const VoxelIndex& v) {
-    if (free.contains(v)) {
-      free.insert(v);
-    } else {
-      outside(v);
-    }
-  };
   std::size_t next = 0;
   // Puts the next walk with a step left into lane l; marks each walk's first voxel.
   auto fill = [&](int l) {
     while (next < n) {
       const VoxelWalk& w = walks[next++];
-      mark_one(w.current);
+      mark(w.current);
       if (w.steps == 0) continue;
-      for (int a = 0; a < 3; ++a) {
-        lanes.tm[a][l] = w.t_max[a];
-        lanes.td[a][l] = w.t_delta[a];
-        lanes.cur[a][l] = w.current[a];
-        lanes.end[a][l] = w.end[a];
-        lanes.step[a][l] = w.step[a];
-      }
+      putLane(lanes, l, w);
       lanes.left[l] = w.steps;
       return true;
     }
@@ -353,23 +360,14 @@ template <class Visit>
   __mmask8 active = fillLanes(fill);
   LaneRegisters r;
   loadLanes(0xFF, lanes, r);
-  __m512d (&T)[3] = r.T;
-  __m512d (&D)[3] = r.D;
-  __m256i (&C)[3] = r.C;
-  __m256i (&E)[3] = r.E;
-  __m256i (&S)[3] = r.S;
-  __m256i& left = r.left;
-  DenseLaneMarker marker(free);
+  DenseLaneMarker marker(*mark.free);
   const __m256i one = _mm256_set1_epi32(1);
   while (active) {
-    const __mmask8 lt01 = _mm512_cmp_pd_mask(T[0], T[1], _CMP_LT_OQ);
-    const __mmask8 lt02 = _mm512_cmp_pd_mask(T[0], T[2], _CMP_LT_OQ);
-    const __mmask8 lt12 = _mm512_cmp_pd_mask(T[1], T[2], _CMP_LT_OQ);
-    unsigned along[3] = {unsigned(active & lt01 & lt02), unsigned(active & ~lt01 & lt12), 0};
-    along[2] = unsigned(active) & ~(along[0] | along[1]);
+    unsigned along[3];
+    nearestAxes(r.T, active, along);
     // An axis that has already reached the end's coordinate gives way to the first that has not.
-    const unsigned at[3] = {_mm256_cmpeq_epi32_mask(C[0], E[0]), _mm256_cmpeq_epi32_mask(C[1], E[1]),
-                            _mm256_cmpeq_epi32_mask(C[2], E[2])};
+    const unsigned at[3] = {_mm256_cmpeq_epi32_mask(r.C[0], r.E[0]), _mm256_cmpeq_epi32_mask(r.C[1], r.E[1]),
+                            _mm256_cmpeq_epi32_mask(r.C[2], r.E[2])};
     const unsigned stuck = (along[0] & at[0]) | (along[1] & at[1]) | (along[2] & at[2]);
     if (stuck) {
       for (unsigned& a : along) a &= ~stuck;
@@ -378,14 +376,14 @@ template <class Visit>
       along[2] |= stuck & at[0] & at[1];
     }
     for (int a = 0; a < 3; ++a) {
-      C[a] = _mm256_mask_add_epi32(C[a], __mmask8(along[a]), C[a], S[a]);
-      T[a] = _mm512_mask_add_pd(T[a], __mmask8(along[a]), T[a], D[a]);
+      r.C[a] = _mm256_mask_add_epi32(r.C[a], __mmask8(along[a]), r.C[a], r.S[a]);
+      r.T[a] = _mm512_mask_add_pd(r.T[a], __mmask8(along[a]), r.T[a], r.D[a]);
     }
-    left = _mm256_mask_sub_epi32(left, active, left, one);
-    if (const unsigned out = marker.mark(C, active)) {
-      forEachLane(C, out, [&](int x, int y, int z) { outside(VoxelIndex(x, y, z)); });
+    r.left = _mm256_mask_sub_epi32(r.left, active, r.left, one);
+    if (const unsigned out = marker.mark(r.C, active)) {
+      forEachLane(r.C, out, [&](int x, int y, int z) { mark.outside(VoxelIndex(x, y, z)); });
     }
-    if (const unsigned done = unsigned(active & _mm256_cmpeq_epi32_mask(left, _mm256_setzero_si256()))) {
+    if (const unsigned done = unsigned(active & _mm256_cmpeq_epi32_mask(r.left, _mm256_setzero_si256()))) {
       refillLanes(done, active, fill, lanes, r);
     }
   }
@@ -410,37 +408,26 @@ void startRays(const OctoMapKeying& keying, const octomap::point3d& origin, cons
   for (std::size_t i = 0; i < n; ++i) traced[i] = keying.startRay(origin, ends[i], walks[i]);
 }
 
-void markRayKeys(const OctoMapKeying::RayWalk* walks, std::size_t n, BlockBitSet& free,
+void markRayKeys(const OctoMapKeying::RayWalk* walks, std::size_t n, BlockBitSet* free,
                  const std::function<void(const octomap::OcTreeKey&)>& outside) {
-  const KeyMarker mark{free, outside};
+  const std::function<void(const VoxelIndex&)> to_key = [&](const VoxelIndex& v) {
+    outside(octomap::OcTreeKey(octomap::key_type(v.x()), octomap::key_type(v.y()), octomap::key_type(v.z())));
+  };
+  const BoxMarker mark{free, to_key};
 #ifdef RANGEMAP_HAVE_AVX512_RAYS
   // The gather needs every block's words in place (boxes up to 2^26 voxels).
-  if (free.dense() && activeRayKernel() == RayKernel::avx512) return markRayKeysAvx512(walks, n, mark);
+  if (free && free->dense() && activeRayKernel() == RayKernel::avx512) return markRayKeysAvx512(walks, n, mark);
 #endif
   markRayKeysScalar(walks, n, mark);
 }
 
-}  // namespace rangemap::detail
-
-namespace rangemap::detail {
-
-void markVoxelWalks(const VoxelWalk* walks, std::size_t n, BlockBitSet& free,
+void markVoxelWalks(const VoxelWalk* walks, std::size_t n, BlockBitSet* free,
                     const std::function<void(const VoxelIndex&)>& outside) {
+  const BoxMarker mark{free, outside};
 #ifdef RANGEMAP_HAVE_AVX512_RAYS
-  if (free.dense() && activeRayKernel() == RayKernel::avx512) return markVoxelWalksAvx512(walks, n, free, outside);
+  if (free && free->dense() && activeRayKernel() == RayKernel::avx512) return markVoxelWalksAvx512(walks, n, mark);
 #endif
-  for (std::size_t i = 0; i < n; ++i) {
-    VoxelWalk w = walks[i];
-    while (true) {
-      if (free.contains(w.current)) {
-        free.insert(w.current);
-      } else {
-        outside(w.current);
-      }
-      if (w.steps == 0) break;
-      stepVoxelWalk(w);
-    }
-  }
+  markVoxelWalksScalar(walks, n, mark);
 }
 
 }  // namespace rangemap::detail

@@ -25,13 +25,15 @@ void startRays(const OctoMapKeying& keying, const octomap::point3d& origin, cons
 
 /// Marks in `free` every key that OctoMapKeying::forEachRayKey visits for each started walk
 /// (startRay's result; walks of one voxel mark nothing), and hands keys outside free's box to
-/// `outside`. Thread-safe on `free` (many threads may walk into it at once).
-void markRayKeys(const OctoMapKeying::RayWalk* walks, std::size_t n, BlockBitSet& free,
+/// `outside` (all of them when `free` is null). Thread-safe on `free` (many threads may walk
+/// into it at once).
+void markRayKeys(const OctoMapKeying::RayWalk* walks, std::size_t n, BlockBitSet* free,
                  const std::function<void(const octomap::OcTreeKey&)>& outside);
 
 /// Marks in `free` every voxel of each walk (startVoxelWalk's result), first and last voxel
-/// included, and hands voxels outside free's box to `outside`. Thread-safe on `free`.
-void markVoxelWalks(const VoxelWalk* walks, std::size_t n, BlockBitSet& free,
+/// included, and hands voxels outside free's box to `outside` (all of them when `free` is
+/// null). Thread-safe on `free`.
+void markVoxelWalks(const VoxelWalk* walks, std::size_t n, BlockBitSet* free,
                     const std::function<void(const VoxelIndex&)>& outside);
 
 }  // namespace rangemap::detail

@@ -36,34 +36,14 @@ struct RayEnd {
 };
 
 // Voxel indices are within ±2^20 (voxelIndexOf), block indices within ±2^17: both pack.
-std::uint64_t packIndex(const VoxelIndex& v) { return detail::packVoxelIndex(v); }
-VoxelIndex unpackIndex(std::uint64_t key) { return detail::unpackVoxelIndex(key); }
+using detail::packVoxelIndex;
+using detail::unpackVoxelIndex;
 
-/// One ray per distinct (end voxel, hit) pair, to the voxel centre, keeping the largest σ.
-/// De-duplicated in a bit box when the ends span a small enough box (the usual case: a sort of
-/// every point costs more than the rays), by sorting otherwise.
+/// One ray per distinct (end voxel, hit) pair, to the voxel centre, keeping the largest σ (the
+/// uncertainty model's rays, and scans whose box is too large for bits).
 void discretizeRays(std::vector<RayEnd>& rays, double resolution) {
-  if (rays.empty()) return;
-  auto centre = [&](const VoxelIndex& i) { return ((i.cast<double>().array() + 0.5) * resolution).matrix().eval(); };
-  VoxelIndex lo = rays.front().index, hi = lo;
-  bool any_sigma = false;
-  for (const RayEnd& r : rays) {
-    lo = lo.cwiseMin(r.index);
-    hi = hi.cwiseMax(r.index);
-    any_sigma |= r.sigma > 0;
-  }
-  if (!any_sigma && detail::BlockBitSet::fits(lo, hi)) {
-    detail::BlockBitSet hits(lo, hi), cuts(lo, hi);
-    for (const RayEnd& r : rays) (r.hit ? hits : cuts).insert(r.index);
-    std::vector<RayEnd> unique;
-    unique.reserve(hits.count() + cuts.count());
-    hits.forEach([&](const VoxelIndex& v) { unique.push_back({centre(v), v, true, 0.0f}); });
-    cuts.forEach([&](const VoxelIndex& v) { unique.push_back({centre(v), v, false, 0.0f}); });
-    rays.swap(unique);
-    return;
-  }
   std::sort(rays.begin(), rays.end(), [](const RayEnd& a, const RayEnd& b) {
-    return std::make_pair(packIndex(a.index), a.hit) < std::make_pair(packIndex(b.index), b.hit);
+    return std::make_pair(packVoxelIndex(a.index), a.hit) < std::make_pair(packVoxelIndex(b.index), b.hit);
   });
   std::vector<RayEnd> unique;
   for (const RayEnd& r : rays) {
@@ -71,7 +51,7 @@ void discretizeRays(std::vector<RayEnd>& rays, double resolution) {
       unique.back().sigma = std::max(unique.back().sigma, r.sigma);
       continue;
     }
-    unique.push_back({centre(r.index), r.index, r.hit, r.sigma});
+    unique.push_back({voxelCentre(r.index, resolution), r.index, r.hit, r.sigma});
   }
   rays.swap(unique);
 }
@@ -95,14 +75,13 @@ VoxelMap::VoxelMap(const OccupancyOptions& options, const Eigen::Vector3d& map_o
 }
 
 std::uint64_t VoxelMap::blockKey(const VoxelIndex& index) {
-  return packIndex(VoxelIndex(index.x() >> kBlockBits, index.y() >> kBlockBits, index.z() >> kBlockBits));
+  return packVoxelIndex(VoxelIndex(index.x() >> kBlockBits, index.y() >> kBlockBits, index.z() >> kBlockBits));
 }
 
 namespace {
-int localOffset(const VoxelIndex& v) {
-  constexpr int m = VoxelMap::kBlockSize - 1;
-  return (v.x() & m) + VoxelMap::kBlockSize * ((v.y() & m) + VoxelMap::kBlockSize * (v.z() & m));
-}
+// A map block and a bit-set block share one layout, so that updates go block to block.
+static_assert(detail::BlockBitSet::kBits == VoxelMap::kBlockBits);
+int localOffset(const VoxelIndex& v) { return detail::BlockBitSet::localIndex(v); }
 }  // namespace
 
 VoxelMap::Block& VoxelMap::blockAt(std::uint64_t key) {
@@ -148,7 +127,7 @@ void VoxelMap::applyUpdates(const detail::VoxelUpdateSet& updates, const std::fu
     std::vector<std::pair<std::size_t, Block*>> work;
     for (std::size_t b = 0; b < free->blockCount(); ++b) {
       if (free->blockEmpty(b) && occupied.blockEmpty(b)) continue;
-      work.emplace_back(b, &blockAt(packIndex(free->blockCoordinates(b))));
+      work.emplace_back(b, &blockAt(packVoxelIndex(free->blockCoordinates(b))));
     }
     parallelFor(threads_, work.size(), 8, [&](const tbb::blocked_range<std::size_t>& range) {
       for (std::size_t k = range.begin(); k != range.end(); ++k) {
@@ -240,7 +219,7 @@ std::optional<std::vector<RayEnd>> distinctRaysOf(const Scan& scan, const Eigen:
       for (std::size_t i = begin; i != begin + count; ++i) {
         if (ends[i] == detail::kNoEnd || (scan.points[i].cast<double>() - origin).squaredNorm() <= limit) continue;
         rayEndOf(scan.points[i], origin, options, inv_resolution, ray);
-        ends[i] = packIndex(ray.index) | kCutBit;
+        ends[i] = packVoxelIndex(ray.index) | kCutBit;
         local.lo = local.lo.cwiseMin(ray.index);
         local.hi = local.hi.cwiseMax(ray.index);
         ++local.clipped;
@@ -272,15 +251,14 @@ std::optional<std::vector<RayEnd>> distinctRaysOf(const Scan& scan, const Eigen:
       const std::uint64_t end = ends[i];
       if (end == detail::kNoEnd || end == previous) continue;
       previous = end;
-      (end & kCutBit ? cuts : hits).insert(unpackIndex(end & ~kCutBit));
+      (end & kCutBit ? cuts : hits).insert(unpackVoxelIndex(end & ~kCutBit));
     }
   });
   const double res = 1.0 / inv_resolution;
-  auto centre = [&](const VoxelIndex& i) { return ((i.cast<double>().array() + 0.5) * res).matrix().eval(); };
   std::vector<RayEnd> rays;
   rays.reserve(hits.count() + cuts.count());
-  hits.forEach([&](const VoxelIndex& v) { rays.push_back({centre(v), v, true, 0.0f}); });
-  cuts.forEach([&](const VoxelIndex& v) { rays.push_back({centre(v), v, false, 0.0f}); });
+  hits.forEach([&](const VoxelIndex& v) { rays.push_back({voxelCentre(v, res), v, true, 0.0f}); });
+  cuts.forEach([&](const VoxelIndex& v) { rays.push_back({voxelCentre(v, res), v, false, 0.0f}); });
   return rays;
 }
 
@@ -312,16 +290,6 @@ struct TraceContext {
   float hit, miss;
 };
 
-/// A point-hit ray, when the update set has no bits (a box too large even for blocks): free up
-/// to its end voxel, which is occupied (a cut ray clears it instead).
-void tracePointRay(const TraceContext& ctx, const RayEnd& ray, detail::VoxelUpdateSet& updates) {
-  walkVoxels(ctx.origin, ray.end, ctx.resolution, ctx.origin_index, ray.index, [&](const VoxelIndex& v) {
-    if (v != ray.index || !ray.hit) updates.markFree(v);
-    return true;
-  });
-  if (ray.hit) updates.markOccupied(ray.index);
-}
-
 /// An uncertain range r ± σ: free up to r − band; within ±band the update blends from a miss to
 /// a hit with the Gaussian weight of the voxel's distance to r.
 void traceUncertainRay(const TraceContext& ctx, const RayEnd& ray, detail::VoxelUpdateSet& updates, BandSums& bands) {
@@ -332,8 +300,7 @@ void traceUncertainRay(const TraceContext& ctx, const RayEnd& ray, detail::Voxel
   VoxelIndex far_index;
   if (!voxelIndexOf(far_end, ctx.inv_resolution, far_index)) far_index = ray.index;
   walkVoxels(ctx.origin, far_end, ctx.resolution, ctx.origin_index, far_index, [&](const VoxelIndex& v) {
-    const Eigen::Vector3d centre = (v.cast<double>().array() + 0.5) * ctx.resolution;
-    const double t = (centre - ctx.origin).dot(dir);
+    const double t = (voxelCentre(v, ctx.resolution) - ctx.origin).dot(dir);
     if (t < range - band) {
       updates.markFree(v);
       return true;
@@ -341,7 +308,7 @@ void traceUncertainRay(const TraceContext& ctx, const RayEnd& ray, detail::Voxel
     if (t > range + band) return false;
     const double delta = (t - range) / ray.sigma;
     updates.markOccupied(v);  // band voxels take no plain free update
-    BandSum& b = bands[packIndex(v)];
+    BandSum& b = bands[packVoxelIndex(v)];
     b.sum += ctx.miss + (ctx.hit - ctx.miss) * std::exp(-0.5 * delta * delta);
     ++b.count;
     return true;
@@ -352,24 +319,23 @@ void traceUncertainRay(const TraceContext& ctx, const RayEnd& ray, detail::Voxel
 BandSums traceRays(const TraceContext& ctx, const std::vector<RayEnd>& rays, int threads, detail::VoxelUpdateSet& updates) {
   tbb::enumerable_thread_specific<BandSums> bands;
   detail::BlockBitSet* free = updates.freeBitsCoveringTheBox();
-  const std::function<void(const VoxelIndex&)> mark_free = [&](const VoxelIndex& v) { updates.markFree(v); };
+  const std::function<void(const VoxelIndex&)> mark_listed = [&](const VoxelIndex& v) { updates.markFree(v); };
   parallelFor(threads, rays.size(), kGrain, [&](const tbb::blocked_range<std::size_t>& range) {
-    // Point rays go to the batch walker (eight at a time where the CPU has AVX-512); the end
-    // voxel it marks free loses to occupied in finish().
+    // Point rays go to the batch walker (eight at a time where the CPU has AVX-512): free up to
+    // the end voxel, which is occupied for a hit (occupied wins over free in finish()) and free
+    // for a ray cut at max range.
     std::vector<VoxelWalk> walks;
-    walks.reserve(free ? range.size() : 0);
+    walks.reserve(range.size());
     for (std::size_t i = range.begin(); i != range.end(); ++i) {
       const RayEnd& ray = rays[i];
       if (ray.sigma > 0.0f) {
         traceUncertainRay(ctx, ray, updates, bands.local());
-      } else if (free) {
-        walks.push_back(startVoxelWalk(ctx.origin, ray.end, ctx.resolution, ctx.origin_index, ray.index));
-        if (ray.hit) updates.markOccupied(ray.index);
-      } else {
-        tracePointRay(ctx, ray, updates);
+        continue;
       }
+      walks.push_back(startVoxelWalk(ctx.origin, ray.end, ctx.resolution, ctx.origin_index, ray.index));
+      if (ray.hit) updates.markOccupied(ray.index);
     }
-    if (!walks.empty()) detail::markVoxelWalks(walks.data(), walks.size(), *free, mark_free);
+    detail::markVoxelWalks(walks.data(), walks.size(), free, mark_listed);
   });
   updates.finish();
   BandSums merged;
@@ -412,7 +378,7 @@ bool VoxelMap::insertScan(const Scan& scan, InsertStats* stats_out) {
   // Band voxels take their mean update, other occupied ones a plain hit.
   applyUpdates(updates, [&](const VoxelIndex& v) {
     if (bands.empty()) return hit_;
-    const auto it = bands.find(packIndex(v));
+    const auto it = bands.find(packVoxelIndex(v));
     return it == bands.end() ? hit_ : static_cast<float>(it->second.sum / it->second.count);
   });
   if (colour_ && scan.hasColours()) fuseColours(scan);
@@ -429,7 +395,7 @@ void VoxelMap::fuseColours(const Scan& scan) {
     VoxelIndex idx;
     if (!voxelIndexOf(scan.points[i], inv_resolution_, idx)) continue;
     const RGB8 c = scan.colours[i];
-    auto& [index, sum] = sums.try_emplace(packIndex(idx), idx, Eigen::Vector4d::Zero()).first->second;
+    auto& [index, sum] = sums.try_emplace(packVoxelIndex(idx), idx, Eigen::Vector4d::Zero()).first->second;
     sum += Eigen::Vector4d(c.r, c.g, c.b, 1.0);
   }
   for (const auto& [key, entry] : sums) {
@@ -449,12 +415,11 @@ void VoxelMap::fuseColours(const Scan& scan) {
 
 namespace {
 
-/// The pixel whose square [i − ½, i + ½) holds image coordinate u (truncation: no libm call).
+/// The pixel whose square [i − ½, i + ½) holds image coordinate u; −1 off to the left or far out.
 inline int nearestPixel(double u) {
   const double v = u + 0.5;
   if (!(v > -1.0 && v < 1e9)) return -1;
-  const int t = static_cast<int>(v);
-  return t - (v < double(t));
+  return floorToInt(v);
 }
 
 /// The camera's view frustum in the sensor frame (+X forward, image left = +Y, up = +Z) as
@@ -607,7 +572,7 @@ std::optional<VoxelIndex> VoxelMap::indexOf(const Eigen::Vector3d& p) const {
 }
 
 Eigen::Vector3d VoxelMap::centreOf(const VoxelIndex& index) const {
-  return (index.cast<double>().array() + 0.5) * options_.resolution;
+  return voxelCentre(index, options_.resolution);
 }
 
 std::optional<double> VoxelMap::occupancyAt(const Eigen::Vector3d& p) const {
@@ -655,11 +620,11 @@ void VoxelMap::forEachOccupiedInBox(const Eigen::Vector3d& min, const Eigen::Vec
 
 void VoxelMap::forEachKnownVoxel(const std::function<void(const VoxelIndex&, const Voxel&)>& visit) const {
   for (const auto& [key, block] : blocks_) {
-    const VoxelIndex base = unpackIndex(key) * kBlockSize;
+    const VoxelIndex base = unpackVoxelIndex(key) * kBlockSize;
     for (int i = 0; i < kBlockVoxels; ++i) {
       const Voxel& v = block->voxels[static_cast<std::size_t>(i)];
       if (!v.known) continue;
-      visit(base + VoxelIndex(i % kBlockSize, (i / kBlockSize) % kBlockSize, i / (kBlockSize * kBlockSize)), v);
+      visit(base + detail::BlockBitSet::localVoxel(i), v);
     }
   }
 }

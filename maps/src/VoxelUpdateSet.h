@@ -1,7 +1,6 @@
 #pragma once
 
 #include "BlockBitSet.h"
-#include "BoxBitSet.h"
 #include "PackedVoxelIndex.h"
 
 #include <tbb/enumerable_thread_specific.h>
@@ -15,25 +14,21 @@
 namespace rangemap::detail {
 
 /// The free and occupied voxels of one scan, each once, filled by many threads at once and read
-/// in a fixed order afterwards. Voxels inside the scan's box go into block-major bit sets; the rest (or all,
-/// when the box is too large for bits) into per-thread lists that are sorted and de-duplicated.
-/// finish() makes occupied win over free. `Bits` is the bit-set layout: block-major
-/// (BlockBitSet) where updates are applied block by block, raster (BoxBitSet) where keys are
-/// walked in order afterwards.
-template <class Bits>
-class BasicVoxelUpdateSet {
+/// in a fixed order afterwards. Voxels inside the scan's box go into block-major bit sets; the
+/// rest (or all, when the box is too large for bits) into per-thread lists that are sorted and
+/// de-duplicated. finish() makes occupied win over free.
+class VoxelUpdateSet {
  public:
-
-  BasicVoxelUpdateSet(const Eigen::Vector3i& min, const Eigen::Vector3i& max) {
-    if (Bits::fits(min, max)) {
+  VoxelUpdateSet(const Eigen::Vector3i& min, const Eigen::Vector3i& max) {
+    if (BlockBitSet::fits(min, max)) {
       free_bits_.emplace(min, max);
       occupied_bits_.emplace(min, max);
     }
   }
 
-  /// Whether every voxel of the box given at construction goes into bits: then callers that
-  /// stay inside that box may mark through the bit sets directly (no containment test).
-  Bits* freeBitsCoveringTheBox() { return free_bits_ ? &*free_bits_ : nullptr; }
+  /// The free bits, for walkers that mark into them directly (nothing when the box was too
+  /// large for bits; then every voxel goes through markFree).
+  BlockBitSet* freeBitsCoveringTheBox() { return free_bits_ ? &*free_bits_ : nullptr; }
 
   /// Thread-safe.
   void markFree(const Eigen::Vector3i& v) { mark(free_bits_, free_lists_, v); }
@@ -53,21 +48,9 @@ class BasicVoxelUpdateSet {
     // never hold one: subtracting the occupied bits is enough.
   }
 
-  template <class Visit>
-  void forEachFree(Visit&& visit) const {
-    if (free_bits_) free_bits_->forEach(visit);
-    for (std::uint64_t p : free_list_) visit(unpack(p));
-  }
-
-  template <class Visit>
-  void forEachOccupied(Visit&& visit) const {
-    if (occupied_bits_) occupied_bits_->forEach(visit);
-    for (std::uint64_t p : occupied_list_) visit(unpack(p));
-  }
-
   /// The bit sets (nothing when the box was too large for bits) and the voxels listed outside them.
-  const Bits* freeBits() const { return free_bits_ ? &*free_bits_ : nullptr; }
-  const Bits* occupiedBits() const { return occupied_bits_ ? &*occupied_bits_ : nullptr; }
+  const BlockBitSet* freeBits() const { return free_bits_ ? &*free_bits_ : nullptr; }
+  const BlockBitSet* occupiedBits() const { return occupied_bits_ ? &*occupied_bits_ : nullptr; }
   template <class Visit>
   void forEachListedFree(Visit&& visit) const {
     for (std::uint64_t p : free_list_) visit(unpack(p));
@@ -90,7 +73,7 @@ class BasicVoxelUpdateSet {
   static std::uint64_t pack(const Eigen::Vector3i& v) { return packVoxelIndex(v); }
   static Eigen::Vector3i unpack(std::uint64_t p) { return unpackVoxelIndex(p); }
 
-  static void mark(std::optional<Bits>& bits, Lists& lists, const Eigen::Vector3i& v) {
+  static void mark(std::optional<BlockBitSet>& bits, Lists& lists, const Eigen::Vector3i& v) {
     if (bits && bits->contains(v)) {
       bits->insert(v);
     } else {
@@ -106,12 +89,9 @@ class BasicVoxelUpdateSet {
     return all;
   }
 
-  std::optional<Bits> free_bits_, occupied_bits_;
+  std::optional<BlockBitSet> free_bits_, occupied_bits_;
   Lists free_lists_, occupied_lists_;
   std::vector<std::uint64_t> free_list_, occupied_list_;
 };
-
-using VoxelUpdateSet = BasicVoxelUpdateSet<BlockBitSet>;
-using RasterVoxelUpdateSet = BasicVoxelUpdateSet<BoxBitSet>;
 
 }  // namespace rangemap::detail

@@ -62,7 +62,7 @@ TEST(RayKernel, VectorWalkerVisitsExactlyTheScalarKeys) {
       }
       detail::BlockBitSet bits(lo, hi);
       std::set<Key> got, outside;
-      detail::markRayKeys(walks.data(), walks.size(), bits,
+      detail::markRayKeys(walks.data(), walks.size(), &bits,
                           [&](const octomap::OcTreeKey& k) { outside.emplace(k[0], k[1], k[2]); });
       bits.forEach([&](const Eigen::Vector3i& v) { got.emplace(v.x(), v.y(), v.z()); });
       EXPECT_FALSE(outside.empty());
@@ -111,7 +111,7 @@ TEST(RayKernel, VectorVoxelWalkerVisitsExactlyTheScalarVoxels) {
       detail::BlockBitSet bits(lo, hi);
       std::set<Key> got;
       std::size_t outside = 0;
-      detail::markVoxelWalks(walks.data(), walks.size(), bits, [&](const VoxelIndex& v) {
+      detail::markVoxelWalks(walks.data(), walks.size(), &bits, [&](const VoxelIndex& v) {
         EXPECT_FALSE(bits.contains(v));
         got.emplace(v.x(), v.y(), v.z());
         ++outside;

@@ -22,11 +22,6 @@ using ::testing::HasSubstr;
 namespace {
 
 
-void writeBytes(const std::string& path, const std::vector<std::uint8_t>& bytes) {
-  std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()),
-                                               static_cast<std::streamsize>(bytes.size()));
-}
-
 template <class T>
 void put(std::vector<std::uint8_t>& out, T v) {
   const auto* p = reinterpret_cast<const std::uint8_t*>(&v);
@@ -152,13 +147,13 @@ TEST(ExternalStorage, ReadsMrpt1FramedFloatMatrix) {
   put<std::uint32_t>(b, 2);
   for (float f : {1.25f, 0.0f, 3.5f, 4.125f}) put(b, f);
   b.push_back(0x88);
-  writeBytes(dir.str("legacy.bin"), b);
+  rangemap::test::writeFileBytes(dir.str("legacy.bin"), b);
   const RangeImage img = readExternalRangeFile(dir.str("legacy.bin"), RangeFileEncoding::legacy_float_matrix, 0.001f);
   ASSERT_EQ(img.rows(), 2);
   EXPECT_EQ(img(0, 0), 1.25f);
   EXPECT_EQ(img(1, 1), 4.125f);
   b.back() = 0x00;  // corrupt end marker
-  writeBytes(dir.str("legacy_bad.bin"), b);
+  rangemap::test::writeFileBytes(dir.str("legacy_bad.bin"), b);
   EXPECT_THROW(readExternalRangeFile(dir.str("legacy_bad.bin"), RangeFileEncoding::legacy_float_matrix, 0.001f), FileError);
 }
 
@@ -172,7 +167,7 @@ TEST(ExternalStorage, ReadsZstdCompressedFiles) {
   }
   std::vector<std::uint8_t> z(ZSTD_compressBound(raw.size()));
   z.resize(ZSTD_compress(z.data(), z.size(), raw.data(), raw.size(), 1));
-  writeBytes(dir.str("p.bin"), z);
+  rangemap::test::writeFileBytes(dir.str("p.bin"), z);
   std::vector<float> x, y, zz;
   readExternalPointsFile(dir.str("p.bin"), x, y, zz);
   EXPECT_EQ(zz, (std::vector<float>{3.0f, 4.0f}));
@@ -195,7 +190,7 @@ TEST(ExternalStorage, MissingTruncatedAndOversizedFilesGiveClearErrors) {
   for (int i = 0; i < 3; ++i) put(b, 1.0f);
   put<std::uint32_t>(b, 3);
   put(b, 1.0f);
-  writeBytes(dir.str("trunc.bin"), gzipCompress(b));
+  rangemap::test::writeFileBytes(dir.str("trunc.bin"), gzipCompress(b));
   std::vector<float> x, y, z;
   try {
     readExternalPointsFile(dir.str("trunc.bin"), x, y, z);
@@ -209,18 +204,18 @@ TEST(ExternalStorage, MissingTruncatedAndOversizedFilesGiveClearErrors) {
   put<std::uint32_t>(huge, 0xFFFFFFF0u);
   put(huge, 1.0f);
   put(huge, 2.0f);
-  writeBytes(dir.str("huge.bin"), huge);
+  rangemap::test::writeFileBytes(dir.str("huge.bin"), huge);
   EXPECT_THROW(readExternalPointsFile(dir.str("huge.bin"), x, y, z), FileError);
   // An implausible range image size.
   std::vector<std::uint8_t> big;
   put<std::uint32_t>(big, 100000);
   put<std::uint32_t>(big, 100000);
-  writeBytes(dir.str("big.bin"), big);
+  rangemap::test::writeFileBytes(dir.str("big.bin"), big);
   EXPECT_THROW(readExternalRangeFile(dir.str("big.bin"), RangeFileEncoding::units_uint16, 0.001f), FileError);
   // A corrupt gzip stream.
   auto gz = gzipCompress(std::vector<std::uint8_t>(1000, 7));
   gz[gz.size() / 2] ^= 0xFF;
-  writeBytes(dir.str("corrupt.bin"), gz);
+  rangemap::test::writeFileBytes(dir.str("corrupt.bin"), gz);
   EXPECT_THROW(readExternalPointsFile(dir.str("corrupt.bin"), x, y, z), FileError);
 }
 
@@ -269,9 +264,9 @@ TEST(CompressedInput, UnreadBytesAreReadAgain) {
   for (std::size_t i = 0; i < raw.size(); ++i) raw[i] = std::uint8_t(i * 7);
   std::vector<std::uint8_t> z(ZSTD_compressBound(raw.size()));
   z.resize(ZSTD_compress(z.data(), z.size(), raw.data(), raw.size(), 1));
-  writeBytes(dir.str("plain"), raw);
-  writeBytes(dir.str("gz"), gzipCompress(raw));
-  writeBytes(dir.str("zst"), z);
+  rangemap::test::writeFileBytes(dir.str("plain"), raw);
+  rangemap::test::writeFileBytes(dir.str("gz"), gzipCompress(raw));
+  rangemap::test::writeFileBytes(dir.str("zst"), z);
   for (const char* name : {"plain", "gz", "zst"}) {
     CompressedInputFile in(dir.str(name));
     std::vector<std::uint8_t> got(600);

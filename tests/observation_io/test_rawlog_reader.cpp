@@ -25,10 +25,6 @@ std::vector<std::shared_ptr<Observation3DRangeScan>> readAll(RawlogReader& r) {
 }
 
 
-void writeBytes(const std::string& path, const std::uint8_t* data, std::size_t n) {
-  std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(n));
-}
-
 }  // namespace
 
 // MRPT 2.x, observation v9: the stored points are MRPT's own projection of the range image.
@@ -213,14 +209,14 @@ TEST(RawlogReader, ImuV4IsSkippedWhateverItsFieldCount) {
   for (const bool gz : {false, true}) {
     const std::string file = dir.str(gz ? "imu4.rawlog.gz" : "imu4.rawlog");
     const auto bytes = gz ? gzipCompress(log) : log;
-    writeBytes(file, bytes.data(), bytes.size());
+    rangemap::test::writeFileBytes(file, bytes.data(), bytes.size());
     RawlogReader reader(file);
     EXPECT_FALSE(reader.next());
     EXPECT_FALSE(reader.stopped().has_value()) << reader.stopped()->message;
     EXPECT_EQ(reader.skipped().at("CObservationIMU"), 4u);
   }
   const std::string cut = dir.str("cut.rawlog");
-  writeBytes(cut, log.data(), log.size() - 5);
+  rangemap::test::writeFileBytes(cut, log.data(), log.size() - 5);
   RawlogReader reader(cut);
   EXPECT_THROW(
       {
@@ -255,7 +251,7 @@ TEST(RawlogReader, BearingRangeWithCovariancesIsSkipped) {
   log.push_back('R');
   log.push_back(0x88);
   TempDir dir;
-  writeBytes(dir.str("br.rawlog"), log.data(), log.size());
+  rangemap::test::writeFileBytes(dir.str("br.rawlog"), log.data(), log.size());
   RawlogReader reader(dir.str("br.rawlog"));
   EXPECT_FALSE(reader.next());
   EXPECT_FALSE(reader.stopped().has_value()) << reader.stopped()->message;
@@ -282,7 +278,7 @@ TEST(RawlogReader, ImageObservationsAreSkipped) {
   log.push_back(0x88);
   log.insert(log.end(), imu_object.begin(), imu_object.end());
   TempDir dir;
-  writeBytes(dir.str("img.rawlog"), log.data(), log.size());
+  rangemap::test::writeFileBytes(dir.str("img.rawlog"), log.data(), log.size());
   RawlogReader reader(dir.str("img.rawlog"));
   EXPECT_FALSE(reader.next());
   EXPECT_FALSE(reader.stopped().has_value()) << reader.stopped()->message;
@@ -300,7 +296,7 @@ TEST(RawlogReader, AnUnknownClassStopsWithAClearMessage) {
   for (int i = 0; i < 64; ++i) log.push_back(std::uint8_t(i));
   TempDir dir;
   const std::string file = dir.str("new.rawlog");
-  writeBytes(file, log.data(), log.size());
+  rangemap::test::writeFileBytes(file, log.data(), log.size());
   RawlogReader reader(file);
   EXPECT_FALSE(reader.next());
   ASSERT_TRUE(reader.stopped().has_value());
@@ -338,7 +334,7 @@ TEST(RawlogReader, TruncationAndBitFlipsGiveErrorsNotCrashes) {
   for (std::size_t n = 1; n < 200; ++n) cuts.push_back(n);
   for (std::size_t n = 200; n < raw.size(); n += 997) cuts.push_back(n);
   for (std::size_t n : cuts) {
-    writeBytes(file, raw.data(), n);
+    rangemap::test::writeFileBytes(file, raw.data(), n);
     const int before = errors;
     attempt();
     EXPECT_EQ(errors, before + 1) << "truncated at " << n << " was read without an error";
@@ -348,12 +344,12 @@ TEST(RawlogReader, TruncationAndBitFlipsGiveErrorsNotCrashes) {
   for (int k = 0; k < 300; ++k) {
     auto copy = raw;
     copy[pos(rng)] ^= std::uint8_t(1u << (k % 8));
-    writeBytes(file, copy.data(), copy.size());
+    rangemap::test::writeFileBytes(file, copy.data(), copy.size());
     attempt();
   }
   // The same through gzip, truncated: zlib's error or ours, both named.
   const auto gz = gzipCompress(raw);
-  writeBytes(file, gz.data(), gz.size() / 2);
+  rangemap::test::writeFileBytes(file, gz.data(), gz.size() / 2);
   const int before = errors;
   attempt();
   EXPECT_EQ(errors, before + 1);

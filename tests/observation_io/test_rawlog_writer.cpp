@@ -87,6 +87,15 @@ TEST(RawlogWriter, RoundTripThroughTheReader) {
   EXPECT_FALSE(rb->hasIntensityImage);
 }
 
+namespace {
+/// A rawlog holding just this observation, as the writer writes it.
+void writeOne(const Observation3DRangeScan& obs, const std::string& path) {
+  RawlogWriter w(path);
+  w.write(obs);
+  w.close();
+}
+}  // namespace
+
 // A real MRPT 2.x file read, written and read again gives the same observation.
 TEST(RawlogWriter, RealMrptFileSurvivesARoundTrip) {
   RANGEMAP_REQUIRE_SHARED_DATA(path, "mrpt/tests_rgbd.rawlog");
@@ -94,11 +103,7 @@ TEST(RawlogWriter, RealMrptFileSurvivesARoundTrip) {
   RawlogReader in(path.string());
   const auto original = in.next();
   ASSERT_TRUE(original);
-  {
-    RawlogWriter w(dir.str("copy.rawlog"));
-    w.write(*original);
-    w.close();
-  }
+  writeOne(*original, dir.str("copy.rawlog"));
   RawlogReader again(dir.str("copy.rawlog"));
   const auto copy = again.next();
   ASSERT_TRUE(copy);
@@ -120,11 +125,7 @@ TEST(RawlogWriter, NestedObjectsAreByteIdenticalToMrpts) {
   RawlogReader in(path.string());
   const auto original = in.next();
   ASSERT_TRUE(original);
-  {
-    RawlogWriter w(dir.str("copy.rawlog"));
-    w.write(*original);
-    w.close();
-  }
+  writeOne(*original, dir.str("copy.rawlog"));
   const auto ours = rangemap::test::readGzipFile(dir.str("copy.rawlog"));
   // (offset, length) of each framed object in MRPT's file, header to end marker.
   const std::vector<std::pair<std::size_t, std::size_t>> spans = {

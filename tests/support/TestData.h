@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,14 @@ inline std::filesystem::path projectData(const std::string& relative) {
 inline std::filesystem::path sharedData(const std::string& relative) {
   const auto p = std::filesystem::path(RANGEMAP_SHARED_DATA_DIR) / relative;
   return std::filesystem::exists(p) ? p : std::filesystem::path();
+}
+
+/// Writes bytes to a file as they are (test inputs, damaged or hand-made).
+inline void writeFileBytes(const std::string& path, const std::uint8_t* data, std::size_t n) {
+  std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(n));
+}
+inline void writeFileBytes(const std::string& path, const std::vector<std::uint8_t>& bytes) {
+  writeFileBytes(path, bytes.data(), bytes.size());
 }
 
 /// The decompressed bytes of a gzip (or plain) file, read with zlib independently of the project.

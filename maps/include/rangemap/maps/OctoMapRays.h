@@ -5,6 +5,7 @@
 #include <vector>
 #include <octomap/OcTreeKey.h>
 #include <octomap/octomap_types.h>
+#include <rangemap/maps/VoxelIndex.h>
 
 #include <algorithm>
 #include <cmath>
@@ -29,9 +30,7 @@ class OctoMapKeying {
     // floor(scaled) is in [−32768, 32768) exactly when scaled is. Rejected before the int
     // conversion, which is undefined for huge values.
     if (!(scaled >= -kTreeMaxVal && scaled < kTreeMaxVal)) return false;
-    // floor by truncation: std::floor is a library sequence on baseline x86-64 (no SSE4.1).
-    const int truncated = static_cast<int>(scaled);
-    key = static_cast<octomap::key_type>(truncated - (scaled < double(truncated)) + kTreeMaxVal);
+    key = static_cast<octomap::key_type>(floorToInt(scaled) + kTreeMaxVal);
     return true;
   }
 

@@ -16,10 +16,7 @@
 
 namespace rangemap {
 namespace detail {
-class BlockBitSet;
-template <class Bits>
-class BasicVoxelUpdateSet;
-using VoxelUpdateSet = BasicVoxelUpdateSet<BlockBitSet>;
+class VoxelUpdateSet;
 }  // namespace detail
 
 /// One voxel of a VoxelMap (8 bytes; its colour, when the map keeps colour, is stored beside
