@@ -138,8 +138,10 @@ void MapSet::writeOutputs(const std::function<std::string(const std::string&)>& 
     if (ext == ".bt") {
       if (colour_octree_) {
         io::writeBt(*colour_octree_, tmp);
+      } else if (octree_) {
+        io::writeBt(*octree_, tmp);
       } else {
-        io::writeBt(octree(), tmp);
+        io::writeBt(*voxels_, tmp);
       }
     } else if (ext == ".ot") {
       if (colour_octree_) {

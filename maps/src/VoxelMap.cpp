@@ -629,6 +629,10 @@ void VoxelMap::forEachKnownVoxel(const std::function<void(const VoxelIndex&, con
   }
 }
 
+void VoxelMap::forEachBlock(const std::function<void(const VoxelIndex&, const Block&)>& visit) const {
+  for (const auto& [key, block] : blocks_) visit(unpackVoxelIndex(key) * kBlockSize, *block);
+}
+
 std::size_t VoxelMap::knownVoxelCount() const {
   std::size_t n = 0;
   for (const auto& [key, block] : blocks_) {

@@ -1,5 +1,6 @@
 #include <SyntheticScenes.h>
 #include <TestData.h>
+#include <TumScans.h>
 #include <rangemap/maps/VoxelCloud.h>
 #include <rangemap/maps/io/OctreeFiles.h>
 #include <rangemap/maps/io/PcdFile.h>
@@ -29,6 +30,32 @@ OccupancyOptions opts(double res) {
 }
 
 Scan room() { return test::roomScan({0.1f, 0.2f, 1.3f}, 2.97f, 1.97f, 2.47f, 120, 40, 0.03f); }
+
+std::string fileBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+/// The voxel map's own .bt writer against OctoMap's writer of the converted tree.
+void expectBtAsOctoMapWritesIt(const VoxelMap& map, const TempDir& dir) {
+  std::size_t skipped = 0, skipped_by_conversion = 0;
+  io::writeBt(map, dir.str("direct.bt"), &skipped);
+  io::writeBt(toOccupancyOctree(map, &skipped_by_conversion), dir.str("octomap.bt"));
+  EXPECT_EQ(skipped, skipped_by_conversion);
+  const std::string direct = fileBytes(dir.str("direct.bt")), reference = fileBytes(dir.str("octomap.bt"));
+  ASSERT_EQ(direct.size(), reference.size());
+  EXPECT_TRUE(direct == reference) << "first difference at byte "
+                                   << std::mismatch(direct.begin(), direct.end(), reference.begin()).first - direct.begin();
+}
+
+/// Leaves of a .bt above the finest level, i.e. nodes pruned by OctoMap.
+std::size_t prunedLeavesIn(const std::string& bt, double resolution) {
+  octomap::OcTree tree(resolution);
+  EXPECT_TRUE(tree.readBinary(bt));
+  std::size_t n = 0;
+  for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) n += it.getDepth() < tree.getTreeDepth();
+  return n;
+}
 
 std::string firstLines(const std::string& path, int n) {
   std::ifstream in(path);
@@ -181,6 +208,46 @@ TEST(Exports, VoxelMapConvertsToAnOctoMapTree) {
   });
   EXPECT_EQ(n, voxels.knownVoxelCount());
   EXPECT_EQ(occupiedVoxelCentres(tree).points.size(), occupiedVoxelCentres(voxels).points.size());
+}
+
+TEST(Exports, VoxelMapBtIsByteForByteOctoMapsOwn) {
+  TempDir dir;
+  // Real depth frames, inserted twice over: free space reaches the clamp and prunes.
+  VoxelMap tum(opts(0.05));
+  for (const Scan& scan : test::tumScans(3, 2)) {
+    tum.insertScan(scan);
+    tum.insertScan(scan);
+  }
+  expectBtAsOctoMapWritesIt(tum, dir);
+  EXPECT_GT(prunedLeavesIn(dir.str("direct.bt"), 0.05), 100u);
+
+  // A room swept until its whole inside is clamped free: nodes collapse several levels up.
+  VoxelMap swept(opts(0.1));
+  for (int i = 0; i < 6; ++i) swept.insertScan(room());
+  expectBtAsOctoMapWritesIt(swept, dir);
+  EXPECT_GT(prunedLeavesIn(dir.str("direct.bt"), 0.1), 100u);
+
+  // Undiscretised end points and negative coordinates.
+  VoxelMap exact(opts(0.07));
+  exact.setDiscretize(false);
+  exact.insertScan(test::roomScan({-0.4f, -1.1f, 0.6f}, 2.2f, 1.5f, 2.0f, 90, 30, -0.8f));
+  expectBtAsOctoMapWritesIt(exact, dir);
+
+  expectBtAsOctoMapWritesIt(VoxelMap(opts(0.05)), dir);  // empty: a header and no nodes
+}
+
+TEST(Exports, VoxelMapBtLeavesOutVoxelsBeyondOctoMapKeys) {
+  TempDir dir;
+  // At 1 mm, OctoMap's 16-bit keys end 32.768 m from the origin; this scan crosses that edge.
+  VoxelMap map(opts(0.001));
+  Scan scan;
+  scan.origin = Eigen::Vector3f(32.70f, 0.0f, 0.0f);
+  for (int i = 0; i < 20; ++i) scan.points.emplace_back(32.80f, 0.001f * float(i), 0.0005f);
+  map.insertScan(scan);
+  expectBtAsOctoMapWritesIt(map, dir);
+  std::size_t skipped = 0;
+  io::writeBt(map, dir.str("edge.bt"), &skipped);
+  EXPECT_GT(skipped, 0u);
 }
 
 TEST(Exports, FailuresLeaveExistingFilesAndNameThePath) {

@@ -1,11 +1,11 @@
 #include <SyntheticScenes.h>
 #include <TestData.h>
+#include <TumScans.h>
 #include <rangemap/maps/OccupancyOctree.h>
 
 #include "RayKernels.h"
 
 #include <gtest/gtest.h>
-#include <opencv2/imgcodecs.hpp>
 
 #include <Eigen/Geometry>
 
@@ -90,38 +90,15 @@ std::vector<Scan> roomScans() {
           test::roomScan({-1.1f, 0.9f, 1.5f}, 5.0f, 4.0f, 3.0f, 150, 50)};
 }
 
-/// The first shipped TUM frames as map-frame scans (a fixed camera pose per frame).
-std::vector<Scan> tumScans(int frames, int stride) {
-  const char* names[] = {"1305031229.528784", "1305031229.564442", "1305031229.596617"};
-  std::vector<Scan> scans;
-  for (int f = 0; f < frames; ++f) {
-    const cv::Mat raw = cv::imread(test::projectData(std::string("tum_rgbd_fr1_rpy_10/depth/") + names[f] + ".png").string(),
-                                   cv::IMREAD_ANYDEPTH);
-    Scan scan;
-    const Eigen::AngleAxisf R(0.1f * float(f), Eigen::Vector3f(0.2f, 1.0f, 0.1f).normalized());
-    scan.origin = Eigen::Vector3f(1.3f, 0.6f, 1.5f);
-    for (int r = 0; r < raw.rows; r += stride) {
-      for (int c = 0; c < raw.cols; c += stride) {
-        const float d = raw.at<std::uint16_t>(r, c) / 5000.0f;
-        if (d <= 0) continue;
-        const Eigen::Vector3f optical((c - 319.5f) * d / 525.0f, (r - 239.5f) * d / 525.0f, d);
-        scan.points.push_back(scan.origin + R * optical);
-      }
-    }
-    scans.push_back(std::move(scan));
-  }
-  return scans;
-}
-
 }  // namespace
 
 TEST(OctreeParity, SyntheticRoomWithLongRays) { expectParity(roomScans(), 0.05, -1.0, false); }
 TEST(OctreeParity, SyntheticRoomDiscretized) { expectParity(roomScans(), 0.05, -1.0, true); }
 TEST(OctreeParity, SyntheticRoomWithMaxRangeCut) { expectParity(roomScans(), 0.05, 3.0, false); }
 TEST(OctreeParity, SyntheticRoomMaxRangeDiscretized) { expectParity(roomScans(), 0.1, 2.5, true); }
-TEST(OctreeParity, RealTumFrames) { expectParity(tumScans(3, 2), 0.05, -1.0, false); }
-TEST(OctreeParity, RealTumFramesDiscretized) { expectParity(tumScans(3, 1), 0.05, -1.0, true); }
-TEST(OctreeParity, RealTumFramesMaxRangeAt2cm) { expectParity(tumScans(2, 4), 0.02, 1.5, false); }
+TEST(OctreeParity, RealTumFrames) { expectParity(test::tumScans(3, 2), 0.05, -1.0, false); }
+TEST(OctreeParity, RealTumFramesDiscretized) { expectParity(test::tumScans(3, 1), 0.05, -1.0, true); }
+TEST(OctreeParity, RealTumFramesMaxRangeAt2cm) { expectParity(test::tumScans(2, 4), 0.02, 1.5, false); }
 
 TEST(OctreeParity, SameTreeForAnyThreadCount) {
   const auto scans = roomScans();

@@ -104,6 +104,10 @@ class VoxelMap {
                             const std::function<void(const Eigen::Vector3d&, double, double)>& visit) const;
   /// Calls visit(index, voxel) for every known voxel.
   void forEachKnownVoxel(const std::function<void(const VoxelIndex&, const Voxel&)>& visit) const;
+  /// Calls visit(first, block) for every allocated block, in no set order: the voxel at offset
+  /// x | y << 3 | z << 6 of block.voxels is first + (x, y, z). For exporters that walk blocks in
+  /// an order of their own.
+  void forEachBlock(const std::function<void(const VoxelIndex& first, const Block& block)>& visit) const;
   std::size_t knownVoxelCount() const;
   std::size_t blockCount() const { return blocks_.size(); }
   std::size_t memoryUsage() const;
