@@ -36,3 +36,17 @@ if(TARGET map-build)
                              RANGEMAP_SHARED_DATA_DIR="${RANGEMAP_BENCH_SHARED_DATA}")
   add_dependencies(bench_map_build map-build)
 endif()
+
+# Image decoding, in process and as fresh processes (the probes) to count codec start-up.
+add_executable(decode-png-opencv probes/decode_png_opencv.cpp)
+target_link_libraries(decode-png-opencv PRIVATE opencv_imgcodecs)
+add_executable(decode-png-rangemap probes/decode_png_rangemap.cpp)
+target_link_libraries(decode-png-rangemap PRIVATE rangemap::observation)
+rangemap_set_warnings(decode-png-opencv)
+rangemap_set_warnings(decode-png-rangemap)
+rangemap_add_bench(bench_image_files
+  SOURCES bench_image_files.cpp
+  LIBS rangemap::observation opencv_imgcodecs)
+target_compile_definitions(bench_image_files PRIVATE DECODE_PNG_OPENCV="$<TARGET_FILE:decode-png-opencv>"
+                           DECODE_PNG_RANGEMAP="$<TARGET_FILE:decode-png-rangemap>")
+add_dependencies(bench_image_files decode-png-opencv decode-png-rangemap)

@@ -46,6 +46,10 @@ COMPARISONS = [
      "BM_OctoMapRoom/res_cm:2/iterations:2", "BM_RangemapOctreeRoom/res_cm:2/threads:2/iterations:2"),
     ("VoxelMap ray casting of a KITTI scan at 0.1 m, 2 threads vs OctoMap insertPointCloud",
      "BM_OctoMapKitti/iterations:2", "BM_VoxelMapKitti/iterations:5"),
+    ("decoding the 10 shipped TUM depth PNGs in process: ImageFiles (libpng) vs OpenCV imread",
+     "BM_DecodeTumDepthOpenCv", "BM_DecodeTumDepthRangemap"),
+    ("a fresh process decoding one TUM depth PNG (codec libraries loaded at start-up): ImageFiles vs OpenCV imgcodecs",
+     "BM_ProcessDecodingOnePngOpenCv/iterations:20/real_time", "BM_ProcessDecodingOnePngRangemap/iterations:20/real_time"),
     ("map-build, 60 shared TUM frames at 5 cm to .bt (VoxelMap), wall clock of the process vs an OpenCV + OctoMap loop",
      "BM_OpenCvOctoMapLoopTum60/iterations:1/real_time", "BM_MapBuildTum60/iterations:1/real_time"),
 ]

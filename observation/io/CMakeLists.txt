@@ -9,4 +9,4 @@ rangemap_add_library(observation_io SOURCES
   src/TumRgbdFolder.cpp)
 target_link_libraries(rangemap_observation_io
   PUBLIC rangemap::observation
-  PRIVATE opencv_imgcodecs opencv_imgproc ZLIB::ZLIB)
+  PRIVATE opencv_imgproc ZLIB::ZLIB)

@@ -3,10 +3,11 @@
 #include <rangemap/observation/ExternalStorageFiles.h>
 #include <rangemap/observation/LazyLoadPath.h>
 #include <rangemap/observation/FileError.h>
+#include <rangemap/observation/ImageFiles.h>
 #include <rangemap/observation/ObservationMemoryPool.h>
 
-#include <opencv2/imgcodecs.hpp>
 
+#include <filesystem>
 #include <utility>
 
 namespace rangemap {
@@ -128,10 +129,9 @@ void Observation3DRangeScan::confidenceImage_setExternalStorage(const std::strin
 
 namespace {
 
-cv::Mat readExternalImage(const std::string& path, int flags) {
-  cv::Mat img = cv::imread(path, flags);
-  if (img.empty()) throw FileError(path, "missing or unreadable external image");
-  return img;
+cv::Mat readExternalImage(const std::string& path, ImageMode mode) {
+  if (!std::filesystem::exists(path)) throw FileError(path, "the observation's external image file is missing");
+  return readImageFile(path, mode);
 }
 
 }  // namespace
@@ -155,10 +155,10 @@ void Observation3DRangeScan::load() const {
     m_rangeImage_loaded = true;
   }
   if (!m_intensity_external_file.empty() && intensityImage.empty()) {
-    self.intensityImage = readExternalImage(resolveExternalPath(m_intensity_external_file), cv::IMREAD_UNCHANGED);
+    self.intensityImage = readExternalImage(resolveExternalPath(m_intensity_external_file), ImageMode::unchanged);
   }
   if (!m_confidence_external_file.empty() && confidenceImage.empty()) {
-    self.confidenceImage = readExternalImage(resolveExternalPath(m_confidence_external_file), cv::IMREAD_GRAYSCALE);
+    self.confidenceImage = readExternalImage(resolveExternalPath(m_confidence_external_file), ImageMode::grey);
   }
 }
 

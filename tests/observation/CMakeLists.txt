@@ -11,4 +11,5 @@ rangemap_add_test(test_observation
     test_calibration.cpp
     test_observation_misc.cpp
     test_real_depth_frame.cpp
+    test_image_files.cpp
   LIBS rangemap::observation opencv_imgcodecs opencv_calib3d ZLIB::ZLIB rangemap::zstd)

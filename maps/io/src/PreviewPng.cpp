@@ -2,8 +2,8 @@
 
 #include <rangemap/observation/AtomicFile.h>
 #include <rangemap/observation/FileError.h>
+#include <rangemap/observation/ImageFiles.h>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
@@ -40,9 +40,7 @@ void drawScaleBar(cv::Mat& img, double metres_per_pixel, int margin) {
 }
 
 void writePng(const cv::Mat& img, const std::string& path) {
-  std::vector<std::uint8_t> bytes;
-  if (!cv::imencode(".png", img, bytes)) throw FileError(path, "OpenCV could not encode the PNG");
-  writeFileAtomically(path, bytes);
+  writeFileAtomically(path, encodePng(img));
 }
 
 }  // namespace

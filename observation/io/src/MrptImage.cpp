@@ -1,6 +1,7 @@
 #include "MrptClasses.h"
 
-#include <opencv2/imgcodecs.hpp>
+#include <rangemap/observation/ImageFiles.h>
+
 #include <opencv2/imgproc.hpp>
 #include <zlib.h>
 
@@ -15,9 +16,11 @@ cv::Mat decodeJpeg(MrptArchive& ar, std::uint64_t at) {
   if (n > kMaxImageBytes) ar.fail("JPEG size " + std::to_string(n) + " is not plausible", at);
   std::vector<std::uint8_t> bytes;
   ar.readArray(bytes, n, "JPEG data");
-  cv::Mat img = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
-  if (img.empty()) ar.fail("CImage: the JPEG data does not decode", at);
-  return img;
+  try {
+    return decodeImage(bytes, ImageMode::unchanged);
+  } catch (const std::runtime_error& e) {
+    ar.fail(std::string("CImage: the JPEG data does not decode (") + e.what() + ")", at);
+  }
 }
 
 /// Rows of `row_bytes` useful bytes each, `stride` apart, into a packed image of `type`.

@@ -2,7 +2,7 @@
 
 #include <rangemap/observation/FileError.h>
 
-#include <opencv2/imgcodecs.hpp>
+#include <rangemap/observation/ImageFiles.h>
 
 #include <algorithm>
 #include <charconv>
@@ -95,8 +95,7 @@ TumRgbdFolder::TumRgbdFolder(const std::string& folder, const TumRgbdOptions& op
 std::shared_ptr<Observation3DRangeScan> TumRgbdFolder::load(std::size_t i) const {
   const Entry& e = depth_.at(i);
   const std::string path = (fs::path(folder_) / e.file).string();
-  const cv::Mat raw = cv::imread(path, cv::IMREAD_ANYDEPTH);
-  if (raw.empty()) throw FileError(path, "missing or unreadable depth image");
+  const cv::Mat raw = readImageFile(path, ImageMode::unchanged);
   if (raw.type() != CV_16UC1) throw FileError(path, "expected a 16-bit single-channel depth image");
   auto obs = std::make_shared<Observation3DRangeScan>();
   obs->timestamp = timestampFromUnixSeconds(e.time);
@@ -122,8 +121,7 @@ std::shared_ptr<Observation3DRangeScan> TumRgbdFolder::load(std::size_t i) const
     });
     if (std::abs(it->time - e.time) <= options_.max_colour_dt) {
       const std::string rgb_path = (fs::path(folder_) / it->file).string();
-      obs->intensityImage = cv::imread(rgb_path, cv::IMREAD_COLOR);
-      if (obs->intensityImage.empty()) throw FileError(rgb_path, "missing or unreadable colour image");
+      obs->intensityImage = readImageFile(rgb_path, ImageMode::colour);
       obs->hasIntensityImage = true;
     }
   }

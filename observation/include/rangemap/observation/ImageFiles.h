@@ -1,0 +1,38 @@
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace rangemap {
+
+/// The pixel layout a decoded image is handed back in, as OpenCV's cv::IMREAD_* flags give it.
+enum class ImageMode {
+  unchanged,  ///< its own bit depth (8 or 16) and channels: grey, BGR or BGRA (grey+alpha as BGRA)
+  grey,       ///< one 8-bit channel
+  colour,     ///< three 8-bit channels, BGR
+};
+
+/// The largest image accepted, a side: a corrupt size field is refused before any pixel is
+/// allocated.
+inline constexpr int kMaxImageSide = 65535;
+
+/// Decodes PNG or JPEG bytes (told apart by their signatures) with libpng or libjpeg-turbo, the
+/// libraries OpenCV's own codecs use, so pixels come out as cv::imdecode gives them. rangemap
+/// does not call OpenCV's imgcodecs: Debian's build of it loads about 140 shared libraries
+/// (GDAL, DICOM, video codecs) into every process, which took map-build longer to start than to
+/// decode all 60 frames of a TUM run (bench_startup). Throws std::runtime_error saying what is
+/// wrong (truncated data, unknown format, an implausible size).
+cv::Mat decodeImage(std::span<const std::uint8_t> bytes, ImageMode mode);
+
+/// Reads and decodes a PNG or JPEG file. Throws FileError naming the path.
+cv::Mat readImageFile(const std::string& path, ImageMode mode);
+
+/// The PNG encoding of an 8-bit grey, BGR or BGRA image or a 16-bit grey one. Throws
+/// std::invalid_argument for any other pixel type.
+std::vector<std::uint8_t> encodePng(const cv::Mat& image);
+
+}  // namespace rangemap
