@@ -60,6 +60,9 @@ ScanBuildStats buildScan(const Observation3DRangeScan& obs, const Pose3D& robotP
       Tf.translation() = t;
       n = projectRangeImage(obs.rangeImage, obs.cameraParams, obs.range_is_depth, true,
                             PointArrays{scratch.x.data(), scratch.y.data(), scratch.z.data(), nullptr, nullptr}, &Tf);
+      // Room for every pixel: a reused scan then never grows by a few points into a fresh
+      // allocation, whose megabytes would all be faulted in again.
+      out.points.reserve(static_cast<std::size_t>(obs.rangeImage.size()));
       out.points.resize(n);
       for (std::size_t i = 0; i < n; ++i) out.points[i] = Eigen::Vector3f(scratch.x[i], scratch.y[i], scratch.z[i]);
       stats.projected = true;

@@ -25,8 +25,10 @@ struct PosedObservation {
 struct BatchInsertOptions {
   /// Threads for building scans (projection, transforms); 0: all hardware threads.
   int threads = 0;
-  /// Observations in flight at once: bounds memory whatever the length of the input.
-  std::size_t in_flight = 8;
+  /// Observations in flight at once: bounds memory whatever the length of the input. 0: one
+  /// more than the threads, enough to keep every thread busy; more only adds cold megabytes of
+  /// scans and images, whose first touch costs page faults.
+  std::size_t in_flight = 0;
   InsertObservationOptions insert;
   /// Polled between observations; once it returns true, observations not yet inserted are
   /// dropped and the call returns (the map holds the ones inserted before).
@@ -52,10 +54,11 @@ ObservationInsertStats insertObservations(Map& map, const std::function<std::opt
   std::mutex spare_mutex;
   const ScanFields fields = scanFieldsOf(map);
   const Eigen::Vector3d origin = map.mapOrigin();
-  tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency());
+  const int threads = options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
+  tbb::task_arena arena(threads);
   arena.execute([&] {
     tbb::parallel_pipeline(
-        std::max<std::size_t>(1, options.in_flight),
+        options.in_flight > 0 ? options.in_flight : static_cast<std::size_t>(threads) + 1,
         tbb::make_filter<void, std::shared_ptr<Job>>(tbb::filter_mode::serial_in_order,
                                                      [&](tbb::flow_control& fc) -> std::shared_ptr<Job> {
                                                        auto item = next();
