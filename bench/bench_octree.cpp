@@ -11,6 +11,7 @@ using namespace rangemap;
 
 namespace {
 
+// Loaded on first use: every benchmark calls it before its timed loop.
 const std::vector<Scan>& frames() { return bench::tumScans(); }
 
 void BM_OctoMapInsertPointCloud(benchmark::State& state) {
@@ -25,6 +26,7 @@ void BM_RangemapOccupancyOctree(benchmark::State& state) {
   const bool discretize = state.range(1) != 0;
   const int threads = static_cast<int>(state.range(2));
   std::size_t i = 0;
+  frames();
   for (auto _ : state) {
     state.PauseTiming();
     auto map = std::make_unique<OccupancyOctree>(options);

@@ -14,6 +14,7 @@ using namespace rangemap;
 
 namespace {
 
+// Loaded on first use: every benchmark calls it before its timed loop.
 const std::vector<Scan>& frames() { return bench::tumScans(); }
 
 OccupancyOptions options(double res) {
@@ -32,6 +33,7 @@ void BM_VoxelMapRayCast(benchmark::State& state) {
   const double res = double(state.range(0)) / 100.0;
   const int threads = int(state.range(1));
   std::size_t i = 0;
+  frames();
   for (auto _ : state) {
     state.PauseTiming();
     auto map = std::make_unique<VoxelMap>(options(res));
