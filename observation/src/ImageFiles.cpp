@@ -91,9 +91,9 @@ bool decodePng(PngContext& ctx, cv::Mat& pixels, bool to_grey) {
     png_set_strip_alpha(png);
     if (type & PNG_COLOR_MASK_COLOR) png_set_rgb_to_gray(png, PNG_ERROR_ACTION_NONE, 0.299, 0.587);
   } else {
-    const bool transparent = png_get_valid(png, info, PNG_INFO_tRNS) != 0;
-    if (transparent) png_set_tRNS_to_alpha(png);
-    if ((type == PNG_COLOR_TYPE_GRAY && transparent) || type == PNG_COLOR_TYPE_GRAY_ALPHA) png_set_gray_to_rgb(png);
+    // As OpenCV: a transparent colour makes a colour image BGRA; a grey one stays grey.
+    if ((type & PNG_COLOR_MASK_COLOR) && png_get_valid(png, info, PNG_INFO_tRNS)) png_set_tRNS_to_alpha(png);
+    if (type == PNG_COLOR_TYPE_GRAY_ALPHA) png_set_gray_to_rgb(png);
     png_set_bgr(png);
     if (depth == 16 && std::endian::native == std::endian::little) png_set_swap(png);
   }

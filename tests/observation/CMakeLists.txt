@@ -12,4 +12,4 @@ rangemap_add_test(test_observation
     test_observation_misc.cpp
     test_real_depth_frame.cpp
     test_image_files.cpp
-  LIBS rangemap::observation opencv_imgcodecs opencv_calib3d ZLIB::ZLIB rangemap::zstd)
+  LIBS rangemap::observation opencv_imgcodecs opencv_calib3d ZLIB::ZLIB rangemap::zstd PNG::PNG)

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
+#include <png.h>
 
 #include <fstream>
 
@@ -52,7 +53,98 @@ cv::Mat gradient(int type) {
   return img;
 }
 
+/// A PNG written with libpng's own options that OpenCV's writer never uses: Adam7 interlacing,
+/// a palette, a transparent colour. `rows` are the PNG's own samples (RGB order).
+struct PngSpec {
+  int width = 0, height = 0, bit_depth = 8, colour_type = PNG_COLOR_TYPE_RGB;
+  bool interlaced = false;
+  std::vector<png_color> palette;
+  std::vector<png_byte> palette_alpha;  // tRNS of a palette image
+  bool grey_transparent = false;        // tRNS of a grey or RGB image: 0 (black) is transparent
+  std::vector<std::vector<png_byte>> rows;
+};
+
+std::vector<std::uint8_t> writeWithLibpng(const PngSpec& spec) {
+  std::vector<std::uint8_t> out;
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png_create_info_struct(png);
+  if (setjmp(png_jmpbuf(png))) {
+    png_destroy_write_struct(&png, &info);
+    ADD_FAILURE() << "libpng could not write the test image";
+    return {};
+  }
+  png_set_write_fn(
+      png, &out,
+      [](png_structp p, png_bytep data, png_size_t n) {
+        auto* o = static_cast<std::vector<std::uint8_t>*>(png_get_io_ptr(p));
+        o->insert(o->end(), data, data + n);
+      },
+      nullptr);
+  png_set_IHDR(png, info, png_uint_32(spec.width), png_uint_32(spec.height), spec.bit_depth, spec.colour_type,
+               spec.interlaced ? PNG_INTERLACE_ADAM7 : PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  if (!spec.palette.empty()) png_set_PLTE(png, info, spec.palette.data(), int(spec.palette.size()));
+  if (!spec.palette_alpha.empty()) png_set_tRNS(png, info, spec.palette_alpha.data(), int(spec.palette_alpha.size()), nullptr);
+  png_color_16 transparent{};  // black (or grey 0) is transparent
+  if (spec.grey_transparent) png_set_tRNS(png, info, nullptr, 0, &transparent);
+  png_write_info(png, info);
+  if (spec.bit_depth == 16) png_set_swap(png);
+  std::vector<png_bytep> rows;
+  for (const auto& r : spec.rows) rows.push_back(const_cast<png_bytep>(r.data()));
+  png_write_image(png, rows.data());
+  png_write_end(png, nullptr);
+  png_destroy_write_struct(&png, &info);
+  return out;
+}
+
+/// Rows of `bytes_per_pixel`-byte pixels with varied values (16-bit samples little-endian).
+std::vector<std::vector<png_byte>> patternRows(int w, int h, int bytes_per_pixel, int modulo = 256) {
+  std::vector<std::vector<png_byte>> rows(std::size_t(h), std::vector<png_byte>(std::size_t(w * bytes_per_pixel)));
+  for (int r = 0; r < h; ++r) {
+    for (int i = 0; i < w * bytes_per_pixel; ++i) rows[std::size_t(r)][std::size_t(i)] = png_byte((r * 37 + i * 11 + r * i) % modulo);
+  }
+  return rows;
+}
+
 }  // namespace
+
+TEST(ImageFiles, InterlacedPaletteAndTransparentPngsDecodeAsOpenCvDecodesThem) {
+  PngSpec rgb;
+  rgb.width = 29, rgb.height = 23, rgb.interlaced = true, rgb.rows = patternRows(29, 23, 3);
+  expectAsOpenCvDecodes(writeWithLibpng(rgb));
+
+  PngSpec deep = rgb;
+  deep.bit_depth = 16, deep.colour_type = PNG_COLOR_TYPE_GRAY, deep.rows = patternRows(29, 23, 2);
+  expectAsOpenCvDecodes(writeWithLibpng(deep));
+
+  PngSpec palette;
+  palette.width = 31, palette.height = 17, palette.colour_type = PNG_COLOR_TYPE_PALETTE;
+  for (int i = 0; i < 16; ++i) palette.palette.push_back(png_color{png_byte(i * 16), png_byte(255 - i * 9), png_byte(i * 5)});
+  palette.rows = patternRows(31, 17, 1, 16);
+  expectAsOpenCvDecodes(writeWithLibpng(palette));
+  palette.palette_alpha = {0, 128, 255, 7};
+  const auto with_alpha = writeWithLibpng(palette);
+  expectAsOpenCvDecodes(with_alpha);
+  EXPECT_EQ(decodeImage(with_alpha, ImageMode::unchanged).type(), CV_8UC4);
+
+  PngSpec grey;
+  grey.width = 19, grey.height = 11, grey.colour_type = PNG_COLOR_TYPE_GRAY, grey.bit_depth = 4, grey.interlaced = true;
+  grey.rows = patternRows(10, 11, 1);  // 4-bit samples: two per byte
+  expectAsOpenCvDecodes(writeWithLibpng(grey));
+
+  PngSpec grey_alpha;  // grey + alpha: BGRA
+  grey_alpha.width = 21, grey_alpha.height = 8, grey_alpha.colour_type = PNG_COLOR_TYPE_GRAY_ALPHA;
+  grey_alpha.rows = patternRows(21, 8, 2);
+  expectAsOpenCvDecodes(writeWithLibpng(grey_alpha));
+
+  PngSpec rgb_keyed = rgb;  // RGB with a transparent colour: BGRA
+  rgb_keyed.interlaced = false, rgb_keyed.grey_transparent = true;
+  expectAsOpenCvDecodes(writeWithLibpng(rgb_keyed));
+
+  PngSpec keyed;  // 8-bit grey whose value 0 is transparent: stays grey
+  keyed.width = 13, keyed.height = 9, keyed.colour_type = PNG_COLOR_TYPE_GRAY, keyed.grey_transparent = true;
+  keyed.rows = patternRows(13, 9, 1, 5);
+  expectAsOpenCvDecodes(writeWithLibpng(keyed));
+}
 
 TEST(ImageFiles, RealTumFramesDecodeAsOpenCvDecodesThem) {
   const std::string depth = test::projectData("tum_rgbd_fr1_rpy_10/depth/1305031229.528784.png").string();
