@@ -20,14 +20,14 @@ cmake --build build/sanitize -j "$jobs"
 ASAN_OPTIONS="detect_leaks=1:abort_on_error=1" UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
   ctest --test-dir build/sanitize -j "$jobs" --output-on-failure
 
-echo "== libFuzzer: rawlog reader and trajectory parser, bounded time =="
+echo "== libFuzzer: rawlog reader, trajectory parser and image decoder, bounded time =="
 fuzz_seconds="${RANGEMAP_FUZZ_SECONDS:-45}"
 cmake -S . -B build/fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
       -DRANGEMAP_BUILD_FUZZERS=ON -DRANGEMAP_BUILD_TESTS=OFF -DRANGEMAP_BUILD_BENCH=OFF -DRANGEMAP_BUILD_APPS=OFF
-cmake --build build/fuzz -j "$jobs" --target fuzz_rawlog fuzz_trajectory
+cmake --build build/fuzz -j "$jobs" --target fuzz_rawlog fuzz_trajectory fuzz_image
 corpus="$(mktemp -d)"
 trap 'rm -rf "$corpus"' EXIT
-mkdir -p "$corpus/rawlog" "$corpus/trajectory"
+mkdir -p "$corpus/rawlog" "$corpus/trajectory" "$corpus/image"
 # Seeds: the shared MRPT rawlogs (decompressed, so mutations reach the object layouts) when
 # they are there, and the project's own trajectory files.
 shared=../shared/data
@@ -40,11 +40,14 @@ else
 fi
 head -40 data/tum_rgbd_fr1_rpy_10/groundtruth.txt > "$corpus/trajectory/tum.txt"
 printf '1 0 0 0 0 1 0 0 0 0 1 0\n1 0 0 1.5 0 1 0 0 0 0 1 -2\n' > "$corpus/trajectory/kitti.txt"
+# Small PNGs and JPEGs of each layout (tests/fuzz/seeds) and one real 16-bit depth frame.
+cp tests/fuzz/seeds/image/* "$corpus/image/"
+cp data/tum_rgbd_fr1_rpy_10/depth/1305031229.528784.png "$corpus/image/depth.png"
 # Inputs that once crashed a target start every run, so a regression shows up in the first second.
-for t in rawlog trajectory; do
+for t in rawlog trajectory image; do
   [ -d "tests/fuzz/regressions/$t" ] && cp tests/fuzz/regressions/$t/* "$corpus/$t/" || true
 done
-for t in rawlog trajectory; do
+for t in rawlog trajectory image; do
   build/fuzz/tests/fuzz/fuzz_$t -max_total_time="$fuzz_seconds" -max_len=400000 -rss_limit_mb=2048 \
     -timeout=20 -print_final_stats=1 -artifact_prefix="build/fuzz/crash-$t-" "$corpus/$t" 2>&1 | tail -n 12
 done
