@@ -8,21 +8,25 @@ jobs="${RANGEMAP_JOBS:-2}"
 
 scripts/install-deps.sh
 
-echo "== Release build (-Wall -Wextra -Werror) =="
+echo "== Release build (-Wall -Wextra -Werror) [${SECONDS} s] =="
 cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DRANGEMAP_WERROR=ON
 cmake --build build/release -j "$jobs"
 ctest --test-dir build/release -j "$jobs" --output-on-failure
 
-echo "== AddressSanitizer + UndefinedBehaviorSanitizer build =="
+echo "== AddressSanitizer + UndefinedBehaviorSanitizer build [${SECONDS} s] =="
+# Line tables only (-g1): reports still name functions, files and lines, and the build is about
+# a quarter faster than with full debug information.
+debug_flags="-O2 -g1 -DNDEBUG"
 cmake -S . -B build/sanitize -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRANGEMAP_WERROR=ON \
-      -DRANGEMAP_SANITIZE=ON -DRANGEMAP_BUILD_BENCH=OFF
+      -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$debug_flags" -DRANGEMAP_SANITIZE=ON -DRANGEMAP_BUILD_BENCH=OFF
 cmake --build build/sanitize -j "$jobs"
 ASAN_OPTIONS="detect_leaks=1:abort_on_error=1" UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
   ctest --test-dir build/sanitize -j "$jobs" --output-on-failure
 
-echo "== libFuzzer: rawlog reader, trajectory parser and image decoder, bounded time =="
+echo "== libFuzzer: rawlog reader, trajectory parser and image decoder, bounded time [${SECONDS} s] =="
 fuzz_seconds="${RANGEMAP_FUZZ_SECONDS:-45}"
-cmake -S . -B build/fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
+cmake -S . -B build/fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$debug_flags" \
+      -DCMAKE_CXX_COMPILER=clang++ \
       -DRANGEMAP_BUILD_FUZZERS=ON -DRANGEMAP_BUILD_TESTS=OFF -DRANGEMAP_BUILD_BENCH=OFF -DRANGEMAP_BUILD_APPS=OFF
 cmake --build build/fuzz -j "$jobs" --target fuzz_rawlog fuzz_trajectory fuzz_image
 corpus="$(mktemp -d)"
@@ -52,3 +56,4 @@ for t in rawlog trajectory image; do
     -timeout=20 -print_final_stats=1 -artifact_prefix="build/fuzz/crash-$t-" "$corpus/$t" 2>&1 | tail -n 12
 done
 echo "fuzz: no crash in ${fuzz_seconds} s per target"
+echo "== all passed in ${SECONDS} s =="
