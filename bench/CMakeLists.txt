@@ -46,7 +46,7 @@ rangemap_set_warnings(decode-png-opencv)
 rangemap_set_warnings(decode-png-rangemap)
 rangemap_add_bench(bench_image_files
   SOURCES bench_image_files.cpp
-  LIBS rangemap::observation opencv_imgcodecs)
+  LIBS rangemap::maps opencv_imgcodecs)
 target_compile_definitions(bench_image_files PRIVATE DECODE_PNG_OPENCV="$<TARGET_FILE:decode-png-opencv>"
                            DECODE_PNG_RANGEMAP="$<TARGET_FILE:decode-png-rangemap>")
 add_dependencies(bench_image_files decode-png-opencv decode-png-rangemap)

@@ -1,13 +1,14 @@
 // Image decoding: rangemap's libpng path against OpenCV's imgcodecs, in process (decoding speed
 // on the shipped TUM depth frames) and as a fresh process decoding one frame (what a command-line
 // run pays to load the codec libraries before its first pixel).
+#include "BenchData.h"
+
 #include <rangemap/observation/ImageFiles.h>
 
 #include <benchmark/benchmark.h>
 #include <opencv2/imgcodecs.hpp>
 
 #include <cstdlib>
-#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -15,8 +16,8 @@ namespace {
 
 std::vector<std::string> tumDepthFiles() {
   std::vector<std::string> files;
-  for (const auto& e : std::filesystem::directory_iterator(std::string(RANGEMAP_DATA_DIR) + "/tum_rgbd_fr1_rpy_10/depth")) {
-    files.push_back(e.path().string());
+  for (const auto& name : rangemap::bench::tumDepthFrames()) {
+    files.push_back(std::string(RANGEMAP_DATA_DIR) + "/tum_rgbd_fr1_rpy_10/depth/" + name + ".png");
   }
   return files;
 }

@@ -48,4 +48,11 @@ inline constexpr std::array<std::uint16_t, 512> kRasterToMorton = [] {
   return t;
 }();
 
+/// The inverse: the raster bit of the voxel at each Morton index inside a block.
+inline constexpr std::array<std::uint16_t, 512> kMortonToRaster = [] {
+  std::array<std::uint16_t, 512> t{};
+  for (unsigned r = 0; r < 512; ++r) t[kRasterToMorton[r]] = static_cast<std::uint16_t>(r);
+  return t;
+}();
+
 }  // namespace rangemap::detail

@@ -6,8 +6,6 @@
 #include <rangemap/observation/ImageFiles.h>
 #include <rangemap/observation/ObservationMemoryPool.h>
 
-
-#include <filesystem>
 #include <utility>
 
 namespace rangemap {
@@ -127,15 +125,6 @@ void Observation3DRangeScan::confidenceImage_setExternalStorage(const std::strin
   confidenceImage.release();
 }
 
-namespace {
-
-cv::Mat readExternalImage(const std::string& path, ImageMode mode) {
-  if (!std::filesystem::exists(path)) throw FileError(path, "the observation's external image file is missing");
-  return readImageFile(path, mode);
-}
-
-}  // namespace
-
 void Observation3DRangeScan::load() const {
   // MRPT's load() is const and fills the delayed-load fields in place; so does this one.
   auto& self = const_cast<Observation3DRangeScan&>(*this);
@@ -155,10 +144,10 @@ void Observation3DRangeScan::load() const {
     m_rangeImage_loaded = true;
   }
   if (!m_intensity_external_file.empty() && intensityImage.empty()) {
-    self.intensityImage = readExternalImage(resolveExternalPath(m_intensity_external_file), ImageMode::unchanged);
+    self.intensityImage = readImageFile(resolveExternalPath(m_intensity_external_file), ImageMode::unchanged);
   }
   if (!m_confidence_external_file.empty() && confidenceImage.empty()) {
-    self.confidenceImage = readExternalImage(resolveExternalPath(m_confidence_external_file), ImageMode::grey);
+    self.confidenceImage = readImageFile(resolveExternalPath(m_confidence_external_file), ImageMode::grey);
   }
 }
 

@@ -1,7 +1,7 @@
 // A voxel map written as OctoMap's .bt without building an OcTree: the bytes OctoMap's
 // writeBinaryConst gives for toOccupancyOctree(map), from the voxels walked in the tree's own
-// depth-first order. Building the tree node by node cost more than the whole map-build run's
-// insertion of the last frames (bench_map_build); this walk allocates one array.
+// depth-first order. The tree would allocate a node per voxel only to be serialised and freed;
+// this walk allocates one array.
 #include <rangemap/maps/io/OctreeFiles.h>
 
 #include "Morton.h"
@@ -25,13 +25,6 @@ struct Leaf {
   float log_odds;
   bool occupied;
 };
-
-/// The voxel at each Morton offset inside an 8×8×8 block, as the block's raster offset.
-constexpr std::array<std::uint16_t, 512> kMortonToRaster = [] {
-  std::array<std::uint16_t, 512> t{};
-  for (unsigned r = 0; r < 512; ++r) t[detail::kRasterToMorton[r]] = static_cast<std::uint16_t>(r);
-  return t;
-}();
 
 /// Every known voxel whose OctoMap key exists, sorted by Morton code: blocks sorted by the
 /// Morton code of their key prefix, voxels in Morton order inside each. Blocks are aligned with
@@ -57,7 +50,7 @@ std::vector<Leaf> leavesInTreeOrder(const VoxelMap& map, std::size_t* skipped) {
   leaves.reserve(blocks.size() * VoxelMap::kBlockVoxels);
   for (const BlockRef& b : blocks) {
     for (unsigned m = 0; m < 512; ++m) {
-      const Voxel& v = b.block->voxels[kMortonToRaster[m]];
+      const Voxel& v = b.block->voxels[detail::kMortonToRaster[m]];
       if (v.known) leaves.push_back({b.code | m, v.log_odds, map.isOccupied(v)});
     }
   }

@@ -23,9 +23,9 @@ inline constexpr int kMaxImageSide = 65535;
 /// Decodes PNG or JPEG bytes (told apart by their signatures) with libpng or libjpeg-turbo, the
 /// libraries OpenCV's own codecs use, so pixels come out as cv::imdecode gives them. rangemap
 /// does not call OpenCV's imgcodecs: Debian's build of it loads about 140 shared libraries
-/// (GDAL, DICOM, video codecs) into every process, which took map-build longer to start than to
-/// decode all 60 frames of a TUM run (bench_startup). Throws std::runtime_error saying what is
-/// wrong (truncated data, unknown format, an implausible size).
+/// (GDAL, DICOM, video codecs) into every process that links it (bench_image_files: a fresh
+/// process decoding one depth PNG takes 189 ms with it, 27 ms without). Throws
+/// std::runtime_error saying what is wrong (truncated data, unknown format, an implausible size).
 cv::Mat decodeImage(std::span<const std::uint8_t> bytes, ImageMode mode);
 
 /// Reads and decodes a PNG or JPEG file. Throws FileError naming the path.
