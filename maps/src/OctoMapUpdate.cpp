@@ -3,12 +3,12 @@
 #include "Morton.h"
 #include "PackedVoxelIndex.h"
 #include "RayKernels.h"
+#include "ThreadArena.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
-#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <atomic>
@@ -130,13 +130,11 @@ OctoMapScanUpdate::OctoMapScanUpdate(const OctoMapKeying& keying, const Scan& sc
     stats_.out_of_bounds = scan.size();
     return;
   }
-  const int concurrency = threads > 0 ? threads : tbb::this_task_arena::max_concurrency();
-  tbb::task_arena arena(concurrency);
   // The key box of the origin and every ray end, widened by 2 voxels for DDA rounding.
   RayBox box;
   box.lo = box.hi = origin_key;
   std::vector<Ray> rays;
-  arena.execute([&] {
+  inThreadArena(threads, [&] {
     if (discretize) {
       const std::vector<octomap::point3d> ends = discreteEndPoints(keying, scan, stats_);
       rays = raysTo(ends.size(), [&](std::size_t i) { return ends[i]; }, keying, origin, max_range, box);
@@ -187,7 +185,7 @@ OctoMapScanUpdate::OctoMapScanUpdate(const OctoMapKeying& keying, const Scan& sc
     markRayKeys(walks.data(), walks.size(), free, mark_listed);
     if (missed) out_of_bounds.fetch_add(missed, std::memory_order_relaxed);
   };
-  arena.execute([&] { tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rays.size(), kGrain), trace); });
+  inThreadArena(threads, [&] { tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rays.size(), kGrain), trace); });
   stats_.out_of_bounds += out_of_bounds.load();
   voxels_->finish();
   stats_.free_updates = voxels_->freeCount();
@@ -240,8 +238,7 @@ std::vector<std::uint64_t> OctoMapScanUpdate::sortedCodes(int threads) const {
     listed = true;
   });
   if (listed) {
-    tbb::task_arena arena(threads > 0 ? threads : tbb::this_task_arena::max_concurrency());
-    arena.execute([&] { tbb::parallel_sort(codes.begin(), codes.end()); });
+    inThreadArena(threads, [&] { tbb::parallel_sort(codes.begin(), codes.end()); });
   }
   return codes;
 }

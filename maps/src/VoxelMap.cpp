@@ -3,6 +3,7 @@
 #include "EndVoxels.h"
 #include "PackedVoxelIndex.h"
 #include "RayKernels.h"
+#include "ThreadArena.h"
 #include "VoxelUpdateSet.h"
 
 #include <rangemap/observation/DepthProjection.h>
@@ -10,7 +11,6 @@
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <array>
@@ -58,8 +58,7 @@ void discretizeRays(std::vector<RayEnd>& rays, double resolution) {
 
 template <class Body>
 void parallelFor(int threads, std::size_t n, std::size_t grain, Body&& body) {
-  tbb::task_arena arena(threads > 0 ? threads : tbb::this_task_arena::max_concurrency());
-  arena.execute([&] { tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, grain), body); });
+  detail::inThreadArena(threads, [&] { tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, grain), body); });
 }
 
 }  // namespace
