@@ -51,24 +51,24 @@ ScanBuildStats buildScan(const Observation3DRangeScan& obs, const Pose3D& robotP
     n = obs.points3D_x.size();
     if (obs.points3D_idxs_x.size() == n) pcol = obs.points3D_idxs_x.data(), prow = obs.points3D_idxs_y.data();
   } else if (obs.hasRangeImage) {
-    scratch.reserve(static_cast<std::size_t>(obs.rangeImage.size()));
     if (!fields.colours && !fields.sigmas) {
       // Nothing below needs sensor-frame points: the projection kernel (vectorised where the CPU
-      // allows) places the valid points in the map frame itself.
+      // allows) places the valid points in the map frame, straight into the scan's storage.
+      // Sized for every pixel, so a reused scan never regrows into fresh (page-faulting) memory.
+      static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float));
       Eigen::Isometry3f Tf = Eigen::Isometry3f::Identity();
       Tf.linear() = R;
       Tf.translation() = t;
-      n = projectRangeImage(obs.rangeImage, obs.cameraParams, obs.range_is_depth, true,
-                            PointArrays{scratch.x.data(), scratch.y.data(), scratch.z.data(), nullptr, nullptr}, &Tf);
-      // Room for every pixel: a reused scan then never grows by a few points into a fresh
-      // allocation, whose megabytes would all be faulted in again.
-      out.points.reserve(static_cast<std::size_t>(obs.rangeImage.size()));
+      out.points.resize(static_cast<std::size_t>(obs.rangeImage.size()));
+      PointArrays dst;
+      dst.xyz = out.points.empty() ? nullptr : out.points.front().data();
+      n = projectRangeImage(obs.rangeImage, obs.cameraParams, obs.range_is_depth, true, dst, &Tf);
       out.points.resize(n);
-      for (std::size_t i = 0; i < n; ++i) out.points[i] = Eigen::Vector3f(scratch.x[i], scratch.y[i], scratch.z[i]);
       stats.projected = true;
       stats.points = n;
       return stats;
     }
+    scratch.reserve(static_cast<std::size_t>(obs.rangeImage.size()));
     n = projectRangeImage(obs.rangeImage, obs.cameraParams, obs.range_is_depth, true,
                           PointArrays{scratch.x.data(), scratch.y.data(), scratch.z.data(), scratch.col.data(),
                                       scratch.row.data()});

@@ -32,9 +32,11 @@ std::size_t projectLutScalar(const LutKernelInput& in, const PointArrays& out) {
         const float wz = R[6] * px + R[7] * py + R[8] * pz + t[2];
         px = wx, py = wy, pz = wz;
       }
-      out.x[n] = px;
-      out.y[n] = py;
-      out.z[n] = pz;
+      if (out.xyz) {
+        out.xyz[3 * n] = px, out.xyz[3 * n + 1] = py, out.xyz[3 * n + 2] = pz;
+      } else {
+        out.x[n] = px, out.y[n] = py, out.z[n] = pz;
+      }
       if (out.col) {
         out.col[n] = static_cast<std::uint16_t>(c);
         out.row[n] = static_cast<std::uint16_t>(r);
@@ -64,6 +66,36 @@ __attribute__((target("avx512f"))) inline __m512 rotateRow(const float* Rrow, fl
   return _mm512_add_ps(acc, _mm512_set1_ps(t));
 }
 
+/// Writes the first `count` lanes of (x, y, z) as `count` interleaved triples: each of the three
+/// output vectors takes its lanes from x and y with one two-source permute, then the z lanes.
+struct Interleaver {
+  __m512i from_xy[3], from_z[3];
+  __mmask16 z_lanes[3];
+
+  __attribute__((target("avx512f"))) Interleaver() {
+    alignas(64) int xy[3][16], z[3][16];
+    for (int k = 0; k < 3; ++k) {
+      z_lanes[k] = 0;
+      for (int j = 0; j < 16; ++j) {
+        const int g = 16 * k + j, point = g / 3, component = g % 3;
+        xy[k][j] = point + (component == 1 ? 16 : 0);
+        z[k][j] = point;
+        if (component == 2) z_lanes[k] = __mmask16(z_lanes[k] | (1u << j));
+      }
+      from_xy[k] = _mm512_load_si512(xy[k]);
+      from_z[k] = _mm512_load_si512(z[k]);
+    }
+  }
+
+  __attribute__((target("avx512f"))) void store(float* dst, int count, __m512 x, __m512 y, __m512 z) const {
+    for (int k = 0, left = 3 * count; k < 3 && left > 0; ++k, left -= 16) {
+      const __m512 v = _mm512_mask_permutexvar_ps(_mm512_permutex2var_ps(x, from_xy[k], y), z_lanes[k], from_z[k], z);
+      const __mmask16 m = left >= 16 ? __mmask16(0xFFFF) : __mmask16((1u << left) - 1);
+      _mm512_mask_storeu_ps(dst + 16 * k, m, v);
+    }
+  }
+};
+
 }  // namespace
 
 __attribute__((target("avx512f,avx512bw,avx512vl"))) std::size_t projectLutAvx512(
@@ -71,6 +103,7 @@ __attribute__((target("avx512f,avx512bw,avx512vl"))) std::size_t projectLutAvx51
   const __m512 zero = _mm512_setzero_ps();
   const __m512 inf = _mm512_set1_ps(std::numeric_limits<float>::infinity());
   const __m512i iota = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  const Interleaver interleave;
   std::size_t n = 0;
   for (int r = 0; r < in.height; ++r) {
     const std::size_t row_start = static_cast<std::size_t>(r) * static_cast<std::size_t>(in.width);
@@ -99,9 +132,15 @@ __attribute__((target("avx512f,avx512bw,avx512vl"))) std::size_t projectLutAvx51
       const __mmask16 head = count == 16 ? __mmask16(0xFFFF) : __mmask16((1u << count) - 1);
       // Compress in registers, then a masked store of the first `count` lanes: cheaper than a
       // compress-store to memory on current Intel cores.
-      _mm512_mask_storeu_ps(out.x + n, head, _mm512_maskz_compress_ps(valid, px));
-      _mm512_mask_storeu_ps(out.y + n, head, _mm512_maskz_compress_ps(valid, py));
-      _mm512_mask_storeu_ps(out.z + n, head, _mm512_maskz_compress_ps(valid, pz));
+      const __m512 cx = _mm512_maskz_compress_ps(valid, px), cy = _mm512_maskz_compress_ps(valid, py),
+                   cz = _mm512_maskz_compress_ps(valid, pz);
+      if (out.xyz) {
+        interleave.store(out.xyz + 3 * n, count, cx, cy, cz);
+      } else {
+        _mm512_mask_storeu_ps(out.x + n, head, cx);
+        _mm512_mask_storeu_ps(out.y + n, head, cy);
+        _mm512_mask_storeu_ps(out.z + n, head, cz);
+      }
       if (out.col) {
         const __m512i cols = _mm512_add_epi32(_mm512_set1_epi32(c), iota);
         const __m256i packed = _mm512_maskz_cvtepi32_epi16(head, _mm512_maskz_compress_epi32(valid, cols));

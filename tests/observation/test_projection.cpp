@@ -217,3 +217,46 @@ TEST(Projection, VectorAndScalarKernelsAreBitIdentical) {
     }
   }
 }
+
+TEST(Projection, InterleavedOutputHoldsThePlanesPoints) {
+  // 37 columns and scattered invalid pixels: rows end in partial vectors and compaction leaves
+  // runs of every length, so each of the three interleaved stores meets a partial mask.
+  const TCamera cam = makeCamera(37, 29, 40, 41, 18.2, 14.1);
+  const Pose3D pose(0.5, -1, 2, 0.3, 0.1, -0.2);
+  const Eigen::Isometry3f T = pose.asIsometry().cast<float>();
+  for (bool depth : {true, false}) {
+    auto obs = rangemap::test::makeRandomObservation(cam, depth, 9);
+    for (int r = 0; r < 29; ++r) {
+      for (int c = 0; c < 37; ++c) {
+        if ((r * 37 + c) % 7 == 3 || (r * 37 + c) % 11 == 5) obs.rangeImage(r, c) = 0.0f;
+      }
+    }
+    const auto size = static_cast<std::size_t>(obs.rangeImage.size());
+    for (ProjectionKernel kernel : {ProjectionKernel::scalar, ProjectionKernel::avx512}) {
+      try {
+        setProjectionKernel(kernel);
+      } catch (const std::invalid_argument&) {
+        continue;  // no AVX-512 on this CPU: the scalar kernel was checked
+      }
+      for (const Eigen::Isometry3f* transform : {static_cast<const Eigen::Isometry3f*>(nullptr), &T}) {
+        std::vector<float> x(size), y(size), z(size);
+        const std::size_t n = projectRangeImage(obs.rangeImage, cam, depth, true, PointArrays{x.data(), y.data(), z.data()},
+                                                transform);
+        // A guard value just past the last point's triple: nothing may be written beyond it.
+        std::vector<float> xyz(3 * n + 1, -7.0f);
+        PointArrays interleaved;
+        interleaved.xyz = xyz.data();
+        ASSERT_EQ(projectRangeImage(obs.rangeImage, cam, depth, true, interleaved, transform), n);
+        ASSERT_GT(n, size / 2);
+        ASSERT_LT(n, size);
+        for (std::size_t i = 0; i < n; ++i) {
+          ASSERT_EQ(xyz[3 * i], x[i]) << i;
+          ASSERT_EQ(xyz[3 * i + 1], y[i]) << i;
+          ASSERT_EQ(xyz[3 * i + 2], z[i]) << i;
+        }
+        EXPECT_EQ(xyz[3 * n], -7.0f);
+      }
+    }
+    setProjectionKernel(ProjectionKernel::automatic);
+  }
+}

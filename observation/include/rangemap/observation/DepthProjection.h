@@ -59,14 +59,17 @@ class ProjectionLUT {
   std::vector<float> ky_col_, kz_row_;
 };
 
-/// Destination of a projection: arrays with room for width·height points. `col`/`row` may be
-/// null when pixel indices are not wanted.
+/// Destination of a projection: arrays with room for width·height points, either three planes
+/// (x, y, z) or, when `xyz` is set, one interleaved array of x y z triples (e.g. the storage of
+/// a std::vector<Eigen::Vector3f>; the planes are then not written). `col`/`row` may be null
+/// when pixel indices are not wanted.
 struct PointArrays {
   float* x = nullptr;
   float* y = nullptr;
   float* z = nullptr;
   std::uint16_t* col = nullptr;
   std::uint16_t* row = nullptr;
+  float* xyz = nullptr;
 };
 
 /// Projects every valid pixel of `range` (D > 0 and finite) to 3D, in row-major pixel order,
