@@ -68,36 +68,44 @@ struct RayBox {
   std::size_t out_of_bounds = 0, clipped = 0;
 };
 
-/// The rays to end_at(0..n−1), cut at max range as OctoMap's computeUpdate cuts them, and the key
-/// box of their ends, in parallel. Points outside the key range are counted and not cast.
+/// The ray to end point p, cut at max range as OctoMap's computeUpdate cuts it (not cast when p
+/// lies outside the key range), and the key of where it ends when that is in the key range.
+struct RayTo {
+  octomap::OcTreeKey end_key;
+  Ray ray;
+  bool end_key_valid = false;
+  bool clipped = false;
+
+  RayTo(const octomap::point3d& p, const OctoMapKeying& keying, const octomap::point3d& origin, double max_range)
+      : ray{p, true, keying.coordToKeyChecked(p, end_key)}, end_key_valid(ray.valid) {
+    if (!ray.valid || max_range < 0.0 || (p - origin).norm() <= max_range) return;
+    ray.end = origin + (p - origin).normalized() * static_cast<float>(max_range);
+    ray.hit = false;
+    clipped = true;
+    end_key_valid = keying.coordToKeyChecked(ray.end, end_key);
+  }
+};
+
+/// The key box of the ends of the rays to end_at(0..n−1) and their counts, in parallel. The rays
+/// themselves are not kept: the tracing pass makes each again from its end point (cheaper than
+/// writing and reading back megabytes of them).
 template <class EndAt>
-std::vector<Ray> raysTo(std::size_t n, EndAt&& end_at, const OctoMapKeying& keying, const octomap::point3d& origin,
-                        double max_range, RayBox& box) {
-  std::vector<Ray> rays(n);
+void rayBoxOf(std::size_t n, EndAt&& end_at, const OctoMapKeying& keying, const octomap::point3d& origin,
+              double max_range, RayBox& box) {
   tbb::enumerable_thread_specific<RayBox> boxes;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096), [&](const tbb::blocked_range<std::size_t>& range) {
     RayBox local;
-    octomap::OcTreeKey k;
     for (std::size_t i = range.begin(); i != range.end(); ++i) {
-      const octomap::point3d p = end_at(i);
-      Ray& ray = rays[i];
-      ray.valid = keying.coordToKeyChecked(p, k);
-      if (!ray.valid) {
+      const RayTo r(end_at(i), keying, origin, max_range);
+      if (!r.ray.valid) {
         ++local.out_of_bounds;
         continue;
       }
-      if (max_range < 0.0 || (p - origin).norm() <= max_range) {
-        ray.end = p;
-        ray.hit = true;
-      } else {
-        ray.end = origin + (p - origin).normalized() * static_cast<float>(max_range);
-        ray.hit = false;
-        ++local.clipped;
-        if (!keying.coordToKeyChecked(ray.end, k)) continue;
-      }
+      local.clipped += r.clipped;
+      if (!r.end_key_valid) continue;
       for (int a = 0; a < 3; ++a) {
-        local.lo[a] = std::min(local.lo[a], k[a]);
-        local.hi[a] = std::max(local.hi[a], k[a]);
+        local.lo[a] = std::min(local.lo[a], r.end_key[a]);
+        local.hi[a] = std::max(local.hi[a], r.end_key[a]);
       }
     }
     RayBox& b = boxes.local();
@@ -116,7 +124,6 @@ std::vector<Ray> raysTo(std::size_t n, EndAt&& end_at, const OctoMapKeying& keyi
     box.out_of_bounds += b.out_of_bounds;
     box.clipped += b.clipped;
   }
-  return rays;
 }
 
 }  // namespace
@@ -133,17 +140,14 @@ OctoMapScanUpdate::OctoMapScanUpdate(const OctoMapKeying& keying, const Scan& sc
   // The key box of the origin and every ray end, widened by 2 voxels for DDA rounding.
   RayBox box;
   box.lo = box.hi = origin_key;
-  std::vector<Ray> rays;
-  inThreadArena(threads, [&] {
-    if (discretize) {
-      const std::vector<octomap::point3d> ends = discreteEndPoints(keying, scan, stats_);
-      rays = raysTo(ends.size(), [&](std::size_t i) { return ends[i]; }, keying, origin, max_range, box);
-    } else {
-      const auto& points = scan.points;
-      rays = raysTo(points.size(), [&](std::size_t i) { return octomap::point3d(points[i].x(), points[i].y(), points[i].z()); },
-                    keying, origin, max_range, box);
-    }
-  });
+  std::vector<octomap::point3d> discrete_ends;
+  if (discretize) inThreadArena(threads, [&] { discrete_ends = discreteEndPoints(keying, scan, stats_); });
+  const auto& points = scan.points;
+  const std::size_t n = discretize ? discrete_ends.size() : points.size();
+  auto end_at = [&](std::size_t i) {
+    return discretize ? discrete_ends[i] : octomap::point3d(points[i].x(), points[i].y(), points[i].z());
+  };
+  inThreadArena(threads, [&] { rayBoxOf(n, end_at, keying, origin, max_range, box); });
   stats_.out_of_bounds += box.out_of_bounds;
   stats_.clipped += box.clipped;
   octomap::OcTreeKey lo, hi;
@@ -165,9 +169,10 @@ OctoMapScanUpdate::OctoMapScanUpdate(const OctoMapKeying& keying, const Scan& sc
     ends.reserve(range.size());
     hits.reserve(range.size());
     for (std::size_t i = range.begin(); i != range.end(); ++i) {
-      if (!rays[i].valid) continue;
-      ends.push_back(rays[i].end);
-      hits.push_back(rays[i].hit);
+      const Ray ray = RayTo(end_at(i), keying, origin, max_range).ray;
+      if (!ray.valid) continue;
+      ends.push_back(ray.end);
+      hits.push_back(ray.hit);
     }
     std::vector<OctoMapKeying::RayWalk> walks(ends.size());
     std::unique_ptr<bool[]> traced(new bool[ends.size()]);
@@ -185,7 +190,7 @@ OctoMapScanUpdate::OctoMapScanUpdate(const OctoMapKeying& keying, const Scan& sc
     markRayKeys(walks.data(), walks.size(), free, mark_listed);
     if (missed) out_of_bounds.fetch_add(missed, std::memory_order_relaxed);
   };
-  inThreadArena(threads, [&] { tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rays.size(), kGrain), trace); });
+  inThreadArena(threads, [&] { tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kGrain), trace); });
   stats_.out_of_bounds += out_of_bounds.load();
   voxels_->finish();
   stats_.free_updates = voxels_->freeCount();
