@@ -54,6 +54,11 @@ class BlockBitSet {
   /// Whether a set over this box can be built.
   static bool fits(const Eigen::Vector3i& min, const Eigen::Vector3i& max) { return blocks(min, max) <= kMaxBlocks; }
 
+  /// The box of voxels this set covers (its box rounded out to whole blocks): a set built over
+  /// it has the same blocks.
+  Eigen::Vector3i voxelMin() const { return voxel_min_; }
+  Eigen::Vector3i voxelMax() const { return voxel_end_.array() - 1; }
+
   bool contains(const Eigen::Vector3i& v) const {
     return (v.array() >= voxel_min_.array()).all() && (v.array() < voxel_end_.array()).all();
   }
@@ -79,6 +84,16 @@ class BlockBitSet {
     std::atomic_ref<std::uint64_t> word(words_[i >> 6]);
     const std::uint64_t bit = std::uint64_t{1} << (i & 63);
     if ((word.load(std::memory_order_relaxed) & bit) == 0) word.fetch_or(bit, std::memory_order_relaxed);
+  }
+
+  /// insertDenseBit for a set only the calling thread writes: a plain OR (an atomic one is a full
+  /// barrier on x86, which stalls a walker's loads in flight).
+  void insertDenseBitExclusive(std::size_t i) { words_[i >> 6] |= std::uint64_t{1} << (i & 63); }
+  /// Number of words in the all-blocks layout (0 otherwise).
+  std::size_t denseWordCount() const { return words_.size(); }
+  /// this ∪ other, both in the all-blocks layout over the same box. Not thread-safe.
+  void unite(const BlockBitSet& other) {
+    for (std::size_t w = 0; w < words_.size(); ++w) words_[w] |= other.words_[w];
   }
 
   bool test(const Eigen::Vector3i& v) const {

@@ -158,19 +158,45 @@ void putLane(LaneArrays& lanes, int l, const Walk& w) {
 /// Each lane keeps the last word it read: a ray's next voxel is often in the same word, and a
 /// cached word can only lack bits set since (never show a bit that is not set), so it is read
 /// again only when the lane moves to another word, and a clear bit is checked in memory.
+///
+/// With kQueueNewBits, new bits are queued, not set at once, and set in memory when the queue
+/// fills and when the marker goes: whether a VoxelMap walker's step finds a new voxel is close
+/// to a coin toss (~40% of its steps do: one ray per distinct end voxel, so most rays end in
+/// fresh space), and a branch on it stalled each step on its gather. A lane that reads a word
+/// before its queued bit is set queues that bit again, which is harmless. The OctoMap walker,
+/// whose steps almost never find a new voxel (~0.7%: many rays per end voxel), is faster
+/// with the well-predicted branch.
+template <bool kQueueNewBits>
 struct DenseLaneMarker {
+  static constexpr unsigned kQueue = 512;
   BlockBitSet& bits;
+  bool exclusive;
   __m256i lo[3], dims[3];
   __m512i cached_words;
   __m256i cached_index;
+  unsigned queued = 0;
+  alignas(32) std::uint32_t queue[kQueue + 8];  // room for a whole vector past kQueue
 
-  [[gnu::target("avx512f,avx512vl")]] explicit DenseLaneMarker(BlockBitSet& b) : bits(b) {
+  [[gnu::target("avx512f,avx512vl")]] DenseLaneMarker(BlockBitSet& b, BitSetSharing sharing)
+      : bits(b), exclusive(sharing == BitSetSharing::exclusive) {
     for (int a = 0; a < 3; ++a) {
       lo[a] = _mm256_set1_epi32(b.blockMin()[a]);
       dims[a] = _mm256_set1_epi32(b.blockDims()[a]);
     }
     cached_words = _mm512_setzero_si512();
     cached_index = _mm256_set1_epi32(-1);
+  }
+  DenseLaneMarker(const DenseLaneMarker&) = delete;
+  DenseLaneMarker& operator=(const DenseLaneMarker&) = delete;
+  ~DenseLaneMarker() { setQueuedBits(); }
+
+  void setQueuedBits() {
+    if (exclusive) {
+      for (unsigned i = 0; i < queued; ++i) bits.insertDenseBitExclusive(queue[i]);
+    } else {
+      for (unsigned i = 0; i < queued; ++i) bits.insertDenseBit(queue[i]);
+    }
+    queued = 0;
   }
 
   [[gnu::target("avx512f,avx512vl")]] unsigned mark(const __m256i (&C)[3], __mmask8 go) {
@@ -198,12 +224,18 @@ struct DenseLaneMarker {
       cached_index = _mm256_mask_mov_epi32(cached_index, moved, word_index);
     }
     const __m512i bit = _mm512_sllv_epi64(_mm512_set1_epi64(1), _mm512_cvtepu32_epi64(_mm256_and_si256(index, _mm256_set1_epi32(63))));
-    if (const __mmask8 fresh = _mm512_mask_testn_epi64_mask(inside, cached_words, bit)) {
-      alignas(32) int bit_index[8];
+    const __mmask8 fresh = _mm512_mask_testn_epi64_mask(inside, cached_words, bit);
+    if constexpr (kQueueNewBits) {
+      // Compressed in registers, then stored whole: a compress-store to memory is slow on AMD.
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(queue + queued), _mm256_maskz_compress_epi32(fresh, index));
+      queued += unsigned(__builtin_popcount(fresh));
+      if (queued >= kQueue) setQueuedBits();
+    } else if (fresh) {
+      alignas(32) std::uint32_t bit_index[8];
       _mm256_store_si256(reinterpret_cast<__m256i*>(bit_index), index);
-      for (unsigned m = fresh; m; m &= m - 1) bits.insertDenseBit(std::size_t(unsigned(bit_index[__builtin_ctz(m)])));
-      cached_words = _mm512_mask_or_epi64(cached_words, fresh, cached_words, bit);
+      for (unsigned m = fresh; m; m &= m - 1) bits.insertDenseBit(bit_index[__builtin_ctz(m)]);
     }
+    cached_words = _mm512_mask_or_epi64(cached_words, fresh, cached_words, bit);
     return unsigned(go & ~inside);
   }
 };
@@ -241,7 +273,7 @@ template <class Visit>
   __mmask8 active = fillLanes(fill);
   LaneRegisters r;
   loadLanes(0xFF, lanes, r);
-  DenseLaneMarker marker(*mark.free);
+  DenseLaneMarker<false> marker(*mark.free, BitSetSharing::shared);
   const __m256i key_mask = _mm256_set1_epi32(0xFFFF);  // keys are 16-bit and wrap as OctoMap's do
   while (active) {
     unsigned along[3];
@@ -342,7 +374,8 @@ template <class Visit>
 
 /// Eight VoxelMap walks stepped together: the same comparisons, fix-up and additions as
 /// stepVoxelWalk, so every lane visits exactly the scalar walk's voxels.
-[[gnu::target("avx512f,avx512vl")]] void markVoxelWalksAvx512(const VoxelWalk* walks, std::size_t n, const BoxMarker& mark) {
+[[gnu::target("avx512f,avx512vl")]] void markVoxelWalksAvx512(const VoxelWalk* walks, std::size_t n, const BoxMarker& mark,
+                                                             BitSetSharing sharing) {
   LaneArrays lanes;
   std::size_t next = 0;
   // Puts the next walk with a step left into lane l; marks each walk's first voxel.
@@ -360,7 +393,7 @@ template <class Visit>
   __mmask8 active = fillLanes(fill);
   LaneRegisters r;
   loadLanes(0xFF, lanes, r);
-  DenseLaneMarker marker(*mark.free);
+  DenseLaneMarker<true> marker(*mark.free, sharing);
   const __m256i one = _mm256_set1_epi32(1);
   while (active) {
     unsigned along[3];
@@ -422,10 +455,12 @@ void markRayKeys(const OctoMapKeying::RayWalk* walks, std::size_t n, BlockBitSet
 }
 
 void markVoxelWalks(const VoxelWalk* walks, std::size_t n, BlockBitSet* free,
-                    const std::function<void(const VoxelIndex&)>& outside) {
+                    const std::function<void(const VoxelIndex&)>& outside, BitSetSharing sharing) {
   const BoxMarker mark{free, outside};
 #ifdef RANGEMAP_HAVE_AVX512_RAYS
-  if (free && free->dense() && activeRayKernel() == RayKernel::avx512) return markVoxelWalksAvx512(walks, n, mark);
+  if (free && free->dense() && activeRayKernel() == RayKernel::avx512) return markVoxelWalksAvx512(walks, n, mark, sharing);
+#else
+  (void)sharing;
 #endif
   markVoxelWalksScalar(walks, n, mark);
 }

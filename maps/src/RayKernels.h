@@ -30,10 +30,14 @@ void startRays(const OctoMapKeying& keying, const octomap::point3d& origin, cons
 void markRayKeys(const OctoMapKeying::RayWalk* walks, std::size_t n, BlockBitSet* free,
                  const std::function<void(const octomap::OcTreeKey&)>& outside);
 
+/// Who else writes the bit set a walker marks into while it runs.
+enum class BitSetSharing { shared, exclusive };
+
 /// Marks in `free` every voxel of each walk (startVoxelWalk's result), first and last voxel
 /// included, and hands voxels outside free's box to `outside` (all of them when `free` is
-/// null). Thread-safe on `free`.
+/// null). Thread-safe on `free` unless it is declared exclusive (only this call writes it).
 void markVoxelWalks(const VoxelWalk* walks, std::size_t n, BlockBitSet* free,
-                    const std::function<void(const VoxelIndex&)>& outside);
+                    const std::function<void(const VoxelIndex&)>& outside,
+                    BitSetSharing sharing = BitSetSharing::shared);
 
 }  // namespace rangemap::detail

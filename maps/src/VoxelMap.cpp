@@ -25,6 +25,8 @@ namespace {
 
 constexpr std::size_t kGrain = 256;        // rays per task
 constexpr std::size_t kPointGrain = 16384;  // points per task
+// Up to this size (1 MB) each thread walking a scan may keep a copy of the free bits.
+constexpr std::size_t kMaxOwnBitWords = std::size_t{1} << 17;
 
 /// One ray to cast: its end (cut at max range or not), the end's voxel, whether the end is a
 /// hit, and the range σ of the uncertainty model (0: point hit).
@@ -319,6 +321,13 @@ BandSums traceRays(const TraceContext& ctx, const std::vector<RayEnd>& rays, int
   tbb::enumerable_thread_specific<BandSums> bands;
   detail::BlockBitSet* free = updates.freeBitsCoveringTheBox();
   const std::function<void(const VoxelIndex&)> mark_listed = [&](const VoxelIndex& v) { updates.markFree(v); };
+  // Walkers on several threads mark into bit sets of their own over the same box, united at the
+  // end, when the box is small enough for a copy per thread to cost less than setting every new
+  // bit with an atomic OR (a full barrier on x86).
+  const int workers = threads > 0 ? threads : tbb::this_task_arena::max_concurrency();
+  const bool own_bits = workers > 1 && free && free->dense() && free->denseWordCount() <= kMaxOwnBitWords;
+  const detail::BitSetSharing sharing = own_bits || workers == 1 ? detail::BitSetSharing::exclusive : detail::BitSetSharing::shared;
+  tbb::enumerable_thread_specific<std::optional<detail::BlockBitSet>> own;
   parallelFor(threads, rays.size(), kGrain, [&](const tbb::blocked_range<std::size_t>& range) {
     // Point rays go to the batch walker (eight at a time where the CPU has AVX-512): free up to
     // the end voxel, which is occupied for a hit (occupied wins over free in finish()) and free
@@ -334,8 +343,15 @@ BandSums traceRays(const TraceContext& ctx, const std::vector<RayEnd>& rays, int
       walks.push_back(startVoxelWalk(ctx.origin, ray.end, ctx.resolution, ctx.origin_index, ray.index));
       if (ray.hit) updates.markOccupied(ray.index);
     }
-    detail::markVoxelWalks(walks.data(), walks.size(), free, mark_listed);
+    detail::BlockBitSet* target = free;
+    if (own_bits) {
+      std::optional<detail::BlockBitSet>& mine = own.local();
+      if (!mine) mine.emplace(free->voxelMin(), free->voxelMax());
+      target = &*mine;
+    }
+    detail::markVoxelWalks(walks.data(), walks.size(), target, mark_listed, sharing);
   });
+  for (const std::optional<detail::BlockBitSet>& mine : own) free->unite(*mine);
   updates.finish();
   BandSums merged;
   for (auto& local : bands) {
