@@ -49,9 +49,17 @@ constexpr std::size_t kMaxCachedLuts = 16;
 
 std::atomic<ProjectionKernel> g_kernel{ProjectionKernel::automatic};
 
+/// A table is built once, by the first thread that asks for it, outside the cache's lock (a
+/// distorted camera's table takes milliseconds; other cameras need not wait); threads asking for
+/// the same one meanwhile wait for it instead of building copies.
+struct LutEntry {
+  std::once_flag built;
+  std::shared_ptr<const ProjectionLUT> table;
+};
+
 struct LutCache {
   std::mutex mutex;
-  std::unordered_map<LutKey, std::shared_ptr<const ProjectionLUT>, LutKeyHash> tables;
+  std::unordered_map<LutKey, std::shared_ptr<LutEntry>, LutKeyHash> tables;
 };
 
 LutCache& lutCache() {
@@ -94,6 +102,16 @@ void checkProjectable(const TCamera& cam, Eigen::Index width, Eigen::Index heigh
 ProjectionLUT::ProjectionLUT(const TCamera& cam, int width, int height, bool range_is_depth)
     : width_(width), height_(height) {
   checkProjectable(cam, width, height);
+  if (range_is_depth && !cam.hasDistortion()) {
+    // ky depends on the column only and kz on the row only, and kx is 1: a row and a column
+    // hold the whole table.
+    unit_x_ = true;
+    ky_col_.resize(static_cast<std::size_t>(width));
+    kz_row_.resize(static_cast<std::size_t>(height));
+    for (int c = 0; c < width; ++c) ky_col_[static_cast<std::size_t>(c)] = pixelDirection(cam, 0, c, true).y();
+    for (int r = 0; r < height; ++r) kz_row_[static_cast<std::size_t>(r)] = pixelDirection(cam, r, 0, true).z();
+    return;
+  }
   const std::size_t n = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
   kx_.resize(n);
   ky_.resize(n);
@@ -109,11 +127,12 @@ ProjectionLUT::ProjectionLUT(const TCamera& cam, int width, int height, bool ran
     }
   }
   unit_x_ = std::all_of(kx_.begin(), kx_.end(), [](float v) { return v == 1.0f; });
-  if (range_is_depth && !cam.hasDistortion()) {
-    ky_col_.assign(ky_.begin(), ky_.begin() + width);
-    kz_row_.resize(static_cast<std::size_t>(height));
-    for (int r = 0; r < height; ++r) kz_row_[static_cast<std::size_t>(r)] = kz_[static_cast<std::size_t>(r) * static_cast<std::size_t>(width)];
-  }
+}
+
+Eigen::Vector3f ProjectionLUT::direction(int r, int c) const {
+  if (separable()) return {1.0f, ky_col_[static_cast<std::size_t>(c)], kz_row_[static_cast<std::size_t>(r)]};
+  const std::size_t i = static_cast<std::size_t>(r) * static_cast<std::size_t>(width_) + static_cast<std::size_t>(c);
+  return {kx_[i], ky_[i], kz_[i]};
 }
 
 std::shared_ptr<const ProjectionLUT> ProjectionLUT::get(const TCamera& cam, int width, int height,
@@ -121,15 +140,18 @@ std::shared_ptr<const ProjectionLUT> ProjectionLUT::get(const TCamera& cam, int 
   checkProjectable(cam, width, height);
   const LutKey key(cam, width, height, range_is_depth);
   LutCache& cache = lutCache();
+  std::shared_ptr<LutEntry> entry;
   {
     std::lock_guard lock(cache.mutex);
-    if (auto it = cache.tables.find(key); it != cache.tables.end()) return it->second;
+    auto it = cache.tables.find(key);
+    if (it == cache.tables.end()) {
+      if (cache.tables.size() >= kMaxCachedLuts) cache.tables.clear();
+      it = cache.tables.emplace(key, std::make_shared<LutEntry>()).first;
+    }
+    entry = it->second;
   }
-  // Built outside the lock: a 640×480 table takes milliseconds and other cameras need not wait.
-  auto lut = std::make_shared<const ProjectionLUT>(cam, width, height, range_is_depth);
-  std::lock_guard lock(cache.mutex);
-  if (cache.tables.size() >= kMaxCachedLuts) cache.tables.clear();
-  return cache.tables.emplace(key, std::move(lut)).first->second;
+  std::call_once(entry->built, [&] { entry->table = std::make_shared<const ProjectionLUT>(cam, width, height, range_is_depth); });
+  return entry->table;
 }
 
 void ProjectionLUT::clearCache() {

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <limits>
+#include <thread>
 
 using namespace rangemap;
 using rangemap::test::makeCamera;
@@ -167,7 +168,7 @@ TEST(Projection, LutCacheIsKeyedByCameraAndSize) {
   EXPECT_EQ(ProjectionLUT::cacheSize(), 4u);
   // A flushed cache does not invalidate a table still in use.
   ProjectionLUT::clearCache();
-  EXPECT_EQ(la->kx()[0], 1.0f);
+  EXPECT_EQ(la->direction(0, 0), pixelDirection(a, 0, 0, true));
   EXPECT_EQ(la->width(), 16);
 }
 
@@ -259,4 +260,32 @@ TEST(Projection, InterleavedOutputHoldsThePlanesPoints) {
     }
     setProjectionKernel(ProjectionKernel::automatic);
   }
+}
+
+TEST(Projection, LutHoldsEveryPixelDirectionInEitherForm) {
+  TCamera cam = makeCamera(23, 17, 30, 31, 11.3, 8.6);
+  for (int variant = 0; variant < 3; ++variant) {
+    const bool depth = variant != 1;
+    cam.distortion = variant == 2 ? DistortionModel::plumb_bob : DistortionModel::none;
+    cam.dist[0] = variant == 2 ? -0.08 : 0.0;
+    const ProjectionLUT lut(cam, 23, 17, depth);
+    EXPECT_EQ(lut.separable(), variant == 0);
+    EXPECT_EQ(lut.kx() == nullptr, variant == 0);  // the separable form keeps no planes
+    for (int r = 0; r < 17; ++r) {
+      for (int c = 0; c < 23; ++c) ASSERT_EQ(lut.direction(r, c), pixelDirection(cam, r, c, depth)) << r << "," << c;
+    }
+  }
+}
+
+TEST(Projection, ThreadsAskingForOneLutAtOnceGetTheSameTable) {
+  ProjectionLUT::clearCache();
+  TCamera cam = makeCamera(320, 240, 300, 300, 160.2, 120.7);
+  cam.distortion = DistortionModel::plumb_bob;  // a full table, slow enough for the threads to meet
+  cam.dist[0] = 0.03;
+  std::vector<std::shared_ptr<const ProjectionLUT>> got(8);
+  std::vector<std::thread> threads;
+  for (std::size_t i = 0; i < got.size(); ++i) threads.emplace_back([&, i] { got[i] = ProjectionLUT::get(cam, 320, 240, true); });
+  for (std::thread& t : threads) t.join();
+  for (const auto& lut : got) EXPECT_EQ(lut, got[0]);
+  EXPECT_EQ(ProjectionLUT::cacheSize(), 1u);
 }

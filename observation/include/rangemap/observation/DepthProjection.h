@@ -22,8 +22,10 @@ namespace rangemap {
 /// with and without it are bit-identical.
 Eigen::Vector3f pixelDirection(const TCamera& cam, int r, int c, bool range_is_depth);
 
-/// Per-pixel ray directions (pixelDirection) of one camera and image size, as three float
-/// planes in row-major pixel order. Immutable once built, so any number of threads may read one.
+/// Per-pixel ray directions (pixelDirection) of one camera and image size: three float planes in
+/// row-major pixel order or, in depth mode without distortion, where kx is 1, ky depends on the
+/// column only and kz on the row only, one value per column and one per row (a 640×480 table is
+/// then 4.5 kB instead of 3.7 MB). Immutable once built, so any number of threads may read one.
 class ProjectionLUT {
  public:
   ProjectionLUT(const TCamera& cam, int width, int height, bool range_is_depth);
@@ -41,13 +43,16 @@ class ProjectionLUT {
 
   int width() const { return width_; }
   int height() const { return height_; }
+  /// The direction of pixel (row r, column c), whichever form the table has.
+  Eigen::Vector3f direction(int r, int c) const;
+  /// The planes; null in the separable form.
   const float* kx() const { return kx_.data(); }
   const float* ky() const { return ky_.data(); }
   const float* kz() const { return kz_.data(); }
   /// True when every kx is exactly 1 (depth mode), so kernels may skip that plane.
   bool unitX() const { return unit_x_; }
-  /// True when ky depends on the column only and kz on the row only (depth mode without
-  /// distortion); kyColumn()/kzRow() then hold them, so kernels read 8 bytes less per pixel.
+  /// True for the separable form (depth mode without distortion): kyColumn()/kzRow() hold the
+  /// directions, so kernels read 8 bytes less per pixel.
   bool separable() const { return !ky_col_.empty(); }
   const float* kyColumn() const { return ky_col_.data(); }
   const float* kzRow() const { return kz_row_.data(); }
