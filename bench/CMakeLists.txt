@@ -50,3 +50,17 @@ rangemap_add_bench(bench_image_files
 target_compile_definitions(bench_image_files PRIVATE DECODE_PNG_OPENCV="$<TARGET_FILE:decode-png-opencv>"
                            DECODE_PNG_RANGEMAP="$<TARGET_FILE:decode-png-rangemap>")
 add_dependencies(bench_image_files decode-png-opencv decode-png-rangemap)
+
+# .pcd writing, in process and as fresh processes (the probes) to count PCL's start-up.
+add_executable(write-pcd-pcl probes/write_pcd_pcl.cpp)
+target_link_libraries(write-pcd-pcl PRIVATE rangemap::pcl_io)
+add_executable(write-pcd-rangemap probes/write_pcd_rangemap.cpp)
+target_link_libraries(write-pcd-rangemap PRIVATE rangemap::maps_io)
+rangemap_set_warnings(write-pcd-pcl)
+rangemap_set_warnings(write-pcd-rangemap)
+rangemap_add_bench(bench_pcd_files
+  SOURCES bench_pcd_files.cpp
+  LIBS rangemap::maps_io rangemap::pcl_io opencv_imgcodecs)
+target_compile_definitions(bench_pcd_files PRIVATE WRITE_PCD_PCL="$<TARGET_FILE:write-pcd-pcl>"
+                           WRITE_PCD_RANGEMAP="$<TARGET_FILE:write-pcd-rangemap>")
+add_dependencies(bench_pcd_files write-pcd-pcl write-pcd-rangemap)

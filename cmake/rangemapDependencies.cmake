@@ -30,15 +30,5 @@ if(NOT TARGET rangemap::octomap)
 endif()
 
 
-# PCL, for .pcd files (maps/io): only its common and io libraries. PCL's own package config also
-# loads VTK, which on Debian 12 fails (VTK::mpi names MPI::MPI_C) and slows every configure, so
-# the two libraries and their headers are found directly.
-if(NOT TARGET rangemap::pcl_io)
-  find_path(RANGEMAP_PCL_INCLUDE_DIR pcl/io/pcd_io.h
-            PATH_SUFFIXES pcl-1.15 pcl-1.14 pcl-1.13 pcl-1.12 pcl-1.11 pcl-1.10 REQUIRED)
-  find_library(RANGEMAP_PCL_COMMON_LIBRARY pcl_common REQUIRED)
-  find_library(RANGEMAP_PCL_IO_LIBRARY pcl_io REQUIRED)
-  add_library(rangemap::pcl_io INTERFACE IMPORTED GLOBAL)
-  set_target_properties(rangemap::pcl_io PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${RANGEMAP_PCL_INCLUDE_DIR}")
-  target_link_libraries(rangemap::pcl_io INTERFACE ${RANGEMAP_PCL_IO_LIBRARY} ${RANGEMAP_PCL_COMMON_LIBRARY} Eigen3::Eigen)
-endif()
+# LZF, for binary_compressed .pcd files (maps/io), as PCL compresses them.
+find_package(liblzf REQUIRED)

@@ -50,6 +50,10 @@ COMPARISONS = [
      "BM_DecodeTumDepthOpenCv", "BM_DecodeTumDepthRangemap"),
     ("a fresh process decoding one TUM depth PNG (codec libraries loaded at start-up): ImageFiles vs OpenCV imgcodecs",
      "BM_ProcessDecodingOnePngOpenCv/iterations:20/real_time", "BM_ProcessDecodingOnePngRangemap/iterations:20/real_time"),
+    ("writing a TUM frame's points as binary .pcd in process: rangemap vs pcl::PCDWriter",
+     "BM_WritePcdBinaryPcl", "BM_WritePcdBinaryRangemap"),
+    ("a fresh process writing a 1000-point binary .pcd (libraries loaded at start-up): rangemap vs PCL",
+     "BM_ProcessWritingOnePcdPcl/iterations:20/real_time", "BM_ProcessWritingOnePcdRangemap/iterations:20/real_time"),
     ("map-build, 60 shared TUM frames at 5 cm to .bt (VoxelMap), wall clock of the process vs an OpenCV + OctoMap loop",
      "BM_OpenCvOctoMapLoopTum60/iterations:1/real_time", "BM_MapBuildTum60/iterations:1/real_time"),
 ]

@@ -8,4 +8,4 @@ rangemap_add_library(maps_io SOURCES
 target_include_directories(rangemap_maps_io PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../src)
 target_link_libraries(rangemap_maps_io
   PUBLIC rangemap::maps
-  PRIVATE rangemap::pcl_io opencv_imgproc)
+  PRIVATE liblzf::liblzf opencv_imgproc)

@@ -15,7 +15,11 @@
 #include <pcl/io/ply_io.h>
 #include <pcl/point_types.h>
 
+#include <cmath>
 #include <fstream>
+#include <iterator>
+#include <limits>
+#include <type_traits>
 #include <memory>
 
 using namespace rangemap;
@@ -138,6 +142,50 @@ TEST(Exports, PcdInEveryEncodingIsReadBackByPcl) {
       EXPECT_EQ(back[i].g, cloud.colours[i].g);
     }
     EXPECT_NE(firstLines(path, 11).find("VIEWPOINT 0 0 0 1 0 0 0\n"), std::string::npos);
+  }
+}
+
+namespace {
+
+/// The same cloud written by PCL's own PCDWriter, in world coordinates rounded to float.
+template <class PointT>
+std::string pclWritten(const MapCloud& cloud, io::PcdEncoding enc, const std::string& path) {
+  pcl::PointCloud<PointT> pc;
+  for (std::size_t i = 0; i < cloud.points.size(); ++i) {
+    PointT p;
+    const Eigen::Vector3f w = (cloud.points[i].cast<double>() + cloud.origin).cast<float>();
+    p.x = w.x(), p.y = w.y(), p.z = w.z();
+    if constexpr (std::is_same_v<PointT, pcl::PointXYZRGB>) p.r = cloud.colours[i].r, p.g = cloud.colours[i].g, p.b = cloud.colours[i].b;
+    pc.push_back(p);
+  }
+  pcl::PCDWriter writer;
+  if (enc == io::PcdEncoding::ascii) writer.writeASCII(path, pc, std::numeric_limits<float>::max_digits10);
+  if (enc == io::PcdEncoding::binary) writer.writeBinary(path, pc);
+  return fileBytes(path);
+}
+
+}  // namespace
+
+TEST(Exports, PcdAsciiAndBinaryAreByteForBytePclsOwn) {
+  TempDir dir;
+  MapCloud cloud;
+  cloud.origin = Eigen::Vector3d(100.0, -20.0, 3.0);
+  for (int i = 0; i < 300; ++i) {
+    // Values of every magnitude: exponents, negative zero, integers, long fractions.
+    const float t = float(i);
+    cloud.points.emplace_back(std::pow(10.0f, t / 20.0f - 8.0f) - 100.0f, std::sin(t) * 1e-3f + 20.0f, i % 7 == 0 ? -3.0f : 1.0f / (t + 1));
+    cloud.colours.push_back(RGB8{std::uint8_t(i), std::uint8_t(255 - i % 256), std::uint8_t(i * 7)});
+  }
+  for (bool colour : {false, true}) {
+    MapCloud c = cloud;
+    if (!colour) c.colours.clear();
+    for (auto enc : {io::PcdEncoding::ascii, io::PcdEncoding::binary}) {
+      const std::string ours = dir.str("ours.pcd"), theirs = dir.str("pcl.pcd");
+      io::writePcd(c, ours, enc);
+      const std::string expected = colour ? pclWritten<pcl::PointXYZRGB>(c, enc, theirs) : pclWritten<pcl::PointXYZ>(c, enc, theirs);
+      ASSERT_FALSE(expected.empty());
+      EXPECT_EQ(fileBytes(ours), expected) << (colour ? "colour " : "") << (enc == io::PcdEncoding::ascii ? "ascii" : "binary");
+    }
   }
 }
 

@@ -3,64 +3,152 @@
 #include <rangemap/observation/AtomicFile.h>
 #include <rangemap/observation/FileError.h>
 
-#include <pcl/io/pcd_io.h>
-#include <pcl/point_cloud.h>
-#include <pcl/point_types.h>
+#include <lzf.h>
 
+#include <charconv>
+#include <cstdint>
+#include <cstring>
 #include <limits>
+#include <string>
+#include <vector>
 
+// PCD v0.7 as PCL's PCDWriter writes it for pcl::PointXYZ and pcl::PointXYZRGB: the same header
+// line for line, the same records, so that PCL (and every tool built on it) reads these files as
+// its own; the tests compare them byte for byte with PCL's output. Written here rather than through
+// PCL because Debian's libpcl_io pulls ~70 shared libraries (VTK, OpenNI, DICOM) into every process
+// linking it, which cost each map-build run ~40 ms of start-up whether it wrote a .pcd or not
+// (bench: a fresh process writing one cloud).
 namespace rangemap::io {
 namespace {
 
-template <class PointT, class Fill>
-void writeCloud(const MapCloud& cloud, const std::string& path, PcdEncoding encoding, Fill&& fill) {
-  pcl::PointCloud<PointT> pc;
-  pc.resize(cloud.points.size());
-  for (std::size_t i = 0; i < cloud.points.size(); ++i) {
-    const Eigen::Vector3d w = cloud.points[i].cast<double>() + cloud.origin;
-    pc[i].x = static_cast<float>(w.x());
-    pc[i].y = static_cast<float>(w.y());
-    pc[i].z = static_cast<float>(w.z());
-    fill(pc[i], i);
+constexpr std::size_t kFloatBytes = 4;
+
+/// PCL's rgb field: B, G, R and an opaque alpha, read as a little-endian uint32.
+std::uint32_t packedRgb(const RGB8& c) {
+  return 0xFF000000u | (std::uint32_t(c.r) << 16) | (std::uint32_t(c.g) << 8) | std::uint32_t(c.b);
+}
+
+std::string header(std::size_t n, bool colour, const char* data) {
+  const std::string count = std::to_string(n);
+  std::string h = "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\n";
+  h += colour ? "FIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F U\nCOUNT 1 1 1 1\n"
+              : "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n";
+  h += "WIDTH " + count + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + count + "\nDATA " + data + "\n";
+  return h;
+}
+
+/// Point i in world coordinates, rounded to float once (map frame + the map's origin).
+Eigen::Vector3f worldPoint(const MapCloud& cloud, std::size_t i) {
+  return (cloud.points[i].cast<double>() + cloud.origin).cast<float>();
+}
+
+void append(std::vector<std::uint8_t>& out, const void* bytes, std::size_t size) {
+  const auto* p = static_cast<const std::uint8_t*>(bytes);
+  out.insert(out.end(), p, p + size);
+}
+
+/// std::ostream with precision max_digits10 in the classic locale, as PCL's writeASCII formats a
+/// float: printf's %.9g (round-trip), "nan" for NaN.
+void appendFloat(std::string& out, float v) {
+  if (v != v) {
+    out += "nan";
+    return;
   }
-  pc.width = static_cast<std::uint32_t>(pc.size());
-  pc.height = 1;
-  pc.is_dense = true;
-  writeFileAtomicallyWith(path, [&](const std::string& tmp) {
-    pcl::PCDWriter writer;
-    int rc = 0;
-    try {
-      switch (encoding) {
-      case PcdEncoding::ascii:
-        rc = writer.writeASCII(tmp, pc, std::numeric_limits<float>::max_digits10);
-        break;
-      case PcdEncoding::binary:
-        rc = writer.writeBinary(tmp, pc);
-        break;
-      case PcdEncoding::binary_compressed:
-        rc = writer.writeBinaryCompressed(tmp, pc);
-        break;
-      }
-    } catch (const std::exception& e) {
-      throw FileError(path, std::string("PCL: ") + e.what());
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, std::numeric_limits<float>::max_digits10);
+  out.append(buf, r.ptr);
+}
+
+std::vector<std::uint8_t> asciiFile(const MapCloud& cloud, bool colour) {
+  const std::string h = header(cloud.points.size(), colour, "ascii");
+  std::string text(h);
+  text.reserve(h.size() + cloud.points.size() * 48);
+  for (std::size_t i = 0; i < cloud.points.size(); ++i) {
+    const Eigen::Vector3f w = worldPoint(cloud, i);
+    appendFloat(text, w.x());
+    text += ' ';
+    appendFloat(text, w.y());
+    text += ' ';
+    appendFloat(text, w.z());
+    if (colour) text += ' ' + std::to_string(packedRgb(cloud.colours[i]));
+    text += '\n';
+  }
+  return {text.begin(), text.end()};
+}
+
+/// Records of 12 (x y z) or 16 (x y z rgb) bytes, little-endian (the host's, checked in
+/// observation).
+std::vector<std::uint8_t> binaryFile(const MapCloud& cloud, bool colour) {
+  const std::string h = header(cloud.points.size(), colour, "binary");
+  std::vector<std::uint8_t> out(h.begin(), h.end());
+  out.reserve(h.size() + cloud.points.size() * (colour ? 16 : 12));
+  for (std::size_t i = 0; i < cloud.points.size(); ++i) {
+    const Eigen::Vector3f w = worldPoint(cloud, i);
+    append(out, w.data(), 3 * kFloatBytes);
+    if (colour) {
+      const std::uint32_t rgb = packedRgb(cloud.colours[i]);
+      append(out, &rgb, sizeof rgb);
     }
-    if (rc != 0) throw FileError(path, "PCL could not write the cloud");
-  });
+  }
+  return out;
+}
+
+/// Each field's values for all points one after the other (x…, y…, z…, rgb…), LZF-compressed,
+/// after two uint32: the compressed and the uncompressed size.
+std::vector<std::uint8_t> compressedFile(const MapCloud& cloud, bool colour, const std::string& path) {
+  const std::size_t n = cloud.points.size(), fields = colour ? 4 : 3;
+  const std::size_t raw_size = n * fields * kFloatBytes;
+  // PCL's limit: its reader sizes the output buffer from these 32-bit fields.
+  if (raw_size / 2 * 3 > std::numeric_limits<std::uint32_t>::max()) {
+    throw FileError(path, "binary_compressed PCD holds at most 4 GB / 1.5 of point data; this cloud has " +
+                              std::to_string(raw_size) + " bytes (use binary)");
+  }
+  std::vector<std::uint8_t> planes(raw_size);
+  auto* plane = reinterpret_cast<float*>(planes.data());
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3f w = worldPoint(cloud, i);
+    plane[i] = w.x(), plane[n + i] = w.y(), plane[2 * n + i] = w.z();
+    if (colour) {
+      const std::uint32_t rgb = packedRgb(cloud.colours[i]);
+      std::memcpy(planes.data() + (3 * n + i) * kFloatBytes, &rgb, sizeof rgb);
+    }
+  }
+  const std::string h = header(n, colour, "binary_compressed");
+  // LZF output exceeds its input by at most 1/32 + 1 bytes.
+  std::vector<std::uint8_t> out(h.size() + 8 + raw_size + raw_size / 16 + 16);
+  std::memcpy(out.data(), h.data(), h.size());
+  std::uint8_t* sizes = out.data() + h.size();
+  const auto raw32 = static_cast<std::uint32_t>(raw_size);
+  const unsigned compressed = lzf_compress(planes.data(), raw32, sizes + 8, static_cast<unsigned>(out.size() - h.size() - 8));
+  if (compressed == 0) throw FileError(path, "LZF could not compress the point data");
+  std::memcpy(sizes, &compressed, 4);
+  std::memcpy(sizes + 4, &raw32, 4);
+  out.resize(h.size() + 8 + compressed);
+  return out;
 }
 
 }  // namespace
 
 void writePcd(const MapCloud& cloud, const std::string& path, PcdEncoding encoding) {
   if (cloud.points.empty()) throw FileError(path, "nothing to write: the cloud is empty");
-  if (!cloud.colours.empty()) {
-    writeCloud<pcl::PointXYZRGB>(cloud, path, encoding, [&](pcl::PointXYZRGB& p, std::size_t i) {
-      p.r = cloud.colours[i].r;
-      p.g = cloud.colours[i].g;
-      p.b = cloud.colours[i].b;
-    });
-  } else {
-    writeCloud<pcl::PointXYZ>(cloud, path, encoding, [](pcl::PointXYZ&, std::size_t) {});
+  const bool colour = !cloud.colours.empty();
+  if (colour && cloud.colours.size() != cloud.points.size()) {
+    throw FileError(path, std::to_string(cloud.colours.size()) + " colours for " + std::to_string(cloud.points.size()) +
+                              " points");
   }
+  std::vector<std::uint8_t> bytes;
+  switch (encoding) {
+  case PcdEncoding::ascii:
+    bytes = asciiFile(cloud, colour);
+    break;
+  case PcdEncoding::binary:
+    bytes = binaryFile(cloud, colour);
+    break;
+  case PcdEncoding::binary_compressed:
+    bytes = compressedFile(cloud, colour, path);
+    break;
+  }
+  writeFileAtomically(path, bytes);
 }
 
 }  // namespace rangemap::io
