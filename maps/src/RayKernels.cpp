@@ -66,37 +66,36 @@ void markVoxelWalksScalar(const VoxelWalk* walks, std::size_t n, const BoxMarker
 }
 
 #ifdef RANGEMAP_HAVE_AVX512_RAYS
-/// Per-lane state of the eight walks in flight, as arrays (to fill lanes) and as registers:
-/// distances to the next border and their steps, current and end voxel, step per axis, and
-/// either the ray's length (OctoMap walks) or the steps left (VoxelMap walks).
-struct LaneArrays {
-  alignas(64) double tm[3][8], td[3][8], len[8];
-  alignas(32) int cur[3][8], end[3][8], step[3][8], left[8];
-};
+/// Per-lane state of the eight walks in flight: distances to the next border and their steps,
+/// current and end voxel, step per axis, and either the ray's length (OctoMap walks) or the
+/// steps left (VoxelMap walks). Lanes start from zeros.
 struct LaneRegisters {
   __m512d T[3], D[3], L;
   __m256i C[3], E[3], S[3], left;
+
+  [[gnu::target("avx512f,avx512vl")]] LaneRegisters() {
+    for (int k = 0; k < 3; ++k) {
+      T[k] = D[k] = _mm512_setzero_pd();
+      C[k] = E[k] = S[k] = _mm256_setzero_si256();
+    }
+    L = _mm512_setzero_pd();
+    left = _mm256_setzero_si256();
+  }
 };
 
-/// Loads the lanes in `lanes` from the arrays (all lanes: registers start from zeros).
-[[gnu::target("avx512f,avx512vl")]] void loadLanes(__mmask8 lanes, const LaneArrays& a, LaneRegisters& r) {
-  if (lanes == 0xFF) {
-    for (int k = 0; k < 3; ++k) {
-      r.T[k] = r.D[k] = _mm512_setzero_pd();
-      r.C[k] = r.E[k] = r.S[k] = _mm256_setzero_si256();
-    }
-    r.L = _mm512_setzero_pd();
-    r.left = _mm256_setzero_si256();
+/// Puts a walk's border distances, voxels and steps into lane l (OctoMap and VoxelMap walks
+/// name them alike) with masked broadcasts from the walk itself: writing lanes to arrays and
+/// reading them back as vectors stalled every refill on store-to-load forwarding.
+template <class Walk>
+[[gnu::target("avx512f,avx512vl"), gnu::always_inline]] inline void putLane(LaneRegisters& r, int l, const Walk& w) {
+  const auto m = __mmask8(1u << l);
+  for (int a = 0; a < 3; ++a) {
+    r.T[a] = _mm512_mask_mov_pd(r.T[a], m, _mm512_set1_pd(w.t_max[a]));
+    r.D[a] = _mm512_mask_mov_pd(r.D[a], m, _mm512_set1_pd(w.t_delta[a]));
+    r.C[a] = _mm256_mask_set1_epi32(r.C[a], m, int(w.current[a]));
+    r.E[a] = _mm256_mask_set1_epi32(r.E[a], m, int(w.end[a]));
+    r.S[a] = _mm256_mask_set1_epi32(r.S[a], m, w.step[a]);
   }
-  for (int k = 0; k < 3; ++k) {
-    r.T[k] = _mm512_mask_load_pd(r.T[k], lanes, a.tm[k]);
-    r.D[k] = _mm512_mask_load_pd(r.D[k], lanes, a.td[k]);
-    r.C[k] = _mm256_mask_load_epi32(r.C[k], lanes, a.cur[k]);
-    r.E[k] = _mm256_mask_load_epi32(r.E[k], lanes, a.end[k]);
-    r.S[k] = _mm256_mask_load_epi32(r.S[k], lanes, a.step[k]);
-  }
-  r.L = _mm512_mask_load_pd(r.L, lanes, a.len);
-  r.left = _mm256_mask_load_epi32(r.left, lanes, a.left);
 }
 
 /// Gives every lane a walk (fill(l) puts the next one into lane l, false when none are left)
@@ -110,32 +109,12 @@ __mmask8 fillLanes(Fill&& fill) {
   return active;
 }
 
-/// Gives the lanes in `done` their next walk and reloads them; lanes left without one leave
-/// `active`.
+/// Gives the lanes in `done` their next walk; lanes left without one leave `active`.
 template <class Fill>
-void refillLanes(unsigned done, __mmask8& active, Fill&& fill, const LaneArrays& lanes, LaneRegisters& r) {
-  __mmask8 refilled = 0;
+void refillLanes(unsigned done, __mmask8& active, Fill&& fill) {
   for (unsigned m = done; m; m &= m - 1) {
     const int l = __builtin_ctz(m);
-    if (fill(l)) {
-      refilled = __mmask8(refilled | (1u << l));
-    } else {
-      active = __mmask8(active & ~(1u << l));
-    }
-  }
-  if (refilled) loadLanes(refilled, lanes, r);
-}
-
-/// Copies a walk's border distances, voxels and steps into lane l (OctoMap and VoxelMap walks
-/// name them alike).
-template <class Walk>
-void putLane(LaneArrays& lanes, int l, const Walk& w) {
-  for (int a = 0; a < 3; ++a) {
-    lanes.tm[a][l] = w.t_max[a];
-    lanes.td[a][l] = w.t_delta[a];
-    lanes.cur[a][l] = w.current[a];
-    lanes.end[a][l] = w.end[a];
-    lanes.step[a][l] = w.step[a];
+    if (!fill(l)) active = __mmask8(active & ~(1u << l));
   }
 }
 
@@ -256,23 +235,21 @@ template <class Visit>
 /// lane whose ray ends takes the next ray at once.
 [[gnu::target("avx512f,avx512vl")]] void markRayKeysAvx512(const OctoMapKeying::RayWalk* walks, std::size_t n,
                                                            const BoxMarker& mark) {
-  LaneArrays lanes;
+  LaneRegisters r;
   std::size_t next = 0;
   // Puts the next walk with at least one key into lane l and marks that first key.
-  auto fill = [&](int l) {
+  auto fill = [&](int l) __attribute__((target("avx512f,avx512vl"))) {
     while (next < n) {
       const OctoMapKeying::RayWalk& w = walks[next++];
       if (w.current == w.end) continue;
       mark(indexOfKey(w.current));
-      putLane(lanes, l, w);
-      lanes.len[l] = double(w.length);
+      putLane(r, l, w);
+      r.L = _mm512_mask_mov_pd(r.L, __mmask8(1u << l), _mm512_set1_pd(double(w.length)));
       return true;
     }
     return false;
   };
   __mmask8 active = fillLanes(fill);
-  LaneRegisters r;
-  loadLanes(0xFF, lanes, r);
   DenseLaneMarker<false> marker(*mark.free, BitSetSharing::shared);
   const __m256i key_mask = _mm256_set1_epi32(0xFFFF);  // keys are 16-bit and wrap as OctoMap's do
   while (active) {
@@ -291,7 +268,7 @@ template <class Visit>
         forEachLane(r.C, out, [&](int x, int y, int z) { mark.outside(VoxelIndex(x, y, z)); });
       }
     }
-    if (const unsigned done = unsigned(active & ~go)) refillLanes(done, active, fill, lanes, r);
+    if (const unsigned done = unsigned(active & ~go)) refillLanes(done, active, fill);
   }
 }
 
@@ -376,23 +353,21 @@ template <class Visit>
 /// stepVoxelWalk, so every lane visits exactly the scalar walk's voxels.
 [[gnu::target("avx512f,avx512vl")]] void markVoxelWalksAvx512(const VoxelWalk* walks, std::size_t n, const BoxMarker& mark,
                                                              BitSetSharing sharing) {
-  LaneArrays lanes;
+  LaneRegisters r;
   std::size_t next = 0;
   // Puts the next walk with a step left into lane l; marks each walk's first voxel.
-  auto fill = [&](int l) {
+  auto fill = [&](int l) __attribute__((target("avx512f,avx512vl"))) {
     while (next < n) {
       const VoxelWalk& w = walks[next++];
       mark(w.current);
       if (w.steps == 0) continue;
-      putLane(lanes, l, w);
-      lanes.left[l] = w.steps;
+      putLane(r, l, w);
+      r.left = _mm256_mask_set1_epi32(r.left, __mmask8(1u << l), w.steps);
       return true;
     }
     return false;
   };
   __mmask8 active = fillLanes(fill);
-  LaneRegisters r;
-  loadLanes(0xFF, lanes, r);
   DenseLaneMarker<true> marker(*mark.free, sharing);
   const __m256i one = _mm256_set1_epi32(1);
   while (active) {
@@ -417,7 +392,7 @@ template <class Visit>
       forEachLane(r.C, out, [&](int x, int y, int z) { mark.outside(VoxelIndex(x, y, z)); });
     }
     if (const unsigned done = unsigned(active & _mm256_cmpeq_epi32_mask(r.left, _mm256_setzero_si256()))) {
-      refillLanes(done, active, fill, lanes, r);
+      refillLanes(done, active, fill);
     }
   }
 }
