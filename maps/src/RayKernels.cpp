@@ -118,15 +118,17 @@ void refillLanes(unsigned done, __mmask8& active, Fill&& fill) {
   }
 }
 
-/// Per active lane, the axis whose border is nearest, as both walkers choose it: x when
-/// t_x < t_y and t_x < t_z, else z when t_x < t_y, else y when t_y < t_z, else z.
-[[gnu::target("avx512f,avx512vl"), gnu::always_inline]] inline void nearestAxes(const __m512d (&T)[3], unsigned active, unsigned (&along)[3]) {
-  const unsigned lt01 = _mm512_cmp_pd_mask(T[0], T[1], _CMP_LT_OQ);
-  const unsigned lt02 = _mm512_cmp_pd_mask(T[0], T[2], _CMP_LT_OQ);
-  const unsigned lt12 = _mm512_cmp_pd_mask(T[1], T[2], _CMP_LT_OQ);
-  along[0] = active & lt01 & lt02;
-  along[1] = active & ~lt01 & lt12;
-  along[2] = active & ~(along[0] | along[1]);
+/// Per active lane, the axis whose border is nearest, as both walkers choose it (the scalar rule:
+/// x when t_x < t_y and t_x < t_z, else z when t_x < t_y, else y when t_y < t_z, else z), as
+/// compares masked by compares: x when t_x < t_y and t_x < t_z, y when t_y ≤ t_x and t_y < t_z,
+/// z when t_z ≤ t_x and t_z ≤ t_y (the same choice for ordered values; the distances are never
+/// NaN). The masks stay in mask registers: this is the loops' critical path (distances → axis →
+/// distances), which a round trip through general registers lengthened (~5% per step).
+[[gnu::target("avx512f,avx512vl"), gnu::always_inline]] inline void nearestAxisMasks(const __m512d (&T)[3], __mmask8 active,
+                                                                                    __mmask8 (&along)[3]) {
+  along[0] = _mm512_mask_cmp_pd_mask(_mm512_mask_cmp_pd_mask(active, T[0], T[1], _CMP_LT_OQ), T[0], T[2], _CMP_LT_OQ);
+  along[1] = _mm512_mask_cmp_pd_mask(_mm512_mask_cmp_pd_mask(active, T[1], T[0], _CMP_LE_OQ), T[1], T[2], _CMP_LT_OQ);
+  along[2] = _mm512_mask_cmp_pd_mask(_mm512_mask_cmp_pd_mask(active, T[2], T[0], _CMP_LE_OQ), T[2], T[1], _CMP_LE_OQ);
 }
 
 /// Sets the voxels of the lanes in `go` (coordinates C, in grid or key units) in a dense
@@ -253,11 +255,11 @@ template <class Visit>
   DenseLaneMarker<false> marker(*mark.free, BitSetSharing::shared);
   const __m256i key_mask = _mm256_set1_epi32(0xFFFF);  // keys are 16-bit and wrap as OctoMap's do
   while (active) {
-    unsigned along[3];
-    nearestAxes(r.T, active, along);
+    __mmask8 along[3];
+    nearestAxisMasks(r.T, active, along);
     for (int a = 0; a < 3; ++a) {
-      r.C[a] = _mm256_and_si256(_mm256_mask_add_epi32(r.C[a], __mmask8(along[a]), r.C[a], r.S[a]), key_mask);
-      r.T[a] = _mm512_mask_add_pd(r.T[a], __mmask8(along[a]), r.T[a], r.D[a]);
+      r.C[a] = _mm256_and_si256(_mm256_mask_add_epi32(r.C[a], along[a], r.C[a], r.S[a]), key_mask);
+      r.T[a] = _mm512_mask_add_pd(r.T[a], along[a], r.T[a], r.D[a]);
     }
     const __mmask8 at_end = __mmask8(_mm256_cmpeq_epi32_mask(r.C[0], r.E[0]) & _mm256_cmpeq_epi32_mask(r.C[1], r.E[1]) &
                                      _mm256_cmpeq_epi32_mask(r.C[2], r.E[2]));
@@ -371,21 +373,21 @@ template <class Visit>
   DenseLaneMarker<true> marker(*mark.free, sharing);
   const __m256i one = _mm256_set1_epi32(1);
   while (active) {
-    unsigned along[3];
-    nearestAxes(r.T, active, along);
+    __mmask8 along[3];
+    nearestAxisMasks(r.T, active, along);
     // An axis that has already reached the end's coordinate gives way to the first that has not.
-    const unsigned at[3] = {_mm256_cmpeq_epi32_mask(r.C[0], r.E[0]), _mm256_cmpeq_epi32_mask(r.C[1], r.E[1]),
+    const __mmask8 at[3] = {_mm256_cmpeq_epi32_mask(r.C[0], r.E[0]), _mm256_cmpeq_epi32_mask(r.C[1], r.E[1]),
                             _mm256_cmpeq_epi32_mask(r.C[2], r.E[2])};
-    const unsigned stuck = (along[0] & at[0]) | (along[1] & at[1]) | (along[2] & at[2]);
+    const auto stuck = __mmask8((along[0] & at[0]) | (along[1] & at[1]) | (along[2] & at[2]));
     if (stuck) {
-      for (unsigned& a : along) a &= ~stuck;
-      along[0] |= stuck & ~at[0];
-      along[1] |= stuck & at[0] & ~at[1];
-      along[2] |= stuck & at[0] & at[1];
+      for (__mmask8& a : along) a = __mmask8(a & ~stuck);
+      along[0] = __mmask8(along[0] | (stuck & ~at[0]));
+      along[1] = __mmask8(along[1] | (stuck & at[0] & ~at[1]));
+      along[2] = __mmask8(along[2] | (stuck & at[0] & at[1]));
     }
     for (int a = 0; a < 3; ++a) {
-      r.C[a] = _mm256_mask_add_epi32(r.C[a], __mmask8(along[a]), r.C[a], r.S[a]);
-      r.T[a] = _mm512_mask_add_pd(r.T[a], __mmask8(along[a]), r.T[a], r.D[a]);
+      r.C[a] = _mm256_mask_add_epi32(r.C[a], along[a], r.C[a], r.S[a]);
+      r.T[a] = _mm512_mask_add_pd(r.T[a], along[a], r.T[a], r.D[a]);
     }
     r.left = _mm256_mask_sub_epi32(r.left, active, r.left, one);
     if (const unsigned out = marker.mark(r.C, active)) {
