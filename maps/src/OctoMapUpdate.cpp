@@ -14,7 +14,9 @@
 #include <atomic>
 #include <functional>
 #include <iterator>
+#include <limits>
 #include <memory>
+#include <optional>
 
 namespace rangemap::detail {
 namespace {
@@ -126,6 +128,40 @@ void rayBoxOf(std::size_t n, EndAt&& end_at, const OctoMapKeying& keying, const 
   }
 }
 
+/// The key box of the ends of n uncut rays (no max range) when every end is in the key range:
+/// the keys of the ends' coordinate extremes, since a key never decreases as its coordinate
+/// grows. Nothing when an extreme is out of range (then some point may be; rayBoxOf counts them).
+/// Cheaper than keying every point: the extremes are a vectorisable min/max.
+template <class EndAt>
+std::optional<RayBox> uncutRayBox(std::size_t n, EndAt&& end_at, const OctoMapKeying& keying) {
+  struct Extremes {
+    octomap::point3d lo{std::numeric_limits<float>::max(), std::numeric_limits<float>::max(), std::numeric_limits<float>::max()};
+    octomap::point3d hi{-std::numeric_limits<float>::max(), -std::numeric_limits<float>::max(), -std::numeric_limits<float>::max()};
+  };
+  tbb::enumerable_thread_specific<Extremes> parts;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 16384), [&](const tbb::blocked_range<std::size_t>& range) {
+    Extremes local = parts.local();
+    for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      const octomap::point3d p = end_at(i);
+      for (int a = 0; a < 3; ++a) {
+        local.lo(a) = std::min(local.lo(a), p(a));
+        local.hi(a) = std::max(local.hi(a), p(a));
+      }
+    }
+    parts.local() = local;
+  });
+  Extremes all;
+  for (const Extremes& e : parts) {
+    for (int a = 0; a < 3; ++a) {
+      all.lo(a) = std::min(all.lo(a), e.lo(a));
+      all.hi(a) = std::max(all.hi(a), e.hi(a));
+    }
+  }
+  RayBox box;
+  if (n == 0 || !keying.coordToKeyChecked(all.lo, box.lo) || !keying.coordToKeyChecked(all.hi, box.hi)) return std::nullopt;
+  return box;
+}
+
 }  // namespace
 
 OctoMapScanUpdate::OctoMapScanUpdate(const OctoMapKeying& keying, const Scan& scan, double max_range,
@@ -147,7 +183,21 @@ OctoMapScanUpdate::OctoMapScanUpdate(const OctoMapKeying& keying, const Scan& sc
   auto end_at = [&](std::size_t i) {
     return discretize ? discrete_ends[i] : octomap::point3d(points[i].x(), points[i].y(), points[i].z());
   };
-  inThreadArena(threads, [&] { rayBoxOf(n, end_at, keying, origin, max_range, box); });
+  // With no max range and every end in the key range, every ray is cast to its point.
+  bool every_ray_uncut = false;
+  inThreadArena(threads, [&] {
+    if (max_range < 0.0) {
+      if (const std::optional<RayBox> uncut = uncutRayBox(n, end_at, keying)) {
+        for (int a = 0; a < 3; ++a) {
+          box.lo[a] = std::min(box.lo[a], uncut->lo[a]);
+          box.hi[a] = std::max(box.hi[a], uncut->hi[a]);
+        }
+        every_ray_uncut = true;
+        return;
+      }
+    }
+    rayBoxOf(n, end_at, keying, origin, max_range, box);
+  });
   stats_.out_of_bounds += box.out_of_bounds;
   stats_.clipped += box.clipped;
   octomap::OcTreeKey lo, hi;
@@ -169,6 +219,11 @@ OctoMapScanUpdate::OctoMapScanUpdate(const OctoMapKeying& keying, const Scan& sc
     ends.reserve(range.size());
     hits.reserve(range.size());
     for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      if (every_ray_uncut) {
+        ends.push_back(end_at(i));
+        hits.push_back(true);
+        continue;
+      }
       const Ray ray = RayTo(end_at(i), keying, origin, max_range).ray;
       if (!ray.valid) continue;
       ends.push_back(ray.end);
