@@ -2,6 +2,7 @@
 
 #include <atomic>
 #include <limits>
+#include <optional>
 
 #if defined(__GNUC__) && !defined(__clang__)
 // GCC 12 reports the "undefined" operand inside AVX-512 intrinsics as maybe uninitialised.
@@ -239,12 +240,17 @@ template <class Visit>
                                                            const BoxMarker& mark) {
   LaneRegisters r;
   std::size_t next = 0;
+  // The walks of a scan all start at its origin: its key is marked once, not once per ray.
+  std::optional<octomap::OcTreeKey> first_marked;
   // Puts the next walk with at least one key into lane l and marks that first key.
   auto fill = [&](int l) __attribute__((target("avx512f,avx512vl"))) {
     while (next < n) {
       const OctoMapKeying::RayWalk& w = walks[next++];
       if (w.current == w.end) continue;
-      mark(indexOfKey(w.current));
+      if (first_marked != w.current) {
+        mark(indexOfKey(w.current));
+        first_marked = w.current;
+      }
       putLane(r, l, w);
       r.L = _mm512_mask_mov_pd(r.L, __mmask8(1u << l), _mm512_set1_pd(double(w.length)));
       return true;
@@ -357,11 +363,15 @@ template <class Visit>
                                                              BitSetSharing sharing) {
   LaneRegisters r;
   std::size_t next = 0;
+  std::optional<VoxelIndex> first_marked;  // as in markRayKeysAvx512: the origin's, once
   // Puts the next walk with a step left into lane l; marks each walk's first voxel.
   auto fill = [&](int l) __attribute__((target("avx512f,avx512vl"))) {
     while (next < n) {
       const VoxelWalk& w = walks[next++];
-      mark(w.current);
+      if (first_marked != w.current) {
+        mark(w.current);
+        first_marked = w.current;
+      }
       if (w.steps == 0) continue;
       putLane(r, l, w);
       r.left = _mm256_mask_set1_epi32(r.left, __mmask8(1u << l), w.steps);
