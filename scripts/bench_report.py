@@ -46,7 +46,7 @@ COMPARISONS = [
      "BM_OctoMapRoom/res_cm:2/iterations:2", "BM_RangemapOctreeRoom/res_cm:2/threads:2/iterations:2"),
     ("VoxelMap ray casting of a KITTI scan at 0.1 m, 2 threads vs OctoMap insertPointCloud",
      "BM_OctoMapKitti/iterations:2", "BM_VoxelMapKitti/iterations:5"),
-    ("decoding the 10 shipped TUM depth PNGs in process: ImageFiles (libpng) vs OpenCV imread",
+    ("decoding the 10 shipped TUM depth PNGs in process: ImageFiles (libdeflate path) vs OpenCV imread",
      "BM_DecodeTumDepthOpenCv", "BM_DecodeTumDepthRangemap"),
     ("a fresh process decoding one TUM depth PNG (codec libraries loaded at start-up): ImageFiles vs OpenCV imgcodecs",
      "BM_ProcessDecodingOnePngOpenCv/iterations:20/real_time", "BM_ProcessDecodingOnePngRangemap/iterations:20/real_time"),

@@ -10,7 +10,7 @@ packages=(
   liboctomap-dev
   libpcl-dev
   libtbb-dev
-  zlib1g-dev libzstd-dev libpng-dev libturbojpeg0-dev liblzf-dev
+  zlib1g-dev libzstd-dev libpng-dev libturbojpeg0-dev libdeflate-dev liblzf-dev
   libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3

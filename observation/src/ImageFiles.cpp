@@ -2,6 +2,8 @@
 
 #include <rangemap/observation/FileError.h>
 
+#include "PngFastPath.h"
+
 #include <opencv2/imgproc.hpp>
 #include <png.h>
 #include <turbojpeg.h>
@@ -184,12 +186,24 @@ bool isJpeg(std::span<const std::uint8_t> b) { return b.size() >= 3 && b[0] == 0
 
 }  // namespace
 
-cv::Mat decodeImage(std::span<const std::uint8_t> bytes, ImageMode mode) {
-  if (isJpeg(bytes)) return decodeJpeg(bytes, mode);
-  if (!isPng(bytes)) throw std::runtime_error("not a PNG or JPEG image (the formats rangemap reads)");
+cv::Mat detail::decodePngWithLibpng(std::span<const std::uint8_t> bytes) {
   PngContext ctx;
   ctx.in = bytes;
   cv::Mat pixels;
+  if (!isPng(bytes) || !decodePng(ctx, pixels, false)) {
+    throw std::runtime_error(std::string("PNG: ") + (ctx.error[0] ? ctx.error : "cannot decode"));
+  }
+  return pixels;
+}
+
+cv::Mat decodeImage(std::span<const std::uint8_t> bytes, ImageMode mode) {
+  if (isJpeg(bytes)) return decodeJpeg(bytes, mode);
+  if (!isPng(bytes)) throw std::runtime_error("not a PNG or JPEG image (the formats rangemap reads)");
+  cv::Mat pixels;
+  // libpng converts colour to grey itself (with OpenCV's weights), so grey reads take its path.
+  if (mode != ImageMode::grey && detail::decodePngFast(bytes, pixels)) return inMode(std::move(pixels), mode);
+  PngContext ctx;
+  ctx.in = bytes;
   if (!decodePng(ctx, pixels, mode == ImageMode::grey)) throw std::runtime_error(std::string("PNG: ") + (ctx.error[0] ? ctx.error : "cannot decode"));
   return inMode(std::move(pixels), mode);
 }
