@@ -146,11 +146,9 @@ class BlockBitSet {
   }
 
   std::size_t count() const {
+    if (dense_) return popcount(words_.data(), words_.size());
     std::size_t n = 0;
-    for (std::size_t b = 0; b < blockCount(); ++b) {
-      const std::uint64_t* words = blockWords(b);
-      for (int w = 0; w < kWordsPerBlock; ++w) n += static_cast<std::size_t>(__builtin_popcountll(words[w]));
-    }
+    for (std::size_t b = 0; b < blockCount(); ++b) n += popcount(blockWords(b), kWordsPerBlock);
     return n;
   }
 
@@ -169,6 +167,25 @@ class BlockBitSet {
   static constexpr std::size_t kChunkBlocks = 4096;  // blocks allocated together in sparse mode
   static constexpr std::uint32_t kBusy = ~std::uint32_t{0};  // a slot being allocated
   static constexpr std::array<std::uint64_t, kWordsPerBlock> kEmptyBlock{};
+
+  /// Set bits in n words, with the POPCNT instruction where the CPU has it (the baseline x86-64
+  /// build would call libgcc's table-driven __popcountdi2 for every word).
+  static std::size_t popcount(const std::uint64_t* words, std::size_t n) {
+#if defined(__x86_64__) && defined(__GNUC__)
+    static const bool hardware = __builtin_cpu_supports("popcnt");
+    if (hardware) return popcountWithInstruction(words, n);
+#endif
+    std::size_t bits = 0;
+    for (std::size_t i = 0; i < n; ++i) bits += static_cast<std::size_t>(__builtin_popcountll(words[i]));
+    return bits;
+  }
+#if defined(__x86_64__) && defined(__GNUC__)
+  [[gnu::target("popcnt")]] static std::size_t popcountWithInstruction(const std::uint64_t* words, std::size_t n) {
+    std::size_t bits = 0;
+    for (std::size_t i = 0; i < n; ++i) bits += static_cast<std::size_t>(__builtin_popcountll(words[i]));
+    return bits;
+  }
+#endif
 
   static Eigen::Vector3i shiftDown(const Eigen::Vector3i& v) {
     return {v.x() >> kBits, v.y() >> kBits, v.z() >> kBits};

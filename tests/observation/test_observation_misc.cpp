@@ -84,6 +84,8 @@ TEST(Observation, ResizePointsKeepsAllArraysInStep) {
 }
 
 TEST(Observation, MemoryPoolReusesBuffersOfDestroyedObservations) {
+  // Emptied first: buffers left by earlier tests in the same process would be taken instead.
+  detail::ObservationMemoryPool::setEnabled(false);
   detail::ObservationMemoryPool::setEnabled(true);
   const float* points = nullptr;
   const float* range = nullptr;
