@@ -233,13 +233,19 @@ OctoMapScanUpdate::OctoMapScanUpdate(const OctoMapKeying& keying, const Scan& sc
     std::unique_ptr<bool[]> traced(new bool[ends.size()]);
     startRays(keying, origin, ends.data(), ends.size(), walks.data(), traced.get());
     std::size_t missed = 0, kept = 0;
+    // Neighbouring pixels mostly end in the same voxel: it is marked occupied once per run.
+    std::optional<octomap::OcTreeKey> last_hit;
     for (std::size_t i = 0; i < ends.size(); ++i) {
       if (!traced[i]) {
         ++missed;
         continue;
       }
-      if (hits[i]) voxels_->markOccupied(toIndex(walks[i].end));
-      walks[kept++] = walks[i];
+      if (hits[i] && last_hit != walks[i].end) {
+        voxels_->markOccupied(toIndex(walks[i].end));
+        last_hit = walks[i].end;
+      }
+      if (kept != i) walks[kept] = walks[i];
+      ++kept;
     }
     walks.resize(kept);
     markRayKeys(walks.data(), walks.size(), free, mark_listed);
