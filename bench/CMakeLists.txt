@@ -37,30 +37,34 @@ if(TARGET map-build)
   add_dependencies(bench_map_build map-build)
 endif()
 
-# Image decoding, in process and as fresh processes (the probes) to count codec start-up.
-add_executable(decode-png-opencv probes/decode_png_opencv.cpp)
-target_link_libraries(decode-png-opencv PRIVATE opencv_imgcodecs)
-add_executable(decode-png-rangemap probes/decode_png_rangemap.cpp)
-target_link_libraries(decode-png-rangemap PRIVATE rangemap::observation)
-rangemap_set_warnings(decode-png-opencv)
-rangemap_set_warnings(decode-png-rangemap)
-rangemap_add_bench(bench_image_files
-  SOURCES bench_image_files.cpp
-  LIBS rangemap::maps opencv_imgcodecs)
-target_compile_definitions(bench_image_files PRIVATE DECODE_PNG_OPENCV="$<TARGET_FILE:decode-png-opencv>"
-                           DECODE_PNG_RANGEMAP="$<TARGET_FILE:decode-png-rangemap>")
-add_dependencies(bench_image_files decode-png-opencv decode-png-rangemap)
+# A benchmark beside two probes: small programs, one linking the baseline's library and one
+# rangemap's, that the benchmark runs as fresh processes so that start-up (loading the shared
+# libraries each pulls in) is counted. The benchmark finds them through <MACRO>_BASELINE and
+# <MACRO>_RANGEMAP.
+function(rangemap_add_probed_bench name)
+  cmake_parse_arguments(ARG "" "MACRO;BASELINE_SOURCE;BASELINE_LIB;RANGEMAP_SOURCE;RANGEMAP_LIB" "LIBS" ${ARGN})
+  string(REPLACE "_" "-" probe ${ARG_MACRO})
+  string(TOLOWER ${probe} probe)
+  add_executable(${probe}-baseline ${ARG_BASELINE_SOURCE})
+  target_link_libraries(${probe}-baseline PRIVATE ${ARG_BASELINE_LIB})
+  add_executable(${probe}-rangemap ${ARG_RANGEMAP_SOURCE})
+  target_link_libraries(${probe}-rangemap PRIVATE ${ARG_RANGEMAP_LIB})
+  rangemap_set_warnings(${probe}-baseline)
+  rangemap_set_warnings(${probe}-rangemap)
+  rangemap_add_bench(${name} SOURCES ${name}.cpp LIBS ${ARG_LIBS})
+  target_compile_definitions(${name} PRIVATE ${ARG_MACRO}_BASELINE="$<TARGET_FILE:${probe}-baseline>"
+                             ${ARG_MACRO}_RANGEMAP="$<TARGET_FILE:${probe}-rangemap>")
+  add_dependencies(${name} ${probe}-baseline ${probe}-rangemap)
+endfunction()
 
-# .pcd writing, in process and as fresh processes (the probes) to count PCL's start-up.
-add_executable(write-pcd-pcl probes/write_pcd_pcl.cpp)
-target_link_libraries(write-pcd-pcl PRIVATE rangemap::pcl_io)
-add_executable(write-pcd-rangemap probes/write_pcd_rangemap.cpp)
-target_link_libraries(write-pcd-rangemap PRIVATE rangemap::maps_io)
-rangemap_set_warnings(write-pcd-pcl)
-rangemap_set_warnings(write-pcd-rangemap)
-rangemap_add_bench(bench_pcd_files
-  SOURCES bench_pcd_files.cpp
+# Image decoding, in process and as fresh processes, against OpenCV's imgcodecs.
+rangemap_add_probed_bench(bench_image_files MACRO DECODE_PNG
+  BASELINE_SOURCE probes/decode_png_opencv.cpp BASELINE_LIB opencv_imgcodecs
+  RANGEMAP_SOURCE probes/decode_png_rangemap.cpp RANGEMAP_LIB rangemap::observation
+  LIBS rangemap::maps opencv_imgcodecs)
+
+# .pcd writing, in process and as fresh processes, against PCL's PCDWriter.
+rangemap_add_probed_bench(bench_pcd_files MACRO WRITE_PCD
+  BASELINE_SOURCE probes/write_pcd_pcl.cpp BASELINE_LIB rangemap::pcl_io
+  RANGEMAP_SOURCE probes/write_pcd_rangemap.cpp RANGEMAP_LIB rangemap::maps_io
   LIBS rangemap::maps_io rangemap::pcl_io opencv_imgcodecs)
-target_compile_definitions(bench_pcd_files PRIVATE WRITE_PCD_PCL="$<TARGET_FILE:write-pcd-pcl>"
-                           WRITE_PCD_RANGEMAP="$<TARGET_FILE:write-pcd-rangemap>")
-add_dependencies(bench_pcd_files write-pcd-pcl write-pcd-rangemap)

@@ -47,7 +47,7 @@ void runProcess(benchmark::State& state, const char* program) {
   }
 }
 
-void BM_ProcessDecodingOnePngOpenCv(benchmark::State& state) { runProcess(state, DECODE_PNG_OPENCV); }
+void BM_ProcessDecodingOnePngOpenCv(benchmark::State& state) { runProcess(state, DECODE_PNG_BASELINE); }
 BENCHMARK(BM_ProcessDecodingOnePngOpenCv)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(20);
 
 void BM_ProcessDecodingOnePngRangemap(benchmark::State& state) { runProcess(state, DECODE_PNG_RANGEMAP); }

@@ -58,7 +58,7 @@ void runProcess(benchmark::State& state, const char* program, const char* output
   }
 }
 
-void BM_ProcessWritingOnePcdPcl(benchmark::State& state) { runProcess(state, WRITE_PCD_PCL, "probe-pcl.pcd"); }
+void BM_ProcessWritingOnePcdPcl(benchmark::State& state) { runProcess(state, WRITE_PCD_BASELINE, "probe-pcl.pcd"); }
 BENCHMARK(BM_ProcessWritingOnePcdPcl)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(20);
 
 void BM_ProcessWritingOnePcdRangemap(benchmark::State& state) { runProcess(state, WRITE_PCD_RANGEMAP, "probe-rangemap.pcd"); }

@@ -1,5 +1,6 @@
 // rangemap's PNG/JPEG decoding (libpng, libjpeg-turbo) against OpenCV's imgcodecs, the reference
 // it replaces: same pixels for the same bytes, in every mode.
+#include <ImageAsserts.h>
 #include <TestData.h>
 #include <rangemap/observation/FileError.h>
 #include <rangemap/observation/ImageFiles.h>
@@ -25,11 +26,7 @@ std::vector<std::uint8_t> encoded(const std::string& ext, const cv::Mat& img, co
   return bytes;
 }
 
-void expectSamePixels(const cv::Mat& ours, const cv::Mat& opencv) {
-  ASSERT_EQ(ours.type(), opencv.type());
-  ASSERT_EQ(ours.size(), opencv.size());
-  EXPECT_EQ(cv::norm(ours, opencv, cv::NORM_INF), 0.0);
-}
+using test::expectSamePixels;
 
 /// Every mode against the matching cv::imdecode flag.
 void expectAsOpenCvDecodes(const std::vector<std::uint8_t>& bytes) {

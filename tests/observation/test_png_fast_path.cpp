@@ -3,6 +3,8 @@
 // libpng's and OpenCV's writers never guarantee) and on damaged ones, which must go to libpng.
 #include "PngFastPath.h"
 
+#include <ImageAsserts.h>
+
 #include <rangemap/observation/ImageFiles.h>
 
 #include <gtest/gtest.h>
@@ -102,18 +104,12 @@ HandPng pattern(int depth, int colour, int width = 37, int height = 23) {
   return p;
 }
 
-void expectSame(const cv::Mat& a, const cv::Mat& b) {
-  ASSERT_EQ(a.type(), b.type());
-  ASSERT_EQ(a.size(), b.size());
-  EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0.0);
-}
-
 /// decodeImage and libpng agree, in every mode, whether the fast path took the image or not.
 void expectAsLibpngAndOpenCv(const std::vector<std::uint8_t>& png) {
-  expectSame(decodeImage(png, ImageMode::unchanged), cv::imdecode(png, cv::IMREAD_UNCHANGED));
-  expectSame(decodeImage(png, ImageMode::unchanged), detail::decodePngWithLibpng(png));
-  expectSame(decodeImage(png, ImageMode::colour), cv::imdecode(png, cv::IMREAD_COLOR));
-  expectSame(decodeImage(png, ImageMode::grey), cv::imdecode(png, cv::IMREAD_GRAYSCALE));
+  test::expectSamePixels(decodeImage(png, ImageMode::unchanged), cv::imdecode(png, cv::IMREAD_UNCHANGED));
+  test::expectSamePixels(decodeImage(png, ImageMode::unchanged), detail::decodePngWithLibpng(png));
+  test::expectSamePixels(decodeImage(png, ImageMode::colour), cv::imdecode(png, cv::IMREAD_COLOR));
+  test::expectSamePixels(decodeImage(png, ImageMode::grey), cv::imdecode(png, cv::IMREAD_GRAYSCALE));
 }
 
 }  // namespace
@@ -126,7 +122,7 @@ TEST(PngFastPath, EveryFilterInEveryLayoutDecodesAsLibpngDoes) {
       const auto png = spec.bytes();
       cv::Mat fast;
       ASSERT_TRUE(detail::decodePngFast(png, fast)) << "the fast path must take this layout";
-      expectSame(fast, detail::decodePngWithLibpng(png));
+      test::expectSamePixels(fast, detail::decodePngWithLibpng(png));
       expectAsLibpngAndOpenCv(png);
     }
   }
@@ -137,7 +133,7 @@ TEST(PngFastPath, OnePixelWideAndOneRowImages) {
     const auto png = pattern(16, 2, w, h).bytes();
     cv::Mat fast;
     ASSERT_TRUE(detail::decodePngFast(png, fast));
-    expectSame(fast, detail::decodePngWithLibpng(png));
+    test::expectSamePixels(fast, detail::decodePngWithLibpng(png));
   }
 }
 
@@ -177,7 +173,7 @@ TEST(PngFastPath, DamagedOrUnusualPngsGoToLibpng) {
     EXPECT_TRUE(declined(png));
     try {
       const cv::Mat libpng = detail::decodePngWithLibpng(png);
-      expectSame(decodeImage(png, ImageMode::unchanged), libpng);
+      test::expectSamePixels(decodeImage(png, ImageMode::unchanged), libpng);
     } catch (const std::runtime_error&) {
       EXPECT_THROW(decodeImage(png, ImageMode::unchanged), std::runtime_error);
     }
