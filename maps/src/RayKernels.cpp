@@ -158,6 +158,11 @@ struct DenseLaneMarker {
   __m256i cached_index;
   unsigned queued = 0;
   alignas(32) std::uint32_t queue[kQueue + 8];  // room for a whole vector past kQueue
+  // Without the queue, a step's voxels are tested against the cache one step late, so that the
+  // branch on the result waits on the previous step's gather, not on this one's.
+  __m256i pending_index;
+  __m512i pending_bit;
+  __mmask8 pending = 0;
 
   [[gnu::target("avx512f,avx512vl")]] DenseLaneMarker(BlockBitSet& b, BitSetSharing sharing)
       : bits(b), exclusive(sharing == BitSetSharing::exclusive) {
@@ -167,10 +172,26 @@ struct DenseLaneMarker {
     }
     cached_words = _mm512_setzero_si512();
     cached_index = _mm256_set1_epi32(-1);
+    pending_index = _mm256_setzero_si256();
+    pending_bit = _mm512_setzero_si512();
   }
   DenseLaneMarker(const DenseLaneMarker&) = delete;
   DenseLaneMarker& operator=(const DenseLaneMarker&) = delete;
-  ~DenseLaneMarker() { setQueuedBits(); }
+  [[gnu::target("avx512f,avx512vl")]] ~DenseLaneMarker() {
+    setPendingBits();
+    setQueuedBits();
+  }
+
+  /// Sets the pending voxels' bits that the cache does not show set.
+  [[gnu::target("avx512f,avx512vl")]] void setPendingBits() {
+    if (const __mmask8 fresh = _mm512_mask_testn_epi64_mask(pending, cached_words, pending_bit)) {
+      alignas(32) std::uint32_t bit_index[8];
+      _mm256_store_si256(reinterpret_cast<__m256i*>(bit_index), pending_index);
+      for (unsigned m = fresh; m; m &= m - 1) bits.insertDenseBit(bit_index[__builtin_ctz(m)]);
+      cached_words = _mm512_mask_or_epi64(cached_words, fresh, cached_words, pending_bit);
+    }
+    pending = 0;
+  }
 
   void setQueuedBits() {
     if (exclusive) {
@@ -197,6 +218,8 @@ struct DenseLaneMarker {
     const __m256i index = _mm256_or_si256(_mm256_slli_epi32(block, 9), local);
     const __m256i word_index = _mm256_srli_epi32(index, 6);
     const __mmask8 moved = __mmask8(inside & ~_mm256_cmpeq_epi32_mask(word_index, cached_index));
+    // The previous step's voxels, before their lanes' cached words are replaced.
+    if constexpr (!kQueueNewBits) setPendingBits();
     // Gathered into zeros, then blended: merging into the cache would chain every gather to the
     // previous step's.
     if (moved) {
@@ -206,18 +229,18 @@ struct DenseLaneMarker {
       cached_index = _mm256_mask_mov_epi32(cached_index, moved, word_index);
     }
     const __m512i bit = _mm512_sllv_epi64(_mm512_set1_epi64(1), _mm512_cvtepu32_epi64(_mm256_and_si256(index, _mm256_set1_epi32(63))));
-    const __mmask8 fresh = _mm512_mask_testn_epi64_mask(inside, cached_words, bit);
     if constexpr (kQueueNewBits) {
+      const __mmask8 fresh = _mm512_mask_testn_epi64_mask(inside, cached_words, bit);
       // Compressed in registers, then stored whole: a compress-store to memory is slow on AMD.
       _mm256_storeu_si256(reinterpret_cast<__m256i*>(queue + queued), _mm256_maskz_compress_epi32(fresh, index));
       queued += unsigned(__builtin_popcount(fresh));
       if (queued >= kQueue) setQueuedBits();
-    } else if (fresh) {
-      alignas(32) std::uint32_t bit_index[8];
-      _mm256_store_si256(reinterpret_cast<__m256i*>(bit_index), index);
-      for (unsigned m = fresh; m; m &= m - 1) bits.insertDenseBit(bit_index[__builtin_ctz(m)]);
+      cached_words = _mm512_mask_or_epi64(cached_words, fresh, cached_words, bit);
+    } else {
+      pending_index = index;
+      pending_bit = bit;
+      pending = inside;
     }
-    cached_words = _mm512_mask_or_epi64(cached_words, fresh, cached_words, bit);
     return unsigned(go & ~inside);
   }
 };
