@@ -25,9 +25,11 @@ struct PosedObservation {
 struct BatchInsertOptions {
   /// Threads for building scans (projection, transforms); 0: all hardware threads.
   int threads = 0;
-  /// Observations in flight at once: bounds memory whatever the length of the input. 0: one
-  /// more than the threads, enough to keep every thread busy; more only adds cold megabytes of
-  /// scans and images, whose first touch costs page faults.
+  /// Observations in flight at once: bounds memory whatever the length of the input. 0: as
+  /// many as the threads, enough to keep every thread busy, since insertion itself runs on all of
+  /// them (a thread that has built its scan helps insert the one before); more only adds cold
+  /// megabytes of scans and images, whose first touch costs page faults (map-build on 60 TUM
+  /// frames, 2 threads: 2 in flight ~5-25 ms faster than 3).
   std::size_t in_flight = 0;
   InsertObservationOptions insert;
   /// Polled between observations; once it returns true, observations not yet inserted are
@@ -58,7 +60,7 @@ ObservationInsertStats insertObservations(Map& map, const std::function<std::opt
   tbb::task_arena arena(threads);
   arena.execute([&] {
     tbb::parallel_pipeline(
-        options.in_flight > 0 ? options.in_flight : static_cast<std::size_t>(threads) + 1,
+        options.in_flight > 0 ? options.in_flight : static_cast<std::size_t>(threads),
         tbb::make_filter<void, std::shared_ptr<Job>>(tbb::filter_mode::serial_in_order,
                                                      [&](tbb::flow_control& fc) -> std::shared_ptr<Job> {
                                                        auto item = next();
