@@ -124,7 +124,7 @@ void refillLanes(unsigned done, __mmask8& active, Fill&& fill) {
 /// compares masked by compares: x when t_x < t_y and t_x < t_z, y when t_y ≤ t_x and t_y < t_z,
 /// z when t_z ≤ t_x and t_z ≤ t_y (the same choice for ordered values; the distances are never
 /// NaN). The masks stay in mask registers: this is the loops' critical path (distances → axis →
-/// distances), which a round trip through general registers lengthened (~5% per step).
+/// distances), which a round trip through general registers lengthened.
 [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] inline void nearestAxisMasks(const __m512d (&T)[3], __mmask8 active,
                                                                                     __mmask8 (&along)[3]) {
   along[0] = _mm512_mask_cmp_pd_mask(_mm512_mask_cmp_pd_mask(active, T[0], T[1], _CMP_LT_OQ), T[0], T[2], _CMP_LT_OQ);

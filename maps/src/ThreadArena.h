@@ -9,8 +9,8 @@ namespace rangemap::detail {
 /// Runs `work` (which may use TBB's parallel algorithms) on `threads` threads; 0 or fewer: as many
 /// as the caller's arena has. A map called from inside a caller's arena of the same size (the
 /// batch pipeline's) works in that arena: a nested arena of its own would have to wait for the
-/// caller's workers to leave theirs, which they do only between tasks (measured: 0.51 → 0.43 s
-/// for map-build's 60 TUM frames on 2 threads, the difference spent spinning in sched_yield).
+/// caller's workers to leave theirs, which they do only between tasks (map-build's threads
+/// spent the difference spinning in sched_yield).
 template <class Work>
 decltype(auto) inThreadArena(int threads, Work&& work) {
   if (threads <= 0 || threads == tbb::this_task_arena::max_concurrency()) return std::forward<Work>(work)();

@@ -13,9 +13,9 @@ namespace rangemap::detail {
 /// layout and for anything amiss (a bad CRC, short or excess image data, a bad filter byte): the
 /// libpng decoder then decodes or rejects the image, so it stays the authority on every edge case.
 ///
-/// Why not libpng alone: decoding is the largest single cost of building a map from a TUM log
-/// (~30% of map-build's CPU time); libdeflate inflates a depth frame in ~1.45 ms where zlib takes
-/// ~2.25, and libpng unfilters and swaps 16-bit rows one call at a time (bench_image_files).
+/// Why not libpng alone: decoding was the largest single cost of building a map from a TUM log
+/// (about a third of map-build's CPU time in a profile); libdeflate inflates faster than zlib, and
+/// libpng unfilters and swaps 16-bit rows one call at a time. bench_image_files times both.
 bool decodePngFast(std::span<const std::uint8_t> bytes, cv::Mat& out);
 
 /// The libpng decoder alone, in ImageMode::unchanged: what decodeImage uses for every PNG the

@@ -16,8 +16,8 @@
 // line for line, the same records, so that PCL (and every tool built on it) reads these files as
 // its own; the tests compare them byte for byte with PCL's output. Written here rather than through
 // PCL because Debian's libpcl_io pulls ~70 shared libraries (VTK, OpenNI, DICOM) into every process
-// linking it, which cost each map-build run ~40 ms of start-up whether it wrote a .pcd or not
-// (bench: a fresh process writing one cloud).
+// linking it, which cost each map-build run start-up time whether it wrote a .pcd or not
+// (bench_pcd_files times a fresh process writing one cloud with either writer).
 namespace rangemap::io {
 namespace {
 

@@ -28,8 +28,8 @@ struct BatchInsertOptions {
   /// Observations in flight at once: bounds memory whatever the length of the input. 0: as
   /// many as the threads, enough to keep every thread busy, since insertion itself runs on all of
   /// them (a thread that has built its scan helps insert the one before); more only adds cold
-  /// megabytes of scans and images, whose first touch costs page faults (map-build on 60 TUM
-  /// frames, 2 threads: 2 in flight ~5-25 ms faster than 3).
+  /// megabytes of scans and images, whose first touch costs page faults (a third scan in flight
+  /// on 2 threads made map-build slower, not faster).
   std::size_t in_flight = 0;
   InsertObservationOptions insert;
   /// Polled between observations; once it returns true, observations not yet inserted are

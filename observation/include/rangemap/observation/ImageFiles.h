@@ -23,8 +23,8 @@ inline constexpr int kMaxImageSide = 65535;
 /// Decodes PNG or JPEG bytes (told apart by their signatures) with libpng or libjpeg-turbo, the
 /// libraries OpenCV's own codecs use, so pixels come out as cv::imdecode gives them. rangemap
 /// does not call OpenCV's imgcodecs: Debian's build of it loads about 140 shared libraries
-/// (GDAL, DICOM, video codecs) into every process that links it (bench_image_files: a fresh
-/// process decoding one depth PNG takes 189 ms with it, 27 ms without). Common PNG layouts
+/// (GDAL, DICOM, video codecs) into every process that links it (bench_image_files times a
+/// fresh process decoding one depth PNG with and without it). Common PNG layouts
 /// are inflated with libdeflate instead (same pixels, half the time; see PngFastPath.h). Throws
 /// std::runtime_error saying what is wrong (truncated data, unknown format, an implausible size).
 cv::Mat decodeImage(std::span<const std::uint8_t> bytes, ImageMode mode);
