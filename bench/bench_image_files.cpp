@@ -1,6 +1,7 @@
-// Image decoding: rangemap's libpng path against OpenCV's imgcodecs, in process (decoding speed
-// on the shipped TUM depth frames) and as a fresh process decoding one frame (what a command-line
-// run pays to load the codec libraries before its first pixel).
+// Image decoding: rangemap's decoder (its libdeflate path for these frames) against OpenCV's
+// imgcodecs, in process (decoding speed on the shipped TUM depth frames) and as a fresh process
+// decoding one frame (what a command-line run pays to load the codec libraries before its first
+// pixel).
 #include "BenchData.h"
 
 #include <rangemap/observation/ImageFiles.h>

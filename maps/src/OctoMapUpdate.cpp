@@ -131,7 +131,7 @@ void rayBoxOf(std::size_t n, EndAt&& end_at, const OctoMapKeying& keying, const 
 /// The key box of the ends of n uncut rays (no max range) when every end is in the key range:
 /// the keys of the ends' coordinate extremes, since a key never decreases as its coordinate
 /// grows. Nothing when an extreme is out of range (then some point may be; rayBoxOf counts them).
-/// Cheaper than keying every point: the extremes are a vectorisable min/max.
+/// Cheaper than keying every point: a min and a max per coordinate.
 template <class EndAt>
 std::optional<RayBox> uncutRayBox(std::size_t n, EndAt&& end_at, const OctoMapKeying& keying) {
   struct Extremes {

@@ -143,11 +143,10 @@ void refillLanes(unsigned done, __mmask8& active, Fill&& fill) {
 ///
 /// With kQueueNewBits, new bits are queued, not set at once, and set in memory when the queue
 /// fills and when the marker goes: whether a VoxelMap walker's step finds a new voxel is close
-/// to a coin toss (~40% of its steps do: one ray per distinct end voxel, so most rays end in
-/// fresh space), and a branch on it stalled each step on its gather. A lane that reads a word
-/// before its queued bit is set queues that bit again, which is harmless. The OctoMap walker,
-/// whose steps almost never find a new voxel (~0.7%: many rays per end voxel), is faster
-/// with the well-predicted branch.
+/// to a coin toss (one ray per distinct end voxel, so many rays end in fresh space), and a
+/// branch on it stalled each step on its gather. A lane that reads a word before its queued bit
+/// is set queues that bit again, which is harmless. The OctoMap walker, whose steps seldom find
+/// a new voxel (many rays per end voxel), keeps the well-predicted branch, tested a step late.
 template <bool kQueueNewBits>
 struct DenseLaneMarker {
   static constexpr unsigned kQueue = 512;
@@ -182,23 +181,27 @@ struct DenseLaneMarker {
     setQueuedBits();
   }
 
+  void setBit(std::uint32_t i) {
+    if (exclusive) {
+      bits.insertDenseBitExclusive(i);
+    } else {
+      bits.insertDenseBit(i);
+    }
+  }
+
   /// Sets the pending voxels' bits that the cache does not show set.
   [[gnu::target("avx512f,avx512vl")]] void setPendingBits() {
     if (const __mmask8 fresh = _mm512_mask_testn_epi64_mask(pending, cached_words, pending_bit)) {
       alignas(32) std::uint32_t bit_index[8];
       _mm256_store_si256(reinterpret_cast<__m256i*>(bit_index), pending_index);
-      for (unsigned m = fresh; m; m &= m - 1) bits.insertDenseBit(bit_index[__builtin_ctz(m)]);
+      for (unsigned m = fresh; m; m &= m - 1) setBit(bit_index[__builtin_ctz(m)]);
       cached_words = _mm512_mask_or_epi64(cached_words, fresh, cached_words, pending_bit);
     }
     pending = 0;
   }
 
   void setQueuedBits() {
-    if (exclusive) {
-      for (unsigned i = 0; i < queued; ++i) bits.insertDenseBitExclusive(queue[i]);
-    } else {
-      for (unsigned i = 0; i < queued; ++i) bits.insertDenseBit(queue[i]);
-    }
+    for (unsigned i = 0; i < queued; ++i) setBit(queue[i]);
     queued = 0;
   }
 

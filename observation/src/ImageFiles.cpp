@@ -19,10 +19,8 @@
 namespace rangemap {
 namespace {
 
-constexpr std::uint64_t kMaxPixels = std::uint64_t{1} << 28;
-
 void checkSize(std::uint64_t w, std::uint64_t h, const char* format) {
-  if (w == 0 || h == 0 || w > kMaxImageSide || h > kMaxImageSide || w * h > kMaxPixels) {
+  if (w == 0 || h == 0 || w > kMaxImageSide || h > kMaxImageSide || w * h > kMaxImagePixels) {
     throw std::runtime_error(std::string(format) + " image of " + std::to_string(w) + "x" + std::to_string(h) +
                              " pixels is empty or implausibly large");
   }
@@ -85,7 +83,7 @@ bool decodePng(PngContext& ctx, cv::Mat& pixels, bool to_grey) {
   png_uint_32 w = 0, h = 0;
   int depth = 0, type = 0;
   png_get_IHDR(png, info, &w, &h, &depth, &type, nullptr, nullptr, nullptr);
-  if (std::uint64_t(w) * h > kMaxPixels) png_error(png, "implausibly large image");
+  if (std::uint64_t(w) * h > kMaxImagePixels) png_error(png, "implausibly large image");
   if (type == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(png);
   if (type == PNG_COLOR_TYPE_GRAY && depth < 8) png_set_expand_gray_1_2_4_to_8(png);
   if (to_grey) {
@@ -186,14 +184,22 @@ bool isJpeg(std::span<const std::uint8_t> b) { return b.size() >= 3 && b[0] == 0
 
 }  // namespace
 
-cv::Mat detail::decodePngWithLibpng(std::span<const std::uint8_t> bytes) {
+namespace {
+
+/// decodePng, or std::runtime_error with libpng's message.
+cv::Mat decodePngOrThrow(std::span<const std::uint8_t> bytes, bool to_grey) {
   PngContext ctx;
   ctx.in = bytes;
   cv::Mat pixels;
-  if (!isPng(bytes) || !decodePng(ctx, pixels, false)) {
-    throw std::runtime_error(std::string("PNG: ") + (ctx.error[0] ? ctx.error : "cannot decode"));
-  }
+  if (!decodePng(ctx, pixels, to_grey)) throw std::runtime_error(std::string("PNG: ") + (ctx.error[0] ? ctx.error : "cannot decode"));
   return pixels;
+}
+
+}  // namespace
+
+cv::Mat detail::decodePngWithLibpng(std::span<const std::uint8_t> bytes) {
+  if (!isPng(bytes)) throw std::runtime_error("PNG: no PNG signature");
+  return decodePngOrThrow(bytes, false);
 }
 
 cv::Mat decodeImage(std::span<const std::uint8_t> bytes, ImageMode mode) {
@@ -202,17 +208,14 @@ cv::Mat decodeImage(std::span<const std::uint8_t> bytes, ImageMode mode) {
   cv::Mat pixels;
   // libpng converts colour to grey itself (with OpenCV's weights), so grey reads take its path.
   if (mode != ImageMode::grey && detail::decodePngFast(bytes, pixels)) return inMode(std::move(pixels), mode);
-  PngContext ctx;
-  ctx.in = bytes;
-  if (!decodePng(ctx, pixels, mode == ImageMode::grey)) throw std::runtime_error(std::string("PNG: ") + (ctx.error[0] ? ctx.error : "cannot decode"));
-  return inMode(std::move(pixels), mode);
+  return inMode(decodePngOrThrow(bytes, mode == ImageMode::grey), mode);
 }
 
 cv::Mat readImageFile(const std::string& path, ImageMode mode) {
   std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) throw FileError(path, "missing or unreadable image file");
   const std::streamoff size = in.tellg();
-  if (size < 0 || std::uint64_t(size) > kMaxPixels * 8) throw FileError(path, "not a plausible image file size");
+  if (size < 0 || std::uint64_t(size) > kMaxImagePixels * 8) throw FileError(path, "not a plausible image file size");
   std::vector<std::uint8_t> bytes(static_cast<std::size_t>(size));
   in.seekg(0);
   if (!in.read(reinterpret_cast<char*>(bytes.data()), size)) throw FileError(path, "cannot read the image file");

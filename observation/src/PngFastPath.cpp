@@ -35,7 +35,9 @@ bool parseHeader(const std::uint8_t* d, std::uint32_t length, Header& h) {
   if (h.depth != 8 && h.depth != 16) return false;
   h.channels = colour == 0 ? 1 : colour == 2 ? 3 : colour == 6 ? 4 : 0;
   if (h.channels == 0) return false;  // palette and grey+alpha go to libpng
-  return h.width > 0 && h.height > 0 && h.width <= std::uint32_t(kMaxImageSide) && h.height <= std::uint32_t(kMaxImageSide);
+  // Sizes libpng refuses go to it, for its message.
+  return h.width > 0 && h.height > 0 && h.width <= std::uint32_t(kMaxImageSide) && h.height <= std::uint32_t(kMaxImageSide) &&
+         std::uint64_t(h.width) * h.height <= kMaxImagePixels;
 }
 
 /// The concatenated IDAT data and the header, if the chunks are those of an image this path
@@ -161,7 +163,6 @@ bool decodePngFast(std::span<const std::uint8_t> bytes, cv::Mat& out) {
   if (!inflater.d || !readChunks(bytes, h, idat)) return false;
   const std::size_t bpp = std::size_t(h.channels) * std::size_t(h.depth / 8);
   const std::size_t row_bytes = std::size_t(h.width) * bpp;
-  if (std::uint64_t(h.width) * h.height > (std::uint64_t{1} << 28)) return false;  // libpng refuses it with a message
   raw.resize(std::size_t(h.height) * (row_bytes + 1));
   // With no place for the output size, libdeflate succeeds only when the data fills the buffer
   // exactly: short or excess image data falls back to libpng.

@@ -10,14 +10,16 @@
 #include <cstring>
 #include <limits>
 #include <string>
+#include <span>
 #include <vector>
 
 // PCD v0.7 as PCL's PCDWriter writes it for pcl::PointXYZ and pcl::PointXYZRGB: the same header
 // line for line, the same records, so that PCL (and every tool built on it) reads these files as
-// its own; the tests compare them byte for byte with PCL's output. Written here rather than through
-// PCL because Debian's libpcl_io pulls ~70 shared libraries (VTK, OpenNI, DICOM) into every process
-// linking it, which cost each map-build run start-up time whether it wrote a .pcd or not
-// (bench_pcd_files times a fresh process writing one cloud with either writer).
+// its own; the tests compare the ASCII and binary ones byte for byte with PCL's output. Written
+// here rather than through PCL because Debian's libpcl_io pulls dozens of shared libraries (VTK,
+// OpenNI, DICOM) into every process linking it, which cost each map-build run start-up time
+// whether it wrote a .pcd or not (bench_pcd_files times a fresh process writing one cloud with
+// either writer).
 namespace rangemap::io {
 namespace {
 
@@ -37,15 +39,7 @@ std::string header(std::size_t n, bool colour, const char* data) {
   return h;
 }
 
-/// Point i in world coordinates, rounded to float once (map frame + the map's origin).
-Eigen::Vector3f worldPoint(const MapCloud& cloud, std::size_t i) {
-  return (cloud.points[i].cast<double>() + cloud.origin).cast<float>();
-}
-
-void append(std::vector<std::uint8_t>& out, const void* bytes, std::size_t size) {
-  const auto* p = static_cast<const std::uint8_t*>(bytes);
-  out.insert(out.end(), p, p + size);
-}
+void append(std::string& out, const void* bytes, std::size_t size) { out.append(static_cast<const char*>(bytes), size); }
 
 /// std::ostream with precision max_digits10 in the classic locale, as PCL's writeASCII formats a
 /// float: printf's %.9g (round-trip), "nan" for NaN.
@@ -59,12 +53,11 @@ void appendFloat(std::string& out, float v) {
   out.append(buf, r.ptr);
 }
 
-std::vector<std::uint8_t> asciiFile(const MapCloud& cloud, bool colour) {
-  const std::string h = header(cloud.points.size(), colour, "ascii");
-  std::string text(h);
-  text.reserve(h.size() + cloud.points.size() * 48);
+std::string asciiFile(const MapCloud& cloud, bool colour) {
+  std::string text = header(cloud.points.size(), colour, "ascii");
+  text.reserve(text.size() + cloud.points.size() * 48);
   for (std::size_t i = 0; i < cloud.points.size(); ++i) {
-    const Eigen::Vector3f w = worldPoint(cloud, i);
+    const Eigen::Vector3f w = cloud.worldPoint(i);
     appendFloat(text, w.x());
     text += ' ';
     appendFloat(text, w.y());
@@ -73,17 +66,16 @@ std::vector<std::uint8_t> asciiFile(const MapCloud& cloud, bool colour) {
     if (colour) text += ' ' + std::to_string(packedRgb(cloud.colours[i]));
     text += '\n';
   }
-  return {text.begin(), text.end()};
+  return text;
 }
 
 /// Records of 12 (x y z) or 16 (x y z rgb) bytes, little-endian (the host's, checked in
 /// observation).
-std::vector<std::uint8_t> binaryFile(const MapCloud& cloud, bool colour) {
-  const std::string h = header(cloud.points.size(), colour, "binary");
-  std::vector<std::uint8_t> out(h.begin(), h.end());
-  out.reserve(h.size() + cloud.points.size() * (colour ? 16 : 12));
+std::string binaryFile(const MapCloud& cloud, bool colour) {
+  std::string out = header(cloud.points.size(), colour, "binary");
+  out.reserve(out.size() + cloud.points.size() * (colour ? 16 : 12));
   for (std::size_t i = 0; i < cloud.points.size(); ++i) {
-    const Eigen::Vector3f w = worldPoint(cloud, i);
+    const Eigen::Vector3f w = cloud.worldPoint(i);
     append(out, w.data(), 3 * kFloatBytes);
     if (colour) {
       const std::uint32_t rgb = packedRgb(cloud.colours[i]);
@@ -95,7 +87,7 @@ std::vector<std::uint8_t> binaryFile(const MapCloud& cloud, bool colour) {
 
 /// Each field's values for all points one after the other (x…, y…, z…, rgb…), LZF-compressed,
 /// after two uint32: the compressed and the uncompressed size.
-std::vector<std::uint8_t> compressedFile(const MapCloud& cloud, bool colour, const std::string& path) {
+std::string compressedFile(const MapCloud& cloud, bool colour, const std::string& path) {
   const std::size_t n = cloud.points.size(), fields = colour ? 4 : 3;
   const std::size_t raw_size = n * fields * kFloatBytes;
   // PCL's limit: its reader sizes the output buffer from these 32-bit fields.
@@ -106,24 +98,24 @@ std::vector<std::uint8_t> compressedFile(const MapCloud& cloud, bool colour, con
   std::vector<std::uint8_t> planes(raw_size);
   auto* plane = reinterpret_cast<float*>(planes.data());
   for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3f w = worldPoint(cloud, i);
+    const Eigen::Vector3f w = cloud.worldPoint(i);
     plane[i] = w.x(), plane[n + i] = w.y(), plane[2 * n + i] = w.z();
     if (colour) {
       const std::uint32_t rgb = packedRgb(cloud.colours[i]);
       std::memcpy(planes.data() + (3 * n + i) * kFloatBytes, &rgb, sizeof rgb);
     }
   }
-  const std::string h = header(n, colour, "binary_compressed");
+  std::string out = header(n, colour, "binary_compressed");
+  const std::size_t data_at = out.size() + 8;
   // LZF output exceeds its input by at most 1/32 + 1 bytes.
-  std::vector<std::uint8_t> out(h.size() + 8 + raw_size + raw_size / 16 + 16);
-  std::memcpy(out.data(), h.data(), h.size());
-  std::uint8_t* sizes = out.data() + h.size();
+  out.resize(data_at + raw_size + raw_size / 16 + 16);
   const auto raw32 = static_cast<std::uint32_t>(raw_size);
-  const unsigned compressed = lzf_compress(planes.data(), raw32, sizes + 8, static_cast<unsigned>(out.size() - h.size() - 8));
+  const unsigned compressed =
+      lzf_compress(planes.data(), raw32, out.data() + data_at, static_cast<unsigned>(out.size() - data_at));
   if (compressed == 0) throw FileError(path, "LZF could not compress the point data");
-  std::memcpy(sizes, &compressed, 4);
-  std::memcpy(sizes + 4, &raw32, 4);
-  out.resize(h.size() + 8 + compressed);
+  std::memcpy(out.data() + data_at - 8, &compressed, 4);
+  std::memcpy(out.data() + data_at - 4, &raw32, 4);
+  out.resize(data_at + compressed);
   return out;
 }
 
@@ -136,7 +128,7 @@ void writePcd(const MapCloud& cloud, const std::string& path, PcdEncoding encodi
     throw FileError(path, std::to_string(cloud.colours.size()) + " colours for " + std::to_string(cloud.points.size()) +
                               " points");
   }
-  std::vector<std::uint8_t> bytes;
+  std::string bytes;
   switch (encoding) {
   case PcdEncoding::ascii:
     bytes = asciiFile(cloud, colour);
@@ -148,7 +140,7 @@ void writePcd(const MapCloud& cloud, const std::string& path, PcdEncoding encodi
     bytes = compressedFile(cloud, colour, path);
     break;
   }
-  writeFileAtomically(path, bytes);
+  writeFileAtomically(path, std::span(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()));
 }
 
 }  // namespace rangemap::io

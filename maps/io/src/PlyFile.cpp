@@ -21,7 +21,7 @@ void writePly(const MapCloud& cloud, const std::string& path, PlyEncoding encodi
   std::ostringstream body;
   body.precision(std::numeric_limits<float>::max_digits10);
   for (std::size_t i = 0; i < cloud.points.size(); ++i) {
-    const Eigen::Vector3f w = (cloud.points[i].cast<double>() + cloud.origin).cast<float>();
+    const Eigen::Vector3f w = cloud.worldPoint(i);
     if (encoding == PlyEncoding::ascii) {
       body << w.x() << ' ' << w.y() << ' ' << w.z();
       if (colour) body << ' ' << int(cloud.colours[i].r) << ' ' << int(cloud.colours[i].g) << ' ' << int(cloud.colours[i].b);

@@ -17,6 +17,10 @@ struct MapCloud {
   std::vector<Eigen::Vector3f> points;
   std::vector<RGB8> colours;  ///< empty, or one per point
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+
+  /// Point i in world coordinates (map frame + origin), rounded to float once: what the
+  /// exporters write.
+  Eigen::Vector3f worldPoint(std::size_t i) const { return (points[i].cast<double>() + origin).cast<float>(); }
 };
 
 /// The centres of every occupied voxel at the finest resolution (pruned octree leaves are

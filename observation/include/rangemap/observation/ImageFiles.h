@@ -19,6 +19,8 @@ enum class ImageMode {
 /// The largest image accepted, a side: a corrupt size field is refused before any pixel is
 /// allocated.
 inline constexpr int kMaxImageSide = 65535;
+/// The largest image accepted, in pixels (2^28: a 16384 × 16384 image).
+inline constexpr std::uint64_t kMaxImagePixels = std::uint64_t{1} << 28;
 
 /// Decodes PNG or JPEG bytes (told apart by their signatures) with libpng or libjpeg-turbo, the
 /// libraries OpenCV's own codecs use, so pixels come out as cv::imdecode gives them. rangemap
