@@ -12,18 +12,18 @@ endfunction()
 
 rangemap_add_bench(bench_projection
   SOURCES bench_projection.cpp
-  LIBS rangemap::maps opencv_imgcodecs)
+  LIBS rangemap::maps rangemap::observation opencv_imgcodecs)
 
 rangemap_add_bench(bench_octree
   SOURCES bench_octree.cpp
-  LIBS rangemap::maps opencv_imgcodecs)
+  LIBS rangemap::maps rangemap::observation opencv_imgcodecs)
 
 # pcl::VoxelGrid is only the baseline of a benchmark: its library is found here, not for the project.
 find_library(RANGEMAP_BENCH_PCL_FILTERS pcl_filters)
 if(RANGEMAP_BENCH_PCL_FILTERS)
   rangemap_add_bench(bench_voxel_map
     SOURCES bench_voxel_map.cpp
-    LIBS rangemap::maps rangemap::pcl_io ${RANGEMAP_BENCH_PCL_FILTERS} opencv_imgcodecs)
+    LIBS rangemap::maps rangemap::observation rangemap::pcl_io ${RANGEMAP_BENCH_PCL_FILTERS} opencv_imgcodecs)
 endif()
 
 # map-build end to end: needs the app, and the shared TUM frames at run time.
@@ -60,11 +60,11 @@ endfunction()
 # Image decoding, in process and as fresh processes, against OpenCV's imgcodecs.
 rangemap_add_probed_bench(bench_image_files MACRO DECODE_PNG
   BASELINE_SOURCE probes/decode_png_opencv.cpp BASELINE_LIB opencv_imgcodecs
-  RANGEMAP_SOURCE probes/decode_png_rangemap.cpp RANGEMAP_LIB rangemap::observation
-  LIBS rangemap::maps opencv_imgcodecs)
+  RANGEMAP_SOURCE probes/decode_png_rangemap.cpp RANGEMAP_LIB rangemap::files
+  LIBS rangemap::maps rangemap::observation opencv_imgcodecs)
 
 # .pcd writing, in process and as fresh processes, against PCL's PCDWriter.
 rangemap_add_probed_bench(bench_pcd_files MACRO WRITE_PCD
   BASELINE_SOURCE probes/write_pcd_pcl.cpp BASELINE_LIB rangemap::pcl_io
   RANGEMAP_SOURCE probes/write_pcd_rangemap.cpp RANGEMAP_LIB rangemap::maps_io
-  LIBS rangemap::maps_io rangemap::pcl_io opencv_imgcodecs)
+  LIBS rangemap::maps_io rangemap::observation rangemap::pcl_io opencv_imgcodecs)

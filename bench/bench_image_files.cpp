@@ -4,7 +4,7 @@
 // pixel).
 #include "BenchData.h"
 
-#include <rangemap/observation/ImageFiles.h>
+#include <rangemap/files/ImageFiles.h>
 
 #include <benchmark/benchmark.h>
 #include <opencv2/imgcodecs.hpp>

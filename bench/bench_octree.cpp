@@ -29,9 +29,7 @@ void BM_RangemapOccupancyOctree(benchmark::State& state) {
   frames();
   for (auto _ : state) {
     state.PauseTiming();
-    auto map = std::make_unique<OccupancyOctree>(options);
-    map->setDiscretize(discretize);
-    map->setThreads(threads);
+    auto map = std::make_unique<OccupancyOctree>(OctreeOptions{options, discretize, threads});
     state.ResumeTiming();
     map->insertScan(frames()[i % frames().size()]);
     benchmark::DoNotOptimize(map.get());
@@ -63,8 +61,7 @@ void BM_RangemapOctreeRoom(benchmark::State& state) {
   OccupancyOptions options;
   options.resolution = double(state.range(0)) / 100.0;
   for (auto _ : state) {
-    OccupancyOctree map(options);
-    map.setThreads(int(state.range(1)));
+    OccupancyOctree map({options, false, int(state.range(1))});
     map.insertScan(scan);
     benchmark::DoNotOptimize(map.leafCount());
   }
@@ -79,9 +76,8 @@ void BM_MemoryPerVoxel(benchmark::State& state) {
   options.resolution = 0.05;
   double octomap_bytes = 0, voxel_bytes = 0, leaves = 0, voxels = 0;
   for (auto _ : state) {
-    OccupancyOctree octree(options);
-    VoxelMap voxel(options);
-    voxel.setDiscretize(false);  // the same rays as the octree
+    OccupancyOctree octree({options});
+    VoxelMap voxel({options, false});  // the same rays as the octree
     for (const Scan& s : frames()) {
       octree.insertScan(s);
       voxel.insertScan(s);

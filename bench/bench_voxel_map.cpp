@@ -36,8 +36,7 @@ void BM_VoxelMapRayCast(benchmark::State& state) {
   frames();
   for (auto _ : state) {
     state.PauseTiming();
-    auto map = std::make_unique<VoxelMap>(options(res));
-    map->setThreads(threads);
+    auto map = std::make_unique<VoxelMap>(VoxelMapOptions{options(res), true, false, threads});
     state.ResumeTiming();
     map->insertScan(frames()[i % frames().size()]);
     state.PauseTiming();
@@ -53,13 +52,16 @@ void BM_VoxelMapProjective(benchmark::State& state) {
   const double res = double(state.range(0)) / 100.0;
   const int threads = int(state.range(1));
   const Observation3DRangeScan obs = bench::tumDepthObservation();
-  const Pose3D pose(1.3, 0.6, 1.5, 0.2, 0.3, 0.1);
+  DepthImageView image;
+  image.depth_m = obs.rangeImage.data();
+  image.rows = int(obs.rangeImage.rows()), image.cols = int(obs.rangeImage.cols());
+  image.fx = obs.cameraParams.fx, image.fy = obs.cameraParams.fy, image.cx = obs.cameraParams.cx, image.cy = obs.cameraParams.cy;
+  image.T_map_sensor = Pose3D(1.3, 0.6, 1.5, 0.2, 0.3, 0.1);
   for (auto _ : state) {
     state.PauseTiming();
-    auto map = std::make_unique<VoxelMap>(options(res));
-    map->setThreads(threads);
+    auto map = std::make_unique<VoxelMap>(VoxelMapOptions{options(res), true, false, threads});
     state.ResumeTiming();
-    map->insertDepthImage(obs.rangeImage, obs.cameraParams, true, pose);
+    map->insertDepthImage(image);
     state.PauseTiming();
     map.reset();
     state.ResumeTiming();
@@ -84,8 +86,7 @@ void BM_VoxelMapKitti(benchmark::State& state) {
   const Scan scan = bench::kittiScan();
   if (scan.points.empty()) return state.SkipWithError("shared KITTI data not found");
   for (auto _ : state) {
-    VoxelMap map(options(0.1));
-    map.setThreads(2);
+    VoxelMap map({options(0.1), true, false, 2});
     map.insertScan(scan);
     benchmark::DoNotOptimize(map.blockCount());
   }

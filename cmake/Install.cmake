@@ -3,9 +3,14 @@ include(CMakePackageConfigHelpers)
 
 set(RANGEMAP_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/rangemap)
 
-install(EXPORT rangemapTargets
-        NAMESPACE rangemap::
-        DESTINATION ${RANGEMAP_CMAKE_DIR})
+# One export set a library, so that find_package(rangemap COMPONENTS ...) loads only those asked
+# for and what they stand on.
+foreach(component IN LISTS RANGEMAP_COMPONENTS)
+  install(EXPORT rangemap_${component}Targets
+          NAMESPACE rangemap::
+          FILE rangemap_${component}Targets.cmake
+          DESTINATION ${RANGEMAP_CMAKE_DIR})
+endforeach()
 
 configure_package_config_file(${CMAKE_CURRENT_LIST_DIR}/rangemapConfig.cmake.in
                               ${CMAKE_CURRENT_BINARY_DIR}/rangemapConfig.cmake

@@ -1,39 +1,74 @@
-# The third-party packages rangemap's libraries link against. Included both by the build tree
-# and by the installed rangemapConfig.cmake, so the two can never disagree.
-find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc)
-# Image files are read with libpng and libjpeg-turbo directly (see ImageFiles.h for why).
-find_package(PNG REQUIRED)
-find_package(ZLIB REQUIRED)
-find_package(Threads REQUIRED)
-find_package(TBB REQUIRED)
+# The third-party packages each rangemap library links against, one macro call a library.
+# Included both by the build tree (every library) and by the installed rangemapConfig.cmake
+# (only the requested components and what they stand on), so the two can never disagree.
+include(CMakeFindDependencyMacro)
 
-# libzstd ships no CMake package in Debian 12; pkg-config knows it.
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(RANGEMAP_ZSTD REQUIRED IMPORTED_TARGET GLOBAL libzstd)
-pkg_check_modules(RANGEMAP_TURBOJPEG REQUIRED IMPORTED_TARGET GLOBAL libturbojpeg)
-pkg_check_modules(RANGEMAP_DEFLATE REQUIRED IMPORTED_TARGET GLOBAL libdeflate)
-if(NOT TARGET rangemap::deflate)
-  add_library(rangemap::deflate INTERFACE IMPORTED GLOBAL)
-  target_link_libraries(rangemap::deflate INTERFACE PkgConfig::RANGEMAP_DEFLATE)
-endif()
-if(NOT TARGET rangemap::turbojpeg)
-  add_library(rangemap::turbojpeg INTERFACE IMPORTED GLOBAL)
-  target_link_libraries(rangemap::turbojpeg INTERFACE PkgConfig::RANGEMAP_TURBOJPEG)
-endif()
-if(NOT TARGET rangemap::zstd)
-  add_library(rangemap::zstd INTERFACE IMPORTED GLOBAL)
-  target_link_libraries(rangemap::zstd INTERFACE PkgConfig::RANGEMAP_ZSTD)
-endif()
+# find_dependency in an installed package's config (RANGEMAP_CONFIG_MODE, set there), so that a
+# missing package makes find_package(rangemap) fail with a message; find_package(... REQUIRED)
+# in the build tree, where find_dependency's return() would silently end the configure.
+macro(rangemap_find_package)
+  if(RANGEMAP_CONFIG_MODE)
+    find_dependency(${ARGN})
+  else()
+    find_package(${ARGN} REQUIRED)
+  endif()
+endmacro()
 
-# OctoMap exports un-namespaced targets (octomap, octomath); wrap them once here so the rest of
-# the project and its consumers only ever see rangemap::octomap.
-find_package(octomap REQUIRED)
-if(NOT TARGET rangemap::octomap)
-  add_library(rangemap::octomap INTERFACE IMPORTED GLOBAL)
-  target_link_libraries(rangemap::octomap INTERFACE octomap octomath)
-endif()
+# rangemap's libraries in dependency order, each after everything it links.
+set(RANGEMAP_COMPONENTS core files observation observation_io maps maps_io integration)
+set(RANGEMAP_COMPONENT_DEPENDS_core "")
+set(RANGEMAP_COMPONENT_DEPENDS_files "")
+set(RANGEMAP_COMPONENT_DEPENDS_observation core files)
+set(RANGEMAP_COMPONENT_DEPENDS_observation_io observation)
+set(RANGEMAP_COMPONENT_DEPENDS_maps core)
+set(RANGEMAP_COMPONENT_DEPENDS_maps_io maps files)
+set(RANGEMAP_COMPONENT_DEPENDS_integration maps observation)
 
+# A pkg-config module wrapped once as rangemap::<name> (libzstd, libturbojpeg and libdeflate
+# ship no CMake package in Debian 12).
+macro(rangemap_find_pkg_config name module)
+  if(NOT TARGET rangemap::${name})
+    rangemap_find_package(PkgConfig)
+    pkg_check_modules(RANGEMAP_PC_${name} REQUIRED IMPORTED_TARGET GLOBAL ${module})
+    add_library(rangemap::${name} INTERFACE IMPORTED GLOBAL)
+    target_link_libraries(rangemap::${name} INTERFACE PkgConfig::RANGEMAP_PC_${name})
+  endif()
+endmacro()
 
-# LZF, for binary_compressed .pcd files (maps/io), as PCL compresses them.
-find_package(liblzf REQUIRED)
+macro(rangemap_find_dependencies_of component)
+  if("${component}" STREQUAL "core")
+    rangemap_find_package(Eigen3 3.3 NO_MODULE)
+  elseif("${component}" STREQUAL "files")
+    # Images are read with libpng and libjpeg-turbo directly (see ImageFiles.h for why).
+    rangemap_find_package(OpenCV COMPONENTS core imgproc)
+    rangemap_find_package(PNG)
+    rangemap_find_package(ZLIB)
+    rangemap_find_pkg_config(zstd libzstd)
+    rangemap_find_pkg_config(turbojpeg libturbojpeg)
+    rangemap_find_pkg_config(deflate libdeflate)
+  elseif("${component}" STREQUAL "observation")
+    rangemap_find_package(OpenCV COMPONENTS core imgproc)
+    rangemap_find_package(Threads)
+  elseif("${component}" STREQUAL "observation_io")
+    rangemap_find_package(OpenCV COMPONENTS core imgproc)
+    rangemap_find_package(ZLIB)
+  elseif("${component}" STREQUAL "maps")
+    rangemap_find_package(Eigen3 3.3 NO_MODULE)
+    rangemap_find_package(TBB)
+    # OctoMap exports un-namespaced targets (octomap, octomath); wrapped once here so that the
+    # project and its consumers only ever see rangemap::octomap.
+    rangemap_find_package(octomap)
+    if(NOT TARGET rangemap::octomap)
+      add_library(rangemap::octomap INTERFACE IMPORTED GLOBAL)
+      target_link_libraries(rangemap::octomap INTERFACE octomap octomath)
+    endif()
+  elseif("${component}" STREQUAL "maps_io")
+    rangemap_find_package(OpenCV COMPONENTS core imgproc)
+    # LZF, for binary_compressed .pcd files, as PCL compresses them.
+    rangemap_find_package(liblzf)
+  elseif("${component}" STREQUAL "integration")
+    rangemap_find_package(TBB)
+  else()
+    message(FATAL_ERROR "rangemap: unknown component '${component}'")
+  endif()
+endmacro()

@@ -11,7 +11,7 @@ function(rangemap_add_library name)
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   rangemap_set_warnings(rangemap_${name})
-  install(TARGETS rangemap_${name} EXPORT rangemapTargets
+  install(TARGETS rangemap_${name} EXPORT rangemap_${name}Targets
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
           LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
           RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,3 +1,4 @@
 rangemap_add_library(integration SOURCES
+  src/DepthImageInsertion.cpp
   src/ScanBuilder.cpp)
 target_link_libraries(rangemap_integration PUBLIC rangemap::maps rangemap::observation TBB::tbb)

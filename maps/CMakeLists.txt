@@ -5,11 +5,15 @@ rangemap_add_library(maps SOURCES
   src/PointCloudMap.cpp
   src/VoxelCloud.cpp
   src/VoxelMap.cpp
+  src/VoxelMapQueries.cpp
+  src/ProjectiveInsertion.cpp
+  src/ScanRays.cpp
+  src/RayTracing.cpp
   src/EndVoxels.cpp
   src/RayKernels.cpp
   src/OctoMapUpdate.cpp)
 target_link_libraries(rangemap_maps
-  PUBLIC rangemap::observation rangemap::octomap Eigen3::Eigen
+  PUBLIC rangemap::core rangemap::octomap Eigen3::Eigen
   PRIVATE TBB::tbb)
 add_subdirectory(io)
 

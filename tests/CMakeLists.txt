@@ -22,6 +22,7 @@ function(rangemap_add_test name)
                        PROPERTIES TIMEOUT 300 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 endfunction()
 
+add_subdirectory(files)
 add_subdirectory(observation)
 add_subdirectory(observation_io)
 add_subdirectory(maps)

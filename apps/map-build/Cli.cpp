@@ -106,6 +106,9 @@ std::optional<MapBuildConfig> parseCommandLine(int argc, char** argv, int& exit_
   app.add_flag("--octomap-exact", c.octomap_exact, "build .bt/.ot exactly as OctoMap's insertPointCloud would");
   app.add_flag("--colour,--color", c.colour, "keep colour: colour octree in .ot, RGB in .pcd/.ply");
   app.add_option("--discretize", c.discretize, "voxel map: one ray per distinct end voxel (true/false)");
+  app.add_option("--insertion", c.insertion,
+                 "voxel map: ray_casting (a ray per end point) or projective (voxels projected into depth images)")
+      ->check(CLI::IsMember({"ray_casting", "projective"}));
   app.add_option("--sensor-model", c.sensor_model, "point: OctoMap's point hits; range: range-uncertainty model")
       ->check(CLI::IsMember({"point", "range"}));
   app.add_option("--prob-hit", c.prob_hit, "occupied update probability")->check(CLI::Range(0.5, 1.0));

@@ -14,6 +14,7 @@ nlohmann::json MapBuildConfig::toJson() const {
           {"octomap-exact", octomap_exact},
           {"colour", colour},
           {"discretize", discretize},
+          {"insertion", insertion},
           {"sensor-model", sensor_model},
           {"prob-hit", prob_hit},
           {"prob-miss", prob_miss},

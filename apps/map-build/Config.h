@@ -25,6 +25,7 @@ struct MapBuildConfig {
   bool octomap_exact = false; ///< .bt/.ot from OctoMap-identical insertion
   bool colour = false;        ///< colour octree for .ot, colours in .pcd/.ply
   bool discretize = true;     ///< VoxelMap: one ray per distinct end voxel
+  std::string insertion = "ray_casting";  ///< VoxelMap: ray_casting | projective
 
   std::string sensor_model = "point";  ///< point | range
   double prob_hit = 0.7, prob_miss = 0.4, clamp_min = 0.1192, clamp_max = 0.971;

@@ -1,6 +1,6 @@
 #include "Input.h"
 
-#include <rangemap/observation/FileError.h>
+#include <rangemap/files/FileError.h>
 #include <rangemap/observation/io/KittiSequence.h>
 #include <rangemap/observation/io/TumRgbdFolder.h>
 

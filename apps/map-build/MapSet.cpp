@@ -19,7 +19,7 @@ std::string extensionOf(const std::string& path) {
 OccupancyOptions occupancyOptions(const MapBuildConfig& c) {
   OccupancyOptions o;
   o.resolution = c.resolution;
-  o.max_range = c.max_range;
+  o.max_range_m = c.max_range;
   o.prob_hit = c.prob_hit;
   o.prob_miss = c.prob_miss;
   o.clamp_min = c.clamp_min;
@@ -54,26 +54,42 @@ MapSet::MapSet(const MapBuildConfig& config) : config_(config) {
     throw std::invalid_argument("--sensor-model range needs the voxel map: OctoMap's trees (--octomap-exact, --colour "
                                 "octree, --map octree) use the point-hit model");
   }
+  const OctreeOptions octree_options{options, false, config.threads};
   if (exact_octree && config.colour) {
-    colour_octree_ = std::make_unique<ColourOctree>(options);
-    colour_octree_->setThreads(config.threads);
+    colour_octree_ = std::make_unique<ColourOctree>(octree_options);
   } else if (exact_octree || (want_cloud && config.map == "octree")) {
-    octree_ = std::make_unique<OccupancyOctree>(options);
-    octree_->setThreads(config.threads);
+    octree_ = std::make_unique<OccupancyOctree>(octree_options);
   }
   if ((want_octree && !exact_octree) || (want_cloud && config.map == "voxel")) {
-    voxels_ = std::make_unique<VoxelMap>(options);
-    voxels_->setThreads(config.threads);
-    voxels_->setColour(config.colour);
-    voxels_->setDiscretize(config.discretize);
+    const VoxelInsertion insertion = config.insertion == "projective" ? VoxelInsertion::projective : VoxelInsertion::ray_casting;
+    voxels_ = std::make_unique<VoxelMap>(VoxelMapOptions{options, config.discretize, config.colour, config.threads, insertion});
   }
   if (want_cloud && config.map == "points") {
     PointCloudMapOptions po;
     po.colour = config.colour;
     points_ = std::make_unique<PointCloudMap>(po);
   }
+  if (config.insertion == "projective") checkProjective();
   fields_.colours = config.colour;
   fields_.sigmas = range_model;
+}
+
+void MapSet::checkProjective() const {
+  // Depth images go whole to the voxel map: every other map, colour and --bbox take points.
+  if (!voxels_ || octree_ || colour_octree_ || points_ || config_.colour || config_.bbox.size() == 6) {
+    throw std::invalid_argument("--insertion projective builds the voxel map alone: not with --octomap-exact, --colour, "
+                                "--map octree|points or --bbox");
+  }
+}
+
+bool MapSet::wantsDepthImages() const { return voxels_ && voxels_->wantsDepthImages(); }
+
+bool MapSet::insertDepthImage(const DepthImageView& image, InsertStats* stats) {
+  InsertStats s;
+  const bool changed = voxels_->insertDepthImage(image, &s);
+  voxel_stats_ += s;
+  if (stats) *stats += s;
+  return changed;
 }
 
 const Scan& MapSet::cropped(const Scan& scan) {

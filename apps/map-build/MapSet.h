@@ -4,6 +4,7 @@
 
 #include <rangemap/integration/MetricMap.h>
 #include <rangemap/maps/ColourOctree.h>
+#include <rangemap/maps/DepthImageView.h>
 #include <rangemap/maps/OccupancyOctree.h>
 #include <rangemap/maps/PointCloudMap.h>
 #include <rangemap/maps/VoxelMap.h>
@@ -22,6 +23,9 @@ class MapSet {
   explicit MapSet(const MapBuildConfig& config);
 
   bool insertScan(const Scan& scan, InsertStats* stats);
+  /// With --insertion projective, depth images go whole to the voxel map (the only map then).
+  bool wantsDepthImages() const;
+  bool insertDepthImage(const DepthImageView& image, InsertStats* stats);
   ScanFields scanFields() const { return fields_; }
   Eigen::Vector3d mapOrigin() const { return Eigen::Vector3d::Zero(); }
 
@@ -35,6 +39,8 @@ class MapSet {
 
  private:
   const Scan& cropped(const Scan& scan);
+  /// Throws std::invalid_argument unless the voxel map is the only map and nothing needs points.
+  void checkProjective() const;
 
   MapBuildConfig config_;
   ScanFields fields_;

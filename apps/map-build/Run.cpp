@@ -5,8 +5,8 @@
 #include "Progress.h"
 
 #include <rangemap/integration/BatchInsert.h>
-#include <rangemap/observation/AtomicFile.h>
-#include <rangemap/observation/FileError.h>
+#include <rangemap/files/AtomicFile.h>
+#include <rangemap/files/FileError.h>
 
 #include <csignal>
 #include <cstdio>

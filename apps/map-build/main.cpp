@@ -3,7 +3,7 @@
 #include "Cli.h"
 #include "Run.h"
 
-#include <rangemap/observation/FileError.h>
+#include <rangemap/files/FileError.h>
 
 #include <cstdio>
 #include <exception>

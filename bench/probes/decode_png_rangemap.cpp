@@ -1,5 +1,5 @@
 // A fresh process that decodes one PNG with rangemap's readImageFile (libpng).
-#include <rangemap/observation/ImageFiles.h>
+#include <rangemap/files/ImageFiles.h>
 
 #include <cstdio>
 

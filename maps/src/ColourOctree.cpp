@@ -11,20 +11,20 @@
 
 namespace rangemap {
 
-ColourOctree::ColourOctree(const OccupancyOptions& options, const Eigen::Vector3d& map_origin)
-    : options_(options), map_origin_(map_origin), tree_(options.resolution) {
-  applyOccupancyOptions(options_, tree_);
+ColourOctree::ColourOctree(const OctreeOptions& options, const Eigen::Vector3d& map_origin)
+    : options_(options), map_origin_(map_origin), tree_(options.occupancy.resolution) {
+  applyOccupancyOptions(options_.occupancy, tree_);
 }
 
 bool ColourOctree::insertScan(const Scan& scan, InsertStats* stats) {
-  const InsertStats inserted = detail::insertOctoMapScan(tree_, scan, options_.max_range, discretize_, threads_);
+  const InsertStats inserted = detail::insertOctoMapScan(tree_, scan, options_.occupancy.max_range_m, options_.discretize, options_.threads);
 
   // Mean colour per end voxel of this scan, then one integration per voxel.
   const OctoMapKeying keying(tree_.getResolution());
   std::unordered_map<octomap::OcTreeKey, Eigen::Vector4d, octomap::OcTreeKey::KeyHash> sums;
   for (std::size_t i = 0; i < scan.size(); ++i) {
     const Eigen::Vector3f& p = scan.points[i];
-    if (options_.max_range >= 0 && (p - scan.origin).norm() > options_.max_range) continue;
+    if (options_.occupancy.max_range_m >= 0 && (p - scan.origin).norm() > options_.occupancy.max_range_m) continue;
     octomap::OcTreeKey key;
     if (!keying.coordToKeyChecked(octomap::point3d(p.x(), p.y(), p.z()), key)) continue;
     const RGB8 c = scan.hasColours() ? scan.colours[i] : RGB8{255, 255, 255};
@@ -44,6 +44,14 @@ std::optional<double> ColourOctree::occupancyAt(const Eigen::Vector3d& p) const 
 
 Occupancy ColourOctree::stateAt(const Eigen::Vector3d& p) const { return detail::stateIn(tree_, p); }
 
+std::optional<Eigen::Vector3d> ColourOctree::castRay(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
+                                                    double max_range_m) const {
+  return detail::castRayIn(tree_, origin, direction, max_range_m);
+}
+
+void ColourOctree::forEachOccupiedInBox(const Eigen::AlignedBox3d& box, const std::function<void(const OccupiedCell&)>& visit) const {
+  detail::forEachOccupiedIn(tree_, box, visit);
+}
 std::optional<RGB8> ColourOctree::colourAt(const Eigen::Vector3d& p) const {
   const auto* node = tree_.search(p.x(), p.y(), p.z());
   if (!node || !node->isColorSet()) return std::nullopt;

@@ -25,8 +25,7 @@ EndVoxelBox packEndVoxelsScalar(const float* xyz, std::size_t n, double inv_reso
       continue;
     }
     ends[i] = packVoxelIndex(idx);
-    box.lo = box.lo.cwiseMin(idx);
-    box.hi = box.hi.cwiseMax(idx);
+    box.box.add(idx);
     ++box.valid;
   }
   return box;
@@ -42,8 +41,8 @@ EndVoxelBox packEndVoxelsScalar(const float* xyz, std::size_t n, double inv_reso
   const __m256i no_end = _mm256_set1_epi64x(static_cast<long long>(kNoEnd));
   __m128i lo[3], hi[3];
   for (int a = 0; a < 3; ++a) {
-    lo[a] = _mm_set1_epi32(box.lo[a]);
-    hi[a] = _mm_set1_epi32(box.hi[a]);
+    lo[a] = _mm_set1_epi32(box.box.lo[a]);
+    hi[a] = _mm_set1_epi32(box.box.hi[a]);
   }
   std::size_t i = 0;
   for (; i + 4 <= n; i += 4) {
@@ -81,8 +80,8 @@ EndVoxelBox packEndVoxelsScalar(const float* xyz, std::size_t n, double inv_reso
     alignas(16) int l[4], h[4];
     _mm_store_si128(reinterpret_cast<__m128i*>(l), lo[k]);
     _mm_store_si128(reinterpret_cast<__m128i*>(h), hi[k]);
-    box.lo[k] = std::min({l[0], l[1], l[2], l[3]});
-    box.hi[k] = std::max({h[0], h[1], h[2], h[3]});
+    box.box.lo[k] = std::min({l[0], l[1], l[2], l[3]});
+    box.box.hi[k] = std::max({h[0], h[1], h[2], h[3]});
   }
   return packEndVoxelsScalar(xyz + 3 * i, n - i, inv_resolution, ends + i, box);
 }
@@ -96,7 +95,7 @@ bool haveAvx2() {
 }  // namespace
 
 EndVoxelBox packEndVoxels(const Eigen::Vector3f* points, std::size_t n, double inv_resolution, std::uint64_t* ends) {
-  EndVoxelBox box{VoxelIndex::Constant(std::numeric_limits<int>::max()), VoxelIndex::Constant(std::numeric_limits<int>::min()), 0};
+  EndVoxelBox box;
   const float* xyz = points->data();
 #ifdef RANGEMAP_HAVE_AVX2_KERNEL
   if (haveAvx2()) return packEndVoxelsAvx2(xyz, n, inv_resolution, ends, box);

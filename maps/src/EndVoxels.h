@@ -1,6 +1,7 @@
 #pragma once
 
-#include <rangemap/maps/VoxelIndex.h>
+#include <rangemap/core/KeyBox.h>
+#include <rangemap/core/VoxelIndex.h>
 
 #include <cstddef>
 #include <cstdint>
@@ -12,7 +13,7 @@ constexpr std::uint64_t kNoEnd = ~std::uint64_t{0};
 
 /// The voxel box of a run of points and how many of them were addressable.
 struct EndVoxelBox {
-  VoxelIndex lo, hi;
+  KeyBox box;
   std::size_t valid = 0;
 };
 

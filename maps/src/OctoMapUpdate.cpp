@@ -1,6 +1,6 @@
 #include "OctoMapUpdate.h"
 
-#include "Morton.h"
+#include <rangemap/maps/Morton.h>
 #include "PackedVoxelIndex.h"
 #include "RayKernels.h"
 #include "ThreadArena.h"

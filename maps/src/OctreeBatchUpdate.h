@@ -2,7 +2,7 @@
 
 #include "OctoMapUpdate.h"
 
-#include "Morton.h"
+#include <rangemap/maps/Morton.h>
 
 #include <algorithm>
 #include <cstdint>

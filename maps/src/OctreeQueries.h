@@ -1,15 +1,24 @@
 #pragma once
 
+#include <rangemap/maps/OccupancyMap.h>
 #include <rangemap/maps/OccupancyOptions.h>
 
-#include <Eigen/Core>
+#include <octomap/octomap_types.h>
 
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <functional>
 #include <optional>
+
+// The OccupancyMap queries over an OctoMap tree of any node type (OcTree, ColorOcTree).
 
 namespace rangemap::detail {
 
-/// The occupancy probability of the leaf holding p in an OctoMap tree (any node type); nothing
-/// when p is unknown.
+inline octomap::point3d toPoint3d(const Eigen::Vector3d& p) { return {float(p.x()), float(p.y()), float(p.z())}; }
+
+/// The occupancy probability of the leaf holding p; nothing when p is unknown.
 template <class Tree>
 std::optional<double> occupancyIn(const Tree& tree, const Eigen::Vector3d& p) {
   const auto* node = tree.search(p.x(), p.y(), p.z());
@@ -23,6 +32,35 @@ Occupancy stateIn(const Tree& tree, const Eigen::Vector3d& p) {
   const auto* node = tree.search(p.x(), p.y(), p.z());
   if (!node) return Occupancy::unknown;
   return tree.isNodeOccupied(node) ? Occupancy::occupied : Occupancy::free;
+}
+
+/// OctoMap's castRay, passing unknown voxels. Without a max range the walk is bounded by the
+/// tree's known box (no occupied leaf lies beyond it), where OctoMap's own would walk to the
+/// edge of its key range and warn there.
+template <class Tree>
+std::optional<Eigen::Vector3d> castRayIn(const Tree& tree, const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
+                                         double max_range_m) {
+  if (tree.size() == 0 || !(direction.squaredNorm() > 0)) return std::nullopt;
+  double lo[3], hi[3];
+  tree.getMetricMin(lo[0], lo[1], lo[2]);
+  tree.getMetricMax(hi[0], hi[1], hi[2]);
+  const Eigen::Vector3d box_lo(lo[0], lo[1], lo[2]), box_hi(hi[0], hi[1], hi[2]);
+  const double reach = (origin.cwiseMax(box_hi) - origin.cwiseMin(box_lo)).norm() + tree.getResolution();
+  octomap::point3d end;
+  const double range = max_range_m > 0 ? std::min(max_range_m, reach) : reach;
+  if (!tree.castRay(toPoint3d(origin), toPoint3d(direction), end, /*ignoreUnknownCells=*/true, range)) return std::nullopt;
+  return Eigen::Vector3d(end.x(), end.y(), end.z());
+}
+
+/// Every occupied leaf overlapping the box, through OctoMap's bounding-box leaf iterator, which
+/// descends only into subtrees that overlap it.
+template <class Tree>
+void forEachOccupiedIn(const Tree& tree, const Eigen::AlignedBox3d& box, const std::function<void(const OccupiedCell&)>& visit) {
+  if (box.isEmpty() || tree.size() == 0) return;
+  for (auto it = tree.begin_leafs_bbx(toPoint3d(box.min()), toPoint3d(box.max())), end = tree.end_leafs_bbx(); it != end; ++it) {
+    if (!tree.isNodeOccupied(*it)) continue;
+    visit({Eigen::Vector3d(it.getX(), it.getY(), it.getZ()), it.getSize(), it->getOccupancy()});
+  }
 }
 
 }  // namespace rangemap::detail

@@ -1,6 +1,6 @@
 #pragma once
 
-#include <rangemap/maps/VoxelIndex.h>
+#include <rangemap/core/VoxelIndex.h>
 
 #include <cstdint>
 

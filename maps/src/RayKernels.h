@@ -3,7 +3,8 @@
 #include "BlockBitSet.h"
 
 #include <rangemap/maps/OctoMapRays.h>
-#include <rangemap/maps/VoxelIndex.h>
+#include <rangemap/core/VoxelIndex.h>
+#include <rangemap/maps/VoxelWalk.h>
 
 #include <cstddef>
 #include <functional>

@@ -1,6 +1,10 @@
 #pragma once
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
+
+#include <cstddef>
 
 #include <utility>
 
@@ -16,6 +20,12 @@ decltype(auto) inThreadArena(int threads, Work&& work) {
   if (threads <= 0 || threads == tbb::this_task_arena::max_concurrency()) return std::forward<Work>(work)();
   tbb::task_arena arena(threads);
   return arena.execute(std::forward<Work>(work));
+}
+
+/// tbb::parallel_for over [0, n) in chunks of `grain`, on `threads` threads (as inThreadArena).
+template <class Body>
+void parallelFor(int threads, std::size_t n, std::size_t grain, Body&& body) {
+  inThreadArena(threads, [&] { tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, grain), body); });
 }
 
 }  // namespace rangemap::detail

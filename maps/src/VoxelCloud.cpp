@@ -57,7 +57,7 @@ MapCloud asMapCloud(const PointCloudMap& map) {
 }
 
 OccupancyOctree toOccupancyOctree(const VoxelMap& map, std::size_t* skipped) {
-  OccupancyOctree out(map.options(), map.mapOrigin());
+  OccupancyOctree out({map.occupancyOptions()}, map.mapOrigin());
   octomap::OcTree& tree = out.octree();
   std::size_t n_skipped = 0;
   map.forEachKnownVoxel([&](const VoxelIndex& i, const Voxel& v) {

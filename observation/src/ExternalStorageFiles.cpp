@@ -1,8 +1,8 @@
 #include <rangemap/observation/ExternalStorageFiles.h>
 
-#include <rangemap/observation/AtomicFile.h>
-#include <rangemap/observation/CompressedInputFile.h>
-#include <rangemap/observation/FileError.h>
+#include <rangemap/files/AtomicFile.h>
+#include <rangemap/files/CompressedInputFile.h>
+#include <rangemap/files/FileError.h>
 
 #include <bit>
 #include <charconv>

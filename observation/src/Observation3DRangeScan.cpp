@@ -2,8 +2,8 @@
 
 #include <rangemap/observation/ExternalStorageFiles.h>
 #include <rangemap/observation/LazyLoadPath.h>
-#include <rangemap/observation/FileError.h>
-#include <rangemap/observation/ImageFiles.h>
+#include <rangemap/files/FileError.h>
+#include <rangemap/files/ImageFiles.h>
 #include <rangemap/observation/ObservationMemoryPool.h>
 
 #include <utility>

@@ -149,6 +149,21 @@ TEST(MapBuild, TumSampleToBtOtPcdPngReadBackByTheirOwners) {
   EXPECT_THAT(stats, HasSubstr("\"resolution\": 0.05"));
 }
 
+// --insertion projective reaches the voxel map: its occupied voxels lie on TUM's own formula
+// cloud, and the map differs from the ray-cast one.
+TEST(MapBuild, ProjectiveInsertionOfTheTumSample) {
+  TempDir dir;
+  const auto p = mapBuild({shippedTum(), "--insertion", "projective", "-o", dir.str("p.pcd"), "-o", dir.str("p.bt")});
+  ASSERT_EQ(p.code, 0) << p.err;
+  const auto r = mapBuild({shippedTum(), "-o", dir.str("r.bt")});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(readAll(dir.str("p.bt")), readAll(dir.str("r.bt")));
+  octomap::OcTree bt(0.05);
+  ASSERT_TRUE(bt.readBinary(dir.str("p.bt")));
+  EXPECT_GT(bt.getNumLeafNodes(), 1000u);
+  expectTumFormulaCloud(shippedTum(), loadPcd(dir.str("p.pcd")), 0.05, 0.5);
+}
+
 TEST(MapBuild, SharedTumSixtyFramesMatchTumsFormula) {
   RANGEMAP_REQUIRE_SHARED_DATA(path, "tum_rgbd_fr1_rpy");
   TempDir dir;
@@ -214,6 +229,9 @@ TEST(MapBuild, UsageErrorsExitTwo) {
   EXPECT_EQ(mapBuild({shippedTum(), "-o", "x.bt", "--no-such-option"}).code, 2);
   EXPECT_EQ(mapBuild({shippedTum(), "-o", "x.bt", "--resolution", "-1"}).code, 2);
   EXPECT_EQ(mapBuild({shippedTum(), "-o", "x.bt", "--octomap-exact", "--sensor-model", "range"}).code, 2);
+  EXPECT_EQ(mapBuild({shippedTum(), "-o", "x.bt", "--insertion", "projective", "--octomap-exact"}).code, 2);
+  EXPECT_EQ(mapBuild({shippedTum(), "-o", "x.pcd", "--insertion", "projective", "--map", "points"}).code, 2);
+  EXPECT_EQ(mapBuild({shippedTum(), "-o", "x.bt", "--insertion", "sideways"}).code, 2);
   EXPECT_EQ(mapBuild({"--help"}).code, 0);
   EXPECT_EQ(mapBuild({"--version"}).code, 0);
 }

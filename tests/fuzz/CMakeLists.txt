@@ -5,4 +5,4 @@ foreach(target fuzz_rawlog fuzz_trajectory fuzz_image)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer)
 endforeach()
 # fuzz_image holds the PNG fast path to the libpng path, both private to the library.
-target_include_directories(fuzz_image PRIVATE ${PROJECT_SOURCE_DIR}/observation/src)
+target_include_directories(fuzz_image PRIVATE ${PROJECT_SOURCE_DIR}/files/src)

@@ -3,7 +3,7 @@
 // Whenever the libdeflate PNG path takes the bytes, libpng must decode them to the same pixels.
 #include "PngFastPath.h"
 
-#include <rangemap/observation/ImageFiles.h>
+#include <rangemap/files/ImageFiles.h>
 
 #include <cstring>
 #include <stdexcept>

@@ -2,7 +2,7 @@
 // FileError; never a crash, a hang or an unbounded allocation.
 #include "FuzzInput.h"
 
-#include <rangemap/observation/FileError.h>
+#include <rangemap/files/FileError.h>
 #include <rangemap/observation/io/RawlogReader.h>
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

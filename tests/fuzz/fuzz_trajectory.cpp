@@ -2,7 +2,7 @@
 // naming the line, and lookups on what was parsed never crash.
 #include "FuzzInput.h"
 
-#include <rangemap/observation/FileError.h>
+#include <rangemap/files/FileError.h>
 #include <rangemap/observation/io/Trajectory.h>
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -57,7 +57,7 @@ TEST(BatchInsert, SameOctreeForOneAndTwoThreadsAndSameAsOneByOne) {
   const Frames f = frames();
   OccupancyOptions o;
   o.resolution = 0.05;
-  OccupancyOctree one(o), two(o), sequential(o);
+  OccupancyOctree one({o}), two({o}), sequential({o});
   BatchInsertOptions b1, b2;
   b1.threads = 1;
   b2.threads = 2;
@@ -75,9 +75,7 @@ TEST(BatchInsert, SameVoxelMapForOneAndTwoThreads) {
   const Frames f = frames();
   OccupancyOptions o;
   o.resolution = 0.05;
-  VoxelMap one(o), two(o);
-  one.setThreads(1);
-  two.setThreads(2);
+  VoxelMap one({o, true, false, 1}), two({o, true, false, 2});
   BatchInsertOptions b1, b2;
   b1.threads = 1;
   b2.threads = 2;
@@ -109,7 +107,7 @@ TEST(BatchInsert, ColourOctreeTakesColourFromTheIntensityImage) {
   obs.intensityImage = cv::Mat(16, 16, CV_8UC3, cv::Scalar(30, 60, 90));  // BGR
   OccupancyOptions o;
   o.resolution = 0.05;
-  ColourOctree map(o);
+  ColourOctree map({o});
   insertObservationInto(map, obs);
   const auto c = map.colourAt({1.53, 0.01, 0.01});
   ASSERT_TRUE(c.has_value());

@@ -1,12 +1,15 @@
 #include <TestData.h>
 #include <rangemap/integration/InsertObservation.h>
 #include <rangemap/maps/OccupancyOctree.h>
+#include <rangemap/maps/VoxelMap.h>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
 #include <cmath>
+#include <map>
 #include <numbers>
+#include <tuple>
 
 using namespace rangemap;
 
@@ -17,7 +20,7 @@ constexpr double kHalfPi = std::numbers::pi / 2;
 OccupancyOctree octree(double res = 0.1, const Eigen::Vector3d& origin = Eigen::Vector3d::Zero()) {
   OccupancyOptions o;
   o.resolution = res;
-  return OccupancyOctree(o, origin);
+  return OccupancyOctree({o}, origin);
 }
 
 Observation3DRangeScan pointObservation(std::vector<Eigen::Vector3f> pts) {
@@ -142,4 +145,72 @@ TEST(InsertObservation, TumFrameLandsWhereTumsFormulaPutsIt) {
   }
   ASSERT_GT(checked, 200);
   EXPECT_EQ(matched, checked);
+}
+
+namespace {
+
+/// A tilted 40×30 depth camera looking at a slanted wall, with a hole.
+Observation3DRangeScan depthObservation() {
+  Observation3DRangeScan obs;
+  obs.hasRangeImage = true;
+  obs.range_is_depth = true;
+  obs.cameraParams.fx = obs.cameraParams.fy = 30;
+  obs.cameraParams.cx = 19.5, obs.cameraParams.cy = 14.5;
+  obs.rangeImage_setSize(30, 40);
+  for (int r = 0; r < 30; ++r)
+    for (int c = 0; c < 40; ++c) obs.rangeImage(r, c) = 1.5f + 0.02f * float(c);
+  obs.rangeImage(3, 4) = 0;
+  obs.sensorPose = Pose3D(0.1, 0.0, 0.5, 0.2, 0.1, 0.0);
+  return obs;
+}
+
+std::map<std::tuple<int, int, int>, float> voxelsOf(const VoxelMap& map) {
+  std::map<std::tuple<int, int, int>, float> out;
+  map.forEachKnownVoxel([&](const VoxelIndex& i, const Voxel& v) { out[{i.x(), i.y(), i.z()}] = v.log_odds; });
+  return out;
+}
+
+}  // namespace
+
+// A voxel map that asks for projective insertion gets the range image whole: the same voxels as
+// calling insertDepthImage with T_map_sensor = mapOrigin⁻¹ ⊕ robot ⊕ sensor by hand.
+TEST(InsertObservation, ProjectiveVoxelMapTakesTheRangeImageWhole) {
+  OccupancyOptions o;
+  o.resolution = 0.05;
+  const Eigen::Vector3d origin(0.3, -0.2, 0.1);
+  VoxelMap through({o, true, false, 0, VoxelInsertion::projective}, origin), by_hand({o}, origin);
+  const Observation3DRangeScan obs = depthObservation();
+  const Pose3D robot(1.0, 2.0, 0.0, 0.5, 0, 0);
+  ObservationInsertStats stats;
+  ASSERT_TRUE(insertObservationInto(through, obs, &robot, {}, &stats));
+  DepthImageView view;
+  view.depth_m = obs.rangeImage.data();
+  view.rows = 30, view.cols = 40;
+  view.fx = view.fy = 30, view.cx = 19.5, view.cy = 14.5;
+  view.T_map_sensor = Pose3D(-origin.x(), -origin.y(), -origin.z()) + robot + obs.sensorPose;
+  by_hand.insertDepthImage(view);
+  EXPECT_GT(through.knownVoxelCount(), 1000u);
+  EXPECT_EQ(voxelsOf(through), voxelsOf(by_hand));
+  EXPECT_EQ(stats.scan.points, 30u * 40u - 1);
+  EXPECT_EQ(stats.scan.invalid, 1u);
+  EXPECT_EQ(stats.map.points, 30u * 40u - 1);
+  // Ray casting the same observation marks (mostly) the same surface.
+  VoxelMap cast({o}, origin);
+  insertObservationInto(cast, obs, &robot);
+  EXPECT_NE(voxelsOf(cast), voxelsOf(through));
+  EXPECT_EQ(cast.stateAt(robot.composePoint(obs.sensorPose.composePoint({1.0, 0.0, 0.0})) - origin), Occupancy::free);
+  EXPECT_EQ(through.stateAt(robot.composePoint(obs.sensorPose.composePoint({1.0, 0.0, 0.0})) - origin), Occupancy::free);
+}
+
+TEST(InsertObservation, ProjectiveInsertionRefusesWhatItCannotProject) {
+  OccupancyOptions o;
+  o.resolution = 0.05;
+  VoxelMap map({o, true, false, 0, VoxelInsertion::projective});
+  const auto points = pointObservation({{1.0f, 0.0f, 0.0f}});
+  EXPECT_THROW(insertObservationInto(map, points, nullptr), std::invalid_argument);
+  Observation3DRangeScan distorted = depthObservation();
+  distorted.cameraParams.distortion = DistortionModel::plumb_bob;
+  distorted.cameraParams.dist[0] = 0.1;
+  EXPECT_THROW(insertObservationInto(map, distorted, nullptr), std::invalid_argument);
+  EXPECT_EQ(map.knownVoxelCount(), 0u);
 }

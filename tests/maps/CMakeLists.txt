@@ -4,6 +4,7 @@ rangemap_add_test(test_maps
     test_octree_parity.cpp
     test_octree_queries.cpp
     test_ray_properties.cpp
+    test_occupancy_map.cpp
     test_voxel_map.cpp
     test_point_cloud_map.cpp
     test_exports.cpp

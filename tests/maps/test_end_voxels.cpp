@@ -42,8 +42,8 @@ TEST(EndVoxels, KernelAgreesWithVoxelIndexOf) {
     }
     EXPECT_EQ(box.valid, valid);
     if (valid > 0) {
-      EXPECT_EQ(box.lo, lo);
-      EXPECT_EQ(box.hi, hi);
+      EXPECT_EQ(box.box.lo, lo);
+      EXPECT_EQ(box.box.hi, hi);
     }
   }
 }

@@ -6,7 +6,7 @@
 #include <rangemap/maps/io/PcdFile.h>
 #include <rangemap/maps/io/PlyFile.h>
 #include <rangemap/maps/io/PreviewPng.h>
-#include <rangemap/observation/FileError.h>
+#include <rangemap/files/FileError.h>
 
 #include <gtest/gtest.h>
 #include <octomap/AbstractOcTree.h>
@@ -72,7 +72,7 @@ std::string firstLines(const std::string& path, int n) {
 
 TEST(Exports, BtAndOtAreReadBackByOctoMap) {
   TempDir dir;
-  OccupancyOctree map(opts(0.1));
+  OccupancyOctree map({opts(0.1)});
   map.insertScan(room());
   io::writeBt(map, dir.str("m.bt"));
   io::writeOt(map, dir.str("m.ot"));
@@ -101,7 +101,7 @@ TEST(Exports, BtAndOtAreReadBackByOctoMap) {
 
 TEST(Exports, ColourOctreeOtKeepsColours) {
   TempDir dir;
-  ColourOctree map(opts(0.1));
+  ColourOctree map({opts(0.1)});
   Scan scan = room();
   for (const auto& p : scan.points) scan.colours.push_back(RGB8{std::uint8_t(p.z() * 80), 10, 200});
   map.insertScan(scan);
@@ -212,7 +212,7 @@ TEST(Exports, PlyAsciiAndBinaryAreReadBackByPcl) {
 
 TEST(Exports, PngPreviewsShowTheMap) {
   TempDir dir;
-  VoxelMap map(opts(0.05));
+  VoxelMap map({opts(0.05)});
   map.insertScan(room());
   const MapCloud occupied = occupiedVoxelCentres(map);
   io::writeTopViewPng(occupied, 0.05, dir.str("top.png"));
@@ -241,7 +241,7 @@ TEST(Exports, PngPreviewsShowTheMap) {
 }
 
 TEST(Exports, VoxelMapConvertsToAnOctoMapTree) {
-  VoxelMap voxels(opts(0.1));
+  VoxelMap voxels({opts(0.1)});
   const Scan scan = room();
   voxels.insertScan(scan);
   voxels.insertScan(scan);
@@ -261,7 +261,7 @@ TEST(Exports, VoxelMapConvertsToAnOctoMapTree) {
 TEST(Exports, VoxelMapBtIsByteForByteOctoMapsOwn) {
   TempDir dir;
   // Real depth frames, inserted twice over: free space reaches the clamp and prunes.
-  VoxelMap tum(opts(0.05));
+  VoxelMap tum({opts(0.05)});
   for (const Scan& scan : test::tumScans(3, 2)) {
     tum.insertScan(scan);
     tum.insertScan(scan);
@@ -270,24 +270,23 @@ TEST(Exports, VoxelMapBtIsByteForByteOctoMapsOwn) {
   EXPECT_GT(prunedLeavesIn(dir.str("direct.bt"), 0.05), 100u);
 
   // A room swept until its whole inside is clamped free: nodes collapse several levels up.
-  VoxelMap swept(opts(0.1));
+  VoxelMap swept({opts(0.1)});
   for (int i = 0; i < 6; ++i) swept.insertScan(room());
   expectBtAsOctoMapWritesIt(swept, dir);
   EXPECT_GT(prunedLeavesIn(dir.str("direct.bt"), 0.1), 100u);
 
   // Undiscretised end points and negative coordinates.
-  VoxelMap exact(opts(0.07));
-  exact.setDiscretize(false);
+  VoxelMap exact({opts(0.07), false});
   exact.insertScan(test::roomScan({-0.4f, -1.1f, 0.6f}, 2.2f, 1.5f, 2.0f, 90, 30, -0.8f));
   expectBtAsOctoMapWritesIt(exact, dir);
 
-  expectBtAsOctoMapWritesIt(VoxelMap(opts(0.05)), dir);  // empty: a header and no nodes
+  expectBtAsOctoMapWritesIt(VoxelMap({opts(0.05)}), dir);  // empty: a header and no nodes
 }
 
 TEST(Exports, VoxelMapBtLeavesOutVoxelsBeyondOctoMapKeys) {
   TempDir dir;
   // At 1 mm, OctoMap's 16-bit keys end 32.768 m from the origin; this scan crosses that edge.
-  VoxelMap map(opts(0.001));
+  VoxelMap map({opts(0.001)});
   Scan scan;
   scan.origin = Eigen::Vector3f(32.70f, 0.0f, 0.0f);
   for (int i = 0; i < 20; ++i) scan.points.emplace_back(32.80f, 0.001f * float(i), 0.0005f);

@@ -68,9 +68,8 @@ void expectParity(const std::vector<Scan>& scans, double resolution, double max_
 void expectParityWith(const std::vector<Scan>& scans, double resolution, double max_range, bool discretize) {
   OccupancyOptions options;
   options.resolution = resolution;
-  options.max_range = max_range;
-  OccupancyOctree ours(options);
-  ours.setDiscretize(discretize);
+  options.max_range_m = max_range;
+  OccupancyOctree ours({options, discretize});
   octomap::OcTree reference(resolution);
   for (const Scan& scan : scans) {
     ours.insertScan(scan);
@@ -104,9 +103,7 @@ TEST(OctreeParity, SameTreeForAnyThreadCount) {
   const auto scans = roomScans();
   OccupancyOptions options;
   options.resolution = 0.05;
-  OccupancyOctree one(options), two(options);
-  one.setThreads(1);
-  two.setThreads(2);
+  OccupancyOctree one({options, false, 1}), two({options, false, 2});
   for (const Scan& s : scans) {
     one.insertScan(s);
     two.insertScan(s);

@@ -1,3 +1,4 @@
+#include <rangemap/maps/ColourOctree.h>
 #include <rangemap/maps/OccupancyOctree.h>
 #include <rangemap/maps/VoxelMap.h>
 
@@ -15,7 +16,7 @@ class RayProperties : public ::testing::Test {
   static OccupancyOptions options(double max_range = -1) {
     OccupancyOptions o;
     o.resolution = 0.1;
-    o.max_range = max_range;
+    o.max_range_m = max_range;
     return o;
   }
   static double hitLogOdds() { return logOdds(0.7); }
@@ -26,11 +27,11 @@ class RayProperties : public ::testing::Test {
   }
 };
 
-using MapTypes = ::testing::Types<OccupancyOctree, VoxelMap>;
+using MapTypes = ::testing::Types<OccupancyOctree, ColourOctree, VoxelMap>;
 TYPED_TEST_SUITE(RayProperties, MapTypes);
 
 TYPED_TEST(RayProperties, VoxelsBeforeTheEndAreFreeAndTheEndIsOccupied) {
-  TypeParam map(this->options());
+  TypeParam map({this->options()});
   Scan scan;
   scan.origin = Eigen::Vector3f(0.05f, 0.05f, 0.05f);
   scan.points = {Eigen::Vector3f(2.05f, 0.05f, 0.05f)};
@@ -46,7 +47,7 @@ TYPED_TEST(RayProperties, VoxelsBeforeTheEndAreFreeAndTheEndIsOccupied) {
 }
 
 TYPED_TEST(RayProperties, RaysBeyondMaxRangeAreCutAndFreeOnly) {
-  TypeParam map(this->options(1.0));
+  TypeParam map({this->options(1.0)});
   Scan scan;
   scan.origin = Eigen::Vector3f(0.05f, 0.05f, 0.05f);
   scan.points = {Eigen::Vector3f(3.05f, 0.05f, 0.05f)};
@@ -61,7 +62,7 @@ TYPED_TEST(RayProperties, RaysBeyondMaxRangeAreCutAndFreeOnly) {
 }
 
 TYPED_TEST(RayProperties, EachVoxelIsUpdatedAtMostOncePerScan) {
-  TypeParam map(this->options());
+  TypeParam map({this->options()});
   Scan scan;
   scan.origin = Eigen::Vector3f(0.05f, 0.05f, 0.05f);
   for (int i = 0; i < 50; ++i) scan.points.emplace_back(1.01f + 0.001f * float(i), 0.05f, 0.05f);  // one voxel
@@ -73,7 +74,7 @@ TYPED_TEST(RayProperties, EachVoxelIsUpdatedAtMostOncePerScan) {
 }
 
 TYPED_TEST(RayProperties, OccupiedWinsOverFree) {
-  TypeParam map(this->options());
+  TypeParam map({this->options()});
   Scan scan;
   scan.origin = Eigen::Vector3f(0.05f, 0.05f, 0.05f);
   // The second ray passes through the first ray's end voxel.
@@ -85,7 +86,7 @@ TYPED_TEST(RayProperties, OccupiedWinsOverFree) {
 }
 
 TYPED_TEST(RayProperties, ClampingFollowsTheOptions) {
-  TypeParam map(this->options());
+  TypeParam map({this->options()});
   Scan scan;
   scan.origin = Eigen::Vector3f(0.05f, 0.05f, 0.05f);
   scan.points = {Eigen::Vector3f(1.05f, 0.05f, 0.05f)};

@@ -16,9 +16,28 @@ namespace {
 OccupancyOptions opts(double res, double max_range = -1) {
   OccupancyOptions o;
   o.resolution = res;
-  o.max_range = max_range;
+  o.max_range_m = max_range;
   return o;
 }
+
+VoxelMapOptions voxelOpts(double res, double max_range = -1) { return {opts(res, max_range)}; }
+
+/// A row-major depth image (metres) and the view projective insertion takes of it.
+struct DepthImage {
+  int rows, cols;
+  std::vector<float> depth;
+  DepthImage(int r, int c, float value) : rows(r), cols(c), depth(std::size_t(r * c), value) {}
+  float& operator()(int r, int c) { return depth[std::size_t(r * cols + c)]; }
+  DepthImageView view(double fx, double fy, double cx, double cy, bool range_is_depth, const Pose3D& T) const {
+    DepthImageView v;
+    v.depth_m = depth.data();
+    v.rows = rows, v.cols = cols;
+    v.fx = fx, v.fy = fy, v.cx = cx, v.cy = cy;
+    v.range_is_depth = range_is_depth;
+    v.T_map_sensor = T;
+    return v;
+  }
+};
 
 std::map<std::tuple<int, int, int>, std::pair<float, std::uint16_t>> contents(const VoxelMap& m) {
   std::map<std::tuple<int, int, int>, std::pair<float, std::uint16_t>> out;
@@ -54,7 +73,7 @@ std::set<std::tuple<int, int, int>> stateSetOf(const octomap::OcTree& t, bool oc
 // float DDA on a few free voxels where a ray grazes a voxel corner.
 TEST(VoxelMap, MatchesOctoMapDiscretizeSemantics) {
   const Scan scan = test::roomScan({0.31f, -0.23f, 1.27f}, 4.97f, 3.97f, 2.97f, 200, 70, 0.03f);
-  VoxelMap ours(opts(0.1));
+  VoxelMap ours(voxelOpts(0.1));
   ours.insertScan(scan);
   octomap::OcTree ref(0.1);
   octomap::Pointcloud cloud;
@@ -74,9 +93,7 @@ TEST(VoxelMap, MatchesOctoMapDiscretizeSemantics) {
 TEST(VoxelMap, SameMapForAnyThreadCount) {
   const Scan scan = test::roomScan({0.3f, -0.2f, 1.2f}, 5.0f, 4.0f, 3.0f, 180, 60);
   for (bool discretize : {true, false}) {
-    VoxelMap one(opts(0.05)), two(opts(0.05));
-    one.setThreads(1), two.setThreads(2);
-    one.setDiscretize(discretize), two.setDiscretize(discretize);
+    VoxelMap one({opts(0.05), discretize, false, 1}), two({opts(0.05), discretize, false, 2});
     one.insertScan(scan), two.insertScan(scan);
     EXPECT_EQ(contents(one), contents(two));
   }
@@ -100,9 +117,7 @@ TEST(VoxelMap, HugeScanBoxesGiveTheSameUpdates) {
   };
   for (const bool discretize : {true, false}) {
     for (const int threads : {1, 2}) {
-      VoxelMap small(opts(0.05)), huge(opts(0.05));
-      small.setDiscretize(discretize), huge.setDiscretize(discretize);
-      small.setThreads(threads), huge.setThreads(threads);
+      VoxelMap small({opts(0.05), discretize, false, threads}), huge({opts(0.05), discretize, false, threads});
       small.insertScan(room);
       huge.insertScan(wide);
       const auto a = beyond_origin(small), b = beyond_origin(huge);
@@ -113,7 +128,7 @@ TEST(VoxelMap, HugeScanBoxesGiveTheSameUpdates) {
 }
 
 TEST(VoxelMap, QueriesOnAKnownRoom) {
-  VoxelMap map(opts(0.1));
+  VoxelMap map(voxelOpts(0.1));
   const Scan scan = test::roomScan({0.0f, 0.0f, 1.5f}, 4.97f, 3.97f, 2.97f, 360, 120, 0.03f);
   map.insertScan(scan);
   EXPECT_EQ(map.stateAt({0.0, 0.0, 1.5}), Occupancy::free);
@@ -124,9 +139,9 @@ TEST(VoxelMap, QueriesOnAKnownRoom) {
   EXPECT_NEAR(hit->x(), 4.95, 1e-9);
   EXPECT_FALSE(map.castRay({0.0, 0.05, 1.55}, {1, 0, 0}, 3.0).has_value());
   std::size_t n = 0;
-  map.forEachOccupiedInBox({-1, -1, -0.2}, {1, 1, 0.2}, [&](const Eigen::Vector3d& c, double, double p) {
-    EXPECT_NEAR(c.z(), 0.05, 1e-9);
-    EXPECT_GT(p, 0.5);
+  map.forEachOccupiedInBox(Eigen::AlignedBox3d(Eigen::Vector3d(-1, -1, -0.2), Eigen::Vector3d(1, 1, 0.2)), [&](const OccupiedCell& cell) {
+    EXPECT_NEAR(cell.centre_m.z(), 0.05, 1e-9);
+    EXPECT_GT(cell.probability, 0.5);
     ++n;
   });
   EXPECT_GT(n, 50u);
@@ -135,8 +150,7 @@ TEST(VoxelMap, QueriesOnAKnownRoom) {
 }
 
 TEST(VoxelMap, ColourIsTheRunningMeanOfHits) {
-  VoxelMap map(opts(0.1));
-  map.setColour(true);
+  VoxelMap map({opts(0.1), true, true});
   Scan scan;
   scan.origin = Eigen::Vector3f(0.05f, 0.05f, 0.05f);
   scan.points = {Eigen::Vector3f(1.02f, 0.05f, 0.05f), Eigen::Vector3f(1.08f, 0.05f, 0.05f)};
@@ -154,16 +168,12 @@ TEST(VoxelMap, ColourIsTheRunningMeanOfHits) {
 // voxels occupied, the space in front free, and leaves what is behind unknown; it agrees with
 // ray casting the same image on almost every occupied voxel.
 TEST(VoxelMap, ProjectiveInsertionOfAFlatWall) {
-  TCamera cam;
-  cam.ncols = 80, cam.nrows = 60;
-  cam.fx = cam.fy = 60;
-  cam.cx = 39.5, cam.cy = 29.5;
-  RangeImage depth = RangeImage::Constant(60, 80, 2.03f);
+  DepthImage depth(60, 80, 2.03f);
   depth(0, 0) = 0;
   const Pose3D T(0.01, 0.02, 0.03, 0, 0, 0);
-  VoxelMap projective(opts(0.05));
+  VoxelMap projective(voxelOpts(0.05));
   InsertStats stats;
-  projective.insertDepthImage(depth, cam, true, T, 0.0f, &stats);
+  projective.insertDepthImage(depth.view(60, 60, 39.5, 29.5, true, T), &stats);
   EXPECT_EQ(stats.points, 80u * 60u - 1);
   EXPECT_EQ(projective.stateAt({2.04, 0.02, 0.03}), Occupancy::occupied);
   EXPECT_EQ(projective.stateAt({1.0, 0.02, 0.03}), Occupancy::free);
@@ -176,7 +186,7 @@ TEST(VoxelMap, ProjectiveInsertionOfAFlatWall) {
     for (int c = 0; c < 80; ++c)
       if (depth(r, c) > 0)
         scan.points.push_back(T.composePoint(Eigen::Vector3d(depth(r, c), (39.5 - c) * depth(r, c) / 60, (29.5 - r) * depth(r, c) / 60)).cast<float>());
-  VoxelMap raycast(opts(0.05));
+  VoxelMap raycast(voxelOpts(0.05));
   raycast.insertScan(scan);
   const auto a = occupiedOf(projective), b = occupiedOf(raycast);
   std::size_t common = 0;
@@ -189,11 +199,10 @@ TEST(VoxelMap, ProjectiveInsertionOfAFlatWall) {
 // depth there (free in front of D − margin, occupied within ±margin, otherwise untouched). A
 // tilted camera, a depth image with steps, holes, NaN and a max range that cuts some pixels.
 TEST(VoxelMap, ProjectiveInsertionEqualsItsDefinition) {
-  TCamera cam;
-  cam.ncols = 64, cam.nrows = 48;
-  cam.fx = 50, cam.fy = 52;
-  cam.cx = 31.2, cam.cy = 24.7;
-  RangeImage depth(48, 64);
+  struct {
+    double fx = 50, fy = 52, cx = 31.2, cy = 24.7;
+  } cam;
+  DepthImage depth(48, 64, 0.0f);
   for (int r = 0; r < 48; ++r)
     for (int c = 0; c < 64; ++c) depth(r, c) = 0.8f + 0.03f * float(c) + (r > 30 ? 0.4f : 0.0f);
   depth(5, 5) = 0;
@@ -203,10 +212,9 @@ TEST(VoxelMap, ProjectiveInsertionEqualsItsDefinition) {
   const Pose3D T(0.31, -0.22, 1.07, 0.4, -0.3, 0.2);
   for (const bool range_is_depth : {true, false}) {
     OccupancyOptions o = opts(0.1, 2.4);
-    VoxelMap map(o);
-    map.setThreads(2);
+    VoxelMap map({o, true, false, 2});
     InsertStats stats;
-    map.insertDepthImage(depth, cam, range_is_depth, T, 0.0f, &stats);
+    map.insertDepthImage(depth.view(cam.fx, cam.fy, cam.cx, cam.cy, range_is_depth, T), &stats);
     EXPECT_EQ(stats.points, 64u * 48u - 4);  // the hole, NaN, infinity and −1 are not depths
     const double margin = 0.5 * std::sqrt(3.0) * 0.1;
     const Pose3D inv = T.inverse();
@@ -222,10 +230,10 @@ TEST(VoxelMap, ProjectiveInsertionEqualsItsDefinition) {
           if (p.x() > 0 && c >= 0 && r >= 0 && c < 64 && r < 48) {
             const float D = depth(int(r), int(c));
             const double zv = range_is_depth ? p.x() : p.norm();
-            if (D > 0 && std::isfinite(D) && zv <= o.max_range) {
+            if (D > 0 && std::isfinite(D) && zv <= o.max_range_m) {
               if (zv < D - margin) {
                 expected = Occupancy::free;
-              } else if (zv <= D + margin && D <= o.max_range) {
+              } else if (zv <= D + margin && D <= o.max_range_m) {
                 expected = Occupancy::occupied;
               }
             }
@@ -248,8 +256,7 @@ TEST(VoxelMap, RangeUncertaintyModelKeepsTheWallThinnerUnderNoise) {
   auto occupied_near_plane = [&](SensorModel model) {
     OccupancyOptions o = opts(0.05);
     o.sensor_model = model;
-    VoxelMap map(o);
-    map.setDiscretize(false);
+    VoxelMap map({o, false});
     std::mt19937 rng(42);
     std::normal_distribution<float> noise(0.0f, sigma);
     for (int s = 0; s < 20; ++s) {

@@ -11,8 +11,6 @@ rangemap_add_test(test_observation
     test_calibration.cpp
     test_observation_misc.cpp
     test_real_depth_frame.cpp
-    test_image_files.cpp
-    test_png_fast_path.cpp
   LIBS rangemap::observation opencv_imgcodecs opencv_calib3d ZLIB::ZLIB rangemap::zstd PNG::PNG)
-# The PNG fast path is held to the library's libpng path, a private function.
+# White-box tests of the observation library's projection kernels.
 target_include_directories(test_observation PRIVATE ${PROJECT_SOURCE_DIR}/observation/src)

@@ -1,10 +1,10 @@
 #include "ObservationFixtures.h"
 
 #include <TestData.h>
-#include <rangemap/observation/AtomicFile.h>
-#include <rangemap/observation/CompressedInputFile.h>
+#include <rangemap/files/AtomicFile.h>
+#include <rangemap/files/CompressedInputFile.h>
 #include <rangemap/observation/ExternalStorageFiles.h>
-#include <rangemap/observation/FileError.h>
+#include <rangemap/files/FileError.h>
 #include <rangemap/observation/LazyLoadPath.h>
 
 #include <gmock/gmock.h>

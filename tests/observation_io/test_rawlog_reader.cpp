@@ -1,6 +1,6 @@
 #include <TestData.h>
-#include <rangemap/observation/AtomicFile.h>
-#include <rangemap/observation/FileError.h>
+#include <rangemap/files/AtomicFile.h>
+#include <rangemap/files/FileError.h>
 #include <rangemap/observation/io/RawlogReader.h>
 
 #include <gmock/gmock.h>

@@ -1,5 +1,5 @@
 #include <TestData.h>
-#include <rangemap/observation/FileError.h>
+#include <rangemap/files/FileError.h>
 #include <rangemap/observation/io/RawlogReader.h>
 #include <rangemap/observation/io/RawlogWriter.h>
 

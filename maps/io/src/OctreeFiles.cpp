@@ -1,7 +1,7 @@
 #include <rangemap/maps/io/OctreeFiles.h>
 
-#include <rangemap/observation/AtomicFile.h>
-#include <rangemap/observation/FileError.h>
+#include <rangemap/files/AtomicFile.h>
+#include <rangemap/files/FileError.h>
 
 #include <sstream>
 

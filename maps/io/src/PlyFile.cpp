@@ -1,6 +1,6 @@
 #include <rangemap/maps/io/PlyFile.h>
 
-#include <rangemap/observation/AtomicFile.h>
+#include <rangemap/files/AtomicFile.h>
 
 #include <cstring>
 #include <limits>

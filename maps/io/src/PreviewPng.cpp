@@ -1,8 +1,8 @@
 #include <rangemap/maps/io/PreviewPng.h>
 
-#include <rangemap/observation/AtomicFile.h>
-#include <rangemap/observation/FileError.h>
-#include <rangemap/observation/ImageFiles.h>
+#include <rangemap/files/AtomicFile.h>
+#include <rangemap/files/FileError.h>
+#include <rangemap/files/ImageFiles.h>
 
 #include <opencv2/imgproc.hpp>
 

@@ -4,10 +4,10 @@
 // this walk allocates one array.
 #include <rangemap/maps/io/OctreeFiles.h>
 
-#include "Morton.h"
+#include <rangemap/maps/Morton.h>
 
 #include <rangemap/maps/OctoMapRays.h>
-#include <rangemap/observation/AtomicFile.h>
+#include <rangemap/files/AtomicFile.h>
 
 #include <algorithm>
 #include <array>

@@ -2,7 +2,7 @@
 
 #include "TextLines.h"
 
-#include <rangemap/observation/CompressedInputFile.h>
+#include <rangemap/files/CompressedInputFile.h>
 
 #include <algorithm>
 #include <filesystem>

@@ -1,7 +1,7 @@
 #pragma once
 
-#include <rangemap/observation/CompressedInputFile.h>
-#include <rangemap/observation/FileError.h>
+#include <rangemap/files/CompressedInputFile.h>
+#include <rangemap/files/FileError.h>
 
 #include <cstdint>
 #include <optional>

@@ -1,6 +1,6 @@
 #include "MrptClasses.h"
 
-#include <rangemap/observation/ImageFiles.h>
+#include <rangemap/files/ImageFiles.h>
 
 #include <opencv2/imgproc.hpp>
 #include <zlib.h>

@@ -1,6 +1,6 @@
 #include <rangemap/observation/io/RawlogWriter.h>
 
-#include <rangemap/observation/FileError.h>
+#include <rangemap/files/FileError.h>
 
 #include <opencv2/imgproc.hpp>
 #include <zlib.h>

@@ -1,6 +1,6 @@
 #pragma once
 
-#include <rangemap/observation/FileError.h>
+#include <rangemap/files/FileError.h>
 
 #include <charconv>
 #include <cmath>

@@ -1,8 +1,8 @@
 #include <rangemap/observation/io/TumRgbdFolder.h>
 
-#include <rangemap/observation/FileError.h>
+#include <rangemap/files/FileError.h>
 
-#include <rangemap/observation/ImageFiles.h>
+#include <rangemap/files/ImageFiles.h>
 
 #include <algorithm>
 #include <charconv>

@@ -56,6 +56,8 @@ ObservationInsertStats insertObservations(Map& map, const std::function<std::opt
   std::mutex spare_mutex;
   const ScanFields fields = scanFieldsOf(map);
   const Eigen::Vector3d origin = map.mapOrigin();
+  bool depth_images = false;
+  if constexpr (DepthImageMap<Map>) depth_images = map.wantsDepthImages();
   const int threads = options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
   tbb::task_arena arena(threads);
   arena.execute([&] {
@@ -86,6 +88,10 @@ ObservationInsertStats insertObservations(Map& map, const std::function<std::opt
                 [&](std::shared_ptr<Job> job) {
                   if (options.cancelled && options.cancelled()) return job;
                   if (!job->input.observation) job->input.observation = job->input.load();
+                  if (depth_images) {
+                    job->input.observation->load();  // the image is inserted whole, in the last stage
+                    return job;
+                  }
                   job->built = buildScan(*job->input.observation, job->input.robotPose, origin, fields,
                                          options.insert.noise, job->scan);
                   job->input.observation.reset();  // free the images as soon as the scan exists
@@ -95,7 +101,12 @@ ObservationInsertStats insertObservations(Map& map, const std::function<std::opt
                                                          [&](std::shared_ptr<Job> job) {
                                                            if (options.cancelled && options.cancelled()) return;
                                                            InsertStats inserted;
-                                                           map.insertScan(job->scan, &inserted);
+                                                           bool changed = false;
+                                                           if (!depth_images ||
+                                                               !insertDepthImageIfWanted(map, *job->input.observation, job->input.robotPose,
+                                                                                         options.insert.noise, job->built, inserted, changed)) {
+                                                             map.insertScan(job->scan, &inserted);
+                                                           }
                                                            total.scan += job->built;
                                                            total.map += inserted;
                                                            job->input = {};

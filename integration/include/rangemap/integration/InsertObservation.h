@@ -1,5 +1,6 @@
 #pragma once
 
+#include <rangemap/integration/DepthImageInsertion.h>
 #include <rangemap/integration/MetricMap.h>
 #include <rangemap/integration/ScanBuilder.h>
 #include <rangemap/observation/Observation3DRangeScan.h>
@@ -19,16 +20,21 @@ struct ObservationInsertStats {
 
 /// Inserts an observation into a map: a point reaches the map as robotPose ⊕ sensorPose ⊕ p
 /// (for every map type; MRPT's COctoMap skips sensorPose for the points). robotPose null means
-/// the identity. Invalid points are counted, never inserted. Returns whether the map changed.
-/// Not thread-safe on the same map.
+/// the identity. Invalid points are counted, never inserted. A map that wants depth images
+/// (DepthImageMap, e.g. VoxelMap with `insertion = projective`) gets the range image whole
+/// instead of a scan. Returns whether the map changed. Not thread-safe on the same map.
 template <MetricMap Map>
 bool insertObservationInto(Map& map, const Observation3DRangeScan& obs, const Pose3D* robotPose = nullptr,
                            const InsertObservationOptions& options = {}, ObservationInsertStats* stats = nullptr) {
-  thread_local Scan scan;  // reused: no allocation per frame in steady state
-  const ScanBuildStats built =
-      buildScan(obs, robotPose ? *robotPose : Pose3D(), map.mapOrigin(), scanFieldsOf(map), options.noise, scan);
+  const Pose3D T_world_robot = robotPose ? *robotPose : Pose3D();
+  ScanBuildStats built;
   InsertStats inserted;
-  const bool changed = map.insertScan(scan, &inserted);
+  bool changed = false;
+  if (!insertDepthImageIfWanted(map, obs, T_world_robot, options.noise, built, inserted, changed)) {
+    thread_local Scan scan;  // reused: no allocation per frame in steady state
+    built = buildScan(obs, T_world_robot, map.mapOrigin(), scanFieldsOf(map), options.noise, scan);
+    changed = map.insertScan(scan, &inserted);
+  }
   if (stats) {
     stats->scan += built;
     stats->map += inserted;

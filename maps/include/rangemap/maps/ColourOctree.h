@@ -1,7 +1,9 @@
 #pragma once
 
+#include <rangemap/core/RGB8.h>
 #include <rangemap/maps/InsertStats.h>
-#include <rangemap/maps/OccupancyOptions.h>
+#include <rangemap/maps/OccupancyMap.h>
+#include <rangemap/maps/OctreeOptions.h>
 #include <rangemap/maps/Scan.h>
 
 #include <octomap/ColorOcTree.h>
@@ -20,32 +22,38 @@ namespace rangemap {
 /// later ones blend as new = old·p + c·(0.99 − p), p the voxel's occupancy probability after the
 /// update (the rule MRPT's CColouredOctoMap uses by default). Points without colour count white.
 /// A .ot file keeps the colours; .bt cannot hold them.
+///
+/// Queries follow the OccupancyMap contract (OccupancyMap.h). Thread-safety: const queries may
+/// run concurrently with each other, never with an insertion.
 class ColourOctree {
  public:
-  explicit ColourOctree(const OccupancyOptions& options = {},
-                        const Eigen::Vector3d& map_origin = Eigen::Vector3d::Zero());
+  explicit ColourOctree(const OctreeOptions& options = {}, const Eigen::Vector3d& map_origin = Eigen::Vector3d::Zero());
 
   bool insertScan(const Scan& scan, InsertStats* stats = nullptr);
-  void setDiscretize(bool on) { discretize_ = on; }
-  void setThreads(int threads) { threads_ = threads; }
   ScanFields scanFields() const { return {true, false}; }
 
-  const OccupancyOptions& options() const { return options_; }
+  const OctreeOptions& options() const { return options_; }
+  const OccupancyOptions& occupancyOptions() const { return options_.occupancy; }
+  double resolution() const { return options_.occupancy.resolution; }
   const Eigen::Vector3d& mapOrigin() const { return map_origin_; }
   const octomap::ColorOcTree& octree() const { return tree_; }
   octomap::ColorOcTree& octree() { return tree_; }
 
   std::optional<double> occupancyAt(const Eigen::Vector3d& p) const;
   Occupancy stateAt(const Eigen::Vector3d& p) const;
+  std::optional<Eigen::Vector3d> castRay(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
+                                         double max_range_m) const;
+  /// Visits only the subtrees that overlap the box (OctoMap's leaf_bbx_iterator).
+  void forEachOccupiedInBox(const Eigen::AlignedBox3d& box, const std::function<void(const OccupiedCell&)>& visit) const;
   /// The colour of the voxel at p, if it is known and has one.
   std::optional<RGB8> colourAt(const Eigen::Vector3d& p) const;
 
  private:
-  OccupancyOptions options_;
+  OctreeOptions options_;
   Eigen::Vector3d map_origin_;
   octomap::ColorOcTree tree_;
-  bool discretize_ = false;
-  int threads_ = 0;
 };
+
+static_assert(OccupancyMap<ColourOctree>);
 
 }  // namespace rangemap

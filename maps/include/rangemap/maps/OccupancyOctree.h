@@ -1,7 +1,8 @@
 #pragma once
 
 #include <rangemap/maps/InsertStats.h>
-#include <rangemap/maps/OccupancyOptions.h>
+#include <rangemap/maps/OccupancyMap.h>
+#include <rangemap/maps/OctreeOptions.h>
 #include <rangemap/maps/Scan.h>
 
 #include <octomap/OcTree.h>
@@ -23,7 +24,7 @@ namespace rangemap {
 ///   the cut end is not cleared, as in OctoMap);
 /// - each voxel is updated at most once per scan, and occupied wins over free;
 /// - with discretize, end points in the same voxel count once and rays go to voxel centres.
-/// Rays are traced on `threads` threads and de-duplicated in a bit set over the scan's key box;
+/// Rays are traced on `options.threads` threads and de-duplicated in a bit set over the scan's key box;
 /// the tree is the same for any thread count. Points outside OctoMap's ±32768-voxel key range
 /// are dropped and counted (OctoMap warns per ray).
 ///
@@ -33,47 +34,39 @@ namespace rangemap {
 /// Only the point-hit sensor model: the constructor throws std::invalid_argument for
 /// range_uncertainty (VoxelMap implements it).
 ///
-/// Thread-safety: const queries may run concurrently with each other, never with an insertion.
+/// Queries follow the OccupancyMap contract (OccupancyMap.h). Thread-safety: const queries may
+/// run concurrently with each other, never with an insertion.
 class OccupancyOctree {
  public:
-  explicit OccupancyOctree(const OccupancyOptions& options = {},
-                           const Eigen::Vector3d& map_origin = Eigen::Vector3d::Zero());
+  explicit OccupancyOctree(const OctreeOptions& options = {}, const Eigen::Vector3d& map_origin = Eigen::Vector3d::Zero());
 
   /// Inserts one scan; returns whether any voxel was updated.
   bool insertScan(const Scan& scan, InsertStats* stats = nullptr);
 
-  /// End points in the same voxel count once, rays end at voxel centres (OctoMap's discretize).
-  void setDiscretize(bool on) { discretize_ = on; }
-  bool discretize() const { return discretize_; }
-  /// Threads used for ray tracing; 0 means all hardware threads.
-  void setThreads(int threads) { threads_ = threads; }
-
-  const OccupancyOptions& options() const { return options_; }
+  const OctreeOptions& options() const { return options_; }
+  const OccupancyOptions& occupancyOptions() const { return options_.occupancy; }
+  double resolution() const { return options_.occupancy.resolution; }
   const Eigen::Vector3d& mapOrigin() const { return map_origin_; }
   const octomap::OcTree& octree() const { return tree_; }
   octomap::OcTree& octree() { return tree_; }
 
   // ---- queries (map-frame coordinates) --------------------------------------------------
-  /// Occupancy probability of the voxel at p, or nothing if it is unknown.
   std::optional<double> occupancyAt(const Eigen::Vector3d& p) const;
   Occupancy stateAt(const Eigen::Vector3d& p) const;
-  /// The centre of the first occupied voxel along the ray, within max_range metres (< 0: to the
-  /// edge of the map); unknown voxels are passed through.
   std::optional<Eigen::Vector3d> castRay(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
-                                         double max_range) const;
-  /// Calls visit(centre, size, probability) for every occupied leaf overlapping the box.
-  void forEachOccupiedInBox(const Eigen::Vector3d& min, const Eigen::Vector3d& max,
-                            const std::function<void(const Eigen::Vector3d&, double, double)>& visit) const;
+                                         double max_range_m) const;
+  /// Visits only the subtrees that overlap the box (OctoMap's leaf_bbx_iterator).
+  void forEachOccupiedInBox(const Eigen::AlignedBox3d& box, const std::function<void(const OccupiedCell&)>& visit) const;
   std::size_t leafCount() const { return tree_.getNumLeafNodes(); }
   std::size_t memoryUsage() const { return tree_.memoryUsage(); }
 
  private:
-  OccupancyOptions options_;
+  OctreeOptions options_;
   Eigen::Vector3d map_origin_;
   octomap::OcTree tree_;
-  bool discretize_ = false;
-  int threads_ = 0;
 };
+
+static_assert(OccupancyMap<OccupancyOctree>);
 
 /// Configures an OctoMap tree's hit/miss probabilities, clamping and occupancy threshold.
 /// OctoMap trees follow its point-hit model only: range_uncertainty is std::invalid_argument.

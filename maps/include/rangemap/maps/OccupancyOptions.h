@@ -21,7 +21,7 @@ enum class SensorModel {
 /// log-odds l = log(p / (1 − p)); a voxel's log-odds is clamped to [l(clamp_min), l(clamp_max)].
 struct OccupancyOptions {
   double resolution = 0.1;       ///< voxel edge, metres
-  double max_range = -1.0;       ///< rays longer than this are cut and free only; < 0: no limit
+  double max_range_m = -1.0;     ///< rays longer than this are cut and free only; < 0: no limit
   double prob_hit = 0.7;         ///< update of an occupied measurement
   double prob_miss = 0.4;        ///< update of a free measurement
   double clamp_min = 0.1192;     ///< lower clamping probability
@@ -36,7 +36,7 @@ struct OccupancyOptions {
       if (!ok) throw std::invalid_argument(std::string("OccupancyOptions: ") + what);
     };
     check(std::isfinite(resolution) && resolution > 0, "resolution must be > 0");
-    check(std::isfinite(max_range), "max_range must be finite (negative for no limit)");
+    check(std::isfinite(max_range_m), "max_range_m must be finite (negative for no limit)");
     check(prob_hit > 0.5 && prob_hit < 1, "prob_hit must be in (0.5, 1)");
     check(prob_miss > 0 && prob_miss < 0.5, "prob_miss must be in (0, 0.5)");
     check(clamp_min > 0 && clamp_min < 0.5 && clamp_max > 0.5 && clamp_max < 1,

@@ -5,7 +5,7 @@
 #include <vector>
 #include <octomap/OcTreeKey.h>
 #include <octomap/octomap_types.h>
-#include <rangemap/maps/VoxelIndex.h>
+#include <rangemap/core/VoxelIndex.h>
 
 #include <algorithm>
 #include <cmath>

@@ -1,6 +1,6 @@
 #pragma once
 
-#include <rangemap/observation/RangeImage.h>
+#include <rangemap/core/RGB8.h>
 
 #include <vector>
 

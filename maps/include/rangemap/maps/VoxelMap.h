@@ -1,12 +1,13 @@
 #pragma once
 
+#include <rangemap/core/KeyBox.h>
+#include <rangemap/core/RGB8.h>
+#include <rangemap/core/VoxelIndex.h>
+#include <rangemap/maps/DepthImageView.h>
 #include <rangemap/maps/InsertStats.h>
+#include <rangemap/maps/OccupancyMap.h>
 #include <rangemap/maps/OccupancyOptions.h>
 #include <rangemap/maps/Scan.h>
-#include <rangemap/maps/VoxelIndex.h>
-#include <rangemap/observation/Pose3D.h>
-#include <rangemap/observation/RangeImage.h>
-#include <rangemap/observation/TCamera.h>
 
 #include <array>
 #include <functional>
@@ -28,12 +29,33 @@ struct Voxel {
 };
 static_assert(sizeof(Voxel) == 8, "a voxel is meant to take 8 bytes");
 
+/// How a VoxelMap takes an observation that comes with an organised depth image.
+enum class VoxelInsertion {
+  ray_casting,  ///< cast a ray to every end point (insertScan)
+  projective,   ///< project every voxel of the view frustum into the image (insertDepthImage)
+};
+
+/// A VoxelMap's options: the occupancy update and how scans are inserted.
+struct VoxelMapOptions {
+  OccupancyOptions occupancy;
+  /// One ray per distinct end voxel, to its centre (OctoMap's discretize=true); false casts
+  /// every ray to its exact end point.
+  bool discretize = true;
+  /// Fuse the scans' colours into occupied voxels.
+  bool colour = false;
+  /// Threads an insertion uses; 0: all of the caller's arena.
+  int threads = 0;
+  /// Chosen by insertObservationInto for observations with an organised depth image; scans
+  /// without one are always ray-cast.
+  VoxelInsertion insertion = VoxelInsertion::ray_casting;
+};
+
 /// rangemap's own sparse voxel grid: blocks of 8×8×8 voxels in a hash map, float log-odds, a
 /// hit count and an optional colour per voxel. The fast path for large scans and LiDAR.
 ///
 /// Ray-cast insertion (insertScan) follows the same contract as OccupancyOctree, with two
 /// stated differences: end points are discretised by default (one ray per distinct end voxel,
-/// to its centre, as OctoMap's discretize=true and Bonxai do; setDiscretize(false) casts every
+/// to its centre, as OctoMap's discretize=true and Bonxai do; `discretize = false` casts every
 /// ray to its exact end point), and a ray cut at max_range also clears the voxel where it is cut
 /// (OctoMap never clears it). Each voxel is updated at most once per scan and occupied wins.
 /// With the range_uncertainty sensor model (scans with sigmas), free space stops
@@ -49,8 +71,9 @@ static_assert(sizeof(Voxel) == 8, "a voxel is meant to take 8 bytes");
 /// Colour fusion: an occupied voxel's colour is the running mean over all its hits of the mean
 /// colour of the scan's points in it.
 ///
-/// Thread-safety: const queries may run concurrently with each other, never with an insertion;
-/// an insertion uses `threads` threads internally.
+/// Queries follow the OccupancyMap contract (OccupancyMap.h). Thread-safety: const queries may
+/// run concurrently with each other, never with an insertion; an insertion uses
+/// `options.threads` threads internally.
 class VoxelMap {
  public:
   static constexpr int kBlockBits = 3;
@@ -63,30 +86,32 @@ class VoxelMap {
     std::unique_ptr<std::array<RGB8, kBlockVoxels>> colours;
   };
 
-  explicit VoxelMap(const OccupancyOptions& options = {}, const Eigen::Vector3d& map_origin = Eigen::Vector3d::Zero());
+  explicit VoxelMap(const VoxelMapOptions& options = {}, const Eigen::Vector3d& map_origin = Eigen::Vector3d::Zero());
 
   /// Ray-cast insertion of a scan; returns whether any voxel was updated.
   bool insertScan(const Scan& scan, InsertStats* stats = nullptr);
 
-  /// Projective insertion of an organised depth image seen from T_map_sensor (sensor frame:
-  /// +X forward). Only voxels whose centres lie in the view frustum are visited (one interval
-  /// per column of voxels). A voxel whose centre projects into the square of a valid pixel of
-  /// depth D, at depth z, is
-  /// free when z < D − margin and occupied when |z − D| ≤ margin, where margin is half a voxel
-  /// diagonal or sigma_extent·σ (range_uncertainty), whichever is larger. Voxels beyond
-  /// max_range, behind the surface, or on invalid pixels are left alone.
-  bool insertDepthImage(const RangeImage& depth, const TCamera& camera, bool range_is_depth,
-                        const Pose3D& T_map_sensor, float sigma = 0.0f, InsertStats* stats = nullptr);
+  /// Projective insertion of an organised depth image (image.T_map_sensor: the sensor frame,
+  /// +X forward, in the map frame). Only voxels whose centres lie in the view frustum are
+  /// visited (one interval per column of voxels). A voxel whose centre projects into the square
+  /// of a valid pixel of depth D, at depth z, is free when z < D − margin and occupied when
+  /// |z − D| ≤ margin, where margin is half a voxel diagonal or sigma_extent·σ
+  /// (range_uncertainty), whichever is larger. Voxels beyond max_range_m, behind the surface, or
+  /// on invalid pixels are left alone. Throws std::invalid_argument for an image without pixels
+  /// or intrinsics that cannot project.
+  bool insertDepthImage(const DepthImageView& image, InsertStats* stats = nullptr);
 
-  void setDiscretize(bool on) { discretize_ = on; }
-  void setColour(bool on) { colour_ = on; }
-  void setThreads(int threads) { threads_ = threads; }
+  /// Whether insertObservationInto hands this map organised depth images (projective insertion).
+  bool wantsDepthImages() const { return options_.insertion == VoxelInsertion::projective; }
   /// The per-point fields this map uses.
-  ScanFields scanFields() const { return {colour_, options_.sensor_model == SensorModel::range_uncertainty}; }
+  ScanFields scanFields() const {
+    return {options_.colour, options_.occupancy.sensor_model == SensorModel::range_uncertainty};
+  }
 
-  const OccupancyOptions& options() const { return options_; }
+  const VoxelMapOptions& options() const { return options_; }
+  const OccupancyOptions& occupancyOptions() const { return options_.occupancy; }
   const Eigen::Vector3d& mapOrigin() const { return map_origin_; }
-  double resolution() const { return options_.resolution; }
+  double resolution() const { return options_.occupancy.resolution; }
 
   // ---- queries (map-frame coordinates) --------------------------------------------------
   const Voxel* voxel(const VoxelIndex& index) const;
@@ -97,11 +122,10 @@ class VoxelMap {
   Eigen::Vector3d centreOf(const VoxelIndex& index) const;
   std::optional<double> occupancyAt(const Eigen::Vector3d& p) const;
   Occupancy stateAt(const Eigen::Vector3d& p) const;
-  /// Centre of the first occupied voxel along the ray within max_range (< 0: 1000 voxels).
   std::optional<Eigen::Vector3d> castRay(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
-                                         double max_range) const;
-  void forEachOccupiedInBox(const Eigen::Vector3d& min, const Eigen::Vector3d& max,
-                            const std::function<void(const Eigen::Vector3d&, double, double)>& visit) const;
+                                         double max_range_m) const;
+  /// Visits only the blocks that overlap the box.
+  void forEachOccupiedInBox(const Eigen::AlignedBox3d& box, const std::function<void(const OccupiedCell&)>& visit) const;
   /// Calls visit(index, voxel) for every known voxel.
   void forEachKnownVoxel(const std::function<void(const VoxelIndex&, const Voxel&)>& visit) const;
   /// Calls visit(first, block) for every allocated block, in no set order: the voxel at offset
@@ -123,20 +147,24 @@ class VoxelMap {
   /// occupied one.
   void applyUpdates(const detail::VoxelUpdateSet& updates, const std::function<float(const VoxelIndex&)>& hit_update);
   void fuseColours(const Scan& scan);
+  /// Marks the voxels of the view frustum (within `box`, up to `reach`) free or occupied.
+  void markFrustum(const DepthImageView& image, const KeyBox& box, double reach, double margin,
+                   detail::VoxelUpdateSet& updates) const;
   static std::uint64_t blockKey(const VoxelIndex& index);
+  /// The box of every allocated block's voxels (empty for an empty map).
+  KeyBox knownBox() const;
 
-  OccupancyOptions options_;
+  VoxelMapOptions options_;
   Eigen::Vector3d map_origin_;
   double inv_resolution_;
   float hit_, miss_, clamp_min_, clamp_max_, occupied_log_odds_;
-  bool discretize_ = true;
-  bool colour_ = false;
-  int threads_ = 0;
   std::unordered_map<std::uint64_t, std::unique_ptr<Block>> blocks_;
   std::vector<std::uint64_t> end_buffer_;  // scratch of insertScan: each point's end voxel
   // The block of the last touch(): updates come in raster order, mostly within one block.
   std::uint64_t last_key_ = ~std::uint64_t{0};
   Block* last_block_ = nullptr;
 };
+
+static_assert(OccupancyMap<VoxelMap>);
 
 }  // namespace rangemap

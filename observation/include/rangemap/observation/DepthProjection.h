@@ -1,7 +1,7 @@
 #pragma once
 
 #include <rangemap/observation/RangeImage.h>
-#include <rangemap/observation/TCamera.h>
+#include <rangemap/core/TCamera.h>
 
 #include <cstddef>
 #include <cstdint>

@@ -1,9 +1,11 @@
 #pragma once
 
-#include <rangemap/observation/Pose3D.h>
+#include <rangemap/core/Pose3D.h>
+#include <rangemap/core/RGB8.h>
+#include <rangemap/core/TCamera.h>
+#include <rangemap/core/TPose3D.h>
+#include <rangemap/core/Timestamp.h>
 #include <rangemap/observation/RangeImage.h>
-#include <rangemap/observation/TCamera.h>
-#include <rangemap/observation/TPose3D.h>
 
 #include <cstdint>
 #include <memory>

@@ -1,6 +1,6 @@
 #pragma once
 
-#include <rangemap/observation/Pose3D.h>
+#include <rangemap/core/Pose3D.h>
 
 #include <optional>
 #include <string>

@@ -1,6 +1,6 @@
 #include "PngFastPath.h"
 
-#include <rangemap/observation/ImageFiles.h>
+#include <rangemap/files/ImageFiles.h>
 
 #include <libdeflate.h>
 

@@ -1,5 +1,5 @@
-#include <rangemap/observation/CompressedInputFile.h>
-#include <rangemap/observation/FileError.h>
+#include <rangemap/files/CompressedInputFile.h>
+#include <rangemap/files/FileError.h>
 
 #include <zlib.h>
 #include <zstd.h>

@@ -1,4 +1,4 @@
-#include <rangemap/observation/TCamera.h>
+#include <rangemap/core/TCamera.h>
 
 #include <algorithm>
 #include <cmath>

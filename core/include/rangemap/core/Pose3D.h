@@ -1,6 +1,6 @@
 #pragma once
 
-#include <rangemap/observation/TPose3D.h>
+#include <rangemap/core/TPose3D.h>
 
 #include <Eigen/Geometry>
 

@@ -1,4 +1,4 @@
-#include <rangemap/observation/Pose3D.h>
+#include <rangemap/core/Pose3D.h>
 
 #include <cmath>
 #include <limits>

@@ -1,5 +1,5 @@
-#include <rangemap/observation/AtomicFile.h>
-#include <rangemap/observation/FileError.h>
+#include <rangemap/files/AtomicFile.h>
+#include <rangemap/files/FileError.h>
 
 #include <zlib.h>
 

@@ -1,4 +1,4 @@
-#include <rangemap/observation/FileError.h>
+#include <rangemap/files/FileError.h>
 
 #include <utility>
 

@@ -2,8 +2,8 @@
 // it replaces: same pixels for the same bytes, in every mode.
 #include <ImageAsserts.h>
 #include <TestData.h>
-#include <rangemap/observation/FileError.h>
-#include <rangemap/observation/ImageFiles.h>
+#include <rangemap/files/FileError.h>
+#include <rangemap/files/ImageFiles.h>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>

@@ -5,7 +5,7 @@
 
 #include <ImageAsserts.h>
 
-#include <rangemap/observation/ImageFiles.h>
+#include <rangemap/files/ImageFiles.h>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>

@@ -1,4 +1,4 @@
-#include <rangemap/observation/RangeImage.h>
+#include <rangemap/core/Timestamp.h>
 
 #include <cmath>
 

@@ -1,6 +1,6 @@
-#include <rangemap/observation/ImageFiles.h>
+#include <rangemap/files/ImageFiles.h>
 
-#include <rangemap/observation/FileError.h>
+#include <rangemap/files/FileError.h>
 
 #include "PngFastPath.h"
 
