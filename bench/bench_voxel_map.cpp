@@ -93,6 +93,56 @@ void BM_VoxelMapKitti(benchmark::State& state) {
 }
 BENCHMARK(BM_VoxelMapKitti)->Unit(benchmark::kMillisecond)->Iterations(5);
 
+// Box queries on the 10 shipped TUM frames at 5 cm: a 1 m cube around a point of the map through
+// forEachOccupiedInBox (only the blocks overlapping the box) against the baseline, a scan of
+// every known voxel testing each against the box.
+const VoxelMap& tumVoxelMap() {
+  static const VoxelMap map = [] {
+    VoxelMap m({options(0.05), true, false, 2});
+    for (const Scan& s : frames()) m.insertScan(s);
+    return m;
+  }();
+  return map;
+}
+// A 1 m cube around the middle point of the first frame.
+Eigen::AlignedBox3d queryBox() {
+  const Scan& s = frames().front();
+  const Eigen::Vector3d c = s.points[s.size() / 2].cast<double>();
+  return {c.array() - 0.5, c.array() + 0.5};
+}
+
+void BM_VoxelMapBoxQueryFullScan(benchmark::State& state) {
+  const VoxelMap& map = tumVoxelMap();
+  const Eigen::AlignedBox3d kQueryBox = queryBox();
+  std::size_t n = 0;
+  for (auto _ : state) {
+    n = 0;
+    map.forEachKnownVoxel([&](const VoxelIndex& i, const Voxel& v) {
+      if (!map.isOccupied(v)) return;
+      const Eigen::Vector3d c = map.centreOf(i);
+      const double h = map.resolution() / 2;
+      if ((c.array() + h < kQueryBox.min().array()).any() || (c.array() - h > kQueryBox.max().array()).any()) return;
+      ++n;
+    });
+    benchmark::DoNotOptimize(n);
+  }
+  state.counters["cells"] = double(n);
+}
+BENCHMARK(BM_VoxelMapBoxQueryFullScan)->Unit(benchmark::kMillisecond);
+
+void BM_VoxelMapBoxQuery(benchmark::State& state) {
+  const VoxelMap& map = tumVoxelMap();
+  const Eigen::AlignedBox3d box = queryBox();
+  std::size_t n = 0;
+  for (auto _ : state) {
+    n = 0;
+    map.forEachOccupiedInBox(box, [&](const OccupiedCell&) { ++n; });
+    benchmark::DoNotOptimize(n);
+  }
+  state.counters["cells"] = double(n);
+}
+BENCHMARK(BM_VoxelMapBoxQuery)->Unit(benchmark::kMillisecond);
+
 void BM_PclVoxelGrid(benchmark::State& state) {
   pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
   for (const auto& p : frames()[0].points) cloud->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));

@@ -46,6 +46,8 @@ COMPARISONS = [
      "BM_OctoMapRoom/res_cm:2/iterations:2", "BM_RangemapOctreeRoom/res_cm:2/threads:2/iterations:2"),
     ("VoxelMap ray casting of a KITTI scan at 0.1 m, 2 threads vs OctoMap insertPointCloud",
      "BM_OctoMapKitti/iterations:2", "BM_VoxelMapKitti/iterations:5"),
+    ("VoxelMap box query, a 1 m cube in 10 TUM frames at 5 cm: overlapping blocks only vs a scan of every voxel",
+     "BM_VoxelMapBoxQueryFullScan", "BM_VoxelMapBoxQuery"),
     ("decoding the 10 shipped TUM depth PNGs in process: ImageFiles (libdeflate path) vs OpenCV imread",
      "BM_DecodeTumDepthOpenCv", "BM_DecodeTumDepthRangemap"),
     ("a fresh process decoding one TUM depth PNG (codec libraries loaded at start-up): ImageFiles vs OpenCV imgcodecs",

@@ -13,6 +13,9 @@ cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DRANGEMAP_WERRO
 cmake --build build/release -j "$jobs"
 ctest --test-dir build/release -j "$jobs" --output-on-failure
 
+echo "== Function size (clang-tidy readability-function-size, 60 lines) [${SECONDS} s] =="
+scripts/check-function-size.sh
+
 echo "== AddressSanitizer + UndefinedBehaviorSanitizer build [${SECONDS} s] =="
 # -O1 (AddressSanitizer's recommended level) and line tables only (-g1): reports still name
 # functions, files and lines, and a heavy test file compiles in 18 s instead of 45 with -O2 -g.

@@ -100,6 +100,83 @@ void printSummary(const nlohmann::json& s) {
   for (const auto& out : s["outputs"]) std::fprintf(stderr, "  wrote %s\n", out.get<std::string>().c_str());
 }
 
+/// The frames to insert, one at a time: read, selected by --first/--count/--every, posed by the
+/// trajectory (frames it cannot pose are counted by reason and skipped).
+std::function<std::optional<PosedObservation>()> posedFrames(FrameSource& source, const MapBuildConfig& config,
+                                                             const std::optional<io::Trajectory>& poses, FrameCounts& counts,
+                                                             Progress& progress) {
+  return [&]() -> std::optional<PosedObservation> {
+    while (!g_interrupted) {
+      std::optional<Frame> frame = source.next();
+      if (!frame) return std::nullopt;
+      ++counts.read;
+      progress.update(counts.read);
+      if (!selected(config, frame->index)) {
+        ++counts.not_selected;
+        continue;
+      }
+      Pose3D T_world_robot;
+      if (poses) {
+        io::PoseLookup why = io::PoseLookup::ok;
+        const auto p = poses->at(frame->time, config.max_gap, &why);
+        if (!p) {
+          ++counts.skipped[lookupReason(why)];
+          continue;
+        }
+        T_world_robot = *p;
+      }
+      ++counts.used;
+      return PosedObservation{frame->observation, T_world_robot, frame->load};
+    }
+    return std::nullopt;
+  };
+}
+
+std::optional<io::Trajectory> trajectoryOf(FrameSource& source, const MapBuildConfig& config) {
+  std::optional<io::Trajectory> poses = config.poses.empty() ? source.ownPoses() : source.loadPoses(config.poses);
+  if (poses) {
+    for (const auto& w : poses->warnings()) std::fprintf(stderr, "map-build: warning: %s\n", w.c_str());
+  } else if (!config.quiet) {
+    std::fprintf(stderr, "map-build: no poses given or found: every frame at the identity robot pose\n");
+  }
+  return poses;
+}
+
+BatchInsertOptions batchOptions(const MapBuildConfig& config) {
+  BatchInsertOptions batch;
+  batch.threads = config.threads;
+  batch.cancelled = [] { return g_interrupted != 0; };
+  if (config.sigma_a > 0 || config.sigma_b > 0) {
+    batch.insert.noise = {RangeNoiseModel::Source::depth_quadratic, config.sigma_a, config.sigma_b};
+  }
+  return batch;
+}
+
+/// Every output into a temporary file, then all renamed into place; false when interrupted.
+bool writeOutputs(const MapSet& maps) {
+  OutputCommit commit;
+  maps.writeOutputs([&](const std::string& out) { return commit.temporaryFor(out); });
+  if (g_interrupted) {
+    std::fprintf(stderr, "map-build: interrupted while writing; existing files untouched\n");
+    return false;
+  }
+  commit.commit();
+  return true;
+}
+
+nlohmann::json runSummary(const MapBuildConfig& config, const FrameSource& source, const FrameCounts& counts,
+                          const ObservationInsertStats& totals, const MapSet& maps, double seconds) {
+  return {{"input", config.input},
+          {"input_format", source.kind()},
+          {"frames", {{"read", counts.read}, {"used", counts.used}, {"not_selected", counts.not_selected}, {"skipped", counts.skipped}}},
+          {"points", {{"inserted", totals.scan.points}, {"invalid", totals.scan.invalid}, {"outside_bbox", maps.outsideBox()}}},
+          {"maps", maps.summary()},
+          {"outputs", config.outputs},
+          {"seconds", seconds},
+          {"frames_per_second", seconds > 0 ? double(counts.used) / seconds : 0.0},
+          {"config", config.toJson()}};
+}
+
 }  // namespace
 
 int run(const MapBuildConfig& config) {
@@ -115,50 +192,14 @@ int run(const MapBuildConfig& config) {
     std::fprintf(stderr, "map-build: usage error: %s\n", e.what());
     return 2;
   }
-  std::optional<io::Trajectory> poses = config.poses.empty() ? source->ownPoses() : source->loadPoses(config.poses);
-  if (poses) {
-    for (const auto& w : poses->warnings()) std::fprintf(stderr, "map-build: warning: %s\n", w.c_str());
-  } else if (!config.quiet) {
-    std::fprintf(stderr, "map-build: no poses given or found: every frame at the identity robot pose\n");
-  }
-
+  const std::optional<io::Trajectory> poses = trajectoryOf(*source, config);
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
   FrameCounts counts;
   Progress progress(source->sizeHint(), !config.quiet);
   const auto start = std::chrono::steady_clock::now();
-  auto next = [&]() -> std::optional<PosedObservation> {
-    while (!g_interrupted) {
-      std::optional<Frame> frame = source->next();
-      if (!frame) return std::nullopt;
-      ++counts.read;
-      progress.update(counts.read);
-      if (!selected(config, frame->index)) {
-        ++counts.not_selected;
-        continue;
-      }
-      Pose3D robot;
-      if (poses) {
-        io::PoseLookup why = io::PoseLookup::ok;
-        const auto p = poses->at(frame->time, config.max_gap, &why);
-        if (!p) {
-          ++counts.skipped[lookupReason(why)];
-          continue;
-        }
-        robot = *p;
-      }
-      ++counts.used;
-      return PosedObservation{frame->observation, robot, frame->load};
-    }
-    return std::nullopt;
-  };
-  BatchInsertOptions batch;
-  batch.threads = config.threads;
-  batch.cancelled = [] { return g_interrupted != 0; };
-  if (config.sigma_a > 0 || config.sigma_b > 0) {
-    batch.insert.noise = {RangeNoiseModel::Source::depth_quadratic, config.sigma_a, config.sigma_b};
-  }
-  const ObservationInsertStats totals = insertObservations(*maps, std::function<std::optional<PosedObservation>()>(next), batch);
+  const ObservationInsertStats totals =
+      insertObservations(*maps, posedFrames(*source, config, poses, counts, progress), batchOptions(config));
   progress.finish(counts.read);
   if (g_interrupted) {
     std::fprintf(stderr, "map-build: interrupted after %zu frames; no output written, existing files untouched\n", counts.read);
@@ -168,26 +209,10 @@ int run(const MapBuildConfig& config) {
     std::fprintf(stderr, "map-build: error: %s: no frame could be used (%zu read)\n", config.input.c_str(), counts.read);
     return 1;
   }
-  OutputCommit commit;
-  maps->writeOutputs([&](const std::string& out) { return commit.temporaryFor(out); });
-  if (g_interrupted) {
-    std::fprintf(stderr, "map-build: interrupted while writing; existing files untouched\n");
-    return 1;
-  }
-  commit.commit();
-
+  if (!writeOutputs(*maps)) return 1;
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   for (const auto& [reason, n] : source->skipped()) counts.skipped[reason] += n;
-  nlohmann::json summary = {
-      {"input", config.input},
-      {"input_format", source->kind()},
-      {"frames", {{"read", counts.read}, {"used", counts.used}, {"not_selected", counts.not_selected}, {"skipped", counts.skipped}}},
-      {"points", {{"inserted", totals.scan.points}, {"invalid", totals.scan.invalid}, {"outside_bbox", maps->outsideBox()}}},
-      {"maps", maps->summary()},
-      {"outputs", config.outputs},
-      {"seconds", seconds},
-      {"frames_per_second", seconds > 0 ? double(counts.used) / seconds : 0.0},
-      {"config", config.toJson()}};
+  const nlohmann::json summary = runSummary(config, *source, counts, totals, *maps, seconds);
   if (!config.stats.empty()) {
     const std::string text = summary.dump(2) + "\n";
     writeFileAtomically(config.stats, std::span(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()));

@@ -30,6 +30,52 @@ float sigmaOf(const RangeNoiseModel& noise, float std_error, float depth) {
   return static_cast<float>(noise.a + noise.b * double(depth) * double(depth));
 }
 
+/// Sensor-frame points to build a scan from, with their pixels where known.
+struct SensorPoints {
+  const float *x = nullptr, *y = nullptr, *z = nullptr;
+  const std::uint16_t *col = nullptr, *row = nullptr;
+  std::size_t n = 0;
+};
+
+/// The observation's own points, or its range image projected into per-thread scratch.
+SensorPoints sensorPointsOf(const Observation3DRangeScan& obs, ScanBuildStats& stats) {
+  SensorPoints p;
+  if (obs.hasPoints3D) {
+    p.x = obs.points3D_x.data(), p.y = obs.points3D_y.data(), p.z = obs.points3D_z.data();
+    p.n = obs.points3D_x.size();
+    if (obs.points3D_idxs_x.size() == p.n) p.col = obs.points3D_idxs_x.data(), p.row = obs.points3D_idxs_y.data();
+    return p;
+  }
+  thread_local ProjectionScratch scratch;
+  scratch.reserve(static_cast<std::size_t>(obs.rangeImage.size()));
+  p.n = projectRangeImage(obs.rangeImage, obs.cameraParams, obs.range_is_depth, true,
+                          PointArrays{scratch.x.data(), scratch.y.data(), scratch.z.data(), scratch.col.data(), scratch.row.data()});
+  p.x = scratch.x.data(), p.y = scratch.y.data(), p.z = scratch.z.data();
+  p.col = scratch.col.data(), p.row = scratch.row.data();
+  stats.projected = true;
+  return p;
+}
+
+/// A range image straight into the scan's storage, in the map frame: nothing needs
+/// sensor-frame points (no colours, no σ), so the projection kernel (vectorised where the CPU
+/// allows) places the valid points itself. Sized for every pixel, so a reused scan never regrows
+/// into fresh (page-faulting) memory.
+ScanBuildStats projectIntoScan(const Observation3DRangeScan& obs, const Eigen::Matrix3f& R, const Eigen::Vector3f& t, Scan& out) {
+  static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float));
+  Eigen::Isometry3f Tf = Eigen::Isometry3f::Identity();
+  Tf.linear() = R;
+  Tf.translation() = t;
+  out.points.resize(static_cast<std::size_t>(obs.rangeImage.size()));
+  PointArrays dst;
+  dst.xyz = out.points.empty() ? nullptr : out.points.front().data();
+  const std::size_t n = projectRangeImage(obs.rangeImage, obs.cameraParams, obs.range_is_depth, true, dst, &Tf);
+  out.points.resize(n);
+  ScanBuildStats stats;
+  stats.projected = true;
+  stats.points = n;
+  return stats;
+}
+
 }  // namespace
 
 ScanBuildStats buildScan(const Observation3DRangeScan& obs, const Pose3D& robotPose, const Eigen::Vector3d& mapOrigin,
@@ -40,62 +86,29 @@ ScanBuildStats buildScan(const Observation3DRangeScan& obs, const Pose3D& robotP
   const Eigen::Vector3f t = T.translation().cast<float>();
   out.clear();
   out.origin = t;
-  ScanBuildStats stats;
-
-  const float *px, *py, *pz;
-  const std::uint16_t *pcol = nullptr, *prow = nullptr;
-  std::size_t n;
-  thread_local ProjectionScratch scratch;
-  if (obs.hasPoints3D) {
-    px = obs.points3D_x.data(), py = obs.points3D_y.data(), pz = obs.points3D_z.data();
-    n = obs.points3D_x.size();
-    if (obs.points3D_idxs_x.size() == n) pcol = obs.points3D_idxs_x.data(), prow = obs.points3D_idxs_y.data();
-  } else if (obs.hasRangeImage) {
-    if (!fields.colours && !fields.sigmas) {
-      // Nothing below needs sensor-frame points: the projection kernel (vectorised where the CPU
-      // allows) places the valid points in the map frame, straight into the scan's storage.
-      // Sized for every pixel, so a reused scan never regrows into fresh (page-faulting) memory.
-      static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float));
-      Eigen::Isometry3f Tf = Eigen::Isometry3f::Identity();
-      Tf.linear() = R;
-      Tf.translation() = t;
-      out.points.resize(static_cast<std::size_t>(obs.rangeImage.size()));
-      PointArrays dst;
-      dst.xyz = out.points.empty() ? nullptr : out.points.front().data();
-      n = projectRangeImage(obs.rangeImage, obs.cameraParams, obs.range_is_depth, true, dst, &Tf);
-      out.points.resize(n);
-      stats.projected = true;
-      stats.points = n;
-      return stats;
-    }
-    scratch.reserve(static_cast<std::size_t>(obs.rangeImage.size()));
-    n = projectRangeImage(obs.rangeImage, obs.cameraParams, obs.range_is_depth, true,
-                          PointArrays{scratch.x.data(), scratch.y.data(), scratch.z.data(), scratch.col.data(),
-                                      scratch.row.data()});
-    px = scratch.x.data(), py = scratch.y.data(), pz = scratch.z.data();
-    pcol = scratch.col.data(), prow = scratch.row.data();
-    stats.projected = true;
-  } else {
+  if (!obs.hasPoints3D && !obs.hasRangeImage) {
     throw std::invalid_argument("insertObservationInto: the observation has neither 3D points nor a range image");
   }
-
+  if (!obs.hasPoints3D && !fields.colours && !fields.sigmas) return projectIntoScan(obs, R, t, out);
+  ScanBuildStats stats;
+  const SensorPoints p = sensorPointsOf(obs, stats);
   const bool colours = fields.colours && obs.hasIntensityImage && !obs.intensityImage.empty();
-  const bool precomputed_colours = colours && obs.hasPoints3D && obs.points3D_rgb.size() == n;
+  const bool precomputed_colours = colours && obs.hasPoints3D && obs.points3D_rgb.size() == p.n;
   std::optional<IntensityColourSampler> sample;
   if (colours && !precomputed_colours) sample.emplace(obs);
-  out.points.reserve(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!isValidPoint(px[i], py[i], pz[i])) {
+  out.points.reserve(p.n);
+  for (std::size_t i = 0; i < p.n; ++i) {
+    if (!isValidPoint(p.x[i], p.y[i], p.z[i])) {
       ++stats.invalid;
       continue;
     }
-    const Eigen::Vector3f p(px[i], py[i], pz[i]);
-    out.points.emplace_back(R * p + t);
-    if (fields.sigmas) out.sigmas.push_back(sigmaOf(noise, obs.stdError, px[i]));
+    const Eigen::Vector3f q(p.x[i], p.y[i], p.z[i]);
+    out.points.emplace_back(R * q + t);
+    if (fields.sigmas) out.sigmas.push_back(sigmaOf(noise, obs.stdError, p.x[i]));
     if (precomputed_colours) {
       out.colours.push_back(obs.points3D_rgb[i]);
     } else if (sample) {
-      out.colours.push_back((*sample)(p, prow ? prow[i] : -1, pcol ? pcol[i] : -1).value_or(RGB8{255, 255, 255}));
+      out.colours.push_back((*sample)(q, p.row ? p.row[i] : -1, p.col ? p.col[i] : -1).value_or(RGB8{255, 255, 255}));
     }
   }
   stats.points = out.points.size();

@@ -162,6 +162,43 @@ std::optional<RayBox> uncutRayBox(std::size_t n, EndAt&& end_at, const OctoMapKe
   return box;
 }
 
+/// The end points of a scan's rays: the scan's own, or OctoMap's discrete ones.
+struct RayEnds {
+  const Scan& scan;
+  std::vector<octomap::point3d> discrete;
+  bool discretize;
+  std::size_t size() const { return discretize ? discrete.size() : scan.points.size(); }
+  octomap::point3d operator()(std::size_t i) const {
+    if (discretize) return discrete[i];
+    const Eigen::Vector3f& p = scan.points[i];
+    return octomap::point3d(p.x(), p.y(), p.z());
+  }
+};
+
+/// Step 1, the key box: the origin and every ray end (cut at max range), with the counts of
+/// rays out of bounds and cut. Sets every_ray_uncut when no ray is cut and every end is in the
+/// key range, so tracing may skip the per-ray checks.
+RayBox keyBoxOf(const OctoMapKeying& keying, const RayEnds& ends, const octomap::point3d& origin,
+                const octomap::OcTreeKey& origin_key, double max_range, int threads, bool& every_ray_uncut) {
+  RayBox box;
+  box.lo = box.hi = origin_key;
+  every_ray_uncut = false;
+  inThreadArena(threads, [&] {
+    if (max_range < 0.0) {
+      if (const std::optional<RayBox> uncut = uncutRayBox(ends.size(), ends, keying)) {
+        for (int a = 0; a < 3; ++a) {
+          box.lo[a] = std::min(box.lo[a], uncut->lo[a]);
+          box.hi[a] = std::max(box.hi[a], uncut->hi[a]);
+        }
+        every_ray_uncut = true;
+        return;
+      }
+    }
+    rayBoxOf(ends.size(), ends, keying, origin, max_range, box);
+  });
+  return box;
+}
+
 }  // namespace
 
 OctoMapScanUpdate::OctoMapScanUpdate(const OctoMapKeying& keying, const Scan& scan, double max_range,
@@ -173,45 +210,34 @@ OctoMapScanUpdate::OctoMapScanUpdate(const OctoMapKeying& keying, const Scan& sc
     stats_.out_of_bounds = scan.size();
     return;
   }
-  // The key box of the origin and every ray end, widened by 2 voxels for DDA rounding.
-  RayBox box;
-  box.lo = box.hi = origin_key;
-  std::vector<octomap::point3d> discrete_ends;
-  if (discretize) inThreadArena(threads, [&] { discrete_ends = discreteEndPoints(keying, scan, stats_); });
-  const auto& points = scan.points;
-  const std::size_t n = discretize ? discrete_ends.size() : points.size();
-  auto end_at = [&](std::size_t i) {
-    return discretize ? discrete_ends[i] : octomap::point3d(points[i].x(), points[i].y(), points[i].z());
-  };
-  // With no max range and every end in the key range, every ray is cast to its point.
+  RayEnds ends{scan, {}, discretize};
+  if (discretize) inThreadArena(threads, [&] { ends.discrete = discreteEndPoints(keying, scan, stats_); });
   bool every_ray_uncut = false;
-  inThreadArena(threads, [&] {
-    if (max_range < 0.0) {
-      if (const std::optional<RayBox> uncut = uncutRayBox(n, end_at, keying)) {
-        for (int a = 0; a < 3; ++a) {
-          box.lo[a] = std::min(box.lo[a], uncut->lo[a]);
-          box.hi[a] = std::max(box.hi[a], uncut->hi[a]);
-        }
-        every_ray_uncut = true;
-        return;
-      }
-    }
-    rayBoxOf(n, end_at, keying, origin, max_range, box);
-  });
+  const RayBox box = keyBoxOf(keying, ends, origin, origin_key, max_range, threads, every_ray_uncut);
   stats_.out_of_bounds += box.out_of_bounds;
   stats_.clipped += box.clipped;
+  // The updates live in bits over the key box, widened by 2 voxels for DDA rounding.
   octomap::OcTreeKey lo, hi;
   for (int i = 0; i < 3; ++i) {
     lo[i] = static_cast<octomap::key_type>(std::max(0, box.lo[i] - 2));
     hi[i] = static_cast<octomap::key_type>(std::min(65535, box.hi[i] + 2));
   }
   voxels_.emplace(toIndex(lo), toIndex(hi));
+  trace(keying, ends, origin, max_range, every_ray_uncut, threads);
+  voxels_->finish();
+  stats_.free_updates = voxels_->freeCount();
+  stats_.occupied_updates = voxels_->occupiedCount();
+}
+
+template <class Ends>
+void OctoMapScanUpdate::trace(const OctoMapKeying& keying, const Ends& end_at, const octomap::point3d& origin,
+                              double max_range, bool every_ray_uncut, int threads) {
   std::atomic<std::size_t> out_of_bounds{0};
   const std::function<void(const octomap::OcTreeKey&)> mark_listed = [&](const octomap::OcTreeKey& k) {
     voxels_->markFree(toIndex(k));
   };
   BlockBitSet* free = voxels_->freeBitsCoveringTheBox();
-  auto trace = [&](const tbb::blocked_range<std::size_t>& range) {
+  auto trace_range = [&](const tbb::blocked_range<std::size_t>& range) {
     // The origin's key is valid, so a ray is traced exactly when its end's key is: then a hit
     // marks that key occupied; an untraced ray is counted out of bounds.
     std::vector<octomap::point3d> ends;
@@ -229,33 +255,37 @@ OctoMapScanUpdate::OctoMapScanUpdate(const OctoMapKeying& keying, const Scan& sc
       ends.push_back(ray.end);
       hits.push_back(ray.hit);
     }
-    std::vector<OctoMapKeying::RayWalk> walks(ends.size());
-    std::unique_ptr<bool[]> traced(new bool[ends.size()]);
-    startRays(keying, origin, ends.data(), ends.size(), walks.data(), traced.get());
-    std::size_t missed = 0, kept = 0;
-    // Neighbouring pixels mostly end in the same voxel: it is marked occupied once per run.
-    std::optional<octomap::OcTreeKey> last_hit;
-    for (std::size_t i = 0; i < ends.size(); ++i) {
-      if (!traced[i]) {
-        ++missed;
-        continue;
-      }
-      if (hits[i] && last_hit != walks[i].end) {
-        voxels_->markOccupied(toIndex(walks[i].end));
-        last_hit = walks[i].end;
-      }
-      if (kept != i) walks[kept] = walks[i];
-      ++kept;
-    }
-    walks.resize(kept);
-    markRayKeys(walks.data(), walks.size(), free, mark_listed);
+    const std::size_t missed = markRays(keying, origin, ends, hits, free, mark_listed);
     if (missed) out_of_bounds.fetch_add(missed, std::memory_order_relaxed);
   };
-  inThreadArena(threads, [&] { tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kGrain), trace); });
+  inThreadArena(threads, [&] { tbb::parallel_for(tbb::blocked_range<std::size_t>(0, end_at.size(), kGrain), trace_range); });
   stats_.out_of_bounds += out_of_bounds.load();
-  voxels_->finish();
-  stats_.free_updates = voxels_->freeCount();
-  stats_.occupied_updates = voxels_->occupiedCount();
+}
+
+std::size_t OctoMapScanUpdate::markRays(const OctoMapKeying& keying, const octomap::point3d& origin,
+                                        const std::vector<octomap::point3d>& ends, const std::vector<char>& hits,
+                                        BlockBitSet* free, const std::function<void(const octomap::OcTreeKey&)>& outside) {
+  std::vector<OctoMapKeying::RayWalk> walks(ends.size());
+  std::unique_ptr<bool[]> traced(new bool[ends.size()]);
+  startRays(keying, origin, ends.data(), ends.size(), walks.data(), traced.get());
+  std::size_t missed = 0, kept = 0;
+  // Neighbouring pixels mostly end in the same voxel: it is marked occupied once per run.
+  std::optional<octomap::OcTreeKey> last_hit;
+  for (std::size_t i = 0; i < ends.size(); ++i) {
+    if (!traced[i]) {
+      ++missed;
+      continue;
+    }
+    if (hits[i] && last_hit != walks[i].end) {
+      voxels_->markOccupied(toIndex(walks[i].end));
+      last_hit = walks[i].end;
+    }
+    if (kept != i) walks[kept] = walks[i];
+    ++kept;
+  }
+  walks.resize(kept);
+  markRayKeys(walks.data(), walks.size(), free, outside);
+  return missed;
 }
 
 std::vector<std::uint64_t> OctoMapScanUpdate::sortedCodes(int threads) const {

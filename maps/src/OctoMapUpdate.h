@@ -7,13 +7,16 @@
 #include <rangemap/maps/Scan.h>
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <vector>
 
 namespace rangemap::detail {
 
 /// The free and occupied voxels of one scan under OctoMap's insertPointCloud semantics
-/// (computeUpdate / computeDiscreteUpdate), each once, occupied winning over free.
+/// (computeUpdate / computeDiscreteUpdate), each once, occupied winning over free. Made in named
+/// steps: the key box of the rays, tracing every ray into bits over it, then (sortedCodes) the
+/// updates in the order OctreeBatchUpdate applies them to the tree.
 class OctoMapScanUpdate {
  public:
   OctoMapScanUpdate(const OctoMapKeying& keying, const Scan& scan, double max_range, bool discretize,
@@ -33,6 +36,16 @@ class OctoMapScanUpdate {
   }
 
  private:
+  /// Step 2: every ray traced (OctoMap's DDA, eight at a time where the CPU allows) into voxels_.
+  template <class Ends>
+  void trace(const OctoMapKeying& keying, const Ends& ends, const octomap::point3d& origin, double max_range,
+             bool every_ray_uncut, int threads);
+  /// Starts the rays to `ends`, marks the hits occupied and the keys they cross free; returns
+  /// how many could not be traced (an end outside the key range).
+  std::size_t markRays(const OctoMapKeying& keying, const octomap::point3d& origin, const std::vector<octomap::point3d>& ends,
+                       const std::vector<char>& hits, BlockBitSet* free,
+                       const std::function<void(const octomap::OcTreeKey&)>& outside);
+
   std::optional<VoxelUpdateSet> voxels_;
   InsertStats stats_;
 };

@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Fails when a function of the libraries or apps is longer than 60 lines (clang-tidy's
+# readability-function-size), or when clang cannot parse a source file. Run by scripts/test.sh.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+jobs="${RANGEMAP_JOBS:-2}"
+# Older exceptions, to shrink and never to grow: a table of command-line options, an AVX-512
+# kernel kept in one piece for its register allocation, and the rawlog reader's dispatch.
+allowed='Cli\.cpp:[0-9:]+ warning: function .parseCommandLine.|RayKernels\.cpp:[0-9:]+ warning: function .startRaysAvx512.|RawlogReader\.cpp:[0-9:]+ warning: function .next.'
+cmake -S . -B build/tidy -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_EXPORT_COMPILE_COMMANDS=ON \
+      -DRANGEMAP_BUILD_TESTS=OFF -DRANGEMAP_BUILD_BENCH=OFF >/dev/null
+report="$(run-clang-tidy -p build/tidy -j "$jobs" -quiet -checks='-*,readability-function-size' \
+          -config='{CheckOptions: [{key: readability-function-size.LineThreshold, value: 60}]}' \
+          "$PWD/(core|files|observation|maps|integration|apps)/" 2>/dev/null |
+          sed 's/\x1b\[[0-9;]*m//g' | grep -E '(warning|error):' | sort -u || true)"
+offending="$(printf '%s\n' "$report" | grep -v -E "$allowed" | grep -E '(warning|error):' || true)"
+if [ -n "$offending" ]; then
+  printf 'check-function-size: functions over 60 lines or files clang cannot parse:\n%s\n' "$offending"
+  exit 1
+fi
+echo "check-function-size: every function within 60 lines ($(printf '%s\n' "$report" | grep -c -E 'warning:' || true) listed exceptions)"
