@@ -3,7 +3,7 @@
 #include <TumScans.h>
 #include <rangemap/maps/OccupancyOctree.h>
 
-#include "RayKernels.h"
+#include <RayKernelGuard.h>
 
 #include <gtest/gtest.h>
 
@@ -36,17 +36,10 @@ octomap::Pointcloud toOctomap(const Scan& scan) {
   return cloud;
 }
 
-/// Forces a free-space walker for its lifetime.
-struct RayKernelScope {
-  explicit RayKernelScope(detail::RayKernel k) { detail::setRayKernel(k); }
-  ~RayKernelScope() { detail::setRayKernel(detail::RayKernel::automatic); }
-};
-
 /// The walkers this CPU can run: the scalar one always, the vector one where it exists.
 std::vector<detail::RayKernel> rayKernels() {
   std::vector<detail::RayKernel> out{detail::RayKernel::scalar};
-  const RayKernelScope automatic(detail::RayKernel::automatic);
-  if (detail::activeRayKernel() == detail::RayKernel::avx512) {
+  if (test::cpuRunsVectorRayKernel()) {
     out.push_back(detail::RayKernel::avx512);
   } else {
     std::printf("note: this CPU has no AVX-512; only the scalar ray walker is checked\n");
@@ -60,7 +53,7 @@ void expectParityWith(const std::vector<Scan>& scans, double resolution, double 
 void expectParity(const std::vector<Scan>& scans, double resolution, double max_range, bool discretize) {
   for (const detail::RayKernel kernel : rayKernels()) {
     SCOPED_TRACE(kernel == detail::RayKernel::scalar ? "scalar ray walker" : "AVX-512 ray walker");
-    const RayKernelScope scope(kernel);
+    const test::ScopedRayKernel scope(kernel);
     expectParityWith(scans, resolution, max_range, discretize);
   }
 }

@@ -2,7 +2,7 @@
 // random directions, axis-parallel and diagonal rays (steps of 0 and ties between axes), rays
 // inside one voxel, rays from voxel borders, rays leaving the bit box (keys handed on), long
 // and short rays mixed so that lanes refill at different times.
-#include "RayKernels.h"
+#include <RayKernelGuard.h>
 
 #include <gtest/gtest.h>
 
@@ -55,11 +55,8 @@ TEST(RayKernel, VectorWalkerVisitsExactlyTheScalarKeys) {
     ASSERT_TRUE(keying.coordToKeyChecked(origin, o));
     const Eigen::Vector3i lo(o[0] - 40, o[1] - 50, o[2] - 30), hi(o[0] + 60, o[1] + 45, o[2] + 70);
     for (const detail::RayKernel kernel : {detail::RayKernel::scalar, detail::RayKernel::avx512}) {
-      detail::setRayKernel(kernel);
-      if (kernel == detail::RayKernel::avx512 && detail::activeRayKernel() != detail::RayKernel::avx512) {
-        std::printf("note: no AVX-512 on this CPU; the vector walker is not checked here\n");
-        continue;
-      }
+      if (kernel == detail::RayKernel::avx512 && !test::cpuRunsVectorRayKernel()) continue;
+      const test::ScopedRayKernel forced(kernel);
       detail::BlockBitSet bits(lo, hi);
       std::set<Key> got, outside;
       detail::markRayKeys(walks.data(), walks.size(), &bits,
@@ -72,8 +69,8 @@ TEST(RayKernel, VectorWalkerVisitsExactlyTheScalarKeys) {
       }
       EXPECT_EQ(got, expected) << (kernel == detail::RayKernel::scalar ? "scalar" : "avx512");
     }
-    detail::setRayKernel(detail::RayKernel::automatic);
   }
+  RANGEMAP_SKIP_WITHOUT_VECTOR_RAY_KERNEL();
 }
 
 // The same for VoxelMap's walks (first and last voxel included): random rays around negative
@@ -106,8 +103,8 @@ TEST(RayKernel, VectorVoxelWalkerVisitsExactlyTheScalarVoxels) {
     }
     const Eigen::Vector3i lo = io.array() - 40, hi = io.array() + 50;
     for (const detail::RayKernel kernel : {detail::RayKernel::scalar, detail::RayKernel::avx512}) {
-      detail::setRayKernel(kernel);
-      if (kernel == detail::RayKernel::avx512 && detail::activeRayKernel() != detail::RayKernel::avx512) continue;
+      if (kernel == detail::RayKernel::avx512 && !test::cpuRunsVectorRayKernel()) continue;
+      const test::ScopedRayKernel forced(kernel);
       detail::BlockBitSet bits(lo, hi);
       std::set<Key> got;
       std::size_t outside = 0;
@@ -120,8 +117,8 @@ TEST(RayKernel, VectorVoxelWalkerVisitsExactlyTheScalarVoxels) {
       EXPECT_GT(outside, 0u);
       EXPECT_EQ(got, expected) << (kernel == detail::RayKernel::scalar ? "scalar" : "avx512");
     }
-    detail::setRayKernel(detail::RayKernel::automatic);
   }
+  RANGEMAP_SKIP_WITHOUT_VECTOR_RAY_KERNEL();
 }
 
 // The batch ray set-up gives computeRayKeys' walk bit for bit: keys, steps, distances, length,
@@ -133,8 +130,8 @@ TEST(RayKernel, BatchRayStartEqualsStartRay) {
   ends.push_back(octomap::point3d(5000.0f, 0.0f, 0.0f));  // beyond the key range at 5 cm
   ends.push_back(octomap::point3d(0.0f, -1700.0f, 0.0f));
   for (const detail::RayKernel kernel : {detail::RayKernel::scalar, detail::RayKernel::avx512}) {
-    detail::setRayKernel(kernel);
-    if (kernel == detail::RayKernel::avx512 && detail::activeRayKernel() != detail::RayKernel::avx512) continue;
+    if (kernel == detail::RayKernel::avx512 && !test::cpuRunsVectorRayKernel()) continue;
+    const test::ScopedRayKernel forced(kernel);
     std::vector<OctoMapKeying::RayWalk> walks(ends.size());
     std::unique_ptr<bool[]> traced(new bool[ends.size()]);
     detail::startRays(keying, origin, ends.data(), ends.size(), walks.data(), traced.get());
@@ -152,5 +149,5 @@ TEST(RayKernel, BatchRayStartEqualsStartRay) {
       EXPECT_EQ(walks[i].length, expected.length) << "ray " << i;
     }
   }
-  detail::setRayKernel(detail::RayKernel::automatic);
+  RANGEMAP_SKIP_WITHOUT_VECTOR_RAY_KERNEL();
 }
