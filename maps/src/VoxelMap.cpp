@@ -39,7 +39,10 @@ std::uint64_t VoxelMap::blockKey(const VoxelIndex& index) {
 
 VoxelMap::Block& VoxelMap::blockAt(std::uint64_t key) {
   auto& slot = blocks_[key];
-  if (!slot) slot = std::make_unique<Block>();
+  if (!slot) {
+    slot = std::make_unique<Block>();
+    known_blocks_.add(unpackVoxelIndex(key));
+  }
   return *slot;
 }
 

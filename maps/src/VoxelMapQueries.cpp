@@ -55,13 +55,8 @@ Occupancy VoxelMap::stateAt(const Eigen::Vector3d& p) const {
 }
 
 KeyBox VoxelMap::knownBox() const {
-  KeyBox box;
-  for (const auto& [key, block] : blocks_) {
-    const VoxelIndex first = unpackVoxelIndex(key) * kBlockSize;
-    box.add(first);
-    box.add(VoxelIndex(first.array() + (kBlockSize - 1)));
-  }
-  return box;
+  if (known_blocks_.empty()) return {};
+  return {known_blocks_.lo * kBlockSize, known_blocks_.hi.array() * kBlockSize + (kBlockSize - 1)};
 }
 
 std::optional<Eigen::Vector3d> VoxelMap::castRay(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,

@@ -159,6 +159,7 @@ class VoxelMap {
   double inv_resolution_;
   float hit_, miss_, clamp_min_, clamp_max_, occupied_log_odds_;
   std::unordered_map<std::uint64_t, std::unique_ptr<Block>> blocks_;
+  KeyBox known_blocks_;  // the box of the allocated blocks' indices, grown in blockAt (castRay's bound)
   std::vector<std::uint64_t> end_buffer_;  // scratch of insertScan: each point's end voxel
   // The block of the last touch(): updates come in raster order, mostly within one block.
   std::uint64_t last_key_ = ~std::uint64_t{0};
