@@ -37,6 +37,7 @@ endif()
 
 if(RANGEMAP_BUILD_TESTS OR RANGEMAP_BUILD_BENCH)
   include(PclReference)
+  add_subdirectory(tests/support)
 endif()
 if(RANGEMAP_BUILD_TESTS)
   enable_testing()

@@ -4,9 +4,9 @@ find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
 function(rangemap_add_bench name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
-  target_link_libraries(${name} PRIVATE benchmark::benchmark ${ARG_LIBS})
+  # The fixtures (tests/support) give the benchmarks the inputs the tests check.
+  target_link_libraries(${name} PRIVATE benchmark::benchmark rangemap_fixtures ${ARG_LIBS})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_compile_definitions(${name} PRIVATE RANGEMAP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
   rangemap_set_warnings(${name})
 endfunction()
 
@@ -28,12 +28,10 @@ endif()
 
 # map-build end to end: needs the app, and the shared TUM frames at run time.
 if(TARGET map-build)
-  get_filename_component(RANGEMAP_BENCH_SHARED_DATA ${PROJECT_SOURCE_DIR}/../shared/data ABSOLUTE)
   rangemap_add_bench(bench_map_build
     SOURCES bench_map_build.cpp
     LIBS rangemap::observation_io rangemap::octomap opencv_imgcodecs)
-  target_compile_definitions(bench_map_build PRIVATE MAP_BUILD="$<TARGET_FILE:map-build>"
-                             RANGEMAP_SHARED_DATA_DIR="${RANGEMAP_BENCH_SHARED_DATA}")
+  target_compile_definitions(bench_map_build PRIVATE MAP_BUILD="$<TARGET_FILE:map-build>")
   add_dependencies(bench_map_build map-build)
 endif()
 

@@ -17,8 +17,8 @@ namespace {
 
 std::vector<std::string> tumDepthFiles() {
   std::vector<std::string> files;
-  for (const auto& name : rangemap::bench::tumDepthFrames()) {
-    files.push_back(std::string(RANGEMAP_DATA_DIR) + "/tum_rgbd_fr1_rpy_10/depth/" + name + ".png");
+  for (const auto& name : rangemap::test::tumDepthFrameNames()) {
+    files.push_back(rangemap::test::projectData("tum_rgbd_fr1_rpy_10/depth/" + name + ".png").string());
   }
   return files;
 }

@@ -2,6 +2,8 @@
 // insertPointCloud (lazy_eval = false) on the same real TUM frames, into a fresh tree per frame.
 #include "BenchData.h"
 
+#include <SyntheticScenes.h>
+
 #include <rangemap/maps/OccupancyOctree.h>
 #include <rangemap/maps/VoxelMap.h>
 
@@ -45,19 +47,19 @@ BENCHMARK(BM_RangemapOccupancyOctree)
 
 // The synthetic room: long rays (~100 voxels at 5 cm), where ray tracing dominates.
 void BM_OctoMapRoom(benchmark::State& state) {
-  const Scan scan = bench::roomScan();
-  const octomap::Pointcloud cloud = bench::toOctomapCloud(scan);
+  const Scan scan = test::roomCameraScan();
+  const octomap::Pointcloud cloud = test::toOctomapCloud(scan);
   const double res = double(state.range(0)) / 100.0;
   for (auto _ : state) {
     octomap::OcTree tree(res);
-    tree.insertPointCloud(cloud, octomap::point3d(scan.origin.x(), scan.origin.y(), scan.origin.z()), -1, false, false);
+    tree.insertPointCloud(cloud, test::octomapOrigin(scan), -1, false, false);
     benchmark::DoNotOptimize(tree.size());
   }
 }
 BENCHMARK(BM_OctoMapRoom)->Arg(5)->Arg(2)->ArgName("res_cm")->Unit(benchmark::kMillisecond)->Iterations(2);
 
 void BM_RangemapOctreeRoom(benchmark::State& state) {
-  const Scan scan = bench::roomScan();
+  const Scan scan = test::roomCameraScan();
   OccupancyOptions options;
   options.resolution = double(state.range(0)) / 100.0;
   for (auto _ : state) {

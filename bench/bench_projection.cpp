@@ -2,11 +2,13 @@
 // same real 640×480 TUM frame, and the observation memory pool beside plain allocation.
 #include "BenchData.h"
 
+#include <rangemap/core/KernelLevel.h>
 #include <rangemap/observation/DepthProjection.h>
 #include <rangemap/observation/ObservationMemoryPool.h>
 
 #include <benchmark/benchmark.h>
 
+#include <optional>
 #include <vector>
 
 using namespace rangemap;
@@ -23,7 +25,7 @@ struct Cloud {
 // What one writes without rangemap: the seed formula per pixel (inverse focal lengths hoisted),
 // then the pose as a float rotation and translation, pushed into vectors reserved up front.
 void BM_NaiveProjectAndTransform(benchmark::State& state) {
-  const auto obs = bench::tumDepthObservation();
+  const auto obs = test::tumDepthObservation();
   const TCamera& cam = obs.cameraParams;
   const float cx = static_cast<float>(cam.cx), cy = static_cast<float>(cam.cy);
   const float inv_fx = static_cast<float>(1.0 / cam.fx), inv_fy = static_cast<float>(1.0 / cam.fy);
@@ -52,7 +54,7 @@ void BM_NaiveProjectAndTransform(benchmark::State& state) {
 BENCHMARK(BM_NaiveProjectAndTransform)->Unit(benchmark::kMillisecond);
 
 void projectAndTransform(benchmark::State& state, bool use_lut) {
-  const auto obs = bench::tumDepthObservation();
+  const auto obs = test::tumDepthObservation();
   Cloud cloud(static_cast<std::size_t>(obs.rangeImage.size()));
   const Eigen::Isometry3f T = kWorldFromSensor.asIsometry().cast<float>();
   std::size_t n = 0;
@@ -72,15 +74,15 @@ BENCHMARK(BM_RangemapProjectAndTransform_NoLUT)->Unit(benchmark::kMillisecond);
 
 // The portable LUT kernel, for machines without AVX-512.
 void BM_RangemapProjectAndTransform_LUTScalarKernel(benchmark::State& state) {
-  setProjectionKernel(ProjectionKernel::scalar);
+  forceKernelLevel(KernelLevel::scalar);
   projectAndTransform(state, true);
-  setProjectionKernel(ProjectionKernel::automatic);
+  forceKernelLevel(std::nullopt);
 }
 BENCHMARK(BM_RangemapProjectAndTransform_LUTScalarKernel)->Unit(benchmark::kMillisecond);
 
 // The seed API: sensor-frame points, pixel indices, into the observation's own vectors.
 void BM_Project3DPointsFromDepthImage(benchmark::State& state) {
-  auto obs = bench::tumDepthObservation();
+  auto obs = test::tumDepthObservation();
   const bool use_lut = state.range(0) != 0;
   for (auto _ : state) {
     obs.project3DPointsFromDepthImage(use_lut);

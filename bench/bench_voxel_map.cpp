@@ -2,6 +2,8 @@
 // PointCloudMap's voxel down-sampling beside pcl::VoxelGrid on the same cloud.
 #include "BenchData.h"
 
+#include <KittiScans.h>
+
 #include <rangemap/maps/PointCloudMap.h>
 #include <rangemap/maps/VoxelMap.h>
 
@@ -51,7 +53,7 @@ BENCHMARK(BM_VoxelMapRayCast)->Args({5, 1})->Args({5, 2})->Args({2, 1})->Args({2
 void BM_VoxelMapProjective(benchmark::State& state) {
   const double res = double(state.range(0)) / 100.0;
   const int threads = int(state.range(1));
-  const Observation3DRangeScan obs = bench::tumDepthObservation();
+  const Observation3DRangeScan obs = test::tumDepthObservation();
   DepthImageView image;
   image.depth_m = obs.rangeImage.data();
   image.rows = int(obs.rangeImage.rows()), image.cols = int(obs.rangeImage.cols());
@@ -71,9 +73,9 @@ BENCHMARK(BM_VoxelMapProjective)->Args({5, 1})->Args({5, 2})->ArgNames({"res_cm"
 
 // One KITTI Velodyne scan (~120 k points, rays up to 80 m) at 0.1 m, from the LiDAR origin.
 void BM_OctoMapKitti(benchmark::State& state) {
-  const Scan scan = bench::kittiScan();
+  const Scan scan = test::kittiVelodyneScan("000094");
   if (scan.points.empty()) return state.SkipWithError("shared KITTI data not found");
-  const octomap::Pointcloud cloud = bench::toOctomapCloud(scan);
+  const octomap::Pointcloud cloud = test::toOctomapCloud(scan);
   for (auto _ : state) {
     octomap::OcTree tree(0.1);
     tree.insertPointCloud(cloud, octomap::point3d(0, 0, 0), -1, false, false);
@@ -83,7 +85,7 @@ void BM_OctoMapKitti(benchmark::State& state) {
 BENCHMARK(BM_OctoMapKitti)->Unit(benchmark::kMillisecond)->Iterations(2);
 
 void BM_VoxelMapKitti(benchmark::State& state) {
-  const Scan scan = bench::kittiScan();
+  const Scan scan = test::kittiVelodyneScan("000094");
   if (scan.points.empty()) return state.SkipWithError("shared KITTI data not found");
   for (auto _ : state) {
     VoxelMap map({options(0.1), true, false, 2});

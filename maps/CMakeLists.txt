@@ -11,7 +11,8 @@ rangemap_add_library(maps SOURCES
   src/RayTracing.cpp
   src/EndVoxels.cpp
   src/RayKernels.cpp
-  src/OctoMapUpdate.cpp)
+  src/OctoMapUpdate.cpp
+  src/OctoMapUpdateOrder.cpp)
 target_link_libraries(rangemap_maps
   PUBLIC rangemap::core rangemap::octomap Eigen3::Eigen
   PRIVATE TBB::tbb)

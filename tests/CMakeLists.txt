@@ -1,17 +1,11 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# Where the tests find data: the project's own samples, and the shared recorded data next to the
-# checkout (optional: tests that need it skip with a message when it is absent).
-set(RANGEMAP_DATA_DIR ${PROJECT_SOURCE_DIR}/data)
-get_filename_component(RANGEMAP_SHARED_DATA_DIR ${PROJECT_SOURCE_DIR}/../shared/data ABSOLUTE)
-
+# Tests find data through the fixtures (tests/support): the project's own samples, and the shared
+# recorded data next to the checkout (optional: tests that need it skip with a message when it is
+# absent).
 add_library(rangemap_test_support INTERFACE)
-target_include_directories(rangemap_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
-target_compile_definitions(rangemap_test_support INTERFACE
-  RANGEMAP_DATA_DIR="${RANGEMAP_DATA_DIR}"
-  RANGEMAP_SHARED_DATA_DIR="${RANGEMAP_SHARED_DATA_DIR}")
-target_link_libraries(rangemap_test_support INTERFACE GTest::gtest_main GTest::gmock)
+target_link_libraries(rangemap_test_support INTERFACE rangemap_fixtures GTest::gtest_main GTest::gmock)
 
 function(rangemap_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
@@ -22,6 +16,7 @@ function(rangemap_add_test name)
                        PROPERTIES TIMEOUT 300 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 endfunction()
 
+add_subdirectory(core)
 add_subdirectory(files)
 add_subdirectory(observation)
 add_subdirectory(observation_io)

@@ -1,5 +1,6 @@
 // project-depth: projects one depth image to a 3D point cloud with rangemap and reports what it
 // produced. Until map-build exists, this is the project's runnable sample.
+#include <rangemap/core/KernelLevel.h>
 #include <rangemap/observation/DepthProjection.h>
 #include <rangemap/observation/Observation3DRangeScan.h>
 
@@ -65,8 +66,7 @@ void report(const Options& opt, const rangemap::Observation3DRangeScan& obs, dou
   std::printf("extent:     x [%.3f, %.3f]  y [%.3f, %.3f]  z [%.3f, %.3f]\n", *xmin, *xmax, *ymin,
               *ymax, *zmin, *zmax);
   std::printf("median x:   %.3f m\n", static_cast<double>(depth[n / 2]));
-  const char* kernel =
-      rangemap::activeProjectionKernel() == rangemap::ProjectionKernel::avx512 ? "AVX-512" : "scalar";
+  const char* kernel = rangemap::kernelsMayUse(rangemap::KernelLevel::avx512) ? "AVX-512" : "scalar";
   std::printf("projection: %.3f ms (look-up table, %s kernel, after one warm-up run)\n", ms, kernel);
 }
 

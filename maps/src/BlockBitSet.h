@@ -10,6 +10,8 @@
 
 #include <Eigen/Core>
 
+#include <rangemap/core/KernelLevel.h>
+
 namespace rangemap::detail {
 
 /// A set of voxel coordinates inside a known box, one bit per voxel, laid out block by block:
@@ -146,9 +148,10 @@ class BlockBitSet {
   }
 
   std::size_t count() const {
-    if (dense_) return popcount(words_.data(), words_.size());
+    const bool instruction = popcountInstruction();
+    if (dense_) return popcount(words_.data(), words_.size(), instruction);
     std::size_t n = 0;
-    for (std::size_t b = 0; b < blockCount(); ++b) n += popcount(blockWords(b), kWordsPerBlock);
+    for (std::size_t b = 0; b < blockCount(); ++b) n += popcount(blockWords(b), kWordsPerBlock, instruction);
     return n;
   }
 
@@ -168,12 +171,16 @@ class BlockBitSet {
   static constexpr std::uint32_t kBusy = ~std::uint32_t{0};  // a slot being allocated
   static constexpr std::array<std::uint64_t, kWordsPerBlock> kEmptyBlock{};
 
-  /// Set bits in n words, with the POPCNT instruction where the CPU has it (the baseline x86-64
-  /// build would call libgcc's table-driven __popcountdi2 for every word).
-  static std::size_t popcount(const std::uint64_t* words, std::size_t n) {
+  /// Whether to count with the POPCNT instruction (the baseline x86-64 build would call
+  /// libgcc's table-driven __popcountdi2 for every word).
+  static bool popcountInstruction() { return kernelsMayUse(KernelLevel::avx2); }
+
+  /// Set bits in n words.
+  static std::size_t popcount(const std::uint64_t* words, std::size_t n, bool instruction) {
 #if defined(__x86_64__) && defined(__GNUC__)
-    static const bool hardware = __builtin_cpu_supports("popcnt");
-    if (hardware) return popcountWithInstruction(words, n);
+    if (instruction) return popcountWithInstruction(words, n);
+#else
+    (void)instruction;
 #endif
     std::size_t bits = 0;
     for (std::size_t i = 0; i < n; ++i) bits += static_cast<std::size_t>(__builtin_popcountll(words[i]));

@@ -2,6 +2,8 @@
 
 #include "PackedVoxelIndex.h"
 
+#include <rangemap/core/KernelLevel.h>
+
 #include <algorithm>
 #include <limits>
 
@@ -86,10 +88,6 @@ EndVoxelBox packEndVoxelsScalar(const float* xyz, std::size_t n, double inv_reso
   return packEndVoxelsScalar(xyz + 3 * i, n - i, inv_resolution, ends + i, box);
 }
 
-bool haveAvx2() {
-  static const bool have = __builtin_cpu_supports("avx2");
-  return have;
-}
 #endif
 
 }  // namespace
@@ -98,7 +96,7 @@ EndVoxelBox packEndVoxels(const Eigen::Vector3f* points, std::size_t n, double i
   EndVoxelBox box;
   const float* xyz = points->data();
 #ifdef RANGEMAP_HAVE_AVX2_KERNEL
-  if (haveAvx2()) return packEndVoxelsAvx2(xyz, n, inv_resolution, ends, box);
+  if (kernelsMayUse(KernelLevel::avx2)) return packEndVoxelsAvx2(xyz, n, inv_resolution, ends, box);
 #endif
   return packEndVoxelsScalar(xyz, n, inv_resolution, ends, box);
 }

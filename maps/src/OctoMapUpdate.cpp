@@ -1,6 +1,6 @@
 #include "OctoMapUpdate.h"
 
-#include <rangemap/maps/Morton.h>
+#include <rangemap/core/KeyBox.h>
 #include "PackedVoxelIndex.h"
 #include "RayKernels.h"
 #include "ThreadArena.h"
@@ -8,7 +8,6 @@
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
-#include <tbb/parallel_sort.h>
 
 #include <algorithm>
 #include <atomic>
@@ -34,25 +33,24 @@ struct Ray {
 /// End points as OctoMap's computeDiscreteUpdate makes them: one per distinct voxel, at the
 /// voxel centre. The order differs from OctoMap's, which does not change the resulting sets.
 std::vector<octomap::point3d> discreteEndPoints(const OctoMapKeying& keying, const Scan& scan, InsertStats& stats) {
-  std::vector<Eigen::Vector3i> keys;
+  std::vector<VoxelIndex> keys;
   keys.reserve(scan.size());
-  Eigen::Vector3i lo(65535, 65535, 65535), hi(0, 0, 0);
+  KeyBox box;
   for (const Eigen::Vector3f& p : scan.points) {
     octomap::OcTreeKey k;
     if (!keying.coordToKeyChecked(octomap::point3d(p.x(), p.y(), p.z()), k)) {
       ++stats.out_of_bounds;
       continue;
     }
-    keys.push_back(OctoMapScanUpdate::toIndex(k));
-    lo = lo.cwiseMin(keys.back());
-    hi = hi.cwiseMax(keys.back());
+    keys.push_back(voxelIndexOfKey(k));
+    box.add(keys.back());
   }
   std::vector<octomap::point3d> out;
-  auto add = [&](const Eigen::Vector3i& v) { out.push_back(keying.keyToCoord(OctoMapScanUpdate::toKey(v))); };
+  auto add = [&](const VoxelIndex& v) { out.push_back(keying.keyToCoord(keyOfVoxelIndex(v))); };
   // Distinct end voxels: in bits when the box allows, else by sorting.
-  if (!keys.empty() && BlockBitSet::fits(lo, hi)) {
-    BlockBitSet distinct(lo, hi);
-    for (const Eigen::Vector3i& v : keys) distinct.insert(v);
+  if (!keys.empty() && BlockBitSet::fits(box.lo, box.hi)) {
+    BlockBitSet distinct(box.lo, box.hi);
+    for (const VoxelIndex& v : keys) distinct.insert(v);
     distinct.forEach(add);
   } else {
     std::vector<std::uint64_t> packed(keys.size());
@@ -66,8 +64,14 @@ std::vector<octomap::point3d> discreteEndPoints(const OctoMapKeying& keying, con
 
 /// The key box of the ray ends and what was counted on the way, per thread.
 struct RayBox {
-  octomap::OcTreeKey lo{65535, 65535, 65535}, hi{0, 0, 0};
+  KeyBox keys;
   std::size_t out_of_bounds = 0, clipped = 0;
+
+  void add(const RayBox& other) {
+    keys.add(other.keys);
+    out_of_bounds += other.out_of_bounds;
+    clipped += other.clipped;
+  }
 };
 
 /// The ray to end point p, cut at max range as OctoMap's computeUpdate cuts it (not cast when p
@@ -104,28 +108,11 @@ void rayBoxOf(std::size_t n, EndAt&& end_at, const OctoMapKeying& keying, const 
         continue;
       }
       local.clipped += r.clipped;
-      if (!r.end_key_valid) continue;
-      for (int a = 0; a < 3; ++a) {
-        local.lo[a] = std::min(local.lo[a], r.end_key[a]);
-        local.hi[a] = std::max(local.hi[a], r.end_key[a]);
-      }
+      if (r.end_key_valid) local.keys.add(voxelIndexOfKey(r.end_key));
     }
-    RayBox& b = boxes.local();
-    for (int a = 0; a < 3; ++a) {
-      b.lo[a] = std::min(b.lo[a], local.lo[a]);
-      b.hi[a] = std::max(b.hi[a], local.hi[a]);
-    }
-    b.out_of_bounds += local.out_of_bounds;
-    b.clipped += local.clipped;
+    boxes.local().add(local);
   });
-  for (const RayBox& b : boxes) {
-    for (int a = 0; a < 3; ++a) {
-      box.lo[a] = std::min(box.lo[a], b.lo[a]);
-      box.hi[a] = std::max(box.hi[a], b.hi[a]);
-    }
-    box.out_of_bounds += b.out_of_bounds;
-    box.clipped += b.clipped;
-  }
+  for (const RayBox& b : boxes) box.add(b);
 }
 
 /// The key box of the ends of n uncut rays (no max range) when every end is in the key range:
@@ -133,7 +120,7 @@ void rayBoxOf(std::size_t n, EndAt&& end_at, const OctoMapKeying& keying, const 
 /// grows. Nothing when an extreme is out of range (then some point may be; rayBoxOf counts them).
 /// Cheaper than keying every point: a min and a max per coordinate.
 template <class EndAt>
-std::optional<RayBox> uncutRayBox(std::size_t n, EndAt&& end_at, const OctoMapKeying& keying) {
+std::optional<KeyBox> uncutRayBox(std::size_t n, EndAt&& end_at, const OctoMapKeying& keying) {
   struct Extremes {
     octomap::point3d lo{std::numeric_limits<float>::max(), std::numeric_limits<float>::max(), std::numeric_limits<float>::max()};
     octomap::point3d hi{-std::numeric_limits<float>::max(), -std::numeric_limits<float>::max(), -std::numeric_limits<float>::max()};
@@ -157,9 +144,9 @@ std::optional<RayBox> uncutRayBox(std::size_t n, EndAt&& end_at, const OctoMapKe
       all.hi(a) = std::max(all.hi(a), e.hi(a));
     }
   }
-  RayBox box;
-  if (n == 0 || !keying.coordToKeyChecked(all.lo, box.lo) || !keying.coordToKeyChecked(all.hi, box.hi)) return std::nullopt;
-  return box;
+  octomap::OcTreeKey lo, hi;
+  if (n == 0 || !keying.coordToKeyChecked(all.lo, lo) || !keying.coordToKeyChecked(all.hi, hi)) return std::nullopt;
+  return KeyBox{voxelIndexOfKey(lo), voxelIndexOfKey(hi)};
 }
 
 /// The end points of a scan's rays: the scan's own, or OctoMap's discrete ones.
@@ -181,15 +168,12 @@ struct RayEnds {
 RayBox keyBoxOf(const OctoMapKeying& keying, const RayEnds& ends, const octomap::point3d& origin,
                 const octomap::OcTreeKey& origin_key, double max_range, int threads, bool& every_ray_uncut) {
   RayBox box;
-  box.lo = box.hi = origin_key;
+  box.keys = KeyBox::around(voxelIndexOfKey(origin_key));
   every_ray_uncut = false;
   inThreadArena(threads, [&] {
     if (max_range < 0.0) {
-      if (const std::optional<RayBox> uncut = uncutRayBox(ends.size(), ends, keying)) {
-        for (int a = 0; a < 3; ++a) {
-          box.lo[a] = std::min(box.lo[a], uncut->lo[a]);
-          box.hi[a] = std::max(box.hi[a], uncut->hi[a]);
-        }
+      if (const std::optional<KeyBox> uncut = uncutRayBox(ends.size(), ends, keying)) {
+        box.keys.add(*uncut);
         every_ray_uncut = true;
         return;
       }
@@ -217,12 +201,9 @@ OctoMapScanUpdate::OctoMapScanUpdate(const OctoMapKeying& keying, const Scan& sc
   stats_.out_of_bounds += box.out_of_bounds;
   stats_.clipped += box.clipped;
   // The updates live in bits over the key box, widened by 2 voxels for DDA rounding.
-  octomap::OcTreeKey lo, hi;
-  for (int i = 0; i < 3; ++i) {
-    lo[i] = static_cast<octomap::key_type>(std::max(0, box.lo[i] - 2));
-    hi[i] = static_cast<octomap::key_type>(std::min(65535, box.hi[i] + 2));
-  }
-  voxels_.emplace(toIndex(lo), toIndex(hi));
+  const KeyBox key_range{VoxelIndex::Zero(), VoxelIndex::Constant(65535)};
+  const KeyBox bits = box.keys.widened(2).clampedTo(key_range);
+  voxels_.emplace(bits.lo, bits.hi);
   trace(keying, ends, origin, max_range, every_ray_uncut, threads);
   voxels_->finish();
   stats_.free_updates = voxels_->freeCount();
@@ -234,7 +215,7 @@ void OctoMapScanUpdate::trace(const OctoMapKeying& keying, const Ends& end_at, c
                               double max_range, bool every_ray_uncut, int threads) {
   std::atomic<std::size_t> out_of_bounds{0};
   const std::function<void(const octomap::OcTreeKey&)> mark_listed = [&](const octomap::OcTreeKey& k) {
-    voxels_->markFree(toIndex(k));
+    voxels_->markFree(voxelIndexOfKey(k));
   };
   BlockBitSet* free = voxels_->freeBitsCoveringTheBox();
   auto trace_range = [&](const tbb::blocked_range<std::size_t>& range) {
@@ -277,7 +258,7 @@ std::size_t OctoMapScanUpdate::markRays(const OctoMapKeying& keying, const octom
       continue;
     }
     if (hits[i] && last_hit != walks[i].end) {
-      voxels_->markOccupied(toIndex(walks[i].end));
+      voxels_->markOccupied(voxelIndexOfKey(walks[i].end));
       last_hit = walks[i].end;
     }
     if (kept != i) walks[kept] = walks[i];
@@ -286,57 +267,6 @@ std::size_t OctoMapScanUpdate::markRays(const OctoMapKeying& keying, const octom
   walks.resize(kept);
   markRayKeys(walks.data(), walks.size(), free, outside);
   return missed;
-}
-
-std::vector<std::uint64_t> OctoMapScanUpdate::sortedCodes(int threads) const {
-  std::vector<std::uint64_t> codes;
-  if (!voxels_) return codes;
-  if (const BlockBitSet* free = voxels_->freeBits()) {
-    const BlockBitSet& occupied = *voxels_->occupiedBits();
-    // Non-empty blocks in Morton order (their voxels' codes share the block's high bits).
-    std::vector<std::pair<std::uint64_t, std::size_t>> blocks;
-    for (std::size_t b = 0; b < free->blockCount(); ++b) {
-      if (free->blockEmpty(b) && occupied.blockEmpty(b)) continue;
-      const Eigen::Vector3i c = free->blockCoordinates(b) * 8;
-      blocks.emplace_back(mortonOf(unsigned(c.x()), unsigned(c.y()), unsigned(c.z())), b);
-    }
-    std::sort(blocks.begin(), blocks.end());
-    codes.reserve(stats_.free_updates + stats_.occupied_updates);
-    for (const auto& [base, b] : blocks) {
-      // The block's bits re-indexed in Morton order, then read out in that order.
-      std::uint64_t any[8] = {}, hit[8] = {};
-      auto remap = [](const std::uint64_t* raster, std::uint64_t* morton) {
-        for (int w = 0; w < 8; ++w) {
-          for (std::uint64_t bits = raster[w]; bits; bits &= bits - 1) {
-            const unsigned m = kRasterToMorton[unsigned(64 * w + __builtin_ctzll(bits))];
-            morton[m >> 6] |= std::uint64_t{1} << (m & 63);
-          }
-        }
-      };
-      remap(free->blockWords(b), any);
-      remap(occupied.blockWords(b), hit);
-      for (int w = 0; w < 8; ++w) {
-        for (std::uint64_t bits = any[w] | hit[w]; bits; bits &= bits - 1) {
-          const unsigned m = unsigned(64 * w + __builtin_ctzll(bits));
-          codes.push_back(((base | m) << 1) | ((hit[w] >> (m & 63)) & 1u));
-        }
-      }
-    }
-  }
-  // Keys outside the box (or all, when the box was too large for bits) are rare: merge by sorting.
-  bool listed = false;
-  voxels_->forEachListedFree([&](const Eigen::Vector3i& v) {
-    codes.push_back(mortonOf(unsigned(v.x()), unsigned(v.y()), unsigned(v.z())) << 1);
-    listed = true;
-  });
-  voxels_->forEachListedOccupied([&](const Eigen::Vector3i& v) {
-    codes.push_back((mortonOf(unsigned(v.x()), unsigned(v.y()), unsigned(v.z())) << 1) | 1u);
-    listed = true;
-  });
-  if (listed) {
-    inThreadArena(threads, [&] { tbb::parallel_sort(codes.begin(), codes.end()); });
-  }
-  return codes;
 }
 
 }  // namespace rangemap::detail

@@ -29,12 +29,6 @@ class OctoMapScanUpdate {
 
   const InsertStats& stats() const { return stats_; }
 
-  static Eigen::Vector3i toIndex(const octomap::OcTreeKey& k) { return {k[0], k[1], k[2]}; }
-  static octomap::OcTreeKey toKey(const Eigen::Vector3i& v) {
-    return octomap::OcTreeKey(static_cast<octomap::key_type>(v.x()), static_cast<octomap::key_type>(v.y()),
-                              static_cast<octomap::key_type>(v.z()));
-  }
-
  private:
   /// Step 2: every ray traced (OctoMap's DDA, eight at a time where the CPU allows) into voxels_.
   template <class Ends>

@@ -1,6 +1,7 @@
 #include "RayKernels.h"
 
-#include <atomic>
+#include <rangemap/core/KernelLevel.h>
+
 #include <limits>
 #include <optional>
 
@@ -17,16 +18,9 @@
 namespace rangemap::detail {
 namespace {
 
-std::atomic<RayKernel> g_kernel{RayKernel::automatic};
-
-bool cpuRunsAvx512() {
 #ifdef RANGEMAP_HAVE_AVX512_RAYS
-  static const bool yes = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
-  return yes;
-#else
-  return false;
+bool vectorWalkers() { return kernelsMayUse(KernelLevel::avx512); }
 #endif
-}
 
 /// Sets a voxel in the bits when they hold it; hands it to `outside` otherwise (also when there
 /// are no bits at all).
@@ -43,14 +37,13 @@ struct BoxMarker {
   }
 };
 
-VoxelIndex indexOfKey(const octomap::OcTreeKey& k) { return {k[0], k[1], k[2]}; }
 
 void markRayKeysScalar(const OctoMapKeying::RayWalk* walks, std::size_t n, const BoxMarker& mark) {
   for (std::size_t i = 0; i < n; ++i) {
     OctoMapKeying::RayWalk w = walks[i];
     if (w.current == w.end) continue;
     do {
-      mark(indexOfKey(w.current));
+      mark(voxelIndexOfKey(w.current));
     } while (OctoMapKeying::nextRayKey(w));
   }
 }
@@ -274,7 +267,7 @@ template <class Visit>
       const OctoMapKeying::RayWalk& w = walks[next++];
       if (w.current == w.end) continue;
       if (first_marked != w.current) {
-        mark(indexOfKey(w.current));
+        mark(voxelIndexOfKey(w.current));
         first_marked = w.current;
       }
       putLane(r, l, w);
@@ -438,18 +431,10 @@ template <class Visit>
 
 }  // namespace
 
-void setRayKernel(RayKernel kernel) { g_kernel.store(kernel, std::memory_order_relaxed); }
-
-RayKernel activeRayKernel() {
-  const RayKernel k = g_kernel.load(std::memory_order_relaxed);
-  if (k == RayKernel::scalar || !cpuRunsAvx512()) return RayKernel::scalar;
-  return RayKernel::avx512;
-}
-
 void startRays(const OctoMapKeying& keying, const octomap::point3d& origin, const octomap::point3d* ends, std::size_t n,
                OctoMapKeying::RayWalk* walks, bool* traced) {
 #ifdef RANGEMAP_HAVE_AVX512_RAYS
-  if (activeRayKernel() == RayKernel::avx512) return startRaysAvx512(keying, origin, ends, n, walks, traced);
+  if (vectorWalkers()) return startRaysAvx512(keying, origin, ends, n, walks, traced);
 #endif
   for (std::size_t i = 0; i < n; ++i) traced[i] = keying.startRay(origin, ends[i], walks[i]);
 }
@@ -457,12 +442,12 @@ void startRays(const OctoMapKeying& keying, const octomap::point3d& origin, cons
 void markRayKeys(const OctoMapKeying::RayWalk* walks, std::size_t n, BlockBitSet* free,
                  const std::function<void(const octomap::OcTreeKey&)>& outside) {
   const std::function<void(const VoxelIndex&)> to_key = [&](const VoxelIndex& v) {
-    outside(octomap::OcTreeKey(octomap::key_type(v.x()), octomap::key_type(v.y()), octomap::key_type(v.z())));
+    outside(keyOfVoxelIndex(v));
   };
   const BoxMarker mark{free, to_key};
 #ifdef RANGEMAP_HAVE_AVX512_RAYS
   // The gather needs every block's words in place (boxes up to 2^26 voxels).
-  if (free && free->dense() && activeRayKernel() == RayKernel::avx512) return markRayKeysAvx512(walks, n, mark);
+  if (free && free->dense() && vectorWalkers()) return markRayKeysAvx512(walks, n, mark);
 #endif
   markRayKeysScalar(walks, n, mark);
 }
@@ -471,7 +456,7 @@ void markVoxelWalks(const VoxelWalk* walks, std::size_t n, BlockBitSet* free,
                     const std::function<void(const VoxelIndex&)>& outside, BitSetSharing sharing) {
   const BoxMarker mark{free, outside};
 #ifdef RANGEMAP_HAVE_AVX512_RAYS
-  if (free && free->dense() && activeRayKernel() == RayKernel::avx512) return markVoxelWalksAvx512(walks, n, mark, sharing);
+  if (free && free->dense() && vectorWalkers()) return markVoxelWalksAvx512(walks, n, mark, sharing);
 #else
   (void)sharing;
 #endif

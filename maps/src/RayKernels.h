@@ -11,12 +11,9 @@
 
 namespace rangemap::detail {
 
-/// Which walkers trace free space (OctoMap-exact keys, VoxelMap voxels): picked from the CPU,
-/// or forced (tests check that both give the same voxels).
-enum class RayKernel { automatic, scalar, avx512 };
-void setRayKernel(RayKernel kernel);
-/// The walker that runs: scalar or avx512 (never automatic).
-RayKernel activeRayKernel();
+/// The free-space walkers (OctoMap-exact keys, VoxelMap voxels) run eight rays at a time when
+/// the kernel level (rangemap/core/KernelLevel.h) allows AVX-512, one at a time otherwise; tests
+/// force the level to check that both give the same voxels.
 
 /// OctoMapKeying::startRay(origin, ends[i], walks[i]) for n rays from one origin, with traced[i]
 /// its result; eight rays at a time where the CPU has AVX-512, with the same operations in the

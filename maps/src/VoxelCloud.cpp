@@ -66,8 +66,7 @@ OccupancyOctree toOccupancyOctree(const VoxelMap& map, std::size_t* skipped) {
       ++n_skipped;
       return;
     }
-    tree.setNodeValue(octomap::OcTreeKey(octomap::key_type(k.x()), octomap::key_type(k.y()), octomap::key_type(k.z())),
-                      v.log_odds, /*lazy_eval=*/true);
+    tree.setNodeValue(keyOfVoxelIndex(k), v.log_odds, /*lazy_eval=*/true);
   });
   tree.updateInnerOccupancy();
   tree.prune();

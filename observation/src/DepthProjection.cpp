@@ -2,8 +2,9 @@
 
 #include "ProjectionKernels.h"
 
+#include <rangemap/core/KernelLevel.h>
+
 #include <algorithm>
-#include <atomic>
 
 #include <cmath>
 #include <cstring>
@@ -46,8 +47,6 @@ struct LutKeyHash {
 // Bounded so a process cycling through many cameras does not grow without limit; a 640×480
 // table is 3.7 MB.
 constexpr std::size_t kMaxCachedLuts = 16;
-
-std::atomic<ProjectionKernel> g_kernel{ProjectionKernel::automatic};
 
 /// A table is built once, by the first thread that asks for it, outside the cache's lock (a
 /// distorted camera's table takes milliseconds; other cameras need not wait); threads asking for
@@ -179,22 +178,7 @@ std::size_t projectRangeImage(const RangeImage& range, const TCamera& cam, bool 
   const detail::LutKernelInput in{range.data(), W, H, lut->unitX() ? nullptr : lut->kx(), lut->ky(), lut->kz(),
                                   lut->separable() ? lut->kyColumn() : nullptr, lut->separable() ? lut->kzRow() : nullptr,
                                   T ? R.data() : nullptr, T ? t.data() : nullptr};
-  return activeProjectionKernel() == ProjectionKernel::avx512 ? detail::projectLutAvx512(in, out)
-                                                              : detail::projectLutScalar(in, out);
-}
-
-void setProjectionKernel(ProjectionKernel kernel) {
-  if (kernel == ProjectionKernel::avx512 && !detail::cpuHasAvx512()) {
-    throw std::invalid_argument("setProjectionKernel: this CPU has no AVX-512");
-  }
-  g_kernel = kernel;
-}
-
-ProjectionKernel activeProjectionKernel() {
-  const ProjectionKernel k = g_kernel;
-  if (k != ProjectionKernel::automatic) return k;
-  static const bool avx512 = detail::cpuHasAvx512();
-  return avx512 ? ProjectionKernel::avx512 : ProjectionKernel::scalar;
+  return kernelsMayUse(KernelLevel::avx512) ? detail::projectLutAvx512(in, out) : detail::projectLutScalar(in, out);
 }
 
 }  // namespace rangemap

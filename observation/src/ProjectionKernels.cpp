@@ -49,11 +49,6 @@ std::size_t projectLutScalar(const LutKernelInput& in, const PointArrays& out) {
 
 #if defined(__x86_64__) && defined(__GNUC__)
 
-bool cpuHasAvx512() {
-  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
-         __builtin_cpu_supports("avx512vl");
-}
-
 namespace {
 
 // R·p + t with separate multiplies and adds in the scalar kernel's order (no FMA), so that the
@@ -155,7 +150,6 @@ __attribute__((target("avx512f,avx512bw,avx512vl"))) std::size_t projectLutAvx51
 
 #else
 
-bool cpuHasAvx512() { return false; }
 std::size_t projectLutAvx512(const LutKernelInput& in, const PointArrays& out) {
   return projectLutScalar(in, out);
 }

@@ -23,9 +23,7 @@ struct LutKernelInput {
 /// Portable kernel.
 std::size_t projectLutScalar(const LutKernelInput& in, const PointArrays& out);
 /// AVX-512 kernel (16 pixels a step, left-packed with compress); the same arithmetic in the same
-/// order as the scalar kernel, so both give bit-identical points.
+/// order as the scalar kernel, so both give bit-identical points. Runs only at KernelLevel::avx512.
 std::size_t projectLutAvx512(const LutKernelInput& in, const PointArrays& out);
-/// True when this CPU runs projectLutAvx512 (AVX-512 F, BW and VL).
-bool cpuHasAvx512();
 
 }  // namespace rangemap::detail

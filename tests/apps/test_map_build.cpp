@@ -1,5 +1,6 @@
 // End-to-end tests: they run the built map-build binary on real data and check its outputs with
 // the libraries that own the formats (OctoMap, PCL) and with TUM's own projection formula.
+#include <OctoMapClouds.h>
 #include <TestData.h>
 #include <rangemap/integration/ScanBuilder.h>
 #include <rangemap/observation/io/KittiSequence.h>
@@ -188,9 +189,7 @@ TEST(MapBuild, OctomapExactEqualsInsertPointCloud) {
   for (std::size_t f = 0; f < 4; ++f) {
     Scan scan;
     buildScan(*folder.load(f), *gt.at(folder.timestamp(f), 0.1), Eigen::Vector3d::Zero(), {}, {}, scan);
-    octomap::Pointcloud cloud;
-    for (const auto& p : scan.points) cloud.push_back(p.x(), p.y(), p.z());
-    reference.insertPointCloud(cloud, octomap::point3d(scan.origin.x(), scan.origin.y(), scan.origin.z()), 2.5, false, false);
+    reference.insertPointCloud(test::toOctomapCloud(scan), test::octomapOrigin(scan), 2.5, false, false);
   }
   ASSERT_EQ(ours->size(), reference.size());
   std::size_t n = 0;

@@ -1,3 +1,4 @@
+#include <TumFrames.h>
 #include <TestData.h>
 #include <rangemap/integration/BatchInsert.h>
 #include <rangemap/maps/ColourOctree.h>
@@ -13,19 +14,6 @@ using namespace rangemap;
 
 namespace {
 
-std::shared_ptr<const Observation3DRangeScan> tumObservation(const std::string& stamp) {
-  const cv::Mat raw = cv::imread(test::projectData("tum_rgbd_fr1_rpy_10/depth/" + stamp + ".png").string(), cv::IMREAD_ANYDEPTH);
-  auto obs = std::make_shared<Observation3DRangeScan>();
-  obs->cameraParams.fx = obs->cameraParams.fy = 525;
-  obs->cameraParams.cx = 319.5;
-  obs->cameraParams.cy = 239.5;
-  obs->hasRangeImage = true;
-  obs->rangeImage_setSize(raw.rows, raw.cols);
-  for (int r = 0; r < raw.rows; ++r)
-    for (int c = 0; c < raw.cols; ++c) obs->rangeImage(r, c) = raw.at<std::uint16_t>(r, c) / 5000.0f;
-  return obs;
-}
-
 struct Frames {
   std::vector<std::shared_ptr<const Observation3DRangeScan>> observations;
   std::vector<Pose3D> poses;
@@ -33,9 +21,8 @@ struct Frames {
 
 Frames frames() {
   Frames f;
-  const char* stamps[] = {"1305031229.528784", "1305031229.564442", "1305031229.596617", "1305031229.628790"};
   for (int i = 0; i < 4; ++i) {
-    f.observations.push_back(tumObservation(stamps[i]));
+    f.observations.push_back(std::make_shared<const Observation3DRangeScan>(test::tumDepthObservation(i)));
     f.poses.emplace_back(1.3 + 0.01 * i, 0.6, 1.5, 0.05 * i, 0.3, 0.02 * i);
   }
   return f;

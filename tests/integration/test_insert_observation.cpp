@@ -1,3 +1,4 @@
+#include <TumFrames.h>
 #include <TestData.h>
 #include <rangemap/integration/InsertObservation.h>
 #include <rangemap/maps/OccupancyOctree.h>
@@ -111,18 +112,8 @@ TEST(InsertObservation, MapOriginKeepsPrecisionAtUtmScale) {
 // p_world = T_world_cam · K⁻¹·[u v 1]ᵀ·d puts it: every sampled pixel's voxel is occupied, or
 // its neighbour is (a voxel boundary between the two float paths).
 TEST(InsertObservation, TumFrameLandsWhereTumsFormulaPutsIt) {
-  const cv::Mat raw = cv::imread(test::projectData("tum_rgbd_fr1_rpy_10/depth/1305031229.528784.png").string(),
-                                 cv::IMREAD_ANYDEPTH);
-  ASSERT_FALSE(raw.empty());
-  Observation3DRangeScan obs;
-  obs.cameraParams.fx = obs.cameraParams.fy = 525;
-  obs.cameraParams.cx = 319.5;
-  obs.cameraParams.cy = 239.5;
-  obs.hasRangeImage = true;
-  obs.rangeImage_setSize(480, 640);
-  for (int r = 0; r < 480; ++r) {
-    for (int c = 0; c < 640; ++c) obs.rangeImage(r, c) = raw.at<std::uint16_t>(r, c) / 5000.0f;
-  }
+  const cv::Mat raw = test::tumDepthImage(0);
+  Observation3DRangeScan obs = test::tumDepthObservation(0);
   // groundtruth.txt row 1305031229.5232 (tx ty tz qx qy qz qw), 5 ms before the frame.
   const Pose3D world_cam = Pose3D::FromQuaternion(1.3001, 0.6882, 1.5745, -0.4843, 0.6818, 0.5482, -0.0115);
   const Pose3D robot = world_cam + opticalFrameInSensorFrame().inverse();

@@ -1,8 +1,10 @@
-// The per-point end-voxel kernel (AVX2 where the CPU has it) against voxelIndexOf, point by
-// point: ordinary, negative, boundary, NaN, infinite and out-of-range coordinates, and every
-// length modulo the vector width.
+// The per-point end-voxel kernel, scalar and AVX2, against voxelIndexOf, point by point:
+// ordinary, negative, boundary, NaN, infinite and out-of-range coordinates, and every length
+// modulo the vector width.
 #include "EndVoxels.h"
 #include "PackedVoxelIndex.h"
+
+#include <KernelLevelGuard.h>
 
 #include <gtest/gtest.h>
 
@@ -11,6 +13,10 @@
 #include <vector>
 
 using namespace rangemap;
+
+namespace {
+void expectKernelAgreesWithVoxelIndexOf(const std::vector<Eigen::Vector3f>& points);
+}  // namespace
 
 TEST(EndVoxels, KernelAgreesWithVoxelIndexOf) {
   std::mt19937 rng(7);
@@ -23,6 +29,16 @@ TEST(EndVoxels, KernelAgreesWithVoxelIndexOf) {
     points.emplace_back(2.0f, special, 3.0f);
     points.emplace_back(-4.0f, 5.0f, special);
   }
+  for (const KernelLevel level : test::levelsThisCpuRuns({KernelLevel::scalar, KernelLevel::avx2})) {
+    SCOPED_TRACE(kernelLevelName(level));
+    const test::ScopedKernelLevel forced(level);
+    expectKernelAgreesWithVoxelIndexOf(points);
+  }
+  RANGEMAP_SKIP_UNLESS_CPU_RUNS(KernelLevel::avx2);
+}
+
+namespace {
+void expectKernelAgreesWithVoxelIndexOf(const std::vector<Eigen::Vector3f>& points) {
   for (std::size_t n : {std::size_t{0}, std::size_t{1}, std::size_t{3}, std::size_t{4}, std::size_t{7}, points.size()}) {
     std::vector<std::uint64_t> ends(n);
     const detail::EndVoxelBox box = detail::packEndVoxels(points.data(), n, 20.0, ends.data());
@@ -47,3 +63,4 @@ TEST(EndVoxels, KernelAgreesWithVoxelIndexOf) {
     }
   }
 }
+}  // namespace

@@ -1,6 +1,6 @@
 #include <SyntheticScenes.h>
 #include <TestData.h>
-#include <TumScans.h>
+#include <TumFrames.h>
 #include <rangemap/maps/VoxelCloud.h>
 #include <rangemap/maps/io/OctreeFiles.h>
 #include <rangemap/maps/io/PcdFile.h>
@@ -262,7 +262,7 @@ TEST(Exports, VoxelMapBtIsByteForByteOctoMapsOwn) {
   TempDir dir;
   // Real depth frames, inserted twice over: free space reaches the clamp and prunes.
   VoxelMap tum({opts(0.05)});
-  for (const Scan& scan : test::tumScans(3, 2)) {
+  for (const Scan& scan : test::tumScans({.frames = 3, .stride = 2})) {
     tum.insertScan(scan);
     tum.insertScan(scan);
   }

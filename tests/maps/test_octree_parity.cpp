@@ -1,9 +1,10 @@
+#include <OctoMapClouds.h>
 #include <SyntheticScenes.h>
 #include <TestData.h>
-#include <TumScans.h>
+#include <TumFrames.h>
 #include <rangemap/maps/OccupancyOctree.h>
 
-#include <RayKernelGuard.h>
+#include <KernelLevelGuard.h>
 
 #include <gtest/gtest.h>
 
@@ -11,6 +12,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <string>
 #include <tuple>
 #include <vector>
 
@@ -30,19 +32,11 @@ std::vector<Leaf> leaves(const octomap::OcTree& tree) {
   return out;
 }
 
-octomap::Pointcloud toOctomap(const Scan& scan) {
-  octomap::Pointcloud cloud;
-  for (const auto& p : scan.points) cloud.push_back(p.x(), p.y(), p.z());
-  return cloud;
-}
-
-/// The walkers this CPU can run: the scalar one always, the vector one where it exists.
-std::vector<detail::RayKernel> rayKernels() {
-  std::vector<detail::RayKernel> out{detail::RayKernel::scalar};
-  if (test::cpuRunsVectorRayKernel()) {
-    out.push_back(detail::RayKernel::avx512);
-  } else {
-    std::printf("note: this CPU has no AVX-512; only the scalar ray walker is checked\n");
+/// The kernel levels that change how the octree update walks rays, as far as this CPU runs them.
+std::vector<KernelLevel> kernelLevels() {
+  const auto out = test::levelsThisCpuRuns({KernelLevel::scalar, KernelLevel::avx512});
+  if (!test::cpuRuns(KernelLevel::avx512)) {
+    std::printf("note: this CPU has no AVX-512; the vector ray walkers are not checked\n");
   }
   return out;
 }
@@ -51,9 +45,9 @@ void expectParityWith(const std::vector<Scan>& scans, double resolution, double 
 
 /// Inserts the scans both ways and expects identical leaves and log-odds, with every walker.
 void expectParity(const std::vector<Scan>& scans, double resolution, double max_range, bool discretize) {
-  for (const detail::RayKernel kernel : rayKernels()) {
-    SCOPED_TRACE(kernel == detail::RayKernel::scalar ? "scalar ray walker" : "AVX-512 ray walker");
-    const test::ScopedRayKernel scope(kernel);
+  for (const KernelLevel level : kernelLevels()) {
+    SCOPED_TRACE(std::string(kernelLevelName(level)) + " kernels");
+    const test::ScopedKernelLevel scope(level);
     expectParityWith(scans, resolution, max_range, discretize);
   }
 }
@@ -66,8 +60,7 @@ void expectParityWith(const std::vector<Scan>& scans, double resolution, double 
   octomap::OcTree reference(resolution);
   for (const Scan& scan : scans) {
     ours.insertScan(scan);
-    reference.insertPointCloud(toOctomap(scan), octomap::point3d(scan.origin.x(), scan.origin.y(), scan.origin.z()),
-                               max_range, /*lazy_eval=*/false, discretize);
+    reference.insertPointCloud(test::toOctomapCloud(scan), test::octomapOrigin(scan), max_range, /*lazy_eval=*/false, discretize);
   }
   const auto a = leaves(ours.octree()), b = leaves(reference);
   ASSERT_GT(b.size(), 100u);
@@ -88,9 +81,9 @@ TEST(OctreeParity, SyntheticRoomWithLongRays) { expectParity(roomScans(), 0.05, 
 TEST(OctreeParity, SyntheticRoomDiscretized) { expectParity(roomScans(), 0.05, -1.0, true); }
 TEST(OctreeParity, SyntheticRoomWithMaxRangeCut) { expectParity(roomScans(), 0.05, 3.0, false); }
 TEST(OctreeParity, SyntheticRoomMaxRangeDiscretized) { expectParity(roomScans(), 0.1, 2.5, true); }
-TEST(OctreeParity, RealTumFrames) { expectParity(test::tumScans(3, 2), 0.05, -1.0, false); }
-TEST(OctreeParity, RealTumFramesDiscretized) { expectParity(test::tumScans(3, 1), 0.05, -1.0, true); }
-TEST(OctreeParity, RealTumFramesMaxRangeAt2cm) { expectParity(test::tumScans(2, 4), 0.02, 1.5, false); }
+TEST(OctreeParity, RealTumFrames) { expectParity(test::tumScans({.frames = 3, .stride = 2}), 0.05, -1.0, false); }
+TEST(OctreeParity, RealTumFramesDiscretized) { expectParity(test::tumScans({.frames = 3, .stride = 1}), 0.05, -1.0, true); }
+TEST(OctreeParity, RealTumFramesMaxRangeAt2cm) { expectParity(test::tumScans({.frames = 2, .stride = 4}), 0.02, 1.5, false); }
 
 TEST(OctreeParity, SameTreeForAnyThreadCount) {
   const auto scans = roomScans();

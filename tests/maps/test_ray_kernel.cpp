@@ -2,7 +2,9 @@
 // random directions, axis-parallel and diagonal rays (steps of 0 and ties between axes), rays
 // inside one voxel, rays from voxel borders, rays leaving the bit box (keys handed on), long
 // and short rays mixed so that lanes refill at different times.
-#include <RayKernelGuard.h>
+#include "RayKernels.h"
+
+#include <KernelLevelGuard.h>
 
 #include <gtest/gtest.h>
 
@@ -37,7 +39,7 @@ std::vector<octomap::point3d> awkwardEnds(const octomap::point3d& origin) {
 
 }  // namespace
 
-TEST(RayKernel, VectorWalkerVisitsExactlyTheScalarKeys) {
+TEST(RayKernels, VectorWalkerVisitsExactlyTheScalarKeys) {
   const OctoMapKeying keying(0.05);
   for (const octomap::point3d& origin : {octomap::point3d(0.0f, 0.0f, 0.0f), octomap::point3d(0.125f, -0.3f, 1.1f),
                                         octomap::point3d(0.05f, 0.1f, -0.15f)}) {
@@ -54,9 +56,8 @@ TEST(RayKernel, VectorWalkerVisitsExactlyTheScalarKeys) {
     octomap::OcTreeKey o;
     ASSERT_TRUE(keying.coordToKeyChecked(origin, o));
     const Eigen::Vector3i lo(o[0] - 40, o[1] - 50, o[2] - 30), hi(o[0] + 60, o[1] + 45, o[2] + 70);
-    for (const detail::RayKernel kernel : {detail::RayKernel::scalar, detail::RayKernel::avx512}) {
-      if (kernel == detail::RayKernel::avx512 && !test::cpuRunsVectorRayKernel()) continue;
-      const test::ScopedRayKernel forced(kernel);
+    for (const KernelLevel level : test::levelsThisCpuRuns({KernelLevel::scalar, KernelLevel::avx512})) {
+      const test::ScopedKernelLevel forced(level);
       detail::BlockBitSet bits(lo, hi);
       std::set<Key> got, outside;
       detail::markRayKeys(walks.data(), walks.size(), &bits,
@@ -67,16 +68,16 @@ TEST(RayKernel, VectorWalkerVisitsExactlyTheScalarKeys) {
         EXPECT_FALSE(bits.contains({std::get<0>(k), std::get<1>(k), std::get<2>(k)}));
         got.insert(k);
       }
-      EXPECT_EQ(got, expected) << (kernel == detail::RayKernel::scalar ? "scalar" : "avx512");
+      EXPECT_EQ(got, expected) << kernelLevelName(level);
     }
   }
-  RANGEMAP_SKIP_WITHOUT_VECTOR_RAY_KERNEL();
+  RANGEMAP_SKIP_UNLESS_CPU_RUNS(KernelLevel::avx512);
 }
 
 // The same for VoxelMap's walks (first and last voxel included): random rays around negative
 // and positive coordinates, axis-parallel and diagonal ones, zero-length ones, and a box that
 // leaves some voxels to `outside`.
-TEST(RayKernel, VectorVoxelWalkerVisitsExactlyTheScalarVoxels) {
+TEST(RayKernels, VectorVoxelWalkerVisitsExactlyTheScalarVoxels) {
   const double res = 0.05;
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(-3.0, 3.0);
@@ -102,9 +103,8 @@ TEST(RayKernel, VectorVoxelWalkerVisitsExactlyTheScalarVoxels) {
       });
     }
     const Eigen::Vector3i lo = io.array() - 40, hi = io.array() + 50;
-    for (const detail::RayKernel kernel : {detail::RayKernel::scalar, detail::RayKernel::avx512}) {
-      if (kernel == detail::RayKernel::avx512 && !test::cpuRunsVectorRayKernel()) continue;
-      const test::ScopedRayKernel forced(kernel);
+    for (const KernelLevel level : test::levelsThisCpuRuns({KernelLevel::scalar, KernelLevel::avx512})) {
+      const test::ScopedKernelLevel forced(level);
       detail::BlockBitSet bits(lo, hi);
       std::set<Key> got;
       std::size_t outside = 0;
@@ -115,23 +115,22 @@ TEST(RayKernel, VectorVoxelWalkerVisitsExactlyTheScalarVoxels) {
       });
       bits.forEach([&](const Eigen::Vector3i& v) { got.emplace(v.x(), v.y(), v.z()); });
       EXPECT_GT(outside, 0u);
-      EXPECT_EQ(got, expected) << (kernel == detail::RayKernel::scalar ? "scalar" : "avx512");
+      EXPECT_EQ(got, expected) << kernelLevelName(level);
     }
   }
-  RANGEMAP_SKIP_WITHOUT_VECTOR_RAY_KERNEL();
+  RANGEMAP_SKIP_UNLESS_CPU_RUNS(KernelLevel::avx512);
 }
 
 // The batch ray set-up gives computeRayKeys' walk bit for bit: keys, steps, distances, length,
 // and whether the ray is traced (ends outside the key range are not).
-TEST(RayKernel, BatchRayStartEqualsStartRay) {
+TEST(RayKernels, BatchRayStartEqualsStartRay) {
   const OctoMapKeying keying(0.05);
   const octomap::point3d origin(0.125f, -0.3f, 1.1f);
   auto ends = awkwardEnds(origin);
   ends.push_back(octomap::point3d(5000.0f, 0.0f, 0.0f));  // beyond the key range at 5 cm
   ends.push_back(octomap::point3d(0.0f, -1700.0f, 0.0f));
-  for (const detail::RayKernel kernel : {detail::RayKernel::scalar, detail::RayKernel::avx512}) {
-    if (kernel == detail::RayKernel::avx512 && !test::cpuRunsVectorRayKernel()) continue;
-    const test::ScopedRayKernel forced(kernel);
+  for (const KernelLevel level : test::levelsThisCpuRuns({KernelLevel::scalar, KernelLevel::avx512})) {
+    const test::ScopedKernelLevel forced(level);
     std::vector<OctoMapKeying::RayWalk> walks(ends.size());
     std::unique_ptr<bool[]> traced(new bool[ends.size()]);
     detail::startRays(keying, origin, ends.data(), ends.size(), walks.data(), traced.get());
@@ -149,5 +148,5 @@ TEST(RayKernel, BatchRayStartEqualsStartRay) {
       EXPECT_EQ(walks[i].length, expected.length) << "ray " << i;
     }
   }
-  RANGEMAP_SKIP_WITHOUT_VECTOR_RAY_KERNEL();
+  RANGEMAP_SKIP_UNLESS_CPU_RUNS(KernelLevel::avx512);
 }

@@ -1,3 +1,4 @@
+#include <OctoMapClouds.h>
 #include <SyntheticScenes.h>
 #include <rangemap/maps/OccupancyOctree.h>
 #include <rangemap/maps/VoxelMap.h>
@@ -76,9 +77,7 @@ TEST(VoxelMap, MatchesOctoMapDiscretizeSemantics) {
   VoxelMap ours(voxelOpts(0.1));
   ours.insertScan(scan);
   octomap::OcTree ref(0.1);
-  octomap::Pointcloud cloud;
-  for (const auto& p : scan.points) cloud.push_back(p.x(), p.y(), p.z());
-  ref.insertPointCloud(cloud, octomap::point3d(scan.origin.x(), scan.origin.y(), scan.origin.z()), -1, false, true);
+  ref.insertPointCloud(test::toOctomapCloud(scan), test::octomapOrigin(scan), -1, false, true);
   EXPECT_EQ(occupiedOf(ours), stateSetOf(ref, true));
   std::set<std::tuple<int, int, int>> ours_free;
   ours.forEachKnownVoxel([&](const VoxelIndex& i, const Voxel& v) {

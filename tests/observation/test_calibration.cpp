@@ -1,4 +1,4 @@
-#include "ObservationFixtures.h"
+#include <ObservationFixtures.h>
 
 #include <rangemap/observation/DepthProjection.h>
 

@@ -1,4 +1,4 @@
-#include "ObservationFixtures.h"
+#include <ObservationFixtures.h>
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>

@@ -1,4 +1,4 @@
-#include "ObservationFixtures.h"
+#include <ObservationFixtures.h>
 
 #include <TestData.h>
 #include <rangemap/files/AtomicFile.h>

@@ -1,4 +1,6 @@
-#include "ObservationFixtures.h"
+#include <ObservationFixtures.h>
+
+#include <KernelLevelGuard.h>
 
 #include <rangemap/observation/DepthProjection.h>
 
@@ -173,17 +175,7 @@ TEST(Projection, LutCacheIsKeyedByCameraAndSize) {
 }
 
 TEST(Projection, VectorAndScalarKernelsAreBitIdentical) {
-  setProjectionKernel(ProjectionKernel::scalar);
-  const bool has_avx512 = [] {
-    try {
-      setProjectionKernel(ProjectionKernel::avx512);
-      return true;
-    } catch (const std::invalid_argument&) {
-      return false;
-    }
-  }();
-  setProjectionKernel(ProjectionKernel::automatic);
-  if (!has_avx512) GTEST_SKIP() << "this CPU has no AVX-512; only the scalar kernel runs here";
+  RANGEMAP_SKIP_UNLESS_CPU_RUNS(KernelLevel::avx512);
   // 37 columns: exercises the masked tail of every row.
   TCamera cam = makeCamera(37, 29, 40, 41, 18.2, 14.1);
   cam.distortion = DistortionModel::plumb_bob;
@@ -201,14 +193,13 @@ TEST(Projection, VectorAndScalarKernelsAreBitIdentical) {
       std::vector<std::uint16_t> col[2], row[2];
       std::size_t n[2];
       for (int k = 0; k < 2; ++k) {
-        setProjectionKernel(k == 0 ? ProjectionKernel::scalar : ProjectionKernel::avx512);
+        const rangemap::test::ScopedKernelLevel forced(k == 0 ? KernelLevel::scalar : KernelLevel::avx512);
         const auto size = static_cast<std::size_t>(obs.rangeImage.size());
         x[k].resize(size), y[k].resize(size), z[k].resize(size), col[k].resize(size), row[k].resize(size);
         n[k] = projectRangeImage(obs.rangeImage, cam, depth, true,
                                  PointArrays{x[k].data(), y[k].data(), z[k].data(), col[k].data(), row[k].data()},
                                  transform);
       }
-      setProjectionKernel(ProjectionKernel::automatic);
       ASSERT_EQ(n[0], n[1]);
       EXPECT_EQ(x[0], x[1]);
       EXPECT_EQ(y[0], y[1]);
@@ -233,12 +224,8 @@ TEST(Projection, InterleavedOutputHoldsThePlanesPoints) {
       }
     }
     const auto size = static_cast<std::size_t>(obs.rangeImage.size());
-    for (ProjectionKernel kernel : {ProjectionKernel::scalar, ProjectionKernel::avx512}) {
-      try {
-        setProjectionKernel(kernel);
-      } catch (const std::invalid_argument&) {
-        continue;  // no AVX-512 on this CPU: the scalar kernel was checked
-      }
+    for (const KernelLevel level : rangemap::test::levelsThisCpuRuns({KernelLevel::scalar, KernelLevel::avx512})) {
+      const rangemap::test::ScopedKernelLevel forced(level);
       for (const Eigen::Isometry3f* transform : {static_cast<const Eigen::Isometry3f*>(nullptr), &T}) {
         std::vector<float> x(size), y(size), z(size);
         const std::size_t n = projectRangeImage(obs.rangeImage, cam, depth, true, PointArrays{x.data(), y.data(), z.data()},
@@ -258,8 +245,8 @@ TEST(Projection, InterleavedOutputHoldsThePlanesPoints) {
         EXPECT_EQ(xyz[3 * n], -7.0f);
       }
     }
-    setProjectionKernel(ProjectionKernel::automatic);
   }
+  RANGEMAP_SKIP_UNLESS_CPU_RUNS(KernelLevel::avx512);
 }
 
 TEST(Projection, LutHoldsEveryPixelDirectionInEitherForm) {

@@ -1,3 +1,4 @@
+#include <TumFrames.h>
 #include <TestData.h>
 #include <rangemap/observation/Observation3DRangeScan.h>
 
@@ -8,37 +9,12 @@
 
 using namespace rangemap;
 
-namespace {
-
-/// TUM's ROS default depth intrinsics (the depth is registered to the colour camera).
-TCamera tumDepthCamera() {
-  TCamera cam;
-  cam.fx = cam.fy = 525.0;
-  cam.cx = 319.5;
-  cam.cy = 239.5;
-  return cam;
-}
-
-}  // namespace
-
 // A real Kinect frame: every non-zero pixel becomes one point, and each point equals TUM's own
 // formula p_optical = K⁻¹·[u v 1]ᵀ·d expressed in the sensor frame (X = z, Y = −x, Z = −y).
 TEST(RealDepthFrame, TumFrameMatchesTumFormula) {
-  const auto png = rangemap::test::projectData("tum_rgbd_fr1_rpy_10/depth/1305031229.528784.png");
-  const cv::Mat raw = cv::imread(png.string(), cv::IMREAD_ANYDEPTH);
-  ASSERT_EQ(raw.type(), CV_16UC1) << png;
-  Observation3DRangeScan obs;
-  obs.cameraParams = tumDepthCamera();
-  obs.hasRangeImage = true;
-  obs.rangeImage_setSize(raw.rows, raw.cols);
-  int nonzero = 0;
-  for (int r = 0; r < raw.rows; ++r) {
-    for (int c = 0; c < raw.cols; ++c) {
-      const auto v = raw.at<std::uint16_t>(r, c);
-      nonzero += v != 0;
-      obs.rangeImage(r, c) = static_cast<float>(v) / 5000.0f;
-    }
-  }
+  const cv::Mat raw = rangemap::test::tumDepthImage(0);
+  Observation3DRangeScan obs = rangemap::test::tumDepthObservation(0);
+  const int nonzero = cv::countNonZero(raw);
   obs.project3DPointsFromDepthImage();
   ASSERT_EQ(obs.points3D_x.size(), static_cast<std::size_t>(nonzero));
   ASSERT_GT(nonzero, 200000);

@@ -2,8 +2,8 @@
 
 #include <rangemap/maps/Scan.h>
 
+#include <algorithm>
 #include <cmath>
-#include <random>
 
 namespace rangemap::test {
 
@@ -26,6 +26,27 @@ inline Scan roomScan(const Eigen::Vector3f& origin, float hx, float hy, float h,
         if (d[k] < -1e-6f) t = std::min(t, (bounds[k][0] - origin[k]) / d[k]);
       }
       scan.points.push_back(origin + t * d);
+    }
+  }
+  return scan;
+}
+
+/// A synthetic 640×480 depth frame from the middle of a 10 m × 8 m × 3 m room, camera looking
+/// along +X, as world points: rays of 2–5 m, about 100 voxels each at 5 cm.
+inline Scan roomCameraScan() {
+  Scan scan;
+  scan.origin = Eigen::Vector3f(0.3f, -0.2f, 1.4f);
+  const float fx = 320.0f, cx = 319.5f, cy = 239.5f;
+  for (int r = 0; r < 480; ++r) {
+    for (int c = 0; c < 640; ++c) {
+      const Eigen::Vector3f d = Eigen::Vector3f(1.0f, (cx - float(c)) / fx, (cy - float(r)) / fx).normalized();
+      float t = 1e9f;
+      const float lo[3] = {-5.0f, -4.0f, 0.0f}, hi[3] = {5.0f, 4.0f, 3.0f};
+      for (int k = 0; k < 3; ++k) {
+        if (d[k] > 1e-6f) t = std::min(t, (hi[k] - scan.origin[k]) / d[k]);
+        if (d[k] < -1e-6f) t = std::min(t, (lo[k] - scan.origin[k]) / d[k]);
+      }
+      scan.points.push_back(scan.origin + t * d);
     }
   }
   return scan;

@@ -1,5 +1,7 @@
 #pragma once
 
+#include <DataPaths.h>
+
 #include <gtest/gtest.h>
 #include <zlib.h>
 
@@ -10,17 +12,6 @@
 #include <vector>
 
 namespace rangemap::test {
-
-/// The project's own sample data (always present).
-inline std::filesystem::path projectData(const std::string& relative) {
-  return std::filesystem::path(RANGEMAP_DATA_DIR) / relative;
-}
-
-/// Shared recorded data beside the checkout; empty when the folder is not there.
-inline std::filesystem::path sharedData(const std::string& relative) {
-  const auto p = std::filesystem::path(RANGEMAP_SHARED_DATA_DIR) / relative;
-  return std::filesystem::exists(p) ? p : std::filesystem::path();
-}
 
 /// Writes bytes to a file as they are (test inputs, damaged or hand-made).
 inline void writeFileBytes(const std::string& path, const std::uint8_t* data, std::size_t n) {

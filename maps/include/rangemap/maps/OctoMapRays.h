@@ -14,6 +14,16 @@
 
 namespace rangemap {
 
+/// An OctoMap key as a voxel index of the key grid (key k on an axis is index k there, so that
+/// voxel-index code — bit sets, key boxes, Morton codes — works on keys unchanged).
+inline VoxelIndex voxelIndexOfKey(const octomap::OcTreeKey& key) { return {key[0], key[1], key[2]}; }
+
+/// The key of a key-grid voxel index; each coordinate must lie in [0, 65535].
+inline octomap::OcTreeKey keyOfVoxelIndex(const VoxelIndex& index) {
+  return octomap::OcTreeKey(static_cast<octomap::key_type>(index.x()), static_cast<octomap::key_type>(index.y()),
+                            static_cast<octomap::key_type>(index.z()));
+}
+
 /// OctoMap's key arithmetic for a tree of depth 16 at the given resolution: key = floor(c/res)
 /// + 32768 per axis, voxel centre = (key − 32768 + 0.5)·res. Reproduced with the same
 /// double-precision operations so that keys match OctoMap's bit for bit.

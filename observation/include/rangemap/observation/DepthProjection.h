@@ -82,18 +82,11 @@ struct PointArrays {
 /// With `T`, points are transformed (p' = R·p + t) on the way out, e.g. sensor → world.
 /// Throws std::invalid_argument if the camera is not valid (fx, fy > 0, all finite), uses an
 /// unsupported distortion model, or the image is larger than 65535 pixels a side.
-/// Thread-safe (the LUT cache is shared safely).
+/// Thread-safe (the LUT cache is shared safely). Sixteen pixels a step where the kernel level
+/// (rangemap/core/KernelLevel.h) allows AVX-512, with bit-identical results.
 std::size_t projectRangeImage(const RangeImage& range, const TCamera& cam, bool range_is_depth,
                               bool use_lut, const PointArrays& out,
                               const Eigen::Isometry3f* T = nullptr);
-
-/// The implementation of the LUT projection. `automatic` picks the fastest this CPU runs; all
-/// give bit-identical results. Process-wide; for tests and benchmarks.
-enum class ProjectionKernel { automatic, scalar, avx512 };
-/// Throws std::invalid_argument when asked for a kernel this CPU cannot run.
-void setProjectionKernel(ProjectionKernel kernel);
-/// The kernel in use (never `automatic`).
-ProjectionKernel activeProjectionKernel();
 
 /// Throws std::invalid_argument unless `cam` can project an image of width × height.
 void checkProjectable(const TCamera& cam, Eigen::Index width, Eigen::Index height);
