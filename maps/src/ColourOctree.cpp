@@ -17,7 +17,8 @@ ColourOctree::ColourOctree(const OctreeOptions& options, const Eigen::Vector3d& 
 }
 
 bool ColourOctree::insertScan(const Scan& scan, InsertStats* stats) {
-  const InsertStats inserted = detail::insertOctoMapScan(tree_, scan, options_.occupancy.max_range_m, options_.discretize, options_.threads);
+  const InsertStats inserted = detail::insertOctoMapScan(tree_, scan, options_.occupancy.max_range_m, options_.discretize, options_.threads,
+                                                         known_keys_);
 
   // Mean colour per end voxel of this scan, then one integration per voxel.
   const OctoMapKeying keying(tree_.getResolution());
@@ -46,7 +47,7 @@ Occupancy ColourOctree::stateAt(const Eigen::Vector3d& p) const { return detail:
 
 std::optional<Eigen::Vector3d> ColourOctree::castRay(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
                                                     double max_range_m) const {
-  return detail::castRayIn(tree_, origin, direction, max_range_m);
+  return detail::castRayIn(tree_, origin, direction, max_range_m, known_keys_);
 }
 
 void ColourOctree::forEachOccupiedInBox(const Eigen::AlignedBox3d& box, const std::function<void(const OccupiedCell&)>& visit) const {

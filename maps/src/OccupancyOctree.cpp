@@ -14,7 +14,8 @@ OccupancyOctree::OccupancyOctree(const OctreeOptions& options, const Eigen::Vect
 }
 
 bool OccupancyOctree::insertScan(const Scan& scan, InsertStats* stats) {
-  const InsertStats inserted = detail::insertOctoMapScan(tree_, scan, options_.occupancy.max_range_m, options_.discretize, options_.threads);
+  const InsertStats inserted = detail::insertOctoMapScan(tree_, scan, options_.occupancy.max_range_m, options_.discretize, options_.threads,
+                                                         known_keys_);
   if (stats) *stats += inserted;
   return inserted.free_updates + inserted.occupied_updates > 0;
 }
@@ -25,7 +26,7 @@ Occupancy OccupancyOctree::stateAt(const Eigen::Vector3d& p) const { return deta
 
 std::optional<Eigen::Vector3d> OccupancyOctree::castRay(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
                                                        double max_range_m) const {
-  return detail::castRayIn(tree_, origin, direction, max_range_m);
+  return detail::castRayIn(tree_, origin, direction, max_range_m, known_keys_);
 }
 
 void OccupancyOctree::forEachOccupiedInBox(const Eigen::AlignedBox3d& box, const std::function<void(const OccupiedCell&)>& visit) const {

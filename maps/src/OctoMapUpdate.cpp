@@ -202,8 +202,8 @@ OctoMapScanUpdate::OctoMapScanUpdate(const OctoMapKeying& keying, const Scan& sc
   stats_.clipped += box.clipped;
   // The updates live in bits over the key box, widened by 2 voxels for DDA rounding.
   const KeyBox key_range{VoxelIndex::Zero(), VoxelIndex::Constant(65535)};
-  const KeyBox bits = box.keys.widened(2).clampedTo(key_range);
-  voxels_.emplace(bits.lo, bits.hi);
+  key_box_ = box.keys.widened(2).clampedTo(key_range);
+  voxels_.emplace(key_box_.lo, key_box_.hi);
   trace(keying, ends, origin, max_range, every_ray_uncut, threads);
   voxels_->finish();
   stats_.free_updates = voxels_->freeCount();

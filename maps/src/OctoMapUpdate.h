@@ -2,6 +2,7 @@
 
 #include "VoxelUpdateSet.h"
 
+#include <rangemap/core/KeyBox.h>
 #include <rangemap/maps/InsertStats.h>
 #include <rangemap/maps/OctoMapRays.h>
 #include <rangemap/maps/Scan.h>
@@ -28,6 +29,8 @@ class OctoMapScanUpdate {
   std::vector<std::uint64_t> sortedCodes(int threads) const;
 
   const InsertStats& stats() const { return stats_; }
+  /// A box holding every key updated (the rays' key box, widened for DDA rounding).
+  const KeyBox& keyBox() const { return key_box_; }
 
  private:
   /// Step 2: every ray traced (OctoMap's DDA, eight at a time where the CPU allows) into voxels_.
@@ -41,6 +44,7 @@ class OctoMapScanUpdate {
                        const std::function<void(const octomap::OcTreeKey&)>& outside);
 
   std::optional<VoxelUpdateSet> voxels_;
+  KeyBox key_box_;
   InsertStats stats_;
 };
 

@@ -93,12 +93,15 @@ class OctreeBatchUpdate {
   std::vector<std::uint64_t> codes_;  // OctoMapScanUpdate::sortedCodes
 };
 
-/// One scan into an OctoMap tree with insertPointCloud's semantics (see OccupancyOctree).
+/// One scan into an OctoMap tree with insertPointCloud's semantics (see OccupancyOctree); grows
+/// `known_keys` (when there is one) to hold every key the scan updated.
 template <class Tree>
-InsertStats insertOctoMapScan(Tree& tree, const Scan& scan, double max_range, bool discretize, int threads) {
+InsertStats insertOctoMapScan(Tree& tree, const Scan& scan, double max_range, bool discretize, int threads,
+                              std::optional<KeyBox>& known_keys) {
   const OctoMapKeying keying(tree.getResolution());
   const OctoMapScanUpdate update(keying, scan, max_range, discretize, threads);
   OctreeBatchUpdate<Tree>(tree, update, threads).apply();
+  if (known_keys && update.stats().free_updates + update.stats().occupied_updates > 0) known_keys->add(update.keyBox());
   return update.stats();
 }
 

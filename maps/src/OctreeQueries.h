@@ -1,6 +1,8 @@
 #pragma once
 
+#include <rangemap/core/KeyBox.h>
 #include <rangemap/maps/OccupancyMap.h>
+#include <rangemap/maps/OctoMapRays.h>
 #include <rangemap/maps/OccupancyOptions.h>
 
 #include <octomap/octomap_types.h>
@@ -34,17 +36,31 @@ Occupancy stateIn(const Tree& tree, const Eigen::Vector3d& p) {
   return tree.isNodeOccupied(node) ? Occupancy::occupied : Occupancy::free;
 }
 
-/// OctoMap's castRay, passing unknown voxels. Without a max range the walk is bounded by the
-/// tree's known box (no occupied leaf lies beyond it), where OctoMap's own would walk to the
-/// edge of its key range and warn there.
+/// A metric box holding every leaf of the tree: that of `known_keys` when the map kept one,
+/// else the tree's own extent (const getMetricMin/Max walk every leaf).
 template <class Tree>
-std::optional<Eigen::Vector3d> castRayIn(const Tree& tree, const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
-                                         double max_range_m) {
-  if (tree.size() == 0 || !(direction.squaredNorm() > 0)) return std::nullopt;
+Eigen::AlignedBox3d knownMetricBox(const Tree& tree, const std::optional<KeyBox>& known_keys) {
+  if (known_keys) {
+    const double res = tree.getResolution();
+    const Eigen::Vector3d lo = (known_keys->lo.array() - OctoMapKeying::kTreeMaxVal).cast<double>() * res;
+    const Eigen::Vector3d hi = (known_keys->hi.array() - OctoMapKeying::kTreeMaxVal + 1).cast<double>() * res;
+    return {lo, hi};
+  }
   double lo[3], hi[3];
   tree.getMetricMin(lo[0], lo[1], lo[2]);
   tree.getMetricMax(hi[0], hi[1], hi[2]);
-  const Eigen::Vector3d box_lo(lo[0], lo[1], lo[2]), box_hi(hi[0], hi[1], hi[2]);
+  return {Eigen::Vector3d(lo[0], lo[1], lo[2]), Eigen::Vector3d(hi[0], hi[1], hi[2])};
+}
+
+/// OctoMap's castRay, passing unknown voxels. Without a max range the walk is bounded by the
+/// map's known box (no occupied leaf lies beyond it), where OctoMap's own would walk to the
+/// edge of its key range and warn there.
+template <class Tree>
+std::optional<Eigen::Vector3d> castRayIn(const Tree& tree, const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
+                                         double max_range_m, const std::optional<KeyBox>& known_keys) {
+  if (tree.size() == 0 || !(direction.squaredNorm() > 0)) return std::nullopt;
+  const Eigen::AlignedBox3d known = knownMetricBox(tree, known_keys);
+  const Eigen::Vector3d box_lo = known.min(), box_hi = known.max();
   const double reach = (origin.cwiseMax(box_hi) - origin.cwiseMin(box_lo)).norm() + tree.getResolution();
   octomap::point3d end;
   const double range = max_range_m > 0 ? std::min(max_range_m, reach) : reach;

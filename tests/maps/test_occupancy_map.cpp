@@ -99,3 +99,23 @@ TYPED_TEST(OccupancyMapContract, BoxIterationYieldsTheOccupiedCellsOverlappingTh
   }
   EXPECT_TRUE(this->cellsIn(map, Eigen::AlignedBox3d()).empty());  // an empty box
 }
+
+// The octrees bound castRay by the key box their insertions keep; a voxel set by hand through
+// octree(), far outside that box, must still be found (the bound falls back to the tree's own).
+template <class Map>
+class OctreeCastRayBound : public OccupancyMapContract<Map> {};
+using OctreeTypes = ::testing::Types<OccupancyOctree, ColourOctree>;
+TYPED_TEST_SUITE(OctreeCastRayBound, OctreeTypes);
+
+TYPED_TEST(OctreeCastRayBound, FindsAVoxelSetByHandBeyondTheInsertedBox) {
+  TypeParam map = this->knownRoom();
+  const Eigen::Vector3d origin(0.0, 0.05, 1.55), x(1, 0, 0), z(0, 0, 1);
+  ASSERT_TRUE(map.castRay(origin, x, -1.0).has_value());  // the wall
+  // From above the ceiling, nothing inserted lies up there.
+  const Eigen::Vector3d above(0.05, 0.05, 3.55);
+  EXPECT_FALSE(map.castRay(above, z, -1.0).has_value());
+  map.octree().updateNode(octomap::point3d(0.05f, 0.05f, 40.05f), true);
+  const auto hit = map.castRay(above, z, -1.0);
+  ASSERT_TRUE(hit.has_value());
+  EXPECT_NEAR(hit->z(), 40.05, 1e-4);
+}

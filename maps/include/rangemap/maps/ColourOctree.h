@@ -1,6 +1,7 @@
 #pragma once
 
 #include <rangemap/core/RGB8.h>
+#include <rangemap/core/KeyBox.h>
 #include <rangemap/maps/InsertStats.h>
 #include <rangemap/maps/OccupancyMap.h>
 #include <rangemap/maps/OctreeOptions.h>
@@ -37,7 +38,12 @@ class ColourOctree {
   double resolution() const { return options_.occupancy.resolution; }
   const Eigen::Vector3d& mapOrigin() const { return map_origin_; }
   const octomap::ColorOcTree& octree() const { return tree_; }
-  octomap::ColorOcTree& octree() { return tree_; }
+  /// The tree itself, to change by hand: castRay then bounds its walk by the tree's own extent
+  /// (a walk over every leaf) instead of the key box insertions keep.
+  octomap::ColorOcTree& octree() {
+    known_keys_.reset();
+    return tree_;
+  }
 
   std::optional<double> occupancyAt(const Eigen::Vector3d& p) const;
   Occupancy stateAt(const Eigen::Vector3d& p) const;
@@ -52,6 +58,7 @@ class ColourOctree {
   OctreeOptions options_;
   Eigen::Vector3d map_origin_;
   octomap::ColorOcTree tree_;
+  std::optional<KeyBox> known_keys_ = KeyBox{};  // holds every inserted key; nothing once octree() was lent out
 };
 
 static_assert(OccupancyMap<ColourOctree>);

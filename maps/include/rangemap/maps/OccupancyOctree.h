@@ -1,5 +1,6 @@
 #pragma once
 
+#include <rangemap/core/KeyBox.h>
 #include <rangemap/maps/InsertStats.h>
 #include <rangemap/maps/OccupancyMap.h>
 #include <rangemap/maps/OctreeOptions.h>
@@ -48,7 +49,12 @@ class OccupancyOctree {
   double resolution() const { return options_.occupancy.resolution; }
   const Eigen::Vector3d& mapOrigin() const { return map_origin_; }
   const octomap::OcTree& octree() const { return tree_; }
-  octomap::OcTree& octree() { return tree_; }
+  /// The tree itself, to change by hand: castRay then bounds its walk by the tree's own extent
+  /// (a walk over every leaf) instead of the key box insertions keep.
+  octomap::OcTree& octree() {
+    known_keys_.reset();
+    return tree_;
+  }
 
   // ---- queries (map-frame coordinates) --------------------------------------------------
   std::optional<double> occupancyAt(const Eigen::Vector3d& p) const;
@@ -64,6 +70,7 @@ class OccupancyOctree {
   OctreeOptions options_;
   Eigen::Vector3d map_origin_;
   octomap::OcTree tree_;
+  std::optional<KeyBox> known_keys_ = KeyBox{};  // holds every inserted key; nothing once octree() was lent out
 };
 
 static_assert(OccupancyMap<OccupancyOctree>);
