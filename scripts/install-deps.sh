@@ -14,6 +14,7 @@ packages=(
   libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3
+  libmrpt-obs-dev libmrpt-maps-dev  # MRPT 2.5.8, the reference the interop tests hold rangemap to (never linked by the libraries)
   clang-tidy clang-format  # the function-size check and the layout
   clang libclang-rt-14-dev  # the fuzzer runtime: only a recommendation of clang's, and recommendations are not installed
 )

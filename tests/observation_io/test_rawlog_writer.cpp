@@ -214,6 +214,18 @@ TEST(RawlogWriter, CompressionsAndContainersAllRead) {
   rl.push_back(0x88);
   rl.push_back(0x88);
   save(dir.str("crawlog.rawlog"), rl);
+  // The same CRawlog with the comment as MRPT up to 2.11.11 writes it (v0: no sensor label).
+  std::vector<std::uint8_t> rl0;
+  framed(rl0, "mrpt::obs::CRawlog", 1);
+  put<std::uint32_t>(rl0, 1);
+  rl0.insert(rl0.end(), object.begin(), object.end());
+  framed(rl0, "CObservationComment", 0);
+  put<std::uint32_t>(rl0, 5);
+  for (char c : std::string("hello")) rl0.push_back(std::uint8_t(c));
+  put<std::uint64_t>(rl0, 0);
+  rl0.push_back(0x88);
+  rl0.push_back(0x88);
+  save(dir.str("crawlog0.rawlog"), rl0);
   // An odometry observation (v2: pose, label, time, encoders, velocities) before the scan.
   std::vector<std::uint8_t> odo;
   framed(odo, "mrpt::obs::CObservationOdometry", 2);
@@ -251,7 +263,8 @@ TEST(RawlogWriter, CompressionsAndContainersAllRead) {
   act.push_back(0x88);
   act.insert(act.end(), object.begin(), object.end());
   save(dir.str("act.rawlog"), act);
-  for (const char* name : {"one.rawlog", "plain.rawlog", "zstd.rawlog", "sf.rawlog", "crawlog.rawlog", "odo.rawlog", "act.rawlog"}) {
+  for (const char* name : {"one.rawlog", "plain.rawlog", "zstd.rawlog", "sf.rawlog", "crawlog.rawlog", "crawlog0.rawlog", "odo.rawlog",
+                           "act.rawlog"}) {
     RawlogReader reader(dir.str(name));
     const auto read = reader.next();
     ASSERT_TRUE(read) << name;
@@ -260,10 +273,12 @@ TEST(RawlogWriter, CompressionsAndContainersAllRead) {
     EXPECT_FALSE(reader.next()) << name;
     EXPECT_FALSE(reader.stopped().has_value()) << name;
   }
-  RawlogReader r(dir.str("crawlog.rawlog"));
-  while (r.next()) {
+  for (const char* name : {"crawlog.rawlog", "crawlog0.rawlog"}) {
+    RawlogReader r(dir.str(name));
+    while (r.next()) {
+    }
+    EXPECT_EQ(r.comment(), "hello") << name;
   }
-  EXPECT_EQ(r.comment(), "hello");
   RawlogReader o(dir.str("odo.rawlog"));
   while (o.next()) {
   }

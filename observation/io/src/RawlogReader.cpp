@@ -244,6 +244,18 @@ bool skipImageObservation(detail::MrptArchive& ar, const detail::ObjectHeader& h
   return true;
 }
 
+/// A CObservationComment's payload and end marker into `text`: v0 (text, timestamp; what MRPT
+/// up to 2.11.11 writes) or v1 (and the sensor label, from 2.11.12). False, reading nothing, for
+/// another version.
+bool readComment(detail::MrptArchive& ar, const detail::ObjectHeader& h, std::string& text) {
+  if (h.version > 1) return false;
+  text = ar.readString("comment text");
+  ar.read<std::uint64_t>("comment timestamp");
+  if (h.version == 1) ar.readString("comment sensor label", 4096);
+  ar.readEndMarker(h);
+  return true;
+}
+
 }  // namespace
 
 std::shared_ptr<Observation3DRangeScan> RawlogReader::next() {
@@ -257,11 +269,9 @@ std::shared_ptr<Observation3DRangeScan> RawlogReader::next() {
       // A CRawlog ends with its comment object, then its own end marker.
       if (done.header.bare == "CRawlog") {
         const detail::ObjectHeader c = ar.expectHeader({"CObservationComment"}, "the CRawlog's comment");
-        if (c.version != 1) ar.fail("CObservationComment: unsupported version " + std::to_string(c.version), c.offset);
-        comment_ = ar.readString("comment text");
-        ar.read<std::uint64_t>("comment timestamp");
-        ar.readString("comment sensor label", 4096);
-        ar.readEndMarker(c);
+        if (!readComment(ar, c, comment_)) {
+          ar.fail("CObservationComment: unsupported version " + std::to_string(c.version), c.offset);
+        }
       }
       ar.readEndMarker(done.header);
       continue;
@@ -280,11 +290,7 @@ std::shared_ptr<Observation3DRangeScan> RawlogReader::next() {
       open.push_back({*h, childCount(ar, *h)});
       continue;
     }
-    if (h->bare == "CObservationComment" && h->version == 1) {
-      comment_ = ar.readString("comment text");
-      ar.read<std::uint64_t>("comment timestamp");
-      ar.readString("comment sensor label", 4096);
-      ar.readEndMarker(*h);
+    if (h->bare == "CObservationComment" && readComment(ar, *h, comment_)) {
       ++skipped_[h->bare];
       continue;
     }

@@ -96,10 +96,11 @@ RawlogWriter::RawlogWriter(const std::string& path, const std::string& comment) 
   impl_->gz = gzopen(impl_->tmp.c_str(), "wb1");
   if (!impl_->gz) throw FileError(path, "cannot create the rawlog (is the folder writable?)");
   if (!comment.empty()) {
-    impl_->begin("mrpt::obs::CObservationComment", 1);
+    // Version 0 (text, timestamp): MRPT up to 2.11.11, 2.5.8 included, reads no other, and every
+    // later MRPT reads it too.
+    impl_->begin("mrpt::obs::CObservationComment", 0);
     impl_->putString(comment);
     impl_->put<std::uint64_t>(0);
-    impl_->putString("");
     impl_->end();
     impl_->flush();
   }
