@@ -11,6 +11,7 @@ rangemap_add_library(maps SOURCES
   src/RayTracing.cpp
   src/EndVoxels.cpp
   src/RayKernels.cpp
+  src/RayKernelsAvx512.cpp
   src/OctoMapUpdate.cpp
   src/OctoMapUpdateOrder.cpp)
 target_link_libraries(rangemap_maps
@@ -19,4 +20,4 @@ target_link_libraries(rangemap_maps
 add_subdirectory(io)
 
 # The vector ray walkers must repeat OctoMap's scalar arithmetic exactly: no fused multiply-add.
-set_source_files_properties(src/RayKernels.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+set_source_files_properties(src/RayKernels.cpp src/RayKernelsAvx512.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")

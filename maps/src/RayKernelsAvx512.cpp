@@ -1,0 +1,389 @@
+// The AVX-512 free-space walkers: eight rays a step, visiting exactly the scalar walkers' voxels.
+#include "RayKernelsAvx512.h"
+
+#ifdef RANGEMAP_HAVE_AVX512_RAYS
+
+#include <limits>
+#include <optional>
+
+#if defined(__GNUC__) && !defined(__clang__)
+// GCC 12 reports the "undefined" operand inside AVX-512 intrinsics as maybe uninitialised.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+
+namespace rangemap::detail {
+namespace {
+
+/// Per-lane state of the eight walks in flight: distances to the next border and their steps,
+/// current and end voxel, step per axis, and either the ray's length (OctoMap walks) or the
+/// steps left (VoxelMap walks). Lanes start from zeros.
+struct LaneRegisters {
+  __m512d T[3], D[3], L;
+  __m256i C[3], E[3], S[3], left;
+
+  [[gnu::target("avx512f,avx512vl")]] LaneRegisters() {
+    for (int k = 0; k < 3; ++k) {
+      T[k] = D[k] = _mm512_setzero_pd();
+      C[k] = E[k] = S[k] = _mm256_setzero_si256();
+    }
+    L = _mm512_setzero_pd();
+    left = _mm256_setzero_si256();
+  }
+};
+
+/// Puts a walk's border distances, voxels and steps into lane l (OctoMap and VoxelMap walks
+/// name them alike) with masked broadcasts from the walk itself: writing lanes to arrays and
+/// reading them back as vectors stalled every refill on store-to-load forwarding.
+template <class Walk>
+[[gnu::target("avx512f,avx512vl"), gnu::always_inline]] inline void putLane(LaneRegisters& r, int l, const Walk& w) {
+  const auto m = __mmask8(1u << l);
+  for (int a = 0; a < 3; ++a) {
+    r.T[a] = _mm512_mask_mov_pd(r.T[a], m, _mm512_set1_pd(w.t_max[a]));
+    r.D[a] = _mm512_mask_mov_pd(r.D[a], m, _mm512_set1_pd(w.t_delta[a]));
+    r.C[a] = _mm256_mask_set1_epi32(r.C[a], m, int(w.current[a]));
+    r.E[a] = _mm256_mask_set1_epi32(r.E[a], m, int(w.end[a]));
+    r.S[a] = _mm256_mask_set1_epi32(r.S[a], m, w.step[a]);
+  }
+}
+
+/// Gives every lane a walk (fill(l) puts the next one into lane l, false when none are left)
+/// and returns the lanes that have one.
+template <class Fill>
+__mmask8 fillLanes(Fill&& fill) {
+  __mmask8 active = 0;
+  for (int l = 0; l < 8; ++l) {
+    if (fill(l)) active = __mmask8(active | (1u << l));
+  }
+  return active;
+}
+
+/// Gives the lanes in `done` their next walk; lanes left without one leave `active`.
+template <class Fill>
+void refillLanes(unsigned done, __mmask8& active, Fill&& fill) {
+  for (unsigned m = done; m; m &= m - 1) {
+    const int l = __builtin_ctz(m);
+    if (!fill(l)) active = __mmask8(active & ~(1u << l));
+  }
+}
+
+/// Per active lane, the axis whose border is nearest, as both walkers choose it (the scalar rule:
+/// x when t_x < t_y and t_x < t_z, else z when t_x < t_y, else y when t_y < t_z, else z), as
+/// compares masked by compares: x when t_x < t_y and t_x < t_z, y when t_y ≤ t_x and t_y < t_z,
+/// z when t_z ≤ t_x and t_z ≤ t_y (the same choice for ordered values; the distances are never
+/// NaN). The masks stay in mask registers: this is the loops' critical path (distances → axis →
+/// distances), which a round trip through general registers lengthened.
+[[gnu::target("avx512f,avx512vl"), gnu::always_inline]] inline void nearestAxisMasks(const __m512d (&T)[3], __mmask8 active,
+                                                                                    __mmask8 (&along)[3]) {
+  along[0] = _mm512_mask_cmp_pd_mask(_mm512_mask_cmp_pd_mask(active, T[0], T[1], _CMP_LT_OQ), T[0], T[2], _CMP_LT_OQ);
+  along[1] = _mm512_mask_cmp_pd_mask(_mm512_mask_cmp_pd_mask(active, T[1], T[0], _CMP_LE_OQ), T[1], T[2], _CMP_LT_OQ);
+  along[2] = _mm512_mask_cmp_pd_mask(_mm512_mask_cmp_pd_mask(active, T[2], T[0], _CMP_LE_OQ), T[2], T[1], _CMP_LE_OQ);
+}
+
+/// Sets the voxels of the lanes in `go` (coordinates C, in grid or key units) in a dense
+/// BlockBitSet: bit = block index << 9 | x & 7 | (y & 7) << 3 | (z & 7) << 6. Most voxels are set
+/// already (rays share the voxels near the sensor), so all eight bits are tested with one gather
+/// and memory is written one lane at a time only for new ones. Returns the lanes outside the set.
+///
+/// Each lane keeps the last word it read: a ray's next voxel is often in the same word, and a
+/// cached word can only lack bits set since (never show a bit that is not set), so it is read
+/// again only when the lane moves to another word, and a clear bit is checked in memory.
+///
+/// With kQueueNewBits, new bits are queued, not set at once, and set in memory when the queue
+/// fills and when the marker goes: whether a VoxelMap walker's step finds a new voxel is close
+/// to a coin toss (one ray per distinct end voxel, so many rays end in fresh space), and a
+/// branch on it stalled each step on its gather. A lane that reads a word before its queued bit
+/// is set queues that bit again, which is harmless. The OctoMap walker, whose steps seldom find
+/// a new voxel (many rays per end voxel), keeps the well-predicted branch, tested a step late.
+template <bool kQueueNewBits>
+struct DenseLaneMarker {
+  static constexpr unsigned kQueue = 512;
+  BlockBitSet& bits;
+  bool exclusive;
+  __m256i lo[3], dims[3];
+  __m512i cached_words;
+  __m256i cached_index;
+  unsigned queued = 0;
+  alignas(32) std::uint32_t queue[kQueue + 8];  // room for a whole vector past kQueue
+  // Without the queue, a step's voxels are tested against the cache one step late, so that the
+  // branch on the result waits on the previous step's gather, not on this one's.
+  __m256i pending_index;
+  __m512i pending_bit;
+  __mmask8 pending = 0;
+
+  [[gnu::target("avx512f,avx512vl")]] DenseLaneMarker(BlockBitSet& b, BitSetSharing sharing)
+      : bits(b), exclusive(sharing == BitSetSharing::exclusive) {
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = _mm256_set1_epi32(b.blockMin()[a]);
+      dims[a] = _mm256_set1_epi32(b.blockDims()[a]);
+    }
+    cached_words = _mm512_setzero_si512();
+    cached_index = _mm256_set1_epi32(-1);
+    pending_index = _mm256_setzero_si256();
+    pending_bit = _mm512_setzero_si512();
+  }
+  DenseLaneMarker(const DenseLaneMarker&) = delete;
+  DenseLaneMarker& operator=(const DenseLaneMarker&) = delete;
+  [[gnu::target("avx512f,avx512vl")]] ~DenseLaneMarker() {
+    setPendingBits();
+    setQueuedBits();
+  }
+
+  void setBit(std::uint32_t i) {
+    if (exclusive) {
+      bits.insertDenseBitExclusive(i);
+    } else {
+      bits.insertDenseBit(i);
+    }
+  }
+
+  /// Sets the pending voxels' bits that the cache does not show set.
+  [[gnu::target("avx512f,avx512vl")]] void setPendingBits() {
+    if (const __mmask8 fresh = _mm512_mask_testn_epi64_mask(pending, cached_words, pending_bit)) {
+      alignas(32) std::uint32_t bit_index[8];
+      _mm256_store_si256(reinterpret_cast<__m256i*>(bit_index), pending_index);
+      for (unsigned m = fresh; m; m &= m - 1) setBit(bit_index[__builtin_ctz(m)]);
+      cached_words = _mm512_mask_or_epi64(cached_words, fresh, cached_words, pending_bit);
+    }
+    pending = 0;
+  }
+
+  void setQueuedBits() {
+    for (unsigned i = 0; i < queued; ++i) setBit(queue[i]);
+    queued = 0;
+  }
+
+  [[gnu::target("avx512f,avx512vl")]] unsigned mark(const __m256i (&C)[3], __mmask8 go) {
+    const __m256i seven = _mm256_set1_epi32(7);
+    __m256i d[3];
+    __mmask8 inside = go;
+    for (int a = 0; a < 3; ++a) {
+      d[a] = _mm256_sub_epi32(_mm256_srai_epi32(C[a], 3), lo[a]);
+      inside = __mmask8(inside & _mm256_cmplt_epu32_mask(d[a], dims[a]));
+    }
+    const __m256i block =
+        _mm256_add_epi32(d[0], _mm256_mullo_epi32(dims[0], _mm256_add_epi32(d[1], _mm256_mullo_epi32(dims[1], d[2]))));
+    const __m256i local = _mm256_or_si256(
+        _mm256_and_si256(C[0], seven),
+        _mm256_or_si256(_mm256_slli_epi32(_mm256_and_si256(C[1], seven), 3), _mm256_slli_epi32(_mm256_and_si256(C[2], seven), 6)));
+    const __m256i index = _mm256_or_si256(_mm256_slli_epi32(block, 9), local);
+    const __m256i word_index = _mm256_srli_epi32(index, 6);
+    const __mmask8 moved = __mmask8(inside & ~_mm256_cmpeq_epi32_mask(word_index, cached_index));
+    // The previous step's voxels, before their lanes' cached words are replaced.
+    if constexpr (!kQueueNewBits) setPendingBits();
+    // Gathered into zeros, then blended: merging into the cache would chain every gather to the
+    // previous step's.
+    if (moved) {
+      const __m512i read = _mm512_mask_i32gather_epi64(_mm512_setzero_si512(), moved, word_index,
+                                                       reinterpret_cast<const long long*>(bits.denseWords()), 8);
+      cached_words = _mm512_mask_blend_epi64(moved, cached_words, read);
+      cached_index = _mm256_mask_mov_epi32(cached_index, moved, word_index);
+    }
+    const __m512i bit = _mm512_sllv_epi64(_mm512_set1_epi64(1), _mm512_cvtepu32_epi64(_mm256_and_si256(index, _mm256_set1_epi32(63))));
+    if constexpr (kQueueNewBits) {
+      const __mmask8 fresh = _mm512_mask_testn_epi64_mask(inside, cached_words, bit);
+      // Compressed in registers, then stored whole: a compress-store to memory is slow on AMD.
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(queue + queued), _mm256_maskz_compress_epi32(fresh, index));
+      queued += unsigned(__builtin_popcount(fresh));
+      if (queued >= kQueue) setQueuedBits();
+      cached_words = _mm512_mask_or_epi64(cached_words, fresh, cached_words, bit);
+    } else {
+      pending_index = index;
+      pending_bit = bit;
+      pending = inside;
+    }
+    return unsigned(go & ~inside);
+  }
+};
+
+/// The coordinates of the lanes in `lanes`, for the rare scalar fall-backs.
+template <class Visit>
+[[gnu::target("avx512f,avx512vl")]] void forEachLane(const __m256i (&C)[3], unsigned lanes, Visit&& visit) {
+  alignas(32) int k[3][8];
+  for (int a = 0; a < 3; ++a) _mm256_store_si256(reinterpret_cast<__m256i*>(k[a]), C[a]);
+  for (unsigned m = lanes; m; m &= m - 1) {
+    const int l = __builtin_ctz(m);
+    visit(k[0][l], k[1][l], k[2][l]);
+  }
+}
+
+}  // namespace
+
+/// Eight rays stepped together, one per lane of double-precision vectors: the same comparisons,
+/// additions and minimum as nextRayKey, so every lane visits exactly the scalar walk's keys. A
+/// lane whose ray ends takes the next ray at once.
+[[gnu::target("avx512f,avx512vl")]] void markRayKeysAvx512(const OctoMapKeying::RayWalk* walks, std::size_t n,
+                                                           const BoxMarker& mark) {
+  LaneRegisters r;
+  std::size_t next = 0;
+  // The walks of a scan all start at its origin: its key is marked once, not once per ray.
+  std::optional<octomap::OcTreeKey> first_marked;
+  // Puts the next walk with at least one key into lane l and marks that first key.
+  auto fill = [&](int l) __attribute__((target("avx512f,avx512vl"))) {
+    while (next < n) {
+      const OctoMapKeying::RayWalk& w = walks[next++];
+      if (w.current == w.end) continue;
+      if (first_marked != w.current) {
+        mark(voxelIndexOfKey(w.current));
+        first_marked = w.current;
+      }
+      putLane(r, l, w);
+      r.L = _mm512_mask_mov_pd(r.L, __mmask8(1u << l), _mm512_set1_pd(double(w.length)));
+      return true;
+    }
+    return false;
+  };
+  __mmask8 active = fillLanes(fill);
+  DenseLaneMarker<false> marker(*mark.free, BitSetSharing::shared);
+  const __m256i key_mask = _mm256_set1_epi32(0xFFFF);  // keys are 16-bit and wrap as OctoMap's do
+  while (active) {
+    __mmask8 along[3];
+    nearestAxisMasks(r.T, active, along);
+    for (int a = 0; a < 3; ++a) {
+      r.C[a] = _mm256_and_si256(_mm256_mask_add_epi32(r.C[a], along[a], r.C[a], r.S[a]), key_mask);
+      r.T[a] = _mm512_mask_add_pd(r.T[a], along[a], r.T[a], r.D[a]);
+    }
+    const __mmask8 at_end = __mmask8(_mm256_cmpeq_epi32_mask(r.C[0], r.E[0]) & _mm256_cmpeq_epi32_mask(r.C[1], r.E[1]) &
+                                     _mm256_cmpeq_epi32_mask(r.C[2], r.E[2]));
+    const __m512d t_min = _mm512_min_pd(_mm512_min_pd(r.T[0], r.T[1]), r.T[2]);
+    const __mmask8 go = __mmask8(active & ~at_end & _mm512_cmp_pd_mask(t_min, r.L, _CMP_LE_OQ));
+    if (go) {
+      if (const unsigned out = marker.mark(r.C, go)) {
+        forEachLane(r.C, out, [&](int x, int y, int z) { mark.outside(VoxelIndex(x, y, z)); });
+      }
+    }
+    if (const unsigned done = unsigned(active & ~go)) refillLanes(done, active, fill);
+  }
+}
+
+/// startRay for eight rays per step (see startRays). Every operation is the scalar one's, in
+/// the same precision and order: float direction, float squared norm, double square root cast
+/// to float, float division, then double borders and distances. This file is compiled without
+/// floating-point contraction, so no multiply-add is fused.
+[[gnu::target("avx512f,avx512vl")]] void startRaysAvx512(const OctoMapKeying& keying, const octomap::point3d& origin,
+                                                         const octomap::point3d* ends, std::size_t n,
+                                                         OctoMapKeying::RayWalk* walks, bool* traced) {
+  octomap::OcTreeKey origin_key;
+  keying.coordToKeyChecked(origin, origin_key);
+  const double res = keying.resolution(), factor = 1.0 / res;
+  const __m512d scale = _mm512_set1_pd(factor);
+  const __m512d key_low = _mm512_set1_pd(-OctoMapKeying::kTreeMaxVal), key_high = _mm512_set1_pd(OctoMapKeying::kTreeMaxVal);
+  const __m256i key_offset = _mm256_set1_epi32(OctoMapKeying::kTreeMaxVal);
+  const float half_up = static_cast<float>(1 * res * 0.5), half_down = static_cast<float>(-1 * res * 0.5);
+  __m256 o[3];
+  __m512d o_d[3], border_up[3], border_down[3];
+  for (int a = 0; a < 3; ++a) {
+    o[a] = _mm256_set1_ps(origin(a));
+    o_d[a] = _mm512_set1_pd(double(origin(a)));
+    const double centre = keying.keyToCoord(origin_key[a]);
+    border_up[a] = _mm512_set1_pd(centre + double(half_up));
+    border_down[a] = _mm512_set1_pd(centre + double(half_down));
+  }
+  const __m256i lane3 = _mm256_setr_epi32(0, 3, 6, 9, 12, 15, 18, 21);
+  const __m512d big = _mm512_set1_pd(std::numeric_limits<double>::max()), res_d = _mm512_set1_pd(res);
+  const __m256 zero = _mm256_setzero_ps();
+  const __m256 sign = _mm256_set1_ps(-0.0f);
+  std::size_t i = 0;
+  for (; i + 8 <= n; i += 8) {
+    const float* base = &ends[i](0);
+    __m256 e[3], d[3];
+    __mmask8 in = 0xFF;
+    __m256i key[3];
+    for (int a = 0; a < 3; ++a) {
+      e[a] = _mm256_i32gather_ps(base + a, lane3, 4);
+      const __m512d v = _mm512_mul_pd(scale, _mm512_cvtps_pd(e[a]));
+      in = __mmask8(in & _mm512_cmp_pd_mask(v, key_low, _CMP_GE_OQ) & _mm512_cmp_pd_mask(v, key_high, _CMP_LT_OQ));
+      key[a] = _mm256_add_epi32(_mm512_cvttpd_epi32(_mm512_maskz_roundscale_pd(in, v, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC)),
+                                key_offset);
+      d[a] = _mm256_sub_ps(e[a], o[a]);
+    }
+    const __m256 norm_sq = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(d[0], d[0]), _mm256_mul_ps(d[1], d[1])), _mm256_mul_ps(d[2], d[2]));
+    const __m256 length = _mm512_cvtpd_ps(_mm512_sqrt_pd(_mm512_cvtps_pd(norm_sq)));
+    alignas(64) double t_max[3][8], t_delta[3][8];
+    alignas(32) int keys[3][8], steps[3][8];
+    alignas(32) float lengths[8];
+    _mm256_store_ps(lengths, length);
+    for (int a = 0; a < 3; ++a) {
+      const __m256 dir = _mm256_div_ps(d[a], length);
+      const __mmask8 up = _mm256_cmp_ps_mask(dir, zero, _CMP_GT_OQ), down = _mm256_cmp_ps_mask(dir, zero, _CMP_LT_OQ);
+      const __m512d dir_d = _mm512_cvtps_pd(dir);
+      const __m512d border = _mm512_mask_blend_pd(up, border_down[a], border_up[a]);
+      const __m512d tm = _mm512_div_pd(_mm512_sub_pd(border, o_d[a]), dir_d);
+      const __m512d td = _mm512_div_pd(res_d, _mm512_cvtps_pd(_mm256_andnot_ps(sign, dir)));
+      const __mmask8 moving = __mmask8(up | down);
+      _mm512_store_pd(t_max[a], _mm512_mask_blend_pd(moving, big, tm));
+      _mm512_store_pd(t_delta[a], _mm512_mask_blend_pd(moving, big, td));
+      _mm256_store_si256(reinterpret_cast<__m256i*>(keys[a]), key[a]);
+      _mm256_store_si256(reinterpret_cast<__m256i*>(steps[a]),
+                         _mm256_mask_mov_epi32(_mm256_maskz_mov_epi32(down, _mm256_set1_epi32(-1)), up, _mm256_set1_epi32(1)));
+    }
+    for (int l = 0; l < 8; ++l) {
+      traced[i + std::size_t(l)] = (in >> l) & 1;
+      OctoMapKeying::RayWalk& w = walks[i + std::size_t(l)];
+      w.current = origin_key;
+      for (int a = 0; a < 3; ++a) {
+        w.end[a] = static_cast<octomap::key_type>(keys[a][l]);
+        w.step[a] = steps[a][l];
+        w.t_max[a] = t_max[a][l];
+        w.t_delta[a] = t_delta[a][l];
+      }
+      w.length = lengths[l];
+    }
+  }
+  for (; i < n; ++i) traced[i] = keying.startRay(origin, ends[i], walks[i]);
+}
+
+/// Eight VoxelMap walks stepped together: the same comparisons, fix-up and additions as
+/// stepVoxelWalk, so every lane visits exactly the scalar walk's voxels.
+[[gnu::target("avx512f,avx512vl")]] void markVoxelWalksAvx512(const VoxelWalk* walks, std::size_t n, const BoxMarker& mark,
+                                                             BitSetSharing sharing) {
+  LaneRegisters r;
+  std::size_t next = 0;
+  std::optional<VoxelIndex> first_marked;  // as in markRayKeysAvx512: the origin's, once
+  // Puts the next walk with a step left into lane l; marks each walk's first voxel.
+  auto fill = [&](int l) __attribute__((target("avx512f,avx512vl"))) {
+    while (next < n) {
+      const VoxelWalk& w = walks[next++];
+      if (first_marked != w.current) {
+        mark(w.current);
+        first_marked = w.current;
+      }
+      if (w.steps == 0) continue;
+      putLane(r, l, w);
+      r.left = _mm256_mask_set1_epi32(r.left, __mmask8(1u << l), w.steps);
+      return true;
+    }
+    return false;
+  };
+  __mmask8 active = fillLanes(fill);
+  DenseLaneMarker<true> marker(*mark.free, sharing);
+  const __m256i one = _mm256_set1_epi32(1);
+  while (active) {
+    __mmask8 along[3];
+    nearestAxisMasks(r.T, active, along);
+    // An axis that has already reached the end's coordinate gives way to the first that has not.
+    const __mmask8 at[3] = {_mm256_cmpeq_epi32_mask(r.C[0], r.E[0]), _mm256_cmpeq_epi32_mask(r.C[1], r.E[1]),
+                            _mm256_cmpeq_epi32_mask(r.C[2], r.E[2])};
+    const auto stuck = __mmask8((along[0] & at[0]) | (along[1] & at[1]) | (along[2] & at[2]));
+    if (stuck) {
+      for (__mmask8& a : along) a = __mmask8(a & ~stuck);
+      along[0] = __mmask8(along[0] | (stuck & ~at[0]));
+      along[1] = __mmask8(along[1] | (stuck & at[0] & ~at[1]));
+      along[2] = __mmask8(along[2] | (stuck & at[0] & at[1]));
+    }
+    for (int a = 0; a < 3; ++a) {
+      r.C[a] = _mm256_mask_add_epi32(r.C[a], along[a], r.C[a], r.S[a]);
+      r.T[a] = _mm512_mask_add_pd(r.T[a], along[a], r.T[a], r.D[a]);
+    }
+    r.left = _mm256_mask_sub_epi32(r.left, active, r.left, one);
+    if (const unsigned out = marker.mark(r.C, active)) {
+      forEachLane(r.C, out, [&](int x, int y, int z) { mark.outside(VoxelIndex(x, y, z)); });
+    }
+    if (const unsigned done = unsigned(active & _mm256_cmpeq_epi32_mask(r.left, _mm256_setzero_si256()))) {
+      refillLanes(done, active, fill);
+    }
+  }
+}
+
+}  // namespace rangemap::detail
+
+#endif

@@ -1,0 +1,40 @@
+#pragma once
+
+// The AVX-512 walkers behind RayKernels.h, for its dispatch only: call them only where
+// kernelsMayUse(KernelLevel::avx512) holds, and the mark functions only on a dense bit set (their
+// gathers need every block's words in place).
+#include "RayKernels.h"
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+#define RANGEMAP_HAVE_AVX512_RAYS 1
+#endif
+
+namespace rangemap::detail {
+
+/// Sets a voxel in the bits when they hold it; hands it to `outside` otherwise (also when there
+/// are no bits at all).
+struct BoxMarker {
+  BlockBitSet* free;
+  const std::function<void(const VoxelIndex&)>& outside;
+
+  void operator()(const VoxelIndex& v) const {
+    if (free && free->contains(v)) {
+      free->insert(v);
+    } else {
+      outside(v);
+    }
+  }
+};
+
+#ifdef RANGEMAP_HAVE_AVX512_RAYS
+[[gnu::target("avx512f,avx512vl")]] void startRaysAvx512(const OctoMapKeying& keying, const octomap::point3d& origin,
+                                                         const octomap::point3d* ends, std::size_t n,
+                                                         OctoMapKeying::RayWalk* walks, bool* traced);
+[[gnu::target("avx512f,avx512vl")]] void markRayKeysAvx512(const OctoMapKeying::RayWalk* walks, std::size_t n,
+                                                           const BoxMarker& mark);
+[[gnu::target("avx512f,avx512vl")]] void markVoxelWalksAvx512(const VoxelWalk* walks, std::size_t n,
+                                                              const BoxMarker& mark, BitSetSharing sharing);
+#endif
+
+}  // namespace rangemap::detail
