@@ -187,6 +187,8 @@ void Observation3DRangeScan::swap(Observation3DRangeScan& o) noexcept {
   rangeImage.swap(o.rangeImage);
   swap(range_is_depth, o.range_is_depth);
   swap(rangeUnits, o.rangeUnits);
+  rangeImageOtherLayers.swap(o.rangeImageOtherLayers);
+  pixelLabels.swap(o.pixelLabels);
   swap(hasIntensityImage, o.hasIntensityImage);
   cv::swap(intensityImage, o.intensityImage);
   swap(intensityImageChannel, o.intensityImageChannel);

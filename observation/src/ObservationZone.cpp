@@ -66,6 +66,14 @@ void Observation3DRangeScan::getZoneAsObs(Observation3DRangeScan& obs, const uns
   if (hasIntensityImage) zone.intensityImage = cropImage(intensityImage, r1, r2, c1, c2);
   zone.hasConfidenceImage = hasConfidenceImage;
   if (hasConfidenceImage) zone.confidenceImage = cropImage(confidenceImage, r1, r2, c1, c2);
+  for (const auto& [name, layer] : rangeImageOtherLayers) {
+    if (layer.rows() == rows && layer.cols() == cols) zone.rangeImageOtherLayers[name] = layer.block(r1, c1, r2 - r1, c2 - c1);
+  }
+  if (pixelLabels && pixelLabels->rows() == rows && pixelLabels->cols() == cols) {
+    zone.pixelLabels.emplace(pixelLabels->bitfield_bytes);
+    zone.pixelLabels->bits = pixelLabels->bits.block(r1, c1, r2 - r1, c2 - c1);
+    zone.pixelLabels->names = pixelLabels->names;
+  }
 
   zone.hasPoints3D = hasPoints3D;
   if (hasPoints3D) {

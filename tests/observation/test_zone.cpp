@@ -80,3 +80,22 @@ TEST(ZoneAsObs, OrganisedCloudAndHalfOpenBounds) {
   EXPECT_THROW(obs.getZoneAsObs(zone, 0, 5, 0, 3), std::out_of_range);
   EXPECT_THROW(obs.getZoneAsObs(zone, 0, 2, 4, 7), std::out_of_range);
 }
+
+TEST(ZoneAsObs, LabelsAndLayersAreCroppedWithTheImage) {
+  const TCamera cam = rangemap::test::makeCamera(8, 6, 10, 10, 3.5, 2.5);
+  Observation3DRangeScan obs =
+      rangemap::test::makeObservation(cam, true, [](int r, int c) { return 1.0f + 0.1f * float(r * 8 + c); });
+  obs.rangeImageOtherLayers["LAST"] = obs.rangeImage * 2.0f;
+  obs.pixelLabels.emplace(1);
+  obs.pixelLabels->setSize(6, 8);
+  obs.pixelLabels->setLabel(3, 4, 2);
+  obs.pixelLabels->setLabelName(2, "chair");
+  Observation3DRangeScan zone;
+  obs.getZoneAsObs(zone, 2, 5, 3, 7);
+  ASSERT_EQ(zone.rangeImageOtherLayers.at("LAST").rows(), 3);
+  ASSERT_EQ(zone.rangeImageOtherLayers.at("LAST").cols(), 4);
+  EXPECT_FLOAT_EQ(zone.rangeImageOtherLayers.at("LAST")(0, 0), obs.rangeImageOtherLayers.at("LAST")(2, 3));
+  ASSERT_TRUE(zone.hasPixelLabels());
+  EXPECT_TRUE(zone.pixelLabels->checkLabel(1, 1, 2));
+  EXPECT_EQ(zone.pixelLabels->names.at(2), "chair");
+}

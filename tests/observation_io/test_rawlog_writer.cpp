@@ -97,6 +97,56 @@ void writeOne(const Observation3DRangeScan& obs, const std::string& path) {
 }  // namespace
 
 // A real MRPT 2.x file read, written and read again gives the same observation.
+TEST(RawlogWriter, PixelLabelsAndRangeLayersSurviveARoundTrip) {
+  TempDir dir;
+  Observation3DRangeScan a = sample();
+  a.pixelLabels.emplace(4);
+  a.pixelLabels->setSize(48, 64);
+  a.pixelLabels->setLabel(0, 0, 31);
+  a.pixelLabels->setLabel(47, 0, 1);
+  a.pixelLabels->setLabel(0, 63, 2);
+  a.pixelLabels->setLabel(20, 30, 0);
+  a.pixelLabels->setLabelName(31, "sky");
+  a.pixelLabels->setLabelName(0, "");
+  RangeImage last = a.rangeImage;
+  last(10, 11) = 9.876f;
+  a.rangeImageOtherLayers["LAST"] = last;
+  a.rangeImageOtherLayers["FIRST"] = a.rangeImage;
+  {
+    RawlogWriter w(dir.str("labels.rawlog"));
+    w.write(a);
+    w.close();
+  }
+  RawlogReader reader(dir.str("labels.rawlog"));
+  const auto b = reader.next();
+  ASSERT_TRUE(b);
+  ASSERT_TRUE(b->hasPixelLabels());
+  EXPECT_TRUE(*b->pixelLabels == *a.pixelLabels);
+  EXPECT_TRUE(b->pixelLabels->checkLabel(0, 0, 31));
+  EXPECT_FALSE(b->pixelLabels->checkLabel(0, 47, 1));  // column-major storage read back row by row
+  ASSERT_EQ(b->rangeImageOtherLayers.size(), 2u);
+  EXPECT_LE((b->rangeImageOtherLayers.at("LAST") - last).cwiseAbs().maxCoeff(), 1e-6f);
+  EXPECT_NEAR(b->rangeImageOtherLayers.at("LAST")(10, 11), 9.876f, 1e-6f);
+
+  // A layer of another size than the range image would be read back wrong: refused, naming it.
+  a.rangeImageOtherLayers["SMALL"] = RangeImage::Constant(4, 4, 1.0f);
+  RawlogWriter w(dir.str("bad.rawlog"));
+  try {
+    w.write(a);
+    FAIL() << "a layer of another size was written";
+  } catch (const FileError& e) {
+    EXPECT_NE(std::string(e.what()).find("SMALL"), std::string::npos) << e.what();
+  }
+}
+
+TEST(RawlogWriter, LabelsBeyondTheBitFieldAreRefused) {
+  PixelLabels labels(1);
+  labels.setSize(2, 2);
+  EXPECT_NO_THROW(labels.setLabel(1, 1, 7));
+  EXPECT_THROW(labels.setLabel(1, 1, 8), std::out_of_range);
+  EXPECT_THROW(PixelLabels(3), std::invalid_argument);
+}
+
 TEST(RawlogWriter, RealMrptFileSurvivesARoundTrip) {
   RANGEMAP_REQUIRE_SHARED_DATA(path, "mrpt/tests_rgbd.rawlog");
   TempDir dir;

@@ -60,6 +60,7 @@ inline Observation3DRangeScan tumDepthObservation(int frame = 0) {
   Observation3DRangeScan obs;
   obs.cameraParams = tumDepthCamera();
   obs.hasRangeImage = true;
+  obs.rangeUnits = 1.0f / kTumDepthPerMetre;  // the PNG's unit: rawlogs keep every value
   obs.rangeImage_setSize(raw.rows, raw.cols);
   for (int r = 0; r < raw.rows; ++r) {
     for (int c = 0; c < raw.cols; ++c) obs.rangeImage(r, c) = raw.at<std::uint16_t>(r, c) / kTumDepthPerMetre;

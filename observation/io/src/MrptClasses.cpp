@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <string>
+#include <vector>
 
 namespace rangemap::io::detail {
 namespace {
@@ -136,6 +137,14 @@ void readPoints(MrptArchive& ar, const ObjectHeader& h, Observation3DRangeScan& 
   }
 }
 
+/// rangeUnits is a decimal (0.001 m) stored as a float; scaling by that float (0.0010000000475)
+/// adds up to 2.4e-7 m at a few metres, so range values are scaled by the decimal it stands for.
+double decimalUnits(float range_units) {
+  char text[32];
+  const auto [end, ec] = std::to_chars(text, text + sizeof text, range_units);
+  return ec == std::errc() ? std::strtod(std::string(text, end).c_str(), nullptr) : double(range_units);
+}
+
 void readRangeImage(MrptArchive& ar, const ObjectHeader& h, Observation3DRangeScan& obs) {
   if (h.version < 9) {
     const Eigen::MatrixXd m = readMatrix(ar, std::uint32_t(kMaxImageSide) * 4096);
@@ -149,11 +158,7 @@ void readRangeImage(MrptArchive& ar, const ObjectHeader& h, Observation3DRangeSc
   std::vector<std::uint16_t> v;
   ar.readArray(v, std::uint64_t(rows) * cols, "range values");
   obs.rangeImage.resize(rows, cols);
-  // rangeUnits is a decimal (0.001 m) stored as a float; scaling by that float (0.0010000000475)
-  // adds up to 2.4e-7 m at a few metres, so scale by the decimal it stands for instead.
-  char text[32];
-  const auto [end, ec] = std::to_chars(text, text + sizeof text, obs.rangeUnits);
-  const double units = ec == std::errc() ? std::strtod(std::string(text, end).c_str(), nullptr) : double(obs.rangeUnits);
+  const double units = decimalUnits(obs.rangeUnits);
   for (std::size_t i = 0; i < v.size(); ++i) obs.rangeImage.data()[i] = static_cast<float>(v[i] * units);
 }
 
@@ -167,15 +172,35 @@ void attachImage(const MrptImage& img, cv::Mat& target, bool intensity, Observat
   }
 }
 
-void skipPixelLabels(MrptArchive& ar, std::uint64_t at) {
+constexpr std::uint64_t kMaxLabelPixels = std::uint64_t{1} << 26;
+
+/// The stored width of one pixel's bit field for MRPT's BITFIELD_BYTES (its reader maps 3 to 4
+/// and 5–8 to 8).
+unsigned storedLabelBytes(unsigned bitfield_bytes) { return bitfield_bytes <= 2 ? bitfield_bytes : bitfield_bytes <= 4 ? 4 : 8; }
+
+/// The pixel-label block (block v1): bit fields stored column-major, then the label names.
+PixelLabels readPixelLabels(MrptArchive& ar, std::uint64_t at) {
   const auto block_version = ar.read<std::uint8_t>("pixel labels version");
   if (block_version != 1) ar.fail("pixel labels: unsupported block version " + std::to_string(block_version), at);
-  const auto width = ar.read<std::uint8_t>("pixel label bytes");
-  if (width != 1 && width != 2 && width != 4 && width != 8) ar.fail("pixel labels: bad bit-field width", at);
+  const auto declared = ar.read<std::uint8_t>("pixel label bytes");
+  if (declared < 1 || declared > 8) ar.fail("pixel labels: bad bit-field width " + std::to_string(declared), at);
+  const unsigned width = storedLabelBytes(declared);
   const auto rows = ar.read<std::uint32_t>("label rows"), cols = ar.read<std::uint32_t>("label cols");
   checkSide(ar, rows, "label rows", at);
   checkSide(ar, cols, "label cols", at);
-  ar.skipBytes(std::uint64_t(rows) * cols * width, "pixel labels");
+  // Eight bytes a pixel in memory: bounded before the allocation, not after the read.
+  if (std::uint64_t(rows) * cols > kMaxLabelPixels) ar.fail("pixel labels: " + std::to_string(rows) + "x" + std::to_string(cols) + " is not plausible", at);
+  PixelLabels labels(static_cast<std::uint8_t>(width));
+  labels.setSize(rows, cols);
+  std::vector<std::uint8_t> column(std::size_t(rows) * width);
+  for (std::uint32_t c = 0; c < cols; ++c) {
+    ar.readBytes(column.data(), column.size(), "pixel labels");
+    for (std::uint32_t r = 0; r < rows; ++r) {
+      std::uint64_t v = 0;
+      for (unsigned k = 0; k < width; ++k) v |= std::uint64_t(column[r * width + k]) << (8 * k);
+      labels.bits(r, c) = v;
+    }
+  }
   // std::map<uint32, std::string> of label names.
   ar.readString("map tag", 64);
   ar.readString("key type", 64);
@@ -183,21 +208,35 @@ void skipPixelLabels(MrptArchive& ar, std::uint64_t at) {
   const auto n = ar.read<std::uint32_t>("label count");
   if (n > (1u << 16)) ar.fail("pixel labels: label count is not plausible", at);
   for (std::uint32_t i = 0; i < n; ++i) {
-    ar.read<std::uint32_t>("label id");
-    ar.readString("label name", 4096);
+    const auto id = ar.read<std::uint32_t>("label id");
+    labels.names[id] = ar.readString("label name", 4096);
   }
+  return labels;
 }
 
-void skipLayers(MrptArchive& ar, const Observation3DRangeScan& obs, std::uint64_t at) {
+/// The extra range layers (v10), in metres. Writers store (cols, rows) and MRPT reads them back
+/// as (rows, cols), so the main image's size is taken when the product matches; without an
+/// embedded main image (an external one) the writers' order is taken.
+void readLayers(MrptArchive& ar, Observation3DRangeScan& obs, std::uint64_t at) {
   const auto layers = ar.read<std::uint8_t>("range layer count");
   for (unsigned i = 0; i < layers; ++i) {
-    ar.readString("layer name", 4096);
-    // Written as (cols, rows), read back as (rows, cols): only the product matters.
+    std::string name = ar.readString("layer name", 4096);
     const auto a = ar.read<std::uint32_t>("layer dimension"), b = ar.read<std::uint32_t>("layer dimension");
-    if (std::uint64_t(a) * b != std::uint64_t(obs.rangeImage.size())) {
-      ar.fail("range layer of " + std::to_string(a) + "x" + std::to_string(b) + " does not match the range image", at);
+    checkSide(ar, a, "layer dimension", at);
+    checkSide(ar, b, "layer dimension", at);
+    const bool main_size = obs.rangeImage.size() > 0;
+    if (main_size && std::uint64_t(a) * b != std::uint64_t(obs.rangeImage.size())) {
+      ar.fail("range layer '" + name + "' of " + std::to_string(a) + "x" + std::to_string(b) +
+                  " does not match the range image", at);
     }
-    ar.skipBytes(std::uint64_t(a) * b * 2, "range layer");
+    const Eigen::Index rows = main_size ? obs.rangeImage.rows() : Eigen::Index(b);
+    const Eigen::Index cols = main_size ? obs.rangeImage.cols() : Eigen::Index(a);
+    std::vector<std::uint16_t> units;
+    ar.readArray(units, std::uint64_t(a) * b, "range layer values");
+    RangeImage layer(rows, cols);
+    const double scale = decimalUnits(obs.rangeUnits);
+    for (Eigen::Index k = 0; k < layer.size(); ++k) layer.data()[k] = static_cast<float>(units[std::size_t(k)] * scale);
+    obs.rangeImageOtherLayers[std::move(name)] = std::move(layer);
   }
 }
 
@@ -255,8 +294,8 @@ std::shared_ptr<Observation3DRangeScan> readObservation3DPayload(MrptArchive& ar
     const auto channel = ar.read<std::int8_t>("intensityImageChannel");
     obs->intensityImageChannel = channel == 1 ? IntensityChannel::infrared : IntensityChannel::visible;
   }
-  if (h.version >= 7 && ar.readBool("hasPixelLabels")) skipPixelLabels(ar, h.offset);
-  if (h.version >= 10) skipLayers(ar, *obs, h.offset);
+  if (h.version >= 7 && ar.readBool("hasPixelLabels")) obs->pixelLabels = readPixelLabels(ar, h.offset);
+  if (h.version >= 10) readLayers(ar, *obs, h.offset);
   // MRPT fixes a camera whose size disagrees with the range image to the image's size.
   if (obs->hasRangeImage && !obs->rangeImage_isExternallyStored() &&
       (obs->cameraParams.ncols != obs->rangeImage.cols() || obs->cameraParams.nrows != obs->rangeImage.rows())) {

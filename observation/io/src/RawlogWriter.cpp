@@ -6,6 +6,7 @@
 #include <zlib.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -46,6 +47,51 @@ struct RawlogWriter::Impl {
     buf.clear();
   }
 
+  /// A range image as uint16 × rangeUnits (0: no return), row-major.
+  void putRangeUnits(const RangeImage& R, float range_units) {
+    for (Eigen::Index i = 0; i < R.size(); ++i) {
+      const float m = R.data()[i];
+      const double u = (std::isfinite(m) && m > 0) ? std::round(double(m) / double(range_units)) : 0.0;
+      if (u > 65535) throw FileError(path, "range " + std::to_string(m) + " m does not fit in uint16 units of rangeUnits");
+      put<std::uint16_t>(static_cast<std::uint16_t>(u));
+    }
+  }
+
+  /// The pixel-label block v1: bit fields column-major at their width, then the label names
+  /// as MRPT's std::map<uint32_t, std::string>.
+  void putPixelLabels(const PixelLabels& labels) {
+    put<std::uint8_t>(1);
+    put<std::uint8_t>(labels.bitfield_bytes);
+    put<std::uint32_t>(static_cast<std::uint32_t>(labels.rows())), put<std::uint32_t>(static_cast<std::uint32_t>(labels.cols()));
+    for (Eigen::Index c = 0; c < labels.cols(); ++c) {
+      for (Eigen::Index r = 0; r < labels.rows(); ++r) {
+        const std::uint64_t v = labels.bits(r, c);
+        for (unsigned k = 0; k < labels.bitfield_bytes; ++k) buf.push_back(static_cast<std::uint8_t>(v >> (8 * k)));
+      }
+    }
+    putString("std::map"), putString("uint32_t"), putString("std::string");
+    put<std::uint32_t>(static_cast<std::uint32_t>(labels.names.size()));
+    for (const auto& [id, name] : labels.names) put<std::uint32_t>(id), putString(name);
+  }
+
+  /// The extra range layers (v10), each as every MRPT writer stores it: name, (cols, rows), then
+  /// the row-major uint16 values.
+  void putLayers(const Observation3DRangeScan& obs) {
+    if (obs.rangeImageOtherLayers.size() > 255) throw FileError(path, "a rawlog holds at most 255 extra range layers");
+    put<std::uint8_t>(static_cast<std::uint8_t>(obs.rangeImageOtherLayers.size()));
+    for (const auto& [name, layer] : obs.rangeImageOtherLayers) {
+      // Readers take the main image's size for a layer: a layer of another size would come back wrong.
+      const RangeImage& main = obs.rangeImage;
+      if (main.size() > 0 && (layer.rows() != main.rows() || layer.cols() != main.cols())) {
+        throw FileError(path, "range layer '" + name + "' is " + std::to_string(layer.rows()) + "x" + std::to_string(layer.cols()) +
+                                  ", not the range image's " + std::to_string(main.rows()) + "x" + std::to_string(main.cols()));
+      }
+      putString(name);
+      put<std::uint32_t>(static_cast<std::uint32_t>(layer.cols())), put<std::uint32_t>(static_cast<std::uint32_t>(layer.rows()));
+      putRangeUnits(layer, obs.rangeUnits);
+    }
+  }
+
   void putPose(const Pose3D& p) {
     begin("mrpt::poses::CPose3D", 3);
     put(p.x()), put(p.y()), put(p.z());
@@ -53,12 +99,24 @@ struct RawlogWriter::Impl {
       for (int c = 0; c < 3; ++c) put(p.rotation()(r, c));
     end();
   }
+  /// TCamera v4 (read by MRPT 2.0.0-beta on) when it says everything: readers take a v4 camera
+  /// as plumb_bob named "camera1", so that also holds for a rectified camera (model none) with
+  /// zero coefficients.
+  /// Otherwise v6 (MRPT 2.4.0 on), which carries the model and the name, rather than a camera
+  /// that would come back with another distortion model.
   void putCamera(const TCamera& cam) {
-    begin("mrpt::img::TCamera", 4);
+    const bool zero = std::all_of(cam.dist.begin(), cam.dist.end(), [](double d) { return d == 0.0; });
+    const bool v4_says_all =
+        cam.cameraName == TCamera{}.cameraName && (cam.distortion == DistortionModel::plumb_bob || (cam.distortion == DistortionModel::none && zero));
+    begin("mrpt::img::TCamera", v4_says_all ? 4 : 6);
     put(cam.focalLengthMeters);
     for (double d : cam.dist) put(d);
     put(cam.fx), put(cam.fy), put(cam.cx), put(cam.cy);
     put<std::uint32_t>(cam.nrows), put<std::uint32_t>(cam.ncols);
+    if (!v4_says_all) {
+      putString(cam.cameraName);
+      put<std::uint8_t>(static_cast<std::uint8_t>(cam.distortion));
+    }
     end();
   }
   void putImage(const cv::Mat& img, const std::string& external) {
@@ -136,12 +194,7 @@ void RawlogWriter::write(const Observation3DRangeScan& obs) {
   if (obs.hasRangeImage) {
     const RangeImage& R = obs.rangeImage;
     w.put<std::uint32_t>(static_cast<std::uint32_t>(R.rows())), w.put<std::uint32_t>(static_cast<std::uint32_t>(R.cols()));
-    for (Eigen::Index i = 0; i < R.size(); ++i) {
-      const float m = R.data()[i];
-      const double u = (std::isfinite(m) && m > 0) ? std::round(double(m) / double(obs.rangeUnits)) : 0.0;
-      if (u > 65535) throw FileError(w.path, "range " + std::to_string(m) + " m does not fit in uint16 units of rangeUnits");
-      w.put<std::uint16_t>(static_cast<std::uint16_t>(u));
-    }
+    w.putRangeUnits(R, obs.rangeUnits);
   }
   w.putBool(obs.hasIntensityImage);
   if (obs.hasIntensityImage) {
@@ -163,8 +216,9 @@ void RawlogWriter::write(const Observation3DRangeScan& obs) {
   w.putString(obs.rangeImage_getExternalStorageFile());
   w.putBool(obs.range_is_depth);
   w.put<std::int8_t>(obs.intensityImageChannel == IntensityChannel::infrared ? 1 : 0);
-  w.putBool(false);           // no pixel labels
-  w.put<std::uint8_t>(0);     // no extra range layers
+  w.putBool(obs.hasPixelLabels());
+  if (obs.pixelLabels) w.putPixelLabels(*obs.pixelLabels);
+  w.putLayers(obs);
   w.end();
   w.flush();
 }

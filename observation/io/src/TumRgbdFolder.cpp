@@ -110,6 +110,8 @@ std::shared_ptr<Observation3DRangeScan> TumRgbdFolder::load(std::size_t i) const
   obs->hasRangeImage = true;
   obs->rangeImage_setSize(raw.rows, raw.cols);
   const float scale = static_cast<float>(1.0 / options_.depth_factor);
+  // The PNG's own unit, so that a rawlog written from this observation keeps every depth value.
+  obs->rangeUnits = scale;
   for (int r = 0; r < raw.rows; ++r) {
     const std::uint16_t* src = raw.ptr<std::uint16_t>(r);
     float* dst = obs->rangeImage.row(r).data();

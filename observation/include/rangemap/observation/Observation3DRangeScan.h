@@ -5,10 +5,13 @@
 #include <rangemap/core/TCamera.h>
 #include <rangemap/core/TPose3D.h>
 #include <rangemap/core/Timestamp.h>
+#include <rangemap/observation/PixelLabels.h>
 #include <rangemap/observation/RangeImage.h>
 
 #include <cstdint>
 #include <memory>
+#include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -82,6 +85,9 @@ class Observation3DRangeScan {
   bool range_is_depth = true;
   /// Metres per unit of integer range images in files (MRPT ≥ 2.0 stores uint16 × rangeUnits).
   float rangeUnits = 0.001f;
+  /// Further range images of the same size (e.g. a multi-return sensor's "LAST" return), float
+  /// metres like rangeImage; a rawlog stores them in rangeUnits. Never projected.
+  std::map<std::string, RangeImage> rangeImageOtherLayers;
 
   // ---- intensity and confidence images ---------------------------------------------------
   bool hasIntensityImage = false;
@@ -91,6 +97,9 @@ class Observation3DRangeScan {
   bool hasConfidenceImage = false;
   /// CV_8UC1, 0 = lowest and 255 = highest confidence.
   cv::Mat confidenceImage;
+  /// Semantic labels per pixel (MRPT's pixelLabels), when the observation has them.
+  std::optional<PixelLabels> pixelLabels;
+  bool hasPixelLabels() const { return pixelLabels.has_value(); }
 
   // ---- calibration and poses -------------------------------------------------------------
   /// Intrinsics of the depth camera (the one rangeImage is in).

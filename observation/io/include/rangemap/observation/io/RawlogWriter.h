@@ -8,7 +8,8 @@
 namespace rangemap::io {
 
 /// Writes an MRPT 2.x rawlog (observations only, gzip) that MRPT's own tools open: namespaced
-/// class names, CObservation3DRangeScan v10, CPose3D v3, TCamera v4, CImage v9 (raw BGR colour,
+/// class names, CObservation3DRangeScan v10, CPose3D v3, TCamera v4 (v6 for what v4
+/// cannot say: a model other than plumb_bob with coefficients, a camera name), CImage v9 (raw BGR colour,
 /// raw grey). Range images are stored as uint16 × rangeUnits, as MRPT 2.x does.
 ///
 /// The file is written to a temporary beside `path` and renamed into place by close(); a
