@@ -9,7 +9,9 @@ bool TCamera::isValid() const {
   const bool finite = std::isfinite(fx) && std::isfinite(fy) && std::isfinite(cx) &&
                       std::isfinite(cy) &&
                       std::all_of(dist.begin(), dist.end(), [](double d) { return std::isfinite(d); });
-  return finite && fx > 0 && fy > 0;
+  // A negative focal length is an image axis pointing the other way, which the same formulas
+  // handle; only zero cannot project.
+  return finite && fx != 0 && fy != 0;
 }
 
 bool TCamera::hasDistortion() const {

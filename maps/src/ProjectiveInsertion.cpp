@@ -67,9 +67,9 @@ void checkView(const DepthImageView& image) {
   if (!image.depth_m || image.rows <= 0 || image.cols <= 0) fail("the depth image has no pixels");
   if (image.rows > 65535 || image.cols > 65535) fail("the depth image exceeds 65535 pixels a side");
   const bool finite = std::isfinite(image.fx) && std::isfinite(image.fy) && std::isfinite(image.cx) && std::isfinite(image.cy);
-  if (!finite || !(image.fx > 0) || !(image.fy > 0)) {
+  if (!finite || image.fx == 0 || image.fy == 0) {
     fail("intrinsics cannot project: fx=" + std::to_string(image.fx) + " fy=" + std::to_string(image.fy) +
-         " (fx and fy must be > 0, every parameter finite)");
+         " (fx and fy must be non-zero, every parameter finite)");
   }
 }
 

@@ -87,7 +87,7 @@ void checkProjectable(const TCamera& cam, Eigen::Index width, Eigen::Index heigh
   if (!cam.isValid()) {
     throw std::invalid_argument("cameraParams cannot project: fx=" + std::to_string(cam.fx) +
                                 " fy=" + std::to_string(cam.fy) +
-                                " (fx and fy must be > 0, every parameter finite)");
+                                " (fx and fy must be non-zero, every parameter finite)");
   }
   if (cam.distortion == DistortionModel::kannala_brandt) {
     throw std::invalid_argument("cameraParams: the kannala_brandt distortion model is not supported");

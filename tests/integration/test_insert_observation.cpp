@@ -193,6 +193,38 @@ TEST(InsertObservation, ProjectiveVoxelMapTakesTheRangeImageWhole) {
   EXPECT_EQ(through.stateAt(robot.composePoint(obs.sensorPose.composePoint({1.0, 0.0, 0.0})) - origin), Occupancy::free);
 }
 
+// A camera whose image y axis points up (fy < 0, as in some published RGB-D benchmarks)
+// projects by the same formula: its map equals that of the row-flipped image with fy > 0 and the
+// principal point flipped with it, by ray casting and by projective insertion.
+TEST(InsertObservation, NegativeFocalLengthIsTheFlippedImage) {
+  Observation3DRangeScan up = depthObservation();
+  for (int r = 0; r < 30; ++r)
+    for (int c = 0; c < 40; ++c) up.rangeImage(r, c) = 1.5f + 0.02f * float(c) + 0.013f * float(r);
+  up.rangeImage(3, 4) = 0;
+  up.cameraParams.fy = -30;
+  up.cameraParams.cy = 13.25;
+  Observation3DRangeScan down = up;
+  down.rangeImage = up.rangeImage.colwise().reverse();
+  down.cameraParams.fy = 30;
+  down.cameraParams.cy = 29 - 13.25;
+  const Pose3D robot(0.5, -0.3, 0.0, 0.4, 0, 0);
+  for (const VoxelInsertion insertion : {VoxelInsertion::ray_casting, VoxelInsertion::projective}) {
+    SCOPED_TRACE(insertion == VoxelInsertion::projective ? "projective" : "ray casting");
+    OccupancyOptions o;
+    o.resolution = 0.05;
+    VoxelMap a({o, true, false, 0, insertion}), b({o, true, false, 0, insertion});
+    ASSERT_TRUE(insertObservationInto(a, up, &robot));
+    ASSERT_TRUE(insertObservationInto(b, down, &robot));
+    EXPECT_GT(a.knownVoxelCount(), 1000u);
+    EXPECT_EQ(voxelsOf(a), voxelsOf(b));
+  }
+  // Only what cannot project is refused.
+  Observation3DRangeScan zero = up;
+  zero.cameraParams.fy = 0;
+  VoxelMap map({OccupancyOptions{}});
+  EXPECT_THROW(insertObservationInto(map, zero, &robot), std::invalid_argument);
+}
+
 TEST(InsertObservation, ProjectiveInsertionRefusesWhatItCannotProject) {
   OccupancyOptions o;
   o.resolution = 0.05;

@@ -276,3 +276,27 @@ TEST(Projection, ThreadsAskingForOneLutAtOnceGetTheSameTable) {
   for (const auto& lut : got) EXPECT_EQ(lut, got[0]);
   EXPECT_EQ(ProjectionLUT::cacheSize(), 1u);
 }
+
+// Negative focal lengths (an image axis pointing the other way) project by the same formula,
+// with and without the LUT, in depth and range mode; only zero is refused.
+TEST(Projection, NegativeFocalLengthsFollowTheFormula) {
+  for (const bool depth : {true, false}) {
+    for (const bool lut : {true, false}) {
+      const TCamera cam = makeCamera(9, 7, -40, -38, 4.25, 3.0);
+      auto obs = rangemap::test::makeObservation(cam, depth, [](int r, int c) { return 1.0f + 0.1f * float(r) + 0.05f * float(c); });
+      obs.project3DPointsFromDepthImage(lut);
+      ASSERT_EQ(obs.points3D_x.size(), 63u);
+      for (std::size_t i = 0; i < 63; ++i) {
+        const int c = obs.points3D_idxs_x[i], r = obs.points3D_idxs_y[i];
+        const Eigen::Vector3d k(1, -(c - 4.25) / -40.0, -(r - 3.0) / -38.0);
+        const double D = obs.rangeImage(r, c);
+        const Eigen::Vector3d p = depth ? Eigen::Vector3d(D * k) : Eigen::Vector3d(D * k.normalized());
+        EXPECT_NEAR(obs.points3D_x[i], p.x(), 1e-5);
+        EXPECT_NEAR(obs.points3D_y[i], p.y(), 1e-5);
+        EXPECT_NEAR(obs.points3D_z[i], p.z(), 1e-5);
+      }
+    }
+  }
+  auto zero = rangemap::test::makeObservation(makeCamera(9, 7, 0, 38, 4.25, 3.0), true, [](int, int) { return 1.0f; });
+  EXPECT_THROW(zero.project3DPointsFromDepthImage(), std::invalid_argument);
+}

@@ -89,7 +89,7 @@ TumRgbdFolder::TumRgbdFolder(const std::string& folder, const TumRgbdOptions& op
     throw FileError(folder, "cannot tell the camera: the folder name '" + name +
                                 "' names no freiburg1/2/3 sequence; give the intrinsics (--intrinsics fx fy cx cy)");
   }
-  if (!camera_.isValid()) throw FileError(folder, "the depth camera intrinsics are not valid (fx, fy must be > 0)");
+  if (!camera_.isValid()) throw FileError(folder, "the depth camera intrinsics are not valid (fx, fy must be non-zero and finite)");
 }
 
 std::shared_ptr<Observation3DRangeScan> TumRgbdFolder::load(std::size_t i) const {

@@ -32,7 +32,7 @@ struct TCamera {
   double p2() const { return dist[3]; }
   double k3() const { return dist[4]; }
 
-  /// fx, fy > 0 and fx, fy, cx, cy, dist all finite.
+  /// fx, fy non-zero (a negative one flips that image axis) and fx, fy, cx, cy, dist all finite.
   bool isValid() const;
   /// True when the model is plumb_bob and some coefficient is non-zero.
   bool hasDistortion() const;

@@ -80,7 +80,7 @@ struct PointArrays {
 /// Projects every valid pixel of `range` (D > 0 and finite) to 3D, in row-major pixel order,
 /// compacted (invalid pixels leave no gap), and returns the number of points written.
 /// With `T`, points are transformed (p' = R·p + t) on the way out, e.g. sensor → world.
-/// Throws std::invalid_argument if the camera is not valid (fx, fy > 0, all finite), uses an
+/// Throws std::invalid_argument if the camera is not valid (fx, fy non-zero, all finite), uses an
 /// unsupported distortion model, or the image is larger than 65535 pixels a side.
 /// Thread-safe (the LUT cache is shared safely). Sixteen pixels a step where the kernel level
 /// (rangemap/core/KernelLevel.h) allows AVX-512, with bit-identical results.
