@@ -53,6 +53,7 @@ SensorPoints sensorPointsOf(const Observation3DRangeScan& obs, ScanBuildStats& s
   p.x = scratch.x.data(), p.y = scratch.y.data(), p.z = scratch.z.data();
   p.col = scratch.col.data(), p.row = scratch.row.data();
   stats.projected = true;
+  stats.invalid = static_cast<std::size_t>(obs.rangeImage.size()) - p.n;  // pixels without a return
   return p;
 }
 
@@ -73,6 +74,7 @@ ScanBuildStats projectIntoScan(const Observation3DRangeScan& obs, const Eigen::M
   ScanBuildStats stats;
   stats.projected = true;
   stats.points = n;
+  stats.invalid = static_cast<std::size_t>(obs.rangeImage.size()) - n;  // pixels without a return
   return stats;
 }
 

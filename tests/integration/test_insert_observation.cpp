@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <cmath>
+#include <limits>
 #include <map>
 #include <numbers>
 #include <tuple>
@@ -223,6 +224,42 @@ TEST(InsertObservation, NegativeFocalLengthIsTheFlippedImage) {
   zero.cameraParams.fy = 0;
   VoxelMap map({OccupancyOptions{}});
   EXPECT_THROW(insertObservationInto(map, zero, &robot), std::invalid_argument);
+}
+
+// Every pixel without a return (zero, NaN, inf) is counted invalid, on every insertion path.
+TEST(InsertObservation, InvalidPixelsAreCountedOnEveryPath) {
+  Observation3DRangeScan obs = depthObservation();  // one zero pixel
+  obs.rangeImage(5, 6) = std::numeric_limits<float>::quiet_NaN();
+  obs.rangeImage(7, 8) = std::numeric_limits<float>::infinity();
+  obs.rangeImage(9, 10) = -1.0f;
+  obs.stdError = 0.02f;
+  OccupancyOptions o;
+  o.resolution = 0.05;
+  OccupancyOptions ranged = o;
+  ranged.sensor_model = SensorModel::range_uncertainty;
+  struct Path {
+    const char* name;
+    VoxelMapOptions options;
+  };
+  for (const Path& path : {Path{"projection into the scan", {o}}, Path{"projection with sigma", {ranged}},
+                           Path{"projective", {o, true, false, 0, VoxelInsertion::projective}}}) {
+    SCOPED_TRACE(path.name);
+    VoxelMap map(path.options);
+    ObservationInsertStats stats;
+    ASSERT_TRUE(insertObservationInto(map, obs, nullptr, {}, &stats));
+    EXPECT_EQ(stats.scan.invalid, 4u);
+    EXPECT_EQ(stats.scan.points, 30u * 40u - 4);
+  }
+  // An observation's own points: (0,0,0), NaN and inf points.
+  Observation3DRangeScan points = obs;
+  points.project3DPointsFromDepthImage();
+  points.points3D_x.push_back(0), points.points3D_y.push_back(0), points.points3D_z.push_back(0);
+  points.points3D_x.push_back(std::numeric_limits<float>::quiet_NaN()), points.points3D_y.push_back(1), points.points3D_z.push_back(1);
+  points.points3D_idxs_x.clear(), points.points3D_idxs_y.clear();
+  VoxelMap map({o});
+  ObservationInsertStats stats;
+  ASSERT_TRUE(insertObservationInto(map, points, nullptr, {}, &stats));
+  EXPECT_EQ(stats.scan.invalid, 2u);
 }
 
 TEST(InsertObservation, ProjectiveInsertionRefusesWhatItCannotProject) {

@@ -21,7 +21,7 @@ struct RangeNoiseModel {
 /// Counts of what happened to an observation's points on their way into a scan.
 struct ScanBuildStats {
   std::size_t points = 0;   ///< valid points put into the scan
-  std::size_t invalid = 0;  ///< dropped: (0,0,0), NaN or inf
+  std::size_t invalid = 0;  ///< dropped: points at (0,0,0), NaN or inf, or pixels ≤ 0, NaN or inf
   bool projected = false;   ///< the range image was projected because there were no points
 
   ScanBuildStats& operator+=(const ScanBuildStats& o) {
