@@ -27,6 +27,7 @@ PointCloudMap::PointCloudMap(const PointCloudMapOptions& options, const Eigen::V
 void PointCloudMap::clear() {
   points_.clear();
   colours_.clear();
+  fused_counts_.clear();
   cells_.clear();
 }
 
@@ -40,7 +41,20 @@ void PointCloudMap::append(const Eigen::Vector3f& p, const RGB8& c) {
   if (options_.fuseWithExisting) cells_[cellOf(p)].push_back(static_cast<std::uint32_t>(points_.size()));
   points_.push_back(p);
   if (options_.colour) colours_.push_back(c);
+  if (options_.fuseWithExisting && options_.fusion == PointFusion::count_weighted_mean) fused_counts_.push_back(1);
 }
+
+namespace {
+
+/// The mean colour of n points from that of the first n − 1 and the n-th, rounded per channel.
+RGB8 runningMean(const RGB8& mean, const RGB8& c, std::uint32_t n) {
+  auto channel = [n](std::uint8_t m, std::uint8_t v) {
+    return static_cast<std::uint8_t>(std::lround(double(m) + (double(v) - double(m)) / double(n)));
+  };
+  return RGB8{channel(mean.r, c.r), channel(mean.g, c.g), channel(mean.b, c.b)};
+}
+
+}  // namespace
 
 void PointCloudMap::fuse(const Eigen::Vector3f& p, const RGB8& c) {
   const float d = options_.minDistBetweenLaserPoints;
@@ -63,12 +77,18 @@ void PointCloudMap::fuse(const Eigen::Vector3f& p, const RGB8& c) {
     }
   }
   if (!found) return append(p, c);
-  // The mean of the two (MRPT's 1:1 weights); the fused point may move to another cell.
+  // The fused point may move to another cell.
   const std::uint64_t old_cell = cellOf(points_[best]);
-  points_[best] = 0.5f * (points_[best] + p);
-  if (options_.colour) {
-    RGB8& o = colours_[best];
-    o = RGB8{std::uint8_t((o.r + c.r + 1) / 2), std::uint8_t((o.g + c.g + 1) / 2), std::uint8_t((o.b + c.b + 1) / 2)};
+  if (options_.fusion == PointFusion::pairwise_mean) {
+    points_[best] = 0.5f * (points_[best] + p);
+    if (options_.colour) {
+      RGB8& o = colours_[best];
+      o = RGB8{std::uint8_t((o.r + c.r + 1) / 2), std::uint8_t((o.g + c.g + 1) / 2), std::uint8_t((o.b + c.b + 1) / 2)};
+    }
+  } else {
+    const std::uint32_t n = ++fused_counts_[best];
+    points_[best] += (p - points_[best]) / float(n);
+    if (options_.colour) colours_[best] = runningMean(colours_[best], c, n);
   }
   const std::uint64_t new_cell = cellOf(points_[best]);
   if (new_cell != old_cell) {
@@ -141,6 +161,8 @@ void PointCloudMap::voxelDownsample(double leaf) {
   if (options_.fuseWithExisting) {
     cells_.clear();
     for (std::size_t i = 0; i < points_.size(); ++i) cells_[cellOf(points_[i])].push_back(static_cast<std::uint32_t>(i));
+    // A centroid counts as one point for later fusion: the cells' counts are not kept.
+    if (options_.fusion == PointFusion::count_weighted_mean) fused_counts_.assign(points_.size(), 1);
   }
 }
 

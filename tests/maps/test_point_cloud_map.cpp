@@ -56,6 +56,36 @@ TEST(PointCloudMap, FusionMergesNearPointsIn3D) {
   EXPECT_TRUE(map.points()[2].isApprox(Eigen::Vector3f(1, 0, 1)));
 }
 
+// The fusion rule, exactly: MRPT's pairwise mean lets each new point pull the kept one halfway;
+// the count-weighted mean is the mean of every point fused so far. Colours follow their points.
+TEST(PointCloudMap, FusionRulesAreThePairwiseAndTheCountWeightedMean) {
+  for (const PointFusion rule : {PointFusion::pairwise_mean, PointFusion::count_weighted_mean}) {
+    SCOPED_TRACE(rule == PointFusion::pairwise_mean ? "pairwise" : "count-weighted");
+    PointCloudMapOptions o;
+    o.fuseWithExisting = true;
+    o.minDistBetweenLaserPoints = 0.05f;
+    o.colour = true;
+    o.fusion = rule;
+    PointCloudMap map(o);
+    const float xs[] = {0.0f, 0.02f, 0.04f};
+    const std::uint8_t reds[] = {10, 20, 60};
+    for (int k = 0; k < 3; ++k) {
+      Scan s;
+      s.points = {Eigen::Vector3f(xs[k], 0, 0)};
+      s.colours = {RGB8{reds[k], 0, 0}};
+      map.insertScan(s);
+    }
+    ASSERT_EQ(map.size(), 1u);
+    if (rule == PointFusion::pairwise_mean) {
+      EXPECT_NEAR(map.points()[0].x(), (0.5f * (0.0f + 0.02f) + 0.04f) / 2, 1e-7);
+      EXPECT_EQ(map.colours()[0], (RGB8{38, 0, 0}));  // (10+20)/2 = 15, then (15+60)/2 rounded up
+    } else {
+      EXPECT_NEAR(map.points()[0].x(), (0.0f + 0.02f + 0.04f) / 3, 1e-7);
+      EXPECT_EQ(map.colours()[0], (RGB8{30, 0, 0}));
+    }
+  }
+}
+
 TEST(PointCloudMap, VoxelDownsamplingGivesCellCentroids) {
   PointCloudMapOptions o;
   o.minDistBetweenLaserPoints = 0;

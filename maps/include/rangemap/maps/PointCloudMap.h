@@ -10,14 +10,24 @@
 
 namespace rangemap {
 
+/// How a fused point moves when a new point matches it.
+enum class PointFusion {
+  /// MRPT's rule: the kept point becomes the mean of itself and the new one (1:1 weights), so
+  /// each new point pulls it halfway and the latest points weigh most (a, b, c → ((a+b)/2 + c)/2).
+  pairwise_mean,
+  /// The mean of every point fused into it so far (a, b, c → (a+b+c)/3), colours likewise.
+  count_weighted_mean,
+};
+
 /// Insertion options of PointCloudMap, with MRPT's CSimplePointsMap defaults.
 struct PointCloudMapOptions {
   /// Decimation: a point is kept only if it is farther than this from the last point kept
   /// (≤ 0 keeps every point). With fuseWithExisting, also the matching distance.
   float minDistBetweenLaserPoints = 0.02f;
   /// Merge each new point with its nearest existing point within minDistBetweenLaserPoints (in
-  /// 3D; MRPT matches in 2D), replacing it by the mean of the two; unmatched points are appended.
+  /// 3D; MRPT matches in 2D), by `fusion`; unmatched points are appended.
   bool fuseWithExisting = false;
+  PointFusion fusion = PointFusion::pairwise_mean;
   /// Reject 3D scans outright (MRPT's planar-map switch).
   bool isPlanarMap = false;
   /// Keep a colour per point (from scans that have them; white otherwise).
@@ -62,6 +72,7 @@ class PointCloudMap {
   Eigen::Vector3d map_origin_;
   std::vector<Eigen::Vector3f> points_;
   std::vector<RGB8> colours_;
+  std::vector<std::uint32_t> fused_counts_;  // count-weighted fusion only: points merged into each
   // Fusion only: point indices by cell of edge minDistBetweenLaserPoints.
   std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells_;
 };
