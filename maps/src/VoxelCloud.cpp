@@ -52,6 +52,14 @@ MapCloud occupiedVoxelCentres(const VoxelMap& map) {
   return out;
 }
 
+bool MapCloud::needsDoublePrecision() const {
+  constexpr double kFloatKeepsMillimetres = 8192.0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if ((worldPointInDouble(i).cwiseAbs().array() > kFloatKeepsMillimetres).any()) return true;
+  }
+  return false;
+}
+
 MapCloud asMapCloud(const PointCloudMap& map) {
   return MapCloud{map.points(), map.colours(), map.mapOrigin()};
 }

@@ -16,6 +16,7 @@
 #include <pcl/point_types.h>
 
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <iterator>
 #include <limits>
@@ -171,9 +172,10 @@ TEST(Exports, PcdAsciiAndBinaryAreByteForBytePclsOwn) {
   MapCloud cloud;
   cloud.origin = Eigen::Vector3d(100.0, -20.0, 3.0);
   for (int i = 0; i < 300; ++i) {
-    // Values of every magnitude: exponents, negative zero, integers, long fractions.
+    // Values of every magnitude a float keeps to the millimetre (below 8192 m; beyond that the
+    // coordinates are written as float64): exponents, negative zero, integers, long fractions.
     const float t = float(i);
-    cloud.points.emplace_back(std::pow(10.0f, t / 20.0f - 8.0f) - 100.0f, std::sin(t) * 1e-3f + 20.0f, i % 7 == 0 ? -3.0f : 1.0f / (t + 1));
+    cloud.points.emplace_back(std::pow(10.0f, t / 26.0f - 8.0f) - 100.0f, std::sin(t) * 1e-3f + 20.0f, i % 7 == 0 ? -3.0f : 1.0f / (t + 1));
     cloud.colours.push_back(RGB8{std::uint8_t(i), std::uint8_t(255 - i % 256), std::uint8_t(i * 7)});
   }
   for (bool colour : {false, true}) {
@@ -208,6 +210,70 @@ TEST(Exports, PlyAsciiAndBinaryAreReadBackByPcl) {
     EXPECT_EQ(back[50].r, 50);
     EXPECT_EQ(back[50].b, 2);
   }
+}
+
+namespace {
+
+/// Field `name` of point i of a PCL blob holding float64 coordinates.
+double float64Field(const pcl::PCLPointCloud2& blob, std::size_t i, const std::string& name) {
+  for (const auto& f : blob.fields) {
+    if (f.name != name) continue;
+    EXPECT_EQ(f.datatype, pcl::PCLPointField::FLOAT64) << name;
+    double v;
+    std::memcpy(&v, blob.data.data() + i * blob.point_step + f.offset, sizeof v);
+    return v;
+  }
+  ADD_FAILURE() << "no field " << name;
+  return 0;
+}
+
+}  // namespace
+
+// A map at UTM-scale coordinates (x ≈ 4.5·10⁶ m, where a float's step is half a metre) keeps its
+// millimetres in every .pcd and .ply encoding: the coordinates are written as float64, and PCL's
+// readers find them so. A map near the origin keeps PCL's float32 layout.
+TEST(Exports, UtmScaleCloudsKeepTheirMillimetres) {
+  TempDir dir;
+  MapCloud cloud;
+  cloud.origin = Eigen::Vector3d(4512345.678, 5432109.876, 123.456);
+  for (int i = 0; i < 200; ++i) cloud.points.emplace_back(0.0013f * float(i), -0.0021f * float(i), 0.5f + 0.0007f * float(i));
+  cloud.colours.assign(cloud.points.size(), RGB8{10, 20, 30});
+  ASSERT_TRUE(cloud.needsDoublePrecision());
+  for (auto enc : {io::PcdEncoding::ascii, io::PcdEncoding::binary, io::PcdEncoding::binary_compressed}) {
+    SCOPED_TRACE(int(enc));
+    const std::string path = dir.str("utm" + std::to_string(int(enc)) + ".pcd");
+    io::writePcd(cloud, path, enc);
+    pcl::PCLPointCloud2 blob;
+    ASSERT_EQ(pcl::io::loadPCDFile(path, blob), 0);
+    ASSERT_EQ(std::size_t(blob.width) * blob.height, cloud.points.size());
+    for (std::size_t i = 0; i < cloud.points.size(); i += 17) {
+      const Eigen::Vector3d w = cloud.worldPointInDouble(i);
+      EXPECT_NEAR(float64Field(blob, i, "x"), w.x(), 1e-6);
+      EXPECT_NEAR(float64Field(blob, i, "y"), w.y(), 1e-6);
+      EXPECT_NEAR(float64Field(blob, i, "z"), w.z(), 1e-6);
+    }
+  }
+  for (auto enc : {io::PlyEncoding::ascii, io::PlyEncoding::binary_little_endian}) {
+    SCOPED_TRACE(int(enc));
+    const std::string path = dir.str(enc == io::PlyEncoding::ascii ? "utm_a.ply" : "utm_b.ply");
+    io::writePly(cloud, path, enc);
+    pcl::PCLPointCloud2 blob;
+    pcl::PLYReader reader;
+    ASSERT_EQ(reader.read(path, blob), 0);
+    ASSERT_EQ(std::size_t(blob.width) * blob.height, cloud.points.size());
+    for (std::size_t i = 0; i < cloud.points.size(); i += 17) {
+      const Eigen::Vector3d w = cloud.worldPointInDouble(i);
+      EXPECT_NEAR(float64Field(blob, i, "x"), w.x(), 1e-6);
+      EXPECT_NEAR(float64Field(blob, i, "y"), w.y(), 1e-6);
+    }
+  }
+  MapCloud local = cloud;
+  local.origin = Eigen::Vector3d(100.0, -20.0, 3.0);
+  EXPECT_FALSE(local.needsDoublePrecision());
+  io::writePcd(local, dir.str("local.pcd"), io::PcdEncoding::ascii);
+  std::ifstream in(dir.str("local.pcd"));
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("SIZE 4 4 4 4\n"), std::string::npos);
 }
 
 TEST(Exports, PngPreviewsShowTheMap) {

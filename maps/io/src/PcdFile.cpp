@@ -9,8 +9,9 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
-#include <string>
 #include <span>
+#include <string>
+#include <type_traits>
 #include <vector>
 
 // PCD v0.7 as PCL's PCDWriter writes it for pcl::PointXYZ and pcl::PointXYZRGB: the same header
@@ -23,18 +24,21 @@
 namespace rangemap::io {
 namespace {
 
-constexpr std::size_t kFloatBytes = 4;
+constexpr std::size_t kRgbBytes = 4;
+
 
 /// PCL's rgb field: B, G, R and an opaque alpha, read as a little-endian uint32.
 std::uint32_t packedRgb(const RGB8& c) {
   return 0xFF000000u | (std::uint32_t(c.r) << 16) | (std::uint32_t(c.g) << 8) | std::uint32_t(c.b);
 }
 
+template <class T>
 std::string header(std::size_t n, bool colour, const char* data) {
   const std::string count = std::to_string(n);
+  const std::string size = std::to_string(sizeof(T));
   std::string h = "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\n";
-  h += colour ? "FIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F U\nCOUNT 1 1 1 1\n"
-              : "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n";
+  h += colour ? "FIELDS x y z rgb\nSIZE " + size + " " + size + " " + size + " 4\nTYPE F F F U\nCOUNT 1 1 1 1\n"
+              : "FIELDS x y z\nSIZE " + size + " " + size + " " + size + "\nTYPE F F F\nCOUNT 1 1 1\n";
   h += "WIDTH " + count + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + count + "\nDATA " + data + "\n";
   return h;
 }
@@ -42,22 +46,24 @@ std::string header(std::size_t n, bool colour, const char* data) {
 void append(std::string& out, const void* bytes, std::size_t size) { out.append(static_cast<const char*>(bytes), size); }
 
 /// std::ostream with precision max_digits10 in the classic locale, as PCL's writeASCII formats a
-/// float: printf's %.9g (round-trip), "nan" for NaN.
-void appendFloat(std::string& out, float v) {
+/// float: printf's %.9g (round-trip; %.17g for a double), "nan" for NaN.
+template <class T>
+void appendFloat(std::string& out, T v) {
   if (v != v) {
     out += "nan";
     return;
   }
   char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, std::numeric_limits<float>::max_digits10);
+  const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, std::numeric_limits<T>::max_digits10);
   out.append(buf, r.ptr);
 }
 
+template <class T>
 std::string asciiFile(const MapCloud& cloud, bool colour) {
-  std::string text = header(cloud.points.size(), colour, "ascii");
+  std::string text = header<T>(cloud.points.size(), colour, "ascii");
   text.reserve(text.size() + cloud.points.size() * 48);
   for (std::size_t i = 0; i < cloud.points.size(); ++i) {
-    const Eigen::Vector3f w = cloud.worldPoint(i);
+    const Eigen::Matrix<T, 3, 1> w = cloud.worldPointAs<T>(i);
     appendFloat(text, w.x());
     text += ' ';
     appendFloat(text, w.y());
@@ -69,14 +75,14 @@ std::string asciiFile(const MapCloud& cloud, bool colour) {
   return text;
 }
 
-/// Records of 12 (x y z) or 16 (x y z rgb) bytes, little-endian (the host's, checked in
-/// observation).
+/// Records of x y z (and rgb), little-endian (the host's, checked in observation).
+template <class T>
 std::string binaryFile(const MapCloud& cloud, bool colour) {
-  std::string out = header(cloud.points.size(), colour, "binary");
-  out.reserve(out.size() + cloud.points.size() * (colour ? 16 : 12));
+  std::string out = header<T>(cloud.points.size(), colour, "binary");
+  out.reserve(out.size() + cloud.points.size() * (3 * sizeof(T) + (colour ? kRgbBytes : 0)));
   for (std::size_t i = 0; i < cloud.points.size(); ++i) {
-    const Eigen::Vector3f w = cloud.worldPoint(i);
-    append(out, w.data(), 3 * kFloatBytes);
+    const Eigen::Matrix<T, 3, 1> w = cloud.worldPointAs<T>(i);
+    append(out, w.data(), 3 * sizeof(T));
     if (colour) {
       const std::uint32_t rgb = packedRgb(cloud.colours[i]);
       append(out, &rgb, sizeof rgb);
@@ -87,25 +93,26 @@ std::string binaryFile(const MapCloud& cloud, bool colour) {
 
 /// Each field's values for all points one after the other (x…, y…, z…, rgb…), LZF-compressed,
 /// after two uint32: the compressed and the uncompressed size.
+template <class T>
 std::string compressedFile(const MapCloud& cloud, bool colour, const std::string& path) {
-  const std::size_t n = cloud.points.size(), fields = colour ? 4 : 3;
-  const std::size_t raw_size = n * fields * kFloatBytes;
+  const std::size_t n = cloud.points.size();
+  const std::size_t raw_size = n * (3 * sizeof(T) + (colour ? kRgbBytes : 0));
   // PCL's limit: its reader sizes the output buffer from these 32-bit fields.
   if (raw_size / 2 * 3 > std::numeric_limits<std::uint32_t>::max()) {
     throw FileError(path, "binary_compressed PCD holds at most 4 GB / 1.5 of point data; this cloud has " +
                               std::to_string(raw_size) + " bytes (use binary)");
   }
   std::vector<std::uint8_t> planes(raw_size);
-  auto* plane = reinterpret_cast<float*>(planes.data());
+  auto* plane = reinterpret_cast<T*>(planes.data());
   for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3f w = cloud.worldPoint(i);
+    const Eigen::Matrix<T, 3, 1> w = cloud.worldPointAs<T>(i);
     plane[i] = w.x(), plane[n + i] = w.y(), plane[2 * n + i] = w.z();
     if (colour) {
       const std::uint32_t rgb = packedRgb(cloud.colours[i]);
-      std::memcpy(planes.data() + (3 * n + i) * kFloatBytes, &rgb, sizeof rgb);
+      std::memcpy(planes.data() + 3 * n * sizeof(T) + i * kRgbBytes, &rgb, sizeof rgb);
     }
   }
-  std::string out = header(n, colour, "binary_compressed");
+  std::string out = header<T>(n, colour, "binary_compressed");
   const std::size_t data_at = out.size() + 8;
   // LZF output exceeds its input by at most 1/32 + 1 bytes.
   out.resize(data_at + raw_size + raw_size / 16 + 16);
@@ -128,16 +135,17 @@ void writePcd(const MapCloud& cloud, const std::string& path, PcdEncoding encodi
     throw FileError(path, std::to_string(cloud.colours.size()) + " colours for " + std::to_string(cloud.points.size()) +
                               " points");
   }
+  const bool doubles = cloud.needsDoublePrecision();  // float64 x y z, which PCL reads
   std::string bytes;
   switch (encoding) {
   case PcdEncoding::ascii:
-    bytes = asciiFile(cloud, colour);
+    bytes = doubles ? asciiFile<double>(cloud, colour) : asciiFile<float>(cloud, colour);
     break;
   case PcdEncoding::binary:
-    bytes = binaryFile(cloud, colour);
+    bytes = doubles ? binaryFile<double>(cloud, colour) : binaryFile<float>(cloud, colour);
     break;
   case PcdEncoding::binary_compressed:
-    bytes = compressedFile(cloud, colour, path);
+    bytes = doubles ? compressedFile<double>(cloud, colour, path) : compressedFile<float>(cloud, colour, path);
     break;
   }
   writeFileAtomically(path, std::span(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()));

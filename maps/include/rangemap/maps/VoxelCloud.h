@@ -5,6 +5,7 @@
 #include <rangemap/maps/PointCloudMap.h>
 #include <rangemap/maps/VoxelMap.h>
 
+#include <type_traits>
 #include <vector>
 
 #include <Eigen/Core>
@@ -21,6 +22,20 @@ struct MapCloud {
   /// Point i in world coordinates (map frame + origin), rounded to float once: what the
   /// exporters write.
   Eigen::Vector3f worldPoint(std::size_t i) const { return (points[i].cast<double>() + origin).cast<float>(); }
+  /// Point i in world coordinates in double precision.
+  Eigen::Vector3d worldPointInDouble(std::size_t i) const { return points[i].cast<double>() + origin; }
+  /// worldPoint (float) or worldPointInDouble (double), for writers of either precision.
+  template <class T>
+  Eigen::Matrix<T, 3, 1> worldPointAs(std::size_t i) const {
+    if constexpr (std::is_same_v<T, float>) {
+      return worldPoint(i);
+    } else {
+      return worldPointInDouble(i);
+    }
+  }
+  /// Whether a world coordinate lies beyond ±8192 m, where a float's step exceeds 1 mm (a map at
+  /// UTM-scale coordinates): then the exporters write float64 coordinates.
+  bool needsDoublePrecision() const;
 };
 
 /// The centres of every occupied voxel at the finest resolution (pruned octree leaves are
