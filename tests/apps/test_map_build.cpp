@@ -1,5 +1,7 @@
 // End-to-end tests: they run the built map-build binary on real data and check its outputs with
 // the libraries that own the formats (OctoMap, PCL) and with TUM's own projection formula.
+#include "MapBuildRunner.h"
+
 #include <OctoMapClouds.h>
 #include <TestData.h>
 #include <rangemap/integration/ScanBuilder.h>
@@ -21,36 +23,11 @@
 #include <unordered_set>
 
 using namespace rangemap;
-using rangemap::test::TempDir;
+using namespace rangemap::test;
 using ::testing::HasSubstr;
 namespace fs = std::filesystem;
 
 namespace {
-
-struct Result {
-  int code;
-  std::string err;
-};
-
-/// Runs map-build with the arguments; returns its exit code and standard error.
-Result mapBuild(const std::vector<std::string>& args) {
-  std::string cmd = std::string("'") + MAP_BUILD + "'";
-  for (const auto& a : args) cmd += " '" + a + "'";
-  cmd += " 2>&1 >/dev/null";
-  FILE* p = ::popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-  const int status = ::pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), out};
-}
-
-std::string shippedTum() { return test::projectData("tum_rgbd_fr1_rpy_10").string(); }
-
-std::string readAll(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(in)), {});
-}
 
 /// A hash grid for nearest-neighbour distances between clouds.
 class Grid {
@@ -79,13 +56,6 @@ class Grid {
   std::unordered_multimap<std::int64_t, std::size_t> map_;
 };
 
-std::vector<Eigen::Vector3d> loadPcd(const std::string& path) {
-  pcl::PointCloud<pcl::PointXYZ> pc;
-  EXPECT_EQ(pcl::io::loadPCDFile(path, pc), 0) << path;
-  std::vector<Eigen::Vector3d> out;
-  for (const auto& p : pc) out.emplace_back(p.x, p.y, p.z);
-  return out;
-}
 
 /// The map's cloud and TUM's own cloud (p_world = T_world_cam · K⁻¹·[u v 1]ᵀ·d, every pixel of
 /// every frame) coincide within one voxel: every map point has a TUM point in its voxel or a

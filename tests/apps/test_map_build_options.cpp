@@ -1,0 +1,182 @@
+// map-build's options end to end: a rawlog with a pose file, --config and --set, --bbox,
+// --every/--first/--count, --colour, SIGTERM and the progress output.
+#include "MapBuildRunner.h"
+
+#include <TestData.h>
+#include <rangemap/observation/io/RawlogWriter.h>
+#include <rangemap/observation/io/TumRgbdFolder.h>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <octomap/OcTree.h>
+#include <pcl/io/ply_io.h>
+
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sys/wait.h>
+#include <tuple>
+#include <unistd.h>
+
+using namespace rangemap;
+using namespace rangemap::test;
+using ::testing::HasSubstr;
+namespace fs = std::filesystem;
+
+namespace {
+
+using Leaves = std::set<std::tuple<int, int, int, int>>;
+
+/// The occupied leaves of a .bt: key and depth.
+Leaves occupiedLeaves(const std::string& path) {
+  octomap::OcTree tree(0.1);
+  EXPECT_TRUE(tree.readBinary(path)) << path;
+  Leaves out;
+  for (auto it = tree.begin_leafs(); it != tree.end_leafs(); ++it) {
+    if (!tree.isNodeOccupied(*it)) continue;
+    const octomap::OcTreeKey k = it.getKey();
+    out.emplace(k[0], k[1], k[2], int(it.getDepth()));
+  }
+  return out;
+}
+
+/// The shipped TUM frames written as an observations-only rawlog (timestamps, sensor pose, no
+/// robot pose): the input of a rawlog + pose-file run.
+std::string shippedTumAsRawlog(const TempDir& dir) {
+  const io::TumRgbdFolder folder(shippedTum());
+  const std::string path = dir.str("tum.rawlog");
+  io::RawlogWriter writer(path, "the shipped TUM frames");
+  for (std::size_t f = 0; f < folder.size(); ++f) writer.write(*folder.load(f));
+  writer.close();
+  return path;
+}
+
+}  // namespace
+
+// A rawlog with --poses: each observation takes the trajectory's pose at its own timestamp, so
+// the map is the one map-build makes of the TUM folder with its groundtruth.txt.
+TEST(MapBuildOptions, RawlogWithAPoseFileMatchesTheFolderRun) {
+  TempDir dir;
+  const std::string rawlog = shippedTumAsRawlog(dir);
+  const std::string poses = shippedTum() + "/groundtruth.txt";
+  const auto a = mapBuild({rawlog, "--poses", poses, "-o", dir.str("rawlog.bt")});
+  ASSERT_EQ(a.code, 0) << a.err;
+  EXPECT_THAT(a.err, HasSubstr("10 frames used of 10 read"));
+  const auto b = mapBuild({shippedTum(), "-o", dir.str("folder.bt")});
+  ASSERT_EQ(b.code, 0) << b.err;
+  const Leaves from_rawlog = occupiedLeaves(dir.str("rawlog.bt")), from_folder = occupiedLeaves(dir.str("folder.bt"));
+  ASSERT_GT(from_folder.size(), 1000u);
+  // The rawlog stores depths as integers of rangeUnits and reads them back through that unit: the
+  // same values, but possibly not the same float rounding, which may move a point across a voxel
+  // border now and then.
+  std::size_t common = 0;
+  for (const auto& leaf : from_rawlog) common += from_folder.count(leaf);
+  EXPECT_GE(double(common), 0.999 * double(from_folder.size()));
+  EXPECT_GE(double(common), 0.999 * double(from_rawlog.size()));
+
+  // Without poses the robot sits at the origin: a different map.
+  const auto c = mapBuild({rawlog, "-o", dir.str("no_poses.bt")});
+  ASSERT_EQ(c.code, 0) << c.err;
+  EXPECT_NE(readAll(dir.str("no_poses.bt")), readAll(dir.str("rawlog.bt")));
+}
+
+// --config (a JSON file of long option names) and --set key=value give the map the flags give.
+TEST(MapBuildOptions, ConfigFileAndSetEqualTheFlags) {
+  TempDir dir;
+  const auto flags = mapBuild({shippedTum(), "--resolution", "0.1", "--max-range", "2.5", "--count", "5", "-o", dir.str("flags.bt")});
+  ASSERT_EQ(flags.code, 0) << flags.err;
+  std::ofstream(dir.str("build.json")) << R"({"resolution": 0.1, "max-range": 2.5, "count": 5})";
+  const auto config = mapBuild({shippedTum(), "--config", dir.str("build.json"), "-o", dir.str("config.bt")});
+  ASSERT_EQ(config.code, 0) << config.err;
+  EXPECT_EQ(readAll(dir.str("config.bt")), readAll(dir.str("flags.bt")));
+  const auto set = mapBuild({shippedTum(), "--set", "resolution=0.1", "--set", "max-range=2.5", "--set", "count=5", "-o",
+                             dir.str("set.bt")});
+  ASSERT_EQ(set.code, 0) << set.err;
+  EXPECT_EQ(readAll(dir.str("set.bt")), readAll(dir.str("flags.bt")));
+  // A flag after the file overrides it.
+  const auto both = mapBuild({shippedTum(), "--config", dir.str("build.json"), "--resolution", "0.05", "-o", dir.str("both.bt")});
+  ASSERT_EQ(both.code, 0) << both.err;
+  EXPECT_NE(readAll(dir.str("both.bt")), readAll(dir.str("flags.bt")));
+  std::ofstream(dir.str("bad.json")) << R"({"resolution": )";
+  const auto bad = mapBuild({shippedTum(), "--config", dir.str("bad.json"), "-o", dir.str("bad.bt")});
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_THAT(bad.err, HasSubstr("bad.json"));
+}
+
+// --bbox keeps the end points inside the box (world frame) and counts the rest.
+TEST(MapBuildOptions, BboxKeepsOnlyEndPointsInsideTheBox) {
+  TempDir dir;
+  const auto r = mapBuild({shippedTum(), "--bbox", "0", "-1", "0", "2", "1", "2", "-o", dir.str("box.pcd")});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.err, ::testing::Not(HasSubstr(" 0 outside --bbox")));
+  const auto points = loadPcd(dir.str("box.pcd"));
+  ASSERT_GT(points.size(), 100u);
+  for (const auto& p : points) {
+    // Occupied voxels hold kept end points: their centres lie within half a voxel of the box.
+    EXPECT_TRUE(p.x() > -0.03 && p.x() < 2.03 && p.y() > -1.03 && p.y() < 1.03 && p.z() > -0.03 && p.z() < 2.03) << p.transpose();
+  }
+}
+
+// --first, --count and --every choose the frames.
+TEST(MapBuildOptions, FrameSelection) {
+  TempDir dir;
+  const auto every = mapBuild({shippedTum(), "--every", "3", "-o", dir.str("every.bt")});
+  ASSERT_EQ(every.code, 0) << every.err;
+  EXPECT_THAT(every.err, HasSubstr("4 frames used of 10 read"));  // frames 0, 3, 6, 9
+  const auto window = mapBuild({shippedTum(), "--first", "2", "--count", "3", "-o", dir.str("window.bt")});
+  ASSERT_EQ(window.code, 0) << window.err;
+  EXPECT_THAT(window.err, HasSubstr("3 frames used of"));
+}
+
+// --colour: the .ply carries the RGB frames' colours.
+TEST(MapBuildOptions, ColourReachesThePly) {
+  TempDir dir;
+  const auto r = mapBuild({shippedTum(), "--colour", "-o", dir.str("c.ply")});
+  ASSERT_EQ(r.code, 0) << r.err;
+  pcl::PointCloud<pcl::PointXYZRGB> cloud;
+  pcl::PLYReader reader;
+  ASSERT_EQ(reader.read(dir.str("c.ply"), cloud), 0);
+  ASSERT_GT(cloud.size(), 1000u);
+  std::set<std::tuple<int, int, int>> colours;
+  for (const auto& p : cloud) colours.emplace(p.r, p.g, p.b);
+  EXPECT_GT(colours.size(), 100u) << "the colours are not the images'";
+}
+
+// SIGTERM, like SIGINT, stops the run without leaving an output; without -q the run reports its
+// progress on standard error meanwhile (a line every 5 s when standard error is not a terminal).
+TEST(MapBuildOptions, SigtermLeavesNoOutputAndProgressIsReported) {
+  TempDir dir;
+  const fs::path folder = dir.path() / "rgbd_dataset_freiburg1_long";
+  fs::create_directories(folder / "depth");
+  fs::copy_file(fs::path(shippedTum()) / "depth" / "1305031229.528784.png", folder / "depth" / "frame.png");
+  {
+    std::ofstream depth(folder / "depth.txt"), truth(folder / "groundtruth.txt");
+    for (int i = 0; i < 20000; ++i) {
+      depth << std::fixed << 1000.0 + 0.01 * i << " depth/frame.png\n";
+      truth << std::fixed << 1000.0 + 0.01 * i << " 1.3 0.6 1.5 0.66 0.65 -0.29 -0.23\n";
+    }
+  }
+  const std::string out = dir.str("slow.ot"), log = dir.str("stderr.txt");
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    std::freopen(log.c_str(), "w", stderr);
+    ::execl(MAP_BUILD, MAP_BUILD, folder.c_str(), "--octomap-exact", "--resolution", "0.01", "--threads", "1", "-o", out.c_str(),
+            static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  ::usleep(6500 * 1000);
+  ::kill(pid, SIGTERM);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 1);
+  EXPECT_FALSE(fs::exists(out));
+  const std::string err = readAll(log);
+  EXPECT_THAT(err, HasSubstr("/20000 frames,"));
+  EXPECT_THAT(err, HasSubstr("frames/s"));
+  for (const auto& e : fs::directory_iterator(dir.path())) {
+    const auto name = e.path().filename();
+    if (name != "rgbd_dataset_freiburg1_long" && name != "stderr.txt") ADD_FAILURE() << "left behind: " << e.path();
+  }
+}
