@@ -14,4 +14,5 @@ for b in bench_projection bench_image_files bench_pcd_files bench_octree bench_v
     --benchmark_out=build/bench-results/$b.json --benchmark_out_format=json
 done
 python3 scripts/bench_report.py build/bench-results bench/RESULTS.md
-echo "wrote bench/RESULTS.md"
+python3 scripts/readme_results.py --write
+echo "wrote bench/RESULTS.md and the README's table"

@@ -8,6 +8,9 @@ jobs="${RANGEMAP_JOBS:-2}"
 
 scripts/install-deps.sh
 
+echo "== README's performance table against bench/RESULTS.md [${SECONDS} s] =="
+python3 scripts/readme_results.py --check
+
 echo "== Release build (-Wall -Wextra -Werror) [${SECONDS} s] =="
 cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DRANGEMAP_WERROR=ON
 cmake --build build/release -j "$jobs"
@@ -25,35 +28,40 @@ cmake --build build/sanitize -j "$jobs"
 ASAN_OPTIONS="detect_leaks=1:abort_on_error=1" UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
   ctest --test-dir build/sanitize -j "$jobs" --output-on-failure
 
-echo "== libFuzzer: rawlog reader, trajectory parser and image decoder, bounded time [${SECONDS} s] =="
+echo "== libFuzzer: rawlog reader, trajectory parser, image decoder, TUM/KITTI/external files, bounded time [${SECONDS} s] =="
 fuzz_seconds="${RANGEMAP_FUZZ_SECONDS:-30}"
 cmake -S . -B build/fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" \
       -DCMAKE_CXX_COMPILER=clang++ \
       -DRANGEMAP_BUILD_FUZZERS=ON -DRANGEMAP_BUILD_TESTS=OFF -DRANGEMAP_BUILD_BENCH=OFF -DRANGEMAP_BUILD_APPS=OFF
-cmake --build build/fuzz -j "$jobs" --target fuzz_rawlog fuzz_trajectory fuzz_image
+cmake --build build/fuzz -j "$jobs" --target fuzz_rawlog fuzz_trajectory fuzz_image fuzz_sequence
 corpus="$(mktemp -d)"
 trap 'rm -rf "$corpus"' EXIT
-mkdir -p "$corpus/rawlog" "$corpus/trajectory" "$corpus/image"
-# Seeds: the shared MRPT rawlogs (decompressed, so mutations reach the object layouts) when
-# they are there, and the project's own trajectory files.
+mkdir -p "$corpus/rawlog" "$corpus/trajectory" "$corpus/image" "$corpus/sequence"
+# Seeds: the MRPT rawlogs the project ships (data/mrpt, decompressed, so mutations reach the
+# object layouts), and the project's own trajectory files.
 shared=../shared/data
-if [ -d "$shared/mrpt" ]; then
-  for f in test-3d-obs-ground test-imu-obs-format3 localization_demo kf-slam_demo; do
-    [ -f "$shared/mrpt/$f.rawlog" ] && zcat "$shared/mrpt/$f.rawlog" > "$corpus/rawlog/$f" || true
-  done
-else
-  echo "fuzz: ../shared/data not found; the rawlog fuzzer starts from an empty corpus"
-fi
+for f in test-3d-obs-ground test-imu-obs-format3 localization_demo kf-slam_demo; do
+  zcat "data/mrpt/$f.rawlog" > "$corpus/rawlog/$f"
+done
 head -40 data/tum_rgbd_fr1_rpy_10/groundtruth.txt > "$corpus/trajectory/tum.txt"
 printf '1 0 0 0 0 1 0 0 0 0 1 0\n1 0 0 1.5 0 1 0 0 0 0 1 -2\n' > "$corpus/trajectory/kitti.txt"
 # Small PNGs and JPEGs of each layout (tests/fuzz/seeds) and one real 16-bit depth frame.
 cp tests/fuzz/seeds/image/* "$corpus/image/"
 cp data/tum_rgbd_fr1_rpy_10/depth/1305031229.528784.png "$corpus/image/depth.png"
+# The sequence target's first byte picks the file (0 depth.txt, 2 calib.txt, 3 times.txt,
+# 4 a KITTI scan, 5-8 external points and range files): one real file of each.
+{ printf '\x00'; head -20 data/tum_rgbd_fr1_rpy_10/depth.txt; } > "$corpus/sequence/depth"
+{ printf '\x02'; printf 'P0: 1 0 0 0 0 1 0 0 0 0 1 0\nTr: 0 -1 0 0 0 0 -1 0 1 0 0 -0.27\n'; } > "$corpus/sequence/calib"
+{ printf '\x03'; printf '0.000000e+00\n1.036359e-01\n'; } > "$corpus/sequence/times"
+if [ -d "$shared/kitti_odometry_00_excerpt" ]; then
+  { printf '\x04'; head -c 4096 "$shared/kitti_odometry_00_excerpt/sequences/00/velodyne/000094.bin"; } > "$corpus/sequence/scan"
+fi
+{ printf '\x06'; printf '1 2 3\n4 5 6\n7 8 9\n'; } > "$corpus/sequence/points_txt"
 # Inputs that once crashed a target start every run, so a regression shows up in the first second.
-for t in rawlog trajectory image; do
+for t in rawlog trajectory image sequence; do
   [ -d "tests/fuzz/regressions/$t" ] && cp tests/fuzz/regressions/$t/* "$corpus/$t/" || true
 done
-for t in rawlog trajectory image; do
+for t in rawlog trajectory image sequence; do
   build/fuzz/tests/fuzz/fuzz_$t -max_total_time="$fuzz_seconds" -max_len=400000 -rss_limit_mb=2048 \
     -timeout=20 -print_final_stats=1 -artifact_prefix="build/fuzz/crash-$t-" "$corpus/$t" 2>&1 | tail -n 12
 done

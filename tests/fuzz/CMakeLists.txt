@@ -1,5 +1,5 @@
 # libFuzzer targets (clang only): built by scripts/test.sh in a build of their own.
-foreach(target fuzz_rawlog fuzz_trajectory fuzz_image)
+foreach(target fuzz_rawlog fuzz_trajectory fuzz_image fuzz_sequence)
   add_executable(${target} ${target}.cpp)
   target_link_libraries(${target} PRIVATE rangemap::observation_io)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer)
