@@ -72,6 +72,7 @@ MapSet::MapSet(const MapBuildConfig& config) : config_(config) {
   if (config.insertion == "projective") checkProjective();
   fields_.colours = config.colour;
   fields_.sigmas = range_model;
+  fields_.exact_points = config.octomap_exact;
 }
 
 void MapSet::checkProjective() const {

@@ -5,7 +5,10 @@
 
 #include <optional>
 
+#include <charconv>
 #include <cmath>
+#include <cstdlib>
+#include <string>
 #include <stdexcept>
 
 namespace rangemap {
@@ -78,6 +81,66 @@ ScanBuildStats projectIntoScan(const Observation3DRangeScan& obs, const Eigen::M
   return stats;
 }
 
+/// The sensor-frame ray direction of pixel (r, c) in double precision (pixelDirection's
+/// geometry, without its float steps).
+Eigen::Vector3d exactDirection(const TCamera& cam, int r, int c, bool range_is_depth) {
+  Eigen::Vector3d k(1.0, (cam.cx - c) / cam.fx, (cam.cy - r) / cam.fy);
+  if (cam.hasDistortion()) {
+    const Eigen::Vector2d u = undistortPlumbBob(cam, (c - cam.cx) / cam.fx, (r - cam.cy) / cam.fy);
+    k = Eigen::Vector3d(1.0, -u.x(), -u.y());
+  }
+  return range_is_depth ? k : Eigen::Vector3d(k / k.norm());
+}
+
+/// The decimal a float unit stands for (0.0002f → 0.0002): its shortest round-trip spelling.
+double decimalOf(float unit) {
+  char text[32];
+  const auto [end, ec] = std::to_chars(text, text + sizeof text, unit);
+  return ec == std::errc() ? std::strtod(std::string(text, end).c_str(), nullptr) : double(unit);
+}
+
+/// A range image value in double precision: the integer count of `unit` it was made from (a
+/// depth PNG's or a rawlog's units) when it lies within float rounding of one, else the float.
+double exactRange(float d, double unit) {
+  const double units = double(d) / unit;
+  const double whole = std::nearbyint(units);
+  return std::abs(units - whole) < 1e-3 ? whole * unit : double(d);
+}
+
+/// Map-frame end points computed in double and rounded to float once (ScanFields::exact_points):
+/// the observation's own points, or every valid pixel of its range image.
+ScanBuildStats exactPointsIntoScan(const Observation3DRangeScan& obs, const Pose3D& T, Scan& out) {
+  ScanBuildStats stats;
+  if (obs.hasPoints3D) {
+    for (std::size_t i = 0; i < obs.points3D_x.size(); ++i) {
+      const float x = obs.points3D_x[i], y = obs.points3D_y[i], z = obs.points3D_z[i];
+      if (!isValidPoint(x, y, z)) {
+        ++stats.invalid;
+        continue;
+      }
+      out.points.push_back(T.composePoint(Eigen::Vector3d(x, y, z)).cast<float>());
+    }
+  } else {
+    checkProjectable(obs.cameraParams, obs.rangeImage.cols(), obs.rangeImage.rows());
+    stats.projected = true;
+    const double unit = decimalOf(obs.rangeUnits);
+    out.points.reserve(static_cast<std::size_t>(obs.rangeImage.size()));
+    for (int r = 0; r < obs.rangeImage.rows(); ++r) {
+      for (int c = 0; c < obs.rangeImage.cols(); ++c) {
+        const float d = obs.rangeImage(r, c);
+        if (!(d > 0 && std::isfinite(d))) {
+          ++stats.invalid;
+          continue;
+        }
+        const Eigen::Vector3d p = exactRange(d, unit) * exactDirection(obs.cameraParams, r, c, obs.range_is_depth);
+        out.points.push_back(T.composePoint(p).cast<float>());
+      }
+    }
+  }
+  stats.points = out.points.size();
+  return stats;
+}
+
 }  // namespace
 
 ScanBuildStats buildScan(const Observation3DRangeScan& obs, const Pose3D& robotPose, const Eigen::Vector3d& mapOrigin,
@@ -91,6 +154,7 @@ ScanBuildStats buildScan(const Observation3DRangeScan& obs, const Pose3D& robotP
   if (!obs.hasPoints3D && !obs.hasRangeImage) {
     throw std::invalid_argument("insertObservationInto: the observation has neither 3D points nor a range image");
   }
+  if (fields.exact_points && !fields.colours && !fields.sigmas) return exactPointsIntoScan(obs, T, out);
   if (!obs.hasPoints3D && !fields.colours && !fields.sigmas) return projectIntoScan(obs, R, t, out);
   ScanBuildStats stats;
   const SensorPoints p = sensorPointsOf(obs, stats);

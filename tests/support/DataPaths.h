@@ -12,11 +12,12 @@ inline std::filesystem::path projectData(const std::string& relative) {
   return std::filesystem::path(RANGEMAP_DATA_DIR) / relative;
 }
 
-/// Recorded data: the project's own copy when it ships one (data/, e.g. the small MRPT rawlogs),
-/// else the shared recorded data beside the checkout; empty when neither is there.
+/// A recorded file: the project's own copy when it ships one (data/, e.g. the small MRPT
+/// rawlogs), else the shared recorded data beside the checkout (folders always from there);
+/// empty when neither is there.
 inline std::filesystem::path sharedData(const std::string& relative) {
   const auto own = projectData(relative);
-  if (std::filesystem::exists(own)) return own;
+  if (std::filesystem::is_regular_file(own)) return own;
   const auto p = std::filesystem::path(RANGEMAP_SHARED_DATA_DIR) / relative;
   return std::filesystem::exists(p) ? p : std::filesystem::path();
 }

@@ -36,7 +36,8 @@ struct ScanBuildStats {
 /// double precision), origin = T's translation, each valid point p → T·p. Without points3D but
 /// with a range image, the image is projected on the fly (MRPT would insert nothing); an
 /// externally stored observation is loaded first. Colours come from the intensity image when
-/// asked for and available, σ from `noise` when asked for.
+/// asked for and available, σ from `noise` when asked for. With `exact_points` (and neither
+/// colours nor σ) every point is computed in double precision and rounded to float once.
 /// Throws std::invalid_argument if the observation has neither points nor a range image.
 ScanBuildStats buildScan(const Observation3DRangeScan& obs, const Pose3D& robotPose,
                          const Eigen::Vector3d& mapOrigin, const ScanFields& fields,

@@ -44,6 +44,9 @@ class OccupancyOctree {
   /// Inserts one scan; returns whether any voxel was updated.
   bool insertScan(const Scan& scan, InsertStats* stats = nullptr);
 
+  /// End points in double precision, rounded once (OctoMap's tree from the cloud a careful user
+  /// computes).
+  ScanFields scanFields() const { return {false, false, true}; }
   const OctreeOptions& options() const { return options_; }
   const OccupancyOptions& occupancyOptions() const { return options_.occupancy; }
   double resolution() const { return options_.occupancy.resolution; }

@@ -35,6 +35,10 @@ struct Scan {
 struct ScanFields {
   bool colours = false;
   bool sigmas = false;
+  /// End points computed in double precision and rounded to float once, as a careful user of
+  /// OctoMap computes the cloud handed to insertPointCloud (TUM's formula in double): maps that
+  /// promise OctoMap's own tree ask for it.
+  bool exact_points = false;
 };
 
 }  // namespace rangemap
