@@ -8,7 +8,8 @@ rangemap_add_library(observation SOURCES
   src/ObservationMemoryPool.cpp
   src/ObservationProjection.cpp
   src/ObservationZone.cpp
-  src/ProjectionKernels.cpp)
+  src/ProjectionKernels.cpp
+  src/RangeImage.cpp)
 target_link_libraries(rangemap_observation
   PUBLIC rangemap::core rangemap::files opencv_core
   PRIVATE opencv_imgproc Threads::Threads)

@@ -5,10 +5,7 @@
 
 #include <optional>
 
-#include <charconv>
 #include <cmath>
-#include <cstdlib>
-#include <string>
 #include <stdexcept>
 
 namespace rangemap {
@@ -81,24 +78,6 @@ ScanBuildStats projectIntoScan(const Observation3DRangeScan& obs, const Eigen::M
   return stats;
 }
 
-/// The sensor-frame ray direction of pixel (r, c) in double precision (pixelDirection's
-/// geometry, without its float steps).
-Eigen::Vector3d exactDirection(const TCamera& cam, int r, int c, bool range_is_depth) {
-  Eigen::Vector3d k(1.0, (cam.cx - c) / cam.fx, (cam.cy - r) / cam.fy);
-  if (cam.hasDistortion()) {
-    const Eigen::Vector2d u = undistortPlumbBob(cam, (c - cam.cx) / cam.fx, (r - cam.cy) / cam.fy);
-    k = Eigen::Vector3d(1.0, -u.x(), -u.y());
-  }
-  return range_is_depth ? k : Eigen::Vector3d(k / k.norm());
-}
-
-/// The decimal a float unit stands for (0.0002f → 0.0002): its shortest round-trip spelling.
-double decimalOf(float unit) {
-  char text[32];
-  const auto [end, ec] = std::to_chars(text, text + sizeof text, unit);
-  return ec == std::errc() ? std::strtod(std::string(text, end).c_str(), nullptr) : double(unit);
-}
-
 /// A range image value in double precision: the integer count of `unit` it was made from (a
 /// depth PNG's or a rawlog's units) when it lies within float rounding of one, else the float.
 double exactRange(float d, double unit) {
@@ -123,7 +102,7 @@ ScanBuildStats exactPointsIntoScan(const Observation3DRangeScan& obs, const Pose
   } else {
     checkProjectable(obs.cameraParams, obs.rangeImage.cols(), obs.rangeImage.rows());
     stats.projected = true;
-    const double unit = decimalOf(obs.rangeUnits);
+    const double unit = decimalRangeUnits(obs.rangeUnits);
     out.points.reserve(static_cast<std::size_t>(obs.rangeImage.size()));
     for (int r = 0; r < obs.rangeImage.rows(); ++r) {
       for (int c = 0; c < obs.rangeImage.cols(); ++c) {
@@ -132,7 +111,7 @@ ScanBuildStats exactPointsIntoScan(const Observation3DRangeScan& obs, const Pose
           ++stats.invalid;
           continue;
         }
-        const Eigen::Vector3d p = exactRange(d, unit) * exactDirection(obs.cameraParams, r, c, obs.range_is_depth);
+        const Eigen::Vector3d p = exactRange(d, unit) * pixelDirectionInDouble(obs.cameraParams, r, c, obs.range_is_depth);
         out.points.push_back(T.composePoint(p).cast<float>());
       }
     }

@@ -77,10 +77,19 @@ Eigen::Vector3f pixelDirection(const TCamera& cam, int r, int c, bool range_is_d
     const Eigen::Vector3d k(1.0, ky, kz);
     return (k / k.norm()).cast<float>();
   }
-  const Eigen::Vector2d u = undistortPlumbBob(cam, (c - cam.cx) / cam.fx, (r - cam.cy) / cam.fy);
-  Eigen::Vector3d k(1.0, -u.x(), -u.y());
+  return pixelDirectionInDouble(cam, r, c, range_is_depth).cast<float>();
+}
+
+Eigen::Vector3d pixelDirectionInDouble(const TCamera& cam, int r, int c, bool range_is_depth) {
+  Eigen::Vector3d k;
+  if (cam.hasDistortion()) {
+    const Eigen::Vector2d u = undistortPlumbBob(cam, (c - cam.cx) / cam.fx, (r - cam.cy) / cam.fy);
+    k = Eigen::Vector3d(1.0, -u.x(), -u.y());
+  } else {
+    k = Eigen::Vector3d(1.0, (cam.cx - c) / cam.fx, (cam.cy - r) / cam.fy);
+  }
   if (!range_is_depth) k /= k.norm();
-  return k.cast<float>();
+  return k;
 }
 
 void checkProjectable(const TCamera& cam, Eigen::Index width, Eigen::Index height) {

@@ -8,11 +8,14 @@
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
 
+#include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <string>
 #include <sys/wait.h>
+#include <unistd.h>
 #include <vector>
 
 namespace rangemap::test {
@@ -48,6 +51,57 @@ inline std::vector<Eigen::Vector3d> loadPcd(const std::string& path) {
   std::vector<Eigen::Vector3d> out;
   for (const auto& p : pc) out.emplace_back(p.x, p.y, p.z);
   return out;
+}
+
+/// A TUM folder of `frames` frames, all the same shipped depth image at a fixed pose: a run over
+/// it takes as long as needed, whatever the machine's speed.
+inline std::string longTumFolder(const TempDir& dir, int frames) {
+  const std::filesystem::path folder = dir.path() / "rgbd_dataset_freiburg1_long";
+  std::filesystem::create_directories(folder / "depth");
+  const std::filesystem::path shipped = shippedTum();
+  std::string first;
+  {
+    std::ifstream in(shipped / "depth.txt");
+    for (std::string line; std::getline(in, line);) {
+      if (!line.empty() && line[0] != '#') {
+        first = line.substr(line.find(' ') + 1);
+        break;
+      }
+    }
+  }
+  std::filesystem::copy_file(shipped / first, folder / "depth" / "frame.png");
+  std::ofstream depth(folder / "depth.txt"), truth(folder / "groundtruth.txt");
+  for (int i = 0; i < frames; ++i) {
+    const double t = 1000.0 + 0.01 * i;
+    depth << std::fixed << t << " depth/frame.png\n";
+    truth << std::fixed << t << " 1.3 0.6 1.5 0.66 0.65 -0.29 -0.23\n";
+  }
+  return folder.string();
+}
+
+struct Interrupted {
+  bool exited;  ///< ended by exit(), not killed
+  int code;     ///< its exit code when it exited
+};
+
+/// Starts map-build with the arguments, sends it `signal` after `after_ms` milliseconds and
+/// waits for it to end; its standard error goes to `stderr_path` when one is given.
+inline Interrupted interruptedMapBuild(const std::vector<std::string>& args, int signal, int after_ms,
+                                       const std::string& stderr_path = "") {
+  std::vector<char*> argv{const_cast<char*>(MAP_BUILD)};
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    if (!stderr_path.empty()) std::freopen(stderr_path.c_str(), "w", stderr);
+    ::execv(MAP_BUILD, argv.data());
+    ::_exit(127);
+  }
+  ::usleep(useconds_t(after_ms) * 1000);
+  ::kill(pid, signal);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return {WIFEXITED(status), WIFEXITED(status) ? WEXITSTATUS(status) : -1};
 }
 
 }  // namespace rangemap::test

@@ -295,51 +295,16 @@ TEST(MapBuild, MissingOrCorruptInputExitsOneAndKeepsExistingOutputs) {
   for (const auto& e : fs::directory_iterator(dir.path())) EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << e.path();
 }
 
-namespace {
-/// A TUM folder of `frames` frames, all the same shipped depth image at a fixed pose: a run over
-/// it takes as long as needed, whatever the machine's speed.
-std::string longTumFolder(const TempDir& dir, int frames) {
-  const fs::path folder = dir.path() / "rgbd_dataset_freiburg1_long";
-  fs::create_directories(folder / "depth");
-  const fs::path shipped = shippedTum();
-  std::string first;
-  {
-    std::ifstream in(shipped / "depth.txt");
-    for (std::string line; std::getline(in, line);) {
-      if (!line.empty() && line[0] != '#') {
-        first = line.substr(line.find(' ') + 1);
-        break;
-      }
-    }
-  }
-  fs::copy_file(shipped / first, folder / "depth" / "frame.png");
-  std::ofstream depth(folder / "depth.txt"), truth(folder / "groundtruth.txt");
-  for (int i = 0; i < frames; ++i) {
-    const double t = 1000.0 + 0.01 * i;
-    depth << std::fixed << t << " depth/frame.png\n";
-    truth << std::fixed << t << " 1.3 0.6 1.5 0.66 0.65 -0.29 -0.23\n";
-  }
-  return folder.string();
-}
-}  // namespace
 
 TEST(MapBuild, SigintLeavesNoPartialOutput) {
   TempDir dir;
   const std::string out = dir.str("slow.ot");
   // 20000 frames of exact insertion at 1 cm: hours of work, so the interrupt surely lands in it.
   const std::string input = longTumFolder(dir, 20000);
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    ::execl(MAP_BUILD, MAP_BUILD, input.c_str(), "--octomap-exact", "--resolution", "0.01", "--threads", "1", "-q",
-            "-o", out.c_str(), static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
-  ::usleep(1500 * 1000);
-  ::kill(pid, SIGINT);
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 1);  // interrupted, not finished
+  const Interrupted run = interruptedMapBuild(
+      {input, "--octomap-exact", "--resolution", "0.01", "--threads", "1", "-q", "-o", out}, SIGINT, 1500);
+  ASSERT_TRUE(run.exited);
+  EXPECT_EQ(run.code, 1);  // interrupted, not finished
   EXPECT_FALSE(fs::exists(out));
   for (const auto& e : fs::directory_iterator(dir.path())) {
     if (e.path().filename() != "rgbd_dataset_freiburg1_long") ADD_FAILURE() << "left behind: " << e.path();

@@ -15,9 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <set>
-#include <sys/wait.h>
 #include <tuple>
-#include <unistd.h>
 
 using namespace rangemap;
 using namespace rangemap::test;
@@ -147,30 +145,12 @@ TEST(MapBuildOptions, ColourReachesThePly) {
 // progress on standard error meanwhile (a line every 5 s when standard error is not a terminal).
 TEST(MapBuildOptions, SigtermLeavesNoOutputAndProgressIsReported) {
   TempDir dir;
-  const fs::path folder = dir.path() / "rgbd_dataset_freiburg1_long";
-  fs::create_directories(folder / "depth");
-  fs::copy_file(fs::path(shippedTum()) / "depth" / "1305031229.528784.png", folder / "depth" / "frame.png");
-  {
-    std::ofstream depth(folder / "depth.txt"), truth(folder / "groundtruth.txt");
-    for (int i = 0; i < 20000; ++i) {
-      depth << std::fixed << 1000.0 + 0.01 * i << " depth/frame.png\n";
-      truth << std::fixed << 1000.0 + 0.01 * i << " 1.3 0.6 1.5 0.66 0.65 -0.29 -0.23\n";
-    }
-  }
+  const std::string folder = longTumFolder(dir, 20000);
   const std::string out = dir.str("slow.ot"), log = dir.str("stderr.txt");
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    std::freopen(log.c_str(), "w", stderr);
-    ::execl(MAP_BUILD, MAP_BUILD, folder.c_str(), "--octomap-exact", "--resolution", "0.01", "--threads", "1", "-o", out.c_str(),
-            static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
-  ::usleep(6500 * 1000);
-  ::kill(pid, SIGTERM);
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 1);
+  const Interrupted run = interruptedMapBuild(
+      {folder, "--octomap-exact", "--resolution", "0.01", "--threads", "1", "-o", out}, SIGTERM, 6500, log);
+  ASSERT_TRUE(run.exited);
+  EXPECT_EQ(run.code, 1);
   EXPECT_FALSE(fs::exists(out));
   const std::string err = readAll(log);
   EXPECT_THAT(err, HasSubstr("/20000 frames,"));

@@ -1,6 +1,5 @@
 #include "MrptClasses.h"
 
-#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -137,14 +136,6 @@ void readPoints(MrptArchive& ar, const ObjectHeader& h, Observation3DRangeScan& 
   }
 }
 
-/// rangeUnits is a decimal (0.001 m) stored as a float; scaling by that float (0.0010000000475)
-/// adds up to 2.4e-7 m at a few metres, so range values are scaled by the decimal it stands for.
-double decimalUnits(float range_units) {
-  char text[32];
-  const auto [end, ec] = std::to_chars(text, text + sizeof text, range_units);
-  return ec == std::errc() ? std::strtod(std::string(text, end).c_str(), nullptr) : double(range_units);
-}
-
 void readRangeImage(MrptArchive& ar, const ObjectHeader& h, Observation3DRangeScan& obs) {
   if (h.version < 9) {
     const Eigen::MatrixXd m = readMatrix(ar, std::uint32_t(kMaxImageSide) * 4096);
@@ -158,7 +149,7 @@ void readRangeImage(MrptArchive& ar, const ObjectHeader& h, Observation3DRangeSc
   std::vector<std::uint16_t> v;
   ar.readArray(v, std::uint64_t(rows) * cols, "range values");
   obs.rangeImage.resize(rows, cols);
-  const double units = decimalUnits(obs.rangeUnits);
+  const double units = decimalRangeUnits(obs.rangeUnits);
   for (std::size_t i = 0; i < v.size(); ++i) obs.rangeImage.data()[i] = static_cast<float>(v[i] * units);
 }
 
@@ -234,7 +225,7 @@ void readLayers(MrptArchive& ar, Observation3DRangeScan& obs, std::uint64_t at) 
     std::vector<std::uint16_t> units;
     ar.readArray(units, std::uint64_t(a) * b, "range layer values");
     RangeImage layer(rows, cols);
-    const double scale = decimalUnits(obs.rangeUnits);
+    const double scale = decimalRangeUnits(obs.rangeUnits);
     for (Eigen::Index k = 0; k < layer.size(); ++k) layer.data()[k] = static_cast<float>(units[std::size_t(k)] * scale);
     obs.rangeImageOtherLayers[std::move(name)] = std::move(layer);
   }

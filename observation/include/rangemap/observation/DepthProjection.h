@@ -22,6 +22,10 @@ namespace rangemap {
 /// with and without it are bit-identical.
 Eigen::Vector3f pixelDirection(const TCamera& cam, int r, int c, bool range_is_depth);
 
+/// The same ray with every step in double precision, for end points that must be rounded to
+/// float only once (ScanFields::exact_points).
+Eigen::Vector3d pixelDirectionInDouble(const TCamera& cam, int r, int c, bool range_is_depth);
+
 /// Per-pixel ray directions (pixelDirection) of one camera and image size: three float planes in
 /// row-major pixel order or, in depth mode without distortion, where kx is 1, ky depends on the
 /// column only and kz on the row only, one value per column and one per row (a 640×480 table is
