@@ -84,10 +84,11 @@ struct Interrupted {
   int code;     ///< its exit code when it exited
 };
 
-/// Starts map-build with the arguments, sends it `signal` after `after_ms` milliseconds and
-/// waits for it to end; its standard error goes to `stderr_path` when one is given.
+/// Starts map-build with the arguments, sends it `signal` after `after_ms` milliseconds (or, when
+/// `wait_for` is given, once its standard error, sent to `stderr_path`, holds that text; at most
+/// 10 minutes, however slow the build) and waits for it to end.
 inline Interrupted interruptedMapBuild(const std::vector<std::string>& args, int signal, int after_ms,
-                                       const std::string& stderr_path = "") {
+                                       const std::string& stderr_path = "", const std::string& wait_for = "") {
   std::vector<char*> argv{const_cast<char*>(MAP_BUILD)};
   for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
@@ -98,6 +99,10 @@ inline Interrupted interruptedMapBuild(const std::vector<std::string>& args, int
     ::_exit(127);
   }
   ::usleep(useconds_t(after_ms) * 1000);
+  for (int waited = 0; !wait_for.empty() && waited < 6000; ++waited) {
+    if (readAll(stderr_path).find(wait_for) != std::string::npos) break;
+    ::usleep(100 * 1000);
+  }
   ::kill(pid, signal);
   int status = 0;
   ::waitpid(pid, &status, 0);

@@ -148,7 +148,8 @@ TEST(MapBuildOptions, SigtermLeavesNoOutputAndProgressIsReported) {
   const std::string folder = longTumFolder(dir, 20000);
   const std::string out = dir.str("slow.ot"), log = dir.str("stderr.txt");
   const Interrupted run = interruptedMapBuild(
-      {folder, "--octomap-exact", "--resolution", "0.01", "--threads", "1", "-o", out}, SIGTERM, 6500, log);
+      {folder, "--octomap-exact", "--resolution", "0.01", "--threads", "1", "-o", out}, SIGTERM, 1500, log,
+      "frames/s");  // once the first progress line is out, however slow the build (sanitizers)
   ASSERT_TRUE(run.exited);
   EXPECT_EQ(run.code, 1);
   EXPECT_FALSE(fs::exists(out));
