@@ -1,0 +1,22 @@
+"""rangemap: occupancy and point maps from range and depth observations.
+
+The C++ engine (rangemap._rangemap) under its C++ names, with NumPy arrays for images, points
+and query results. A ten-line session::
+
+    import rangemap as rm
+    tum = rm.io.TumRgbdFolder("data/tum_rgbd_fr1_rpy_10", rm.io.TumRgbdOptions(colour=False))
+    octree = rm.OccupancyOctree(rm.OctreeOptions(occupancy=rm.OccupancyOptions(resolution=0.05)))
+    octree.insertObservations(tum)                 # its ground truth; frames decoded on all cores
+    rm.io.writeBt(octree, "map.bt")
+    print(octree.occupancyAt([[0.5, 0.0, 1.0]]))   # NaN where unknown
+
+Maps lock themselves: any number of Python threads may query one map while another inserts into
+it; a query waits at most for the insertion in progress.
+"""
+
+from . import _rangemap
+from ._rangemap import *  # noqa: F401,F403  (the bindings are the package's API)
+from ._rangemap import io
+
+__all__ = [name for name in dir(_rangemap) if not name.startswith("_")]
+

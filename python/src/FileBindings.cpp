@@ -1,0 +1,174 @@
+#include "Arrays.h"
+#include "Bindings.h"
+#include "MapMethods.h"
+
+#include <rangemap/maps/VoxelCloud.h>
+#include <rangemap/maps/io/OctreeFiles.h>
+#include <rangemap/maps/io/PcdFile.h>
+#include <rangemap/maps/io/PlyFile.h>
+#include <rangemap/maps/io/PreviewPng.h>
+
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include <cstring>
+
+namespace rangemap::python {
+namespace {
+
+MapCloud cloudOfArrays(const py::object& points_like, const py::object& colours, const Eigen::Vector3d& origin) {
+  const py::array points = asArray(points_like, "MapCloud points");
+  const std::size_t n = rowsOfPoints(points, "MapCloud points");
+  const CArray<float> p = CArray<float>::ensure(points);
+  MapCloud cloud;
+  cloud.origin = origin;
+  cloud.points.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) cloud.points.emplace_back(p.data()[3 * i], p.data()[3 * i + 1], p.data()[3 * i + 2]);
+  if (!colours.is_none()) {
+    const CArray<std::uint8_t> c = coloursOf(asArray(colours, "MapCloud colours"), n, "MapCloud colours");
+    cloud.colours.resize(n);
+    std::memcpy(cloud.colours.data(), c.data(), 3 * n);
+  }
+  return cloud;
+}
+
+template <class Map, class F>
+bool ifMap(const py::object& o, F&& f) {
+  if (!py::isinstance<GuardedMap<Map>>(o)) return false;
+  const auto& g = o.cast<const GuardedMap<Map>&>();
+  reading(g, [&](const Map& map) { f(map); });
+  return true;
+}
+
+/// A cloud to export: a MapCloud as is, a map's occupied voxel centres, a point-cloud map's points.
+MapCloud cloudOf(const py::object& source) {
+  if (py::isinstance<MapCloud>(source)) return source.cast<MapCloud>();
+  MapCloud cloud;
+  const auto centres = [&](const auto& map) { cloud = occupiedVoxelCentres(map); };
+  if (ifMap<VoxelMap>(source, centres) || ifMap<OccupancyOctree>(source, centres) || ifMap<ColourOctree>(source, centres) ||
+      ifMap<PointCloudMap>(source, [&](const PointCloudMap& map) { cloud = asMapCloud(map); })) {
+    return cloud;
+  }
+  throw py::type_error("expected a MapCloud, VoxelMap, OccupancyOctree, ColourOctree or PointCloudMap");
+}
+
+void bindMapCloud(py::module_& io) {
+  py::class_<MapCloud>(io, "MapCloud",
+                       "A cloud in a map frame, what the exporters write: float points, optional colours, the frame's "
+                       "double-precision origin in the world.")
+      .def(py::init(&cloudOfArrays), py::arg("points"), py::arg("colours") = py::none(),
+           py::arg("origin") = Eigen::Vector3d::Zero().eval(), "From map-frame points (N×3), colours (uint8 N×3) and the origin.")
+      .def_property_readonly(
+          "points", [](const MapCloud& c) { return arrayOfVectors<float>(c.points); }, "Map-frame points (float32 N×3).")
+      .def_property_readonly(
+          "colours",
+          [](const MapCloud& c) {
+            auto out = newArray<std::uint8_t>({static_cast<py::ssize_t>(c.colours.size()), 3});
+            std::memcpy(out.mutable_data(), c.colours.data(), 3 * c.colours.size());
+            return out;
+          },
+          "Colours (uint8 N×3, R G B), or empty.")
+      .def_readonly("origin", &MapCloud::origin, "Where the map frame sits in the world.")
+      .def(
+          "worldPoints",
+          [](const MapCloud& c) {
+            auto out = newArray<double>({static_cast<py::ssize_t>(c.points.size()), 3});
+            for (std::size_t i = 0; i < c.points.size(); ++i) Eigen::Map<Eigen::Vector3d>(out.mutable_data(py::ssize_t(i), 0)) = c.worldPointInDouble(i);
+            return out;
+          },
+          "World-frame points in double precision (float64 N×3).")
+      .def("__len__", [](const MapCloud& c) { return c.points.size(); }, "The number of points.");
+  io.def("occupiedVoxelCentres", &cloudOf, py::arg("map"),
+         "The centres of every occupied voxel at the finest resolution (pruned leaves expanded), with colours where the map "
+         "has them; for a PointCloudMap, its points.");
+}
+
+template <class Map>
+void writeOctreeFile(const py::object& map, const std::string& path, bool ot) {
+  const auto& g = map.cast<const GuardedMap<Map>&>();
+  reading(g, [&](const Map& m) {
+    if constexpr (std::is_same_v<Map, VoxelMap>) {
+      if (ot) {
+        io::writeOt(toOccupancyOctree(m), path);
+      } else {
+        io::writeBt(m, path);
+      }
+    } else {
+      ot ? io::writeOt(m, path) : io::writeBt(m, path);
+    }
+  });
+}
+
+void writeOctree(const py::object& map, const std::string& path, bool ot) {
+  if (py::isinstance<GuardedMap<VoxelMap>>(map)) return writeOctreeFile<VoxelMap>(map, path, ot);
+  if (py::isinstance<GuardedMap<OccupancyOctree>>(map)) return writeOctreeFile<OccupancyOctree>(map, path, ot);
+  if (py::isinstance<GuardedMap<ColourOctree>>(map)) return writeOctreeFile<ColourOctree>(map, path, ot);
+  throw py::type_error("expected a VoxelMap, OccupancyOctree or ColourOctree");
+}
+
+void bindWriters(py::module_& io) {
+  py::enum_<io::PcdEncoding>(io, "PcdEncoding", "PCD DATA encodings.")
+      .value("ascii", io::PcdEncoding::ascii)
+      .value("binary", io::PcdEncoding::binary)
+      .value("binary_compressed", io::PcdEncoding::binary_compressed);
+  py::enum_<io::PlyEncoding>(io, "PlyEncoding", "PLY encodings.")
+      .value("ascii", io::PlyEncoding::ascii)
+      .value("binary_little_endian", io::PlyEncoding::binary_little_endian);
+  io.def(
+      "writeBt", [](const py::object& map, const std::string& path) { writeOctree(map, path, false); }, py::arg("map"), py::arg("path"),
+      "OctoMap's binary .bt (maximum-likelihood tree), atomically; a VoxelMap gives the bytes of its OctoMap tree.");
+  io.def(
+      "writeOt", [](const py::object& map, const std::string& path) { writeOctree(map, path, true); }, py::arg("map"), py::arg("path"),
+      "OctoMap's full .ot (log-odds per node; colours for a ColourOctree), atomically.");
+  io.def(
+      "writePcd",
+      [](const py::object& source, const std::string& path, io::PcdEncoding encoding) {
+        const MapCloud cloud = cloudOf(source);
+        py::gil_scoped_release unlocked;
+        io::writePcd(cloud, path, encoding);
+      },
+      py::arg("cloud"), py::arg("path"), py::arg("encoding") = io::PcdEncoding::binary,
+      "PCD v0.7 as PCL writes it (x y z [rgb], world coordinates), atomically: a MapCloud, or a map's occupied voxel centres.");
+  io.def(
+      "writePly",
+      [](const py::object& source, const std::string& path, io::PlyEncoding encoding) {
+        const MapCloud cloud = cloudOf(source);
+        py::gil_scoped_release unlocked;
+        io::writePly(cloud, path, encoding);
+      },
+      py::arg("cloud"), py::arg("path"), py::arg("encoding") = io::PlyEncoding::binary_little_endian,
+      "PLY 1.0 (x y z [red green blue], world coordinates), atomically.");
+  io.def(
+      "writeTopViewPng",
+      [](const py::object& source, double resolution, const std::string& path) {
+        const MapCloud cloud = cloudOf(source);
+        py::gil_scoped_release unlocked;
+        io::writeTopViewPng(cloud, resolution, path);
+      },
+      py::arg("cloud"), py::arg("resolution"), py::arg("path"),
+      "A top-view PNG of the occupied voxels, coloured by height, with a legend and a scale bar, atomically.");
+  io.def(
+      "write",
+      [](const py::object& map, const std::string& path) {
+        const std::string ext = path.size() >= 3 ? path.substr(path.rfind('.') == std::string::npos ? path.size() : path.rfind('.')) : "";
+        if (ext == ".bt" || ext == ".ot") return writeOctree(map, path, ext == ".ot");
+        const MapCloud cloud = cloudOf(map);
+        const double resolution = ext == ".png" ? map.attr("resolution").cast<double>() : 0.0;
+        py::gil_scoped_release unlocked;
+        if (ext == ".pcd") return io::writePcd(cloud, path);
+        if (ext == ".ply") return io::writePly(cloud, path);
+        if (ext == ".png") return io::writeTopViewPng(cloud, resolution, path);
+        throw std::invalid_argument(path + ": unknown map format '" + ext + "' (expected .bt, .ot, .pcd, .ply or .png)");
+      },
+      py::arg("map"), py::arg("path"),
+      "Writes a map in the format its path's extension names (.bt, .ot, .pcd, .ply, .png), as map-build does, atomically.");
+}
+
+}  // namespace
+
+void bindFiles(py::module_& io) {
+  bindMapCloud(io);
+  bindWriters(io);
+}
+
+}  // namespace rangemap::python
