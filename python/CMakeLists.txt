@@ -1,7 +1,17 @@
 # The Python module: rangemap._rangemap (pybind11), wrapped by the pure-Python package in
 # python/rangemap. The build tree holds an importable package in ${RANGEMAP_PYTHON_PACKAGE_DIR}
 # (PYTHONPATH=<build>/python); `cmake --install` puts it into the interpreter's site folder.
+# Debian's interpreter unless told otherwise: python3-numpy, python3-pytest and python3-open3d are
+# installed for it (a pyenv or conda python3 earlier in PATH has none of them).
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3)
+endif()
 find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+execute_process(COMMAND ${Python_EXECUTABLE} -c "import numpy" RESULT_VARIABLE numpy_missing OUTPUT_QUIET ERROR_QUIET)
+if(numpy_missing)
+  message(FATAL_ERROR "${Python_EXECUTABLE} cannot import numpy, which the Python module needs at run time: install "
+                      "python3-numpy, pass -DPython_EXECUTABLE=<a python with numpy>, or -DRANGEMAP_BUILD_PYTHON=OFF")
+endif()
 find_package(pybind11 2.6 CONFIG REQUIRED)
 
 set(RANGEMAP_PYTHON_PACKAGE_DIR ${CMAKE_CURRENT_BINARY_DIR}/rangemap CACHE INTERNAL "")

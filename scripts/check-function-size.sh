@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Fails when a function of the libraries or apps is longer than 60 lines (clang-tidy's
+# Fails when a function of the libraries, apps or Python bindings is longer than 60 lines (clang-tidy's
 # readability-function-size), or when clang cannot parse a source file. Run by scripts/test.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -11,7 +11,7 @@ cmake -S . -B build/tidy -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_EXPORT_COMP
       -DRANGEMAP_BUILD_TESTS=OFF -DRANGEMAP_BUILD_BENCH=OFF >/dev/null
 report="$(run-clang-tidy -p build/tidy -j "$jobs" -quiet -checks='-*,readability-function-size' \
           -config='{CheckOptions: [{key: readability-function-size.LineThreshold, value: 60}]}' \
-          "$PWD/(core|files|observation|maps|integration|apps)/" 2>/dev/null |
+          "$PWD/(core|files|observation|maps|integration|apps|python)/" 2>/dev/null |
           sed 's/\x1b\[[0-9;]*m//g' | grep -E '(warning|error):' | sort -u || true)"
 offending="$(printf '%s\n' "$report" | grep -v -E "$allowed" | grep -E '(warning|error):' || true)"
 if [ -n "$offending" ]; then

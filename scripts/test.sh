@@ -23,7 +23,8 @@ echo "== AddressSanitizer + UndefinedBehaviorSanitizer build [${SECONDS} s] =="
 # -O1 (AddressSanitizer's recommended level) and line tables only (-g1): reports still name
 # functions, files and lines, and a heavy test file compiles in 18 s instead of 45 with -O2 -g.
 cmake -S . -B build/sanitize -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRANGEMAP_WERROR=ON \
-      -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DRANGEMAP_SANITIZE=ON -DRANGEMAP_BUILD_BENCH=OFF
+      -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DRANGEMAP_SANITIZE=ON -DRANGEMAP_BUILD_BENCH=OFF \
+      -DRANGEMAP_BUILD_PYTHON=OFF  # an instrumented module would need the sanitizer runtime preloaded into python3
 cmake --build build/sanitize -j "$jobs"
 ASAN_OPTIONS="detect_leaks=1:abort_on_error=1" UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
   ctest --test-dir build/sanitize -j "$jobs" --output-on-failure
@@ -32,7 +33,7 @@ echo "== libFuzzer: rawlog reader, trajectory parser, image decoder, TUM/KITTI/e
 fuzz_seconds="${RANGEMAP_FUZZ_SECONDS:-30}"
 cmake -S . -B build/fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" \
       -DCMAKE_CXX_COMPILER=clang++ \
-      -DRANGEMAP_BUILD_FUZZERS=ON -DRANGEMAP_BUILD_TESTS=OFF -DRANGEMAP_BUILD_BENCH=OFF -DRANGEMAP_BUILD_APPS=OFF
+      -DRANGEMAP_BUILD_FUZZERS=ON -DRANGEMAP_BUILD_TESTS=OFF -DRANGEMAP_BUILD_BENCH=OFF -DRANGEMAP_BUILD_APPS=OFF -DRANGEMAP_BUILD_PYTHON=OFF
 cmake --build build/fuzz -j "$jobs" --target fuzz_rawlog fuzz_trajectory fuzz_image fuzz_sequence
 corpus="$(mktemp -d)"
 trap 'rm -rf "$corpus"' EXIT

@@ -26,6 +26,9 @@ add_subdirectory(mrpt)
 if(RANGEMAP_BUILD_APPS)
   add_subdirectory(apps)
 endif()
+if(RANGEMAP_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 # The consumer links the installed (instrumented) libraries without the sanitizer runtime, so the
 # package check runs in the plain build only.
 if(NOT RANGEMAP_SANITIZE)

@@ -146,8 +146,12 @@ void bindTrajectory(py::module_& io) {
              return io::Trajectory(std::move(stamped));
            }),
            py::arg("poses") = std::vector<std::pair<double, Pose3D>>{}, "From (time, Pose3D) pairs at increasing times.")
-      .def_static("load", &io::Trajectory::load, py::arg("path"), py::arg("format") = io::TrajectoryFormat::detect,
-                  py::arg("kitti_times") = nullptr, "Reads a TUM or KITTI trajectory (FileError naming the file and line).")
+      .def_static(
+          "load",
+          [](const std::string& path, io::TrajectoryFormat format, const std::optional<std::vector<double>>& kitti_times) {
+            return io::Trajectory::load(path, format, kitti_times ? &*kitti_times : nullptr);
+          },
+          py::arg("path"), py::arg("format") = io::TrajectoryFormat::detect, py::arg("kitti_times") = py::none(), "Reads a TUM or KITTI trajectory (FileError naming the file and line).")
       .def("at", [](const io::Trajectory& t, double time, double max_gap) { return t.at(time, max_gap); }, py::arg("t"),
            py::arg("max_gap") = 0.1, "The pose at time t, or None outside the trajectory or across a gap longer than max_gap.")
       .def(

@@ -1,0 +1,130 @@
+"""Readers, writers and the errors they raise: a bad file is a FileError naming the file and
+the place, never a crash."""
+
+import gzip
+import pathlib
+import shutil
+
+import numpy as np
+import pytest
+
+
+def test_mrpt_rawlog_reads_and_round_trips(rm, mrpt_data, tmp_path):
+    reader = rm.io.RawlogReader(str(mrpt_data / "tests_rgbd.rawlog"))
+    observations = list(reader)
+    assert len(observations) == 1 and reader.stopped() is None
+    obs = observations[0]
+    assert obs.hasRangeImage and obs.rangeImage.shape == (480, 640)
+    out = tmp_path / "copy.rawlog"
+    with rm.io.RawlogWriter(str(out), "written from Python") as writer:
+        writer.write(obs)
+    again = rm.io.RawlogReader(str(out))
+    copy = next(again)
+    assert again.comment() == "written from Python"
+    np.testing.assert_array_equal(copy.rangeImage, obs.rangeImage)
+    np.testing.assert_array_equal(copy.intensityImage, obs.intensityImage)
+    assert copy.cameraParams == obs.cameraParams
+    assert copy.sensorPose.isApprox(obs.sensorPose, 1e-12)
+
+
+def test_rawlog_writer_leaves_nothing_after_an_exception(rm, mrpt_data, tmp_path):
+    obs = next(rm.io.RawlogReader(str(mrpt_data / "tests_rgbd.rawlog")))
+    out = tmp_path / "never.rawlog"
+    with pytest.raises(KeyError):
+        with rm.io.RawlogWriter(str(out)) as writer:
+            writer.write(obs)
+            raise KeyError("interrupted")
+    assert not out.exists()
+
+
+def test_truncated_rawlog_names_file_and_offset(rm, mrpt_data, tmp_path):
+    data = gzip.decompress((mrpt_data / "tests_rgbd.rawlog").read_bytes())
+    bad = tmp_path / "truncated.rawlog"
+    bad.write_bytes(data[: len(data) // 2])
+    with pytest.raises(rm.FileError) as error:
+        list(rm.io.RawlogReader(str(bad)))
+    assert error.value.path == str(bad)
+    assert error.value.offset is not None and 0 < error.value.offset <= len(data) // 2
+    assert str(bad) in str(error.value)
+    assert isinstance(error.value, OSError)
+
+
+def test_other_mrpt_classes_are_stepped_over(rm, mrpt_data):
+    reader = rm.io.RawlogReader(str(mrpt_data / "localization_demo.rawlog"))
+    assert list(reader) == []
+    assert reader.skipped() == {"CActionRobotMovement2D": 37, "CObservation2DRangeScan": 37}
+
+
+def test_missing_image_names_the_png(rm, tum_folder, tmp_path):
+    folder = tmp_path / "rgbd_dataset_freiburg1_copy"
+    shutil.copytree(tum_folder, folder)
+    tum = rm.io.TumRgbdFolder(str(folder))
+    victim = folder / tum.depthFile(3)
+    victim.unlink()
+    with pytest.raises(rm.FileError) as error:
+        tum[3]
+    assert error.value.path == str(victim)
+    voxels = rm.VoxelMap()
+    with pytest.raises(rm.FileError, match=victim.name):
+        voxels.insertObservations(tum)  # raised from a worker thread, reaching Python all the same
+
+
+def test_bad_trajectory_line(rm, tmp_path):
+    poses = tmp_path / "poses.txt"
+    poses.write_text("1.0 0 0 0 0 0 0 1\n2.0 0 0 0 0 0 0 0\n")
+    with pytest.raises(rm.FileError) as error:
+        rm.io.Trajectory.load(str(poses))
+    assert error.value.line == 2 and error.value.path == str(poses)
+
+
+def test_trajectory_lookup(rm, tum_folder):
+    truth = rm.io.TumRgbdFolder(tum_folder).groundTruth()
+    times = truth.times()
+    assert len(truth) == len(times) > 10
+    mid = 0.5 * (times[3] + times[4])
+    a, b = truth.poses()[3][1], truth.poses()[4][1]
+    np.testing.assert_allclose(truth.at(mid).translation(), 0.5 * (a.translation() + b.translation()), atol=1e-12)
+    assert truth.at(times[0] - 1.0) is None
+
+
+def test_option_errors(rm):
+    with pytest.raises(ValueError, match="resolution"):
+        rm.VoxelMap(rm.VoxelMapOptions(occupancy=rm.OccupancyOptions(resolution=-1)))
+    with pytest.raises(ValueError, match="point-hit"):
+        rm.OccupancyOctree(rm.OctreeOptions(occupancy=rm.OccupancyOptions(sensor_model=rm.SensorModel.range_uncertainty)))
+    with pytest.raises(TypeError, match="no field named 'resolutoin'"):
+        rm.OccupancyOptions(resolutoin=0.1)
+
+
+def test_non_finite_points_are_counted_not_inserted(rm):
+    m = rm.VoxelMap()
+    pts = np.array([[1, 0, 0], [np.nan, 0, 0], [np.inf, 1, 1], [0, 1, 0]], np.float64)
+    stats = m.insertPointCloud(pts, [0, 0, 0])
+    assert (stats.scan.points, stats.scan.invalid, stats.map.points) == (2, 2, 2)
+    with pytest.raises(ValueError, match="finite"):
+        m.insertPointCloud(pts[:1], [np.nan, 0, 0])
+
+
+def test_exports_are_atomic_and_name_the_path(rm, tmp_path):
+    m = rm.VoxelMap()
+    m.insertPointCloud(np.array([[1, 0, 0]], np.float32), [0, 0, 0])
+    target = tmp_path / "map.pcd"
+    target.write_text("the old map")
+    rm.io.write(m, str(target))
+    assert target.read_bytes().startswith(b"# .PCD v0.7")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["map.pcd"]  # no temporary left behind
+    with pytest.raises(rm.FileError, match="no_such_folder"):
+        rm.io.writeBt(m, str(tmp_path / "no_such_folder" / "map.bt"))
+    with pytest.raises(ValueError, match="unknown map format"):
+        rm.io.write(m, str(tmp_path / "map.xyz"))
+    with pytest.raises(TypeError):
+        rm.io.writeBt(rm.PointCloudMap(), str(tmp_path / "points.bt"))
+
+
+def test_map_cloud_exports(rm, tmp_path):
+    cloud = rm.io.MapCloud(np.array([[0, 0, 0], [1, 2, 3]], np.float32), np.array([[255, 0, 0], [0, 255, 0]], np.uint8),
+                           origin=[100.0, 0.0, 0.0])
+    np.testing.assert_array_equal(cloud.worldPoints(), [[100, 0, 0], [101, 2, 3]])
+    rm.io.writePly(cloud, str(tmp_path / "c.ply"), rm.io.PlyEncoding.ascii)
+    text = (tmp_path / "c.ply").read_text()
+    assert "property uchar red" in text and "101 2 3 0 255 0" in text

@@ -1,0 +1,113 @@
+"""Vectorised queries: the values OctoMap's update rule gives, and the same answers as the
+one-point calls."""
+
+import math
+
+import numpy as np
+import pytest
+
+
+def logodds(p):
+    return np.float32(math.log(p / (1 - p)))
+
+
+def probability(l):
+    return 1 / (1 + math.exp(-float(l)))
+
+
+@pytest.fixture(params=["VoxelMap", "OccupancyOctree", "ColourOctree"])
+def one_ray_map(rm, request):
+    """One ray along +x from the origin to (1.02, 0.01, 0.01) at 0.1 m: ten free voxels, one hit."""
+    occupancy = rm.OccupancyOptions(resolution=0.1)
+    if request.param == "VoxelMap":
+        m = rm.VoxelMap(rm.VoxelMapOptions(occupancy=occupancy, discretize=False))
+    else:
+        m = getattr(rm, request.param)(rm.OctreeOptions(occupancy=occupancy))
+    stats = m.insertPointCloud(np.array([[1.02, 0.01, 0.01]], np.float32), [0.01, 0.01, 0.01])
+    assert stats.map.occupied_updates == 1 and stats.map.free_updates == 10
+    return m
+
+
+def test_one_ray_has_octomaps_values(rm, one_ray_map):
+    centres = np.array([[0.05 + 0.1 * i, 0.05, 0.05] for i in range(12)])
+    occ = one_ray_map.occupancyAt(centres)
+    p_miss, p_hit = probability(logodds(0.4)), probability(logodds(0.7))
+    np.testing.assert_allclose(occ[:10], p_miss, rtol=1e-6)
+    assert occ[10] == pytest.approx(p_hit, rel=1e-6)
+    assert math.isnan(occ[11])
+    np.testing.assert_array_equal(one_ray_map.stateAt(centres), [1] * 10 + [2, 0])
+    assert one_ray_map.stateAt([1.05, 0.05, 0.05]) == rm.Occupancy.occupied
+    assert one_ray_map.occupancyAt([1.5, 0.05, 0.05]) is None
+    hit = one_ray_map.castRay([0.05, 0.05, 0.05], [1, 0, 0])
+    np.testing.assert_allclose(hit, [1.05, 0.05, 0.05], atol=1e-9)
+    assert one_ray_map.castRay([0.05, 0.05, 0.05], [1, 0, 0], 0.5) is None
+    cells = one_ray_map.occupiedInBox([0, 0, 0], [2, 1, 1])
+    np.testing.assert_allclose(cells["centre"], [[1.05, 0.05, 0.05]], atol=1e-9)
+    np.testing.assert_allclose(cells["edge"], [0.1])
+
+
+@pytest.fixture(scope="module")
+def tum_maps(rm, tum_folder):
+    tum = rm.io.TumRgbdFolder(tum_folder, rm.io.TumRgbdOptions(colour=False))
+    voxels = rm.VoxelMap(rm.VoxelMapOptions(occupancy=rm.OccupancyOptions(resolution=0.05)))
+    octree = rm.OccupancyOctree(rm.OctreeOptions(occupancy=rm.OccupancyOptions(resolution=0.05)))
+    voxels.insertObservations(tum)
+    octree.insertObservations(tum)
+    return voxels, octree
+
+
+def test_batches_equal_single_calls(tum_maps):
+    rng = np.random.default_rng(11)
+    probe = rng.uniform([-1, -2, -0.5], [3, 2, 2.5], size=(20000, 3))
+    for m in tum_maps:
+        occ = m.occupancyAt(probe)
+        assert np.count_nonzero(~np.isnan(occ)) > 500
+        single = [m.occupancyAt(p) for p in probe[:3000]]
+        np.testing.assert_array_equal(occ[:3000], [np.nan if v is None else v for v in single])
+        np.testing.assert_array_equal(m.occupancyAt(probe, threads=1), occ)
+        states = m.stateAt(probe)
+        np.testing.assert_array_equal(states[:3000], [int(m.stateAt(p).value) for p in probe[:3000]])
+        np.testing.assert_array_equal(states == 0, np.isnan(occ))
+
+
+def test_ray_batches_equal_single_rays(tum_maps):
+    rng = np.random.default_rng(12)
+    directions = rng.normal(size=(500, 3))
+    origin = np.array([1.3, 0.6, 1.5])
+    for m in tum_maps:
+        hits, found = m.castRays(origin, directions, 5.0)
+        assert found.sum() > 20
+        for d, h, f in zip(directions, hits, found):
+            single = m.castRay(origin, d, 5.0)
+            assert f == (single is not None)
+            if f:
+                np.testing.assert_array_equal(h, single)
+            else:
+                assert np.isnan(h).all()
+
+
+def test_box_arrays_equal_the_visitor(tum_maps):
+    for m in tum_maps:
+        cells = m.occupiedInBox([0, -1, 0], [2, 1, 2])
+        visited = []
+        m.forEachOccupiedInBox([0, -1, 0], [2, 1, 2], lambda c, e, p: visited.append((*c, e, p)))
+        assert len(visited) == len(cells["centre"]) > 100
+        np.testing.assert_array_equal(np.array(visited)[:, :3], cells["centre"])
+        assert (cells["probability"] >= 0.5).all()
+
+
+def test_known_voxels(rm, tum_maps):
+    voxels, _ = tum_maps
+    known = voxels.knownVoxels()
+    assert len(known["index"]) == voxels.knownVoxelCount()
+    centres = (known["index"] + 0.5) * 0.05
+    np.testing.assert_allclose(voxels.occupancyAt(centres), [probability(l) for l in known["log_odds"]], rtol=1e-6)
+    np.testing.assert_array_equal(voxels.stateAt(centres) == 2, known["occupied"])
+
+
+def test_bad_query_shapes(rm, tum_maps):
+    voxels, _ = tum_maps
+    with pytest.raises(ValueError, match="N×3"):
+        voxels.occupancyAt(np.zeros((5, 2)))
+    with pytest.raises(ValueError, match="one origin"):
+        voxels.castRays(np.zeros((2, 3)), np.ones((3, 3)))
