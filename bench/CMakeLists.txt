@@ -66,3 +66,16 @@ rangemap_add_probed_bench(bench_pcd_files MACRO WRITE_PCD
   BASELINE_SOURCE probes/write_pcd_pcl.cpp BASELINE_LIB rangemap::pcl_io
   RANGEMAP_SOURCE probes/write_pcd_rangemap.cpp RANGEMAP_LIB rangemap::maps_io
   LIBS rangemap::maps_io rangemap::observation rangemap::pcl_io opencv_imgcodecs)
+
+# The Python module beside the C++ calls it wraps, through an embedded interpreter running the
+# package of this build tree.
+if(RANGEMAP_BUILD_PYTHON)
+  find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Embed)
+  find_package(pybind11 2.6 CONFIG REQUIRED)
+  rangemap_add_bench(bench_python
+    SOURCES bench_python.cpp
+    LIBS rangemap::integration rangemap::observation_io pybind11::embed)
+  target_compile_options(bench_python PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+  target_compile_definitions(bench_python PRIVATE RANGEMAP_PYTHON_DIR="${CMAKE_BINARY_DIR}/python")
+  add_dependencies(bench_python rangemap_python_package)
+endif()
