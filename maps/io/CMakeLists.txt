@@ -1,4 +1,5 @@
 rangemap_add_library(maps_io SOURCES
+  src/OctreeFileCheck.cpp
   src/OctreeFiles.cpp
   src/PcdFile.cpp
   src/PlyFile.cpp

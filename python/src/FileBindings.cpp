@@ -164,11 +164,35 @@ void bindWriters(py::module_& io) {
       "Writes a map in the format its path's extension names (.bt, .ot, .pcd, .ply, .png), as map-build does, atomically.");
 }
 
+template <class Map, class Read>
+std::shared_ptr<GuardedMap<Map>> readMap(Read read, const std::string& path, const OctreeOptions& options) {
+  py::gil_scoped_release unlocked;
+  return std::make_shared<GuardedMap<Map>>(std::in_place, [&] { return read(path, options); });
+}
+
+void bindMapReaders(py::module_& io) {
+  io.def(
+      "readBt", [](const std::string& path, const OctreeOptions& options) { return readMap<OccupancyOctree>(&io::readBt, path, options); },
+      py::arg("path"), py::arg("options") = OctreeOptions{},
+      "Reads OctoMap's .bt (plain or gzip) into an OccupancyOctree as OctoMap's readBinary does (leaves at the clamping "
+      "bounds); the resolution from the file, the probabilities from `options`. Checked byte by byte first: a damaged file is "
+      "a FileError naming the file and offset.");
+  io.def(
+      "readOt", [](const std::string& path, const OctreeOptions& options) { return readMap<OccupancyOctree>(&io::readOt, path, options); },
+      py::arg("path"), py::arg("options") = OctreeOptions{},
+      "Reads an OcTree's .ot: every node's log-odds as written, so insertion continues exactly where the writer stopped.");
+  io.def(
+      "readColourOt",
+      [](const std::string& path, const OctreeOptions& options) { return readMap<ColourOctree>(&io::readColourOt, path, options); },
+      py::arg("path"), py::arg("options") = OctreeOptions{}, "Reads a ColorOcTree's .ot (log-odds and colours) into a ColourOctree.");
+}
+
 }  // namespace
 
 void bindFiles(py::module_& io) {
   bindMapCloud(io);
   bindWriters(io);
+  bindMapReaders(io);
 }
 
 }  // namespace rangemap::python

@@ -20,6 +20,9 @@ template <class Map>
 struct GuardedMap {
   template <class... Args>
   explicit GuardedMap(Args&&... args) : map(std::forward<Args>(args)...) {}
+  /// The map `make()` returns, constructed in place (the octrees cannot be moved, only copied).
+  template <class Make>
+  GuardedMap(std::in_place_t, Make&& make) : map(make()) {}
 
   Map map;
   mutable std::shared_mutex mutex;

@@ -4,5 +4,8 @@ foreach(target fuzz_rawlog fuzz_trajectory fuzz_image fuzz_sequence)
   target_link_libraries(${target} PRIVATE rangemap::observation_io)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer)
 endforeach()
+add_executable(fuzz_octree fuzz_octree.cpp)
+target_link_libraries(fuzz_octree PRIVATE rangemap::maps_io)
+target_link_options(fuzz_octree PRIVATE -fsanitize=fuzzer)
 # fuzz_image holds the PNG fast path to the libpng path, both private to the library.
 target_include_directories(fuzz_image PRIVATE ${PROJECT_SOURCE_DIR}/files/src)

@@ -11,6 +11,7 @@ rangemap_add_test(test_maps
     test_end_voxels.cpp
     test_ray_kernel.cpp
     test_block_bit_set.cpp
+    test_octree_files.cpp
   LIBS rangemap::maps rangemap::maps_io rangemap::pcl_io opencv_imgcodecs)
 # White-box tests of the maps library's internal kernels.
 target_include_directories(test_maps PRIVATE ${PROJECT_SOURCE_DIR}/maps/src)

@@ -128,3 +128,36 @@ def test_map_cloud_exports(rm, tmp_path):
     rm.io.writePly(cloud, str(tmp_path / "c.ply"), rm.io.PlyEncoding.ascii)
     text = (tmp_path / "c.ply").read_text()
     assert "property uchar red" in text and "101 2 3 0 255 0" in text
+
+
+def test_ot_load_and_continue_is_exact(rm, tum_folder, tmp_path):
+    tum = rm.io.TumRgbdFolder(tum_folder, rm.io.TumRgbdOptions(colour=False))
+    truth = tum.groundTruth()
+    frames = [(tum[k], truth.at(tum.timestamp(k))) for k in range(len(tum))]
+    options = rm.OctreeOptions(occupancy=rm.OccupancyOptions(resolution=0.05))
+    first, whole = rm.OccupancyOctree(options), rm.OccupancyOctree(options)
+    first.insertObservations(frames[:5], threads=1)
+    whole.insertObservations(frames, threads=1)
+    rm.io.writeOt(first, str(tmp_path / "first.ot"))
+    rm.io.writeOt(whole, str(tmp_path / "whole.ot"))
+    loaded = rm.io.readOt(str(tmp_path / "first.ot"), options)
+    assert loaded.resolution == 0.05 and loaded.nodeCount() == first.nodeCount()
+    loaded.insertObservations(frames[5:])
+    rm.io.writeOt(loaded, str(tmp_path / "continued.ot"))
+    assert (tmp_path / "continued.ot").read_bytes() == (tmp_path / "whole.ot").read_bytes()
+    rm.io.writeBt(whole, str(tmp_path / "whole.bt"))
+    from_bt = rm.io.readBt(str(tmp_path / "whole.bt"))
+    np.testing.assert_array_equal(from_bt.occupiedInBox([-5, -5, -5], [5, 5, 5])["centre"],
+                                  whole.occupiedInBox([-5, -5, -5], [5, 5, 5])["centre"])
+
+
+def test_damaged_bt_is_a_file_error(rm, tmp_path):
+    m = rm.OccupancyOctree()
+    m.insertPointCloud(np.random.default_rng(0).uniform(-3, 3, (2000, 3)), [0, 0, 0])
+    good = tmp_path / "good.bt"
+    rm.io.writeBt(m, str(good))
+    bad = tmp_path / "bad.bt"
+    bad.write_bytes(good.read_bytes()[:-7])
+    with pytest.raises(rm.FileError) as error:
+        rm.io.readBt(str(bad))
+    assert error.value.path == str(bad) and error.value.offset is not None

@@ -1,9 +1,14 @@
 #include <rangemap/maps/io/OctreeFiles.h>
 
+#include "OctreeFileCheck.h"
+
 #include <rangemap/files/AtomicFile.h>
+#include <rangemap/files/CompressedInputFile.h>
 #include <rangemap/files/FileError.h>
 
+#include <algorithm>
 #include <sstream>
+#include <string_view>
 
 namespace rangemap::io {
 namespace {
@@ -13,7 +18,60 @@ void writeStream(const std::string& path, const std::ostringstream& os) {
   writeFileAtomically(path, std::span(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()));
 }
 
+/// The whole (decompressed) file.
+std::string readBytes(const std::string& path) {
+  CompressedInputFile in(path);
+  std::string bytes;
+  std::size_t got = 0;
+  do {
+    bytes.resize(got + (1u << 20));
+    got += in.read(bytes.data() + got, 1u << 20);
+  } while (got == bytes.size());
+  bytes.resize(got);
+  return bytes;
+}
+
+OctreeOptions withResolution(OctreeOptions options, double resolution) {
+  options.occupancy.resolution = resolution;
+  return options;
+}
+
+/// Checks the file, then hands its node data to OctoMap's own reader (`read_data`), which fills
+/// the tree of a map made with the file's resolution.
+template <class Map, class ReadData>
+Map readOctreeFile(const std::string& path, const OctreeOptions& options, detail::OctreeFileKind kind,
+                   std::initializer_list<std::string_view> ids, ReadData read_data) {
+  const std::string bytes = readBytes(path);
+  const detail::OctreeFileLayout layout = detail::checkOctreeFile(path, bytes, kind);
+  if (std::find(ids.begin(), ids.end(), layout.id) == ids.end()) {
+    throw FileError(path, "holds a " + layout.id + (layout.id == "ColorOcTree" ? ": read it with readColourOt" : ": read it with readOt"), 0);
+  }
+  Map map(withResolution(options, layout.resolution));
+  if (layout.size > 0) {
+    std::istringstream data(bytes.substr(layout.data_offset));
+    auto& tree = map.octree();
+    read_data(tree, data);
+    if (tree.size() != layout.size) throw FileError(path, "OctoMap read a different tree than the file holds", layout.data_offset);
+  }
+  return map;
+}
+
 }  // namespace
+
+OccupancyOctree readBt(const std::string& path, const OctreeOptions& options) {
+  return readOctreeFile<OccupancyOctree>(path, options, detail::OctreeFileKind::binary, {"OcTree", "ColorOcTree"},
+                                         [](octomap::OcTree& tree, std::istream& data) { tree.readBinaryData(data); });
+}
+
+OccupancyOctree readOt(const std::string& path, const OctreeOptions& options) {
+  return readOctreeFile<OccupancyOctree>(path, options, detail::OctreeFileKind::full, {"OcTree"},
+                                         [](octomap::OcTree& tree, std::istream& data) { tree.readData(data); });
+}
+
+ColourOctree readColourOt(const std::string& path, const OctreeOptions& options) {
+  return readOctreeFile<ColourOctree>(path, options, detail::OctreeFileKind::full, {"ColorOcTree"},
+                                      [](octomap::ColorOcTree& tree, std::istream& data) { tree.readData(data); });
+}
 
 void writeBt(const OccupancyOctree& map, const std::string& path) {
   std::ostringstream os;

@@ -21,4 +21,18 @@ void writeOt(const OccupancyOctree& map, const std::string& path);
 /// .ot of a colour tree ("ColorOcTree"): log-odds and colours. Atomic.
 void writeOt(const ColourOctree& map, const std::string& path);
 
+
+/// Reads OctoMap's .bt (plain or gzip) into an occupancy octree as OctoMap's readBinary does:
+/// occupied leaves at the clamping maximum, free ones at the minimum. The probabilities come
+/// from `options`, the resolution from the file; the map origin is zero (files carry none).
+/// Every byte is checked before OctoMap's own reader sees it (it trusts its input): a truncated
+/// or corrupt file is a FileError naming the file and the byte offset, never a crash. Files of
+/// a ColorOcTree give their occupancy. Insertion can continue on the result.
+OccupancyOctree readBt(const std::string& path, const OctreeOptions& options = {});
+/// Reads OctoMap's full .ot of an OcTree: every node's log-odds as written, so that writing it
+/// again gives the same bytes and insertion continues exactly where the writer stopped.
+OccupancyOctree readOt(const std::string& path, const OctreeOptions& options = {});
+/// Reads the .ot of a ColorOcTree: log-odds and colours.
+ColourOctree readColourOt(const std::string& path, const OctreeOptions& options = {});
+
 }  // namespace rangemap::io
