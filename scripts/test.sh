@@ -29,15 +29,15 @@ cmake --build build/sanitize -j "$jobs"
 ASAN_OPTIONS="detect_leaks=1:abort_on_error=1" UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
   ctest --test-dir build/sanitize -j "$jobs" --output-on-failure
 
-echo "== libFuzzer: rawlog reader, trajectory parser, image decoder, TUM/KITTI/external files, .bt/.ot readers, bounded time [${SECONDS} s] =="
+echo "== libFuzzer: rawlog reader, trajectory parser, image decoder, TUM/KITTI/external files, .bt/.ot/.pcd/.ply readers, bounded time [${SECONDS} s] =="
 fuzz_seconds="${RANGEMAP_FUZZ_SECONDS:-30}"
 cmake -S . -B build/fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" \
       -DCMAKE_CXX_COMPILER=clang++ \
       -DRANGEMAP_BUILD_FUZZERS=ON -DRANGEMAP_BUILD_TESTS=OFF -DRANGEMAP_BUILD_BENCH=OFF -DRANGEMAP_BUILD_APPS=OFF -DRANGEMAP_BUILD_PYTHON=OFF
-cmake --build build/fuzz -j "$jobs" --target fuzz_rawlog fuzz_trajectory fuzz_image fuzz_sequence fuzz_octree
+cmake --build build/fuzz -j "$jobs" --target fuzz_rawlog fuzz_trajectory fuzz_image fuzz_sequence fuzz_map_files
 corpus="$(mktemp -d)"
 trap 'rm -rf "$corpus"' EXIT
-mkdir -p "$corpus/rawlog" "$corpus/trajectory" "$corpus/image" "$corpus/sequence" "$corpus/octree"
+mkdir -p "$corpus/rawlog" "$corpus/trajectory" "$corpus/image" "$corpus/sequence" "$corpus/map_files"
 # Seeds: the MRPT rawlogs the project ships (data/mrpt, decompressed, so mutations reach the
 # object layouts), and the project's own trajectory files.
 shared=../shared/data
@@ -58,13 +58,14 @@ if [ -d "$shared/kitti_odometry_00_excerpt" ]; then
   { printf '\x04'; head -c 4096 "$shared/kitti_odometry_00_excerpt/sequences/00/velodyne/000094.bin"; } > "$corpus/sequence/scan"
 fi
 { printf '\x06'; printf '1 2 3\n4 5 6\n7 8 9\n'; } > "$corpus/sequence/points_txt"
-# Small .bt, .ot and colour .ot files (tests/fuzz/seeds/octree: the selector byte, then the file).
-cp tests/fuzz/seeds/octree/* "$corpus/octree/"
+# Small .bt, .ot, colour .ot, .pcd and .ply files (tests/fuzz/seeds/map_files: the selector
+# byte, then the file).
+cp tests/fuzz/seeds/map_files/* "$corpus/map_files/"
 # Inputs that once crashed a target start every run, so a regression shows up in the first second.
-for t in rawlog trajectory image sequence octree; do
+for t in rawlog trajectory image sequence map_files; do
   [ -d "tests/fuzz/regressions/$t" ] && cp tests/fuzz/regressions/$t/* "$corpus/$t/" || true
 done
-for t in rawlog trajectory image sequence octree; do
+for t in rawlog trajectory image sequence map_files; do
   build/fuzz/tests/fuzz/fuzz_$t -max_total_time="$fuzz_seconds" -max_len=400000 -rss_limit_mb=2048 \
     -timeout=20 -print_final_stats=1 -artifact_prefix="build/fuzz/crash-$t-" "$corpus/$t" 2>&1 | tail -n 12
 done

@@ -38,6 +38,19 @@ struct CompressedInputFile::Impl {
   }
 };
 
+std::string readAllBytes(const std::string& path) {
+  CompressedInputFile in(path);
+  constexpr std::size_t kChunk = std::size_t{1} << 20;  // grown as read: a corrupt stream cannot claim memory
+  std::string bytes;
+  std::size_t got = 0;
+  do {
+    bytes.resize(got + kChunk);
+    got += in.read(bytes.data() + got, kChunk);
+  } while (got == bytes.size());
+  bytes.resize(got);
+  return bytes;
+}
+
 Compression detectCompression(const std::string& path) {
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) throw FileError(path, std::string("cannot open: ") + std::strerror(errno));

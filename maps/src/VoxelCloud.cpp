@@ -60,6 +60,21 @@ bool MapCloud::needsDoublePrecision() const {
   return false;
 }
 
+MapCloud mapCloudOfWorldPoints(const std::vector<Eigen::Vector3d>& points, std::vector<RGB8> colours) {
+  constexpr double kFloatKeepsMillimetres = 8192.0;
+  MapCloud cloud;
+  for (const Eigen::Vector3d& p : points) {
+    if (p.allFinite() && (p.cwiseAbs().array() > kFloatKeepsMillimetres).any()) {
+      cloud.origin = p.array().round();
+      break;
+    }
+  }
+  cloud.points.reserve(points.size());
+  for (const Eigen::Vector3d& p : points) cloud.points.push_back((p - cloud.origin).cast<float>());
+  cloud.colours = std::move(colours);
+  return cloud;
+}
+
 MapCloud asMapCloud(const PointCloudMap& map) {
   return MapCloud{map.points(), map.colours(), map.mapOrigin()};
 }

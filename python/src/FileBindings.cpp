@@ -8,6 +8,8 @@
 #include <rangemap/maps/io/PlyFile.h>
 #include <rangemap/maps/io/PreviewPng.h>
 
+#include <fstream>
+
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
@@ -185,6 +187,22 @@ void bindMapReaders(py::module_& io) {
       "readColourOt",
       [](const std::string& path, const OctreeOptions& options) { return readMap<ColourOctree>(&io::readColourOt, path, options); },
       py::arg("path"), py::arg("options") = OctreeOptions{}, "Reads a ColorOcTree's .ot (log-odds and colours) into a ColourOctree.");
+  io.def(
+      "readPcd",
+      [](const std::string& path) {
+        py::gil_scoped_release unlocked;
+        return io::readPcd(path);
+      },
+      py::arg("path"),
+      "Reads a .pcd (ascii, binary, binary_compressed; any fields) as PCL reads it: x y z and a packed rgb as a MapCloud "
+      "(UTM-sized coordinates get an origin). A damaged file is a FileError naming the file and offset.");
+  io.def(
+      "readPly",
+      [](const std::string& path) {
+        py::gil_scoped_release unlocked;
+        return io::readPly(path);
+      },
+      py::arg("path"), "Reads the vertices of a .ply (ascii or binary) as a MapCloud: x y z and red green blue when present.");
 }
 
 }  // namespace

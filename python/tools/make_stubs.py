@@ -168,6 +168,10 @@ def emit_module(module, indent, qualname):
                        f"{indent}    offset: Optional[int]\n{indent}    line: Optional[int]\n\n"
             else:
                 out += emit_class(attr, indent, f"{qualname}.{name}")
+        elif inspect.isfunction(attr):  # a pure-Python helper the package adds (io.read)
+            params = str(inspect.signature(attr))
+            deco = f"{indent}@staticmethod\n" if indent else ""
+            out += f"{deco}{indent}def {name}{params} -> Any:\n{docstring(inspect.getdoc(attr) or '', indent)}{indent}    ...\n"
         elif inspect.isbuiltin(attr) or callable(attr):
             out += emit_function(name, attr, indent, f"{qualname}.{name}", "staticmethod" if indent else None)
     return out

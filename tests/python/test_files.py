@@ -161,3 +161,36 @@ def test_damaged_bt_is_a_file_error(rm, tmp_path):
     with pytest.raises(rm.FileError) as error:
         rm.io.readBt(str(bad))
     assert error.value.path == str(bad) and error.value.offset is not None
+
+
+def test_clouds_read_back_and_open3d_agrees(rm, tmp_path):
+    rng = np.random.default_rng(9)
+    points = rng.uniform(-10, 10, (3000, 3)).astype(np.float32)
+    colours = rng.integers(0, 255, (3000, 3), dtype=np.uint8)
+    cloud = rm.io.MapCloud(points, colours)
+    for name, write in [("c.pcd", rm.io.writePcd), ("c.ply", rm.io.writePly)]:
+        write(cloud, str(tmp_path / name))
+        back = rm.io.read(str(tmp_path / name))
+        np.testing.assert_array_equal(back.points, points)
+        np.testing.assert_array_equal(back.colours, colours)
+    o3d = pytest.importorskip("open3d", reason="open3d not installed (Debian: python3-open3d)")
+    pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points.astype(np.float64)))
+    pcd.colors = o3d.utility.Vector3dVector(colours / 255.0)
+    for name, ascii in [("o3d-ascii.ply", True), ("o3d-binary.ply", False), ("o3d-ascii.pcd", True), ("o3d-binary.pcd", False)]:
+        assert o3d.io.write_point_cloud(str(tmp_path / name), pcd, write_ascii=ascii)
+        ours, theirs = rm.io.read(str(tmp_path / name)), o3d.io.read_point_cloud(str(tmp_path / name))
+        np.testing.assert_allclose(ours.worldPoints(), np.asarray(theirs.points), rtol=0, atol=1e-6, err_msg=name)
+        np.testing.assert_array_equal(ours.colours, np.rint(np.asarray(theirs.colors) * 255).astype(np.uint8), err_msg=name)
+
+
+def test_read_dispatches_on_extension(rm, tmp_path):
+    m = rm.ColourOctree()
+    m.insertPointCloud(np.array([[1.0, 0, 0]]), [0, 0, 0], colours=np.array([[10, 20, 30]], np.uint8))
+    rm.io.writeOt(m, str(tmp_path / "c.ot"))
+    assert isinstance(rm.io.read(str(tmp_path / "c.ot")), rm.ColourOctree)
+    rm.io.writeBt(m, str(tmp_path / "c.bt"))
+    assert isinstance(rm.io.read(str(tmp_path / "c.bt")), rm.OccupancyOctree)
+    with pytest.raises(ValueError, match="unknown map format"):
+        rm.io.read(str(tmp_path / "c.xyz"))
+    with pytest.raises(rm.FileError):
+        rm.io.readPcd(str(tmp_path / "missing.pcd"))

@@ -18,19 +18,6 @@ void writeStream(const std::string& path, const std::ostringstream& os) {
   writeFileAtomically(path, std::span(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()));
 }
 
-/// The whole (decompressed) file.
-std::string readBytes(const std::string& path) {
-  CompressedInputFile in(path);
-  std::string bytes;
-  std::size_t got = 0;
-  do {
-    bytes.resize(got + (1u << 20));
-    got += in.read(bytes.data() + got, 1u << 20);
-  } while (got == bytes.size());
-  bytes.resize(got);
-  return bytes;
-}
-
 OctreeOptions withResolution(OctreeOptions options, double resolution) {
   options.occupancy.resolution = resolution;
   return options;
@@ -41,7 +28,7 @@ OctreeOptions withResolution(OctreeOptions options, double resolution) {
 template <class Map, class ReadData>
 Map readOctreeFile(const std::string& path, const OctreeOptions& options, detail::OctreeFileKind kind,
                    std::initializer_list<std::string_view> ids, ReadData read_data) {
-  const std::string bytes = readBytes(path);
+  const std::string bytes = readAllBytes(path);
   const detail::OctreeFileLayout layout = detail::checkOctreeFile(path, bytes, kind);
   if (std::find(ids.begin(), ids.end(), layout.id) == ids.end()) {
     throw FileError(path, "holds a " + layout.id + (layout.id == "ColorOcTree" ? ": read it with readColourOt" : ": read it with readOt"), 0);

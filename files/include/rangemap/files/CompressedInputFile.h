@@ -68,6 +68,9 @@ class CompressedInputFile {
   Compression compression_ = Compression::plain;
 };
 
+/// The whole decompressed content of a plain, gzip or zstd file (FileError if it cannot be read).
+std::string readAllBytes(const std::string& path);
+
 /// Detects the compression of a file from its first four bytes (a short file is plain).
 /// Throws FileError if the file cannot be opened.
 Compression detectCompression(const std::string& path);

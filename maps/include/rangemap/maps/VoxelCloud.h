@@ -38,6 +38,12 @@ struct MapCloud {
   bool needsDoublePrecision() const;
 };
 
+/// A cloud of world points (from a file, say) as a MapCloud: origin zero when every finite point
+/// lies within ±8192 m (float keeps millimetres there, and float coordinates come back exactly),
+/// otherwise the first point beyond that, rounded to the metre, so that UTM-sized coordinates keep
+/// their millimetres as float offsets. `colours` is empty or one per point.
+MapCloud mapCloudOfWorldPoints(const std::vector<Eigen::Vector3d>& points, std::vector<RGB8> colours = {});
+
 /// The centres of every occupied voxel at the finest resolution (pruned octree leaves are
 /// expanded into their voxels), with colours where the map has them.
 MapCloud occupiedVoxelCentres(const OccupancyOctree& map);

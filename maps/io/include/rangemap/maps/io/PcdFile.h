@@ -18,4 +18,13 @@ enum class PcdEncoding { ascii, binary, binary_compressed };
 /// Atomic; throws FileError naming the path.
 void writePcd(const MapCloud& cloud, const std::string& path, PcdEncoding encoding = PcdEncoding::binary);
 
+
+/// Reads a PCD file (v0.6/v0.7; plain, gzip or zstd) as PCL's PCDReader does: ascii, binary or
+/// binary_compressed data with any fields, of which float32 or float64 x y z and a packed rgb or
+/// rgba (PCL's B G R A bytes) are kept, in file order (NaN points included, as PCL keeps them).
+/// World coordinates beyond ±8192 m get a map origin (mapCloudOfWorldPoints). Every count is
+/// checked against the file's bytes first: a truncated or inconsistent file is a FileError
+/// naming the file and the byte offset, never a huge allocation.
+MapCloud readPcd(const std::string& path);
+
 }  // namespace rangemap::io
