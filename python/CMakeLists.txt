@@ -3,8 +3,9 @@
 # (PYTHONPATH=<build>/python); `cmake --install` puts it into the interpreter's site folder.
 # Debian's interpreter unless told otherwise: python3-numpy, python3-pytest and python3-open3d are
 # installed for it (a pyenv or conda python3 earlier in PATH has none of them).
+# A cache entry, so that tests/python and bench/ run the same interpreter.
 if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
-  set(Python_EXECUTABLE /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python interpreter the module is built for")
 endif()
 find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
 execute_process(COMMAND ${Python_EXECUTABLE} -c "import numpy" RESULT_VARIABLE numpy_missing OUTPUT_QUIET ERROR_QUIET)
