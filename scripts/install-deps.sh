@@ -15,6 +15,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-dev pybind11-dev python3-numpy python3-pytest  # the Python module and its tests
   python3-open3d  # Open3D conversions, tested when importable
+  libjs-three  # three.js r111, embedded into map-build's .html 3D view
+  chromium  # the headless browser the 3D view is tested in
   libmrpt-obs-dev libmrpt-maps-dev  # MRPT 2.5.8, the reference the interop tests hold rangemap to (never linked by the libraries)
   clang-tidy clang-format  # the function-size check and the layout
   clang libclang-rt-14-dev  # the fuzzer runtime: only a recommendation of clang's, and recommendations are not installed

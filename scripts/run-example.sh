@@ -11,4 +11,4 @@ cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build build/release -j "$jobs" --target map-build
 mkdir -p out
 build/release/apps/map-build/map-build data/tum_rgbd_fr1_rpy_10 \
-  -o out/tum_fr1_rpy.bt -o out/tum_fr1_rpy.pcd -o out/tum_fr1_rpy.png --stats out/tum_fr1_rpy.json
+  -o out/tum_fr1_rpy.bt -o out/tum_fr1_rpy.pcd -o out/tum_fr1_rpy.png -o out/tum_fr1_rpy.html --stats out/tum_fr1_rpy.json

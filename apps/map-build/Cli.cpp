@@ -86,7 +86,7 @@ std::vector<std::string> presetArgs(int argc, char** argv) {
 
 std::optional<MapBuildConfig> parseCommandLine(int argc, char** argv, int& exit_code) {
   MapBuildConfig c;
-  CLI::App app{"map-build: builds metric maps (OctoMap .bt/.ot, .pcd, .ply, .png) from range and depth logs\n"
+  CLI::App app{"map-build: builds metric maps (OctoMap .bt/.ot, .pcd, .ply, .png, a 3D view .html) from range and depth logs\n"
                "(MRPT .rawlog, TUM RGB-D folders, KITTI odometry sequences) and their poses."};
   app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   app.footer(kExamples);
@@ -95,14 +95,14 @@ std::optional<MapBuildConfig> parseCommandLine(int argc, char** argv, int& exit_
   app.add_option("--format", c.format, "input type (default: detected from the content)")
       ->check(CLI::IsMember({"auto", "rawlog", "tum", "kitti"}));
   app.add_option("--poses", c.poses, "trajectory file (TUM: t tx ty tz qx qy qz qw; KITTI: 12 numbers)");
-  app.add_option("-o,--output", c.outputs, "output map; the extension picks the format: .bt .ot .pcd .ply .png")
+  app.add_option("-o,--output", c.outputs, "output map; the extension picks the format: .bt .ot .pcd .ply .png .html")
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   app.add_flag("--info", c.info, "describe the input instead of building maps");
   app.add_flag("--json", c.json, "with --info: print JSON");
   app.add_option("--resolution", c.resolution, "voxel edge in metres")->check(CLI::Range(1e-4, 100.0));
   app.add_option("--max-range", c.max_range, "cut rays longer than this (metres; < 0: no limit)");
   app.add_option("--threads", c.threads, "worker threads (0: all)")->check(CLI::Range(0, 1024));
-  app.add_option("--map", c.map, "map behind .pcd/.ply/.png")->check(CLI::IsMember({"voxel", "octree", "points"}));
+  app.add_option("--map", c.map, "map behind .pcd/.ply/.png/.html")->check(CLI::IsMember({"voxel", "octree", "points"}));
   app.add_flag("--octomap-exact", c.octomap_exact, "build .bt/.ot exactly as OctoMap's insertPointCloud would");
   app.add_flag("--colour,--color", c.colour, "keep colour: colour octree in .ot, RGB in .pcd/.ply");
   app.add_option("--discretize", c.discretize, "voxel map: one ray per distinct end voxel (true/false)");
@@ -143,8 +143,8 @@ std::optional<MapBuildConfig> parseCommandLine(int argc, char** argv, int& exit_
     for (const auto& out : c.outputs) {
       const auto dot = out.rfind('.');
       const std::string ext = dot == std::string::npos ? "" : out.substr(dot);
-      if (ext != ".bt" && ext != ".ot" && ext != ".pcd" && ext != ".ply" && ext != ".png") {
-        throw CLI::ValidationError("-o", "'" + out + "': unknown extension (use .bt .ot .pcd .ply .png)");
+      if (ext != ".bt" && ext != ".ot" && ext != ".pcd" && ext != ".ply" && ext != ".png" && ext != ".html") {
+        throw CLI::ValidationError("-o", "'" + out + "': unknown extension (use .bt .ot .pcd .ply .png .html)");
       }
     }
     if (!(c.clamp_min < c.clamp_max)) throw CLI::ValidationError("--clamp-min", "must be below --clamp-max");

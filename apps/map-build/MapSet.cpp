@@ -45,7 +45,7 @@ MapSet::MapSet(const MapBuildConfig& config) : config_(config) {
   for (const auto& out : config.outputs) {
     const std::string ext = extensionOf(out);
     want_octree |= ext == ".bt" || ext == ".ot";
-    want_cloud |= ext == ".pcd" || ext == ".ply" || ext == ".png";
+    want_cloud |= ext == ".pcd" || ext == ".ply" || ext == ".png" || ext == ".html";
   }
   const OccupancyOptions options = occupancyOptions(config);
   const bool range_model = options.sensor_model == SensorModel::range_uncertainty;
@@ -88,6 +88,7 @@ bool MapSet::wantsDepthImages() const { return voxels_ && voxels_->wantsDepthIma
 bool MapSet::insertDepthImage(const DepthImageView& image, InsertStats* stats) {
   InsertStats s;
   const bool changed = voxels_->insertDepthImage(image, &s);
+  trajectory_.push_back(image.T_map_sensor.translation());
   voxel_stats_ += s;
   if (stats) *stats += s;
   return changed;
@@ -113,6 +114,7 @@ const Scan& MapSet::cropped(const Scan& scan) {
 }
 
 bool MapSet::insertScan(const Scan& input, InsertStats* stats) {
+  trajectory_.push_back(input.origin.cast<double>());
   const Scan& scan = cropped(input);
   bool changed = false;
   auto insert = [&](auto& map, InsertStats& own) {
@@ -175,8 +177,36 @@ void MapSet::writeOutputs(const std::function<std::string(const std::string&)>& 
       io::writePly(the_cloud(), tmp, config_.ply_encoding == "ascii" ? io::PlyEncoding::ascii : io::PlyEncoding::binary_little_endian);
     } else if (ext == ".png") {
       io::writeTopViewPng(the_cloud(), config_.resolution, tmp);
+    } else if (ext == ".html") {
+      io::writeHtmlView(view(), tmp);
     }
   }
+}
+
+io::MapView MapSet::view() const {
+  io::MapView v;
+  if (config_.map == "points") {
+    PointCloudMap copy = *points_;
+    copy.voxelDownsample(config_.resolution);
+    v.resolution = config_.resolution;
+    for (const auto& p : copy.points()) v.occupied.push_back({(p.cast<double>() / config_.resolution).array().floor().cast<int>(), 0});
+    v.colours = copy.colours();
+  } else if (config_.map == "octree") {
+    v = colour_octree_ ? io::mapViewOf(*colour_octree_) : io::mapViewOf(*octree_);
+  } else {
+    v = io::mapViewOf(*voxels_);
+  }
+  v.trajectory = trajectory_;
+  InsertStats all = voxel_stats_;
+  for (const InsertStats* s : {&octree_stats_, &colour_stats_, &point_stats_}) all.points = std::max(all.points, s->points);
+  v.statistics = {{"frames", std::to_string(trajectory_.size())},
+                  {"points inserted", std::to_string(all.points)},
+                  {"occupied cells", std::to_string(v.occupied.size())},
+                  {"free cells", std::to_string(v.free.size())},
+                  {"resolution", std::to_string(config_.resolution) + " m"},
+                  {"map", config_.map + (config_.octomap_exact ? " (octomap-exact)" : "")},
+                  {"configuration", config_.toJson().dump()}};
+  return v;
 }
 
 nlohmann::json MapSet::summary() const {

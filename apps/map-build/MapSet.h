@@ -8,6 +8,7 @@
 #include <rangemap/maps/OccupancyOctree.h>
 #include <rangemap/maps/PointCloudMap.h>
 #include <rangemap/maps/VoxelMap.h>
+#include <rangemap/maps/io/HtmlView.h>
 
 #include <nlohmann/json.hpp>
 
@@ -39,6 +40,8 @@ class MapSet {
 
  private:
   const Scan& cropped(const Scan& scan);
+  /// The map behind .pcd/.ply/.png/.html as a 3D view, with the trajectory and statistics.
+  io::MapView view() const;
   /// Throws std::invalid_argument unless the voxel map is the only map and nothing needs points.
   void checkProjective() const;
 
@@ -50,6 +53,7 @@ class MapSet {
   std::unique_ptr<PointCloudMap> points_;
   InsertStats voxel_stats_, octree_stats_, colour_stats_, point_stats_;
   Scan crop_;
+  std::vector<Eigen::Vector3d> trajectory_;  // each inserted frame's sensor origin (map frame = world)
   std::size_t outside_box_ = 0;
 };
 

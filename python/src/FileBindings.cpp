@@ -3,6 +3,7 @@
 #include "MapMethods.h"
 
 #include <rangemap/maps/VoxelCloud.h>
+#include <rangemap/maps/io/HtmlView.h>
 #include <rangemap/maps/io/OctreeFiles.h>
 #include <rangemap/maps/io/PcdFile.h>
 #include <rangemap/maps/io/PlyFile.h>
@@ -40,6 +41,25 @@ bool ifMap(const py::object& o, F&& f) {
   const auto& g = o.cast<const GuardedMap<Map>&>();
   reading(g, [&](const Map& map) { f(map); });
   return true;
+}
+
+/// The 3D view of an occupancy map (VoxelMap, OccupancyOctree, ColourOctree).
+io::MapView viewOf(const py::object& source) {
+  io::MapView view;
+  const auto take = [&](const auto& map) { view = io::mapViewOf(map); };
+  if (ifMap<VoxelMap>(source, take) || ifMap<OccupancyOctree>(source, take) || ifMap<ColourOctree>(source, take)) return view;
+  throw py::type_error("expected a VoxelMap, OccupancyOctree or ColourOctree");
+}
+
+void writeHtml(const py::object& map, const std::string& path, const std::vector<Eigen::Vector3d>& trajectory,
+               const std::vector<std::pair<std::string, std::string>>& statistics, std::size_t voxel_budget) {
+  io::MapView view = viewOf(map);
+  view.trajectory = trajectory;
+  view.statistics = statistics;
+  io::HtmlViewOptions options;
+  options.voxel_budget = voxel_budget;
+  py::gil_scoped_release unlocked;
+  io::writeHtmlView(view, path, options);
 }
 
 /// A cloud to export: a MapCloud as is, a map's occupied voxel centres, a point-cloud map's points.
@@ -154,6 +174,7 @@ void bindWriters(py::module_& io) {
       [](const py::object& map, const std::string& path) {
         const std::string ext = path.size() >= 3 ? path.substr(path.rfind('.') == std::string::npos ? path.size() : path.rfind('.')) : "";
         if (ext == ".bt" || ext == ".ot") return writeOctree(map, path, ext == ".ot");
+        if (ext == ".html") return writeHtml(map, path, {}, {}, io::HtmlViewOptions{}.voxel_budget);
         const MapCloud cloud = cloudOf(map);
         const double resolution = ext == ".png" ? map.attr("resolution").cast<double>() : 0.0;
         py::gil_scoped_release unlocked;
@@ -163,7 +184,11 @@ void bindWriters(py::module_& io) {
         throw std::invalid_argument(path + ": unknown map format '" + ext + "' (expected .bt, .ot, .pcd, .ply or .png)");
       },
       py::arg("map"), py::arg("path"),
-      "Writes a map in the format its path's extension names (.bt, .ot, .pcd, .ply, .png), as map-build does, atomically.");
+      "Writes a map in the format its path's extension names (.bt, .ot, .pcd, .ply, .png, .html), as map-build does, atomically.");
+  io.def("writeHtmlView", &writeHtml, py::arg("map"), py::arg("path"), py::arg("trajectory") = std::vector<Eigen::Vector3d>{},
+         py::arg("statistics") = std::vector<std::pair<std::string, std::string>>{}, py::arg("voxel_budget") = io::HtmlViewOptions{}.voxel_budget,
+         "A self-contained HTML 3D view of an occupancy map (three.js embedded; opens from disk): occupied cells as cubes, "
+         "a free-space slice, the trajectory (world positions, N×3) and (label, value) statistics.");
 }
 
 template <class Map, class Read>

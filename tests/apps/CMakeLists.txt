@@ -3,3 +3,10 @@ rangemap_add_test(test_map_build
   LIBS rangemap::integration rangemap::observation_io rangemap::pcl_io)
 target_compile_definitions(test_map_build PRIVATE MAP_BUILD="$<TARGET_FILE:map-build>")
 add_dependencies(test_map_build map-build)
+
+# The 3D view in headless Chromium (skipped with a message where Chromium is not installed).
+rangemap_add_test(test_html_view_browser
+  SOURCES test_html_view_browser.cpp
+  LIBS rangemap::files rangemap::pcl_io)
+target_compile_definitions(test_html_view_browser PRIVATE MAP_BUILD="$<TARGET_FILE:map-build>")
+add_dependencies(test_html_view_browser map-build)

@@ -194,3 +194,19 @@ def test_read_dispatches_on_extension(rm, tmp_path):
         rm.io.read(str(tmp_path / "c.xyz"))
     with pytest.raises(rm.FileError):
         rm.io.readPcd(str(tmp_path / "missing.pcd"))
+
+
+def test_html_view_from_python(rm, tmp_path):
+    import os
+    if not (os.path.exists("/usr/share/javascript/three/three.min.js") or os.environ.get("RANGEMAP_THREE_JS")):
+        pytest.skip("three.js (Debian libjs-three) not installed")
+    m = rm.VoxelMap(rm.VoxelMapOptions(occupancy=rm.OccupancyOptions(resolution=0.1)))
+    m.insertPointCloud(np.random.default_rng(1).uniform(-2, 2, (500, 3)) + [4, 0, 0], [0, 0, 0])
+    occupied = int(m.knownVoxels()["occupied"].sum())
+    rm.io.writeHtmlView(m, str(tmp_path / "a.html"), trajectory=[[0, 0, 0], [0.5, 0, 0]], statistics=[("frames", "2")])
+    rm.io.write(m, str(tmp_path / "b.html"))
+    for name in ("a.html", "b.html"):
+        page = (tmp_path / name).read_text(encoding="utf-8")
+        assert f'"voxels":{occupied},' in page and "THREE.OrbitControls" in page
+    with pytest.raises(TypeError):
+        rm.io.writeHtmlView(rm.PointCloudMap(), str(tmp_path / "c.html"))
