@@ -21,10 +21,10 @@ const char* chromium() {
 }
 
 /// Runs headless Chromium on the page with these extra arguments; returns stdout and stderr.
-std::string runChromium(const std::string& page, const std::string& args) {
+std::string runChromium(const std::string& page, const std::string& args, const std::string& hash = "") {
   const std::string cmd = std::string("timeout 120 '") + chromium() +
                           "' --headless --no-sandbox --no-first-run --use-gl=swiftshader --enable-unsafe-swiftshader "
-                          "--window-size=1200,800 --virtual-time-budget=8000 " + args + " 'file://" + page + "' 2>&1";
+                          "--window-size=1200,800 --virtual-time-budget=4000 " + args + " 'file://" + page + hash + "' 2>&1";
   FILE* p = ::popen(cmd.c_str(), "r");
   std::string out;
   char buf[4096];
@@ -55,6 +55,11 @@ TEST(HtmlViewInBrowser, TumMapRendersWithItsVoxelCount) {
   std::smatch console_error;
   EXPECT_FALSE(std::regex_search(dom, console_error, std::regex("Uncaught|CONSOLE\\(\\d+\\)\\] \"Error|:ERROR:CONSOLE")))
       << console_error.str();
+
+  // The free-space slice at 1 m (from the address, as a user can share a view): free cells shown.
+  const std::string sliced = runChromium(page, "--dump-dom", "#free=1.0&colour=voxel");
+  EXPECT_EQ(bodyAttribute(sliced, "data-errors"), "0");
+  EXPECT_GT(std::atoi(bodyAttribute(sliced, "data-slice-cells").c_str()), 10) << sliced.substr(0, 2000);
 
   const std::string shot = (dir.path() / "shot.png").string();
   runChromium(page, "--screenshot=" + shot);

@@ -1,6 +1,7 @@
 // Reading .pcd and .ply back: what the writers wrote, what PCL writes and reads, and damaged files
 // as FileErrors naming file and offset.
 #include <DataPaths.h>
+#include <TestData.h>
 
 #include <rangemap/files/FileError.h>
 #include <rangemap/maps/VoxelCloud.h>
@@ -19,19 +20,6 @@ using namespace rangemap;
 namespace fs = std::filesystem;
 
 namespace {
-
-fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("rangemap-cloud-files-" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir / name;
-}
-
-std::string bytesOf(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-void writeBytes(const fs::path& path, const std::string& bytes) { std::ofstream(path, std::ios::binary) << bytes; }
 
 MapCloud randomCloud(std::size_t n, bool colour, const Eigen::Vector3d& origin) {
   std::mt19937 rng(7);
@@ -61,7 +49,8 @@ void expectSameWorldPoints(const MapCloud& read, const MapCloud& written, double
 }
 
 TEST(CloudFiles, PcdRoundTripsInEveryEncoding) {
-  const fs::path path = scratch("cloud.pcd");
+  const test::TempDir dir;
+  const fs::path path = (dir.path() / "cloud.pcd");
   for (const auto encoding : {io::PcdEncoding::ascii, io::PcdEncoding::binary, io::PcdEncoding::binary_compressed}) {
     for (const bool colour : {false, true}) {
       const MapCloud local = randomCloud(3000, colour, Eigen::Vector3d(1, 2, 3));
@@ -78,6 +67,7 @@ TEST(CloudFiles, PcdRoundTripsInEveryEncoding) {
 }
 
 TEST(CloudFiles, PcdReadsWhatPclWritesAsPclReadsIt) {
+  const test::TempDir dir;
   pcl::PointCloud<pcl::PointXYZRGB> cloud;
   std::mt19937 rng(3);
   std::uniform_real_distribution<float> u(-5.f, 5.f);
@@ -86,7 +76,7 @@ TEST(CloudFiles, PcdReadsWhatPclWritesAsPclReadsIt) {
     p.x = u(rng), p.y = u(rng), p.z = u(rng);
     cloud.push_back(p);
   }
-  const fs::path path = scratch("pcl.pcd");
+  const fs::path path = (dir.path() / "pcl.pcd");
   for (int encoding = 0; encoding < 3; ++encoding) {
     if (encoding == 0) pcl::io::savePCDFileASCII(path.string(), cloud);
     if (encoding == 1) pcl::io::savePCDFileBinary(path.string(), cloud);
@@ -119,12 +109,13 @@ TEST(CloudFiles, PcdOfRecordedLidarScansEqualsPclsReading) {
 }
 
 TEST(CloudFiles, DamagedPcdsAreFileErrors) {
-  const fs::path good = scratch("good.pcd"), bad = scratch("bad.pcd");
+  const test::TempDir dir;
+  const fs::path good = (dir.path() / "good.pcd"), bad = (dir.path() / "bad.pcd");
   for (const auto encoding : {io::PcdEncoding::ascii, io::PcdEncoding::binary, io::PcdEncoding::binary_compressed}) {
     io::writePcd(randomCloud(500, true, Eigen::Vector3d::Zero()), good.string(), encoding);
-    const std::string bytes = bytesOf(good);
+    const std::string bytes = test::readFileBytes(good);
     for (std::size_t cut = 0; cut + 1 < bytes.size(); cut += bytes.size() / 53 + 1) {
-      writeBytes(bad, bytes.substr(0, cut));
+      test::writeFileBytes(bad, bytes.substr(0, cut));
       EXPECT_THROW(io::readPcd(bad.string()), FileError) << int(encoding) << " cut at " << cut;
     }
   }
@@ -137,7 +128,7 @@ TEST(CloudFiles, DamagedPcdsAreFileErrors) {
                                   header + "WIDTH 9999999999\nHEIGHT 9999999999\nPOINTS 1\nDATA binary\n",
                                   std::string("FIELDS a b\nSIZE 4 4\nTYPE F F\nCOUNT 1 1\nWIDTH 1\nPOINTS 1\nDATA ascii\n1 2\n"),
                                   header + "WIDTH 1\nPOINTS 1\nDATA ascii\n1 2 zebra\n"}) {
-    writeBytes(bad, text);
+    test::writeFileBytes(bad, text);
     try {
       io::readPcd(bad.string());
       ADD_FAILURE() << "accepted: " << text.substr(0, 80);
@@ -148,7 +139,8 @@ TEST(CloudFiles, DamagedPcdsAreFileErrors) {
 }
 
 TEST(CloudFiles, PlyRoundTripsAndStepsOverFaces) {
-  const fs::path path = scratch("cloud.ply");
+  const test::TempDir dir;
+  const fs::path path = (dir.path() / "cloud.ply");
   for (const auto encoding : {io::PlyEncoding::ascii, io::PlyEncoding::binary_little_endian}) {
     for (const bool colour : {false, true}) {
       const MapCloud c = randomCloud(2000, colour, Eigen::Vector3d(0.5, 0, 0));
@@ -173,7 +165,7 @@ TEST(CloudFiles, PlyRoundTripsAndStepsOverFaces) {
   be(std::int32_t(0)), be(std::int32_t(1)), be(std::int32_t(1));
   be(1.5), be(-2.0), be(3.25), be(1.0f), be(0.5f), big += char(7);
   be(4.0), be(5.0), be(6.0), be(2.0f), be(0.0f), big += char(255);
-  writeBytes(path, big);
+  test::writeFileBytes(path, big);
   const MapCloud read = io::readPly(path.string());
   ASSERT_EQ(read.points.size(), 2u);
   EXPECT_EQ(read.worldPointInDouble(0), Eigen::Vector3d(1.5, -2.0, 3.25));
@@ -183,12 +175,13 @@ TEST(CloudFiles, PlyRoundTripsAndStepsOverFaces) {
 }
 
 TEST(CloudFiles, DamagedPlysAreFileErrors) {
-  const fs::path good = scratch("good.ply"), bad = scratch("bad.ply");
+  const test::TempDir dir;
+  const fs::path good = (dir.path() / "good.ply"), bad = (dir.path() / "bad.ply");
   for (const auto encoding : {io::PlyEncoding::ascii, io::PlyEncoding::binary_little_endian}) {
     io::writePly(randomCloud(300, true, Eigen::Vector3d::Zero()), good.string(), encoding);
-    const std::string bytes = bytesOf(good);
+    const std::string bytes = test::readFileBytes(good);
     for (std::size_t cut = 0; cut + 1 < bytes.size(); cut += bytes.size() / 41 + 1) {
-      writeBytes(bad, bytes.substr(0, cut));
+      test::writeFileBytes(bad, bytes.substr(0, cut));
       EXPECT_THROW(io::readPly(bad.string()), FileError) << "cut at " << cut;
     }
   }
@@ -198,7 +191,7 @@ TEST(CloudFiles, DamagedPlysAreFileErrors) {
                                   std::string("ply\nformat ascii 1.0\nelement vertex 100000000000\nproperty float x\n"
                                               "property float y\nproperty float z\nend_header\n1 2 3\n"),
                                   std::string("not a ply\n")}) {
-    writeBytes(bad, text);
+    test::writeFileBytes(bad, text);
     EXPECT_THROW(io::readPly(bad.string()), FileError) << text;
   }
 }

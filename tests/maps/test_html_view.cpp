@@ -1,5 +1,6 @@
 // The 3D view's file: the map's data and three.js embedded, the budget honoured, three.js missing
 // named. (That the page renders in a browser is tested end to end in tests/apps.)
+#include <TestData.h>
 #include <TumFrames.h>
 
 #include <rangemap/files/FileError.h>
@@ -16,17 +17,6 @@ using namespace rangemap;
 namespace fs = std::filesystem;
 
 namespace {
-
-fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("rangemap-html-view-" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir / name;
-}
-
-std::string bytesOf(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
 
 long field(const std::string& page, const std::string& name) {
   std::smatch m;
@@ -45,6 +35,7 @@ VoxelMap tumVoxels() {
 }
 
 TEST(HtmlView, EmbedsTheMapAndThreeJs) {
+  const test::TempDir dir;
   if (!threeJsInstalled()) GTEST_SKIP() << "three.js (Debian libjs-three) not installed";
   const VoxelMap map = tumVoxels();
   io::MapView view = io::mapViewOf(map);
@@ -54,9 +45,9 @@ TEST(HtmlView, EmbedsTheMapAndThreeJs) {
   ASSERT_EQ(view.occupied.size() + view.free.size(), map.knownVoxelCount());
   view.trajectory = {{1.3, 0.6, 1.5}};
   view.statistics = {{"title</script><script>alert(1)", "value"}};
-  const fs::path path = scratch("view.html");
+  const fs::path path = (dir.path() / "view.html");
   io::writeHtmlView(view, path.string());
-  const std::string page = bytesOf(path);
+  const std::string page = test::readFileBytes(path);
   EXPECT_EQ(field(page, "voxels"), long(occupied));
   EXPECT_EQ(field(page, "level"), 0);
   EXPECT_NE(page.find("THREE.OrbitControls"), std::string::npos);
@@ -68,13 +59,14 @@ TEST(HtmlView, EmbedsTheMapAndThreeJs) {
 }
 
 TEST(HtmlView, AboveTheBudgetShowsACoarserLevel) {
+  const test::TempDir dir;
   if (!threeJsInstalled()) GTEST_SKIP() << "three.js (Debian libjs-three) not installed";
   const io::MapView view = io::mapViewOf(tumVoxels());
   io::HtmlViewOptions options;
   options.voxel_budget = view.occupied.size() / 5;
-  const fs::path path = scratch("coarse.html");
+  const fs::path path = (dir.path() / "coarse.html");
   io::writeHtmlView(view, path.string(), options);
-  const std::string page = bytesOf(path);
+  const std::string page = test::readFileBytes(path);
   EXPECT_EQ(field(page, "voxels"), long(view.occupied.size()));
   EXPECT_GE(field(page, "level"), 1);
   // The occupied cells' base64 Int32 indices: 16 characters per cell.
@@ -85,9 +77,10 @@ TEST(HtmlView, AboveTheBudgetShowsACoarserLevel) {
 }
 
 TEST(HtmlView, MissingThreeJsIsNamed) {
+  const test::TempDir dir;
   io::HtmlViewOptions options;
   options.three_js_dir = "/nonexistent/three";
-  const fs::path path = scratch("missing.html");
+  const fs::path path = (dir.path() / "missing.html");
   try {
     io::writeHtmlView(io::MapView{}, path.string(), options);
     FAIL() << "wrote a page without three.js";

@@ -1,6 +1,7 @@
 // Reading .bt and .ot back: OctoMap's own reader gives the same tree, writing again gives the same
 // bytes, insertion continues exactly, and damaged files are FileErrors naming file and offset.
 #include <DataPaths.h>
+#include <TestData.h>
 #include <TumFrames.h>
 
 #include <rangemap/files/FileError.h>
@@ -19,19 +20,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string bytesOf(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-void writeBytes(const fs::path& path, const std::string& bytes) { std::ofstream(path, std::ios::binary) << bytes; }
-
-fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("rangemap-octree-files-" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir / name;
-}
-
 OctreeOptions options() {
   OctreeOptions o;
   o.occupancy.resolution = 0.05;
@@ -46,20 +34,22 @@ Map tumMap(int first, int count, Map map) {
 }
 
 TEST(OctreeFiles, OtRoundTripKeepsEveryByteAndContinuesExactly) {
-  const fs::path half = scratch("half.ot"), whole = scratch("whole.ot"), continued = scratch("continued.ot");
+  const test::TempDir dir;
+  const fs::path half = (dir.path() / "half.ot"), whole = (dir.path() / "whole.ot"), continued = (dir.path() / "continued.ot");
   io::writeOt(tumMap(0, 5, OccupancyOctree(options())), half.string());
   io::writeOt(tumMap(0, 10, OccupancyOctree(options())), whole.string());
   OccupancyOctree loaded = io::readOt(half.string(), options());
-  const fs::path again = scratch("again.ot");
+  const fs::path again = (dir.path() / "again.ot");
   io::writeOt(loaded, again.string());
-  EXPECT_EQ(bytesOf(again), bytesOf(half));
+  EXPECT_EQ(test::readFileBytes(again), test::readFileBytes(half));
   // 5 frames saved, loaded and continued with the next 5 is the 10-frame map, byte for byte.
   io::writeOt(tumMap(5, 5, std::move(loaded)), continued.string());
-  EXPECT_EQ(bytesOf(continued), bytesOf(whole));
+  EXPECT_EQ(test::readFileBytes(continued), test::readFileBytes(whole));
 }
 
 TEST(OctreeFiles, BtRoundTripAndOctoMapsOwnReader) {
-  const fs::path bt = scratch("map.bt"), again = scratch("again.bt");
+  const test::TempDir dir;
+  const fs::path bt = (dir.path() / "map.bt"), again = (dir.path() / "again.bt");
   io::writeBt(tumMap(0, 10, OccupancyOctree(options())), bt.string());
   const OccupancyOctree loaded = io::readBt(bt.string(), options());
   octomap::OcTree reference(0.1);
@@ -67,7 +57,7 @@ TEST(OctreeFiles, BtRoundTripAndOctoMapsOwnReader) {
   EXPECT_EQ(loaded.octree().size(), reference.size());
   EXPECT_EQ(loaded.resolution(), reference.getResolution());
   io::writeBt(loaded, again.string());
-  EXPECT_EQ(bytesOf(again), bytesOf(bt));
+  EXPECT_EQ(test::readFileBytes(again), test::readFileBytes(bt));
   std::ostringstream a, b;
   loaded.octree().write(a);
   reference.write(b);
@@ -75,17 +65,18 @@ TEST(OctreeFiles, BtRoundTripAndOctoMapsOwnReader) {
 }
 
 TEST(OctreeFiles, ColourOtRoundTrip) {
+  const test::TempDir dir;
   auto scans = test::tumScans();
   ColourOctree map(options());
   for (auto& scan : scans) {
     scan.colours.assign(scan.size(), RGB8{200, 100, 50});
     map.insertScan(scan);
   }
-  const fs::path ot = scratch("colour.ot"), again = scratch("colour-again.ot");
+  const fs::path ot = (dir.path() / "colour.ot"), again = (dir.path() / "colour-again.ot");
   io::writeOt(map, ot.string());
   const ColourOctree loaded = io::readColourOt(ot.string(), options());
   io::writeOt(loaded, again.string());
-  EXPECT_EQ(bytesOf(again), bytesOf(ot));
+  EXPECT_EQ(test::readFileBytes(again), test::readFileBytes(ot));
   EXPECT_THROW(io::readOt(ot.string(), options()), FileError);  // a ColorOcTree, not an OcTree
   try {
     io::readOt(ot.string(), options());
@@ -126,29 +117,31 @@ void expectReadOrFileError(const fs::path& path, bool bt) {
 }
 
 TEST(OctreeFiles, TruncatedAndBitFlippedFilesAreFileErrors) {
+  const test::TempDir dir;
   for (const bool bt : {true, false}) {
-    const fs::path good = scratch(bt ? "good.bt" : "good.ot"), bad = scratch(bt ? "bad.bt" : "bad.ot");
+    const fs::path good = (dir.path() / (bt ? "good.bt" : "good.ot")), bad = (dir.path() / (bt ? "bad.bt" : "bad.ot"));
     const OccupancyOctree map = tumMap(0, 2, OccupancyOctree(options()));
     bt ? io::writeBt(map, good.string()) : io::writeOt(map, good.string());
-    const std::string bytes = bytesOf(good);
+    const std::string bytes = test::readFileBytes(good);
     for (std::size_t cut = 0; cut < bytes.size(); cut += bytes.size() / 97 + 1) {
-      writeBytes(bad, bytes.substr(0, cut));
+      test::writeFileBytes(bad, bytes.substr(0, cut));
       EXPECT_THROW(bt ? io::readBt(bad.string()) : io::readOt(bad.string()), FileError) << "cut at " << cut;
     }
     std::mt19937 rng(bt ? 1 : 2);
     for (int trial = 0; trial < 200; ++trial) {
       std::string flipped = bytes;
       for (int k = 0; k < 3; ++k) flipped[rng() % flipped.size()] ^= static_cast<char>(1u << (rng() % 8));
-      writeBytes(bad, flipped);
+      test::writeFileBytes(bad, flipped);
       expectReadOrFileError(bad, bt);
     }
   }
 }
 
 TEST(OctreeFiles, HostileHeadersAndTreesNameTheOffset) {
-  const fs::path bad = scratch("hostile.bt");
+  const test::TempDir dir;
+  const fs::path bad = (dir.path() / "hostile.bt");
   const std::string header = "# Octomap OcTree binary file\nid OcTree\nsize 99999999999\nres 0.05\ndata\n";
-  writeBytes(bad, header + std::string("\x01\x00", 2));  // one free child: 2 nodes, not 1e11
+  test::writeFileBytes(bad, header + std::string("\x01\x00", 2));  // one free child: 2 nodes, not 1e11
   try {
     io::readBt(bad.string());
     FAIL() << "a node count the data does not hold was accepted";
@@ -158,7 +151,7 @@ TEST(OctreeFiles, HostileHeadersAndTreesNameTheOffset) {
   // A chain of inner nodes deeper than OctoMap's 16 levels (OctoMap's reader would recurse past its keys).
   std::string chain;
   for (int depth = 0; depth < 20; ++depth) chain += std::string("\x03\x00", 2);
-  writeBytes(bad, "# Octomap OcTree binary file\nid OcTree\nsize 21\nres 0.05\ndata\n" + chain);
+  test::writeFileBytes(bad, "# Octomap OcTree binary file\nid OcTree\nsize 21\nres 0.05\ndata\n" + chain);
   try {
     io::readBt(bad.string());
     FAIL() << "a tree deeper than 16 levels was accepted";
@@ -169,10 +162,10 @@ TEST(OctreeFiles, HostileHeadersAndTreesNameTheOffset) {
   for (const std::string& text : {std::string("not an octree\n"), std::string("# Octomap OcTree binary file\nid OcTree\nsize 1\n"),
                                   std::string("# Octomap OcTree binary file\nid OcTreeStamped\nsize 1\nres 0.1\ndata\n\x01\x00"),
                                   std::string("# Octomap OcTree binary file\nid OcTree\nsize 1\nres -1\ndata\n")}) {
-    writeBytes(bad, text);
+    test::writeFileBytes(bad, text);
     EXPECT_THROW(io::readBt(bad.string()), FileError) << text;
   }
-  EXPECT_THROW(io::readBt(scratch("missing.bt").string()), FileError);
+  EXPECT_THROW(io::readBt((dir.path() / "missing.bt").string()), FileError);
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,15 @@ inline void writeFileBytes(const std::string& path, const std::uint8_t* data, st
 }
 inline void writeFileBytes(const std::string& path, const std::vector<std::uint8_t>& bytes) {
   writeFileBytes(path, bytes.data(), bytes.size());
+}
+inline void writeFileBytes(const std::string& path, const std::string& bytes) {
+  writeFileBytes(path, reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size());
+}
+
+/// A file's bytes as they are on disk.
+inline std::string readFileBytes(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
 /// The decompressed bytes of a gzip (or plain) file, read with zlib independently of the project.

@@ -87,7 +87,9 @@
     }
     sliceMesh.count = n;
     sliceMesh.instanceMatrix.needsUpdate = true;
+    body.dataset.sliceCells = n;
     document.getElementById("slice-label").textContent = `z = ${(z + origin[2]).toFixed(2)} m, ${n} free cells`;
+    render();
   }
 
   // The trajectory: a line through the frame positions, and a dot at each.
@@ -116,6 +118,13 @@
   const controls = new THREE.OrbitControls(camera, renderer.domElement);
   controls.target.copy(centre);
   controls.update();
+  // Drawn on demand (a change of view or of what is shown), not every animation frame: a still
+  // map costs nothing, which also keeps software WebGL (headless tests) fast.
+  function render() {
+    renderer.render(scene, camera);
+    body.dataset.rendered = 1;
+  }
+  controls.addEventListener("change", render);
 
   // The panel: statistics, what is shown, the toggles.
   const stats = document.getElementById("stats");
@@ -145,12 +154,19 @@
     colourAttribute.array.set(byHeight ? heightColours : voxelColours);
     colourAttribute.needsUpdate = true;
     colourButton.textContent = byHeight ? "colour: height (c)" : "colour: voxel (c)";
+    render();
   }
   const slider = document.getElementById("height");
   slider.min = zMin, slider.max = zMax, slider.step = res, slider.value = (zMin + zMax) / 2;
   slider.oninput = () => showSlice(Number(slider.value));
-  function toggleFree() { sliceMesh.visible = !sliceMesh.visible; if (sliceMesh.visible) showSlice(Number(slider.value)); }
-  function toggleTrajectory() { path.visible = !path.visible; }
+  function toggleFree() {
+    sliceMesh.visible = !sliceMesh.visible;
+    sliceMesh.visible ? showSlice(Number(slider.value)) : render();
+  }
+  function toggleTrajectory() {
+    path.visible = !path.visible;
+    render();
+  }
   colourButton.onclick = toggleColour;
   document.getElementById("free").onclick = toggleFree;
   document.getElementById("trajectory").onclick = toggleTrajectory;
@@ -163,16 +179,20 @@
     camera.aspect = window.innerWidth / window.innerHeight;
     camera.updateProjectionMatrix();
     renderer.setSize(window.innerWidth, window.innerHeight);
+    render();
   });
+
+  // The initial state from the address: #free=<z in metres, world>&colour=voxel&trajectory=0.
+  const initial = new URLSearchParams(window.location.hash.slice(1));
+  if (initial.has("free")) {
+    slider.value = Number(initial.get("free")) - origin[2];
+    toggleFree();
+  }
+  if (initial.get("colour") === "voxel") toggleColour();
+  if (initial.get("trajectory") === "0") toggleTrajectory();
 
   body.dataset.voxels = view.voxels;
   body.dataset.cells = count;
   body.dataset.level = view.level;
-  let frames = 0;
-  (function animate() {
-    requestAnimationFrame(animate);
-    controls.update();
-    renderer.render(scene, camera);
-    if (frames++ === 0) body.dataset.rendered = 1;
-  })();
+  render();
 })();

@@ -53,7 +53,8 @@ struct HtmlViewOptions {
 /// as instanced cubes coloured by height (or by their colour), the trajectory as a line with
 /// the frame positions, axes and a 1 m grid; orbit, pan and zoom with the mouse; buttons and
 /// keys (c, f, t) switch colour mode, a translucent free-space slice at a chosen height, and
-/// the trajectory; a panel lists the statistics. The page sets data-voxels (occupied voxels),
+/// the trajectory (also from the address: #free=<z>&colour=voxel&trajectory=0); a panel lists
+/// the statistics. The page sets data-voxels (occupied voxels), data-slice-cells,
 /// data-cells (cubes drawn), data-rendered (after the first frame) and data-errors on <body>
 /// for tests. Atomic; FileError if three.js is missing or the file cannot be written.
 void writeHtmlView(const MapView& view, const std::string& path, const HtmlViewOptions& options = {});
