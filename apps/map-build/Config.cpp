@@ -7,6 +7,7 @@ nlohmann::json MapBuildConfig::toJson() const {
           {"format", format},
           {"poses", poses},
           {"outputs", outputs},
+          {"continue", continue_from},
           {"resolution", resolution},
           {"max-range", max_range},
           {"threads", threads},

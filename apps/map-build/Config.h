@@ -15,6 +15,7 @@ struct MapBuildConfig {
   std::string format = "auto";  ///< auto | rawlog | tum | kitti
   std::string poses;
   std::vector<std::string> outputs;
+  std::string continue_from;  ///< --continue: an existing .ot/.bt the octree starts from
   bool info = false;
   bool json = false;
 

@@ -6,6 +6,7 @@
 #include <rangemap/maps/io/PlyFile.h>
 #include <rangemap/maps/io/PreviewPng.h>
 
+#include <cmath>
 #include <stdexcept>
 
 namespace rangemap::app {
@@ -70,6 +71,7 @@ MapSet::MapSet(const MapBuildConfig& config) : config_(config) {
     points_ = std::make_unique<PointCloudMap>(po);
   }
   if (config.insertion == "projective") checkProjective();
+  if (!config.continue_from.empty()) continueFrom(config.continue_from, octree_options);
   fields_.colours = config.colour;
   fields_.sigmas = range_model;
   fields_.exact_points = config.octomap_exact;
@@ -80,6 +82,25 @@ void MapSet::checkProjective() const {
   if (!voxels_ || octree_ || colour_octree_ || points_ || config_.colour || config_.bbox.size() == 6) {
     throw std::invalid_argument("--insertion projective builds the voxel map alone: not with --octomap-exact, --colour, "
                                 "--map octree|points or --bbox");
+  }
+}
+
+void MapSet::continueFrom(const std::string& path, const OctreeOptions& options) {
+  if (!octree_ && !colour_octree_) {
+    throw std::invalid_argument("--continue needs --octomap-exact and a .bt or .ot output (the voxel map has no file it can be "
+                                "restored from without loss)");
+  }
+  const bool ot = extensionOf(path) == ".ot" || path.ends_with(".ot.gz");
+  if (colour_octree_ && !ot) throw std::invalid_argument("--continue with --colour needs the map's .ot: a .bt holds no colour");
+  if (colour_octree_) {
+    colour_octree_.reset(new ColourOctree(io::readColourOt(path, options)));
+  } else {
+    octree_.reset(new OccupancyOctree(ot ? io::readOt(path, options) : io::readBt(path, options)));
+  }
+  const double resolution = colour_octree_ ? colour_octree_->resolution() : octree_->resolution();
+  if (std::abs(resolution - config_.resolution) > 1e-9 * config_.resolution) {
+    throw std::invalid_argument("--continue: " + path + " has resolution " + std::to_string(resolution) + " m, --resolution is " +
+                                std::to_string(config_.resolution) + " m");
   }
 }
 

@@ -161,3 +161,30 @@ TEST(MapBuildOptions, SigtermLeavesNoOutputAndProgressIsReported) {
     if (name != "rgbd_dataset_freiburg1_long" && name != "stderr.txt") ADD_FAILURE() << "left behind: " << e.path();
   }
 }
+
+// --continue: 5 frames saved as .ot, then continued with the next 5, give the 10-frame .ot byte
+// for byte; maps it cannot continue are usage errors naming why.
+TEST(MapBuildOptions, ContinueFromAnOtIsExact) {
+  TempDir dir;
+  const auto first = mapBuild({shippedTum(), "--octomap-exact", "--count", "5", "-o", dir.str("first.ot")});
+  ASSERT_EQ(first.code, 0) << first.err;
+  const auto rest = mapBuild({shippedTum(), "--octomap-exact", "--first", "5", "--continue", dir.str("first.ot"), "-o", dir.str("continued.ot"),
+                              "-o", dir.str("continued.bt")});
+  ASSERT_EQ(rest.code, 0) << rest.err;
+  const auto whole = mapBuild({shippedTum(), "--octomap-exact", "-o", dir.str("whole.ot"), "-o", dir.str("whole.bt")});
+  ASSERT_EQ(whole.code, 0) << whole.err;
+  EXPECT_EQ(readAll(dir.str("continued.ot")), readAll(dir.str("whole.ot")));
+  EXPECT_EQ(readAll(dir.str("continued.bt")), readAll(dir.str("whole.bt")));
+  EXPECT_NE(readAll(dir.str("first.ot")), readAll(dir.str("whole.ot")));
+
+  const auto voxel = mapBuild({shippedTum(), "--continue", dir.str("first.ot"), "-o", dir.str("voxel.bt")});
+  EXPECT_EQ(voxel.code, 2);
+  EXPECT_THAT(voxel.err, HasSubstr("--octomap-exact"));
+  const auto coarse = mapBuild({shippedTum(), "--octomap-exact", "--resolution", "0.1", "--continue", dir.str("first.ot"), "-o", dir.str("c.bt")});
+  EXPECT_EQ(coarse.code, 2);
+  EXPECT_THAT(coarse.err, HasSubstr("resolution"));
+  std::ofstream(dir.str("broken.ot")) << "# Octomap OcTree file\nid OcTree\nsize 5\nres 0.05\ndata\n";
+  const auto broken = mapBuild({shippedTum(), "--octomap-exact", "--continue", dir.str("broken.ot"), "-o", dir.str("b.ot")});
+  EXPECT_NE(broken.code, 0);
+  EXPECT_THAT(broken.err, HasSubstr("broken.ot"));
+}
