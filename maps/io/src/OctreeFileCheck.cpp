@@ -1,8 +1,8 @@
 #include "OctreeFileCheck.h"
+#include "TextHeader.h"
 
 #include <rangemap/files/FileError.h>
 
-#include <charconv>
 #include <cmath>
 #include <cstring>
 
@@ -16,12 +16,6 @@ std::string_view firstLine(OctreeFileKind kind) {
   return kind == OctreeFileKind::binary ? "# Octomap OcTree binary file" : "# Octomap OcTree file";
 }
 
-std::string_view trimmed(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
-  return s;
-}
-
 /// Reads the header lines as OctoMap's readHeader does: '#' comments, then id, size and res in
 /// any order, up to the line "data".
 OctreeFileLayout parseHeader(const std::string& path, std::string_view bytes, OctreeFileKind kind) {
@@ -33,31 +27,27 @@ OctreeFileLayout parseHeader(const std::string& path, std::string_view bytes, Oc
   OctreeFileLayout layout;
   bool has_size = false, has_res = false;
   std::size_t pos = first_end + 1;
+  HeaderLine line;
   while (true) {
-    const std::size_t end = bytes.find('\n', pos);
-    if (end == std::string_view::npos || end > kLongestHeader) throw FileError(path, "header without a \"data\" line", pos);
-    const std::string_view line = trimmed(bytes.substr(pos, end - pos));
-    const std::size_t space = line.find_first_of(" \t");
-    const std::string_view key = line.substr(0, space), value = space == std::string_view::npos ? "" : trimmed(line.substr(space));
+    if (!nextHeaderLine(bytes, pos, kLongestHeader, line)) throw FileError(path, "header without a \"data\" line", pos);
+    if (line.tokens.empty() || line.tokens[0].starts_with("#")) continue;
+    const std::string_view key = line.tokens[0], value = line.tokens.size() > 1 ? line.tokens[1] : "";
     if (key == "data") {
-      layout.data_offset = end + 1;
+      layout.data_offset = pos;
       break;
     }
     if (key == "id") {
       layout.id = std::string(value);
     } else if (key == "size") {
-      const auto [p, ec] = std::from_chars(value.data(), value.data() + value.size(), layout.size);
-      if (ec != std::errc() || p != value.data() + value.size()) throw FileError(path, "malformed node count \"" + std::string(value) + "\"", pos);
+      layout.size = headerNumber<std::uint64_t>(value, path, "node count", line.offset);
       has_size = true;
     } else if (key == "res") {
-      const auto [p, ec] = std::from_chars(value.data(), value.data() + value.size(), layout.resolution);
-      if (ec != std::errc() || p != value.data() + value.size() || !std::isfinite(layout.resolution) || layout.resolution <= 0 ||
-          layout.resolution > 1e6) {
-        throw FileError(path, "malformed or out-of-range resolution \"" + std::string(value) + "\"", pos);
+      layout.resolution = headerNumber<double>(value, path, "resolution", line.offset);
+      if (!std::isfinite(layout.resolution) || layout.resolution <= 0 || layout.resolution > 1e6) {
+        throw FileError(path, "resolution " + std::string(value) + " is out of range", line.offset);
       }
       has_res = true;
-    }  // '#' comments and unknown keywords are skipped, as OctoMap skips them
-    pos = end + 1;
+    }  // unknown keywords are skipped, as OctoMap skips them
   }
   if (layout.id != "OcTree" && layout.id != "ColorOcTree") {
     throw FileError(path, "tree class \"" + layout.id + "\" is not OcTree or ColorOcTree", 0);
