@@ -5,6 +5,7 @@
 #include <KittiScans.h>
 
 #include <rangemap/maps/PointCloudMap.h>
+#include <rangemap/maps/RenderDepth.h>
 #include <rangemap/maps/VoxelMap.h>
 
 #include <benchmark/benchmark.h>
@@ -178,5 +179,42 @@ void BM_PointCloudMapVoxelDownsample(benchmark::State& state) {
 BENCHMARK(BM_PointCloudMapVoxelDownsample)->Unit(benchmark::kMillisecond);
 
 }  // namespace
+
+// Rendering a 640x480 depth image of the 10-frame map at 5 cm from frame 5's camera: the
+// voxel-walk renderer beside a loop of per-pixel castRay calls (what a user writes without it).
+const VoxelMap& renderMap() {
+  static const VoxelMap map = [] {
+    VoxelMap m(VoxelMapOptions{options(0.05), true, false, 2});
+    for (const Scan& s : frames()) m.insertScan(s);
+    return m;
+  }();
+  return map;
+}
+
+void BM_RenderDepthByCastRay(benchmark::State& state) {
+  const VoxelMap& map = renderMap();
+  const TCamera cam = test::tumDepthCamera();
+  const Pose3D pose = test::tumScanSensorPose(5);
+  DepthImage depth(cam.nrows, cam.ncols);
+  for (auto _ : state) {
+    for (int r = 0; r < int(cam.nrows); ++r) {
+      for (int c = 0; c < int(cam.ncols); ++c) {
+        const Eigen::Vector3d ray(1.0, -(c - cam.cx) / cam.fx, -(r - cam.cy) / cam.fy);
+        const auto hit = map.castRay(pose.translation(), pose.rotation() * ray, -1);
+        depth(r, c) = hit ? float(pose.inverseComposePoint(*hit).x()) : 0.0f;
+      }
+    }
+    benchmark::DoNotOptimize(depth.data());
+  }
+}
+BENCHMARK(BM_RenderDepthByCastRay)->Unit(benchmark::kMillisecond)->Iterations(5);
+
+void BM_RenderDepth(benchmark::State& state) {
+  const VoxelMap& map = renderMap();
+  const TCamera cam = test::tumDepthCamera();
+  const Pose3D pose = test::tumScanSensorPose(5);
+  for (auto _ : state) benchmark::DoNotOptimize(renderDepth(map, cam, pose, -1, int(state.range(0))).data());
+}
+BENCHMARK(BM_RenderDepth)->Arg(1)->Arg(2)->ArgName("threads")->Unit(benchmark::kMillisecond)->Iterations(5);
 
 BENCHMARK_MAIN();

@@ -6,6 +6,7 @@ rangemap_add_library(maps SOURCES
   src/VoxelCloud.cpp
   src/VoxelMap.cpp
   src/VoxelMapQueries.cpp
+  src/RenderDepth.cpp
   src/ProjectiveInsertion.cpp
   src/ScanRays.cpp
   src/RayTracing.cpp

@@ -54,6 +54,11 @@ Occupancy VoxelMap::stateAt(const Eigen::Vector3d& p) const {
   return isOccupied(*v) ? Occupancy::occupied : Occupancy::free;
 }
 
+const VoxelMap::Block* VoxelMap::blockOf(const VoxelIndex& index) const {
+  const auto it = blocks_.find(blockKey(index));
+  return it == blocks_.end() ? nullptr : it->second.get();
+}
+
 KeyBox VoxelMap::knownBox() const {
   if (known_blocks_.empty()) return {};
   return {known_blocks_.lo * kBlockSize, known_blocks_.hi.array() * kBlockSize + (kBlockSize - 1)};

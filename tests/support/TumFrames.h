@@ -3,6 +3,7 @@
 // The ten TUM fr1/rpy depth frames the project ships (data/tum_rgbd_fr1_rpy_10), as images,
 // observations and map-frame scans: the real input of tests and benchmarks alike.
 #include <DataPaths.h>
+#include <rangemap/core/Pose3D.h>
 #include <rangemap/maps/Scan.h>
 #include <rangemap/observation/Observation3DRangeScan.h>
 
@@ -95,6 +96,14 @@ inline Scan tumScan(int frame, const TumScanSet& set = {}) {
     }
   }
   return scan;
+}
+
+/// The sensor frame (+X forward, as observations have it) of tumScan(frame)'s made-up camera:
+/// the optical frame at the scan origin, turned as tumScan turns it.
+inline Pose3D tumScanSensorPose(int frame, const TumScanSet& set = {}) {
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(double(set.turn_per_frame_rad * float(frame)), Eigen::Vector3d(0.2, 1.0, 0.1).normalized()).toRotationMatrix();
+  return Pose3D(Eigen::Vector3d(1.3, 0.6, 1.5), R) + opticalFrameInSensorFrame().inverse();
 }
 
 /// The first set.frames shipped frames as scans (at most 10).

@@ -133,6 +133,12 @@ class VoxelMap {
   /// an order of their own.
   void forEachBlock(const std::function<void(const VoxelIndex& first, const Block& block)>& visit) const;
   std::size_t knownVoxelCount() const;
+  /// The block holding voxel `index`, or null where none is allocated (for walkers that look a
+  /// block up once for all the voxels they cross in it).
+  const Block* blockOf(const VoxelIndex& index) const;
+  /// The box of every allocated block's voxels (empty for an empty map): no occupied voxel
+  /// lies outside it.
+  KeyBox knownBox() const;
   std::size_t blockCount() const { return blocks_.size(); }
   std::size_t memoryUsage() const;
   bool isOccupied(const Voxel& v) const { return v.known && v.log_odds >= occupied_log_odds_; }
@@ -151,8 +157,6 @@ class VoxelMap {
   void markFrustum(const DepthImageView& image, const KeyBox& box, double reach, double margin,
                    detail::VoxelUpdateSet& updates) const;
   static std::uint64_t blockKey(const VoxelIndex& index);
-  /// The box of every allocated block's voxels (empty for an empty map).
-  KeyBox knownBox() const;
 
   VoxelMapOptions options_;
   Eigen::Vector3d map_origin_;
