@@ -169,6 +169,10 @@ void bindWriters(py::module_& io) {
       },
       py::arg("cloud"), py::arg("resolution"), py::arg("path"),
       "A top-view PNG of the occupied voxels, coloured by height, with a legend and a scale bar, atomically.");
+}
+
+/// io.write (by extension) and io.writeHtmlView.
+void bindWriteByExtension(py::module_& io) {
   io.def(
       "write",
       [](const py::object& map, const std::string& path) {
@@ -181,7 +185,7 @@ void bindWriters(py::module_& io) {
         if (ext == ".pcd") return io::writePcd(cloud, path);
         if (ext == ".ply") return io::writePly(cloud, path);
         if (ext == ".png") return io::writeTopViewPng(cloud, resolution, path);
-        throw std::invalid_argument(path + ": unknown map format '" + ext + "' (expected .bt, .ot, .pcd, .ply or .png)");
+        throw std::invalid_argument(path + ": unknown map format '" + ext + "' (expected .bt, .ot, .pcd, .ply, .png or .html)");
       },
       py::arg("map"), py::arg("path"),
       "Writes a map in the format its path's extension names (.bt, .ot, .pcd, .ply, .png, .html), as map-build does, atomically.");
@@ -235,6 +239,7 @@ void bindMapReaders(py::module_& io) {
 void bindFiles(py::module_& io) {
   bindMapCloud(io);
   bindWriters(io);
+  bindWriteByExtension(io);
   bindMapReaders(io);
 }
 
