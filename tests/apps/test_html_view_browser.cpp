@@ -7,7 +7,6 @@
 
 #include <opencv2/core.hpp>
 
-#include <regex>
 #include <set>
 
 namespace rangemap::test {
@@ -33,9 +32,15 @@ std::string runChromium(const std::string& page, const std::string& args, const 
   return out;
 }
 
+/// The value of attribute `name` of the dumped page's <body>, or "".
 std::string bodyAttribute(const std::string& dom, const std::string& name) {
-  std::smatch m;
-  return std::regex_search(dom, m, std::regex("<body[^>]*\\b" + name + "=\"([^\"]*)\"")) ? std::string(m[1]) : "";
+  const std::size_t body = dom.find("<body"), end = dom.find('>', body);
+  if (body == std::string::npos || end == std::string::npos) return "";
+  const std::string tag = dom.substr(body, end - body), key = " " + name + "=\"";
+  const std::size_t at = tag.find(key);
+  if (at == std::string::npos) return "";
+  const std::size_t from = at + key.size();
+  return tag.substr(from, tag.find('"', from) - from);
 }
 
 TEST(HtmlViewInBrowser, TumMapRendersWithItsVoxelCount) {
@@ -52,9 +57,9 @@ TEST(HtmlViewInBrowser, TumMapRendersWithItsVoxelCount) {
   EXPECT_EQ(bodyAttribute(dom, "data-errors"), "0");
   EXPECT_EQ(bodyAttribute(dom, "data-voxels"), std::to_string(occupied));
   EXPECT_EQ(bodyAttribute(dom, "data-level"), "0");
-  std::smatch console_error;
-  EXPECT_FALSE(std::regex_search(dom, console_error, std::regex("Uncaught|CONSOLE\\(\\d+\\)\\] \"Error|:ERROR:CONSOLE")))
-      << console_error.str();
+  for (const char* console_error : {"Uncaught", ":ERROR:CONSOLE", "] \"Error"}) {
+    EXPECT_EQ(dom.find(console_error), std::string::npos) << "the console reports " << console_error;
+  }
 
   // The free-space slice at 1 m (from the address, as a user can share a view): free cells shown.
   const std::string sliced = runChromium(page, "--dump-dom", "#free=1.0&colour=voxel");

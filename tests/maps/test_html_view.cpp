@@ -11,17 +11,19 @@
 
 #include <filesystem>
 #include <fstream>
-#include <regex>
+#include <cstdlib>
 
 using namespace rangemap;
 namespace fs = std::filesystem;
 
 namespace {
 
+/// The number after "name": in the page's data, or -1.
 long field(const std::string& page, const std::string& name) {
-  std::smatch m;
-  EXPECT_TRUE(std::regex_search(page, m, std::regex("\"" + name + "\":([0-9]+)"))) << name;
-  return m.empty() ? -1 : std::stol(m[1]);
+  const std::string key = "\"" + name + "\":";
+  const std::size_t at = page.find(key);
+  EXPECT_NE(at, std::string::npos) << name;
+  return at == std::string::npos ? -1 : std::strtol(page.c_str() + at + key.size(), nullptr, 10);
 }
 
 bool threeJsInstalled() { return fs::exists("/usr/share/javascript/three/three.min.js") || std::getenv("RANGEMAP_THREE_JS"); }
@@ -70,10 +72,12 @@ TEST(HtmlView, AboveTheBudgetShowsACoarserLevel) {
   EXPECT_EQ(field(page, "voxels"), long(view.occupied.size()));
   EXPECT_GE(field(page, "level"), 1);
   // The occupied cells' base64 Int32 indices: 16 characters per cell.
-  std::smatch m;
-  ASSERT_TRUE(std::regex_search(page, m, std::regex("\"occupied\":\\{\"index\":\"([A-Za-z0-9+/=]*)\"")));
-  EXPECT_LE(m[1].length() / 16, options.voxel_budget);
-  EXPECT_GT(m[1].length(), 0u);
+  const std::string key = "\"occupied\":{\"index\":\"";
+  const std::size_t begin = page.find(key);
+  ASSERT_NE(begin, std::string::npos);
+  const std::size_t length = page.find('"', begin + key.size()) - (begin + key.size());
+  EXPECT_LE(length / 16, options.voxel_budget);
+  EXPECT_GT(length, 0u);
 }
 
 TEST(HtmlView, MissingThreeJsIsNamed) {
