@@ -160,11 +160,7 @@ void MapSet::writeOutputs(const std::function<std::string(const std::string&)>& 
     return *converted;
   };
   auto cloud = [&]() -> MapCloud {
-    if (config_.map == "points") {
-      PointCloudMap copy = *points_;
-      copy.voxelDownsample(config_.resolution);
-      return asMapCloud(copy);
-    }
+    if (config_.map == "points") return downsampledPoints();
     if (config_.map == "octree") return colour_octree_ ? occupiedVoxelCentres(*colour_octree_) : occupiedVoxelCentres(octree());
     return occupiedVoxelCentres(*voxels_);
   };
@@ -204,14 +200,19 @@ void MapSet::writeOutputs(const std::function<std::string(const std::string&)>& 
   }
 }
 
+MapCloud MapSet::downsampledPoints() const {
+  PointCloudMap copy = *points_;
+  copy.voxelDownsample(config_.resolution);
+  return asMapCloud(copy);
+}
+
 io::MapView MapSet::view() const {
   io::MapView v;
   if (config_.map == "points") {
-    PointCloudMap copy = *points_;
-    copy.voxelDownsample(config_.resolution);
+    const MapCloud cloud = downsampledPoints();
     v.resolution = config_.resolution;
-    for (const auto& p : copy.points()) v.occupied.push_back({(p.cast<double>() / config_.resolution).array().floor().cast<int>(), 0});
-    v.colours = copy.colours();
+    for (const auto& p : cloud.points) v.occupied.push_back({(p.cast<double>() / config_.resolution).array().floor().cast<int>(), 0});
+    v.colours = cloud.colours;
   } else if (config_.map == "octree") {
     v = colour_octree_ ? io::mapViewOf(*colour_octree_) : io::mapViewOf(*octree_);
   } else {

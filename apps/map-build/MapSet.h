@@ -7,6 +7,7 @@
 #include <rangemap/maps/DepthImageView.h>
 #include <rangemap/maps/OccupancyOctree.h>
 #include <rangemap/maps/PointCloudMap.h>
+#include <rangemap/maps/VoxelCloud.h>
 #include <rangemap/maps/VoxelMap.h>
 #include <rangemap/maps/io/HtmlView.h>
 
@@ -40,6 +41,8 @@ class MapSet {
 
  private:
   const Scan& cropped(const Scan& scan);
+  /// The point-cloud map down-sampled to --resolution (what --map points writes).
+  MapCloud downsampledPoints() const;
   /// The map behind .pcd/.ply/.png/.html as a 3D view, with the trajectory and statistics.
   io::MapView view() const;
   /// Throws std::invalid_argument unless the voxel map is the only map and nothing needs points.

@@ -7,7 +7,12 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <rangemap/core/RGB8.h>
+
 #include <Eigen/Core>
+
+#include <cstring>
+#include <optional>
 
 #include <cstdint>
 #include <string>
@@ -54,6 +59,18 @@ py::array_t<T> arrayOfVectors(const std::vector<Vector>& v) {
     for (int k = 0; k < 3; ++k) w(static_cast<py::ssize_t>(i), k) = static_cast<T>(v[i][k]);
   }
   return out;
+}
+
+/// Colours as an N×3 uint8 array (R, G, B).
+inline py::array_t<std::uint8_t> arrayOfColours(const std::vector<RGB8>& colours) {
+  auto out = newArray<std::uint8_t>({static_cast<py::ssize_t>(colours.size()), 3});
+  std::memcpy(out.mutable_data(), colours.data(), 3 * colours.size());
+  return out;
+}
+
+/// A colour as an (r, g, b) tuple, or None.
+inline py::object colourTuple(const std::optional<RGB8>& c) {
+  return c ? py::object(py::make_tuple(c->r, c->g, c->b)) : py::object(py::none());
 }
 
 }  // namespace rangemap::python

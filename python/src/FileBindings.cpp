@@ -84,11 +84,7 @@ void bindMapCloud(py::module_& io) {
           "points", [](const MapCloud& c) { return arrayOfVectors<float>(c.points); }, "Map-frame points (float32 N×3).")
       .def_property_readonly(
           "colours",
-          [](const MapCloud& c) {
-            auto out = newArray<std::uint8_t>({static_cast<py::ssize_t>(c.colours.size()), 3});
-            std::memcpy(out.mutable_data(), c.colours.data(), 3 * c.colours.size());
-            return out;
-          },
+          [](const MapCloud& c) { return arrayOfColours(c.colours); },
           "Colours (uint8 N×3, R G B), or empty.")
       .def_readonly("origin", &MapCloud::origin, "Where the map frame sits in the world.")
       .def(
@@ -176,7 +172,8 @@ void bindWriteByExtension(py::module_& io) {
   io.def(
       "write",
       [](const py::object& map, const std::string& path) {
-        const std::string ext = path.size() >= 3 ? path.substr(path.rfind('.') == std::string::npos ? path.size() : path.rfind('.')) : "";
+        const std::size_t dot = path.rfind('.');
+        const std::string ext = dot == std::string::npos ? "" : path.substr(dot);
         if (ext == ".bt" || ext == ".ot") return writeOctree(map, path, ext == ".ot");
         if (ext == ".html") return writeHtml(map, path, {}, {}, io::HtmlViewOptions{}.voxel_budget);
         const MapCloud cloud = cloudOf(map);

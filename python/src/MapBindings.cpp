@@ -25,6 +25,12 @@ void addCommon(MapClass<Map>& c, const char* options_doc) {
           "Where the map frame sits in the world (double precision).");
 }
 
+/// A Python method calling a const method of the map under the read lock.
+template <class Map, class R>
+auto underReadLock(R (Map::*method)() const) {
+  return [method](const Guarded<Map>& g) { return reading(g, [&](const Map& map) { return (map.*method)(); }); };
+}
+
 template <class Map>
 void addResolution(MapClass<Map>& c) {
   c.def_property_readonly(
@@ -65,12 +71,9 @@ void bindVoxelMap(py::module_& m) {
                        "default. Every method holds a lock: queries run together, insertions alone.");
   addCommon<VoxelMap, VoxelMapOptions>(c, "An empty voxel map.");
   addResolution(c);
-  c.def("knownVoxelCount", [](const Guarded<VoxelMap>& g) { return reading(g, [](const VoxelMap& map) { return map.knownVoxelCount(); }); },
-        "Voxels observed at least once.")
-      .def("blockCount", [](const Guarded<VoxelMap>& g) { return reading(g, [](const VoxelMap& map) { return map.blockCount(); }); },
-           "Allocated 8×8×8 blocks.")
-      .def("memoryUsage", [](const Guarded<VoxelMap>& g) { return reading(g, [](const VoxelMap& map) { return map.memoryUsage(); }); },
-           "Bytes held by the map.")
+  c.def("knownVoxelCount", underReadLock(&VoxelMap::knownVoxelCount), "Voxels observed at least once.")
+      .def("blockCount", underReadLock(&VoxelMap::blockCount), "Allocated 8×8×8 blocks.")
+      .def("memoryUsage", underReadLock(&VoxelMap::memoryUsage), "Bytes held by the map.")
       .def(
           "knownVoxels",
           &knownVoxels,
@@ -84,8 +87,7 @@ void bindVoxelMap(py::module_& m) {
       .def(
           "colourOf",
           [](const Guarded<VoxelMap>& g, const VoxelIndex& i) -> py::object {
-            const auto colour = reading(g, [&](const VoxelMap& map) { return map.colourOf(i); });
-            return colour ? py::object(py::make_tuple(colour->r, colour->g, colour->b)) : py::object(py::none());
+            return colourTuple(reading(g, [&](const VoxelMap& map) { return map.colourOf(i); }));
           },
           py::arg("index"), "The (r, g, b) running mean colour of a known voxel, or None.");
   addQueries(c);
@@ -121,8 +123,7 @@ void bindOctrees(py::module_& m) {
   cc.def(
       "colourAt",
       [](const Guarded<ColourOctree>& g, const Eigen::Vector3d& p) -> py::object {
-        const auto colour = reading(g, [&](const ColourOctree& map) { return map.colourAt(p); });
-        return colour ? py::object(py::make_tuple(colour->r, colour->g, colour->b)) : py::object(py::none());
+        return colourTuple(reading(g, [&](const ColourOctree& map) { return map.colourAt(p); }));
       },
       py::arg("point"), "The (r, g, b) colour of the voxel at a map-frame point, or None.");
   addQueries(cc);
@@ -140,17 +141,10 @@ void bindPointCloudMap(py::module_& m) {
        "The points in the map frame (float32 N×3; a copy).")
       .def(
           "colours",
-          [](const Guarded<PointCloudMap>& g) {
-            const std::vector<RGB8> colours = reading(g, [](const PointCloudMap& map) { return map.colours(); });
-            auto out = newArray<std::uint8_t>({static_cast<py::ssize_t>(colours.size()), 3});
-            std::memcpy(out.mutable_data(), colours.data(), 3 * colours.size());
-            return out;
-          },
+          [](const Guarded<PointCloudMap>& g) { return arrayOfColours(reading(g, [](const PointCloudMap& map) { return map.colours(); })); },
           "The colour of each point (uint8 N×3), empty unless options.colour.")
-      .def("size", [](const Guarded<PointCloudMap>& g) { return reading(g, [](const PointCloudMap& map) { return map.size(); }); },
-           "The number of points.")
-      .def("__len__", [](const Guarded<PointCloudMap>& g) { return reading(g, [](const PointCloudMap& map) { return map.size(); }); },
-           "The number of points.")
+      .def("size", underReadLock(&PointCloudMap::size), "The number of points.")
+      .def("__len__", underReadLock(&PointCloudMap::size), "The number of points.")
       .def(
           "voxelDownsample", [](Guarded<PointCloudMap>& g, double leaf) { writing(g, [&](PointCloudMap& map) { map.voxelDownsample(leaf); }); },
           py::arg("leaf"), "Replaces the cloud by the centroid of each cubic cell of edge `leaf` (pcl::VoxelGrid).")

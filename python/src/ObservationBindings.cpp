@@ -89,11 +89,7 @@ void setPoints3D(Obs& o, const py::object& value) {
   o.hasPoints3D = true;
 }
 
-py::array_t<std::uint8_t> coloursOfPoints(const Obs& o) {
-  auto out = newArray<std::uint8_t>({static_cast<py::ssize_t>(o.points3D_rgb.size()), 3});
-  std::memcpy(out.mutable_data(), o.points3D_rgb.data(), 3 * o.points3D_rgb.size());
-  return out;
-}
+py::array_t<std::uint8_t> coloursOfPoints(const Obs& o) { return arrayOfColours(o.points3D_rgb); }
 
 void setColoursOfPoints(Obs& o, const py::object& a) {
   const CArray<std::uint8_t> c = coloursOf(asArray(a, "points3D_rgb"), o.points3D_x.size(), "points3D_rgb");
