@@ -11,6 +11,7 @@ option(RANGEMAP_BUILD_BENCH "Build the Google Benchmark suite" ON)
 option(RANGEMAP_BUILD_APPS "Build the command-line applications" ON)
 option(RANGEMAP_WERROR "Treat compiler warnings as errors" OFF)
 option(RANGEMAP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(RANGEMAP_SANITIZE_THREAD "Build with ThreadSanitizer (for the tests labelled concurrent)" OFF)
 option(RANGEMAP_BUILD_FUZZERS "Build the libFuzzer targets (clang; instruments every target)" OFF)
 option(RANGEMAP_BUILD_PYTHON "Build the Python module (pybind11)" ON)
 

@@ -40,4 +40,18 @@ inline void runOctoMapOnTumFrames(benchmark::State& state, double resolution, bo
   }
 }
 
+/// The baseline of renderDepth: one castRay per pixel (undistorted camera), the hit voxel's
+/// centre depth, 0 where nothing is hit.
+template <class Map>
+void depthByCastRay(const Map& map, const TCamera& cam, const Pose3D& pose, Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>& depth) {
+  depth.resize(cam.nrows, cam.ncols);
+  for (int r = 0; r < int(cam.nrows); ++r) {
+    for (int c = 0; c < int(cam.ncols); ++c) {
+      const Eigen::Vector3d ray(1.0, -(c - cam.cx) / cam.fx, -(r - cam.cy) / cam.fy);
+      const auto hit = map.castRay(pose.translation(), pose.rotation() * ray, -1);
+      depth(r, c) = hit ? float(pose.inverseComposePoint(*hit).x()) : 0.0f;
+    }
+  }
+}
+
 }  // namespace rangemap::bench

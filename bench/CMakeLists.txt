@@ -18,6 +18,11 @@ rangemap_add_bench(bench_octree
   SOURCES bench_octree.cpp
   LIBS rangemap::maps rangemap::observation opencv_imgcodecs)
 
+# Maps queried while they grow (LiveMap), alone and with query threads.
+rangemap_add_bench(bench_live_map
+  SOURCES bench_live_map.cpp
+  LIBS rangemap::integration opencv_imgcodecs)
+
 # pcl::VoxelGrid is only the baseline of a benchmark: its library is found here, not for the project.
 find_library(RANGEMAP_BENCH_PCL_FILTERS pcl_filters)
 if(RANGEMAP_BENCH_PCL_FILTERS)

@@ -5,6 +5,7 @@
 #include <SyntheticScenes.h>
 
 #include <rangemap/maps/OccupancyOctree.h>
+#include <rangemap/maps/RenderDepth.h>
 #include <rangemap/maps/VoxelMap.h>
 
 #include <benchmark/benchmark.h>
@@ -95,6 +96,43 @@ void BM_MemoryPerVoxel(benchmark::State& state) {
   state.counters["voxelmap_MB"] = voxel_bytes / 1e6;
 }
 BENCHMARK(BM_MemoryPerVoxel)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+}  // namespace
+
+namespace {
+
+// renderDepth through the octree's cells beside one castRay per pixel, on the map of the 10
+// TUM frames at 5 cm, from a camera at frame 5's pose.
+const OccupancyOctree& renderOctree() {
+  static const std::unique_ptr<OccupancyOctree> map = [] {
+    OctreeOptions o;
+    o.occupancy.resolution = 0.05;
+    auto m = std::make_unique<OccupancyOctree>(o);  // the octrees cannot be moved
+    for (const Scan& s : bench::tumScans()) m->insertScan(s);
+    return m;
+  }();
+  return *map;
+}
+
+void BM_RenderDepthOctreeByCastRay(benchmark::State& state) {
+  const OccupancyOctree& map = renderOctree();
+  const TCamera cam = test::tumDepthCamera();
+  DepthImage depth;
+  for (auto _ : state) {
+    bench::depthByCastRay(map, cam, test::tumScanSensorPose(5), depth);
+    benchmark::DoNotOptimize(depth.data());
+  }
+}
+BENCHMARK(BM_RenderDepthOctreeByCastRay)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+void BM_RenderDepthOctree(benchmark::State& state) {
+  const OccupancyOctree& map = renderOctree();
+  const TCamera cam = test::tumDepthCamera();
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(renderDepth(map, cam, test::tumScanSensorPose(5), -1, int(state.range(0))).data());
+  }
+}
+BENCHMARK(BM_RenderDepthOctree)->Arg(1)->Arg(2)->ArgName("threads")->Unit(benchmark::kMillisecond)->Iterations(3);
 
 }  // namespace
 

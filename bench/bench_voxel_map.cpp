@@ -195,15 +195,9 @@ void BM_RenderDepthByCastRay(benchmark::State& state) {
   const VoxelMap& map = renderMap();
   const TCamera cam = test::tumDepthCamera();
   const Pose3D pose = test::tumScanSensorPose(5);
-  DepthImage depth(cam.nrows, cam.ncols);
+  DepthImage depth;
   for (auto _ : state) {
-    for (int r = 0; r < int(cam.nrows); ++r) {
-      for (int c = 0; c < int(cam.ncols); ++c) {
-        const Eigen::Vector3d ray(1.0, -(c - cam.cx) / cam.fx, -(r - cam.cy) / cam.fy);
-        const auto hit = map.castRay(pose.translation(), pose.rotation() * ray, -1);
-        depth(r, c) = hit ? float(pose.inverseComposePoint(*hit).x()) : 0.0f;
-      }
-    }
+    bench::depthByCastRay(map, cam, pose, depth);
     benchmark::DoNotOptimize(depth.data());
   }
 }

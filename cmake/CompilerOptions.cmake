@@ -14,6 +14,11 @@ if(RANGEMAP_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+if(RANGEMAP_SANITIZE_THREAD)
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+endif()
+
 if(RANGEMAP_BUILD_FUZZERS)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "RANGEMAP_BUILD_FUZZERS needs clang (libFuzzer)")

@@ -1,4 +1,5 @@
 rangemap_add_library(integration SOURCES
   src/DepthImageInsertion.cpp
+  src/ReadWriteLock.cpp
   src/ScanBuilder.cpp)
 target_link_libraries(rangemap_integration PUBLIC rangemap::maps rangemap::observation TBB::tbb)

@@ -52,6 +52,10 @@ COMPARISONS = [
      "BM_RenderDepthByCastRay/iterations:5", "BM_RenderDepth/threads:1/iterations:5"),
     ("renderDepth, 640x480 from a TUM camera into the 10-frame map at 5 cm, 2 threads vs per-pixel castRay (1 thread)",
      "BM_RenderDepthByCastRay/iterations:5", "BM_RenderDepth/threads:2/iterations:5"),
+    ("renderDepth of an OccupancyOctree, 640x480 into the 10-frame map at 5 cm, 1 thread vs per-pixel castRay",
+     "BM_RenderDepthOctreeByCastRay/iterations:3", "BM_RenderDepthOctree/threads:1/iterations:3"),
+    ("renderDepth of an OccupancyOctree, the same on 2 threads vs per-pixel castRay (1 thread)",
+     "BM_RenderDepthOctreeByCastRay/iterations:3", "BM_RenderDepthOctree/threads:2/iterations:3"),
     ("decoding the 10 shipped TUM depth PNGs in process: ImageFiles (libdeflate path) vs OpenCV imread",
      "BM_DecodeTumDepthOpenCv", "BM_DecodeTumDepthRangemap"),
     ("a fresh process decoding one TUM depth PNG (codec libraries loaded at start-up): ImageFiles vs OpenCV imgcodecs",
@@ -68,6 +72,14 @@ COMPARISONS = [
      "BM_CppOccupancyQueryLoop1M/iterations:10", "BM_PythonOccupancyQuery1M/threads:1/iterations:10"),
     ("Python: occupancyAt of 1 M points, one vectorised call on 2 threads vs a C++ loop (1 thread)",
      "BM_CppOccupancyQueryLoop1M/iterations:10", "BM_PythonOccupancyQuery1M/threads:2/iterations:10"),
+    ("LiveMap<VoxelMap>: 10 TUM frames at 5 cm on 1 thread, a snapshot published after every scan, vs the plain VoxelMap",
+     "BM_PlainMapInsert<VoxelMap>/iterations:20", "BM_LiveMapInsert<VoxelMap>/readers:0/iterations:20"),
+    ("LiveMap<VoxelMap>: the same insertion with 2 query threads running vs with none (2 cores for 3 threads)",
+     "BM_LiveMapInsert<VoxelMap>/readers:0/iterations:20", "BM_LiveMapInsert<VoxelMap>/readers:2/iterations:20"),
+    ("LiveMap<OccupancyOctree>: 10 TUM frames at 5 cm on 1 thread, behind its read-write lock, vs the plain octree",
+     "BM_PlainMapInsert<OccupancyOctree>/iterations:3", "BM_LiveMapInsert<OccupancyOctree>/readers:0/iterations:3"),
+    ("LiveMap<OccupancyOctree>: the same insertion with 2 query threads running vs with none",
+     "BM_LiveMapInsert<OccupancyOctree>/readers:0/iterations:3", "BM_LiveMapInsert<OccupancyOctree>/readers:2/iterations:3"),
     ("map-build, 60 shared TUM frames at 5 cm to .bt (VoxelMap), wall clock of the process vs an OpenCV + OctoMap loop",
      "BM_OpenCvOctoMapLoopTum60/iterations:1/real_time", "BM_MapBuildTum60/iterations:1/real_time"),
 ]
@@ -79,6 +91,15 @@ COUNTER_COMPARISONS = [
 ]
 
 UNIT_TO_MS = {"ns": 1e-6, "us": 1e-3, "ms": 1.0, "s": 1e3}
+
+
+# (what is measured, benchmark): query latency counters of a benchmark that queries while inserting
+LATENCIES = [
+    ("LiveMap<VoxelMap>, 1 query thread", "BM_LiveMapInsert<VoxelMap>/readers:1/iterations:20"),
+    ("LiveMap<VoxelMap>, 2 query threads", "BM_LiveMapInsert<VoxelMap>/readers:2/iterations:20"),
+    ("LiveMap<OccupancyOctree>, 1 query thread", "BM_LiveMapInsert<OccupancyOctree>/readers:1/iterations:3"),
+    ("LiveMap<OccupancyOctree>, 2 query threads", "BM_LiveMapInsert<OccupancyOctree>/readers:2/iterations:3"),
+]
 
 
 def load(folder):
@@ -136,6 +157,16 @@ def main(folder, out):
         c = counters.get(bench, {})
         if base in c and cand in c:
             lines.append(f"| {title} | {c[base]:.1f} | {c[cand]:.1f} | {c[base] / c[cand]:.2f}x (less is better) |")
+        else:
+            lines.append(f"| {title} | missing | missing | — |")
+    lines += ["", "## Query latency while inserting", "",
+              "One query: take a view of the map, one castRay of up to 4 m and one occupancyAt, while one thread",
+              "inserts the 10 TUM frames at 5 cm (medians over the repetitions of each figure).", "",
+              "| map and readers | median (µs) | p99 (µs) | queries during the 10 scans |", "|---|---|---|---|"]
+    for title, bench in LATENCIES:
+        c = counters.get(bench, {})
+        if "query_median_us" in c:
+            lines.append(f"| {title} | {c['query_median_us']:.2f} | {c['query_p99_us']:.1f} | {c['queries_per_insertion_run']:.0f} |")
         else:
             lines.append(f"| {title} | missing | missing | — |")
     lines += ["", "## Every benchmark", "", "| benchmark | median (ms) |", "|---|---|"]

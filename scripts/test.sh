@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Sets up, builds and runs rangemap's whole test suite, twice: a Release build with warnings as
-# errors, then an AddressSanitizer + UndefinedBehaviorSanitizer build; then runs the libFuzzer
-# targets for a bounded time. Usable on a fresh machine.
+# errors, then an AddressSanitizer + UndefinedBehaviorSanitizer build; then the concurrent tests
+# under ThreadSanitizer, and the libFuzzer targets for a bounded time. Usable on a fresh machine.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs="${RANGEMAP_JOBS:-2}"
@@ -28,6 +28,16 @@ cmake -S . -B build/sanitize -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRANGEM
 cmake --build build/sanitize -j "$jobs"
 ASAN_OPTIONS="detect_leaks=1:abort_on_error=1" UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
   ctest --test-dir build/sanitize -j "$jobs" --output-on-failure
+
+echo "== ThreadSanitizer: the concurrent tests (maps queried while they grow) [${SECONDS} s] =="
+# Only the test programs labelled "concurrent" are built; the maps insert on one thread there, as
+# oneTBB's own hand-offs between its workers are not instrumented.
+cmake -S . -B build/tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRANGEMAP_WERROR=ON \
+      -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DRANGEMAP_SANITIZE_THREAD=ON -DRANGEMAP_BUILD_BENCH=OFF \
+      -DRANGEMAP_BUILD_PYTHON=OFF -DRANGEMAP_BUILD_APPS=OFF
+cmake --build build/tsan -j "$jobs" --target test_live_map
+TSAN_OPTIONS="halt_on_error=1:suppressions=$PWD/tests/tsan.supp" \
+  ctest --test-dir build/tsan -L concurrent -j "$jobs" --output-on-failure
 
 echo "== libFuzzer: rawlog reader, trajectory parser, image decoder, TUM/KITTI/external files, .bt/.ot/.pcd/.ply readers, bounded time [${SECONDS} s] =="
 fuzz_seconds="${RANGEMAP_FUZZ_SECONDS:-30}"

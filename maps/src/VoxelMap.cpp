@@ -37,11 +37,29 @@ std::uint64_t VoxelMap::blockKey(const VoxelIndex& index) {
   return packVoxelIndex(VoxelIndex(index.x() >> kBlockBits, index.y() >> kBlockBits, index.z() >> kBlockBits));
 }
 
+VoxelMap VoxelMap::snapshot() {
+  VoxelMap copy(options_, map_origin_);
+  copy.blocks_ = blocks_;
+  copy.known_blocks_ = known_blocks_;
+  // Every block now has an older epoch than both maps: either copies it before writing it.
+  ++epoch_;
+  copy.epoch_ = epoch_;
+  last_key_ = ~std::uint64_t{0};  // the cached block may now be shared
+  last_block_ = nullptr;
+  return copy;
+}
+
 VoxelMap::Block& VoxelMap::blockAt(std::uint64_t key) {
-  auto& slot = blocks_[key];
-  if (!slot) {
-    slot = std::make_unique<Block>();
+  BlockSlot& slot = blocks_[key];
+  if (!slot.block) {
+    slot.block = std::make_shared<Block>();
+    slot.epoch = epoch_;
     known_blocks_.add(unpackVoxelIndex(key));
+  } else if (slot.epoch != epoch_) {
+    auto own = std::make_shared<Block>();
+    own->voxels = slot.block->voxels;
+    if (slot.block->colours) own->colours = std::make_unique<std::array<RGB8, kBlockVoxels>>(*slot.block->colours);
+    slot = {std::move(own), epoch_};
   }
   return *slot;
 }

@@ -2,6 +2,8 @@
 
 #include <rangemap/core/Pose3D.h>
 #include <rangemap/core/TCamera.h>
+#include <rangemap/maps/ColourOctree.h>
+#include <rangemap/maps/OccupancyOctree.h>
 #include <rangemap/maps/VoxelMap.h>
 
 #include <Eigen/Core>
@@ -24,6 +26,15 @@ using DepthImage = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::R
 /// crosses there; rows run on `threads` threads (0: all of the caller's arena); no per-pixel
 /// castRay. Throws std::invalid_argument for a camera that cannot project.
 DepthImage renderDepth(const VoxelMap& map, const TCamera& camera, const Pose3D& T_map_sensor, double max_range_m = -1,
+                       int threads = 0);
+
+/// The same for the octrees: each ray walks OctoMap's keys and crosses every leaf that is not
+/// occupied (pruned ones whole) and every subtree that does not exist (unknown space) in one
+/// jump, finding each voxel's cell by one descent from the root. Occupied as the tree's
+/// isNodeOccupied says (the map's occupancy_threshold).
+DepthImage renderDepth(const OccupancyOctree& map, const TCamera& camera, const Pose3D& T_map_sensor, double max_range_m = -1,
+                       int threads = 0);
+DepthImage renderDepth(const ColourOctree& map, const TCamera& camera, const Pose3D& T_map_sensor, double max_range_m = -1,
                        int threads = 0);
 
 }  // namespace rangemap

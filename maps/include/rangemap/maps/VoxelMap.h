@@ -73,7 +73,8 @@ struct VoxelMapOptions {
 ///
 /// Queries follow the OccupancyMap contract (OccupancyMap.h). Thread-safety: const queries may
 /// run concurrently with each other, never with an insertion; an insertion uses
-/// `options.threads` threads internally.
+/// `options.threads` threads internally. For queries during insertion, take snapshots (cheap,
+/// copy-on-write) or hold the map in a LiveMap (rangemap/integration/LiveMap.h).
 class VoxelMap {
  public:
   static constexpr int kBlockBits = 3;
@@ -87,6 +88,19 @@ class VoxelMap {
   };
 
   explicit VoxelMap(const VoxelMapOptions& options = {}, const Eigen::Vector3d& map_origin = Eigen::Vector3d::Zero());
+  VoxelMap(VoxelMap&&) noexcept = default;
+  VoxelMap& operator=(VoxelMap&&) noexcept = default;
+  /// Copies share blocks: use snapshot(), which says so.
+  VoxelMap(const VoxelMap&) = delete;
+  VoxelMap& operator=(const VoxelMap&) = delete;
+
+  /// A copy of the map as it is now, in O(blocks) without copying a voxel: the copy shares every
+  /// block with this map, and whichever of the two next changes a shared block first gives
+  /// itself a private copy of it (4 KiB, plus its colours). So the snapshot never changes
+  /// while this map goes on inserting, and it may be queried from other threads meanwhile;
+  /// each insertion afterwards copies the blocks it touches once. Not const: it marks this
+  /// map's blocks as shared. Must not run concurrently with an insertion into this map.
+  VoxelMap snapshot();
 
   /// Ray-cast insertion of a scan; returns whether any voxel was updated.
   bool insertScan(const Scan& scan, InsertStats* stats = nullptr);
@@ -140,6 +154,7 @@ class VoxelMap {
   /// lies outside it.
   KeyBox knownBox() const;
   std::size_t blockCount() const { return blocks_.size(); }
+  /// The bytes of blocks and index; blocks shared with a snapshot count in both maps.
   std::size_t memoryUsage() const;
   bool isOccupied(const Voxel& v) const { return v.known && v.log_odds >= occupied_log_odds_; }
 
@@ -158,11 +173,24 @@ class VoxelMap {
                    detail::VoxelUpdateSet& updates) const;
   static std::uint64_t blockKey(const VoxelIndex& index);
 
+  /// A block as the index holds it: shared with the snapshots taken since its epoch.
+  struct BlockSlot {
+    std::shared_ptr<Block> block;
+    /// The snapshot epoch in which this map last gave itself a private copy of the block; a
+    /// block whose epoch is older than the map's may be seen by a snapshot and is copied before
+    /// it is written.
+    std::uint64_t epoch = 0;
+    Block* operator->() const { return block.get(); }
+    Block& operator*() const { return *block; }
+    Block* get() const { return block.get(); }
+  };
+
   VoxelMapOptions options_;
   Eigen::Vector3d map_origin_;
   double inv_resolution_;
   float hit_, miss_, clamp_min_, clamp_max_, occupied_log_odds_;
-  std::unordered_map<std::uint64_t, std::unique_ptr<Block>> blocks_;
+  std::unordered_map<std::uint64_t, BlockSlot> blocks_;
+  std::uint64_t epoch_ = 0;  // snapshots taken so far
   KeyBox known_blocks_;  // the box of the allocated blocks' indices, grown in blockAt (castRay's bound)
   std::vector<std::uint64_t> end_buffer_;  // scratch of insertScan: each point's end voxel
   // The block of the last touch(): updates come in raster order, mostly within one block.
