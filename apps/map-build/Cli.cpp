@@ -105,7 +105,7 @@ std::optional<MapBuildConfig> parseCommandLine(int argc, char** argv, int& exit_
   app.add_option("--map", c.map, "map behind .pcd/.ply/.png/.html")->check(CLI::IsMember({"voxel", "octree", "points"}));
   app.add_flag("--octomap-exact", c.octomap_exact, "build .bt/.ot exactly as OctoMap's insertPointCloud would");
   app.add_option("--continue", c.continue_from,
-                 "with --octomap-exact: start from this map and keep inserting (.ot: exactly; .bt: as OctoMap reads it)")
+                 "start from this map and keep inserting (.ot: its log-odds exactly; .bt: as OctoMap reads it)")
       ->check(CLI::ExistingFile);
   app.add_flag("--colour,--color", c.colour, "keep colour: colour octree in .ot, RGB in .pcd/.ply");
   app.add_option("--discretize", c.discretize, "voxel map: one ray per distinct end voxel (true/false)");

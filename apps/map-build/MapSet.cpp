@@ -86,18 +86,25 @@ void MapSet::checkProjective() const {
 }
 
 void MapSet::continueFrom(const std::string& path, const OctreeOptions& options) {
-  if (!octree_ && !colour_octree_) {
-    throw std::invalid_argument("--continue needs --octomap-exact and a .bt or .ot output (the voxel map has no file it can be "
-                                "restored from without loss)");
-  }
   const bool ot = extensionOf(path) == ".ot" || path.ends_with(".ot.gz");
-  if (colour_octree_ && !ot) throw std::invalid_argument("--continue with --colour needs the map's .ot: a .bt holds no colour");
+  if (config_.colour && !ot) throw std::invalid_argument("--continue with --colour needs the map's .ot: a .bt holds no colour");
+  if (config_.colour && !colour_octree_) {
+    throw std::invalid_argument("--continue with --colour needs --octomap-exact (the voxel map's .ot holds no colour)");
+  }
   if (colour_octree_) {
     colour_octree_.reset(new ColourOctree(io::readColourOt(path, options)));
-  } else {
-    octree_.reset(new OccupancyOctree(ot ? io::readOt(path, options) : io::readBt(path, options)));
+    checkContinuedResolution(path, colour_octree_->resolution());
+    if (voxels_) *voxels_ = toVoxelMap(*colour_octree_, voxels_->options());
+    return;
   }
-  const double resolution = colour_octree_ ? colour_octree_->resolution() : octree_->resolution();
+  auto tree = std::make_unique<OccupancyOctree>(ot ? io::readOt(path, options) : io::readBt(path, options));
+  checkContinuedResolution(path, tree->resolution());
+  // The voxel map continues from the tree's log-odds (hit counts start at 0: OctoMap keeps none).
+  if (voxels_) *voxels_ = toVoxelMap(*tree, voxels_->options());
+  if (octree_) octree_ = std::move(tree);
+}
+
+void MapSet::checkContinuedResolution(const std::string& path, double resolution) const {
   if (std::abs(resolution - config_.resolution) > 1e-9 * config_.resolution) {
     throw std::invalid_argument("--continue: " + path + " has resolution " + std::to_string(resolution) + " m, --resolution is " +
                                 std::to_string(config_.resolution) + " m");

@@ -47,9 +47,10 @@ class MapSet {
   io::MapView view() const;
   /// Throws std::invalid_argument unless the voxel map is the only map and nothing needs points.
   void checkProjective() const;
-  /// --continue: the octree becomes the map read from `path` (FileError for a damaged file,
-  /// std::invalid_argument for a map the options cannot continue).
+  /// --continue: the octree becomes the map read from `path`, and the voxel map its voxels
+  /// (FileError for a damaged file, std::invalid_argument for a map the options cannot continue).
   void continueFrom(const std::string& path, const OctreeOptions& options);
+  void checkContinuedResolution(const std::string& path, double resolution) const;
 
   MapBuildConfig config_;
   ScanFields fields_;

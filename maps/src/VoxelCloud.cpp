@@ -2,6 +2,11 @@
 
 #include <rangemap/maps/OctoMapRays.h>
 
+#include <algorithm>
+#include <stdexcept>
+#include <tuple>
+#include <string>
+
 namespace rangemap {
 namespace {
 
@@ -20,7 +25,61 @@ void forEachOccupiedVoxel(const Tree& tree, Visit&& visit) {
   }
 }
 
+/// The voxels a tree's leaves cover, refused beyond `max_voxels`.
+template <class Tree>
+std::size_t voxelCountOfLeaves(const Tree& tree, std::size_t max_voxels) {
+  std::size_t total = 0;
+  for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
+    const int level = int(tree.getTreeDepth() - it.getDepth());
+    const std::size_t voxels = std::size_t{1} << (3 * level);
+    if (level > 20 || voxels > max_voxels - total) {
+      throw std::length_error("toVoxelMap: the tree's leaves cover more than " + std::to_string(max_voxels) +
+                              " voxels (a leaf at depth " + std::to_string(it.getDepth()) + " alone covers 2^" +
+                              std::to_string(3 * level) + ")");
+    }
+    total += voxels;
+  }
+  return total;
+}
+
+/// Every leaf of the tree as its voxels in `out`; colour(leaf) gives the colour to keep, if any.
+template <class Tree, class Colour>
+void restoreLeaves(const Tree& tree, VoxelMap& out, Colour&& colour) {
+  for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
+    const int n = 1 << (tree.getTreeDepth() - it.getDepth());
+    const octomap::OcTreeKey k = it.getIndexKey();  // the leaf's lowest key
+    const VoxelIndex first = VoxelIndex(k[0], k[1], k[2]).array() - OctoMapKeying::kTreeMaxVal;
+    const float log_odds = it->getLogOdds();
+    const std::optional<RGB8> rgb = colour(*it);
+    for (int z = 0; z < n; ++z)
+      for (int y = 0; y < n; ++y)
+        for (int x = 0; x < n; ++x) out.restoreVoxel(first + VoxelIndex(x, y, z), log_odds, 0, rgb);
+  }
+}
+
+template <class Map, class Colour>
+VoxelMap voxelMapOfTree(const Map& map, VoxelMapOptions options, std::size_t max_voxels, Colour&& colour) {
+  voxelCountOfLeaves(map.octree(), max_voxels);
+  options.occupancy = map.occupancyOptions();
+  VoxelMap out(options, map.mapOrigin());
+  restoreLeaves(map.octree(), out, colour);
+  return out;
+}
+
 }  // namespace
+
+VoxelMap toVoxelMap(const OccupancyOctree& tree, VoxelMapOptions options, std::size_t max_voxels) {
+  return voxelMapOfTree(tree, options, max_voxels, [](const auto&) { return std::optional<RGB8>(); });
+}
+
+VoxelMap toVoxelMap(const ColourOctree& tree, VoxelMapOptions options, std::size_t max_voxels) {
+  const bool colour = options.colour;
+  return voxelMapOfTree(tree, options, max_voxels, [&](const octomap::ColorOcTreeNode& node) -> std::optional<RGB8> {
+    if (!colour) return std::nullopt;
+    const octomap::ColorOcTreeNode::Color c = node.getColor();
+    return RGB8{c.r, c.g, c.b};
+  });
+}
 
 MapCloud occupiedVoxelCentres(const OccupancyOctree& map) {
   MapCloud out;
@@ -44,11 +103,22 @@ MapCloud occupiedVoxelCentres(const VoxelMap& map) {
   MapCloud out;
   out.origin = map.mapOrigin();
   const bool colour = map.scanFields().colours;
-  map.forEachKnownVoxel([&](const VoxelIndex& i, const Voxel& v) {
-    if (!map.isOccupied(v)) return;
-    out.points.push_back(map.centreOf(i).cast<float>());
-    if (colour) out.colours.push_back(map.colourOf(i).value_or(RGB8{}));
+  // Blocks in index order (z, y, x), not the hash map's: the same map gives the same cloud
+  // whatever order its blocks were made in (a map continued from a file, say).
+  std::vector<std::pair<VoxelIndex, const VoxelMap::Block*>> blocks;
+  map.forEachBlock([&](const VoxelIndex& first, const VoxelMap::Block& block) { blocks.emplace_back(first, &block); });
+  std::sort(blocks.begin(), blocks.end(), [](const auto& a, const auto& b) {
+    return std::tie(a.first.z(), a.first.y(), a.first.x()) < std::tie(b.first.z(), b.first.y(), b.first.x());
   });
+  for (const auto& [first, block] : blocks) {
+    for (int offset = 0; offset < VoxelMap::kBlockVoxels; ++offset) {
+      const Voxel& v = block->voxels[std::size_t(offset)];
+      if (!map.isOccupied(v)) continue;
+      const VoxelIndex i = first + VoxelIndex(offset & 7, (offset >> 3) & 7, offset >> 6);
+      out.points.push_back(map.centreOf(i).cast<float>());
+      if (colour) out.colours.push_back(block->colours ? (*block->colours)[std::size_t(offset)] : RGB8{});
+    }
+  }
   return out;
 }
 

@@ -73,6 +73,15 @@ Voxel& VoxelMap::touch(const VoxelIndex& index) {
   return last_block_->voxels[static_cast<std::size_t>(detail::localOffset(index))];
 }
 
+void VoxelMap::restoreVoxel(const VoxelIndex& index, float log_odds, std::uint16_t hit_count, const std::optional<RGB8>& colour) {
+  Voxel& v = touch(index);
+  v = Voxel{log_odds, hit_count, true};
+  if (!colour) return;
+  auto& colours = last_block_->colours;
+  if (!colours) colours = std::make_unique<std::array<RGB8, kBlockVoxels>>();
+  (*colours)[static_cast<std::size_t>(detail::localOffset(index))] = *colour;
+}
+
 void VoxelMap::applyFree(Voxel& v) const {
   v.known = true;
   v.log_odds = std::max(clamp_min_, v.log_odds + miss_);

@@ -164,6 +164,25 @@ TEST(MapBuildOptions, SigtermLeavesNoOutputAndProgressIsReported) {
 
 // --continue: 5 frames saved as .ot, then continued with the next 5, give the 10-frame .ot byte
 // for byte; maps it cannot continue are usage errors naming why.
+TEST(MapBuildOptions, AVoxelMapContinuedFromItsOtIsTheWholeRunsMap) {
+  // The voxel map (the default) written to .ot after 5 frames and continued with the next 5
+  // gives the 10-frame run's .bt, .ot and .pcd byte for byte: .ot keeps every log-odds, and the
+  // hit counts it lacks decide nothing without colour.
+  TempDir dir;
+  const auto first = mapBuild({shippedTum(), "--count", "5", "-o", dir.str("first.ot")});
+  ASSERT_EQ(first.code, 0) << first.err;
+  const auto rest = mapBuild({shippedTum(), "--first", "5", "--continue", dir.str("first.ot"), "-o", dir.str("continued.ot"),
+                              "-o", dir.str("continued.bt"), "-o", dir.str("continued.pcd")});
+  ASSERT_EQ(rest.code, 0) << rest.err;
+  const auto whole = mapBuild({shippedTum(), "-o", dir.str("whole.ot"), "-o", dir.str("whole.bt"), "-o", dir.str("whole.pcd")});
+  ASSERT_EQ(whole.code, 0) << whole.err;
+  // EXPECT_TRUE: a failure must not print megabytes of map bytes.
+  EXPECT_TRUE(readAll(dir.str("continued.ot")) == readAll(dir.str("whole.ot")));
+  EXPECT_TRUE(readAll(dir.str("continued.bt")) == readAll(dir.str("whole.bt")));
+  EXPECT_TRUE(readAll(dir.str("continued.pcd")) == readAll(dir.str("whole.pcd")));
+  EXPECT_TRUE(readAll(dir.str("first.ot")) != readAll(dir.str("whole.ot")));
+}
+
 TEST(MapBuildOptions, ContinueFromAnOtIsExact) {
   TempDir dir;
   const auto first = mapBuild({shippedTum(), "--octomap-exact", "--count", "5", "-o", dir.str("first.ot")});
@@ -177,9 +196,10 @@ TEST(MapBuildOptions, ContinueFromAnOtIsExact) {
   EXPECT_EQ(readAll(dir.str("continued.bt")), readAll(dir.str("whole.bt")));
   EXPECT_NE(readAll(dir.str("first.ot")), readAll(dir.str("whole.ot")));
 
-  const auto voxel = mapBuild({shippedTum(), "--continue", dir.str("first.ot"), "-o", dir.str("voxel.bt")});
-  EXPECT_EQ(voxel.code, 2);
-  EXPECT_THAT(voxel.err, HasSubstr("--octomap-exact"));
+  // A colour map needs a colour tree's .ot.
+  const auto colour = mapBuild({shippedTum(), "--colour", "--continue", dir.str("first.ot"), "-o", dir.str("colour.ot")});
+  EXPECT_NE(colour.code, 0);
+  EXPECT_THAT(colour.err, HasSubstr("first.ot"));
   const auto coarse = mapBuild({shippedTum(), "--octomap-exact", "--resolution", "0.1", "--continue", dir.str("first.ot"), "-o", dir.str("c.bt")});
   EXPECT_EQ(coarse.code, 2);
   EXPECT_THAT(coarse.err, HasSubstr("resolution"));

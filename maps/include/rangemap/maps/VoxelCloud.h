@@ -52,9 +52,22 @@ MapCloud occupiedVoxelCentres(const VoxelMap& map);
 /// The points of a point-cloud map.
 MapCloud asMapCloud(const PointCloudMap& map);
 
+/// The default bound of toVoxelMap: 500 M voxels, 4 GB of voxels.
+inline constexpr std::size_t kMaxVoxelsFromOctree = 500'000'000;
+
 /// The same occupancy as an OctoMap tree: every known voxel of `map` becomes a leaf with its
 /// log-odds (same resolution, options and origin); the tree is then pruned. Voxels outside
 /// OctoMap's key range are skipped and counted in `skipped`.
 OccupancyOctree toOccupancyOctree(const VoxelMap& map, std::size_t* skipped = nullptr);
+
+/// The same occupancy as a voxel map, to continue mapping with VoxelMap from an OctoMap tree
+/// (one read from .bt or .ot, say): every leaf becomes its voxels (a pruned leaf all of the
+/// voxels it covers) with the leaf's log-odds, hit count 0 (OctoMap keeps none); a colour tree's
+/// colours are kept when `options.colour`. The occupancy options (resolution included) and
+/// origin are the tree's; the rest of `options` (discretize, colour, threads, insertion) is
+/// taken as given. Throws std::length_error, before allocating, when the leaves would expand to
+/// more than `max_voxels` voxels (a coarse pruned tree can stand for trillions).
+VoxelMap toVoxelMap(const OccupancyOctree& tree, VoxelMapOptions options = {}, std::size_t max_voxels = kMaxVoxelsFromOctree);
+VoxelMap toVoxelMap(const ColourOctree& tree, VoxelMapOptions options = {}, std::size_t max_voxels = kMaxVoxelsFromOctree);
 
 }  // namespace rangemap

@@ -115,6 +115,11 @@ class VoxelMap {
   /// or intrinsics that cannot project.
   bool insertDepthImage(const DepthImageView& image, InsertStats* stats = nullptr);
 
+  /// Sets a voxel as a map file holds it (for loaders): known, with this log-odds and hit count,
+  /// and this colour when given (the block's colours are allocated for it).
+  void restoreVoxel(const VoxelIndex& index, float log_odds, std::uint16_t hit_count = 0,
+                    const std::optional<RGB8>& colour = std::nullopt);
+
   /// Whether insertObservationInto hands this map organised depth images (projective insertion).
   bool wantsDepthImages() const { return options_.insertion == VoxelInsertion::projective; }
   /// The per-point fields this map uses.
