@@ -18,6 +18,11 @@ rangemap_add_bench(bench_octree
   SOURCES bench_octree.cpp
   LIBS rangemap::maps rangemap::observation opencv_imgcodecs)
 
+# Saving and loading a voxel map: .vdb beside .bt.
+rangemap_add_bench(bench_map_files
+  SOURCES bench_map_files.cpp
+  LIBS rangemap::maps_io opencv_imgcodecs)
+
 # Maps queried while they grow (LiveMap), alone and with query threads.
 rangemap_add_bench(bench_live_map
   SOURCES bench_live_map.cpp

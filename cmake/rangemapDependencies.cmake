@@ -35,6 +35,25 @@ macro(rangemap_find_pkg_config name module)
   endif()
 endmacro()
 
+# Debian's libopenvdb-dev ships a find module (with a FindTBB.cmake of its own beside it), not a
+# package config, and the module sets BUILD_SHARED_LIBS ON in its caller's scope: it is run in a
+# function of its own, with its folder on the module path for that call only, so that neither
+# leaks out (its imported targets belong to the calling directory all the same).
+function(rangemap_find_openvdb)
+  if(TARGET OpenVDB::openvdb)
+    return()
+  endif()
+  find_path(RANGEMAP_OPENVDB_MODULE_DIR FindOpenVDB.cmake
+            PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/OpenVDB /usr/lib/cmake/OpenVDB /usr/local/lib/cmake/OpenVDB
+            NO_DEFAULT_PATH)
+  list(APPEND CMAKE_MODULE_PATH "${RANGEMAP_OPENVDB_MODULE_DIR}")
+  rangemap_find_package(OpenVDB)
+  if(NOT TARGET OpenVDB::openvdb AND RANGEMAP_CONFIG_MODE)
+    set(rangemap_FOUND FALSE PARENT_SCOPE)
+    set(rangemap_NOT_FOUND_MESSAGE "rangemap::maps_io needs OpenVDB (Debian: libopenvdb-dev)" PARENT_SCOPE)
+  endif()
+endfunction()
+
 macro(rangemap_find_dependencies_of component)
   if("${component}" STREQUAL "core")
     rangemap_find_package(Eigen3 3.3 NO_MODULE)
@@ -66,6 +85,8 @@ macro(rangemap_find_dependencies_of component)
     rangemap_find_package(OpenCV COMPONENTS core imgproc)
     # LZF, for binary_compressed .pcd files, as PCL compresses them.
     rangemap_find_package(liblzf)
+    # OpenVDB, for the voxel map's .vdb.
+    rangemap_find_openvdb()
   elseif("${component}" STREQUAL "integration")
     rangemap_find_package(TBB)
   else()

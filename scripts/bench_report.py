@@ -80,6 +80,12 @@ COMPARISONS = [
      "BM_PlainMapInsert<OccupancyOctree>/iterations:3", "BM_LiveMapInsert<OccupancyOctree>/readers:0/iterations:3"),
     ("LiveMap<OccupancyOctree>: the same insertion with 2 query threads running vs with none",
      "BM_LiveMapInsert<OccupancyOctree>/readers:0/iterations:3", "BM_LiveMapInsert<OccupancyOctree>/readers:2/iterations:3"),
+    ("saving a VoxelMap of 2.1 M known voxels (the 10 TUM frames at 1 cm): .vdb (lossless) vs .bt (maximum likelihood)",
+     "BM_SaveBt/iterations:5", "BM_SaveVdb/iterations:5"),
+    ("loading the same map into a VoxelMap: .vdb (reader in a child process) vs .bt read and expanded by toVoxelMap",
+     "BM_LoadBtIntoVoxelMap/iterations:5", "BM_LoadVdb/iterations:5"),
+    ("loading the same map: .vdb into a VoxelMap vs .bt into an OccupancyOctree (OctoMap's own form)",
+     "BM_LoadBtIntoOctree/iterations:5", "BM_LoadVdb/iterations:5"),
     ("map-build, 60 shared TUM frames at 5 cm to .bt (VoxelMap), wall clock of the process vs an OpenCV + OctoMap loop",
      "BM_OpenCvOctoMapLoopTum60/iterations:1/real_time", "BM_MapBuildTum60/iterations:1/real_time"),
 ]

@@ -15,6 +15,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-dev pybind11-dev python3-numpy python3-pytest  # the Python module and its tests
   python3-open3d  # Open3D conversions, tested when importable
+  libopenvdb-dev python3-openvdb  # the voxel map's .vdb, and OpenVDB's Python module that reads it in a test
   libjs-three  # three.js r111, embedded into map-build's .html 3D view
   chromium  # the headless browser the 3D view is tested in
   libmrpt-obs-dev libmrpt-maps-dev  # MRPT 2.5.8, the reference the interop tests hold rangemap to (never linked by the libraries)

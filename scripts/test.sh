@@ -39,15 +39,15 @@ cmake --build build/tsan -j "$jobs" --target test_live_map
 TSAN_OPTIONS="halt_on_error=1:suppressions=$PWD/tests/tsan.supp" \
   ctest --test-dir build/tsan -L concurrent -j "$jobs" --output-on-failure
 
-echo "== libFuzzer: rawlog reader, trajectory parser, image decoder, TUM/KITTI/external files, .bt/.ot/.pcd/.ply readers, bounded time [${SECONDS} s] =="
+echo "== libFuzzer: rawlog reader, trajectory parser, image decoder, TUM/KITTI/external files, .bt/.ot/.pcd/.ply/.vdb readers, bounded time [${SECONDS} s] =="
 fuzz_seconds="${RANGEMAP_FUZZ_SECONDS:-30}"
 cmake -S . -B build/fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" \
       -DCMAKE_CXX_COMPILER=clang++ \
       -DRANGEMAP_BUILD_FUZZERS=ON -DRANGEMAP_BUILD_TESTS=OFF -DRANGEMAP_BUILD_BENCH=OFF -DRANGEMAP_BUILD_APPS=OFF -DRANGEMAP_BUILD_PYTHON=OFF
-cmake --build build/fuzz -j "$jobs" --target fuzz_rawlog fuzz_trajectory fuzz_image fuzz_sequence fuzz_map_files
+cmake --build build/fuzz -j "$jobs" --target fuzz_rawlog fuzz_trajectory fuzz_image fuzz_sequence fuzz_map_files fuzz_vdb
 corpus="$(mktemp -d)"
 trap 'rm -rf "$corpus"' EXIT
-mkdir -p "$corpus/rawlog" "$corpus/trajectory" "$corpus/image" "$corpus/sequence" "$corpus/map_files"
+mkdir -p "$corpus/rawlog" "$corpus/trajectory" "$corpus/image" "$corpus/sequence" "$corpus/map_files" "$corpus/vdb"
 # Seeds: the MRPT rawlogs the project ships (data/mrpt, decompressed, so mutations reach the
 # object layouts), and the project's own trajectory files.
 shared=../shared/data
@@ -71,11 +71,13 @@ fi
 # Small .bt, .ot, colour .ot, .pcd and .ply files (tests/fuzz/seeds/map_files: the selector
 # byte, then the file).
 cp tests/fuzz/seeds/map_files/* "$corpus/map_files/"
+# A small voxel map's .vdb (one TUM frame at 0.2 m, with colour).
+cp tests/fuzz/seeds/vdb/* "$corpus/vdb/"
 # Inputs that once crashed a target start every run, so a regression shows up in the first second.
-for t in rawlog trajectory image sequence map_files; do
+for t in rawlog trajectory image sequence map_files vdb; do
   [ -d "tests/fuzz/regressions/$t" ] && cp tests/fuzz/regressions/$t/* "$corpus/$t/" || true
 done
-for t in rawlog trajectory image sequence map_files; do
+for t in rawlog trajectory image sequence map_files vdb; do
   build/fuzz/tests/fuzz/fuzz_$t -max_total_time="$fuzz_seconds" -max_len=400000 -rss_limit_mb=2048 \
     -timeout=20 -print_final_stats=1 -artifact_prefix="build/fuzz/crash-$t-" "$corpus/$t" 2>&1 | tail -n 12
 done

@@ -95,7 +95,7 @@ std::optional<MapBuildConfig> parseCommandLine(int argc, char** argv, int& exit_
   app.add_option("--format", c.format, "input type (default: detected from the content)")
       ->check(CLI::IsMember({"auto", "rawlog", "tum", "kitti"}));
   app.add_option("--poses", c.poses, "trajectory file (TUM: t tx ty tz qx qy qz qw; KITTI: 12 numbers)");
-  app.add_option("-o,--output", c.outputs, "output map; the extension picks the format: .bt .ot .pcd .ply .png .html")
+  app.add_option("-o,--output", c.outputs, "output map; the extension picks the format: .bt .ot .vdb .pcd .ply .png .html")
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   app.add_flag("--info", c.info, "describe the input instead of building maps");
   app.add_flag("--json", c.json, "with --info: print JSON");
@@ -105,7 +105,7 @@ std::optional<MapBuildConfig> parseCommandLine(int argc, char** argv, int& exit_
   app.add_option("--map", c.map, "map behind .pcd/.ply/.png/.html")->check(CLI::IsMember({"voxel", "octree", "points"}));
   app.add_flag("--octomap-exact", c.octomap_exact, "build .bt/.ot exactly as OctoMap's insertPointCloud would");
   app.add_option("--continue", c.continue_from,
-                 "start from this map and keep inserting (.ot: its log-odds exactly; .bt: as OctoMap reads it)")
+                 "start from this map and keep inserting (.vdb: the voxel map exactly; .ot: its log-odds exactly; .bt: as OctoMap reads it)")
       ->check(CLI::ExistingFile);
   app.add_flag("--colour,--color", c.colour, "keep colour: colour octree in .ot, RGB in .pcd/.ply");
   app.add_option("--discretize", c.discretize, "voxel map: one ray per distinct end voxel (true/false)");
@@ -146,8 +146,8 @@ std::optional<MapBuildConfig> parseCommandLine(int argc, char** argv, int& exit_
     for (const auto& out : c.outputs) {
       const auto dot = out.rfind('.');
       const std::string ext = dot == std::string::npos ? "" : out.substr(dot);
-      if (ext != ".bt" && ext != ".ot" && ext != ".pcd" && ext != ".ply" && ext != ".png" && ext != ".html") {
-        throw CLI::ValidationError("-o", "'" + out + "': unknown extension (use .bt .ot .pcd .ply .png .html)");
+      if (ext != ".bt" && ext != ".ot" && ext != ".vdb" && ext != ".pcd" && ext != ".ply" && ext != ".png" && ext != ".html") {
+        throw CLI::ValidationError("-o", "'" + out + "': unknown extension (use .bt .ot .vdb .pcd .ply .png .html)");
       }
     }
     if (!(c.clamp_min < c.clamp_max)) throw CLI::ValidationError("--clamp-min", "must be below --clamp-max");

@@ -2,6 +2,7 @@
 
 #include <rangemap/maps/VoxelCloud.h>
 #include <rangemap/maps/io/OctreeFiles.h>
+#include <rangemap/maps/io/VdbFile.h>
 #include <rangemap/maps/io/PcdFile.h>
 #include <rangemap/maps/io/PlyFile.h>
 #include <rangemap/maps/io/PreviewPng.h>
@@ -42,10 +43,11 @@ nlohmann::json statsJson(const InsertStats& s) {
 }  // namespace
 
 MapSet::MapSet(const MapBuildConfig& config) : config_(config) {
-  bool want_octree = false, want_cloud = false;
+  bool want_octree = false, want_cloud = false, want_vdb = extensionOf(config.continue_from) == ".vdb";
   for (const auto& out : config.outputs) {
     const std::string ext = extensionOf(out);
     want_octree |= ext == ".bt" || ext == ".ot";
+    want_vdb |= ext == ".vdb";
     want_cloud |= ext == ".pcd" || ext == ".ply" || ext == ".png" || ext == ".html";
   }
   const OccupancyOptions options = occupancyOptions(config);
@@ -61,7 +63,7 @@ MapSet::MapSet(const MapBuildConfig& config) : config_(config) {
   } else if (exact_octree || (want_cloud && config.map == "octree")) {
     octree_ = std::make_unique<OccupancyOctree>(octree_options);
   }
-  if ((want_octree && !exact_octree) || (want_cloud && config.map == "voxel")) {
+  if ((want_octree && !exact_octree) || (want_cloud && config.map == "voxel") || want_vdb) {
     const VoxelInsertion insertion = config.insertion == "projective" ? VoxelInsertion::projective : VoxelInsertion::ray_casting;
     voxels_ = std::make_unique<VoxelMap>(VoxelMapOptions{options, config.discretize, config.colour, config.threads, insertion});
   }
@@ -86,6 +88,7 @@ void MapSet::checkProjective() const {
 }
 
 void MapSet::continueFrom(const std::string& path, const OctreeOptions& options) {
+  if (extensionOf(path) == ".vdb") return continueVoxelMapFrom(path);
   const bool ot = extensionOf(path) == ".ot" || path.ends_with(".ot.gz");
   if (config_.colour && !ot) throw std::invalid_argument("--continue with --colour needs the map's .ot: a .bt holds no colour");
   if (config_.colour && !colour_octree_) {
@@ -102,6 +105,28 @@ void MapSet::continueFrom(const std::string& path, const OctreeOptions& options)
   // The voxel map continues from the tree's log-odds (hit counts start at 0: OctoMap keeps none).
   if (voxels_) *voxels_ = toVoxelMap(*tree, voxels_->options());
   if (octree_) octree_ = std::move(tree);
+}
+
+void MapSet::continueVoxelMapFrom(const std::string& path) {
+  if (octree_ || colour_octree_) {
+    throw std::invalid_argument("--continue " + path + ": a .vdb holds a voxel map; the octree of --octomap-exact or --colour .bt/.ot "
+                                "continues from its .ot");
+  }
+  VoxelMap read = io::readVdb(path, config_.threads);
+  const VoxelMapOptions &file = read.options(), &wanted = voxels_->options();
+  const OccupancyOptions &a = file.occupancy, &b = wanted.occupancy;
+  checkContinuedResolution(path, a.resolution);
+  auto differs = [&](bool same, const char* what) {
+    if (!same) throw std::invalid_argument("--continue: " + path + " was built with another " + what + " than this run's");
+  };
+  differs(a.prob_hit == b.prob_hit && a.prob_miss == b.prob_miss, "hit/miss probability");
+  differs(a.clamp_min == b.clamp_min && a.clamp_max == b.clamp_max && a.occupancy_threshold == b.occupancy_threshold,
+          "clamping or occupancy threshold");
+  differs(a.sensor_model == b.sensor_model && a.sigma_extent == b.sigma_extent && a.max_range_m == b.max_range_m,
+          "sensor model or --max-range");
+  differs(file.colour == wanted.colour && file.discretize == wanted.discretize && file.insertion == wanted.insertion,
+          "--colour, --discretize or --insertion");
+  *voxels_ = std::move(read);
 }
 
 void MapSet::checkContinuedResolution(const std::string& path, double resolution) const {
@@ -203,6 +228,8 @@ void MapSet::writeOutputs(const std::function<std::string(const std::string&)>& 
       io::writeTopViewPng(the_cloud(), config_.resolution, tmp);
     } else if (ext == ".html") {
       io::writeHtmlView(view(), tmp);
+    } else if (ext == ".vdb") {
+      io::writeVdb(*voxels_, tmp);
     }
   }
 }

@@ -50,6 +50,7 @@ class MapSet {
   /// --continue: the octree becomes the map read from `path`, and the voxel map its voxels
   /// (FileError for a damaged file, std::invalid_argument for a map the options cannot continue).
   void continueFrom(const std::string& path, const OctreeOptions& options);
+  void continueVoxelMapFrom(const std::string& path);
   void checkContinuedResolution(const std::string& path, double resolution) const;
 
   MapBuildConfig config_;

@@ -14,7 +14,9 @@ rangemap_add_library(maps_io SOURCES
   src/PlyFile.cpp
   src/PlyReader.cpp
   src/PreviewPng.cpp
+  src/VdbFile.cpp
+  src/VdbReader.cpp
   src/VoxelMapBt.cpp)
 target_link_libraries(rangemap_maps_io
   PUBLIC rangemap::maps rangemap::files
-  PRIVATE liblzf::liblzf opencv_imgproc)
+  PRIVATE liblzf::liblzf opencv_imgproc OpenVDB::openvdb)

@@ -24,7 +24,7 @@ __all__ = [name for name in dir(_rangemap) if not name.startswith("_")]
 
 def _read_by_extension(path, options=None):
     """Reads a map file by its extension: .bt → OccupancyOctree, .ot → OccupancyOctree or
-    ColourOctree (as the file's tree class says), .pcd / .ply → io.MapCloud."""
+    ColourOctree (as the file's tree class says), .vdb → VoxelMap, .pcd / .ply → io.MapCloud."""
     options = options if options is not None else OctreeOptions()
     lower = path.lower().removesuffix(".gz")
     if lower.endswith(".bt"):
@@ -36,11 +36,13 @@ def _read_by_extension(path, options=None):
             if "readColourOt" not in str(error):
                 raise
             return io.readColourOt(path, options)
+    if lower.endswith(".vdb"):
+        return io.readVdb(path)
     if lower.endswith(".pcd"):
         return io.readPcd(path)
     if lower.endswith(".ply"):
         return io.readPly(path)
-    raise ValueError(f"{path}: unknown map format (expected .bt, .ot, .pcd or .ply)")
+    raise ValueError(f"{path}: unknown map format (expected .bt, .ot, .vdb, .pcd or .ply)")
 
 
 io.read = _read_by_extension  # beside io.write, which the module itself defines

@@ -8,6 +8,7 @@
 #include <rangemap/maps/io/PcdFile.h>
 #include <rangemap/maps/io/PlyFile.h>
 #include <rangemap/maps/io/PreviewPng.h>
+#include <rangemap/maps/io/VdbFile.h>
 
 #include <fstream>
 
@@ -167,6 +168,11 @@ void bindWriters(py::module_& io) {
       "A top-view PNG of the occupied voxels, coloured by height, with a legend and a scale bar, atomically.");
 }
 
+void writeVdbOf(const py::object& map, const std::string& path) {
+  if (!py::isinstance<GuardedMap<VoxelMap>>(map)) throw py::type_error(".vdb holds a VoxelMap");
+  reading(map.cast<const GuardedMap<VoxelMap>&>(), [&](const VoxelMap& m) { io::writeVdb(m, path); });
+}
+
 /// io.write (by extension) and io.writeHtmlView.
 void bindWriteByExtension(py::module_& io) {
   io.def(
@@ -175,6 +181,7 @@ void bindWriteByExtension(py::module_& io) {
         const std::size_t dot = path.rfind('.');
         const std::string ext = dot == std::string::npos ? "" : path.substr(dot);
         if (ext == ".bt" || ext == ".ot") return writeOctree(map, path, ext == ".ot");
+        if (ext == ".vdb") return writeVdbOf(map, path);
         if (ext == ".html") return writeHtml(map, path, {}, {}, io::HtmlViewOptions{}.voxel_budget);
         const MapCloud cloud = cloudOf(map);
         const double resolution = ext == ".png" ? map.attr("resolution").cast<double>() : 0.0;
@@ -182,10 +189,14 @@ void bindWriteByExtension(py::module_& io) {
         if (ext == ".pcd") return io::writePcd(cloud, path);
         if (ext == ".ply") return io::writePly(cloud, path);
         if (ext == ".png") return io::writeTopViewPng(cloud, resolution, path);
-        throw std::invalid_argument(path + ": unknown map format '" + ext + "' (expected .bt, .ot, .pcd, .ply, .png or .html)");
+        throw std::invalid_argument(path + ": unknown map format '" + ext + "' (expected .bt, .ot, .vdb, .pcd, .ply, .png or .html)");
       },
       py::arg("map"), py::arg("path"),
-      "Writes a map in the format its path's extension names (.bt, .ot, .pcd, .ply, .png, .html), as map-build does, atomically.");
+      "Writes a map in the format its path's extension names (.bt, .ot, .vdb, .pcd, .ply, .png, .html), as map-build does, "
+      "atomically.");
+  io.def("writeVdb", &writeVdbOf, py::arg("map"), py::arg("path"),
+         "A VoxelMap as OpenVDB's .vdb, losslessly (grids log_odds, hit_count, colour; origin in the transform; options as "
+         "metadata), atomically. OpenVDB's own pyopenvdb reads it.");
   io.def("writeHtmlView", &writeHtml, py::arg("map"), py::arg("path"), py::arg("trajectory") = std::vector<Eigen::Vector3d>{},
          py::arg("statistics") = std::vector<std::pair<std::string, std::string>>{}, py::arg("voxel_budget") = io::HtmlViewOptions{}.voxel_budget,
          "A self-contained HTML 3D view of an occupancy map (three.js embedded; opens from disk): occupied cells as cubes, "
@@ -213,6 +224,15 @@ void bindMapReaders(py::module_& io) {
       "readColourOt",
       [](const std::string& path, const OctreeOptions& options) { return readMap<ColourOctree>(&io::readColourOt, path, options); },
       py::arg("path"), py::arg("options") = OctreeOptions{}, "Reads a ColorOcTree's .ot (log-odds and colours) into a ColourOctree.");
+  io.def(
+      "readVdb",
+      [](const std::string& path, int threads) {
+        py::gil_scoped_release unlocked;
+        return std::make_shared<GuardedMap<VoxelMap>>(io::readVdb(path, threads));
+      },
+      py::arg("path"), py::arg("threads") = 0,
+      "Reads a .vdb that writeVdb wrote into the same VoxelMap, bit for bit (voxels, hit counts, colours, origin, options). "
+      "OpenVDB's reader runs in a child process: a damaged file is a FileError naming the file, never a crash.");
   io.def(
       "readPcd",
       [](const std::string& path) {

@@ -183,6 +183,33 @@ TEST(MapBuildOptions, AVoxelMapContinuedFromItsOtIsTheWholeRunsMap) {
   EXPECT_TRUE(readAll(dir.str("first.ot")) != readAll(dir.str("whole.ot")));
 }
 
+TEST(MapBuildOptions, AVoxelMapContinuedFromItsVdbIsTheWholeRunsMap) {
+  // .vdb keeps the voxel map whole (hit counts and colours too): 5 + 5 frames give the 10-frame
+  // run's .vdb and .bt byte for byte, with colour.
+  TempDir dir;
+  const auto first = mapBuild({shippedTum(), "--colour", "--count", "5", "-o", dir.str("first.vdb")});
+  ASSERT_EQ(first.code, 0) << first.err;
+  const auto rest = mapBuild({shippedTum(), "--colour", "--first", "5", "--continue", dir.str("first.vdb"), "-o",
+                              dir.str("continued.vdb"), "-o", dir.str("continued.ply")});
+  ASSERT_EQ(rest.code, 0) << rest.err;
+  const auto whole = mapBuild({shippedTum(), "--colour", "-o", dir.str("whole.vdb"), "-o", dir.str("whole.ply")});
+  ASSERT_EQ(whole.code, 0) << whole.err;
+  EXPECT_TRUE(readAll(dir.str("continued.vdb")) == readAll(dir.str("whole.vdb")));
+  EXPECT_TRUE(readAll(dir.str("continued.ply")) == readAll(dir.str("whole.ply"))) << "colours continue exactly";
+  EXPECT_TRUE(readAll(dir.str("first.vdb")) != readAll(dir.str("whole.vdb")));
+
+  const auto other = mapBuild({shippedTum(), "--colour", "--prob-hit", "0.8", "--continue", dir.str("first.vdb"), "-o", dir.str("o.vdb")});
+  EXPECT_EQ(other.code, 2);
+  EXPECT_THAT(other.err, HasSubstr("probability"));
+  const auto exact = mapBuild({shippedTum(), "--octomap-exact", "--continue", dir.str("first.vdb"), "-o", dir.str("e.ot")});
+  EXPECT_EQ(exact.code, 2);
+  EXPECT_THAT(exact.err, HasSubstr(".ot"));
+  std::ofstream(dir.str("broken.vdb")) << "not a vdb at all, but long enough to hold a header of fifty-seven bytes";
+  const auto broken = mapBuild({shippedTum(), "--continue", dir.str("broken.vdb"), "-o", dir.str("b.vdb")});
+  EXPECT_NE(broken.code, 0);
+  EXPECT_THAT(broken.err, HasSubstr("broken.vdb"));
+}
+
 TEST(MapBuildOptions, ContinueFromAnOtIsExact) {
   TempDir dir;
   const auto first = mapBuild({shippedTum(), "--octomap-exact", "--count", "5", "-o", dir.str("first.ot")});

@@ -16,6 +16,7 @@ rangemap_add_test(test_maps
     test_html_view.cpp
     test_render_depth.cpp
     test_voxel_map_from_octree.cpp
-  LIBS rangemap::maps rangemap::maps_io rangemap::pcl_io opencv_imgcodecs)
+    test_vdb_file.cpp
+  LIBS rangemap::maps rangemap::maps_io rangemap::pcl_io opencv_imgcodecs OpenVDB::openvdb)
 # White-box tests of the maps library's internal kernels.
 target_include_directories(test_maps PRIVATE ${PROJECT_SOURCE_DIR}/maps/src)
