@@ -23,6 +23,11 @@ rangemap_add_bench(bench_map_files
   SOURCES bench_map_files.cpp
   LIBS rangemap::maps_io opencv_imgcodecs)
 
+# Exact re-mapping after a loop closure beside a rebuild (the shared TUM frames).
+rangemap_add_bench(bench_remap
+  SOURCES bench_remap.cpp
+  LIBS rangemap::integration rangemap::observation_io)
+
 # Maps queried while they grow (LiveMap), alone and with query threads.
 rangemap_add_bench(bench_live_map
   SOURCES bench_live_map.cpp

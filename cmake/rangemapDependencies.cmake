@@ -89,6 +89,7 @@ macro(rangemap_find_dependencies_of component)
     rangemap_find_openvdb()
   elseif("${component}" STREQUAL "integration")
     rangemap_find_package(TBB)
+    rangemap_find_pkg_config(zstd libzstd)  # the scans a RemappableVoxelMap keeps
   else()
     message(FATAL_ERROR "rangemap: unknown component '${component}'")
   endif()

@@ -7,9 +7,9 @@ jobs="${RANGEMAP_JOBS:-2}"
 
 scripts/install-deps.sh
 cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build build/release -j "$jobs" --target bench_projection bench_image_files bench_pcd_files bench_octree bench_voxel_map bench_map_build bench_python bench_live_map bench_map_files
+cmake --build build/release -j "$jobs" --target bench_projection bench_image_files bench_pcd_files bench_octree bench_voxel_map bench_map_build bench_python bench_live_map bench_map_files bench_remap
 mkdir -p build/bench-results
-for b in bench_projection bench_image_files bench_pcd_files bench_octree bench_voxel_map bench_map_build bench_python bench_live_map bench_map_files; do
+for b in bench_projection bench_image_files bench_pcd_files bench_octree bench_voxel_map bench_map_build bench_python bench_live_map bench_map_files bench_remap; do
   build/release/bench/$b --benchmark_repetitions=5 --benchmark_report_aggregates_only=true \
     --benchmark_out=build/bench-results/$b.json --benchmark_out_format=json
 done

@@ -86,6 +86,8 @@ COMPARISONS = [
      "BM_LoadBtIntoVoxelMap/iterations:5", "BM_LoadVdb/iterations:5"),
     ("loading the same map: .vdb into a VoxelMap vs .bt into an OccupancyOctree (OctoMap's own form)",
      "BM_LoadBtIntoOctree/iterations:5", "BM_LoadVdb/iterations:5"),
+    ("exact re-mapping after a loop closure (last 10 of the 60 shared TUM frames corrected, 5 cm): updatePoses vs rebuilding from all 60",
+     "BM_RebuildAfterLoopClosure/iterations:3", "BM_RemapAfterLoopClosure/iterations:3"),
     ("map-build, 60 shared TUM frames at 5 cm to .bt (VoxelMap), wall clock of the process vs an OpenCV + OctoMap loop",
      "BM_OpenCvOctoMapLoopTum60/iterations:1/real_time", "BM_MapBuildTum60/iterations:1/real_time"),
 ]

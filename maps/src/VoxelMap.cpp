@@ -101,7 +101,8 @@ void VoxelMap::applyUpdates(const detail::VoxelUpdateSet& updates, const std::fu
     std::vector<std::pair<std::size_t, Block*>> work;
     for (std::size_t b = 0; b < free->blockCount(); ++b) {
       if (free->blockEmpty(b) && occupied.blockEmpty(b)) continue;
-      work.emplace_back(b, &blockAt(packVoxelIndex(free->blockCoordinates(b))));
+      const std::uint64_t key = packVoxelIndex(free->blockCoordinates(b));
+      if (inScope(key)) work.emplace_back(b, &blockAt(key));
     }
     detail::parallelFor(options_.threads, work.size(), 8, [&](const tbb::blocked_range<std::size_t>& range) {
       for (std::size_t k = range.begin(); k != range.end(); ++k) {
@@ -115,8 +116,41 @@ void VoxelMap::applyUpdates(const detail::VoxelUpdateSet& updates, const std::fu
       }
     });
   }
-  updates.forEachListedFree([&](const VoxelIndex& v) { applyFree(touch(v)); });
-  updates.forEachListedOccupied([&](const VoxelIndex& v) { applyHit(touch(v), hit_update(v)); });
+  updates.forEachListedFree([&](const VoxelIndex& v) {
+    if (inScope(blockKey(v))) applyFree(touch(v));
+  });
+  updates.forEachListedOccupied([&](const VoxelIndex& v) {
+    if (inScope(blockKey(v))) applyHit(touch(v), hit_update(v));
+  });
+}
+
+bool VoxelMap::inScope(std::uint64_t key) const {
+  if (!scope_) return true;
+  if (scope_->touched) scope_->touched->push_back(key);
+  return !scope_->only || scope_->only->contains(key);
+}
+
+bool VoxelMap::insertScan(const Scan& scan, InsertStats* stats, const BlockScope& scope) {
+  struct Scoped {  // scope_ for this call only, also when it throws
+    VoxelMap& map;
+    ~Scoped() { map.scope_ = nullptr; }
+  } scoped{*this};
+  scope_ = &scope;
+  if (scope.touched) scope.touched->clear();
+  const bool changed = insertScan(scan, stats);
+  if (scope.touched) {
+    std::sort(scope.touched->begin(), scope.touched->end());
+    scope.touched->erase(std::unique(scope.touched->begin(), scope.touched->end()), scope.touched->end());
+  }
+  return changed;
+}
+
+void VoxelMap::eraseBlocks(const std::unordered_set<std::uint64_t>& keys) {
+  for (const std::uint64_t key : keys) blocks_.erase(key);
+  known_blocks_ = KeyBox{};
+  for (const auto& [key, slot] : blocks_) known_blocks_.add(unpackVoxelIndex(key));
+  last_key_ = ~std::uint64_t{0};
+  last_block_ = nullptr;
 }
 
 bool VoxelMap::insertScan(const Scan& scan, InsertStats* stats_out) {
@@ -160,6 +194,7 @@ void VoxelMap::fuseColours(const Scan& scan) {
     sum += Eigen::Vector4d(c.r, c.g, c.b, 1.0);
   }
   for (const auto& [key, entry] : sums) {
+    if (scope_ && scope_->only && !scope_->only->contains(blockKey(entry.first))) continue;
     Voxel& v = touch(entry.first);
     if (!isOccupied(v)) continue;
     auto& colours = last_block_->colours;

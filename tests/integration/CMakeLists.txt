@@ -3,6 +3,7 @@ rangemap_add_test(test_integration
   SOURCES
     test_insert_observation.cpp
     test_batch_insert.cpp
-  LIBS rangemap::integration opencv_imgcodecs)
+    test_remap.cpp
+  LIBS rangemap::integration rangemap::maps_io opencv_imgcodecs)
 # Maps queried while they grow: also built and run under ThreadSanitizer (label "concurrent").
 rangemap_add_test(test_live_map SOURCES test_live_map.cpp LIBS rangemap::integration LABELS concurrent)

@@ -1,0 +1,74 @@
+#pragma once
+
+#include <rangemap/integration/InsertObservation.h>
+#include <rangemap/maps/VoxelMap.h>
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <unordered_set>
+#include <vector>
+
+namespace rangemap {
+
+/// A scan's name in a RemappableVoxelMap (a SLAM system's keyframe or node id).
+using ScanId = std::uint64_t;
+
+/// What a re-mapping did.
+struct RemapStats {
+  std::size_t blocks_reset = 0;    ///< blocks cleared and rebuilt
+  std::size_t scans_replayed = 0;  ///< scans traced again (into those blocks only)
+  std::size_t scans_kept = 0;      ///< scans the map holds afterwards
+};
+
+/// A VoxelMap that remembers its scans, so that a pose-graph correction (a loop closure) or a
+/// removed scan brings it to exactly the map a fresh build with the new poses (or without the
+/// scan) would give, bit for bit, clamping and hit counts included, without rebuilding all of it.
+///
+/// Each scan is kept as its observation with the range image and points compressed losslessly
+/// (zstd), its robot pose, and the blocks its rays updated. updatePoses and remove clear every
+/// block the changed scans touched under their old or new poses, and replay, in the original
+/// order, only the scans whose blocks meet those, each into the cleared blocks alone: a voxel's
+/// state depends only on the time-ordered updates of the scans that reach it, and every other
+/// block keeps exactly its updates. Ray-cast insertion only (not `insertion = projective`). Not
+/// thread-safe; hold it in a LiveMap-like lock to query while it changes.
+class RemappableVoxelMap {
+ public:
+  explicit RemappableVoxelMap(const VoxelMapOptions& options, const Eigen::Vector3d& map_origin = Eigen::Vector3d::Zero(),
+                              const InsertObservationOptions& insert = {});
+  ~RemappableVoxelMap();
+  RemappableVoxelMap(RemappableVoxelMap&&) noexcept;
+  RemappableVoxelMap& operator=(RemappableVoxelMap&&) noexcept;
+
+  /// Inserts an observation at a robot pose and keeps it under `id` (a new id, larger than
+  /// every id so far: scans replay in id order, which is insertion order).
+  bool insert(ScanId id, const Observation3DRangeScan& obs, const Pose3D& robot_pose);
+  /// Gives the scans these robot poses (ids not held are an std::out_of_range) and brings the map
+  /// to what inserting every kept scan at its pose, in order, gives.
+  RemapStats updatePoses(const std::map<ScanId, Pose3D>& robot_poses);
+  /// Forgets a scan (std::out_of_range when not held), as if it had never been inserted.
+  RemapStats remove(ScanId id);
+
+  const VoxelMap& map() const { return map_; }
+  std::size_t scanCount() const;
+  /// The robot pose a kept scan is inserted at now.
+  const Pose3D& robotPose(ScanId id) const;
+  /// The bytes the kept scans take (compressed observations and block lists).
+  std::size_t keptBytes() const;
+
+ private:
+  struct Kept;
+  /// Clears `dirty` and replays into it every scan whose blocks meet it; `changed` scans replay
+  /// whatever their blocks.
+  RemapStats replay(const std::unordered_set<std::uint64_t>& dirty, const std::unordered_set<ScanId>& changed);
+  /// The scan of a kept observation at its current pose.
+  const Scan& scanOf(const Kept& kept);
+  Kept& kept(ScanId id);
+
+  VoxelMap map_;
+  InsertObservationOptions insert_;
+  std::map<ScanId, std::unique_ptr<Kept>> scans_;
+  Scan scan_;  // scratch: the scan being inserted or replayed
+};
+
+}  // namespace rangemap

@@ -1,0 +1,181 @@
+#include <rangemap/integration/RemappableVoxelMap.h>
+
+#include <zstd.h>
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+
+namespace rangemap {
+namespace {
+
+/// Bytes compressed with zstd (level 1: a depth frame in a few milliseconds), and back.
+std::vector<char> compress(const void* data, std::size_t size) {
+  std::vector<char> out(ZSTD_compressBound(size));
+  const std::size_t n = ZSTD_compress(out.data(), out.size(), data, size, 1);
+  if (ZSTD_isError(n)) throw std::runtime_error(std::string("RemappableVoxelMap: zstd: ") + ZSTD_getErrorName(n));
+  out.resize(n);
+  out.shrink_to_fit();
+  return out;
+}
+
+void decompress(const std::vector<char>& in, void* data, std::size_t size) {
+  const std::size_t n = ZSTD_decompress(data, size, in.data(), in.size());
+  if (ZSTD_isError(n) || n != size) throw std::logic_error("RemappableVoxelMap: a kept scan does not decompress to its size");
+}
+
+}  // namespace
+
+/// A scan as the map keeps it: the observation without its range image and points, which are
+/// kept compressed beside it, the robot pose, and the blocks its rays update (sorted).
+struct RemappableVoxelMap::Kept {
+  Observation3DRangeScan observation;
+  Eigen::Index rows = 0, cols = 0;
+  std::vector<char> range_image, points, intensity;
+  std::size_t point_count = 0;
+  int intensity_rows = 0, intensity_cols = 0, intensity_type = 0;
+  Pose3D robot_pose;
+  std::vector<std::uint64_t> blocks;
+
+  /// Keeps what buildScan reads: the intensity image only for maps that fuse colour.
+  Kept(const Observation3DRangeScan& obs, const Pose3D& pose, bool colour) : observation(obs), robot_pose(pose) {
+    keepIntensity(colour);
+    observation.confidenceImage.release();  // scans are built without it
+    rows = observation.rangeImage.rows(), cols = observation.rangeImage.cols();
+    range_image = compress(observation.rangeImage.data(), std::size_t(observation.rangeImage.size()) * sizeof(float));
+    observation.rangeImage.resize(0, 0);
+    point_count = observation.points3D_x.size();
+    std::vector<float> xyz;
+    xyz.reserve(3 * point_count);
+    for (const auto* axis : {&observation.points3D_x, &observation.points3D_y, &observation.points3D_z}) {
+      xyz.insert(xyz.end(), axis->begin(), axis->end());
+    }
+    points = compress(xyz.data(), xyz.size() * sizeof(float));
+    for (auto* axis : {&observation.points3D_x, &observation.points3D_y, &observation.points3D_z}) std::vector<float>().swap(*axis);
+  }
+
+  void keepIntensity(bool colour) {
+    cv::Mat& image = observation.intensityImage;
+    if (colour && !image.empty()) {
+      const cv::Mat continuous = image.isContinuous() ? image : image.clone();
+      intensity_rows = continuous.rows, intensity_cols = continuous.cols, intensity_type = continuous.type();
+      intensity = compress(continuous.data, continuous.total() * continuous.elemSize());
+    }
+    image.release();
+  }
+
+  /// The observation as it was inserted (as far as buildScan reads it).
+  Observation3DRangeScan restored() const {
+    Observation3DRangeScan obs = observation;
+    if (!intensity.empty()) {
+      obs.intensityImage.create(intensity_rows, intensity_cols, intensity_type);
+      decompress(intensity, obs.intensityImage.data, obs.intensityImage.total() * obs.intensityImage.elemSize());
+    }
+    obs.rangeImage.resize(rows, cols);
+    decompress(range_image, obs.rangeImage.data(), std::size_t(obs.rangeImage.size()) * sizeof(float));
+    std::vector<float> xyz(3 * point_count);
+    decompress(points, xyz.data(), xyz.size() * sizeof(float));
+    const auto n = std::ptrdiff_t(point_count);
+    obs.points3D_x.assign(xyz.begin(), xyz.begin() + n);
+    obs.points3D_y.assign(xyz.begin() + n, xyz.begin() + 2 * n);
+    obs.points3D_z.assign(xyz.begin() + 2 * n, xyz.end());
+    return obs;
+  }
+
+  std::size_t bytes() const {
+    return sizeof(*this) + range_image.capacity() + points.capacity() + intensity.capacity() +
+           blocks.capacity() * sizeof(std::uint64_t) + observation.points3D_rgb.capacity() * sizeof(RGB8) +
+           observation.points3D_intensity.capacity() * sizeof(float);
+  }
+};
+
+RemappableVoxelMap::RemappableVoxelMap(const VoxelMapOptions& options, const Eigen::Vector3d& map_origin,
+                                       const InsertObservationOptions& insert)
+    : map_(options, map_origin), insert_(insert) {
+  if (options.insertion == VoxelInsertion::projective) {
+    throw std::invalid_argument("RemappableVoxelMap: re-mapping replays ray-cast scans; projective insertion is not supported");
+  }
+}
+
+RemappableVoxelMap::~RemappableVoxelMap() = default;
+RemappableVoxelMap::RemappableVoxelMap(RemappableVoxelMap&&) noexcept = default;
+RemappableVoxelMap& RemappableVoxelMap::operator=(RemappableVoxelMap&&) noexcept = default;
+
+std::size_t RemappableVoxelMap::scanCount() const { return scans_.size(); }
+
+const Pose3D& RemappableVoxelMap::robotPose(ScanId id) const {
+  const auto it = scans_.find(id);
+  if (it == scans_.end()) throw std::out_of_range("RemappableVoxelMap: no scan " + std::to_string(id));
+  return it->second->robot_pose;
+}
+
+std::size_t RemappableVoxelMap::keptBytes() const {
+  std::size_t n = 0;
+  for (const auto& [id, kept] : scans_) n += kept->bytes();
+  return n;
+}
+
+RemappableVoxelMap::Kept& RemappableVoxelMap::kept(ScanId id) {
+  const auto it = scans_.find(id);
+  if (it == scans_.end()) throw std::out_of_range("RemappableVoxelMap: no scan " + std::to_string(id));
+  return *it->second;
+}
+
+const Scan& RemappableVoxelMap::scanOf(const Kept& k) {
+  buildScan(k.restored(), k.robot_pose, map_.mapOrigin(), scanFieldsOf(map_), insert_.noise, scan_);
+  return scan_;
+}
+
+bool RemappableVoxelMap::insert(ScanId id, const Observation3DRangeScan& obs, const Pose3D& robot_pose) {
+  if (!scans_.empty() && id <= scans_.rbegin()->first) {
+    throw std::invalid_argument("RemappableVoxelMap: scan id " + std::to_string(id) + " is not larger than every id so far");
+  }
+  obs.load();  // an externally stored observation: keep its data, not just its file names
+  auto k = std::make_unique<Kept>(obs, robot_pose, scanFieldsOf(map_).colours);
+  buildScan(obs, robot_pose, map_.mapOrigin(), scanFieldsOf(map_), insert_.noise, scan_);
+  const bool changed = map_.insertScan(scan_, nullptr, BlockScope{nullptr, &k->blocks});
+  scans_.emplace(id, std::move(k));
+  return changed;
+}
+
+RemapStats RemappableVoxelMap::updatePoses(const std::map<ScanId, Pose3D>& robot_poses) {
+  for (const auto& [id, pose] : robot_poses) kept(id);  // every id is checked before anything changes
+  std::unordered_set<std::uint64_t> dirty;
+  std::unordered_set<ScanId> changed;
+  const std::unordered_set<std::uint64_t> nowhere;
+  std::vector<std::uint64_t> would_touch;
+  for (const auto& [id, pose] : robot_poses) {
+    Kept& k = kept(id);
+    dirty.insert(k.blocks.begin(), k.blocks.end());  // under the old pose
+    k.robot_pose = pose;
+    map_.insertScan(scanOf(k), nullptr, BlockScope{&nowhere, &would_touch});  // traced, nothing applied
+    dirty.insert(would_touch.begin(), would_touch.end());  // under the new one
+    changed.insert(id);
+  }
+  return replay(dirty, changed);
+}
+
+RemapStats RemappableVoxelMap::remove(ScanId id) {
+  const auto it = scans_.find(id);
+  if (it == scans_.end()) throw std::out_of_range("RemappableVoxelMap: no scan " + std::to_string(id));
+  const std::unordered_set<std::uint64_t> dirty(it->second->blocks.begin(), it->second->blocks.end());
+  scans_.erase(it);
+  return replay(dirty, {});
+}
+
+RemapStats RemappableVoxelMap::replay(const std::unordered_set<std::uint64_t>& dirty, const std::unordered_set<ScanId>& changed) {
+  RemapStats stats;
+  stats.blocks_reset = dirty.size();
+  map_.eraseBlocks(dirty);
+  for (auto& [id, k] : scans_) {
+    const bool reaches = changed.contains(id) ||
+                         std::any_of(k->blocks.begin(), k->blocks.end(), [&](std::uint64_t b) { return dirty.contains(b); });
+    if (!reaches) continue;
+    map_.insertScan(scanOf(*k), nullptr, BlockScope{&dirty, &k->blocks});
+    ++stats.scans_replayed;
+  }
+  stats.scans_kept = scans_.size();
+  return stats;
+}
+
+}  // namespace rangemap

@@ -1,0 +1,190 @@
+// RemappableVoxelMap: after pose corrections and removals the map equals a fresh build with the
+// new poses (or without the removed scans), byte for byte on the written .bt and voxel for voxel.
+#include <KittiScans.h>
+#include <TestData.h>
+#include <TumFrames.h>
+
+#include <rangemap/integration/RemappableVoxelMap.h>
+#include <rangemap/maps/io/OctreeFiles.h>
+
+#include <gtest/gtest.h>
+
+#include <map>
+#include <random>
+#include <set>
+#include <tuple>
+
+using namespace rangemap;
+
+namespace {
+
+struct Frames {
+  std::vector<std::shared_ptr<const Observation3DRangeScan>> observations;
+  std::vector<Pose3D> poses;
+};
+
+Frames tumFrames(int n = 10) {
+  Frames f;
+  for (int i = 0; i < n; ++i) {
+    f.observations.push_back(std::make_shared<const Observation3DRangeScan>(test::tumDepthObservation(i % 10)));
+    f.poses.emplace_back(1.3 + 0.01 * i, 0.6, 1.5, 0.05 * i, 0.3, 0.02 * i);
+  }
+  return f;
+}
+
+VoxelMapOptions options(double res = 0.05) {
+  VoxelMapOptions o;
+  o.occupancy.resolution = res;
+  return o;
+}
+
+using Dump = std::map<std::tuple<int, int, int>, std::pair<float, int>>;
+
+Dump dump(const VoxelMap& map) {
+  Dump out;
+  map.forEachKnownVoxel([&](const VoxelIndex& i, const Voxel& v) { out[{i.x(), i.y(), i.z()}] = {v.log_odds, v.hit_count}; });
+  return out;
+}
+
+std::string btBytes(const VoxelMap& map) {
+  test::TempDir dir;
+  io::writeBt(map, dir.str("map.bt"));
+  return test::readFileBytes(dir.str("map.bt"));
+}
+
+/// The map of inserting every frame not in `skip`, in order, at `poses`.
+VoxelMap freshBuild(const VoxelMapOptions& o, const Frames& f, const std::vector<Pose3D>& poses, const std::set<std::size_t>& skip = {}) {
+  VoxelMap map(o);
+  for (std::size_t i = 0; i < f.observations.size(); ++i) {
+    if (!skip.contains(i)) insertObservationInto(map, *f.observations[i], &poses[i]);
+  }
+  return map;
+}
+
+RemappableVoxelMap remappable(const VoxelMapOptions& o, const Frames& f) {
+  RemappableVoxelMap map(o);
+  for (std::size_t i = 0; i < f.observations.size(); ++i) map.insert(ScanId(i), *f.observations[i], f.poses[i]);
+  return map;
+}
+
+void expectSameMap(const VoxelMap& remapped, const VoxelMap& fresh, const std::string& what) {
+  EXPECT_TRUE(dump(remapped) == dump(fresh)) << what << ": voxels differ";
+  EXPECT_TRUE(btBytes(remapped) == btBytes(fresh)) << what << ": the .bt differs";
+  EXPECT_EQ(remapped.blockCount(), fresh.blockCount()) << what;
+  EXPECT_EQ(remapped.knownBox().lo, fresh.knownBox().lo) << what;
+  EXPECT_EQ(remapped.knownBox().hi, fresh.knownBox().hi) << what;
+}
+
+/// A small correction, as a loop closure makes: up to 3° and 8 cm.
+Pose3D corrected(const Pose3D& pose, std::mt19937& random) {
+  std::uniform_real_distribution<double> angle(-0.05, 0.05), shift(-0.08, 0.08);
+  return Pose3D(shift(random), shift(random), shift(random), angle(random), angle(random), angle(random)) + pose;
+}
+
+}  // namespace
+
+TEST(RemappableVoxelMap, PoseUpdatesEqualAFreshBuildWithTheNewPoses) {
+  const Frames f = tumFrames();
+  RemappableVoxelMap map = remappable(options(), f);
+  expectSameMap(map.map(), freshBuild(options(), f, f.poses), "before any update");
+  std::vector<Pose3D> poses = f.poses;
+  std::mt19937 random(11);
+  for (int round = 0; round < 3; ++round) {
+    std::map<ScanId, Pose3D> update;
+    for (int k = 0; k < 3; ++k) {
+      const std::size_t i = std::uniform_int_distribution<std::size_t>(0, poses.size() - 1)(random);
+      poses[i] = corrected(poses[i], random);
+      update[ScanId(i)] = poses[i];
+    }
+    const RemapStats stats = map.updatePoses(update);
+    EXPECT_GT(stats.blocks_reset, 0u);
+    EXPECT_EQ(stats.scans_kept, 10u);
+    expectSameMap(map.map(), freshBuild(options(), f, poses), "after round " + std::to_string(round));
+    for (const auto& [id, pose] : update) EXPECT_EQ(map.robotPose(id).translation(), pose.translation());
+  }
+}
+
+TEST(RemappableVoxelMap, RemovalsEqualABuildWithoutTheScans) {
+  const Frames f = tumFrames();
+  RemappableVoxelMap map = remappable(options(), f);
+  std::set<std::size_t> removed;
+  for (std::size_t i : {std::size_t(4), std::size_t(0), std::size_t(9)}) {
+    map.remove(ScanId(i));
+    removed.insert(i);
+    expectSameMap(map.map(), freshBuild(options(), f, f.poses, removed), "without scan " + std::to_string(i));
+  }
+  EXPECT_EQ(map.scanCount(), 7u);
+  EXPECT_THROW(map.remove(4), std::out_of_range);
+}
+
+TEST(RemappableVoxelMap, ClampedVoxelsComeOutAsAFreshBuildsDo) {
+  // The same frame eight times saturates its voxels at the clamping bounds; moving one of them
+  // must give what a build with the moved frame gives, not just "one update less".
+  Frames f;
+  for (int i = 0; i < 8; ++i) {
+    f.observations.push_back(std::make_shared<const Observation3DRangeScan>(test::tumDepthObservation(2)));
+    f.poses.emplace_back(1.3, 0.6, 1.5, 0.1, 0.3, 0.0);
+  }
+  RemappableVoxelMap map = remappable(options(), f);
+  std::vector<Pose3D> poses = f.poses;
+  poses[3] = Pose3D(1.35, 0.6, 1.5, 0.15, 0.3, 0.0);
+  map.updatePoses({{3, poses[3]}});
+  expectSameMap(map.map(), freshBuild(options(), f, poses), "a moved frame among saturated voxels");
+}
+
+TEST(RemappableVoxelMap, OnlyTheScansThatReachTheChangeAreReplayed) {
+  // Two rooms 40 m apart, four frames each: correcting a frame of the second replays only
+  // scans of the second.
+  Frames f = tumFrames(8);
+  for (std::size_t i = 4; i < 8; ++i) f.poses[i] = Pose3D(40, 0, 0, 0, 0, 0) + f.poses[i];
+  RemappableVoxelMap map = remappable(options(), f);
+  std::vector<Pose3D> poses = f.poses;
+  std::mt19937 random(5);
+  poses[6] = corrected(poses[6], random);
+  const RemapStats stats = map.updatePoses({{6, poses[6]}});
+  EXPECT_GE(stats.scans_replayed, 1u);
+  EXPECT_LE(stats.scans_replayed, 4u) << "scans of the other room were traced again";
+  expectSameMap(map.map(), freshBuild(options(), f, poses), "after correcting one frame of the second room");
+}
+
+TEST(RemappableVoxelMap, KeepsATumFrameInWellUnderAMegabyte) {
+  const Frames f = tumFrames(3);
+  const RemappableVoxelMap map = remappable(options(), f);
+  EXPECT_LT(map.keptBytes() / 3, 700'000u) << "a 640×480 float range image alone is 1.2 MB";
+}
+
+TEST(RemappableVoxelMap, RefusesWhatItCannotReplay) {
+  VoxelMapOptions projective = options();
+  projective.insertion = VoxelInsertion::projective;
+  EXPECT_THROW(RemappableVoxelMap{projective}, std::invalid_argument);
+  RemappableVoxelMap map(options());
+  map.insert(5, test::tumDepthObservation(0), Pose3D());
+  EXPECT_THROW(map.insert(5, test::tumDepthObservation(1), Pose3D()), std::invalid_argument);
+  EXPECT_THROW(map.updatePoses({{7, Pose3D()}}), std::out_of_range);
+}
+
+TEST(RemappableVoxelMap, KittiScansRemapExactly) {
+  const std::vector<std::string> names{"000094", "000095", "000198"};
+  Frames f;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    const Scan scan = test::kittiVelodyneScan(names[i]);
+    if (scan.points.empty()) GTEST_SKIP() << "shared KITTI scans not found";
+    auto obs = std::make_shared<Observation3DRangeScan>();
+    obs->hasPoints3D = true;
+    obs->maxRange = 120.0f;
+    for (const Eigen::Vector3f& p : scan.points) {
+      obs->points3D_x.push_back(p.x()), obs->points3D_y.push_back(p.y()), obs->points3D_z.push_back(p.z());
+    }
+    f.observations.push_back(obs);
+    f.poses.emplace_back(0.8 * double(i), 0.0, 1.7, 0.01 * double(i), 0.0, 0.0);
+  }
+  const VoxelMapOptions o = options(0.2);
+  RemappableVoxelMap map = remappable(o, f);
+  std::vector<Pose3D> poses = f.poses;
+  std::mt19937 random(3);
+  poses[1] = corrected(poses[1], random);
+  map.updatePoses({{1, poses[1]}});
+  expectSameMap(map.map(), freshBuild(o, f, poses), "KITTI after a pose update");
+  map.remove(2);
+  expectSameMap(map.map(), freshBuild(o, f, poses, {2}), "KITTI after a removal");
+}
