@@ -10,6 +10,7 @@ rangemap_add_library(maps SOURCES
   src/ProjectiveInsertion.cpp
   src/ScanRays.cpp
   src/RayTracing.cpp
+  src/ScanUpdates.cpp
   src/EndVoxels.cpp
   src/RayKernels.cpp
   src/RayKernelsAvx512.cpp

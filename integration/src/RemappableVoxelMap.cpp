@@ -24,10 +24,15 @@ void decompress(const std::vector<char>& in, void* data, std::size_t size) {
   if (ZSTD_isError(n) || n != size) throw std::logic_error("RemappableVoxelMap: a kept scan does not decompress to its size");
 }
 
+void addBlocks(const ScanUpdates& updates, std::unordered_set<std::uint64_t>& blocks) {
+  for (const ScanUpdates::Block& b : updates.blocks) blocks.insert(b.key);
+}
+
 }  // namespace
 
 /// A scan as the map keeps it: the observation without its range image and points, which are
-/// kept compressed beside it, the robot pose, and the blocks its rays update (sorted).
+/// kept compressed beside it (to trace it again under a new pose), the robot pose, and the
+/// record of its updates (to replay it without tracing).
 struct RemappableVoxelMap::Kept {
   Observation3DRangeScan observation;
   Eigen::Index rows = 0, cols = 0;
@@ -35,7 +40,7 @@ struct RemappableVoxelMap::Kept {
   std::size_t point_count = 0;
   int intensity_rows = 0, intensity_cols = 0, intensity_type = 0;
   Pose3D robot_pose;
-  std::vector<std::uint64_t> blocks;
+  ScanUpdates updates;  // what the scan does to the map at robot_pose
 
   /// Keeps what buildScan reads: the intensity image only for maps that fuse colour.
   Kept(const Observation3DRangeScan& obs, const Pose3D& pose, bool colour) : observation(obs), robot_pose(pose) {
@@ -84,7 +89,7 @@ struct RemappableVoxelMap::Kept {
 
   std::size_t bytes() const {
     return sizeof(*this) + range_image.capacity() + points.capacity() + intensity.capacity() +
-           blocks.capacity() * sizeof(std::uint64_t) + observation.points3D_rgb.capacity() * sizeof(RGB8) +
+           updates.bytes() + observation.points3D_rgb.capacity() * sizeof(RGB8) +
            observation.points3D_intensity.capacity() * sizeof(float);
   }
 };
@@ -133,7 +138,8 @@ bool RemappableVoxelMap::insert(ScanId id, const Observation3DRangeScan& obs, co
   obs.load();  // an externally stored observation: keep its data, not just its file names
   auto k = std::make_unique<Kept>(obs, robot_pose, scanFieldsOf(map_).colours);
   buildScan(obs, robot_pose, map_.mapOrigin(), scanFieldsOf(map_), insert_.noise, scan_);
-  const bool changed = map_.insertScan(scan_, nullptr, BlockScope{nullptr, &k->blocks});
+  k->updates = map_.traceScan(scan_);
+  const bool changed = map_.applyScanUpdates(k->updates);
   scans_.emplace(id, std::move(k));
   return changed;
 }
@@ -142,23 +148,24 @@ RemapStats RemappableVoxelMap::updatePoses(const std::map<ScanId, Pose3D>& robot
   for (const auto& [id, pose] : robot_poses) kept(id);  // every id is checked before anything changes
   std::unordered_set<std::uint64_t> dirty;
   std::unordered_set<ScanId> changed;
-  const std::unordered_set<std::uint64_t> nowhere;
-  std::vector<std::uint64_t> would_touch;
   for (const auto& [id, pose] : robot_poses) {
     Kept& k = kept(id);
-    dirty.insert(k.blocks.begin(), k.blocks.end());  // under the old pose
+    addBlocks(k.updates, dirty);  // under the old pose
     k.robot_pose = pose;
-    map_.insertScan(scanOf(k), nullptr, BlockScope{&nowhere, &would_touch});  // traced, nothing applied
-    dirty.insert(would_touch.begin(), would_touch.end());  // under the new one
+    k.updates = map_.traceScan(scanOf(k));
+    addBlocks(k.updates, dirty);  // under the new one
     changed.insert(id);
   }
-  return replay(dirty, changed);
+  RemapStats stats = replay(dirty, changed);
+  stats.scans_retraced = changed.size();
+  return stats;
 }
 
 RemapStats RemappableVoxelMap::remove(ScanId id) {
   const auto it = scans_.find(id);
   if (it == scans_.end()) throw std::out_of_range("RemappableVoxelMap: no scan " + std::to_string(id));
-  const std::unordered_set<std::uint64_t> dirty(it->second->blocks.begin(), it->second->blocks.end());
+  std::unordered_set<std::uint64_t> dirty;
+  addBlocks(it->second->updates, dirty);
   scans_.erase(it);
   return replay(dirty, {});
 }
@@ -168,10 +175,11 @@ RemapStats RemappableVoxelMap::replay(const std::unordered_set<std::uint64_t>& d
   stats.blocks_reset = dirty.size();
   map_.eraseBlocks(dirty);
   for (auto& [id, k] : scans_) {
+    const auto& blocks = k->updates.blocks;
     const bool reaches = changed.contains(id) ||
-                         std::any_of(k->blocks.begin(), k->blocks.end(), [&](std::uint64_t b) { return dirty.contains(b); });
+                         std::any_of(blocks.begin(), blocks.end(), [&](const ScanUpdates::Block& b) { return dirty.contains(b.key); });
     if (!reaches) continue;
-    map_.insertScan(scanOf(*k), nullptr, BlockScope{&dirty, &k->blocks});
+    map_.applyScanUpdates(k->updates, &dirty);
     ++stats.scans_replayed;
   }
   stats.scans_kept = scans_.size();

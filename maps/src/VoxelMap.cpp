@@ -101,8 +101,7 @@ void VoxelMap::applyUpdates(const detail::VoxelUpdateSet& updates, const std::fu
     std::vector<std::pair<std::size_t, Block*>> work;
     for (std::size_t b = 0; b < free->blockCount(); ++b) {
       if (free->blockEmpty(b) && occupied.blockEmpty(b)) continue;
-      const std::uint64_t key = packVoxelIndex(free->blockCoordinates(b));
-      if (inScope(key)) work.emplace_back(b, &blockAt(key));
+        work.emplace_back(b, &blockAt(packVoxelIndex(free->blockCoordinates(b))));
     }
     detail::parallelFor(options_.threads, work.size(), 8, [&](const tbb::blocked_range<std::size_t>& range) {
       for (std::size_t k = range.begin(); k != range.end(); ++k) {
@@ -116,33 +115,8 @@ void VoxelMap::applyUpdates(const detail::VoxelUpdateSet& updates, const std::fu
       }
     });
   }
-  updates.forEachListedFree([&](const VoxelIndex& v) {
-    if (inScope(blockKey(v))) applyFree(touch(v));
-  });
-  updates.forEachListedOccupied([&](const VoxelIndex& v) {
-    if (inScope(blockKey(v))) applyHit(touch(v), hit_update(v));
-  });
-}
-
-bool VoxelMap::inScope(std::uint64_t key) const {
-  if (!scope_) return true;
-  if (scope_->touched) scope_->touched->push_back(key);
-  return !scope_->only || scope_->only->contains(key);
-}
-
-bool VoxelMap::insertScan(const Scan& scan, InsertStats* stats, const BlockScope& scope) {
-  struct Scoped {  // scope_ for this call only, also when it throws
-    VoxelMap& map;
-    ~Scoped() { map.scope_ = nullptr; }
-  } scoped{*this};
-  scope_ = &scope;
-  if (scope.touched) scope.touched->clear();
-  const bool changed = insertScan(scan, stats);
-  if (scope.touched) {
-    std::sort(scope.touched->begin(), scope.touched->end());
-    scope.touched->erase(std::unique(scope.touched->begin(), scope.touched->end()), scope.touched->end());
-  }
-  return changed;
+  updates.forEachListedFree([&](const VoxelIndex& v) { applyFree(touch(v)); });
+  updates.forEachListedOccupied([&](const VoxelIndex& v) { applyHit(touch(v), hit_update(v)); });
 }
 
 void VoxelMap::eraseBlocks(const std::unordered_set<std::uint64_t>& keys) {
@@ -171,12 +145,17 @@ bool VoxelMap::insertScan(const Scan& scan, InsertStats* stats_out) {
   const detail::BandSums bands = detail::traceRays(c, rays, options_.threads, updates);
 
   // Band voxels take their mean update, other occupied ones a plain hit.
-  applyUpdates(updates, [&](const VoxelIndex& v) {
+  const auto hit_update = [&](const VoxelIndex& v) {
     if (bands.empty()) return hit_;
     const auto it = bands.find(packVoxelIndex(v));
     return it == bands.end() ? hit_ : static_cast<float>(it->second.sum / it->second.count);
-  });
-  if (options_.colour && scan.hasColours()) fuseColours(scan);
+  };
+  if (recording_) {
+    recordUpdates(updates, hit_update, bands.empty(), scan, *recording_);
+  } else {
+    applyUpdates(updates, hit_update);
+    if (options_.colour && scan.hasColours()) fuseColours(scan);
+  }
   stats.free_updates = updates.freeCount();
   stats.occupied_updates = updates.occupiedCount();
   if (stats_out) *stats_out += stats;
@@ -193,20 +172,19 @@ void VoxelMap::fuseColours(const Scan& scan) {
     auto& [index, sum] = sums.try_emplace(packVoxelIndex(idx), idx, Eigen::Vector4d::Zero()).first->second;
     sum += Eigen::Vector4d(c.r, c.g, c.b, 1.0);
   }
-  for (const auto& [key, entry] : sums) {
-    if (scope_ && scope_->only && !scope_->only->contains(blockKey(entry.first))) continue;
-    Voxel& v = touch(entry.first);
-    if (!isOccupied(v)) continue;
-    auto& colours = last_block_->colours;
-    if (!colours) colours = std::make_unique<std::array<RGB8, kBlockVoxels>>();
-    RGB8& colour = (*colours)[static_cast<std::size_t>(detail::localOffset(entry.first))];
-    const Eigen::Vector3d mean = entry.second.head<3>() / entry.second.w();
-    const double n = std::max<double>(1, v.hit_count);
-    const Eigen::Vector3d old(colour.r, colour.g, colour.b);
-    const Eigen::Vector3d fused = (old * (n - 1) + mean) / n;
-    colour = RGB8{std::uint8_t(std::lround(fused.x())), std::uint8_t(std::lround(fused.y())),
-                  std::uint8_t(std::lround(fused.z()))};
-  }
+  for (const auto& [key, entry] : sums) fuseColour(entry.first, entry.second.head<3>() / entry.second.w());
+}
+
+void VoxelMap::fuseColour(const VoxelIndex& index, const Eigen::Vector3d& mean) {
+  Voxel& v = touch(index);
+  if (!isOccupied(v)) return;
+  auto& colours = last_block_->colours;
+  if (!colours) colours = std::make_unique<std::array<RGB8, kBlockVoxels>>();
+  RGB8& colour = (*colours)[static_cast<std::size_t>(detail::localOffset(index))];
+  const double n = std::max<double>(1, v.hit_count);
+  const Eigen::Vector3d old(colour.r, colour.g, colour.b);
+  const Eigen::Vector3d fused = (old * (n - 1) + mean) / n;
+  colour = RGB8{std::uint8_t(std::lround(fused.x())), std::uint8_t(std::lround(fused.y())), std::uint8_t(std::lround(fused.z()))};
 }
 
 }  // namespace rangemap

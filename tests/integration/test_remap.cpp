@@ -147,6 +147,57 @@ TEST(RemappableVoxelMap, OnlyTheScansThatReachTheChangeAreReplayed) {
   expectSameMap(map.map(), freshBuild(options(), f, poses), "after correcting one frame of the second room");
 }
 
+TEST(RemappableVoxelMap, ColoursComeOutAsAFreshBuildsDo) {
+  // Shipped depth frames with a made-up colour image: the fused colours take part in the replay.
+  Frames f;
+  for (int i = 0; i < 6; ++i) {
+    auto obs = std::make_shared<Observation3DRangeScan>(test::tumDepthObservation(i));
+    obs->hasIntensityImage = true;
+    obs->intensityImage = cv::Mat(480, 640, CV_8UC3);
+    for (int r = 0; r < 480; ++r)
+      for (int c = 0; c < 640; ++c) obs->intensityImage.at<cv::Vec3b>(r, c) = cv::Vec3b(std::uint8_t(c / 3), std::uint8_t(r / 2), std::uint8_t(40 * i));
+    obs->cameraParamsIntensity = obs->cameraParams;
+    f.observations.push_back(obs);
+    f.poses.emplace_back(1.3 + 0.01 * i, 0.6, 1.5, 0.05 * i, 0.3, 0.02 * i);
+  }
+  VoxelMapOptions o = options();
+  o.colour = true;
+  RemappableVoxelMap map = remappable(o, f);
+  auto colours = [](const VoxelMap& m) {
+    std::map<std::tuple<int, int, int>, int> out;
+    m.forEachKnownVoxel([&](const VoxelIndex& i, const Voxel&) {
+      if (const auto c = m.colourOf(i)) out[{i.x(), i.y(), i.z()}] = c->r | c->g << 8 | c->b << 16;
+    });
+    return out;
+  };
+  std::vector<Pose3D> poses = f.poses;
+  std::mt19937 random(17);
+  poses[2] = corrected(poses[2], random);
+  map.updatePoses({{2, poses[2]}});
+  const VoxelMap fresh = freshBuild(o, f, poses);
+  expectSameMap(map.map(), fresh, "coloured, after a pose update");
+  EXPECT_TRUE(colours(map.map()) == colours(fresh)) << "fused colours differ";
+  EXPECT_GT(colours(fresh).size(), 1000u);
+  map.remove(4);
+  EXPECT_TRUE(colours(map.map()) == colours(freshBuild(o, f, poses, {4}))) << "fused colours differ after a removal";
+}
+
+TEST(RemappableVoxelMap, RangeUncertaintyBandsComeOutAsAFreshBuildsDo) {
+  // The σ model's band updates are recorded per voxel: moving and removing frames replays them.
+  const Frames f = tumFrames(6);
+  VoxelMapOptions o = options();
+  o.occupancy.sensor_model = SensorModel::range_uncertainty;
+  RemappableVoxelMap map = remappable(o, f);
+  std::vector<Pose3D> poses = f.poses;
+  std::mt19937 random(23);
+  poses[1] = corrected(poses[1], random);
+  poses[5] = corrected(poses[5], random);
+  map.updatePoses({{1, poses[1]}, {5, poses[5]}});
+  expectSameMap(map.map(), freshBuild(o, f, poses), "σ model, after two pose updates");
+  map.remove(3);
+  expectSameMap(map.map(), freshBuild(o, f, poses, {3}), "σ model, after a removal");
+}
+
 TEST(RemappableVoxelMap, KeepsATumFrameInWellUnderAMegabyte) {
   const Frames f = tumFrames(3);
   const RemappableVoxelMap map = remappable(options(), f);

@@ -17,7 +17,8 @@ using ScanId = std::uint64_t;
 /// What a re-mapping did.
 struct RemapStats {
   std::size_t blocks_reset = 0;    ///< blocks cleared and rebuilt
-  std::size_t scans_replayed = 0;  ///< scans traced again (into those blocks only)
+  std::size_t scans_retraced = 0;  ///< scans traced again (the ones whose pose changed)
+  std::size_t scans_replayed = 0;  ///< scans whose recorded updates were applied again (into those blocks only)
   std::size_t scans_kept = 0;      ///< scans the map holds afterwards
 };
 
@@ -26,11 +27,12 @@ struct RemapStats {
 /// scan) would give, bit for bit, clamping and hit counts included, without rebuilding all of it.
 ///
 /// Each scan is kept as its observation with the range image and points compressed losslessly
-/// (zstd), its robot pose, and the blocks its rays updated. updatePoses and remove clear every
-/// block the changed scans touched under their old or new poses, and replay, in the original
-/// order, only the scans whose blocks meet those, each into the cleared blocks alone: a voxel's
-/// state depends only on the time-ordered updates of the scans that reach it, and every other
-/// block keeps exactly its updates. Ray-cast insertion only (not `insertion = projective`). Not
+/// (zstd), its robot pose, and the record of its updates (VoxelMap::traceScan: each voxel's
+/// update, block by block). updatePoses traces only the scans whose pose changed; then it clears
+/// every block they reach under their old or new poses and applies again, in the original order,
+/// the records of the scans that reach those blocks, into those blocks alone: a voxel's state
+/// depends only on the time-ordered updates of the scans that reach it, and every other block
+/// keeps exactly its updates. remove does the same without tracing. Ray-cast insertion only (not `insertion = projective`). Not
 /// thread-safe; hold it in a LiveMap-like lock to query while it changes.
 class RemappableVoxelMap {
  public:

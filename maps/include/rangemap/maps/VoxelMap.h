@@ -8,6 +8,7 @@
 #include <rangemap/maps/OccupancyMap.h>
 #include <rangemap/maps/OccupancyOptions.h>
 #include <rangemap/maps/Scan.h>
+#include <rangemap/maps/ScanUpdates.h>
 
 #include <array>
 #include <functional>
@@ -35,15 +36,6 @@ static_assert(sizeof(Voxel) == 8, "a voxel is meant to take 8 bytes");
 enum class VoxelInsertion {
   ray_casting,  ///< cast a ray to every end point (insertScan)
   projective,   ///< project every voxel of the view frustum into the image (insertDepthImage)
-};
-
-/// What part of the map a ray-cast insertion may change, and where it reports what it touches:
-/// for exact re-mapping (RemappableVoxelMap), which replays scans into some blocks only.
-struct BlockScope {
-  /// The blocks (VoxelMap::blockKeyOf) the insertion may update; null: every block.
-  const std::unordered_set<std::uint64_t>* only = nullptr;
-  /// Gets every block the scan updates or would update outside `only`, sorted, without repeats.
-  std::vector<std::uint64_t>* touched = nullptr;
 };
 
 /// A VoxelMap's options: the occupancy update and how scans are inserted.
@@ -115,13 +107,16 @@ class VoxelMap {
 
   /// Ray-cast insertion of a scan; returns whether any voxel was updated.
   bool insertScan(const Scan& scan, InsertStats* stats = nullptr);
-  /// The same, limited to and reporting blocks as `scope` says. Each block's voxels are then
-  /// exactly what a full insertion would make of them: a voxel's update depends only on the scan.
-  bool insertScan(const Scan& scan, InsertStats* stats, const BlockScope& scope);
+  /// What insertScan would do to the map, recorded instead of applied: every voxel's update,
+  /// block by block, and the scan's colours. The map is not changed. A voxel's update depends
+  /// only on the scan, so applying the record later gives what the insertion would have.
+  ScanUpdates traceScan(const Scan& scan, InsertStats* stats = nullptr);
+  /// Applies a record of traceScan, in the blocks of `only` alone when given (exact
+  /// re-mapping: RemappableVoxelMap replays records into the blocks it cleared); returns
+  /// whether any voxel was updated.
+  bool applyScanUpdates(const ScanUpdates& updates, const std::unordered_set<std::uint64_t>* only = nullptr);
   /// Removes these blocks (all their voxels become unknown) and shrinks knownBox() to the rest.
   void eraseBlocks(const std::unordered_set<std::uint64_t>& keys);
-  /// The key of the block holding voxel `index`: what BlockScope and eraseBlocks take.
-  static std::uint64_t blockKeyOf(const VoxelIndex& index) { return blockKey(index); }
 
   /// Projective insertion of an organised depth image (image.T_map_sensor: the sensor frame,
   /// +X forward, in the map frame). Only voxels whose centres lie in the view frustum are
@@ -191,8 +186,11 @@ class VoxelMap {
   /// occupied one.
   void applyUpdates(const detail::VoxelUpdateSet& updates, const std::function<float(const VoxelIndex&)>& hit_update);
   void fuseColours(const Scan& scan);
-  /// Whether a scoped insertion may update block `key` (which it records as touched).
-  bool inScope(std::uint64_t key) const;
+  /// The record of a traced scan's updates (ScanUpdates.cpp).
+  void recordUpdates(const detail::VoxelUpdateSet& updates, const std::function<float(const VoxelIndex&)>& hit_update,
+                     bool plain_hits, const Scan& scan, ScanUpdates& out) const;
+  /// Fuses a scan's mean colour into an occupied voxel (the running mean over its hits).
+  void fuseColour(const VoxelIndex& index, const Eigen::Vector3d& mean);
   /// Marks the voxels of the view frustum (within `box`, up to `reach`) free or occupied.
   void markFrustum(const DepthImageView& image, const KeyBox& box, double reach, double margin,
                    detail::VoxelUpdateSet& updates) const;
@@ -215,8 +213,8 @@ class VoxelMap {
   double inv_resolution_;
   float hit_, miss_, clamp_min_, clamp_max_, occupied_log_odds_;
   std::unordered_map<std::uint64_t, BlockSlot> blocks_;
-  std::uint64_t epoch_ = 0;  // snapshots taken so far
-  const BlockScope* scope_ = nullptr;  // set during a scoped insertion
+  std::uint64_t epoch_ = 0;      // snapshots taken so far
+  ScanUpdates* recording_ = nullptr;  // set by traceScan: insertScan records instead of applying
   KeyBox known_blocks_;  // the box of the allocated blocks' indices, grown in blockAt (castRay's bound)
   std::vector<std::uint64_t> end_buffer_;  // scratch of insertScan: each point's end voxel
   // The block of the last touch(): updates come in raster order, mostly within one block.
