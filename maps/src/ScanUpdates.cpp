@@ -66,10 +66,11 @@ void VoxelMap::recordUpdates(const detail::VoxelUpdateSet& updates, const std::f
     for (const ScanUpdates::ColourSum& c : out.colours) blocks[blockKey(VoxelIndex(c.x, c.y, c.z))];  // fusion touches them
   }
   out.blocks.reserve(blocks.size());
-  for (auto& [key, block] : blocks) {
-    block.key = key;
+  for (auto& entry : blocks) {
+    ScanUpdates::Block& block = entry.second;  // not a structured binding: clang-tidy (clang 14) cannot capture one
+    block.key = entry.first;
     if (!plain_hits) {
-      const VoxelIndex base = unpackVoxelIndex(key) * kBlockSize;
+      const VoxelIndex base = unpackVoxelIndex(block.key) * kBlockSize;
       detail::forEachBit(block.occupied.data(), [&](int i) { block.hits.push_back(hit_update(base + detail::BlockBitSet::localVoxel(i))); });
     }
     out.blocks.push_back(std::move(block));
