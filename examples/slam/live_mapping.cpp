@@ -1,14 +1,19 @@
 // How a SLAM system uses rangemap, played on the shipped TUM RGB-D frames:
-//   - the mapping thread inserts each frame as it arrives, at its ground-truth pose;
+//   - the mapping thread inserts each frame as it arrives, at its ground-truth pose, into a
+//     RemappableVoxelMap (which keeps the frames) and publishes the map to a LiveMap;
 //   - a planner thread queries the growing map all the while (castRay fans from the camera), each
 //     query seeing the map between two whole frames;
-//   - halfway the map is saved to .vdb (from a view, while the planner keeps going), the system
+//   - halfway, a loop closure corrects the poses of earlier frames: updatePoses brings the map to
+//     what the corrected poses give, and the example checks that against a fresh build;
+//   - the map is saved to .vdb (from a view, while the planner keeps going), the system
 //     "restarts", loads it and maps on;
-//   - the resumed map is checked against the map of one uninterrupted run, and the last camera's
-//     view is rendered from the map (the depth image frame-to-model tracking compares with).
+//   - the resumed map is checked against the map of one uninterrupted run with the corrected
+//     poses, and the last camera's view is rendered from the map (the depth image frame-to-model
+//     tracking compares with).
 // Usage: live_mapping TUM_FOLDER OUTPUT_FOLDER
 #include <rangemap/integration/InsertObservation.h>
 #include <rangemap/integration/LiveMap.h>
+#include <rangemap/integration/RemappableVoxelMap.h>
 #include <rangemap/maps/RenderDepth.h>
 #include <rangemap/maps/io/VdbFile.h>
 #include <rangemap/observation/io/TumRgbdFolder.h>
@@ -90,6 +95,26 @@ void mapFrames(LiveMap<VoxelMap>& live, const std::vector<Frame>& frames, std::s
   }
 }
 
+/// The same through a map that keeps its frames, publishing it to the live map after each one.
+void mapFrames(RemappableVoxelMap& map, LiveMap<VoxelMap>& live, const std::vector<Frame>& frames, std::size_t last, Planner& planner) {
+  for (std::size_t i = 0; i < last; ++i) {
+    map.insert(ScanId(i), *frames[i].observation, frames[i].robot_pose);
+    live.update([&](VoxelMap& published) { published = map.snapshot(); });
+    planner.setCamera((frames[i].robot_pose + frames[i].observation->sensorPose).translation());
+  }
+}
+
+/// A loop closure's correction of frames 1 .. n−1: a small turn and shift growing along them.
+std::map<ScanId, Pose3D> loopClosure(std::vector<Frame>& frames, std::size_t n) {
+  std::map<ScanId, Pose3D> corrected;
+  for (std::size_t i = 1; i < n; ++i) {
+    const double share = double(i) / double(n);
+    frames[i].robot_pose = Pose3D(0.03 * share, -0.02 * share, 0.0, 0.01 * share, 0.0, 0.0) + frames[i].robot_pose;
+    corrected[ScanId(i)] = frames[i].robot_pose;
+  }
+  return corrected;
+}
+
 std::string bytesOf(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), {}};
@@ -128,7 +153,20 @@ int main(int argc, char** argv) {
 
   LiveMap<VoxelMap> live(mapOptions());
   Planner planner(live);
-  mapFrames(live, frames, 0, half, planner);
+  RemappableVoxelMap keeping(mapOptions());
+  mapFrames(keeping, live, frames, half, planner);
+  std::vector<Frame> corrected_frames = frames;
+  const RemapStats remapped = keeping.updatePoses(loopClosure(corrected_frames, half));
+  live.update([&](VoxelMap& published) { published = keeping.snapshot(); });
+  VoxelMap rebuilt(mapOptions());
+  for (std::size_t i = 0; i < half; ++i) insertObservationInto(rebuilt, *corrected_frames[i].observation, &corrected_frames[i].robot_pose);
+  const std::string remapped_file = (std::filesystem::path(argv[2]) / "remapped.vdb").string(),
+                    rebuilt_file = (std::filesystem::path(argv[2]) / "rebuilt.vdb").string();
+  io::writeVdb(keeping.map(), remapped_file);
+  io::writeVdb(rebuilt, rebuilt_file);
+  const bool remapped_exactly = bytesOf(remapped_file) == bytesOf(rebuilt_file);
+  std::printf("loop closure: %zu poses corrected (those frames traced again), %zu frames replayed; the map %s a rebuild with the corrected poses\n",
+              remapped.scans_retraced, remapped.scans_replayed, remapped_exactly ? "equals" : "DIFFERS FROM");
   io::writeVdb(*live.read(), saved);  // from a view: the planner never stops
   planner.stop();
   std::printf("mapped %zu frames while the planner ran %zu queries; saved %s\n", half, planner.queries(), saved.c_str());
@@ -140,7 +178,10 @@ int main(int argc, char** argv) {
   std::printf("resumed from it and mapped %zu more frames (%zu queries meanwhile)\n", frames.size() - half, resumed_planner.queries());
 
   VoxelMap uninterrupted(mapOptions());
-  for (const Frame& f : frames) insertObservationInto(uninterrupted, *f.observation, &f.robot_pose);
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const Frame& f = i < half ? corrected_frames[i] : frames[i];
+    insertObservationInto(uninterrupted, *f.observation, &f.robot_pose);
+  }
   const std::string a = (std::filesystem::path(argv[2]) / "resumed.vdb").string(), b = (std::filesystem::path(argv[2]) / "one_run.vdb").string();
   io::writeVdb(*resumed.read(), a);
   io::writeVdb(uninterrupted, b);
@@ -148,6 +189,6 @@ int main(int argc, char** argv) {
   std::printf("the resumed map %s the map of one uninterrupted run\n", same ? "equals" : "DIFFERS FROM");
   std::printf("the last camera's view rendered from the map: %.1f %% of its pixels within 10 cm of the frame\n",
               100.0 * renderedAgreement(*resumed.read(), frames.back()));
-  const bool ok = same && !planner.wentBack() && !resumed_planner.wentBack() && planner.queries() > 0;
+  const bool ok = same && remapped_exactly && !planner.wentBack() && !resumed_planner.wentBack() && planner.queries() > 0;
   return ok ? 0 : 1;
 }

@@ -11,9 +11,9 @@ rangemap_add_test(test_html_view_browser
 target_compile_definitions(test_html_view_browser PRIVATE MAP_BUILD="$<TARGET_FILE:map-build>")
 add_dependencies(test_html_view_browser map-build)
 
-# The SLAM example (examples/slam/live_mapping.cpp) on the shipped TUM frames: it fails unless the
-# map saved halfway, loaded and continued equals the map of one run.
+# The SLAM example (examples/slam/live_mapping.cpp) on the shipped TUM frames: it exits non-zero
+# unless the map after its loop closure equals a rebuild with the corrected poses and the map
+# saved, loaded and continued equals one uninterrupted run.
 add_test(NAME example.live_mapping
          COMMAND live_mapping ${PROJECT_SOURCE_DIR}/data/tum_rgbd_fr1_rpy_10 ${CMAKE_CURRENT_BINARY_DIR})
-set_tests_properties(example.live_mapping PROPERTIES TIMEOUT 300
-                     PASS_REGULAR_EXPRESSION "the resumed map equals the map of one uninterrupted run")
+set_tests_properties(example.live_mapping PROPERTIES TIMEOUT 300)

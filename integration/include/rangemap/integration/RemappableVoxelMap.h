@@ -52,6 +52,9 @@ class RemappableVoxelMap {
   RemapStats remove(ScanId id);
 
   const VoxelMap& map() const { return map_; }
+  /// A copy-on-write snapshot of the map (VoxelMap::snapshot), to publish to readers, e.g. as
+  /// `live.update([&](VoxelMap& m) { m = remappable.snapshot(); })` on a LiveMap<VoxelMap>.
+  VoxelMap snapshot() { return map_.snapshot(); }
   std::size_t scanCount() const;
   /// The robot pose a kept scan is inserted at now.
   const Pose3D& robotPose(ScanId id) const;
