@@ -78,7 +78,11 @@ for t in rawlog trajectory image sequence map_files vdb; do
   [ -d "tests/fuzz/regressions/$t" ] && cp tests/fuzz/regressions/$t/* "$corpus/$t/" || true
 done
 for t in rawlog trajectory image sequence map_files vdb; do
-  build/fuzz/tests/fuzz/fuzz_$t -max_total_time="$fuzz_seconds" -max_len=400000 -rss_limit_mb=2048 \
+  # .vdb inputs stay near the seed's size: each one forks a reader, and the parent's checks of
+  # what it returns grow with the file.
+  max_len=400000
+  [ "$t" = vdb ] && max_len=100000
+  build/fuzz/tests/fuzz/fuzz_$t -max_total_time="$fuzz_seconds" -max_len="$max_len" -rss_limit_mb=2048 \
     -timeout=20 -print_final_stats=1 -artifact_prefix="build/fuzz/crash-$t-" "$corpus/$t" 2>&1 | tail -n 12
 done
 echo "fuzz: no crash in ${fuzz_seconds} s per target"

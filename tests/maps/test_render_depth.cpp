@@ -13,6 +13,34 @@ using namespace rangemap;
 
 namespace {
 
+OctreeOptions octreeOptions(double res) {
+  OctreeOptions o;
+  o.occupancy.resolution = res;
+  return o;
+}
+
+/// The fraction of pixels where the image and per-pixel castRay into the same map agree: both
+/// see nothing, or the image's depth is within half a voxel diagonal of castRay's voxel centre.
+template <class Map>
+double castRayAgreement(const Map& map, const DepthImage& image, const TCamera& cam, const Pose3D& pose, std::size_t& hits) {
+  std::size_t agree = 0;
+  hits = 0;
+  for (int r = 0; r < int(cam.nrows); ++r) {
+    for (int c = 0; c < int(cam.ncols); ++c) {
+      const Eigen::Vector3d ray(1.0, -(c - cam.cx) / cam.fx, -(r - cam.cy) / cam.fy);
+      const auto hit = map.castRay(pose.translation(), pose.rotation() * ray, -1);
+      hits += hit.has_value();
+      if (!hit) {
+        agree += image(r, c) == 0;
+        continue;
+      }
+      const double centre_depth = pose.inverseComposePoint(*hit).x();
+      agree += image(r, c) > 0 && std::abs(centre_depth - image(r, c)) <= std::sqrt(3.0) * map.resolution();
+    }
+  }
+  return double(agree) / double(cam.nrows * cam.ncols);
+}
+
 TEST(RenderDepth, GivesBackTheFramesDepthsWithinAVoxel) {
   constexpr double res = 0.05;
   VoxelMapOptions o;
@@ -57,24 +85,9 @@ TEST(RenderDepth, AgreesWithPerPixelCastRay) {
   const Pose3D pose = test::tumScanSensorPose(5);
   const DepthImage fast = renderDepth(map, cam, pose, -1, 1);
   EXPECT_EQ(fast, renderDepth(map, cam, pose, -1, 2)) << "the same image for any thread count";
-  std::size_t agree = 0, hits = 0;
-  for (int r = 0; r < 120; ++r) {
-    for (int c = 0; c < 160; ++c) {
-      const Eigen::Vector3d ray(1.0, -(c - cam.cx) / cam.fx, -(r - cam.cy) / cam.fy);
-      const auto hit = map.castRay(pose.translation(), pose.rotation() * ray, -1);
-      hits += hit.has_value();
-      if (!hit) {
-        agree += fast(r, c) == 0;
-        continue;
-      }
-      // castRay gives the hit voxel's centre: its depth lies within half a voxel diagonal of the
-      // depth where the ray enters that voxel.
-      const double centre_depth = pose.inverseComposePoint(*hit).x();
-      agree += fast(r, c) > 0 && std::abs(centre_depth - fast(r, c)) <= std::sqrt(3.0) * res;
-    }
-  }
+  std::size_t hits = 0;
+  EXPECT_GT(castRayAgreement(map, fast, cam, pose, hits), 0.995);
   EXPECT_GT(hits, 10000u);
-  EXPECT_GT(double(agree), 0.995 * 160 * 120);
 }
 
 TEST(RenderDepth, MaxRangeAndEmptyMaps) {
@@ -92,38 +105,6 @@ TEST(RenderDepth, MaxRangeAndEmptyMaps) {
   EXPECT_EQ(renderDepth(map, cam, Pose3D(), 2.0)(240, 320), 0.0f);
   cam.fx = 0;
   EXPECT_THROW(renderDepth(map, cam, Pose3D()), std::invalid_argument);
-}
-
-}  // namespace
-
-namespace {
-
-OctreeOptions octreeOptions(double res) {
-  OctreeOptions o;
-  o.occupancy.resolution = res;
-  return o;
-}
-
-/// The fraction of pixels where the image and per-pixel castRay into the same map agree: both
-/// see nothing, or the image's depth is within half a voxel diagonal of castRay's voxel centre.
-template <class Map>
-double castRayAgreement(const Map& map, const DepthImage& image, const TCamera& cam, const Pose3D& pose, std::size_t& hits) {
-  std::size_t agree = 0;
-  hits = 0;
-  for (int r = 0; r < int(cam.nrows); ++r) {
-    for (int c = 0; c < int(cam.ncols); ++c) {
-      const Eigen::Vector3d ray(1.0, -(c - cam.cx) / cam.fx, -(r - cam.cy) / cam.fy);
-      const auto hit = map.castRay(pose.translation(), pose.rotation() * ray, -1);
-      hits += hit.has_value();
-      if (!hit) {
-        agree += image(r, c) == 0;
-        continue;
-      }
-      const double centre_depth = pose.inverseComposePoint(*hit).x();
-      agree += image(r, c) > 0 && std::abs(centre_depth - image(r, c)) <= std::sqrt(3.0) * map.resolution();
-    }
-  }
-  return double(agree) / double(cam.nrows * cam.ncols);
 }
 
 }  // namespace

@@ -142,6 +142,19 @@ TEST(VdbFile, DamagedFilesAreAFileErrorNamingTheFile) {
   EXPECT_EQ(refused + read, 30u);
 }
 
+TEST(VdbFile, AFileOnWhichOpenVdbSpinsForEverIsRefusedInSeconds) {
+  // Found by fuzz_vdb: OpenVDB's reader loops for ever on it. The child's CPU-time limit ends
+  // it and the parent says so; nothing is left running.
+  const auto path = test::projectData("../tests/fuzz/regressions/vdb/reader-spins-for-ever.vdb");
+  try {
+    io::readVdb(path.string());
+    FAIL() << "the file was read";
+  } catch (const FileError& e) {
+    EXPECT_NE(std::string(e.what()).find("reader-spins-for-ever.vdb"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("OpenVDB's reader"), std::string::npos) << e.what();
+  }
+}
+
 TEST(VdbFile, AVdbOfOtherGridsOrNoVdbIsRefused) {
   test::TempDir dir;
   openvdb::initialize();

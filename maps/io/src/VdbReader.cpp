@@ -8,6 +8,7 @@
 
 #include <fcntl.h>
 #include <poll.h>
+#include <sys/prctl.h>
 #include <signal.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -25,6 +26,10 @@
 // readVdb: OpenVDB's reader trusts its input (a flipped byte can end in an assertion or a huge
 // allocation), so it runs in a forked child under a memory limit, and the parent waits for its
 // records with a time limit and checks every value before it reaches the map.
+
+// Sanitizers (and libFuzzer through them) report a death in a callback of their own; in the
+// child a damaged file's report is not the process's to make. Weak: absent in plain builds.
+extern "C" void __sanitizer_set_death_callback(void (*callback)()) __attribute__((weak));
 
 namespace rangemap::io {
 namespace detail {
@@ -49,7 +54,7 @@ void VdbVoxelWriter::flush() {
   while (done < buffer_.size()) {
     const ssize_t n = ::write(fd_, buffer_.data() + done, buffer_.size() - done);
     if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) break;  // the parent is gone: nothing to tell
+    if (n <= 0) ::_exit(1);  // the parent is gone: nothing to tell
     done += std::size_t(n);
   }
   buffer_.clear();
@@ -63,7 +68,15 @@ using detail::VdbMapHeader;
 using detail::VdbRecord;
 using detail::VdbVoxel;
 
-constexpr int kSecondsWithoutProgress = 60;
+/// How long the parent waits for the child's next record, and how much CPU time the child may
+/// use: OpenVDB can loop for ever on a damaged file. Both grow with the file (a large map takes
+/// longer to parse before its first record).
+int secondsWithoutProgress(std::size_t file_bytes) { return 15 + int(file_bytes >> 20); }
+rlim_t childCpuSeconds(std::size_t file_bytes) { return 3 + rlim_t(file_bytes >> 21); }
+
+/// The most voxels a .vdb of this size can hold: each leaf of at most 512 voxels costs at least
+/// its 64-byte value mask in the file.
+std::size_t mostVoxelsIn(std::size_t file_bytes) { return 8 * file_bytes + 4096; }
 
 /// The fixed header OpenVDB writes first (magic, file and library versions, grid-offsets flag,
 /// UUID), checked with offsets before anything else sees the file.
@@ -85,13 +98,22 @@ void checkVdbHeader(const std::string& path, const std::string& bytes) {
 }
 
 /// In the child: parse, stream, exit without running the parent's destructors.
-[[noreturn]] void runChild(const std::string& bytes, int fd) {
-  // Whatever OpenVDB does on a damaged file stays in here: no output, and a fatal signal ends
-  // the child plainly (instead of in a handler of the parent's, a fuzzer's or a sanitizer's).
+[[noreturn]] void runChild(const std::string& bytes, int fd, pid_t parent) {
+  // The child never outlives its parent, holds no descriptor but its pipe (a pipeline reading
+  // the parent's output must see it end), and whatever OpenVDB does on a damaged file stays in
+  // here: no output, a CPU-time limit, and fatal signals that end the child plainly (instead of
+  // in a handler of the parent's, a fuzzer's or a sanitizer's).
+  ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+  if (::getppid() != parent) ::_exit(1);
   if (const int null = ::open("/dev/null", O_WRONLY); null >= 0) {
     ::dup2(null, STDOUT_FILENO), ::dup2(null, STDERR_FILENO);
   }
-  for (int sig : {SIGABRT, SIGSEGV, SIGBUS, SIGFPE, SIGILL}) ::signal(sig, SIG_DFL);
+  if (fd > 3) ::close_range(3, unsigned(fd - 1), 0);
+  ::close_range(unsigned(fd + 1), ~0u, 0);
+  for (int sig : {SIGABRT, SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGPIPE, SIGXCPU}) ::signal(sig, SIG_DFL);
+  if (&__sanitizer_set_death_callback != nullptr) __sanitizer_set_death_callback(nullptr);
+  const rlimit cpu{childCpuSeconds(bytes.size()), childCpuSeconds(bytes.size()) + 5};
+  setrlimit(RLIMIT_CPU, &cpu);
   // Room for OpenVDB's own structures beyond what the process holds (sanitizer shadow included).
   rlim_t used = 0;
   if (std::ifstream statm("/proc/self/statm"); statm >> used) used *= rlim_t(sysconf(_SC_PAGESIZE));
@@ -116,7 +138,8 @@ void checkVdbHeader(const std::string& path, const std::string& bytes) {
 /// Reads the child's records from the pipe, with a time limit on each wait.
 class RecordReader {
  public:
-  RecordReader(int fd, std::string path) : fd_(fd), path_(std::move(path)) {}
+  RecordReader(int fd, std::string path, int seconds_without_progress)
+      : fd_(fd), seconds_(seconds_without_progress), path_(std::move(path)) {}
 
   bool read(void* data, std::size_t size) {
     auto* out = static_cast<char*>(data);
@@ -129,12 +152,13 @@ class RecordReader {
     return true;
   }
   bool timedOut() const { return timed_out_; }
+  int secondsWithoutProgress() const { return seconds_; }
 
  private:
   bool fill() {
     pollfd p{fd_, POLLIN, 0};
     int ready;
-    while ((ready = ::poll(&p, 1, kSecondsWithoutProgress * 1000)) < 0 && errno == EINTR) {
+    while ((ready = ::poll(&p, 1, seconds_ * 1000)) < 0 && errno == EINTR) {
     }
     if (ready == 0) {
       timed_out_ = true;
@@ -149,6 +173,7 @@ class RecordReader {
   }
 
   int fd_;
+  int seconds_;
   std::string path_;
   std::array<char, 1 << 16> buffer_{};
   std::size_t begin_ = 0, end_ = 0;
@@ -197,7 +222,9 @@ struct RecordsEnded {};
 VdbRecord nextRecord(RecordReader& in, const std::string& path) {
   VdbRecord kind;
   if (!in.read(&kind, 1)) {
-    if (in.timedOut()) throw FileError(path, "OpenVDB's reader made no progress on it in " + std::to_string(kSecondsWithoutProgress) + " s");
+    if (in.timedOut()) {
+      throw FileError(path, "OpenVDB's reader made no progress on it in " + std::to_string(in.secondsWithoutProgress()) + " s");
+    }
     throw RecordsEnded{};
   }
   if (kind != VdbRecord::error) return kind;
@@ -214,7 +241,7 @@ void readRecord(RecordReader& in, Record& record) {
 }
 
 /// The map from the child's records; FileError for records that hold bad values.
-VoxelMap mapFromRecords(RecordReader& in, const std::string& path, int threads) {
+VoxelMap mapFromRecords(RecordReader& in, const std::string& path, int threads, std::size_t file_bytes) {
   if (nextRecord(in, path) != VdbRecord::header) throw RecordsEnded{};
   VdbMapHeader header;
   readRecord(in, header);
@@ -231,7 +258,10 @@ VoxelMap mapFromRecords(RecordReader& in, const std::string& path, int threads) 
     if (kind != VdbRecord::voxel) throw RecordsEnded{};
     VdbVoxel v;
     readRecord(in, v);
-    if (count >= kMaxVoxelsFromOctree) throw FileError(path, "holds more than " + std::to_string(kMaxVoxelsFromOctree) + " voxels");
+    if (count >= std::min(kMaxVoxelsFromOctree, mostVoxelsIn(file_bytes))) {
+      throw FileError(path, "holds more voxels than a .vdb of " + std::to_string(file_bytes) + " bytes can (or than " +
+                                std::to_string(kMaxVoxelsFromOctree) + ")");
+    }
     if (const std::string bad = checkVoxel(v, map); !bad.empty()) throw FileError(path, "holds " + bad);
     std::optional<RGB8> colour;
     if (v.has_colour) colour = RGB8{std::uint8_t(v.colour[0]), std::uint8_t(v.colour[1]), std::uint8_t(v.colour[2])};
@@ -258,6 +288,7 @@ VoxelMap readVdb(const std::string& path, int threads) {
   detail::initializeVdb();
   int fds[2];
   if (::pipe(fds) != 0) throw FileError(path, std::string("cannot start its reader: pipe: ") + std::strerror(errno));
+  const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
   if (pid < 0) {
     ::close(fds[0]), ::close(fds[1]);
@@ -265,12 +296,12 @@ VoxelMap readVdb(const std::string& path, int threads) {
   }
   if (pid == 0) {
     ::close(fds[0]);
-    runChild(bytes, fds[1]);
+    runChild(bytes, fds[1], parent);
   }
   ::close(fds[1]);
-  RecordReader in(fds[0], path);
+  RecordReader in(fds[0], path, secondsWithoutProgress(bytes.size()));
   try {
-    VoxelMap map = mapFromRecords(in, path, threads);
+    VoxelMap map = mapFromRecords(in, path, threads, bytes.size());
     ::close(fds[0]);
     childOutcome(pid);
     return map;
