@@ -16,6 +16,7 @@ rangemap_add_library(maps_io SOURCES
   src/PreviewPng.cpp
   src/VdbFile.cpp
   src/VdbReader.cpp
+  src/VdbReaderChild.cpp
   src/VoxelMapBt.cpp)
 target_link_libraries(rangemap_maps_io
   PUBLIC rangemap::maps rangemap::files

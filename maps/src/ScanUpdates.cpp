@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <map>
+#include <tuple>
 #include <unordered_map>
 
 // VoxelMap's recorded insertions: traceScan records what insertScan would apply, and
@@ -17,6 +18,9 @@ using detail::packVoxelIndex;
 using detail::unpackVoxelIndex;
 
 namespace {
+
+static_assert(std::tuple_size_v<decltype(ScanUpdates::Block::free)> == detail::BlockBitSet::kWordsPerBlock,
+              "a recorded block holds the words of a map block");
 
 void setBit(std::array<std::uint64_t, 8>& words, int i) { words[std::size_t(i >> 6)] |= std::uint64_t{1} << (i & 63); }
 
@@ -56,7 +60,7 @@ void VoxelMap::recordUpdates(const detail::VoxelUpdateSet& updates, const std::f
     for (std::size_t b = 0; b < free->blockCount(); ++b) {
       if (free->blockEmpty(b) && occupied.blockEmpty(b)) continue;
       ScanUpdates::Block& block = blocks[packVoxelIndex(free->blockCoordinates(b))];
-      for (int w = 0; w < 8; ++w) block.free[std::size_t(w)] |= free->blockWords(b)[w], block.occupied[std::size_t(w)] |= occupied.blockWords(b)[w];
+      for (int w = 0; w < detail::BlockBitSet::kWordsPerBlock; ++w) block.free[std::size_t(w)] |= free->blockWords(b)[w], block.occupied[std::size_t(w)] |= occupied.blockWords(b)[w];
     }
   }
   updates.forEachListedFree([&](const VoxelIndex& v) { setBit(blocks[blockKey(v)].free, detail::localOffset(v)); });

@@ -6,11 +6,8 @@
 #include <rangemap/files/FileError.h>
 #include <rangemap/maps/VoxelCloud.h>
 
-#include <fcntl.h>
 #include <poll.h>
-#include <sys/prctl.h>
 #include <signal.h>
-#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -20,47 +17,13 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
-#include <fstream>
 #include <optional>
 
-// readVdb: OpenVDB's reader trusts its input (a flipped byte can end in an assertion or a huge
-// allocation), so it runs in a forked child under a memory limit, and the parent waits for its
-// records with a time limit and checks every value before it reaches the map.
-
-// Sanitizers (and libFuzzer through them) report a death in a callback of their own; in the
-// child a damaged file's report is not the process's to make. Weak: absent in plain builds.
-extern "C" void __sanitizer_set_death_callback(void (*callback)()) __attribute__((weak));
+// readVdb: OpenVDB's reader trusts its input (a flipped byte can end in an assertion, a huge
+// allocation or an endless loop), so it runs in a forked child (VdbReaderChild.cpp), and the
+// parent waits for its records with a time limit and checks every value before it reaches the map.
 
 namespace rangemap::io {
-namespace detail {
-
-void VdbVoxelWriter::record(VdbRecord kind, const void* data, std::size_t size) {
-  buffer_.push_back(static_cast<char>(kind));
-  const char* bytes = static_cast<const char*>(data);
-  buffer_.insert(buffer_.end(), bytes, bytes + size);
-  if (buffer_.size() >= (1 << 16)) flush();
-}
-
-void VdbVoxelWriter::error(const std::string& message) {
-  const auto size = static_cast<std::uint32_t>(std::min<std::size_t>(message.size(), 1000));
-  buffer_.push_back(static_cast<char>(VdbRecord::error));
-  buffer_.insert(buffer_.end(), reinterpret_cast<const char*>(&size), reinterpret_cast<const char*>(&size) + sizeof size);
-  buffer_.insert(buffer_.end(), message.begin(), message.begin() + size);
-  flush();
-}
-
-void VdbVoxelWriter::flush() {
-  std::size_t done = 0;
-  while (done < buffer_.size()) {
-    const ssize_t n = ::write(fd_, buffer_.data() + done, buffer_.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) ::_exit(1);  // the parent is gone: nothing to tell
-    done += std::size_t(n);
-  }
-  buffer_.clear();
-}
-
-}  // namespace detail
 
 namespace {
 
@@ -68,11 +31,9 @@ using detail::VdbMapHeader;
 using detail::VdbRecord;
 using detail::VdbVoxel;
 
-/// How long the parent waits for the child's next record, and how much CPU time the child may
-/// use: OpenVDB can loop for ever on a damaged file. Both grow with the file (a large map takes
-/// longer to parse before its first record).
+/// How long the parent waits for the child's next record: it grows with the file (a large map
+/// takes longer to parse before its first record).
 int secondsWithoutProgress(std::size_t file_bytes) { return 15 + int(file_bytes >> 20); }
-rlim_t childCpuSeconds(std::size_t file_bytes) { return 3 + rlim_t(file_bytes >> 21); }
 
 /// The most voxels a .vdb of this size can hold: each leaf of at most 512 voxels costs at least
 /// its 64-byte value mask in the file.
@@ -97,49 +58,10 @@ void checkVdbHeader(const std::string& path, const std::string& bytes) {
   }
 }
 
-/// In the child: parse, stream, exit without running the parent's destructors.
-[[noreturn]] void runChild(const std::string& bytes, int fd, pid_t parent) {
-  // The child never outlives its parent, holds no descriptor but its pipe (a pipeline reading
-  // the parent's output must see it end), and whatever OpenVDB does on a damaged file stays in
-  // here: no output, a CPU-time limit, and fatal signals that end the child plainly (instead of
-  // in a handler of the parent's, a fuzzer's or a sanitizer's).
-  ::prctl(PR_SET_PDEATHSIG, SIGKILL);
-  if (::getppid() != parent) ::_exit(1);
-  if (const int null = ::open("/dev/null", O_WRONLY); null >= 0) {
-    ::dup2(null, STDOUT_FILENO), ::dup2(null, STDERR_FILENO);
-  }
-  if (fd > 3) ::close_range(3, unsigned(fd - 1), 0);
-  ::close_range(unsigned(fd + 1), ~0u, 0);
-  for (int sig : {SIGABRT, SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGPIPE, SIGXCPU}) ::signal(sig, SIG_DFL);
-  if (&__sanitizer_set_death_callback != nullptr) __sanitizer_set_death_callback(nullptr);
-  const rlimit cpu{childCpuSeconds(bytes.size()), childCpuSeconds(bytes.size()) + 5};
-  setrlimit(RLIMIT_CPU, &cpu);
-  // Room for OpenVDB's own structures beyond what the process holds (sanitizer shadow included).
-  rlim_t used = 0;
-  if (std::ifstream statm("/proc/self/statm"); statm >> used) used *= rlim_t(sysconf(_SC_PAGESIZE));
-  const rlim_t most = used + (rlim_t(2) << 30) + 64 * rlim_t(bytes.size());
-  const rlimit address_space{most, most};
-  setrlimit(RLIMIT_AS, &address_space);
-  detail::VdbVoxelWriter out(fd);
-  int status = 0;
-  try {
-    detail::streamVoxelsOfVdb(bytes, out);
-    out.end();
-  } catch (const std::exception& e) {
-    out.error(e.what());
-    status = 1;
-  } catch (...) {
-    out.error("an unknown exception");
-    status = 1;
-  }
-  ::_exit(status);
-}
-
 /// Reads the child's records from the pipe, with a time limit on each wait.
 class RecordReader {
  public:
-  RecordReader(int fd, std::string path, int seconds_without_progress)
-      : fd_(fd), seconds_(seconds_without_progress), path_(std::move(path)) {}
+  RecordReader(int fd, int seconds_without_progress) : fd_(fd), seconds_(seconds_without_progress) {}
 
   bool read(void* data, std::size_t size) {
     auto* out = static_cast<char*>(data);
@@ -174,7 +96,6 @@ class RecordReader {
 
   int fd_;
   int seconds_;
-  std::string path_;
   std::array<char, 1 << 16> buffer_{};
   std::size_t begin_ = 0, end_ = 0;
   bool timed_out_ = false;
@@ -296,10 +217,10 @@ VoxelMap readVdb(const std::string& path, int threads) {
   }
   if (pid == 0) {
     ::close(fds[0]);
-    runChild(bytes, fds[1], parent);
+    detail::runVdbReaderChild(bytes, fds[1], parent);
   }
   ::close(fds[1]);
-  RecordReader in(fds[0], path, secondsWithoutProgress(bytes.size()));
+  RecordReader in(fds[0], secondsWithoutProgress(bytes.size()));
   try {
     VoxelMap map = mapFromRecords(in, path, threads, bytes.size());
     ::close(fds[0]);

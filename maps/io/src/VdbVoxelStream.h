@@ -47,6 +47,10 @@ class VdbVoxelWriter {
   std::vector<char> buffer_;
 };
 
+/// In a forked child of readVdb: reads the .vdb's bytes with OpenVDB and writes the records to
+/// `fd`, under a memory and a CPU-time limit, and exits without running the parent's destructors.
+[[noreturn]] void runVdbReaderChild(const std::string& bytes, int fd, int parent_pid);
+
 /// OpenVDB's type registry, set up once in the parent so that each child inherits it.
 void initializeVdb();
 
