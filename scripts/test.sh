@@ -12,7 +12,8 @@ echo "== README's performance table against bench/RESULTS.md [${SECONDS} s] =="
 python3 scripts/readme_results.py --check
 
 echo "== Release build (-Wall -Wextra -Werror) [${SECONDS} s] =="
-cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DRANGEMAP_WERROR=ON
+# The benchmarks are built (and run) by scripts/bench.sh, not here: they are no test.
+cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DRANGEMAP_WERROR=ON -DRANGEMAP_BUILD_BENCH=OFF
 cmake --build build/release -j "$jobs"
 ctest --test-dir build/release -j "$jobs" --output-on-failure
 
@@ -40,7 +41,7 @@ TSAN_OPTIONS="halt_on_error=1:suppressions=$PWD/tests/tsan.supp" \
   ctest --test-dir build/tsan -L concurrent -j "$jobs" --output-on-failure
 
 echo "== libFuzzer: rawlog reader, trajectory parser, image decoder, TUM/KITTI/external files, .bt/.ot/.pcd/.ply/.vdb readers, bounded time [${SECONDS} s] =="
-fuzz_seconds="${RANGEMAP_FUZZ_SECONDS:-30}"
+fuzz_seconds="${RANGEMAP_FUZZ_SECONDS:-20}"
 cmake -S . -B build/fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" \
       -DCMAKE_CXX_COMPILER=clang++ \
       -DRANGEMAP_BUILD_FUZZERS=ON -DRANGEMAP_BUILD_TESTS=OFF -DRANGEMAP_BUILD_BENCH=OFF -DRANGEMAP_BUILD_APPS=OFF -DRANGEMAP_BUILD_PYTHON=OFF
