@@ -4,6 +4,7 @@ rangemap_add_library(observation SOURCES
   src/ExternalStorageFiles.cpp
   src/IntensityColourSampler.cpp
   src/LazyLoadPath.cpp
+  src/Observation2DRangeScan.cpp
   src/Observation3DRangeScan.cpp
   src/ObservationMemoryPool.cpp
   src/ObservationProjection.cpp

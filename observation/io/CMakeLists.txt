@@ -3,8 +3,11 @@ rangemap_add_library(observation_io SOURCES
   src/MrptArchive.cpp
   src/MrptClasses.cpp
   src/MrptImage.cpp
+  src/MrptMotion.cpp
+  src/MrptObjects.cpp
   src/RawlogReader.cpp
   src/RawlogWriter.cpp
+  src/SimplemapReader.cpp
   src/Trajectory.cpp
   src/TumRgbdFolder.cpp)
 target_link_libraries(rangemap_observation_io

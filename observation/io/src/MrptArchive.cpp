@@ -10,6 +10,7 @@ std::string bareClassName(const std::string& name) {
   if (bare == "CMatrix") return "CMatrixF";
   if (bare == "CMRPTImage") return "CImage";
   if (bare == "CSensorialFrame") return "CSensoryFrame";
+  if (bare == "CSensFrameProbSequence") return "CSimpleMap";
   return bare;
 }
 
@@ -31,26 +32,42 @@ void MrptArchive::skipBytes(std::uint64_t n, const char* what) {
   }
 }
 
+namespace {
+
+bool isClassNameChar(char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == ':' || c == '_'; }
+
+}  // namespace
+
 std::optional<ObjectHeader> MrptArchive::readHeaderOrEnd() {
   const std::uint64_t at = in_.offset();
   std::uint8_t first = 0;
   if (in_.read(&first, 1) == 0) return std::nullopt;
-  if ((first & 0x80) == 0) {
-    fail("not an MRPT object here (first byte 0x" + std::to_string(first) +
-             "): a legacy pre-0.5.5 stream, or not a rawlog",
-         at);
-  }
-  const std::size_t length = first & 0x7F;
-  if (length == 0 || length > 120) fail("class name length " + std::to_string(length) + " is not valid", at);
   ObjectHeader h;
   h.offset = at;
+  h.legacy = (first & 0x80) == 0;
+  std::size_t length = first & 0x7F;
+  if (h.legacy) {
+    // A u32 length whose three high bytes are zero (names are shorter than 128).
+    std::uint8_t high[3];
+    in_.readExact(high, 3, "legacy class name length");
+    if (high[0] != 0 || high[1] != 0 || high[2] != 0) {
+      fail("not an MRPT object here (neither framing fits): corrupt data, or not a rawlog", at);
+    }
+  }
+  if (length == 0 || length > 120) fail("class name length " + std::to_string(length) + " is not valid", at);
   h.name.resize(length);
   in_.readExact(h.name.data(), length, "class name");
-  if (!std::all_of(h.name.begin(), h.name.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == ':' || c == '_'; })) {
+  if (!std::all_of(h.name.begin(), h.name.end(), isClassNameChar)) {
     fail("class name is not printable: the data is corrupt", at);
   }
-  h.is_null = h.name == "nullptr";
-  h.version = h.is_null ? 0 : in_.readValue<std::uint8_t>("serialization version");
+  h.is_null = !h.legacy && h.name == "nullptr";
+  if (h.legacy) {
+    const auto version = in_.readValue<std::int32_t>("legacy serialization version");
+    if (version < 0 || version > 254) fail("serialization version " + std::to_string(version) + " is not valid", at);
+    h.version = static_cast<std::uint8_t>(version);
+  } else {
+    h.version = h.is_null ? 0 : in_.readValue<std::uint8_t>("serialization version");
+  }
   h.bare = bareClassName(h.name);
   return h;
 }
@@ -70,6 +87,7 @@ ObjectHeader MrptArchive::expectHeader(std::initializer_list<const char*> bare_n
 }
 
 void MrptArchive::readEndMarker(const ObjectHeader& cls) {
+  if (cls.legacy) return;
   const std::uint64_t at = in_.offset();
   const auto marker = in_.readValue<std::uint8_t>("end-of-object marker");
   if (marker != 0x88) {

@@ -17,6 +17,9 @@ struct ObjectHeader {
   std::uint8_t version;
   bool is_null;          ///< "nullptr" (no version, no payload)
   std::uint64_t offset;  ///< of the header's first byte in the decompressed stream
+  /// Pre-0.5.5 framing (mrpt-reference-2 §8.1): a u32 name length, the name, an i32 version,
+  /// and no end marker after the payload. MRPT tells the two apart object by object.
+  bool legacy = false;
 };
 
 /// Reads MRPT's CArchive encoding: little-endian primitives, length-prefixed strings and
@@ -49,7 +52,7 @@ class MrptArchive {
   ObjectHeader readHeader(const char* what);
   /// A header that must be of class `bare` (one of `alt`); throws otherwise.
   ObjectHeader expectHeader(std::initializer_list<const char*> bare_names, const char* what);
-  /// The 0x88 end-of-object marker of `cls`.
+  /// The 0x88 end-of-object marker of `cls` (nothing for a legacy-framed object).
   void readEndMarker(const ObjectHeader& cls);
 
   [[noreturn]] void fail(const std::string& what, std::optional<std::uint64_t> at = {}) const {

@@ -32,4 +32,18 @@ MrptImage readImage(MrptArchive& ar);
 std::shared_ptr<Observation3DRangeScan> readObservation3DPayload(MrptArchive& ar, const ObjectHeader& h,
                                                                  const std::string& images_dir);
 
+/// The object count of a container (CSensoryFrame v0–v2, CActionCollection, CRawlog, after
+/// the header), checked for plausibility.
+std::uint64_t containerSize(MrptArchive& ar, const ObjectHeader& h);
+
+/// A CObservationComment's payload and end marker into `text`: v0 (text, timestamp; what MRPT
+/// up to 2.11.11 writes) or v1 (and the sensor label, from 2.11.12). False, reading nothing, for
+/// another version.
+bool readComment(MrptArchive& ar, const ObjectHeader& h, std::string& text);
+
+/// Steps over an object, end marker included, of a class with a known layout that maps do not
+/// take: CObservationComment (its text into `comment`), CObservationIMU, CObservationBearingRange,
+/// CObservationImage. False for other classes and versions.
+bool skipKnownObject(MrptArchive& ar, const ObjectHeader& h, std::string& comment);
+
 }  // namespace rangemap::io::detail

@@ -1,0 +1,314 @@
+// MRPT 2.5.8 as the reference for planar logs: the simplemaps and the 2D laser rawlogs with
+// odometry it reads and writes. Pose means, scans, their points and dead-reckoned odometry
+// from rangemap's readers are compared with what MRPT itself makes of the same bytes.
+#include <TestData.h>
+#include <rangemap/observation/io/RawlogReader.h>
+#include <rangemap/observation/io/SimplemapReader.h>
+
+#include <mrpt/io/CFileGZInputStream.h>
+#include <mrpt/io/CFileGZOutputStream.h>
+#include <mrpt/maps/CSimpleMap.h>
+#include <mrpt/maps/CSimplePointsMap.h>
+#include <mrpt/obs/CActionCollection.h>
+#include <mrpt/obs/CActionRobotMovement2D.h>
+#include <mrpt/obs/CActionRobotMovement3D.h>
+#include <mrpt/obs/CObservation2DRangeScan.h>
+#include <mrpt/obs/CObservationOdometry.h>
+#include <mrpt/obs/CRawlog.h>
+#include <mrpt/obs/CSensoryFrame.h>
+#include <mrpt/poses/CPose3DPDFGaussian.h>
+#include <mrpt/poses/CPose3DPDFGaussianInf.h>
+#include <mrpt/poses/CPose3DPDFParticles.h>
+#include <mrpt/poses/CPose3DPDFSOG.h>
+#include <mrpt/poses/CPosePDFGaussian.h>
+#include <mrpt/serialization/CArchive.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+using namespace rangemap;
+using rangemap::test::TempDir;
+
+namespace {
+
+using Scan2D = std::shared_ptr<Observation2DRangeScan>;
+
+void expectSamePose(const mrpt::poses::CPose3D& m, const Pose3D& p, double tol) {
+  EXPECT_NEAR(m.x(), p.x(), tol);
+  EXPECT_NEAR(m.y(), p.y(), tol);
+  EXPECT_NEAR(m.z(), p.z(), tol);
+  const Eigen::Matrix3d R = m.getRotationMatrix().asEigen();
+  EXPECT_LT((R - p.rotation()).cwiseAbs().maxCoeff(), tol);
+}
+
+void expectSameScan(const mrpt::obs::CObservation2DRangeScan& m, const Observation2DRangeScan& s) {
+  ASSERT_EQ(m.getScanSize(), s.getScanSize());
+  EXPECT_FLOAT_EQ(m.aperture, s.aperture);
+  EXPECT_EQ(m.rightToLeft, s.rightToLeft);
+  EXPECT_FLOAT_EQ(m.maxRange, s.maxRange);
+  EXPECT_FLOAT_EQ(m.stdError, s.stdError);
+  EXPECT_FLOAT_EQ(m.beamAperture, s.beamAperture);
+  EXPECT_EQ(m.timestamp.time_since_epoch().count(), std::int64_t(s.timestamp));
+  EXPECT_EQ(m.sensorLabel, s.sensorLabel);
+  expectSamePose(m.sensorPose, s.sensorPose, 1e-6);
+  for (std::size_t i = 0; i < s.getScanSize(); ++i) {
+    EXPECT_EQ(m.getScanRange(i), s.scan[i]) << "ray " << i;
+    EXPECT_EQ(m.getScanRangeValidity(i), s.validRange[i] != 0) << "ray " << i;
+  }
+  ASSERT_EQ(m.hasIntensity(), s.hasIntensity());
+  for (std::size_t i = 0; m.hasIntensity() && i < s.getScanSize(); ++i) EXPECT_EQ(m.getScanIntensity(i), s.intensity[i]);
+}
+
+/// MRPT's points of a scan at a robot pose (CSimplePointsMap without its 2 cm decimation)
+/// against rangemap's: robotPose ⊕ sensorPose ⊕ p of toRangeScan3D's valid points.
+void expectSamePoints(const mrpt::obs::CObservation2DRangeScan& m, const mrpt::poses::CPose3D& robot,
+                      const Observation2DRangeScan& s, const Pose3D& robotPose) {
+  mrpt::maps::CSimplePointsMap points;
+  points.insertionOptions.minDistBetweenLaserPoints = 0;
+  points.loadFromRangeScan(m, robot);
+  const Observation3DRangeScan s3 = s.toRangeScan3D();
+  const Pose3D T = robotPose + s.sensorPose;
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < s3.points3D_x.size(); ++i) {
+    const Eigen::Vector3d p(s3.points3D_x[i], s3.points3D_y[i], s3.points3D_z[i]);
+    if (p.isZero()) continue;
+    ASSERT_LT(k, points.size());
+    const Eigen::Vector3d w = T.composePoint(p);
+    float x, y, z;
+    points.getPoint(k++, x, y, z);
+    EXPECT_NEAR(w.x(), x, 1e-5);
+    EXPECT_NEAR(w.y(), y, 1e-5);
+    EXPECT_NEAR(w.z(), z, 1e-5);
+  }
+  EXPECT_EQ(k, points.size());
+}
+
+Scan2D only2DScan(const std::vector<io::RawlogObservation>& observations) {
+  EXPECT_EQ(observations.size(), 1u);
+  return observations.empty() ? nullptr : std::get<Scan2D>(observations[0]);
+}
+
+}  // namespace
+
+// The legacy-framed simplemap of MRPT's localization demo (pre-0.9 classes, 2D pose PDFs).
+TEST(MrptPlanar, SimplemapKeyframesPosesScansAndPointsMatchMrpt258) {
+  RANGEMAP_REQUIRE_SHARED_DATA(path, "mrpt/localization_demo.simplemap.gz");
+  mrpt::maps::CSimpleMap reference;
+  ASSERT_TRUE(reference.loadFromFile(path.string()));
+  io::SimplemapReader reader(path.string());
+  ASSERT_EQ(reader.size(), reference.size());
+  for (std::size_t k = 0; k < reference.size(); ++k) {
+    const auto kf = reader.next();
+    ASSERT_TRUE(kf) << "keyframe " << k;
+    const auto& [pdf, sf] = reference.getAsPair(k);
+    const mrpt::poses::CPose3D mean = pdf->getMeanVal();
+    expectSamePose(mean, kf->robotPose, 1e-6);
+    const Scan2D scan = only2DScan(kf->observations);
+    const auto ref = sf->getObservationByClass<mrpt::obs::CObservation2DRangeScan>();
+    ASSERT_TRUE(scan && ref);
+    expectSameScan(*ref, *scan);
+    expectSamePoints(*ref, mean, *scan, kf->robotPose);
+  }
+  EXPECT_FALSE(reader.next());
+  EXPECT_FALSE(reader.stopped());
+}
+
+// A simplemap MRPT 2.5.8 writes (v1, gzip, namespaced classes) with every 3D pose PDF class its
+// SLAM tools use; rangemap's means are MRPT's getMean, particles and sums of Gaussians included.
+TEST(MrptPlanar, SimplemapPosePdfMeansMatchMrpt258) {
+  TempDir dir;
+  mrpt::maps::CSimpleMap written;
+  auto scanSF = [](int seed) {
+    auto scan = mrpt::obs::CObservation2DRangeScan::Create();
+    scan->aperture = 1.5f;
+    scan->rightToLeft = seed % 2 == 0;
+    scan->maxRange = 30;
+    scan->sensorPose = mrpt::poses::CPose3D(0.1, -0.2, 0.3, 0.05, 0.0, 0.0);
+    scan->resizeScan(11);
+    scan->setScanHasIntensity(true);
+    for (int i = 0; i < 11; ++i) {
+      scan->setScanRange(i, 1.0f + 0.1f * float(i + seed));
+      scan->setScanRangeValidity(i, i != 3);
+      scan->setScanIntensity(i, 100 + i);
+    }
+    auto sf = mrpt::obs::CSensoryFrame::Create();
+    sf->insert(scan);
+    return sf;
+  };
+  const mrpt::poses::CPose3D a(1, 2, 3, 0.1, 0.2, 0.3), b(4, 5, 6, 0.4, 0.5, 0.6);
+  mrpt::poses::CPose3DPDFParticles particles(2);
+  particles.m_particles[0].d = a.asTPose();
+  particles.m_particles[0].log_w = -0.5;
+  particles.m_particles[1].d = b.asTPose();
+  particles.m_particles[1].log_w = -1.5;
+  mrpt::poses::CPose3DPDFSOG sog(2);
+  auto mode = sog.begin();
+  mode->val.mean = a;
+  mode->log_w = -2.0;
+  (++mode)->val.mean = b;
+  mode->log_w = -0.25;
+  written.insert(mrpt::poses::CPose3DPDFGaussian(a), *scanSF(0));
+  written.insert(particles, *scanSF(1));
+  written.insert(sog, *scanSF(2));
+  written.insert(mrpt::poses::CPose3DPDFGaussianInf(b), *scanSF(3));
+  ASSERT_TRUE(written.saveToFile(dir.str("probe.simplemap")));
+  io::SimplemapReader reader(dir.str("probe.simplemap"));
+  ASSERT_EQ(reader.size(), 4u);
+  for (std::size_t k = 0; k < 4; ++k) {
+    const auto kf = reader.next();
+    ASSERT_TRUE(kf);
+    const auto& [pdf, sf] = written.getAsPair(k);
+    expectSamePose(pdf->getMeanVal(), kf->robotPose, 1e-9);
+    const Scan2D scan = only2DScan(kf->observations);
+    ASSERT_TRUE(scan);
+    expectSameScan(*sf->getObservationByClass<mrpt::obs::CObservation2DRangeScan>(), *scan);
+  }
+  // MRPT's probe values for the particles (mrpt-reference-2 §9.3).
+  io::SimplemapReader again(dir.str("probe.simplemap"));
+  again.next();
+  const Pose3D p = again.next()->robotPose;
+  EXPECT_NEAR(p.x(), 1.8068, 1e-4);
+  EXPECT_NEAR(p.yaw() * 180 / M_PI, 9.60, 0.01);
+  EXPECT_NEAR(p.roll() * 180 / M_PI, 21.06, 0.01);
+}
+
+namespace {
+
+/// The robot pose MRPT's rawlog tools give each 2D scan of a rawlog: the odometry increments of
+/// the actions so far composed from the origin (the raw increment for odometry, else the PDF's
+/// mean), and the scan's points at that pose.
+struct MrptDeadReckoning {
+  std::vector<mrpt::poses::CPose3D> poses;
+  std::vector<mrpt::obs::CObservation2DRangeScan::Ptr> scans;
+  std::size_t actions = 0;
+};
+
+void applyActions(const mrpt::obs::CActionCollection& actions, mrpt::poses::CPose3D& pose, MrptDeadReckoning& out) {
+  for (std::size_t i = 0; i < actions.size(); ++i) {
+    ++out.actions;
+    if (auto a2 = dynamic_cast<const mrpt::obs::CActionRobotMovement2D*>(&actions.get(i))) {
+      const bool raw = a2->estimationMethod == mrpt::obs::CActionRobotMovement2D::emOdometry;
+      pose = pose + mrpt::poses::CPose3D(raw ? a2->rawOdometryIncrementReading : a2->poseChange->getMeanVal());
+    } else if (auto a3 = dynamic_cast<const mrpt::obs::CActionRobotMovement3D*>(&actions.get(i))) {
+      pose = pose + a3->poseChange.mean;
+    }
+  }
+}
+
+// Object by object (CRawlog's pair reader drops a sensory frame that no action precedes).
+MrptDeadReckoning readWithMrpt(const std::string& path) {
+  mrpt::io::CFileGZInputStream in(path);
+  auto ar = mrpt::serialization::archiveFrom(in);
+  MrptDeadReckoning out;
+  mrpt::poses::CPose3D pose;
+  while (true) {
+    mrpt::serialization::CSerializable::Ptr o;
+    try {
+      o = ar.ReadObject();
+    } catch (const mrpt::ExceptionWithCallBackBase&) {
+      break;  // the end of the file
+    } catch (const std::exception&) {
+      break;
+    }
+    if (auto actions = std::dynamic_pointer_cast<mrpt::obs::CActionCollection>(o)) applyActions(*actions, pose, out);
+    if (auto frame = std::dynamic_pointer_cast<mrpt::obs::CSensoryFrame>(o)) {
+      for (std::size_t i = 0; i < frame->size(); ++i) {
+        if (auto s = std::dynamic_pointer_cast<mrpt::obs::CObservation2DRangeScan>(frame->getObservationByIndex(i))) {
+          out.poses.push_back(pose);
+          out.scans.push_back(s);
+        }
+      }
+    }
+  }
+  return out;
+}
+
+void expectSameDeadReckoning(const std::string& path) {
+  const MrptDeadReckoning reference = readWithMrpt(path);
+  ASSERT_GT(reference.scans.size(), 0u);
+  io::RawlogReader reader(path);
+  for (std::size_t k = 0; k < reference.scans.size(); ++k) {
+    const auto e = reader.nextEntry();
+    ASSERT_TRUE(e) << "scan " << k;
+    const Scan2D scan = std::get<Scan2D>(e->observation);
+    expectSameScan(*reference.scans[k], *scan);
+    const Pose3D odometry = e->odometry.value_or(Pose3D());
+    expectSamePose(reference.poses[k], odometry, 1e-9);
+    expectSamePoints(*reference.scans[k], reference.poses[k], *scan, odometry);
+  }
+  EXPECT_FALSE(reader.nextEntry());
+  EXPECT_FALSE(reader.stopped());
+  EXPECT_EQ(reader.skipped().at("CActionRobotMovement2D"), reference.actions);
+}
+
+}  // namespace
+
+// 225 real 2D scans of a university building with 224 odometry actions (MRPT 1.x classes).
+TEST(MrptPlanar, SenaRawlogScansAndOdometryMatchMrpt258) {
+  RANGEMAP_REQUIRE_SHARED_DATA(path, "mrpt/2006-01ENE-21-SENA_Telecom_Faculty_one_loop_only.rawlog");
+  expectSameDeadReckoning(path.string());
+}
+
+TEST(MrptPlanar, LocalizationDemoRawlogScansAndOdometryMatchMrpt258) {
+  RANGEMAP_REQUIRE_SHARED_DATA(path, "mrpt/localization_demo.rawlog");
+  expectSameDeadReckoning(path.string());
+}
+
+// A rawlog MRPT 2.5.8 writes with 3D and 2D (v7, velocities and encoders) actions, a
+// scan-matching action carrying its PDF, and absolute odometry observations.
+TEST(MrptPlanar, OdometryClassesMrpt258WritesAreComposed) {
+  TempDir dir;
+  const std::string path = dir.str("odometry.rawlog");
+  const mrpt::poses::CPose3D inc3d(0.5, 0.1, 0.05, 0.2, 0.01, -0.02);
+  const mrpt::poses::CPose2D inc2d(0.3, -0.1, 0.4), matched(0.2, 0.05, -0.1);
+  const mrpt::poses::CPose2D odo1(10, 5, 1.0), odo2(10.5, 5.2, 1.3);
+  auto scan = mrpt::obs::CObservation2DRangeScan::Create();
+  scan->resizeScan(5);
+  for (int i = 0; i < 5; ++i) scan->setScanRange(i, 2.0f), scan->setScanRangeValidity(i, true);
+  {
+    mrpt::io::CFileGZOutputStream out(path);
+    auto ar = mrpt::serialization::archiveFrom(out);
+    mrpt::obs::CActionCollection ac1;
+    mrpt::obs::CActionRobotMovement3D m3;
+    m3.poseChange.mean = inc3d;
+    ac1.insert(m3);
+    mrpt::obs::CActionRobotMovement2D m2;
+    mrpt::obs::CActionRobotMovement2D::TMotionModelOptions opts;
+    m2.computeFromOdometry(inc2d, opts);
+    m2.hasVelocities = true;
+    m2.velocityLocal = mrpt::math::TTwist2D(0.3, 0, 0.1);
+    m2.hasEncodersInfo = true;
+    m2.encoderLeftTicks = 11;
+    m2.encoderRightTicks = -12;
+    ac1.insert(m2);
+    mrpt::obs::CSensoryFrame sf;
+    sf.insert(scan);
+    ar << ac1 << sf;
+    mrpt::obs::CActionCollection ac2;
+    mrpt::obs::CActionRobotMovement2D sm;
+    sm.estimationMethod = mrpt::obs::CActionRobotMovement2D::emScan2DMatching;
+    sm.poseChange = mrpt::poses::CPosePDFGaussian::Create(matched);
+    ac2.insert(sm);
+    ar << ac2 << sf;
+    // Observations-only part: absolute odometry between the scans.
+    auto o1 = mrpt::obs::CObservationOdometry::Create();
+    o1->odometry = odo1;
+    auto o2 = mrpt::obs::CObservationOdometry::Create();
+    o2->odometry = odo2;
+    ar << *o1 << *scan << *o2 << *scan;
+  }
+  io::RawlogReader reader(path);
+  const mrpt::poses::CPose3D after1 = inc3d + mrpt::poses::CPose3D(inc2d);
+  const mrpt::poses::CPose3D after2 = after1 + mrpt::poses::CPose3D(matched);
+  const mrpt::poses::CPose3D after3 = after2 + mrpt::poses::CPose3D(odo2 - odo1);
+  for (const auto& expected : {after1, after2, after2, after3}) {
+    const auto e = reader.nextEntry();
+    ASSERT_TRUE(e && e->odometry);
+    expectSamePose(expected, *e->odometry, 1e-9);
+  }
+  EXPECT_FALSE(reader.nextEntry());
+  EXPECT_FALSE(reader.stopped()) << reader.stopped()->message;
+}
