@@ -25,6 +25,11 @@ constexpr const char* kExamples = R"(Examples:
   # an MRPT rawlog plus a TUM-format trajectory, settings from a file, statistics as JSON
   map-build run.rawlog --poses run_poses.txt --config build.json --stats stats.json -o map.bt
 
+  # a 2D laser rawlog posed by its own odometry (dead reckoning), and an MRPT simplemap (its
+  # keyframe poses), to 5 cm maps
+  map-build laser.rawlog --poses odometry --resolution 0.05 -o map.bt
+  map-build run.simplemap.gz --resolution 0.05 -o map.bt -o map.png
+
   # what an input holds
   map-build --info run.rawlog --json
 
@@ -87,14 +92,14 @@ std::vector<std::string> presetArgs(int argc, char** argv) {
 std::optional<MapBuildConfig> parseCommandLine(int argc, char** argv, int& exit_code) {
   MapBuildConfig c;
   CLI::App app{"map-build: builds metric maps (OctoMap .bt/.ot, .pcd, .ply, .png, a 3D view .html) from range and depth logs\n"
-               "(MRPT .rawlog, TUM RGB-D folders, KITTI odometry sequences) and their poses."};
+               "(MRPT .rawlog and .simplemap, TUM RGB-D folders, KITTI odometry sequences) and their poses."};
   app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   app.footer(kExamples);
   app.set_version_flag("--version", std::string("map-build (rangemap) ") + RANGEMAP_VERSION);
-  app.add_option("input", c.input, "rawlog file, TUM RGB-D folder or KITTI sequence folder")->required();
+  app.add_option("input", c.input, "rawlog or simplemap file, TUM RGB-D folder or KITTI sequence folder")->required();
   app.add_option("--format", c.format, "input type (default: detected from the content)")
-      ->check(CLI::IsMember({"auto", "rawlog", "tum", "kitti"}));
-  app.add_option("--poses", c.poses, "trajectory file (TUM: t tx ty tz qx qy qz qw; KITTI: 12 numbers)");
+      ->check(CLI::IsMember({"auto", "rawlog", "simplemap", "tum", "kitti"}));
+  app.add_option("--poses", c.poses, "trajectory file (TUM: t tx ty tz qx qy qz qw; KITTI: 12 numbers), or 'odometry': a rawlog's own odometry, dead-reckoned");
   app.add_option("-o,--output", c.outputs, "output map; the extension picks the format: .bt .ot .vdb .pcd .ply .png .html")
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   app.add_flag("--info", c.info, "describe the input instead of building maps");

@@ -120,14 +120,15 @@ std::unique_ptr<FrameSource> openInput(const MapBuildConfig& config) {
     } else if (io::KittiSequence::looksLike(config.input)) {
       format = "kitti";
     } else if (fs::is_regular_file(config.input, ec)) {
-      format = "rawlog";
+      format = "rawlog";  // or a simplemap: told apart by content
+
     } else {
       throw FileError(config.input, "not a rawlog, a TUM RGB-D folder (depth.txt) or a KITTI sequence (velodyne/, times.txt)");
     }
   }
   if (format == "tum") return std::make_unique<TumSource>(config);
   if (format == "kitti") return std::make_unique<KittiSource>(config);
-  return openRawlog(config);
+  return openRawlog(config);  // "rawlog", "simplemap" or a file detected as either
 }
 
 }  // namespace rangemap::app

@@ -22,6 +22,9 @@ struct Frame {
   double time;  ///< seconds (Unix time for TUM and rawlogs, sequence time for KITTI)
   std::shared_ptr<const Observation3DRangeScan> observation;
   std::function<std::shared_ptr<const Observation3DRangeScan>()> load = {};
+  /// The robot pose the input gives with this frame: a rawlog's odometry (dead reckoning), a
+  /// simplemap keyframe's pose. Nothing when the input has none (yet).
+  std::optional<Pose3D> pose = {};
 };
 
 /// A log of observations, read one frame at a time (memory stays bounded).
@@ -30,6 +33,9 @@ class FrameSource {
   virtual ~FrameSource() = default;
   /// The next frame, or nothing at the end. Throws FileError on bad data.
   virtual std::optional<Frame> next() = 0;
+  /// Whether the robot poses of this input come with its frames (Frame::pose: simplemaps);
+  /// map-build then uses them unless --poses is given.
+  virtual bool framesCarryPoses() const { return false; }
   /// Poses that come with the input (TUM groundtruth.txt, KITTI poses/NN.txt), if any.
   virtual std::optional<io::Trajectory> ownPoses() const = 0;
   /// Reads poses from a user's file, in the convention of this input (e.g. KITTI cam0 poses

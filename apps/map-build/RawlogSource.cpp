@@ -1,25 +1,71 @@
 #include "Input.h"
 
 #include <rangemap/observation/io/RawlogReader.h>
+#include <rangemap/observation/io/SimplemapReader.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <set>
 
 namespace rangemap::app {
 namespace {
 
+/// What maps take of an observation: 2D scans as the 3D scan of their points.
+std::shared_ptr<const Observation3DRangeScan> asRangeScan3D(io::RawlogObservation obs) {
+  if (auto* scan2d = std::get_if<std::shared_ptr<Observation2DRangeScan>>(&obs)) {
+    return std::make_shared<const Observation3DRangeScan>((*scan2d)->toRangeScan3D());
+  }
+  return std::get<std::shared_ptr<Observation3DRangeScan>>(std::move(obs));
+}
+
+/// The counts --info reports, by observation class.
+struct ObservationCounts {
+  std::size_t scans_3d = 0, scans_2d = 0, points = 0, with_odometry = 0;
+  std::set<std::pair<long, long>> sizes;
+  double t0 = 0, t1 = 0;
+
+  void add(const io::RawlogObservation& obs, bool has_odometry) {
+    const Observation3DRangeScan* o3 = nullptr;
+    TTimeStamp stamp = 0;
+    if (auto* s2 = std::get_if<std::shared_ptr<Observation2DRangeScan>>(&obs)) {
+      ++scans_2d;
+      stamp = (*s2)->timestamp;
+      points += (*s2)->getScanSize();
+    } else {
+      o3 = std::get<std::shared_ptr<Observation3DRangeScan>>(obs).get();
+      ++scans_3d;
+      stamp = o3->timestamp;
+      points += o3->points3D_x.size();
+      if (o3->hasRangeImage) sizes.insert({long(o3->rangeImage.cols()), long(o3->rangeImage.rows())});
+    }
+    const double t = timestampToUnixSeconds(stamp);
+    if (scans_2d + scans_3d == 1) t0 = t;
+    t1 = t;
+    with_odometry += has_odometry;
+  }
+  nlohmann::json json() const {
+    nlohmann::json j = {{"observations", {{"CObservation3DRangeScan", scans_3d}, {"CObservation2DRangeScan", scans_2d}}},
+                        {"points3D", points},
+                        {"range_image_sizes", nlohmann::json::array()}};
+    for (const auto& [w, h] : sizes) j["range_image_sizes"].push_back(std::to_string(w) + "x" + std::to_string(h));
+    if (scans_2d + scans_3d > 0) j["time_span_s"] = {t0, t1};
+    return j;
+  }
+};
+
 class RawlogSource : public FrameSource {
  public:
   explicit RawlogSource(const MapBuildConfig& c) : config_(c), reader_(c.input) {}
 
   std::optional<Frame> next() override {
-    auto obs = reader_.next();
-    if (!obs) {
+    std::optional<io::RawlogEntry> e = reader_.nextEntry();
+    if (!e) {
       reportStop();
       return std::nullopt;
     }
-    const std::size_t k = index_++;
-    return Frame{k, timestampToUnixSeconds(obs->timestamp), std::move(obs)};
+    std::shared_ptr<const Observation3DRangeScan> obs = asRangeScan3D(std::move(e->observation));
+    const double t = timestampToUnixSeconds(obs->timestamp);
+    return Frame{index_++, t, std::move(obs), {}, e->odometry};
   }
   std::optional<io::Trajectory> ownPoses() const override { return std::nullopt; }
   std::string kind() const override { return "rawlog"; }
@@ -30,30 +76,18 @@ class RawlogSource : public FrameSource {
   }
 
   nlohmann::json describe() override {
-    std::size_t count = 0, points = 0;
-    std::set<std::pair<long, long>> sizes;
-    double t0 = 0, t1 = 0;
     std::optional<io::Trajectory> poses;
-    if (!config_.poses.empty()) poses = io::Trajectory::load(config_.poses);
+    if (!config_.poses.empty() && config_.poses != "odometry") poses = io::Trajectory::load(config_.poses);
+    ObservationCounts counts;
     std::size_t covered = 0;
-    while (auto obs = reader_.next()) {
-      const double t = timestampToUnixSeconds(obs->timestamp);
-      if (count == 0) t0 = t;
-      t1 = t;
-      ++count;
-      points += obs->points3D_x.size();
-      if (obs->hasRangeImage) sizes.insert({long(obs->rangeImage.cols()), long(obs->rangeImage.rows())});
-      if (poses && poses->at(t, config_.max_gap)) ++covered;
+    while (auto e = reader_.nextEntry()) {
+      counts.add(e->observation, e->odometry.has_value());
+      if (poses && poses->at(counts.t1, config_.max_gap)) ++covered;
     }
-    nlohmann::json j = {{"input", config_.input},
-                        {"format", "MRPT rawlog"},
-                        {"observations", {{"CObservation3DRangeScan", count}}},
-                        {"points3D", points},
-                        {"range_image_sizes", nlohmann::json::array()},
-                        {"images_directory", reader_.imagesDirectory()}};
-    for (const auto& [w, h] : sizes) j["range_image_sizes"].push_back(std::to_string(w) + "x" + std::to_string(h));
+    nlohmann::json j = {{"input", config_.input}, {"format", "MRPT rawlog"}, {"images_directory", reader_.imagesDirectory()}};
+    j.update(counts.json());
     for (const auto& [cls, n] : reader_.skipped()) j["observations"][cls] = n;
-    if (count > 0) j["time_span_s"] = {t0, t1};
+    j["observations_with_odometry"] = counts.with_odometry;
     if (!reader_.comment().empty()) j["comment"] = reader_.comment();
     j["complete"] = !reader_.stopped().has_value();
     if (reader_.stopped()) j["stopped"] = reader_.stopped()->message;
@@ -74,8 +108,71 @@ class RawlogSource : public FrameSource {
   bool reported_ = false;
 };
 
+/// A simplemap: one frame per observation of each keyframe, posed by the keyframe.
+class SimplemapSource : public FrameSource {
+ public:
+  explicit SimplemapSource(const MapBuildConfig& c) : config_(c), reader_(c.input) {}
+
+  std::optional<Frame> next() override {
+    while (pending_.empty()) {
+      std::optional<io::SimplemapKeyframe> kf = reader_.next();
+      if (!kf) {
+        reportStop();
+        return std::nullopt;
+      }
+      pose_ = kf->robotPose;
+      for (auto& obs : kf->observations) pending_.push_back(asRangeScan3D(std::move(obs)));
+      std::reverse(pending_.begin(), pending_.end());
+    }
+    std::shared_ptr<const Observation3DRangeScan> obs = std::move(pending_.back());
+    pending_.pop_back();
+    const double t = timestampToUnixSeconds(obs->timestamp);
+    return Frame{index_++, t, std::move(obs), {}, pose_};
+  }
+  bool framesCarryPoses() const override { return true; }
+  std::optional<io::Trajectory> ownPoses() const override { return std::nullopt; }
+  std::string kind() const override { return "simplemap"; }
+  std::optional<std::size_t> sizeHint() const override { return std::nullopt; }
+  std::map<std::string, std::size_t> skipped() const override {
+    std::map<std::string, std::size_t> out;
+    if (reader_.stopped()) out["not read: the rest of the simplemap from class " + reader_.stopped()->class_name] = 1;
+    return out;
+  }
+  nlohmann::json describe() override {
+    ObservationCounts counts;
+    while (auto kf = reader_.next()) {
+      for (const auto& obs : kf->observations) counts.add(obs, true);
+    }
+    nlohmann::json j = {{"input", config_.input}, {"format", "MRPT simplemap"}, {"keyframes", reader_.size()}};
+    j.update(counts.json());
+    for (const auto& [cls, n] : reader_.skipped()) j["observations"][cls] = n;
+    j["complete"] = !reader_.stopped().has_value();
+    if (reader_.stopped()) j["stopped"] = reader_.stopped()->message;
+    return j;
+  }
+
+ private:
+  void reportStop() {
+    if (reported_ || !reader_.stopped()) return;
+    reported_ = true;
+    if (!config_.quiet) std::fprintf(stderr, "map-build: warning: %s\n", reader_.stopped()->message.c_str());
+  }
+
+  MapBuildConfig config_;
+  io::SimplemapReader reader_;
+  std::vector<std::shared_ptr<const Observation3DRangeScan>> pending_;
+  Pose3D pose_;
+  std::size_t index_ = 0;
+  bool reported_ = false;
+};
+
 }  // namespace
 
-std::unique_ptr<FrameSource> openRawlog(const MapBuildConfig& config) { return std::make_unique<RawlogSource>(config); }
+std::unique_ptr<FrameSource> openRawlog(const MapBuildConfig& config) {
+  if (config.format == "simplemap" || (config.format == "auto" && io::isSimplemapFile(config.input))) {
+    return std::make_unique<SimplemapSource>(config);
+  }
+  return std::make_unique<RawlogSource>(config);
+}
 
 }  // namespace rangemap::app

@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <iostream>
 #include <unistd.h>
+#include <variant>
 
 namespace rangemap::app {
 namespace {
@@ -102,8 +103,28 @@ void printSummary(const nlohmann::json& s) {
 
 /// The frames to insert, one at a time: read, selected by --first/--count/--every, posed by the
 /// trajectory (frames it cannot pose are counted by reason and skipped).
+/// Where frames get their robot poses: a trajectory, the frames themselves (odometry, simplemap
+/// keyframes), or nowhere (the identity).
+struct RobotPoses {
+  std::optional<io::Trajectory> trajectory;
+  bool from_frames = false;
+
+  /// The frame's robot pose, or the reason it has none.
+  std::variant<Pose3D, const char*> of(const Frame& frame, double max_gap) const {
+    if (from_frames) {
+      if (frame.pose) return *frame.pose;
+      return "no pose: before the log's first odometry";
+    }
+    if (!trajectory) return Pose3D();
+    io::PoseLookup why = io::PoseLookup::ok;
+    const auto p = trajectory->at(frame.time, max_gap, &why);
+    if (p) return *p;
+    return lookupReason(why);
+  }
+};
+
 std::function<std::optional<PosedObservation>()> posedFrames(FrameSource& source, const MapBuildConfig& config,
-                                                             const std::optional<io::Trajectory>& poses, FrameCounts& counts,
+                                                             const RobotPoses& poses, FrameCounts& counts,
                                                              Progress& progress) {
   return [&]() -> std::optional<PosedObservation> {
     while (!g_interrupted) {
@@ -115,31 +136,36 @@ std::function<std::optional<PosedObservation>()> posedFrames(FrameSource& source
         ++counts.not_selected;
         continue;
       }
-      Pose3D T_world_robot;
-      if (poses) {
-        io::PoseLookup why = io::PoseLookup::ok;
-        const auto p = poses->at(frame->time, config.max_gap, &why);
-        if (!p) {
-          ++counts.skipped[lookupReason(why)];
-          continue;
-        }
-        T_world_robot = *p;
+      const std::variant<Pose3D, const char*> pose = poses.of(*frame, config.max_gap);
+      if (const char* const* why = std::get_if<const char*>(&pose)) {
+        ++counts.skipped[*why];
+        continue;
       }
       ++counts.used;
-      return PosedObservation{frame->observation, T_world_robot, frame->load};
+      return PosedObservation{frame->observation, std::get<Pose3D>(pose), frame->load};
     }
     return std::nullopt;
   };
 }
 
-std::optional<io::Trajectory> trajectoryOf(FrameSource& source, const MapBuildConfig& config) {
-  std::optional<io::Trajectory> poses = config.poses.empty() ? source.ownPoses() : source.loadPoses(config.poses);
-  if (poses) {
-    for (const auto& w : poses->warnings()) std::fprintf(stderr, "map-build: warning: %s\n", w.c_str());
+RobotPoses robotPosesOf(FrameSource& source, const MapBuildConfig& config) {
+  RobotPoses out;
+  if (config.poses == "odometry") {
+    if (source.kind() != "rawlog") throw std::invalid_argument("--poses odometry needs an MRPT rawlog input");
+    out.from_frames = true;
+    return out;
+  }
+  if (config.poses.empty() && source.framesCarryPoses()) {
+    out.from_frames = true;
+    return out;
+  }
+  out.trajectory = config.poses.empty() ? source.ownPoses() : source.loadPoses(config.poses);
+  if (out.trajectory) {
+    for (const auto& w : out.trajectory->warnings()) std::fprintf(stderr, "map-build: warning: %s\n", w.c_str());
   } else if (!config.quiet) {
     std::fprintf(stderr, "map-build: no poses given or found: every frame at the identity robot pose\n");
   }
-  return poses;
+  return out;
 }
 
 BatchInsertOptions batchOptions(const MapBuildConfig& config) {
@@ -186,13 +212,14 @@ int run(const MapBuildConfig& config) {
     return 0;
   }
   std::optional<MapSet> maps;
+  RobotPoses poses;
   try {
     maps.emplace(config);
+    poses = robotPosesOf(*source, config);
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "map-build: usage error: %s\n", e.what());
     return 2;
   }
-  const std::optional<io::Trajectory> poses = trajectoryOf(*source, config);
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
   FrameCounts counts;

@@ -10,3 +10,12 @@ endif()
 rangemap_add_test(test_mrpt_interop
   SOURCES test_mrpt_rawlogs.cpp test_mrpt_planar.cpp
   LIBS rangemap::observation_io mrpt::obs mrpt::maps)
+
+if(RANGEMAP_BUILD_APPS)
+  rangemap_add_test(test_mrpt_map_build
+    SOURCES test_mrpt_map_build.cpp
+    LIBS mrpt::obs mrpt::maps rangemap::maps rangemap::pcl_io)
+  target_include_directories(test_mrpt_map_build PRIVATE ${PROJECT_SOURCE_DIR}/tests/apps)
+  target_compile_definitions(test_mrpt_map_build PRIVATE MAP_BUILD="$<TARGET_FILE:map-build>")
+  add_dependencies(test_mrpt_map_build map-build)
+endif()

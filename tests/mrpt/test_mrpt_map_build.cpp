@@ -1,0 +1,106 @@
+// map-build on planar MRPT logs, end to end, against a pipeline with no rangemap code in it:
+// MRPT 2.5.8 reads the log (simplemap keyframe poses, or its rawlog's odometry composed as its
+// tools compose it) and turns each 2D scan into sensor-frame points, the careful user composes
+// them with robot ⊕ sensor pose in double and rounds once to float, and OctoMap's
+// insertPointCloud builds the tree from the sensor's position.
+#include "MapBuildRunner.h"
+#include "MrptDeadReckoning.h"
+
+#include <TestData.h>
+
+#include <mrpt/maps/CSimpleMap.h>
+#include <mrpt/maps/CSimplePointsMap.h>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <octomap/AbstractOcTree.h>
+#include <octomap/OcTree.h>
+
+#include <memory>
+
+using namespace rangemap;
+using namespace rangemap::test;
+using ::testing::HasSubstr;
+
+namespace {
+
+/// MRPT's sensor-frame points of a scan (its look-up table, no 2 cm decimation) posed by
+/// robot ⊕ sensorPose in double, rounded once, into OctoMap from the sensor's position.
+void insertWithMrptAndOctomap(const mrpt::obs::CObservation2DRangeScan& scan, const mrpt::poses::CPose3D& robot,
+                              octomap::OcTree& tree) {
+  mrpt::obs::CObservation2DRangeScan in_sensor_frame = scan;
+  in_sensor_frame.sensorPose = mrpt::poses::CPose3D();
+  mrpt::maps::CSimplePointsMap points;
+  points.insertionOptions.minDistBetweenLaserPoints = 0;
+  points.loadFromRangeScan(in_sensor_frame);
+  const mrpt::poses::CPose3D sensor = robot + scan.sensorPose;
+  octomap::Pointcloud cloud;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    float x, y, z;
+    points.getPoint(i, x, y, z);
+    double wx, wy, wz;
+    sensor.composePoint(double(x), double(y), double(z), wx, wy, wz);
+    cloud.push_back(float(wx), float(wy), float(wz));
+  }
+  tree.insertPointCloud(cloud, octomap::point3d(float(sensor.x()), float(sensor.y()), float(sensor.z())), -1, false, false);
+}
+
+/// map-build's .ot against the reference tree: every leaf and every log-odds.
+void expectSameTree(const std::string& ot, const octomap::OcTree& reference, std::size_t min_leaves) {
+  std::unique_ptr<octomap::AbstractOcTree> read(octomap::AbstractOcTree::read(ot));
+  const auto* ours = dynamic_cast<octomap::OcTree*>(read.get());
+  ASSERT_NE(ours, nullptr);
+  std::size_t differing = 0, n = 0;
+  for (auto it = reference.begin_leafs(), end = reference.end_leafs(); it != end; ++it, ++n) {
+    const octomap::OcTreeNode* node = ours->search(it.getKey(), it.getDepth());
+    differing += !node || node->getLogOdds() != it->getLogOdds();
+  }
+  EXPECT_GT(n, min_leaves);
+  EXPECT_EQ(differing, 0u) << "of " << n << " leaves";
+  EXPECT_EQ(ours->getNumLeafNodes(), reference.getNumLeafNodes());
+}
+
+}  // namespace
+
+TEST(MrptMapBuild, SimplemapToOctomapExactIsMrptPlusOctomap) {
+  RANGEMAP_REQUIRE_SHARED_DATA(path, "mrpt/localization_demo.simplemap.gz");
+  TempDir dir;
+  const auto r = mapBuild({path.string(), "--octomap-exact", "--resolution", "0.05", "-o", dir.str("m.ot")});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("72 frames used of 72 read"));
+  mrpt::maps::CSimpleMap simplemap;
+  ASSERT_TRUE(simplemap.loadFromFile(path.string()));
+  octomap::OcTree reference(0.05);
+  for (std::size_t k = 0; k < simplemap.size(); ++k) {
+    const auto& [pdf, sf] = simplemap.getAsPair(k);
+    insertWithMrptAndOctomap(*sf->getObservationByClass<mrpt::obs::CObservation2DRangeScan>(), pdf->getMeanVal(), reference);
+  }
+  expectSameTree(dir.str("m.ot"), reference, 20000);
+}
+
+// The scan before the first odometry action has no pose and is skipped, named in the summary.
+TEST(MrptMapBuild, RawlogWithItsOdometryIsMrptsDeadReckoningPlusOctomap) {
+  RANGEMAP_REQUIRE_SHARED_DATA(path, "mrpt/2006-01ENE-21-SENA_Telecom_Faculty_one_loop_only.rawlog");
+  TempDir dir;
+  const auto r = mapBuild({path.string(), "--poses", "odometry", "--octomap-exact", "--resolution", "0.1", "-o", dir.str("m.ot")});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("224 frames used of 225 read"));
+  EXPECT_THAT(r.err, HasSubstr("skipped 1: no pose: before the log's first odometry"));
+  const MrptDeadReckoning log = readDeadReckoningWithMrpt(path.string());
+  ASSERT_EQ(log.scans.size(), 225u);
+  octomap::OcTree reference(0.1);
+  for (std::size_t k = 1; k < log.scans.size(); ++k) insertWithMrptAndOctomap(*log.scans[k], log.poses[k], reference);
+  expectSameTree(dir.str("m.ot"), reference, 20000);
+}
+
+TEST(MrptMapBuild, OdometryPosesNeedARawlogWithOdometry) {
+  TempDir dir;
+  const auto tum = mapBuild({shippedTum(), "--poses", "odometry", "-o", dir.str("m.bt")});
+  EXPECT_EQ(tum.code, 2) << tum.err;
+  EXPECT_THAT(tum.err, HasSubstr("--poses odometry needs an MRPT rawlog"));
+  RANGEMAP_REQUIRE_SHARED_DATA(path, "mrpt/tests_rgbd.rawlog");
+  const auto none = mapBuild({path.string(), "--poses", "odometry", "-o", dir.str("m.bt")});
+  EXPECT_EQ(none.code, 1) << none.err;
+  EXPECT_THAT(none.err, HasSubstr("no frame could be used"));
+  EXPECT_FALSE(std::filesystem::exists(dir.str("m.bt")));
+}
