@@ -40,7 +40,7 @@ cmake --build build/tsan -j "$jobs" --target test_live_map
 TSAN_OPTIONS="halt_on_error=1:suppressions=$PWD/tests/tsan.supp" \
   ctest --test-dir build/tsan -L concurrent -j "$jobs" --output-on-failure
 
-echo "== libFuzzer: rawlog reader, trajectory parser, image decoder, TUM/KITTI/external files, .bt/.ot/.pcd/.ply/.vdb readers, bounded time [${SECONDS} s] =="
+echo "== libFuzzer: rawlog and simplemap readers, trajectory parser, image decoder, TUM/KITTI/external files, .bt/.ot/.pcd/.ply/.vdb readers, bounded time [${SECONDS} s] =="
 fuzz_seconds="${RANGEMAP_FUZZ_SECONDS:-20}"
 cmake -S . -B build/fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" \
       -DCMAKE_CXX_COMPILER=clang++ \
@@ -55,6 +55,9 @@ shared=../shared/data
 for f in test-3d-obs-ground test-imu-obs-format3 localization_demo kf-slam_demo; do
   zcat "data/mrpt/$f.rawlog" > "$corpus/rawlog/$f"
 done
+# 2D scans with odometry (the first 20 kB of SENA's), and a simplemap in the pre-0.5.5 framing.
+zcat data/mrpt/2006-01ENE-21-SENA_Telecom_Faculty_one_loop_only.rawlog | head -c 20000 > "$corpus/rawlog/sena" || true
+zcat data/mrpt/localization_demo.simplemap.gz > "$corpus/rawlog/localization_demo.simplemap"
 head -40 data/tum_rgbd_fr1_rpy_10/groundtruth.txt > "$corpus/trajectory/tum.txt"
 printf '1 0 0 0 0 1 0 0 0 0 1 0\n1 0 0 1.5 0 1 0 0 0 0 1 -2\n' > "$corpus/trajectory/kitti.txt"
 # Small PNGs and JPEGs of each layout (tests/fuzz/seeds) and one real 16-bit depth frame.

@@ -14,7 +14,19 @@ namespace {
 constexpr std::uint32_t kMaxParticles = 1u << 24;
 constexpr std::uint32_t kMaxRays = 1u << 24;
 
-Pose3D planarPose(double x, double y, double phi) { return Pose3D(x, y, 0.0, phi, 0.0, 0.0); }
+/// Pose3D refuses non-finite values with std::invalid_argument; in a file that is a FileError.
+template <class MakePose>
+Pose3D checkedPose(MrptArchive& ar, std::uint64_t at, const char* what, MakePose&& make) {
+  try {
+    return make();
+  } catch (const std::invalid_argument& e) {
+    ar.fail(std::string(what) + ": " + e.what(), at);
+  }
+}
+
+Pose3D planarPose(MrptArchive& ar, std::uint64_t at, double x, double y, double phi) {
+  return checkedPose(ar, at, "planar pose", [&] { return Pose3D(x, y, 0.0, phi, 0.0, 0.0); });
+}
 
 [[noreturn]] void unsupported(MrptArchive& ar, const ObjectHeader& h) {
   ar.fail(h.name + ": unsupported version " + std::to_string(h.version), h.offset);
@@ -45,7 +57,7 @@ class WeightedPoseMean {
     const Eigen::JacobiSVD<Eigen::Matrix3d> svd(R_, Eigen::ComputeFullU | Eigen::ComputeFullV);
     Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
     D(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1.0 : 1.0;
-    return Pose3D(t_ / w_, svd.matrixU() * D * svd.matrixV().transpose());
+    return checkedPose(ar, at, "pose PDF mean", [&] { return Pose3D(t_ / w_, svd.matrixU() * D * svd.matrixV().transpose()); });
   }
 
  private:
@@ -63,14 +75,16 @@ std::uint32_t particleCount(MrptArchive& ar, const ObjectHeader& h) {
 }
 
 Pose3D readTPose2D(MrptArchive& ar) {
+  const std::uint64_t at = ar.offset();
   const double x = ar.read<double>("x"), y = ar.read<double>("y"), phi = ar.read<double>("phi");
-  return planarPose(x, y, phi);
+  return planarPose(ar, at, x, y, phi);
 }
 
 Pose3D readTPose3D(MrptArchive& ar) {
+  const std::uint64_t at = ar.offset();
   double v[6];
   for (double& x : v) x = ar.read<double>("TPose3D");
-  return Pose3D(v[0], v[1], v[2], v[3], v[4], v[5]);
+  return checkedPose(ar, at, "TPose3D", [&] { return Pose3D(v[0], v[1], v[2], v[3], v[4], v[5]); });
 }
 
 /// CPose3DPDFGaussian v1 / GaussianInf v0: the mean, then 21 packed covariance entries.
@@ -195,13 +209,11 @@ Pose3D readPose2D(MrptArchive& ar) {
   Pose3D p;
   if (h.version == 0) {
     const float x = ar.read<float>("x"), y = ar.read<float>("y"), phi = ar.read<float>("phi");
-    p = planarPose(x, y, phi);
+    p = planarPose(ar, h.offset, x, y, phi);
   } else {
     p = readTPose2D(ar);
   }
   ar.readEndMarker(h);
-  const Eigen::Vector3d t = p.translation();
-  if (!t.allFinite() || !p.rotation().allFinite()) ar.fail("CPose2D: not finite", h.offset);
   return p;
 }
 

@@ -97,6 +97,7 @@ bool readOdometryObject(detail::MrptArchive& ar, const detail::ObjectHeader& h, 
     return false;
   }
   ar.readEndMarker(h);
+  if (!odometry.pose()->translation().allFinite()) ar.fail(h.name + ": the dead-reckoned pose is no longer finite", h.offset);
   return true;
 }
 
