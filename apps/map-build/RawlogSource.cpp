@@ -10,17 +10,20 @@
 namespace rangemap::app {
 namespace {
 
-/// What maps take of an observation: 2D scans as the 3D scan of their points.
+/// What maps take of an observation: 2D and Velodyne scans as the 3D scan of their points.
 std::shared_ptr<const Observation3DRangeScan> asRangeScan3D(io::RawlogObservation obs) {
   if (auto* scan2d = std::get_if<std::shared_ptr<Observation2DRangeScan>>(&obs)) {
     return std::make_shared<const Observation3DRangeScan>((*scan2d)->toRangeScan3D());
+  }
+  if (auto* velodyne = std::get_if<std::shared_ptr<ObservationVelodyneScan>>(&obs)) {
+    return std::make_shared<const Observation3DRangeScan>((*velodyne)->toRangeScan3D());
   }
   return std::get<std::shared_ptr<Observation3DRangeScan>>(std::move(obs));
 }
 
 /// The counts --info reports, by observation class.
 struct ObservationCounts {
-  std::size_t scans_3d = 0, scans_2d = 0, points = 0, with_odometry = 0;
+  std::size_t scans_3d = 0, scans_2d = 0, velodyne = 0, points = 0, with_odometry = 0;
   std::set<std::pair<long, long>> sizes;
   double t0 = 0, t1 = 0;
 
@@ -31,6 +34,10 @@ struct ObservationCounts {
       ++scans_2d;
       stamp = (*s2)->timestamp;
       points += (*s2)->getScanSize();
+    } else if (auto* v = std::get_if<std::shared_ptr<ObservationVelodyneScan>>(&obs)) {
+      ++velodyne;
+      stamp = (*v)->timestamp;
+      points += (*v)->point_cloud.size() > 0 || (*v)->calibration.empty() ? (*v)->point_cloud.size() : (*v)->generatePointCloud().size();
     } else {
       o3 = std::get<std::shared_ptr<Observation3DRangeScan>>(obs).get();
       ++scans_3d;
@@ -39,16 +46,17 @@ struct ObservationCounts {
       if (o3->hasRangeImage) sizes.insert({long(o3->rangeImage.cols()), long(o3->rangeImage.rows())});
     }
     const double t = timestampToUnixSeconds(stamp);
-    if (scans_2d + scans_3d == 1) t0 = t;
+    if (scans_2d + scans_3d + velodyne == 1) t0 = t;
     t1 = t;
     with_odometry += has_odometry;
   }
   nlohmann::json json() const {
-    nlohmann::json j = {{"observations", {{"CObservation3DRangeScan", scans_3d}, {"CObservation2DRangeScan", scans_2d}}},
+    nlohmann::json j = {{"observations",
+                         {{"CObservation3DRangeScan", scans_3d}, {"CObservation2DRangeScan", scans_2d}, {"CObservationVelodyneScan", velodyne}}},
                         {"points3D", points},
                         {"range_image_sizes", nlohmann::json::array()}};
     for (const auto& [w, h] : sizes) j["range_image_sizes"].push_back(std::to_string(w) + "x" + std::to_string(h));
-    if (scans_2d + scans_3d > 0) j["time_span_s"] = {t0, t1};
+    if (scans_2d + scans_3d + velodyne > 0) j["time_span_s"] = {t0, t1};
     return j;
   }
 };

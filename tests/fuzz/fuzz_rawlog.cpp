@@ -1,4 +1,4 @@
-// libFuzzer target: any bytes given to the rawlog reader (3D and 2D scans, odometry) and to the
+// libFuzzer target: any bytes given to the rawlog reader (3D, 2D and Velodyne scans, odometry) and to the
 // simplemap reader end in observations, a clean stop or a FileError; never a crash, a hang or an
 // unbounded allocation.
 #include "FuzzInput.h"
@@ -13,6 +13,10 @@ namespace {
 void use(const rangemap::io::RawlogObservation& observation) {
   if (const auto* scan2d = std::get_if<std::shared_ptr<rangemap::Observation2DRangeScan>>(&observation)) {
     (*scan2d)->toRangeScan3D();
+    return;
+  }
+  if (const auto* velodyne = std::get_if<std::shared_ptr<rangemap::ObservationVelodyneScan>>(&observation)) {
+    (*velodyne)->toRangeScan3D();  // the reader lets only 16, 32 or 64 lasers through
     return;
   }
   const auto& obs = std::get<std::shared_ptr<rangemap::Observation3DRangeScan>>(observation);

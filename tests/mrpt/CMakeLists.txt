@@ -14,7 +14,7 @@ rangemap_add_test(test_mrpt_interop
 if(RANGEMAP_BUILD_APPS)
   rangemap_add_test(test_mrpt_map_build
     SOURCES test_mrpt_map_build.cpp
-    LIBS mrpt::obs mrpt::maps rangemap::maps rangemap::pcl_io)
+    LIBS mrpt::obs mrpt::maps rangemap::maps rangemap::observation_io rangemap::pcl_io)
   target_include_directories(test_mrpt_map_build PRIVATE ${PROJECT_SOURCE_DIR}/tests/apps)
   target_compile_definitions(test_mrpt_map_build PRIVATE MAP_BUILD="$<TARGET_FILE:map-build>")
   add_dependencies(test_mrpt_map_build map-build)

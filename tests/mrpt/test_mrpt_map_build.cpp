@@ -7,6 +7,7 @@
 #include "MrptDeadReckoning.h"
 
 #include <TestData.h>
+#include <rangemap/observation/io/RawlogReader.h>
 
 #include <mrpt/maps/CSimpleMap.h>
 #include <mrpt/maps/CSimplePointsMap.h>
@@ -103,4 +104,27 @@ TEST(MrptMapBuild, OdometryPosesNeedARawlogWithOdometry) {
   EXPECT_EQ(none.code, 1) << none.err;
   EXPECT_THAT(none.err, HasSubstr("no frame could be used"));
   EXPECT_FALSE(std::filesystem::exists(dir.str("m.bt")));
+}
+
+// A Velodyne scan reaches the map with every return (22,591 on MRPT's VLP-16 sample, where MRPT's
+// own geometry keeps 11,305; its points are checked against MRPT's in test_mrpt_planar): the
+// tree is OctoMap's of those sensor-frame points posed by the sensor pose.
+TEST(MrptMapBuild, VelodyneRawlogToOctomapExactTakesEveryReturn) {
+  RANGEMAP_REQUIRE_SHARED_DATA(path, "mrpt/test_velodyne_VLP16.rawlog");
+  TempDir dir;
+  const auto r = mapBuild({path.string(), "--octomap-exact", "--resolution", "0.1", "-o", dir.str("m.ot")});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("points: 22591 inserted"));
+  io::RawlogReader reader(path.string());
+  const auto scan = std::get<std::shared_ptr<ObservationVelodyneScan>>(reader.nextEntry()->observation);
+  const VelodynePoints points = scan->generatePointCloud();
+  octomap::Pointcloud cloud;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector3d p = scan->sensorPose.composePoint(Eigen::Vector3d(points.x[i], points.y[i], points.z[i]));
+    cloud.push_back(float(p.x()), float(p.y()), float(p.z()));
+  }
+  const Eigen::Vector3d o = scan->sensorPose.translation();
+  octomap::OcTree reference(0.1);
+  reference.insertPointCloud(cloud, octomap::point3d(float(o.x()), float(o.y()), float(o.z())), -1, false, false);
+  expectSameTree(dir.str("m.ot"), reference, 20000);
 }

@@ -1,5 +1,5 @@
-// MRPT 2.5.8 as the reference for planar logs: the simplemaps and the 2D laser rawlogs with
-// odometry it reads and writes. Pose means, scans, their points and dead-reckoned odometry
+// MRPT 2.5.8 as the reference for planar logs and LiDAR packets: the simplemaps and the 2D laser
+// rawlogs with odometry it reads and writes, and its Velodyne packets-to-points geometry. Pose means, scans, their points and dead-reckoned odometry
 // from rangemap's readers are compared with what MRPT itself makes of the same bytes.
 #include "MrptDeadReckoning.h"
 
@@ -16,6 +16,7 @@
 #include <mrpt/obs/CActionRobotMovement3D.h>
 #include <mrpt/obs/CObservation2DRangeScan.h>
 #include <mrpt/obs/CObservationOdometry.h>
+#include <mrpt/obs/CObservationVelodyneScan.h>
 #include <mrpt/obs/CRawlog.h>
 #include <mrpt/obs/CSensoryFrame.h>
 #include <mrpt/poses/CPose3DPDFGaussian.h>
@@ -264,4 +265,47 @@ TEST(MrptPlanar, OdometryClassesMrpt258WritesAreComposed) {
   }
   EXPECT_FALSE(reader.nextEntry());
   EXPECT_FALSE(reader.stopped()) << reader.stopped()->message;
+}
+
+// The VLP-16 scan MRPT ships: with MRPT's first-16-slots rule rangemap's points are MRPT's, point
+// for point; with every return (the default) there are about twice as many, and the points MRPT
+// keeps are among them in the same order.
+TEST(MrptPlanar, VelodynePointsMatchMrpt258OnTheReturnsItKeeps) {
+  RANGEMAP_REQUIRE_SHARED_DATA(path, "mrpt/test_velodyne_VLP16.rawlog");
+  mrpt::io::CFileGZInputStream in(path.string());
+  auto ar = mrpt::serialization::archiveFrom(in);
+  auto reference = std::dynamic_pointer_cast<mrpt::obs::CObservationVelodyneScan>(ar.ReadObject());
+  ASSERT_TRUE(reference);
+  reference->generatePointCloud();
+  const auto& ref = reference->point_cloud;
+  ASSERT_EQ(ref.size(), 11305u);
+
+  io::RawlogReader reader(path.string());
+  const auto e = reader.nextEntry();
+  ASSERT_TRUE(e);
+  const auto scan = std::get<std::shared_ptr<ObservationVelodyneScan>>(e->observation);
+  EXPECT_EQ(scan->scan_packets.size(), 75u);
+  EXPECT_EQ(scan->calibration.size(), 16u);
+  EXPECT_TRUE(scan->has_satellite_timestamp);
+  EXPECT_EQ(scan->sensorLabel, "Velodyne1_SCAN");
+  expectSamePose(reference->sensorPose, scan->sensorPose, 1e-12);
+  VelodynePointCloudOptions mrpt_rule;
+  mrpt_rule.every_return = false;
+  const VelodynePoints ours = scan->generatePointCloud(mrpt_rule);
+  ASSERT_EQ(ours.size(), ref.size());
+  std::size_t differing = 0;
+  for (std::size_t i = 0; i < ref.size(); ++i) {
+    differing += ours.x[i] != ref.x[i] || ours.y[i] != ref.y[i] || ours.z[i] != ref.z[i] ||
+                 ours.intensity[i] != ref.intensity[i] || ours.laser_id[i] != ref.laser_id[i];
+  }
+  EXPECT_EQ(differing, 0u) << "of " << ref.size() << " points";
+
+  const VelodynePoints all = scan->generatePointCloud();
+  EXPECT_EQ(all.size(), 22591u);
+  std::size_t k = 0;  // MRPT's points are a subsequence of every return's
+  for (std::size_t i = 0; i < all.size() && k < ref.size(); ++i) {
+    k += all.x[i] == ref.x[k] && all.y[i] == ref.y[k] && all.z[i] == ref.z[k] && all.laser_id[i] == ref.laser_id[k];
+  }
+  EXPECT_EQ(k, ref.size());
+  EXPECT_EQ(scan->toRangeScan3D().points3D_x.size(), all.size());
 }

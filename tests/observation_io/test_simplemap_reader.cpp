@@ -1,7 +1,9 @@
-// The simplemap reader on MRPT's localization simplemap (pre-0.5.5 framing, 2D pose PDFs):
-// the values of its verified walk (mrpt-reference-2 §9.6), and damaged copies of it.
+// The simplemap and Velodyne readers on MRPT's samples (the localization simplemap in the pre-0.5.5
+// framing with 2D pose PDFs, the VLP-16 scan):
+// the values of their verified walks (mrpt-reference-2 §9.6, §11.9), and damaged copies.
 #include <TestData.h>
 #include <rangemap/files/FileError.h>
+#include <rangemap/observation/io/RawlogReader.h>
 #include <rangemap/observation/io/SimplemapReader.h>
 
 #include <gtest/gtest.h>
@@ -107,4 +109,48 @@ TEST(SimplemapReader, DamagedSimplemapsAreFileErrors) {
   rangemap::test::writeFileBytes(dir.str("trailing.simplemap"), trailing);
   EXPECT_THROW(readAll(dir.str("trailing.simplemap")), FileError);
   EXPECT_FALSE(io::isSimplemapFile(dir.str("cut-does-not-exist")));
+}
+
+// MRPT's VLP-16 sample (mrpt-reference-2 §11.9) and damaged copies of it.
+TEST(VelodyneScanReader, SampleFieldsAndDamagedCopies) {
+  RANGEMAP_REQUIRE_SHARED_DATA(path, "mrpt/test_velodyne_VLP16.rawlog");
+  {
+    io::RawlogReader reader(path.string());
+    const auto e = reader.nextEntry();
+    ASSERT_TRUE(e);
+    const auto scan = std::get<std::shared_ptr<ObservationVelodyneScan>>(e->observation);
+    EXPECT_EQ(scan->timestamp, 131641106610852680u);
+    EXPECT_EQ(scan->minRange, 1.0);
+    EXPECT_EQ(scan->maxRange, 120.0);
+    EXPECT_NEAR(scan->sensorPose.z(), 0.09, 1e-8);  // stored from a float
+    EXPECT_EQ(scan->scan_packets[0].bytes[1205], 0x22);  // VLP-16
+    EXPECT_NEAR(std::asin(scan->calibration[0].sinVertCorrection) * 180 / M_PI, -15.0, 1e-6);
+    EXPECT_FALSE(reader.nextEntry());
+    EXPECT_FALSE(reader.stopped());
+  }
+  const std::vector<std::uint8_t> bytes = rangemap::test::readGzipFile(path.string());
+  ASSERT_EQ(bytes.size(), 91845u);
+  TempDir dir;
+  auto readAll = [](const std::string& file) {
+    io::RawlogReader reader(file);
+    while (reader.nextEntry()) {
+    }
+  };
+  std::vector<std::uint8_t> lasers = bytes;
+  lasers[90588] = 17;
+  rangemap::test::writeFileBytes(dir.str("lasers.rawlog"), lasers);
+  try {
+    readAll(dir.str("lasers.rawlog"));
+    ADD_FAILURE() << "17 lasers were accepted";
+  } catch (const FileError& e) {
+    EXPECT_NE(std::string(e.what()).find("calibration for 17 lasers"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("90588"), std::string::npos) << e.what();
+  }
+  std::vector<std::uint8_t> packets = bytes;
+  packets[137] = 0x7f;  // packet count 0x7f00004b
+  rangemap::test::writeFileBytes(dir.str("packets.rawlog"), packets);
+  EXPECT_THROW(readAll(dir.str("packets.rawlog")), FileError);
+  const std::vector<std::uint8_t> cut(bytes.begin(), bytes.begin() + 50000);
+  rangemap::test::writeFileBytes(dir.str("cut.rawlog"), cut);
+  EXPECT_THROW(readAll(dir.str("cut.rawlog")), FileError);
 }

@@ -4,6 +4,7 @@
 
 #include <rangemap/core/Pose3D.h>
 #include <rangemap/observation/Observation2DRangeScan.h>
+#include <rangemap/observation/ObservationVelodyneScan.h>
 #include <rangemap/observation/io/RawlogReader.h>
 
 #include <memory>
@@ -33,7 +34,11 @@ Pose3D readOdometry(MrptArchive& ar, const ObjectHeader& h);
 /// CObservation2DRangeScan v0–v7 (the payload after the header).
 std::shared_ptr<Observation2DRangeScan> readObservation2DPayload(MrptArchive& ar, const ObjectHeader& h);
 
-/// An observation object maps take (CObservation3DRangeScan, CObservation2DRangeScan), read
+/// CObservationVelodyneScan v0–v2 (the payload after the header; MrptVelodyne.cpp).
+std::shared_ptr<ObservationVelodyneScan> readVelodynePayload(MrptArchive& ar, const ObjectHeader& h);
+
+/// An observation object maps take (CObservation3DRangeScan, CObservation2DRangeScan,
+/// CObservationVelodyneScan), read
 /// with its end marker; nothing, having read nothing, for another class.
 std::optional<RawlogObservation> readMapObservation(MrptArchive& ar, const ObjectHeader& h, const std::string& images_dir);
 

@@ -104,13 +104,13 @@ bool readOdometryObject(detail::MrptArchive& ar, const detail::ObjectHeader& h, 
 }  // namespace
 
 std::shared_ptr<Observation3DRangeScan> RawlogReader::next() {
-  std::optional<RawlogEntry> e = read(false);
+  std::optional<RawlogEntry> e = read(true);
   return e ? std::get<std::shared_ptr<Observation3DRangeScan>>(e->observation) : nullptr;
 }
 
-std::optional<RawlogEntry> RawlogReader::nextEntry() { return read(true); }
+std::optional<RawlogEntry> RawlogReader::nextEntry() { return read(false); }
 
-std::optional<RawlogEntry> RawlogReader::read(bool want_2d) {
+std::optional<RawlogEntry> RawlogReader::read(bool only_3d_scans) {
   if (stop_) return std::nullopt;
   detail::MrptArchive& ar = impl_->ar;
   auto& open = impl_->open;
@@ -124,7 +124,7 @@ std::optional<RawlogEntry> RawlogReader::read(bool want_2d) {
     if (!open.empty()) --open.back().remaining;
     if (h->is_null) continue;
     if (auto obs = detail::readMapObservation(ar, *h, images_dir_)) {
-      if (!want_2d && std::holds_alternative<std::shared_ptr<Observation2DRangeScan>>(*obs)) {
+      if (only_3d_scans && !std::holds_alternative<std::shared_ptr<Observation3DRangeScan>>(*obs)) {
         ++skipped_[h->bare];
         continue;
       }

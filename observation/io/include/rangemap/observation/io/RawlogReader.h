@@ -3,6 +3,7 @@
 #include <rangemap/core/Pose3D.h>
 #include <rangemap/observation/Observation2DRangeScan.h>
 #include <rangemap/observation/Observation3DRangeScan.h>
+#include <rangemap/observation/ObservationVelodyneScan.h>
 
 #include <map>
 #include <memory>
@@ -22,7 +23,8 @@ struct RawlogStop {
 };
 
 /// An observation of a rawlog that maps take.
-using RawlogObservation = std::variant<std::shared_ptr<Observation3DRangeScan>, std::shared_ptr<Observation2DRangeScan>>;
+using RawlogObservation = std::variant<std::shared_ptr<Observation3DRangeScan>, std::shared_ptr<Observation2DRangeScan>,
+                                       std::shared_ptr<ObservationVelodyneScan>>;
 
 /// One observation and the robot's pose by odometry when it was read.
 struct RawlogEntry {
@@ -39,8 +41,8 @@ struct RawlogEntry {
 /// layouts (actions + sensory frames, observations only), a leading CObservationComment and the
 /// single-CRawlog variant are understood, with MRPT 1.x bare or ≥ 2.0 namespaced class names.
 ///
-/// Objects may use the modern or the pre-0.5.5 framing. CObservation3DRangeScan (v0–v10) and
-/// CObservation2DRangeScan (v0–v7) are observations; CActionRobotMovement2D (v0–v7),
+/// Objects may use the modern or the pre-0.5.5 framing. CObservation3DRangeScan (v0–v10),
+/// CObservation2DRangeScan (v0–v7) and CObservationVelodyneScan (v0–v2) are observations; CActionRobotMovement2D (v0–v7),
 /// CActionRobotMovement3D (v0–v1) and CObservationOdometry (v0–v2) are odometry.
 /// Classes with a known layout are stepped over and counted in skipped(): CObservationComment,
 /// CObservationIMU (v1–v4, v4 with any field count), CObservationBearingRange (v0–v3),
@@ -59,10 +61,10 @@ class RawlogReader {
   RawlogReader(const RawlogReader&) = delete;
   RawlogReader& operator=(const RawlogReader&) = delete;
 
-  /// The next 3D range scan, or nullptr at the end of the file or where reading stopped. 2D
-  /// scans are stepped over and counted in skipped().
+  /// The next 3D range scan, or nullptr at the end of the file or where reading stopped. Other
+  /// observations are stepped over and counted in skipped().
   std::shared_ptr<Observation3DRangeScan> next();
-  /// The next 3D or 2D range scan with the odometry so far, or nothing at the end of the file
+  /// The next observation with the odometry so far, or nothing at the end of the file
   /// or where reading stopped.
   std::optional<RawlogEntry> nextEntry();
 
@@ -78,7 +80,7 @@ class RawlogReader {
 
  private:
   struct Impl;
-  std::optional<RawlogEntry> read(bool want_2d);
+  std::optional<RawlogEntry> read(bool only_3d_scans);
   std::unique_ptr<Impl> impl_;
   std::string path_;
   std::string images_dir_;
