@@ -5,6 +5,7 @@ rangemap_add_library(observation_io SOURCES
   src/MrptImage.cpp
   src/MrptMotion.cpp
   src/MrptObjects.cpp
+  src/MrptPointCloud.cpp
   src/MrptVelodyne.cpp
   src/RawlogReader.cpp
   src/RawlogWriter.cpp

@@ -17,6 +17,10 @@
 #include <mrpt/obs/CObservation2DRangeScan.h>
 #include <mrpt/obs/CObservationOdometry.h>
 #include <mrpt/obs/CObservationVelodyneScan.h>
+#include <mrpt/obs/CObservationPointCloud.h>
+#include <mrpt/maps/CColouredPointsMap.h>
+#include <mrpt/maps/CPointsMapXYZI.h>
+#include <mrpt/maps/CWeightedPointsMap.h>
 #include <mrpt/obs/CRawlog.h>
 #include <mrpt/obs/CSensoryFrame.h>
 #include <mrpt/poses/CPose3DPDFGaussian.h>
@@ -29,6 +33,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <type_traits>
 #include <string>
 #include <vector>
 
@@ -308,4 +315,84 @@ TEST(MrptPlanar, VelodynePointsMatchMrpt258OnTheReturnsItKeeps) {
   }
   EXPECT_EQ(k, ref.size());
   EXPECT_EQ(scan->toRangeScan3D().points3D_x.size(), all.size());
+}
+
+namespace {
+
+template <class Map>
+mrpt::obs::CObservationPointCloud::Ptr cloudObservation(const std::string& label) {
+  auto obs = mrpt::obs::CObservationPointCloud::Create();
+  obs->sensorLabel = label;
+  obs->timestamp = mrpt::Clock::fromDouble(1700000000.25);
+  obs->sensorPose = mrpt::poses::CPose3D(0.1, 0.2, 1.0, 0.3, 0.0, 0.0);
+  auto map = Map::Create();
+  for (int i = 0; i < 5; ++i) {
+    if constexpr (std::is_same_v<Map, mrpt::maps::CColouredPointsMap>) {
+      map->insertPointRGB(float(i), 2.0f * float(i), -1.0f, 0.1f * float(i), 0.5f, 1.0f);
+    } else {
+      map->insertPoint(float(i), 2.0f * float(i), -1.0f);
+    }
+    if constexpr (std::is_same_v<Map, mrpt::maps::CPointsMapXYZI>) map->setPointIntensity(std::size_t(i), 0.2f * float(i));
+  }
+  obs->pointcloud = map;
+  return obs;
+}
+
+void expectSameCloud(const mrpt::obs::CObservationPointCloud& m, const Observation3DRangeScan& o) {
+  EXPECT_EQ(m.sensorLabel, o.sensorLabel);
+  EXPECT_EQ(m.timestamp.time_since_epoch().count(), std::int64_t(o.timestamp));
+  expectSamePose(m.sensorPose, o.sensorPose, 1e-12);
+  ASSERT_EQ(m.pointcloud->size(), o.points3D_x.size());
+  for (std::size_t i = 0; i < o.points3D_x.size(); ++i) {
+    float x, y, z;
+    m.pointcloud->getPoint(i, x, y, z);
+    EXPECT_EQ(x, o.points3D_x[i]);
+    EXPECT_EQ(y, o.points3D_y[i]);
+    EXPECT_EQ(z, o.points3D_z[i]);
+  }
+}
+
+}  // namespace
+
+// CObservationPointCloud as MRPT 2.5.8 writes it, with each points-map class it embeds and with
+// a KITTI .bin beside the rawlog: the points, intensities, colours and sensor pose arrive.
+TEST(MrptPlanar, PointCloudObservationsMrpt258WritesAreRead) {
+  TempDir dir;
+  const std::string path = dir.str("clouds.rawlog");
+  auto simple = cloudObservation<mrpt::maps::CSimplePointsMap>("simple");
+  auto xyzi = cloudObservation<mrpt::maps::CPointsMapXYZI>("xyzi");
+  auto colour = cloudObservation<mrpt::maps::CColouredPointsMap>("colour");
+  auto weighted = cloudObservation<mrpt::maps::CWeightedPointsMap>("weighted");
+  std::filesystem::create_directories(dir.str("clouds_Images"));
+  {
+    // A KITTI .bin file of 3 points beside the rawlog, in its images folder.
+    std::ofstream bin(dir.str("clouds_Images/scan.bin"), std::ios::binary);
+    const float v[12] = {1, 2, 3, 0.5f, 4, 5, 6, 0.25f, 7, 8, 9, 1.0f};
+    bin.write(reinterpret_cast<const char*>(v), sizeof v);
+  }
+  auto external = mrpt::obs::CObservationPointCloud::Create();
+  external->sensorLabel = "kitti";
+  external->setAsExternalStorage("scan.bin", mrpt::obs::CObservationPointCloud::ExternalStorageFormat::KittiBinFile);
+  {
+    mrpt::io::CFileGZOutputStream out(path);
+    auto ar = mrpt::serialization::archiveFrom(out);
+    ar << *simple << *xyzi << *colour << *weighted << *external;
+  }
+  io::RawlogReader reader(path);
+  std::vector<std::shared_ptr<Observation3DRangeScan>> read;
+  while (auto e = reader.nextEntry()) read.push_back(std::get<std::shared_ptr<Observation3DRangeScan>>(e->observation));
+  ASSERT_FALSE(reader.stopped()) << reader.stopped()->message;
+  ASSERT_EQ(read.size(), 5u);
+  expectSameCloud(*simple, *read[0]);
+  expectSameCloud(*xyzi, *read[1]);
+  expectSameCloud(*colour, *read[2]);
+  expectSameCloud(*weighted, *read[3]);
+  ASSERT_EQ(read[1]->points3D_intensity.size(), 5u);
+  EXPECT_FLOAT_EQ(read[1]->points3D_intensity[3], 0.6f);
+  ASSERT_EQ(read[2]->points3D_rgb.size(), 5u);
+  EXPECT_EQ(read[2]->points3D_rgb[2].r, 51);  // 0.2 of 255
+  EXPECT_EQ(read[2]->points3D_rgb[2].b, 255);
+  ASSERT_EQ(read[4]->points3D_x.size(), 3u);
+  EXPECT_EQ(read[4]->points3D_z[2], 9.0f);
+  EXPECT_EQ(read[4]->points3D_intensity[1], 0.25f);
 }

@@ -68,6 +68,9 @@ std::optional<ObjectHeader> MrptArchive::readHeaderOrEnd() {
   } else {
     h.version = h.is_null ? 0 : in_.readValue<std::uint8_t>("serialization version");
   }
+  if (h.is_null && in_.readValue<std::uint8_t>("null object's end marker") != 0x88) {
+    fail("a null object without its end marker 0x88", at);
+  }
   h.bare = bareClassName(h.name);
   return h;
 }
@@ -87,7 +90,7 @@ ObjectHeader MrptArchive::expectHeader(std::initializer_list<const char*> bare_n
 }
 
 void MrptArchive::readEndMarker(const ObjectHeader& cls) {
-  if (cls.legacy) return;
+  if (cls.legacy || cls.is_null) return;  // read with the header, or none
   const std::uint64_t at = in_.offset();
   const auto marker = in_.readValue<std::uint8_t>("end-of-object marker");
   if (marker != 0x88) {

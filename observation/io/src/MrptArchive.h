@@ -15,7 +15,7 @@ struct ObjectHeader {
   std::string name;      ///< as stored
   std::string bare;      ///< namespace stripped and aliases resolved (CMatrix → CMatrixF, …)
   std::uint8_t version;
-  bool is_null;          ///< "nullptr" (no version, no payload)
+  bool is_null;          ///< "nullptr" (no version, no payload; its end marker read with the header)
   std::uint64_t offset;  ///< of the header's first byte in the decompressed stream
   /// Pre-0.5.5 framing (mrpt-reference-2 §8.1): a u32 name length, the name, an i32 version,
   /// and no end marker after the payload. MRPT tells the two apart object by object.

@@ -312,6 +312,8 @@ std::optional<RawlogObservation> readMapObservation(MrptArchive& ar, const Objec
     obs = readObservation3DPayload(ar, h, images_dir);
   } else if (h.bare == "CObservation2DRangeScan") {
     obs = readObservation2DPayload(ar, h);
+  } else if (h.bare == "CObservationPointCloud") {
+    obs = readPointCloudPayload(ar, h, images_dir);
   } else if (h.bare == "CObservationVelodyneScan") {
     obs = readVelodynePayload(ar, h);
   } else {

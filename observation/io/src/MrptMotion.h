@@ -37,8 +37,14 @@ std::shared_ptr<Observation2DRangeScan> readObservation2DPayload(MrptArchive& ar
 /// CObservationVelodyneScan v0–v2 (the payload after the header; MrptVelodyne.cpp).
 std::shared_ptr<ObservationVelodyneScan> readVelodynePayload(MrptArchive& ar, const ObjectHeader& h);
 
+/// CObservationPointCloud v0 (the payload after the header; MrptPointCloud.cpp) as a 3D range
+/// scan of its sensor-frame points: an embedded CSimplePointsMap (v8–v10), CPointsMapXYZI,
+/// CColouredPointsMap (v8–v9), CWeightedPointsMap or CPointsMapXYZIRT, or an external file
+/// (a framed points map, a KITTI .bin, a text matrix) resolved in `images_dir` and read now.
+std::shared_ptr<Observation3DRangeScan> readPointCloudPayload(MrptArchive& ar, const ObjectHeader& h, const std::string& images_dir);
+
 /// An observation object maps take (CObservation3DRangeScan, CObservation2DRangeScan,
-/// CObservationVelodyneScan), read
+/// CObservationVelodyneScan, CObservationPointCloud), read
 /// with its end marker; nothing, having read nothing, for another class.
 std::optional<RawlogObservation> readMapObservation(MrptArchive& ar, const ObjectHeader& h, const std::string& images_dir);
 

@@ -42,7 +42,8 @@ struct RawlogEntry {
 /// single-CRawlog variant are understood, with MRPT 1.x bare or ≥ 2.0 namespaced class names.
 ///
 /// Objects may use the modern or the pre-0.5.5 framing. CObservation3DRangeScan (v0–v10),
-/// CObservation2DRangeScan (v0–v7) and CObservationVelodyneScan (v0–v2) are observations; CActionRobotMovement2D (v0–v7),
+/// CObservation2DRangeScan (v0–v7), CObservationVelodyneScan (v0–v2) and CObservationPointCloud
+/// (v0, read as a 3D range scan of its points) are observations; CActionRobotMovement2D (v0–v7),
 /// CActionRobotMovement3D (v0–v1) and CObservationOdometry (v0–v2) are odometry.
 /// Classes with a known layout are stepped over and counted in skipped(): CObservationComment,
 /// CObservationIMU (v1–v4, v4 with any field count), CObservationBearingRange (v0–v3),
