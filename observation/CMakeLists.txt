@@ -7,6 +7,7 @@ rangemap_add_library(observation SOURCES
   src/Observation2DRangeScan.cpp
   src/Observation3DRangeScan.cpp
   src/ObservationMemoryPool.cpp
+  src/ObservationRotatingScan.cpp
   src/ObservationVelodyneScan.cpp
   src/ObservationProjection.cpp
   src/ObservationZone.cpp

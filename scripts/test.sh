@@ -59,6 +59,7 @@ done
 zcat data/mrpt/2006-01ENE-21-SENA_Telecom_Faculty_one_loop_only.rawlog | head -c 20000 > "$corpus/rawlog/sena" || true
 zcat data/mrpt/localization_demo.simplemap.gz > "$corpus/rawlog/localization_demo.simplemap"
 zcat data/mrpt/test_velodyne_VLP16.rawlog > "$corpus/rawlog/velodyne"
+zcat data/mrpt/rot_scan_2d.rawlog > "$corpus/rawlog/rot_scan_2d"
 head -40 data/tum_rgbd_fr1_rpy_10/groundtruth.txt > "$corpus/trajectory/tum.txt"
 printf '1 0 0 0 0 1 0 0 0 0 1 0\n1 0 0 1.5 0 1 0 0 0 0 1 -2\n' > "$corpus/trajectory/kitti.txt"
 # Small PNGs and JPEGs of each layout (tests/fuzz/seeds) and one real 16-bit depth frame.

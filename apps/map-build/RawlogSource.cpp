@@ -10,8 +10,15 @@
 namespace rangemap::app {
 namespace {
 
-/// What maps take of an observation: 2D and Velodyne scans as the 3D scan of their points.
+constexpr const char* kUnprojectable = "not projected: rotating scans of several rings without organised points";
+
+/// What maps take of an observation: 2D, Velodyne and rotating scans as the 3D scan of their
+/// points; nullptr for a rotating scan that cannot be projected.
 std::shared_ptr<const Observation3DRangeScan> asRangeScan3D(io::RawlogObservation obs) {
+  if (auto* rotating = std::get_if<std::shared_ptr<ObservationRotatingScan>>(&obs)) {
+    if (!(*rotating)->canProject()) return nullptr;
+    return std::make_shared<const Observation3DRangeScan>((*rotating)->toRangeScan3D());
+  }
   if (auto* scan2d = std::get_if<std::shared_ptr<Observation2DRangeScan>>(&obs)) {
     return std::make_shared<const Observation3DRangeScan>((*scan2d)->toRangeScan3D());
   }
@@ -23,7 +30,7 @@ std::shared_ptr<const Observation3DRangeScan> asRangeScan3D(io::RawlogObservatio
 
 /// The counts --info reports, by observation class.
 struct ObservationCounts {
-  std::size_t scans_3d = 0, scans_2d = 0, velodyne = 0, points = 0, with_odometry = 0;
+  std::size_t scans_3d = 0, scans_2d = 0, velodyne = 0, rotating = 0, points = 0, with_odometry = 0;
   std::set<std::pair<long, long>> sizes;
   double t0 = 0, t1 = 0;
 
@@ -34,6 +41,10 @@ struct ObservationCounts {
       ++scans_2d;
       stamp = (*s2)->timestamp;
       points += (*s2)->getScanSize();
+    } else if (auto* rs = std::get_if<std::shared_ptr<ObservationRotatingScan>>(&obs)) {
+      ++rotating;
+      stamp = (*rs)->timestamp;
+      points += static_cast<std::size_t>((*rs)->rangeImage.size());
     } else if (auto* v = std::get_if<std::shared_ptr<ObservationVelodyneScan>>(&obs)) {
       ++velodyne;
       stamp = (*v)->timestamp;
@@ -46,17 +57,18 @@ struct ObservationCounts {
       if (o3->hasRangeImage) sizes.insert({long(o3->rangeImage.cols()), long(o3->rangeImage.rows())});
     }
     const double t = timestampToUnixSeconds(stamp);
-    if (scans_2d + scans_3d + velodyne == 1) t0 = t;
+    if (scans_2d + scans_3d + velodyne + rotating == 1) t0 = t;
     t1 = t;
     with_odometry += has_odometry;
   }
   nlohmann::json json() const {
     nlohmann::json j = {{"observations",
-                         {{"CObservation3DRangeScan", scans_3d}, {"CObservation2DRangeScan", scans_2d}, {"CObservationVelodyneScan", velodyne}}},
+                         {{"CObservation3DRangeScan", scans_3d}, {"CObservation2DRangeScan", scans_2d}, {"CObservationVelodyneScan", velodyne},
+                          {"CObservationRotatingScan", rotating}}},
                         {"points3D", points},
                         {"range_image_sizes", nlohmann::json::array()}};
     for (const auto& [w, h] : sizes) j["range_image_sizes"].push_back(std::to_string(w) + "x" + std::to_string(h));
-    if (scans_2d + scans_3d + velodyne > 0) j["time_span_s"] = {t0, t1};
+    if (scans_2d + scans_3d + velodyne + rotating > 0) j["time_span_s"] = {t0, t1};
     return j;
   }
 };
@@ -66,20 +78,24 @@ class RawlogSource : public FrameSource {
   explicit RawlogSource(const MapBuildConfig& c) : config_(c), reader_(c.input) {}
 
   std::optional<Frame> next() override {
-    std::optional<io::RawlogEntry> e = reader_.nextEntry();
-    if (!e) {
-      reportStop();
-      return std::nullopt;
+    while (std::optional<io::RawlogEntry> e = reader_.nextEntry()) {
+      std::shared_ptr<const Observation3DRangeScan> obs = asRangeScan3D(std::move(e->observation));
+      if (!obs) {
+        ++unprojectable_;
+        continue;
+      }
+      const double t = timestampToUnixSeconds(obs->timestamp);
+      return Frame{index_++, t, std::move(obs), {}, e->odometry};
     }
-    std::shared_ptr<const Observation3DRangeScan> obs = asRangeScan3D(std::move(e->observation));
-    const double t = timestampToUnixSeconds(obs->timestamp);
-    return Frame{index_++, t, std::move(obs), {}, e->odometry};
+    reportStop();
+    return std::nullopt;
   }
   std::optional<io::Trajectory> ownPoses() const override { return std::nullopt; }
   std::string kind() const override { return "rawlog"; }
   std::map<std::string, std::size_t> skipped() const override {
     std::map<std::string, std::size_t> out;
     if (reader_.stopped()) out["not read: the rest of the rawlog from class " + reader_.stopped()->class_name] = 1;
+    if (unprojectable_ > 0) out[kUnprojectable] = unprojectable_;
     return out;
   }
 
@@ -113,6 +129,7 @@ class RawlogSource : public FrameSource {
   MapBuildConfig config_;
   io::RawlogReader reader_;
   std::size_t index_ = 0;
+  std::size_t unprojectable_ = 0;
   bool reported_ = false;
 };
 
@@ -129,7 +146,9 @@ class SimplemapSource : public FrameSource {
         return std::nullopt;
       }
       pose_ = kf->robotPose;
-      for (auto& obs : kf->observations) pending_.push_back(asRangeScan3D(std::move(obs)));
+      for (auto& obs : kf->observations) {
+        if (auto scan = asRangeScan3D(std::move(obs))) pending_.push_back(std::move(scan));
+      }
       std::reverse(pending_.begin(), pending_.end());
     }
     std::shared_ptr<const Observation3DRangeScan> obs = std::move(pending_.back());

@@ -6,6 +6,7 @@ rangemap_add_library(observation_io SOURCES
   src/MrptMotion.cpp
   src/MrptObjects.cpp
   src/MrptPointCloud.cpp
+  src/MrptRotatingScan.cpp
   src/MrptVelodyne.cpp
   src/RawlogReader.cpp
   src/RawlogWriter.cpp

@@ -15,6 +15,10 @@ void use(const rangemap::io::RawlogObservation& observation) {
     (*scan2d)->toRangeScan3D();
     return;
   }
+  if (const auto* rotating = std::get_if<std::shared_ptr<rangemap::ObservationRotatingScan>>(&observation)) {
+    if ((*rotating)->canProject()) (*rotating)->toRangeScan3D();
+    return;
+  }
   if (const auto* velodyne = std::get_if<std::shared_ptr<rangemap::ObservationVelodyneScan>>(&observation)) {
     (*velodyne)->toRangeScan3D();  // the reader lets only 16, 32 or 64 lasers through
     return;

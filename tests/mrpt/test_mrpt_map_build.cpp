@@ -128,3 +128,14 @@ TEST(MrptMapBuild, VelodyneRawlogToOctomapExactTakesEveryReturn) {
   reference.insertPointCloud(cloud, octomap::point3d(float(o.x()), float(o.y()), float(o.z())), -1, false, false);
   expectSameTree(dir.str("m.ot"), reference, 20000);
 }
+
+// A planar rotating scan is mapped; the summary names nothing skipped.
+TEST(MrptMapBuild, PlanarRotatingScanIsMapped) {
+  RANGEMAP_REQUIRE_SHARED_DATA(path, "mrpt/rot_scan_2d.rawlog");
+  TempDir dir;
+  const auto r = mapBuild({path.string(), "--resolution", "0.05", "-o", dir.str("m.bt")});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("1 frames used of 1 read"));
+  EXPECT_THAT(r.err, HasSubstr("points: 359 inserted, 2 invalid"));
+  EXPECT_THAT(r.err, ::testing::Not(HasSubstr("not projected")));
+}

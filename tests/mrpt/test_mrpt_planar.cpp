@@ -18,6 +18,7 @@
 #include <mrpt/obs/CObservationOdometry.h>
 #include <mrpt/obs/CObservationVelodyneScan.h>
 #include <mrpt/obs/CObservationPointCloud.h>
+#include <mrpt/obs/CObservationRotatingScan.h>
 #include <mrpt/maps/CColouredPointsMap.h>
 #include <mrpt/maps/CPointsMapXYZI.h>
 #include <mrpt/maps/CWeightedPointsMap.h>
@@ -395,4 +396,116 @@ TEST(MrptPlanar, PointCloudObservationsMrpt258WritesAreRead) {
   ASSERT_EQ(read[4]->points3D_x.size(), 3u);
   EXPECT_EQ(read[4]->points3D_z[2], 9.0f);
   EXPECT_EQ(read[4]->points3D_intensity[1], 0.25f);
+}
+
+namespace {
+
+void expectSameRotatingScan(const mrpt::obs::CObservationRotatingScan& m, const ObservationRotatingScan& o) {
+  EXPECT_EQ(m.rowCount, o.rowCount);
+  EXPECT_EQ(m.columnCount, o.columnCount);
+  EXPECT_EQ(m.rangeResolution, o.rangeResolution);
+  EXPECT_EQ(m.startAzimuth, o.startAzimuth);
+  EXPECT_EQ(m.azimuthSpan, o.azimuthSpan);
+  EXPECT_EQ(m.lidarModel, o.lidarModel);
+  EXPECT_EQ(m.maxRange, o.maxRange);
+  EXPECT_EQ(m.timestamp.time_since_epoch().count(), std::int64_t(o.timestamp));
+  expectSamePose(m.sensorPose, o.sensorPose, 1e-12);
+  ASSERT_EQ(m.rangeImage.rows(), o.rangeImage.rows());
+  ASSERT_EQ(m.rangeImage.cols(), o.rangeImage.cols());
+  std::size_t differing = 0;
+  for (int r = 0; r < int(o.rangeImage.rows()); ++r) {
+    for (int c = 0; c < int(o.rangeImage.cols()); ++c) differing += m.rangeImage(r, c) != o.rangeImage(r, c);
+  }
+  EXPECT_EQ(differing, 0u);
+  EXPECT_EQ(std::size_t(m.intensityImage.size()), std::size_t(o.intensityImage.size()));
+}
+
+std::shared_ptr<ObservationRotatingScan> firstRotatingScan(const std::string& path) {
+  io::RawlogReader reader(path);
+  const auto e = reader.nextEntry();
+  EXPECT_TRUE(e) << (reader.stopped() ? reader.stopped()->message : "");
+  return e ? std::get<std::shared_ptr<ObservationRotatingScan>>(e->observation) : nullptr;
+}
+
+}  // namespace
+
+// MRPT's planar rotating scan (layout A, what 2.5.8 writes): MRPT's own reading of it, and
+// MRPT's fromScan2D of the 2D scan it was made from, are rangemap's reading of it.
+TEST(MrptPlanar, RotatingScanOfAPlanarScanMatchesMrpt258) {
+  RANGEMAP_REQUIRE_SHARED_DATA(path, "mrpt/rot_scan_2d.rawlog");
+  RANGEMAP_REQUIRE_SHARED_DATA(laser, "mrpt/localization_demo.rawlog");
+  mrpt::io::CFileGZInputStream in(path.string());
+  auto ar = mrpt::serialization::archiveFrom(in);
+  const auto reference = std::dynamic_pointer_cast<mrpt::obs::CObservationRotatingScan>(ar.ReadObject());
+  ASSERT_TRUE(reference);
+  const auto ours = firstRotatingScan(path.string());
+  ASSERT_TRUE(ours);
+  expectSameRotatingScan(*reference, *ours);
+  const test::MrptDeadReckoning log = test::readDeadReckoningWithMrpt(laser.string());
+  mrpt::obs::CObservationRotatingScan from_scan;
+  from_scan.fromScan2D(*log.scans.at(0));
+  expectSameRotatingScan(from_scan, *ours);
+  // Its points are the 2D scan's, up to the centimetre range units and fromScan2D's column step
+  // (aperture/N against the scan's aperture/(N−1): up to aperture/N at the last column).
+  ASSERT_TRUE(ours->canProject());
+  const Observation3DRangeScan points = ours->toRangeScan3D();
+  const auto& scan = *log.scans[0];
+  std::size_t compared = 0;
+  for (std::size_t i = 0; i < scan.getScanSize(); ++i) {
+    if (ours->rangeImage(0, Eigen::Index(i)) == 0) continue;
+    const double a = scan.getScanAngle(i), r = scan.getScanRange(i);
+    const Eigen::Vector2d p(points.points3D_x[i], points.points3D_y[i]), q(r * std::cos(a), r * std::sin(a));
+    EXPECT_LT((p - q).norm(), 0.005 + r * scan.aperture / double(scan.getScanSize())) << "column " << i;
+    ++compared;
+  }
+  EXPECT_EQ(compared, 359u);
+}
+
+// Layout B (MRPT >= 2.11.4: a storage byte, organised points at the end; the same version number)
+// made from the sample's bytes: its organised points are what it projects to.
+TEST(MrptPlanar, RotatingScanLayoutBIsToldApartAndProjectsItsOrganisedPoints) {
+  RANGEMAP_REQUIRE_SHARED_DATA(path, "mrpt/rot_scan_2d.rawlog");
+  std::vector<std::uint8_t> bytes = test::readGzipFile(path.string());
+  ASSERT_EQ(bytes.size(), 1271u);
+  bytes.insert(bytes.begin() + 177, std::uint8_t{0});  // in-memory storage
+  std::vector<std::uint8_t> points = {0x69, 0x01, 0x01, 0x00};  // 361 x 1
+  for (int c = 0; c < 361; ++c) {
+    const float xyz[3] = {float(c), -float(c), 0.5f};
+    const auto* b = reinterpret_cast<const std::uint8_t*>(xyz);
+    points.insert(points.end(), b, b + 12);
+  }
+  bytes.insert(bytes.end() - 1, points.begin(), points.end());  // before the end marker
+  TempDir dir;
+  test::writeFileBytes(dir.str("layout_b.rawlog"), bytes);
+  const auto b = firstRotatingScan(dir.str("layout_b.rawlog"));
+  ASSERT_TRUE(b);
+  ASSERT_EQ(b->organizedPoints.rows(), 361);
+  const Observation3DRangeScan projected = b->toRangeScan3D();
+  EXPECT_EQ(projected.points3D_x[5], 5.0f);
+  EXPECT_EQ(projected.points3D_y[5], -5.0f);
+  EXPECT_EQ(projected.points3D_z[5], 0.5f);
+}
+
+// A multi-ring sweep without organised points (MRPT 2.5.8's fromVelodyne) is read but cannot
+// be placed: its rings' elevations are not stored.
+TEST(MrptPlanar, RotatingScanOfSeveralRingsWithoutPointsCannotBeProjected) {
+  RANGEMAP_REQUIRE_SHARED_DATA(path, "mrpt/test_velodyne_VLP16.rawlog");
+  mrpt::io::CFileGZInputStream in(path.string());
+  auto ar = mrpt::serialization::archiveFrom(in);
+  const auto velodyne = std::dynamic_pointer_cast<mrpt::obs::CObservationVelodyneScan>(ar.ReadObject());
+  ASSERT_TRUE(velodyne);
+  mrpt::obs::CObservationRotatingScan sweep;
+  sweep.fromVelodyne(*velodyne);
+  TempDir dir;
+  {
+    mrpt::io::CFileGZOutputStream out(dir.str("sweep.rawlog"));
+    auto oar = mrpt::serialization::archiveFrom(out);
+    oar << sweep;
+  }
+  const auto ours = firstRotatingScan(dir.str("sweep.rawlog"));
+  ASSERT_TRUE(ours);
+  expectSameRotatingScan(sweep, *ours);
+  EXPECT_EQ(ours->rowCount, 16);
+  EXPECT_FALSE(ours->canProject());
+  EXPECT_THROW(ours->toRangeScan3D(), std::logic_error);
 }

@@ -314,6 +314,8 @@ std::optional<RawlogObservation> readMapObservation(MrptArchive& ar, const Objec
     obs = readObservation2DPayload(ar, h);
   } else if (h.bare == "CObservationPointCloud") {
     obs = readPointCloudPayload(ar, h, images_dir);
+  } else if (h.bare == "CObservationRotatingScan") {
+    obs = readRotatingScanPayload(ar, h, images_dir);
   } else if (h.bare == "CObservationVelodyneScan") {
     obs = readVelodynePayload(ar, h);
   } else {

@@ -4,6 +4,7 @@
 
 #include <rangemap/core/Pose3D.h>
 #include <rangemap/observation/Observation2DRangeScan.h>
+#include <rangemap/observation/ObservationRotatingScan.h>
 #include <rangemap/observation/ObservationVelodyneScan.h>
 #include <rangemap/observation/io/RawlogReader.h>
 
@@ -43,8 +44,12 @@ std::shared_ptr<ObservationVelodyneScan> readVelodynePayload(MrptArchive& ar, co
 /// (a framed points map, a KITTI .bin, a text matrix) resolved in `images_dir` and read now.
 std::shared_ptr<Observation3DRangeScan> readPointCloudPayload(MrptArchive& ar, const ObjectHeader& h, const std::string& images_dir);
 
+/// CObservationRotatingScan v0, either layout (the payload after the header;
+/// MrptRotatingScan.cpp); a layout-B external file (binary or text) resolved in `images_dir`.
+std::shared_ptr<ObservationRotatingScan> readRotatingScanPayload(MrptArchive& ar, const ObjectHeader& h, const std::string& images_dir);
+
 /// An observation object maps take (CObservation3DRangeScan, CObservation2DRangeScan,
-/// CObservationVelodyneScan, CObservationPointCloud), read
+/// CObservationVelodyneScan, CObservationRotatingScan, CObservationPointCloud), read
 /// with its end marker; nothing, having read nothing, for another class.
 std::optional<RawlogObservation> readMapObservation(MrptArchive& ar, const ObjectHeader& h, const std::string& images_dir);
 

@@ -3,6 +3,7 @@
 #include <rangemap/core/Pose3D.h>
 #include <rangemap/observation/Observation2DRangeScan.h>
 #include <rangemap/observation/Observation3DRangeScan.h>
+#include <rangemap/observation/ObservationRotatingScan.h>
 #include <rangemap/observation/ObservationVelodyneScan.h>
 
 #include <map>
@@ -24,7 +25,7 @@ struct RawlogStop {
 
 /// An observation of a rawlog that maps take.
 using RawlogObservation = std::variant<std::shared_ptr<Observation3DRangeScan>, std::shared_ptr<Observation2DRangeScan>,
-                                       std::shared_ptr<ObservationVelodyneScan>>;
+                                       std::shared_ptr<ObservationVelodyneScan>, std::shared_ptr<ObservationRotatingScan>>;
 
 /// One observation and the robot's pose by odometry when it was read.
 struct RawlogEntry {
@@ -42,8 +43,9 @@ struct RawlogEntry {
 /// single-CRawlog variant are understood, with MRPT 1.x bare or ≥ 2.0 namespaced class names.
 ///
 /// Objects may use the modern or the pre-0.5.5 framing. CObservation3DRangeScan (v0–v10),
-/// CObservation2DRangeScan (v0–v7), CObservationVelodyneScan (v0–v2) and CObservationPointCloud
-/// (v0, read as a 3D range scan of its points) are observations; CActionRobotMovement2D (v0–v7),
+/// CObservation2DRangeScan (v0–v7), CObservationVelodyneScan (v0–v2), CObservationRotatingScan
+/// (v0, both layouts) and CObservationPointCloud (v0, read as a 3D range scan of its points)
+/// are observations; CActionRobotMovement2D (v0–v7),
 /// CActionRobotMovement3D (v0–v1) and CObservationOdometry (v0–v2) are odometry.
 /// Classes with a known layout are stepped over and counted in skipped(): CObservationComment,
 /// CObservationIMU (v1–v4, v4 with any field count), CObservationBearingRange (v0–v3),
