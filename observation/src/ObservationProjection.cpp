@@ -10,7 +10,68 @@
 namespace rangemap {
 namespace {
 constexpr RGB8 kWhite{255, 255, 255};
+
+/// MRPT's TRangeImageFilter::do_range_filter: D > 0, then the masks (0 = no limit).
+bool passesRangeMasks(const ProjectionOptions& o, Eigen::Index r, Eigen::Index c, float D) {
+  if (!(D > 0.0f)) return false;
+  bool above_min = true, below_max = true, has_min = false, has_max = false;
+  if (o.range_mask_min && (*o.range_mask_min)(r, c) != 0.0f) {
+    has_min = true;
+    above_min = D >= (*o.range_mask_min)(r, c);
+  }
+  if (o.range_mask_max && (*o.range_mask_max)(r, c) != 0.0f) {
+    has_max = true;
+    below_max = D <= (*o.range_mask_max)(r, c);
+  }
+  if (has_min && has_max) return o.range_check_between ? above_min && below_max : !(above_min && below_max);
+  return above_min && below_max;
+}
+
+void checkMasks(const ProjectionOptions& o, const RangeImage& range) {
+  for (const RangeImage* mask : {o.range_mask_min, o.range_mask_max}) {
+    if (mask && (mask->rows() != range.rows() || mask->cols() != range.cols())) {
+      throw std::invalid_argument("project3DPointsFromDepthImage: a range mask's size differs from the range image's");
+    }
+  }
+  if (o.decimation < 1 || o.decimation > 255) throw std::invalid_argument("project3DPointsFromDepthImage: decimation must be in [1, 255]");
+  if (range.rows() % o.decimation != 0 || range.cols() % o.decimation != 0) {
+    throw std::invalid_argument("project3DPointsFromDepthImage: the image's size is not a multiple of the decimation");
+  }
+}
+
 }  // namespace
+
+/// The projection with MRPT's decimation, organised output and range masks (the slow general
+/// path; the plain case goes to the vector kernels).
+void Observation3DRangeScan::projectWithMrptOptions(const ProjectionOptions& o) {
+  checkMasks(o, rangeImage);
+  const int d = o.decimation;
+  const Eigen::Index rows = rangeImage.rows() / d, cols = rangeImage.cols() / d;
+  resizePoints3DVectors(static_cast<std::size_t>(rows * cols));
+  std::size_t n = 0;
+  for (Eigen::Index br = 0; br < rows; ++br) {
+    for (Eigen::Index bc = 0; bc < cols; ++bc) {
+      float nearest = 0.0f;  // the block's smallest range passing the filters
+      for (Eigen::Index r = br * d; r < (br + 1) * d; ++r) {
+        for (Eigen::Index c = bc * d; c < (bc + 1) * d; ++c) {
+          const float D = rangeImage(r, c);
+          if (!passesRangeMasks(o, r, c, D)) {
+            if (o.mark_invalid_ranges) rangeImage(r, c) = 0.0f;
+            continue;
+          }
+          if (nearest == 0.0f || D < nearest) nearest = D;
+        }
+      }
+      if (nearest == 0.0f && !o.make_organized) continue;
+      const int r = int(br * d + d / 2), c = int(bc * d + d / 2);
+      const Eigen::Vector3f p = nearest * pixelDirection(cameraParams, r, c, range_is_depth);
+      points3D_x[n] = p.x(), points3D_y[n] = p.y(), points3D_z[n] = p.z();
+      points3D_idxs_x[n] = static_cast<std::uint16_t>(c), points3D_idxs_y[n] = static_cast<std::uint16_t>(r);
+      ++n;
+    }
+  }
+  resizePoints3DVectors(n);
+}
 
 void Observation3DRangeScan::project3DPointsFromDepthImage(bool PROJ3D_USE_LUT) {
   ProjectionOptions options;
@@ -24,11 +85,15 @@ void Observation3DRangeScan::project3DPointsFromDepthImage(const ProjectionOptio
   checkProjectable(cameraParams, rangeImage.cols(), rangeImage.rows());
   points3D_rgb.clear();
   points3D_intensity.clear();
-  resizePoints3DVectors(static_cast<std::size_t>(rangeImage.size()));
-  const PointArrays out{points3D_x.data(), points3D_y.data(), points3D_z.data(),
-                        points3D_idxs_x.data(), points3D_idxs_y.data()};
-  const std::size_t n = projectRangeImage(rangeImage, cameraParams, range_is_depth, options.use_lut, out);
-  resizePoints3DVectors(n);
+  if (options.isPlain()) {
+    resizePoints3DVectors(static_cast<std::size_t>(rangeImage.size()));
+    const PointArrays out{points3D_x.data(), points3D_y.data(), points3D_z.data(),
+                          points3D_idxs_x.data(), points3D_idxs_y.data()};
+    const std::size_t n = projectRangeImage(rangeImage, cameraParams, range_is_depth, options.use_lut, out);
+    resizePoints3DVectors(n);
+  } else {
+    projectWithMrptOptions(options);
+  }
   hasPoints3D = true;
   if (options.compute_colour && hasIntensityImage) computePointColours(options.only_points_with_colour);
 }

@@ -8,7 +8,7 @@ if(NOT mrpt-obs_FOUND OR NOT mrpt-maps_FOUND)
   return()
 endif()
 rangemap_add_test(test_mrpt_interop
-  SOURCES test_mrpt_rawlogs.cpp test_mrpt_planar.cpp
+  SOURCES test_mrpt_rawlogs.cpp test_mrpt_planar.cpp test_mrpt_projection.cpp
   LIBS rangemap::observation_io mrpt::obs mrpt::maps)
 
 if(RANGEMAP_BUILD_APPS)

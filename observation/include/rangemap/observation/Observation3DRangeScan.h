@@ -39,6 +39,28 @@ struct ProjectionOptions {
   /// With compute_colour: drop points that fall outside the intensity image instead of giving
   /// them white.
   bool only_points_with_colour = false;
+
+  // MRPT 2.x's T3DPointsProjectionParams and TRangeImageFilterParams, with their semantics
+  // (mrpt-reference §3.4); tested against MRPT 2.5.8's unprojectInto.
+  /// d > 1: the image (W and H multiples of d) in d×d blocks, each giving one point at the
+  /// block's smallest valid range along the ray of its centre pixel (r·d + d/2, c·d + d/2).
+  int decimation = 1;
+  /// One point per pixel (or block) in row-major order, (0,0,0) where there is none, instead
+  /// of a compacted cloud.
+  bool make_organized = false;
+  /// Per-pixel range limits in metres, the range image's size; 0 means no limit there. Not
+  /// owned: they must outlive the call. A range passes when it is ≥ the minimum and ≤ the
+  /// maximum; where both limits are set, `range_check_between = false` keeps ranges outside.
+  const RangeImage* range_mask_min = nullptr;
+  const RangeImage* range_mask_max = nullptr;
+  bool range_check_between = true;
+  /// Writes 0 into the range image where a pixel fails the masks.
+  bool mark_invalid_ranges = false;
+
+  /// Whether only the compact fast path's options are set.
+  bool isPlain() const {
+    return decimation == 1 && !make_organized && range_mask_min == nullptr && range_mask_max == nullptr;
+  }
 };
 
 /// A 3D range-image observation: depth and time-of-flight cameras, or any sensor that gives an
@@ -240,6 +262,7 @@ class Observation3DRangeScan {
   }
 
  private:
+  void projectWithMrptOptions(const ProjectionOptions& options);
   void releaseBuffersToPool() noexcept;
   bool pointsHaveColour() const { return !points3D_rgb.empty(); }
   std::string resolveExternalPath(const std::string& file) const;

@@ -1,0 +1,144 @@
+// MRPT 2.x's projection options against MRPT 2.5.8's own unprojectInto: decimation, organised
+// output and per-pixel range masks (with mark_invalid_ranges), on a real TUM frame that MRPT
+// reads from a rangemap rawlog.
+#include <TestData.h>
+#include <TumFrames.h>
+#include <rangemap/observation/io/RawlogWriter.h>
+
+#include <mrpt/io/CFileGZInputStream.h>
+#include <mrpt/maps/CSimplePointsMap.h>
+#include <mrpt/obs/CObservation3DRangeScan.h>
+#include <mrpt/serialization/CArchive.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace rangemap;
+using rangemap::test::TempDir;
+
+namespace {
+
+using MrptScan = mrpt::obs::CObservation3DRangeScan;
+
+/// The frame as rangemap holds it and as MRPT reads it back from a rawlog.
+struct BothScans {
+  Observation3DRangeScan ours;
+  MrptScan::Ptr theirs;
+};
+
+BothScans tumFrameInBoth(const TempDir& dir) {
+  BothScans both{test::tumDepthObservation(0), nullptr};
+  {
+    io::RawlogWriter writer(dir.str("frame.rawlog"), "");
+    writer.write(both.ours);
+    writer.close();
+  }
+  mrpt::io::CFileGZInputStream in(dir.str("frame.rawlog"));
+  auto ar = mrpt::serialization::archiveFrom(in);
+  both.theirs = std::dynamic_pointer_cast<MrptScan>(ar.ReadObject());
+  return both;
+}
+
+/// MRPT's unprojectInto with these parameters gives rangemap's points and pixel indices.
+void expectSameProjection(BothScans& both, const mrpt::obs::T3DPointsProjectionParams& pp,
+                          const mrpt::obs::TRangeImageFilterParams& fp, const ProjectionOptions& options) {
+  mrpt::maps::CSimplePointsMap cloud;
+  both.theirs->unprojectInto(cloud, pp, fp);
+  both.ours.project3DPointsFromDepthImage(options);
+  ASSERT_EQ(cloud.size(), both.ours.points3D_x.size());
+  std::size_t differing = 0, indices = 0;
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    float x, y, z;
+    cloud.getPoint(i, x, y, z);
+    differing += std::abs(x - both.ours.points3D_x[i]) > 1e-5f || std::abs(y - both.ours.points3D_y[i]) > 1e-5f ||
+                 std::abs(z - both.ours.points3D_z[i]) > 1e-5f;
+    // An organised cloud's empty pixels: MRPT leaves their indices as they were; rangemap gives
+    // the pixel's.
+    const bool empty = x == 0.0f && y == 0.0f && z == 0.0f;
+    indices += !empty && (both.theirs->points3D_idxs_x[i] != both.ours.points3D_idxs_x[i] ||
+                          both.theirs->points3D_idxs_y[i] != both.ours.points3D_idxs_y[i]);
+  }
+  EXPECT_EQ(differing, 0u) << "of " << cloud.size() << " points";
+  EXPECT_EQ(indices, 0u) << "pixel indices differ";
+}
+
+}  // namespace
+
+TEST(MrptProjection, DecimationAndOrganisedOutputMatchMrpt258) {
+  TempDir dir;
+  BothScans both = tumFrameInBoth(dir);
+  ASSERT_TRUE(both.theirs);
+  for (int decimation : {1, 2, 8}) {
+    for (bool organised : {false, true}) {
+      SCOPED_TRACE("decimation " + std::to_string(decimation) + (organised ? ", organised" : ""));
+      mrpt::obs::T3DPointsProjectionParams pp;
+      pp.decimation = std::uint8_t(decimation);
+      pp.MAKE_ORGANIZED = organised;
+      ProjectionOptions options;
+      options.decimation = decimation;
+      options.make_organized = organised;
+      expectSameProjection(both, pp, {}, options);
+    }
+  }
+}
+
+// Masks: a minimum over the left half, a maximum over the top half, both where they overlap,
+// kept between or outside; rejected pixels marked invalid in both range images.
+TEST(MrptProjection, RangeMasksMatchMrpt258) {
+  TempDir dir;
+  BothScans both = tumFrameInBoth(dir);
+  ASSERT_TRUE(both.theirs);
+  const Eigen::Index rows = both.ours.rangeImage.rows(), cols = both.ours.rangeImage.cols();
+  mrpt::math::CMatrixF min_m(rows, cols), max_m(rows, cols);
+  RangeImage min_r = RangeImage::Zero(rows, cols), max_r = RangeImage::Zero(rows, cols);
+  for (Eigen::Index r = 0; r < rows; ++r) {
+    for (Eigen::Index c = 0; c < cols; ++c) {
+      min_m(r, c) = min_r(r, c) = c < cols / 2 ? 0.9f : 0.0f;
+      max_m(r, c) = max_r(r, c) = r < rows / 2 ? 1.4f : 0.0f;
+    }
+  }
+  for (bool between : {true, false}) {
+    SCOPED_TRACE(between ? "between" : "outside");
+    mrpt::obs::T3DPointsProjectionParams pp;
+    pp.USE_SSE2 = false;  // MRPT's SSE2 path compares strictly; its scalar path is the reference
+    mrpt::obs::TRangeImageFilterParams fp;
+    fp.rangeMask_min = &min_m;
+    fp.rangeMask_max = &max_m;
+    fp.rangeCheckBetween = between;
+    ProjectionOptions options;
+    options.range_mask_min = &min_r;
+    options.range_mask_max = &max_r;
+    options.range_check_between = between;
+    expectSameProjection(both, pp, fp, options);
+  }
+  mrpt::obs::T3DPointsProjectionParams pp;
+  pp.USE_SSE2 = false;
+  mrpt::obs::TRangeImageFilterParams fp;
+  fp.rangeMask_min = &min_m;
+  fp.mark_invalid_ranges = true;
+  ProjectionOptions options;
+  options.range_mask_min = &min_r;
+  options.mark_invalid_ranges = true;
+  expectSameProjection(both, pp, fp, options);
+  std::size_t zeros_ours = 0, zeros_theirs = 0;
+  for (Eigen::Index r = 0; r < rows; ++r) {
+    for (Eigen::Index c = 0; c < cols; ++c) {
+      zeros_ours += both.ours.rangeImage(r, c) == 0.0f;
+      zeros_theirs += both.theirs->rangeImage(r, c) == 0;
+    }
+  }
+  EXPECT_EQ(zeros_ours, zeros_theirs);
+  EXPECT_GT(zeros_ours, std::size_t(rows * cols / 4));
+}
+
+TEST(MrptProjection, BadOptionsAreRefused) {
+  Observation3DRangeScan obs = test::tumDepthObservation(0);
+  ProjectionOptions options;
+  options.decimation = 7;  // 640 x 480 is no multiple of 7
+  EXPECT_THROW(obs.project3DPointsFromDepthImage(options), std::invalid_argument);
+  const RangeImage small = RangeImage::Zero(10, 10);
+  options.decimation = 1;
+  options.range_mask_min = &small;
+  EXPECT_THROW(obs.project3DPointsFromDepthImage(options), std::invalid_argument);
+}
