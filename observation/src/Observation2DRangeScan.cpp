@@ -1,6 +1,8 @@
 #include <rangemap/observation/Observation2DRangeScan.h>
 
+#include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace rangemap {
 
@@ -46,6 +48,52 @@ Observation3DRangeScan Observation2DRangeScan::toRangeScan3D() const {
   out.stdError = stdError;
   out.timestamp = timestamp;
   out.sensorLabel = sensorLabel;
+  return out;
+}
+
+Observation2DRangeScan convertTo2DScan(const Observation3DRangeScan& obs, const Points3DTo2DScanOptions& options,
+                                       const ProjectionOptions& masks) {
+  if (!obs.hasRangeImage) throw std::logic_error("convertTo2DScan: the observation has no range image");
+  if (!(options.oversampling_ratio > 1.0)) throw std::invalid_argument("convertTo2DScan: oversampling_ratio must be > 1");
+  const RangeImage& range = obs.rangeImage;
+  const Eigen::Index rows = range.rows(), cols = range.cols();
+  const double cx = obs.cameraParams.cx, cy = obs.cameraParams.cy, fx = obs.cameraParams.fx, fy = obs.cameraParams.fy;
+  // The virtual scan spans twice the wider half of the camera's horizontal field of view.
+  const double fov = 2.0 * std::max(std::atan2(cx, fx), std::atan2(double(cols - 1) - cx, fx));
+  const std::size_t rays = static_cast<std::size_t>(double(cols) * options.oversampling_ratio);
+  Observation2DRangeScan out;
+  out.sensorLabel = options.sensorLabel.empty() ? obs.sensorLabel : options.sensorLabel;
+  out.timestamp = obs.timestamp;
+  out.aperture = static_cast<float>(fov);
+  out.maxRange = obs.maxRange;
+  out.rightToLeft = false;
+  out.sensorPose = obs.sensorPose;
+  out.scan.assign(rays, 2.0f * obs.maxRange);
+  out.validRange.assign(rays, 0);
+  const float tan_min = static_cast<float>(-std::tan(std::abs(options.angle_inf)));
+  const float tan_max = static_cast<float>(std::tan(std::abs(options.angle_sup)));
+  std::vector<float> row_tan(static_cast<std::size_t>(rows));
+  for (Eigen::Index r = 0; r < rows; ++r) row_tan[std::size_t(r)] = static_cast<float>((cy - double(r)) / fy);
+  const double step = rays > 1 ? fov / double(rays - 1) : 0.0;
+  double angle = -0.5 * fov;
+  for (std::size_t i = 0; i < rays; ++i, angle += step) {
+    const double tan_angle = std::tan(angle);
+    const Eigen::Index c = std::min<Eigen::Index>(static_cast<Eigen::Index>(std::max(0.0, cx + fx * tan_angle)), cols - 1);
+    bool any = false;
+    float nearest = out.maxRange;
+    for (Eigen::Index r = 0; r < rows; ++r) {
+      const float D = range(r, c);
+      if (!masks.passesRangeMasks(r, c, D)) continue;
+      const float slope = row_tan[std::size_t(r)] * D;
+      if (slope > tan_min && slope < tan_max) {
+        any = true;
+        nearest = std::min(nearest, D);
+      }
+    }
+    if (!any) continue;
+    out.validRange[i] = 1;
+    out.scan[i] = static_cast<float>(nearest * std::sqrt(1.0 + tan_angle * tan_angle));
+  }
   return out;
 }
 

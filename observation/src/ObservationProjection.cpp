@@ -11,22 +11,6 @@ namespace rangemap {
 namespace {
 constexpr RGB8 kWhite{255, 255, 255};
 
-/// MRPT's TRangeImageFilter::do_range_filter: D > 0, then the masks (0 = no limit).
-bool passesRangeMasks(const ProjectionOptions& o, Eigen::Index r, Eigen::Index c, float D) {
-  if (!(D > 0.0f)) return false;
-  bool above_min = true, below_max = true, has_min = false, has_max = false;
-  if (o.range_mask_min && (*o.range_mask_min)(r, c) != 0.0f) {
-    has_min = true;
-    above_min = D >= (*o.range_mask_min)(r, c);
-  }
-  if (o.range_mask_max && (*o.range_mask_max)(r, c) != 0.0f) {
-    has_max = true;
-    below_max = D <= (*o.range_mask_max)(r, c);
-  }
-  if (has_min && has_max) return o.range_check_between ? above_min && below_max : !(above_min && below_max);
-  return above_min && below_max;
-}
-
 void checkMasks(const ProjectionOptions& o, const RangeImage& range) {
   for (const RangeImage* mask : {o.range_mask_min, o.range_mask_max}) {
     if (mask && (mask->rows() != range.rows() || mask->cols() != range.cols())) {
@@ -40,6 +24,15 @@ void checkMasks(const ProjectionOptions& o, const RangeImage& range) {
 }
 
 }  // namespace
+
+bool ProjectionOptions::passesRangeMasks(Eigen::Index r, Eigen::Index c, float D) const {
+  if (!(D > 0.0f)) return false;
+  const float lo = range_mask_min ? (*range_mask_min)(r, c) : 0.0f, hi = range_mask_max ? (*range_mask_max)(r, c) : 0.0f;
+  const bool above = lo == 0.0f || D >= lo, below = hi == 0.0f || D <= hi;
+  // Where both limits are set, the band is kept or cut out; otherwise each limit on its own.
+  if (lo != 0.0f && hi != 0.0f) return range_check_between ? above && below : !(above && below);
+  return above && below;
+}
 
 /// The projection with MRPT's decimation, organised output and range masks (the slow general
 /// path; the plain case goes to the vector kernels).
@@ -55,7 +48,7 @@ void Observation3DRangeScan::projectWithMrptOptions(const ProjectionOptions& o) 
       for (Eigen::Index r = br * d; r < (br + 1) * d; ++r) {
         for (Eigen::Index c = bc * d; c < (bc + 1) * d; ++c) {
           const float D = rangeImage(r, c);
-          if (!passesRangeMasks(o, r, c, D)) {
+          if (!o.passesRangeMasks(r, c, D)) {
             if (o.mark_invalid_ranges) rangeImage(r, c) = 0.0f;
             continue;
           }

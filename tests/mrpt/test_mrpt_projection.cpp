@@ -3,16 +3,19 @@
 // reads from a rangemap rawlog.
 #include <TestData.h>
 #include <TumFrames.h>
+#include <rangemap/observation/Observation2DRangeScan.h>
 #include <rangemap/observation/io/RawlogWriter.h>
 
 #include <mrpt/io/CFileGZInputStream.h>
 #include <mrpt/maps/CSimplePointsMap.h>
+#include <mrpt/obs/CObservation2DRangeScan.h>
 #include <mrpt/obs/CObservation3DRangeScan.h>
 #include <mrpt/serialization/CArchive.h>
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <tuple>
 
 using namespace rangemap;
 using rangemap::test::TempDir;
@@ -29,6 +32,7 @@ struct BothScans {
 
 BothScans tumFrameInBoth(const TempDir& dir) {
   BothScans both{test::tumDepthObservation(0), nullptr};
+  both.ours.sensorLabel = "KINECT";
   {
     io::RawlogWriter writer(dir.str("frame.rawlog"), "");
     writer.write(both.ours);
@@ -141,4 +145,41 @@ TEST(MrptProjection, BadOptionsAreRefused) {
   options.decimation = 1;
   options.range_mask_min = &small;
   EXPECT_THROW(obs.project3DPointsFromDepthImage(options), std::invalid_argument);
+}
+
+// A virtual 2D laser scan from the depth image (2D SLAM on RGB-D robots): MRPT's
+// convertTo2DScan and rangemap's give the same rays, for several fields of view and ray counts.
+TEST(MrptProjection, ConvertTo2DScanMatchesMrpt258) {
+  TempDir dir;
+  BothScans both = tumFrameInBoth(dir);
+  ASSERT_TRUE(both.theirs);
+  for (const auto& [sup_deg, inf_deg, ratio] : {std::tuple{5.0, 5.0, 1.2}, std::tuple{10.0, 2.0, 1.01}, std::tuple{1.0, 20.0, 2.0}}) {
+    SCOPED_TRACE(std::to_string(sup_deg) + " / " + std::to_string(inf_deg) + " deg, x" + std::to_string(ratio));
+    mrpt::obs::T3DPointsTo2DScanParams mp;
+    mp.sensorLabel = "VIRTUAL";
+    mp.angle_sup = sup_deg * M_PI / 180;
+    mp.angle_inf = inf_deg * M_PI / 180;
+    mp.oversampling_ratio = ratio;
+    mrpt::obs::CObservation2DRangeScan theirs;
+    both.theirs->convertTo2DScan(theirs, mp);
+    Points3DTo2DScanOptions op;
+    op.sensorLabel = "VIRTUAL";
+    op.angle_sup = mp.angle_sup;
+    op.angle_inf = mp.angle_inf;
+    op.oversampling_ratio = ratio;
+    const Observation2DRangeScan ours = convertTo2DScan(both.ours, op);
+    ASSERT_EQ(theirs.getScanSize(), ours.getScanSize());
+    EXPECT_FLOAT_EQ(theirs.aperture, ours.aperture);
+    EXPECT_EQ(theirs.rightToLeft, ours.rightToLeft);
+    EXPECT_EQ(theirs.sensorLabel, "KINECT");  // MRPT 2.5.8 keeps the observation's label
+    EXPECT_EQ(ours.sensorLabel, "VIRTUAL");
+    std::size_t differing = 0, valid = 0;
+    for (std::size_t i = 0; i < ours.getScanSize(); ++i) {
+      valid += ours.validRange[i] != 0;
+      differing += theirs.getScanRangeValidity(i) != (ours.validRange[i] != 0) ||
+                   std::abs(theirs.getScanRange(i) - ours.scan[i]) > 1e-5f;
+    }
+    EXPECT_EQ(differing, 0u) << "of " << ours.getScanSize() << " rays";
+    EXPECT_GT(valid, ours.getScanSize() / 2);
+  }
 }

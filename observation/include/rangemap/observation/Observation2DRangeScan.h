@@ -57,4 +57,26 @@ class Observation2DRangeScan {
   Observation3DRangeScan toRangeScan3D() const;
 };
 
+/// Options of convertTo2DScan, as MRPT's T3DPointsTo2DScanParams (the sensor-pose-preserving
+/// variant only: MRPT's use_origin_sensor_pose = false).
+struct Points3DTo2DScanOptions {
+  /// The scan's label; empty: the observation's (MRPT 2.5.8 always takes the observation's).
+  std::string sensorLabel;
+  /// Upper and lower half-angles of the vertical field of view kept, radians (MRPT: 5°).
+  double angle_sup = 5.0 * std::numbers::pi / 180.0, angle_inf = 5.0 * std::numbers::pi / 180.0;
+  /// Rays of the virtual scan per image column, > 1 (MRPT: 1.2).
+  double oversampling_ratio = 1.2;
+};
+
+/// A virtual planar laser scan from a depth image, as 2D SLAM on RGB-D robots uses it (MRPT's
+/// CObservation3DRangeScan::convertTo2DScan): rays evenly spread over the camera's horizontal
+/// field of view (left to right), each taking the nearest depth along its image column within
+/// the vertical field of view, as a range in the sensor's XY plane; rays with none are invalid
+/// at 2·maxRange. The scan keeps the observation's sensor pose and timestamp. `masks` filter the
+/// pixels as for projection (only its range masks are used). Tested ray for ray against MRPT
+/// 2.5.8. Throws std::logic_error without a range image, std::invalid_argument for an
+/// oversampling ratio ≤ 1.
+Observation2DRangeScan convertTo2DScan(const Observation3DRangeScan& obs, const Points3DTo2DScanOptions& options = {},
+                                       const ProjectionOptions& masks = {});
+
 }  // namespace rangemap

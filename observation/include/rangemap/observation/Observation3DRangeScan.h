@@ -57,6 +57,10 @@ struct ProjectionOptions {
   /// Writes 0 into the range image where a pixel fails the masks.
   bool mark_invalid_ranges = false;
 
+  /// Whether a range D at pixel (r, c) is kept: D > 0 and within the masks (MRPT's
+  /// TRangeImageFilter::do_range_filter).
+  bool passesRangeMasks(Eigen::Index r, Eigen::Index c, float D) const;
+
   /// Whether only the compact fast path's options are set.
   bool isPlain() const {
     return decimation == 1 && !make_organized && range_mask_min == nullptr && range_mask_max == nullptr;
