@@ -53,9 +53,9 @@ MapSet::MapSet(const MapBuildConfig& config) : config_(config) {
   const OccupancyOptions options = occupancyOptions(config);
   const bool range_model = options.sensor_model == SensorModel::range_uncertainty;
   const bool exact_octree = want_octree && (config.octomap_exact || config.colour);
-  if (range_model && (exact_octree || (want_cloud && config.map == "octree"))) {
-    throw std::invalid_argument("--sensor-model range needs the voxel map: OctoMap's trees (--octomap-exact, --colour "
-                                "octree, --map octree) use the point-hit model");
+  if (range_model && config.octomap_exact) {
+    throw std::invalid_argument("--sensor-model range and --octomap-exact exclude each other: OctoMap's own insertion "
+                                "knows only the point-hit model");
   }
   const OctreeOptions octree_options{options, false, config.threads};
   if (exact_octree && config.colour) {

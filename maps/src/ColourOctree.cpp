@@ -4,6 +4,7 @@
 #include "OctoMapUpdate.h"
 #include "OctreeBatchUpdate.h"
 #include "OctreeQueries.h"
+#include "OctreeUncertainInsertion.h"
 
 #include <cmath>
 #include <stdexcept>
@@ -17,8 +18,10 @@ ColourOctree::ColourOctree(const OctreeOptions& options, const Eigen::Vector3d& 
 }
 
 bool ColourOctree::insertScan(const Scan& scan, InsertStats* stats) {
-  const InsertStats inserted = detail::insertOctoMapScan(tree_, scan, options_.occupancy.max_range_m, options_.discretize, options_.threads,
-                                                         known_keys_);
+  const InsertStats inserted =
+      options_.occupancy.sensor_model == SensorModel::range_uncertainty
+          ? detail::insertUncertainScan(tree_, scan, options_, known_keys_)
+          : detail::insertOctoMapScan(tree_, scan, options_.occupancy.max_range_m, options_.discretize, options_.threads, known_keys_);
 
   // Mean colour per end voxel of this scan, then one integration per voxel.
   const OctoMapKeying keying(tree_.getResolution());

@@ -3,6 +3,7 @@
 #include "OctoMapUpdate.h"
 #include "OctreeBatchUpdate.h"
 #include "OctreeQueries.h"
+#include "OctreeUncertainInsertion.h"
 
 #include <stdexcept>
 
@@ -14,8 +15,10 @@ OccupancyOctree::OccupancyOctree(const OctreeOptions& options, const Eigen::Vect
 }
 
 bool OccupancyOctree::insertScan(const Scan& scan, InsertStats* stats) {
-  const InsertStats inserted = detail::insertOctoMapScan(tree_, scan, options_.occupancy.max_range_m, options_.discretize, options_.threads,
-                                                         known_keys_);
+  const InsertStats inserted =
+      options_.occupancy.sensor_model == SensorModel::range_uncertainty
+          ? detail::insertUncertainScan(tree_, scan, options_, known_keys_)
+          : detail::insertOctoMapScan(tree_, scan, options_.occupancy.max_range_m, options_.discretize, options_.threads, known_keys_);
   if (stats) *stats += inserted;
   return inserted.free_updates + inserted.occupied_updates > 0;
 }

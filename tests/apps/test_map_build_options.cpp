@@ -235,3 +235,17 @@ TEST(MapBuildOptions, ContinueFromAnOtIsExact) {
   EXPECT_NE(broken.code, 0);
   EXPECT_THAT(broken.err, HasSubstr("broken.ot"));
 }
+
+// The range-uncertainty model reaches the colour octree from the command line (real TUM
+// frames, σ from their stdError) and changes its tree; with --octomap-exact it is refused.
+TEST(MapBuildOptions, RangeSensorModelOnTheColourOctree) {
+  TempDir dir;
+  const auto ranged = mapBuild({shippedTum(), "--count", "2", "--colour", "--sensor-model", "range", "-q", "-o", dir.str("r.ot")});
+  ASSERT_EQ(ranged.code, 0) << ranged.err;
+  const auto point = mapBuild({shippedTum(), "--count", "2", "--colour", "-q", "-o", dir.str("p.ot")});
+  ASSERT_EQ(point.code, 0) << point.err;
+  EXPECT_NE(readAll(dir.str("r.ot")), readAll(dir.str("p.ot")));
+  const auto exact = mapBuild({shippedTum(), "--octomap-exact", "--sensor-model", "range", "-o", dir.str("x.bt")});
+  EXPECT_EQ(exact.code, 2);
+  EXPECT_THAT(exact.err, HasSubstr("exclude each other"));
+}

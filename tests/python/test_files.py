@@ -90,8 +90,10 @@ def test_trajectory_lookup(rm, tum_folder):
 def test_option_errors(rm):
     with pytest.raises(ValueError, match="resolution"):
         rm.VoxelMap(rm.VoxelMapOptions(occupancy=rm.OccupancyOptions(resolution=-1)))
-    with pytest.raises(ValueError, match="point-hit"):
-        rm.OccupancyOctree(rm.OctreeOptions(occupancy=rm.OccupancyOptions(sensor_model=rm.SensorModel.range_uncertainty)))
+    with pytest.raises(ValueError, match="prob_hit"):
+        rm.OccupancyOctree(rm.OctreeOptions(occupancy=rm.OccupancyOptions(prob_hit=0.4)))
+    # The octrees take the range-uncertainty model too (the voxel map's updates on their leaves).
+    rm.OccupancyOctree(rm.OctreeOptions(occupancy=rm.OccupancyOptions(sensor_model=rm.SensorModel.range_uncertainty)))
     with pytest.raises(TypeError, match="no field named 'resolutoin'"):
         rm.OccupancyOptions(resolutoin=0.1)
 

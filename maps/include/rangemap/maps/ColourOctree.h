@@ -31,7 +31,7 @@ class ColourOctree {
   explicit ColourOctree(const OctreeOptions& options = {}, const Eigen::Vector3d& map_origin = Eigen::Vector3d::Zero());
 
   bool insertScan(const Scan& scan, InsertStats* stats = nullptr);
-  ScanFields scanFields() const { return {true, false}; }
+  ScanFields scanFields() const { return {true, options_.occupancy.sensor_model == SensorModel::range_uncertainty}; }
 
   const OctreeOptions& options() const { return options_; }
   const OccupancyOptions& occupancyOptions() const { return options_.occupancy; }

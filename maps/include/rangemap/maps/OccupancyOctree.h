@@ -32,8 +32,9 @@ namespace rangemap {
 /// Coordinates are in the map frame; `mapOrigin()` is where that frame sits in the world, in
 /// double precision, so UTM-sized world coordinates keep their centimetres.
 ///
-/// Only the point-hit sensor model: the constructor throws std::invalid_argument for
-/// range_uncertainty (VoxelMap implements it).
+/// With the range_uncertainty sensor model (not OctoMap's: the tree is then no longer
+/// insertPointCloud's) a scan's free space and hit bands are VoxelMap's, voxel for voxel, and
+/// land on the tree's leaves by OctoMap's own log-odds update; scans then carry sigmas.
 ///
 /// Queries follow the OccupancyMap contract (OccupancyMap.h). Thread-safety: const queries may
 /// run concurrently with each other, never with an insertion.
@@ -45,8 +46,11 @@ class OccupancyOctree {
   bool insertScan(const Scan& scan, InsertStats* stats = nullptr);
 
   /// End points in double precision, rounded once (OctoMap's tree from the cloud a careful user
-  /// computes).
-  ScanFields scanFields() const { return {false, false, true}; }
+  /// computes); per-point σ for the range-uncertainty model.
+  ScanFields scanFields() const {
+    const bool uncertain = options_.occupancy.sensor_model == SensorModel::range_uncertainty;
+    return {false, uncertain, !uncertain};
+  }
   const OctreeOptions& options() const { return options_; }
   const OccupancyOptions& occupancyOptions() const { return options_.occupancy; }
   double resolution() const { return options_.occupancy.resolution; }
@@ -79,14 +83,9 @@ class OccupancyOctree {
 static_assert(OccupancyMap<OccupancyOctree>);
 
 /// Configures an OctoMap tree's hit/miss probabilities, clamping and occupancy threshold.
-/// OctoMap trees follow its point-hit model only: range_uncertainty is std::invalid_argument.
 template <class Tree>
 void applyOccupancyOptions(const OccupancyOptions& options, Tree& tree) {
   options.validate();
-  if (options.sensor_model != SensorModel::point_hit) {
-    throw std::invalid_argument(
-        "OctoMap trees reproduce OctoMap's point-hit sensor model only; use VoxelMap for range_uncertainty");
-  }
   tree.setProbHit(options.prob_hit);
   tree.setProbMiss(options.prob_miss);
   tree.setClampingThresMin(options.clamp_min);
