@@ -73,6 +73,26 @@ struct ObservationCounts {
   }
 };
 
+/// What --info says of how far a reader got: the classes stepped over, whether it read to the end.
+void addReadState(const std::map<std::string, std::size_t>& skipped, const std::optional<io::RawlogStop>& stopped, nlohmann::json& j) {
+  for (const auto& [cls, n] : skipped) j["observations"][cls] = n;
+  j["complete"] = !stopped.has_value();
+  if (stopped) j["stopped"] = stopped->message;
+}
+
+/// Warns once on standard error where a reader had to stop.
+class StopWarning {
+ public:
+  void warnOnce(const std::optional<io::RawlogStop>& stopped, bool quiet) {
+    if (warned_ || !stopped) return;
+    warned_ = true;
+    if (!quiet) std::fprintf(stderr, "map-build: warning: %s\n", stopped->message.c_str());
+  }
+
+ private:
+  bool warned_ = false;
+};
+
 class RawlogSource : public FrameSource {
  public:
   explicit RawlogSource(const MapBuildConfig& c) : config_(c), reader_(c.input) {}
@@ -110,27 +130,21 @@ class RawlogSource : public FrameSource {
     }
     nlohmann::json j = {{"input", config_.input}, {"format", "MRPT rawlog"}, {"images_directory", reader_.imagesDirectory()}};
     j.update(counts.json());
-    for (const auto& [cls, n] : reader_.skipped()) j["observations"][cls] = n;
+    addReadState(reader_.skipped(), reader_.stopped(), j);
     j["observations_with_odometry"] = counts.with_odometry;
     if (!reader_.comment().empty()) j["comment"] = reader_.comment();
-    j["complete"] = !reader_.stopped().has_value();
-    if (reader_.stopped()) j["stopped"] = reader_.stopped()->message;
     if (poses) j["pose_coverage"] = {{"pose_samples", poses->size()}, {"frames_with_pose", covered}};
     return j;
   }
 
  private:
-  void reportStop() {
-    if (reported_ || !reader_.stopped()) return;
-    reported_ = true;
-    if (!config_.quiet) std::fprintf(stderr, "map-build: warning: %s\n", reader_.stopped()->message.c_str());
-  }
+  void reportStop() { stop_warning_.warnOnce(reader_.stopped(), config_.quiet); }
 
   MapBuildConfig config_;
   io::RawlogReader reader_;
   std::size_t index_ = 0;
   std::size_t unprojectable_ = 0;
-  bool reported_ = false;
+  StopWarning stop_warning_;
 };
 
 /// A simplemap: one frame per observation of each keyframe, posed by the keyframe.
@@ -172,25 +186,19 @@ class SimplemapSource : public FrameSource {
     }
     nlohmann::json j = {{"input", config_.input}, {"format", "MRPT simplemap"}, {"keyframes", reader_.size()}};
     j.update(counts.json());
-    for (const auto& [cls, n] : reader_.skipped()) j["observations"][cls] = n;
-    j["complete"] = !reader_.stopped().has_value();
-    if (reader_.stopped()) j["stopped"] = reader_.stopped()->message;
+    addReadState(reader_.skipped(), reader_.stopped(), j);
     return j;
   }
 
  private:
-  void reportStop() {
-    if (reported_ || !reader_.stopped()) return;
-    reported_ = true;
-    if (!config_.quiet) std::fprintf(stderr, "map-build: warning: %s\n", reader_.stopped()->message.c_str());
-  }
+  void reportStop() { stop_warning_.warnOnce(reader_.stopped(), config_.quiet); }
 
   MapBuildConfig config_;
   io::SimplemapReader reader_;
   std::vector<std::shared_ptr<const Observation3DRangeScan>> pending_;
   Pose3D pose_;
   std::size_t index_ = 0;
-  bool reported_ = false;
+  StopWarning stop_warning_;
 };
 
 }  // namespace

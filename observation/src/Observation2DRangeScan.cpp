@@ -23,11 +23,8 @@ double Observation2DRangeScan::getScanAngle(std::size_t i) const {
 }
 
 Observation3DRangeScan Observation2DRangeScan::toRangeScan3D() const {
-  Observation3DRangeScan out;
   const std::size_t n = scan.size();
-  out.resizePoints3DVectors(n);
-  out.points3D_idxs_x.clear();  // not from pixels
-  out.points3D_idxs_y.clear();
+  Observation3DRangeScan out = Observation3DRangeScan::ofSensorPoints(n, sensorPose, timestamp, sensorLabel, maxRange);
   // MRPT's look-up table starts at ∓aperture/2 and adds ±dA once per ray, in double.
   const double step = n > 1 ? double(aperture) / double(n - 1) : 0.0;
   double angle = rightToLeft ? -0.5 * double(aperture) : 0.5 * double(aperture);
@@ -41,13 +38,7 @@ Observation3DRangeScan Observation2DRangeScan::toRangeScan3D() const {
     out.points3D_z[i] = 0.0f;
   }
   if (hasIntensity()) out.points3D_intensity.assign(intensity.begin(), intensity.end());
-  out.hasPoints3D = true;
-  out.hasRangeImage = false;
-  out.maxRange = maxRange;
-  out.sensorPose = sensorPose;
   out.stdError = stdError;
-  out.timestamp = timestamp;
-  out.sensorLabel = sensorLabel;
   return out;
 }
 

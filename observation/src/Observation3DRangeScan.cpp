@@ -27,6 +27,21 @@ void Observation3DRangeScan::releaseBuffersToPool() noexcept {
   pool.giveRangeImage(std::move(rangeImage));
 }
 
+Observation3DRangeScan Observation3DRangeScan::ofSensorPoints(std::size_t n, const Pose3D& sensorPose, TTimeStamp timestamp,
+                                                              const std::string& sensorLabel, float maxRange) {
+  Observation3DRangeScan out;
+  out.resizePoints3DVectors(n);
+  out.points3D_idxs_x.clear();
+  out.points3D_idxs_y.clear();
+  out.hasPoints3D = true;
+  out.hasRangeImage = false;
+  out.maxRange = maxRange;
+  out.sensorPose = sensorPose;
+  out.timestamp = timestamp;
+  out.sensorLabel = sensorLabel;
+  return out;
+}
+
 void Observation3DRangeScan::resizePoints3DVectors(std::size_t nPoints) {
   if (points3D_x.capacity() < nPoints) {
     if (auto pooled = detail::ObservationMemoryPool::instance().takePoints(nPoints)) {

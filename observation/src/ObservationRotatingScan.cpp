@@ -15,12 +15,9 @@ Observation3DRangeScan ObservationRotatingScan::toRangeScan3D() const {
     throw std::logic_error("ObservationRotatingScan: " + std::to_string(rangeImage.rows()) +
                            " rings and no organised points: the rings' elevations are unknown");
   }
-  Observation3DRangeScan out;
   const auto rows = rangeImage.rows(), cols = rangeImage.cols();
   const std::size_t n = static_cast<std::size_t>(rows * cols);
-  out.resizePoints3DVectors(n);
-  out.points3D_idxs_x.clear();  // not pixels of a pinhole camera
-  out.points3D_idxs_y.clear();
+  Observation3DRangeScan out = Observation3DRangeScan::ofSensorPoints(n, sensorPose, timestamp, sensorLabel, static_cast<float>(maxRange));
   const bool organised = organizedPoints.rows() == rangeImage.size() && n > 0;
   const double step = cols > 0 ? azimuthSpan / double(cols) : 0.0;
   for (Eigen::Index r = 0; r < rows; ++r) {
@@ -41,12 +38,6 @@ Observation3DRangeScan ObservationRotatingScan::toRangeScan3D() const {
   if (intensityImage.size() == rangeImage.size() && n > 0) {
     out.points3D_intensity.assign(intensityImage.data(), intensityImage.data() + n);
   }
-  out.hasPoints3D = true;
-  out.hasRangeImage = false;
-  out.maxRange = static_cast<float>(maxRange);
-  out.sensorPose = sensorPose;
-  out.timestamp = timestamp;
-  out.sensorLabel = sensorLabel;
   return out;
 }
 

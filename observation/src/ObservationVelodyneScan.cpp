@@ -163,20 +163,12 @@ VelodynePoints ObservationVelodyneScan::generatePointCloud(const VelodynePointCl
 
 Observation3DRangeScan ObservationVelodyneScan::toRangeScan3D(const VelodynePointCloudOptions& options) const {
   const VelodynePoints points = point_cloud.size() > 0 ? point_cloud : generatePointCloud(options);
-  Observation3DRangeScan out;
-  out.resizePoints3DVectors(points.size());
-  out.points3D_idxs_x.clear();  // not from pixels
-  out.points3D_idxs_y.clear();
+  Observation3DRangeScan out =
+      Observation3DRangeScan::ofSensorPoints(points.size(), sensorPose, timestamp, sensorLabel, static_cast<float>(maxRange));
   std::copy(points.x.begin(), points.x.end(), out.points3D_x.begin());
   std::copy(points.y.begin(), points.y.end(), out.points3D_y.begin());
   std::copy(points.z.begin(), points.z.end(), out.points3D_z.begin());
   if (points.intensity.size() == points.size()) out.points3D_intensity.assign(points.intensity.begin(), points.intensity.end());
-  out.hasPoints3D = true;
-  out.hasRangeImage = false;
-  out.maxRange = static_cast<float>(maxRange);
-  out.sensorPose = sensorPose;
-  out.timestamp = timestamp;
-  out.sensorLabel = sensorLabel;
   return out;
 }
 

@@ -95,13 +95,30 @@ Pose3D readGaussian3D(MrptArchive& ar, const ObjectHeader& h) {
   return mean;
 }
 
-Pose3D readParticles3D(MrptArchive& ar, const ObjectHeader& h) {
+/// CPose3DPDFParticles / CPosePDFParticles v0 (framed poses) or v1 (TPose2D/3D values).
+template <class ReadFramed, class ReadValue>
+Pose3D readParticles(MrptArchive& ar, const ObjectHeader& h, ReadFramed&& framed, ReadValue&& value) {
   if (h.version > 1) unsupported(ar, h);
   WeightedPoseMean mean;
   const std::uint32_t n = particleCount(ar, h);
   for (std::uint32_t i = 0; i < n; ++i) {
     const double log_w = ar.read<double>("particle log-weight");
-    mean.add(log_w, h.version == 0 ? readPose3D(ar) : readTPose3D(ar));
+    mean.add(log_w, h.version == 0 ? framed(ar) : value(ar));
+  }
+  return mean.mean(ar, h.offset);
+}
+
+/// A sum of Gaussians: each mode's weight (linear in v0, log in later versions), its mean, and
+/// its covariance, stepped over by `skip_covariance`.
+template <class ReadMode, class SkipCovariance>
+Pose3D readSog(MrptArchive& ar, const ObjectHeader& h, ReadMode&& read_mode, SkipCovariance&& skip_covariance) {
+  WeightedPoseMean mean;
+  const std::uint32_t n = particleCount(ar, h);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const double w = ar.read<double>("mode weight");
+    const Pose3D mode = read_mode(ar);
+    skip_covariance(ar);
+    mean.add(h.version == 0 ? std::log(std::max(w, 1e-300)) : w, mode);
   }
   return mean.mean(ar, h.offset);
 }
@@ -109,15 +126,7 @@ Pose3D readParticles3D(MrptArchive& ar, const ObjectHeader& h) {
 /// CPose3DPDFSOG v0 (linear weights) or v2 (log-weights); each mode has a 6×6 CMatrixD.
 Pose3D readSog3D(MrptArchive& ar, const ObjectHeader& h) {
   if (h.version != 0 && h.version != 2) unsupported(ar, h);
-  WeightedPoseMean mean;
-  const std::uint32_t n = particleCount(ar, h);
-  for (std::uint32_t i = 0; i < n; ++i) {
-    const double w = ar.read<double>("mode weight");
-    const Pose3D mode = readPose3D(ar);
-    readMatrix(ar, 36);
-    mean.add(h.version == 0 ? std::log(std::max(w, 1e-300)) : w, mode);
-  }
-  return mean.mean(ar, h.offset);
+  return readSog(ar, h, [](MrptArchive& a) { return readPose3D(a); }, [](MrptArchive& a) { readMatrix(a, 36); });
 }
 
 /// CPosePDFGaussian v0 (a 3×3 CMatrixF), v1 (6 packed floats), v2 (6 packed doubles).
@@ -139,38 +148,25 @@ Pose3D readGaussianInf2D(MrptArchive& ar, const ObjectHeader& h) {
   return mean;
 }
 
-Pose3D readParticles2D(MrptArchive& ar, const ObjectHeader& h) {
-  if (h.version > 1) unsupported(ar, h);
-  WeightedPoseMean mean;
-  const std::uint32_t n = particleCount(ar, h);
-  for (std::uint32_t i = 0; i < n; ++i) {
-    const double log_w = ar.read<double>("particle log-weight");
-    mean.add(log_w, h.version == 0 ? readPose2D(ar) : readTPose2D(ar));
-  }
-  return mean.mean(ar, h.offset);
-}
-
 /// CPosePDFSOG v0–v2: linear weights in v0; the packed covariance is float in v1 only.
 Pose3D readSog2D(MrptArchive& ar, const ObjectHeader& h) {
   if (h.version > 2) unsupported(ar, h);
-  WeightedPoseMean mean;
-  const std::uint32_t n = particleCount(ar, h);
-  for (std::uint32_t i = 0; i < n; ++i) {
-    const double w = ar.read<double>("mode weight");
-    const Pose3D mode = readPose2D(ar);
-    ar.skipBytes(h.version == 1 ? 6 * 4 : 6 * 8, "3x3 covariance");
-    mean.add(h.version == 0 ? std::log(std::max(w, 1e-300)) : w, mode);
-  }
-  return mean.mean(ar, h.offset);
+  const std::uint64_t covariance_bytes = h.version == 1 ? 6 * 4 : 6 * 8;
+  return readSog(ar, h, [](MrptArchive& a) { return readPose2D(a); },
+                 [&](MrptArchive& a) { a.skipBytes(covariance_bytes, "3x3 covariance"); });
 }
 
 Pose3D readPosePdfPayload(MrptArchive& ar, const ObjectHeader& h) {
   if (h.bare == "CPose3DPDFGaussian" || h.bare == "CPose3DPDFGaussianInf") return readGaussian3D(ar, h);
-  if (h.bare == "CPose3DPDFParticles") return readParticles3D(ar, h);
+  if (h.bare == "CPose3DPDFParticles") {
+    return readParticles(ar, h, [](MrptArchive& a) { return readPose3D(a); }, [](MrptArchive& a) { return readTPose3D(a); });
+  }
   if (h.bare == "CPose3DPDFSOG") return readSog3D(ar, h);
   if (h.bare == "CPosePDFGaussian") return readGaussian2D(ar, h);
   if (h.bare == "CPosePDFGaussianInf") return readGaussianInf2D(ar, h);
-  if (h.bare == "CPosePDFParticles") return readParticles2D(ar, h);
+  if (h.bare == "CPosePDFParticles") {
+    return readParticles(ar, h, [](MrptArchive& a) { return readPose2D(a); }, [](MrptArchive& a) { return readTPose2D(a); });
+  }
   if (h.bare == "CPosePDFSOG") return readSog2D(ar, h);
   ar.fail("'" + h.name + "' is not a pose PDF class this reader knows (a CPosePDFGrid cannot be read)", h.offset);
 }

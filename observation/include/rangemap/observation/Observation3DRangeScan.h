@@ -162,6 +162,12 @@ class Observation3DRangeScan {
   /// Resizes points3D_x/y/z and the pixel indices (and colours, if present) together, taking
   /// buffers from a process-wide pool when the current ones are too small.
   void resizePoints3DVectors(std::size_t nPoints);
+
+  /// An observation of n sensor-frame points that did not come from pixels (no range image, no
+  /// pixel indices): what a LiDAR, a planar laser or a point cloud becomes for the maps. The
+  /// points are left for the caller to fill.
+  static Observation3DRangeScan ofSensorPoints(std::size_t n, const Pose3D& sensorPose, TTimeStamp timestamp,
+                                               const std::string& sensorLabel, float maxRange);
   /// Like rangeImage.resize(H, W), but takes a same-sized buffer from the pool when it can.
   /// The contents are unspecified afterwards.
   void rangeImage_setSize(int HEIGHT, int WIDTH);
