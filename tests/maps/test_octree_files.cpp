@@ -169,3 +169,44 @@ TEST(OctreeFiles, HostileHeadersAndTreesNameTheOffset) {
 }
 
 }  // namespace
+
+// A map at UTM-scale coordinates keeps its double-precision origin through .bt and .ot (a header
+// comment OctoMap skips): rangemap's readers restore it, OctoMap's own readers read the same
+// tree, and writing again gives the same bytes. A map at the origin writes no comment.
+TEST(OctreeFiles, MapOriginSurvivesEveryOctreeFile) {
+  const test::TempDir dir;
+  const Eigen::Vector3d utm(4512345.678901234, 5400123.25, 312.0625);
+  const auto path = [&](const char* name) { return (dir.path() / name).string(); };
+  const OccupancyOctree tree = tumMap(0, 3, OccupancyOctree(options(), utm));
+  io::writeBt(tree, path("m.bt"));
+  io::writeOt(tree, path("m.ot"));
+  io::writeOt(tumMap(0, 3, ColourOctree(options(), utm)), path("c.ot"));
+  VoxelMapOptions vo;
+  vo.occupancy = options().occupancy;
+  VoxelMap voxels(vo, utm);
+  for (const Scan& s : test::tumScans()) voxels.insertScan(s);
+  io::writeBt(voxels, path("v.bt"));
+  for (const char* name : {"m.bt", "m.ot", "c.ot", "v.bt"}) {
+    SCOPED_TRACE(name);
+    EXPECT_NE(test::readFileBytes(path(name)).find("# rangemap map_origin 4512345.67890123"), std::string::npos);
+    std::unique_ptr<octomap::AbstractOcTree> theirs(std::string(name).ends_with(".bt") ? nullptr : octomap::AbstractOcTree::read(path(name)));
+    octomap::OcTree binary(0.1);
+    EXPECT_TRUE(std::string(name).ends_with(".bt") ? binary.readBinary(path(name)) : theirs != nullptr);
+  }
+  const OccupancyOctree bt = io::readBt(path("m.bt"), options()), ot = io::readOt(path("m.ot"), options());
+  const ColourOctree colour = io::readColourOt(path("c.ot"), options());
+  EXPECT_EQ(bt.mapOrigin(), utm);
+  EXPECT_EQ(ot.mapOrigin(), utm);
+  EXPECT_EQ(colour.mapOrigin(), utm);
+  EXPECT_EQ(io::readBt(path("v.bt"), options()).mapOrigin(), utm);
+  io::writeOt(ot, path("again.ot"));
+  EXPECT_EQ(test::readFileBytes(path("again.ot")), test::readFileBytes(path("m.ot")));
+  io::writeBt(tumMap(0, 1, OccupancyOctree(options())), path("zero.bt"));
+  EXPECT_EQ(test::readFileBytes(path("zero.bt")).find("rangemap"), std::string::npos);
+  EXPECT_EQ(io::readBt(path("zero.bt"), options()).mapOrigin(), Eigen::Vector3d::Zero());
+  // A damaged origin comment is refused, naming its line.
+  std::string bytes = test::readFileBytes(path("m.bt"));
+  bytes.replace(bytes.find("map_origin"), 10, "map_orygin");
+  test::writeFileBytes(path("bad.bt"), bytes);
+  EXPECT_THROW(io::readBt(path("bad.bt"), options()), FileError);
+}

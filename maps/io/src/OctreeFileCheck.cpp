@@ -4,6 +4,7 @@
 #include <rangemap/files/FileError.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 
 namespace rangemap::io::detail {
@@ -14,6 +15,17 @@ constexpr std::size_t kLongestHeader = 64 * 1024;  // no real header comes close
 
 std::string_view firstLine(OctreeFileKind kind) {
   return kind == OctreeFileKind::binary ? "# Octomap OcTree binary file" : "# Octomap OcTree file";
+}
+
+/// "# rangemap map_origin x y z": three finite numbers.
+void readMapOrigin(const std::string& path, const HeaderLine& line, OctreeFileLayout& layout) {
+  if (line.tokens.size() != 6 || line.tokens[2] != "map_origin") {
+    throw FileError(path, "a rangemap header comment other than \"# rangemap map_origin x y z\"", line.offset);
+  }
+  Eigen::Vector3d origin;
+  for (int a = 0; a < 3; ++a) origin(a) = headerNumber<double>(line.tokens[std::size_t(3 + a)], path, "map origin", line.offset);
+  if (!origin.allFinite()) throw FileError(path, "the map origin is not finite", line.offset);
+  layout.map_origin = origin;
 }
 
 /// Reads the header lines as OctoMap's readHeader does: '#' comments, then id, size and res in
@@ -30,6 +42,10 @@ OctreeFileLayout parseHeader(const std::string& path, std::string_view bytes, Oc
   HeaderLine line;
   while (true) {
     if (!nextHeaderLine(bytes, pos, kLongestHeader, line)) throw FileError(path, "header without a \"data\" line", pos);
+    if (line.tokens.size() >= 2 && line.tokens[0] == "#" && line.tokens[1] == "rangemap") {
+      readMapOrigin(path, line, layout);
+      continue;
+    }
     if (line.tokens.empty() || line.tokens[0].starts_with("#")) continue;
     const std::string_view key = line.tokens[0], value = line.tokens.size() > 1 ? line.tokens[1] : "";
     if (key == "data") {
@@ -111,6 +127,19 @@ class NodeWalk {
 };
 
 }  // namespace
+
+std::string mapOriginComment(const Eigen::Vector3d& origin) {
+  if (origin.isZero(0.0)) return {};
+  char line[128];
+  std::snprintf(line, sizeof line, "# rangemap map_origin %.17g %.17g %.17g\n", origin.x(), origin.y(), origin.z());
+  return line;
+}
+
+std::string withMapOrigin(std::string bytes, const Eigen::Vector3d& origin) {
+  const std::string comment = mapOriginComment(origin);
+  if (!comment.empty()) bytes.insert(bytes.find('\n') + 1, comment);
+  return bytes;
+}
 
 OctreeFileLayout checkOctreeFile(const std::string& path, std::string_view bytes, OctreeFileKind kind) {
   OctreeFileLayout layout = parseHeader(path, bytes, kind);

@@ -5,8 +5,11 @@
 // read past the data or recurse without end).
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
+
+#include <Eigen/Core>
 
 namespace rangemap::io::detail {
 
@@ -20,7 +23,16 @@ struct OctreeFileLayout {
   std::uint64_t size = 0;  ///< nodes, as the header states and the data holds
   double resolution = 0;
   std::size_t data_offset = 0;  ///< where the node data starts
+  /// The map origin rangemap writes in a comment line ("# rangemap map_origin x y z"), if any.
+  std::optional<Eigen::Vector3d> map_origin;
 };
+
+/// The comment line that carries a map's double-precision origin in an OctoMap file's header
+/// (OctoMap and octovis skip '#' lines); empty for the origin (0,0,0), so that such files stay
+/// byte for byte what OctoMap writes.
+std::string mapOriginComment(const Eigen::Vector3d& origin);
+/// `bytes`, an OctoMap file, with mapOriginComment(origin) after its first line.
+std::string withMapOrigin(std::string bytes, const Eigen::Vector3d& origin);
 
 /// Parses the header and walks every node of `bytes`, the content of `path`. Throws FileError
 /// naming the path and the byte offset for a wrong first line, a missing or malformed id, size

@@ -13,8 +13,8 @@
 namespace rangemap::io {
 namespace {
 
-void writeStream(const std::string& path, const std::ostringstream& os) {
-  const std::string bytes = os.str();
+void writeStream(const std::string& path, const std::ostringstream& os, const Eigen::Vector3d& map_origin) {
+  const std::string bytes = detail::withMapOrigin(os.str(), map_origin);
   writeFileAtomically(path, std::span(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()));
 }
 
@@ -33,7 +33,7 @@ Map readOctreeFile(const std::string& path, const OctreeOptions& options, detail
   if (std::find(ids.begin(), ids.end(), layout.id) == ids.end()) {
     throw FileError(path, "holds a " + layout.id + (layout.id == "ColorOcTree" ? ": read it with readColourOt" : ": read it with readOt"), 0);
   }
-  Map map(withResolution(options, layout.resolution));
+  Map map(withResolution(options, layout.resolution), layout.map_origin.value_or(Eigen::Vector3d::Zero()));
   if (layout.size > 0) {
     std::istringstream data(bytes.substr(layout.data_offset));
     auto& tree = map.octree();
@@ -63,25 +63,25 @@ ColourOctree readColourOt(const std::string& path, const OctreeOptions& options)
 void writeBt(const OccupancyOctree& map, const std::string& path) {
   std::ostringstream os;
   if (!map.octree().writeBinaryConst(os)) throw FileError(path, "OctoMap could not serialise the tree");
-  writeStream(path, os);
+  writeStream(path, os, map.mapOrigin());
 }
 
 void writeBt(const ColourOctree& map, const std::string& path) {
   std::ostringstream os;
   if (!map.octree().writeBinaryConst(os)) throw FileError(path, "OctoMap could not serialise the tree");
-  writeStream(path, os);
+  writeStream(path, os, map.mapOrigin());
 }
 
 void writeOt(const OccupancyOctree& map, const std::string& path) {
   std::ostringstream os;
   if (!map.octree().write(os)) throw FileError(path, "OctoMap could not serialise the tree");
-  writeStream(path, os);
+  writeStream(path, os, map.mapOrigin());
 }
 
 void writeOt(const ColourOctree& map, const std::string& path) {
   std::ostringstream os;
   if (!map.octree().write(os)) throw FileError(path, "OctoMap could not serialise the tree");
-  writeStream(path, os);
+  writeStream(path, os, map.mapOrigin());
 }
 
 }  // namespace rangemap::io

@@ -4,6 +4,8 @@
 // this walk allocates one array.
 #include <rangemap/maps/io/OctreeFiles.h>
 
+#include "OctreeFileCheck.h"
+
 #include <rangemap/maps/Morton.h>
 
 #include <rangemap/maps/OctoMapRays.h>
@@ -21,7 +23,7 @@ namespace {
 constexpr int kTreeLevels = 16;  // OctoMap's tree depth: 16-bit keys
 
 struct Leaf {
-  std::uint64_t code;  // Morton code of the 16-bit OctoMap key (detail::mortonOf)
+  std::uint64_t code;  // Morton code of the 16-bit OctoMap key (rangemap::detail::mortonOf)
   float log_odds;
   bool occupied;
 };
@@ -43,14 +45,14 @@ std::vector<Leaf> leavesInTreeOrder(const VoxelMap& map, std::size_t* skipped) {
           std::count_if(block.voxels.begin(), block.voxels.end(), [](const Voxel& v) { return v.known; }));
       return;
     }
-    blocks.push_back({detail::mortonOf(unsigned(k.x()), unsigned(k.y()), unsigned(k.z())), &block});
+    blocks.push_back({rangemap::detail::mortonOf(unsigned(k.x()), unsigned(k.y()), unsigned(k.z())), &block});
   });
   std::sort(blocks.begin(), blocks.end(), [](const BlockRef& a, const BlockRef& b) { return a.code < b.code; });
   std::vector<Leaf> leaves;
   leaves.reserve(blocks.size() * VoxelMap::kBlockVoxels);
   for (const BlockRef& b : blocks) {
     for (unsigned m = 0; m < 512; ++m) {
-      const Voxel& v = b.block->voxels[detail::kMortonToRaster[m]];
+      const Voxel& v = b.block->voxels[rangemap::detail::kMortonToRaster[m]];
       if (v.known) leaves.push_back({b.code | m, v.log_odds, map.isOccupied(v)});
     }
   }
@@ -130,6 +132,7 @@ void writeBt(const VoxelMap& map, const std::string& path, std::size_t* skipped)
   writer.writeTree();
   std::ostringstream header;
   header << "# Octomap OcTree binary file\n"
+         << io::detail::mapOriginComment(map.mapOrigin())
          << "# (feel free to add / change comments, but leave the first line as it is!)\n#\n"
          << "id OcTree\n"
          << "size " << writer.nodeCount() << "\n"

@@ -10,6 +10,10 @@ namespace rangemap::io {
 
 /// OctoMap's binary .bt: the maximum-likelihood tree (free/occupied bits per node), as octovis
 /// and OctoMap's tools read it. The tree itself is not changed. Atomic; throws FileError.
+///
+/// Every writer here puts a map origin other than (0,0,0) in a header comment,
+/// "# rangemap map_origin x y z" (17 significant digits), which OctoMap and octovis skip and
+/// rangemap's readers restore; a map at the origin gives exactly OctoMap's bytes.
 void writeBt(const OccupancyOctree& map, const std::string& path);
 /// .bt of a colour tree: occupancy only (.bt cannot hold colour).
 void writeBt(const ColourOctree& map, const std::string& path);
@@ -24,7 +28,8 @@ void writeOt(const ColourOctree& map, const std::string& path);
 
 /// Reads OctoMap's .bt (plain or gzip) into an occupancy octree as OctoMap's readBinary does:
 /// occupied leaves at the clamping maximum, free ones at the minimum. The probabilities come
-/// from `options`, the resolution from the file; the map origin is zero (files carry none).
+/// from `options`, the resolution from the file, the map origin from rangemap's header comment
+/// (zero without one).
 /// Every byte is checked before OctoMap's own reader sees it (it trusts its input): a truncated
 /// or corrupt file is a FileError naming the file and the byte offset, never a crash. Files of
 /// a ColorOcTree give their occupancy. Insertion can continue on the result.
