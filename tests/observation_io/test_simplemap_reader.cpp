@@ -1,4 +1,4 @@
-// The simplemap and Velodyne readers on MRPT's samples (the localization simplemap in the pre-0.5.5
+// The simplemap, Velodyne and rotating-scan readers on MRPT's samples (the localization simplemap in the pre-0.5.5
 // framing with 2D pose PDFs, the VLP-16 scan):
 // the values of their verified walks (mrpt-reference-2 §9.6, §11.9), and damaged copies.
 #include <TestData.h>
@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 
 using namespace rangemap;
 using rangemap::test::TempDir;
@@ -153,4 +154,27 @@ TEST(VelodyneScanReader, SampleFieldsAndDamagedCopies) {
   const std::vector<std::uint8_t> cut(bytes.begin(), bytes.begin() + 50000);
   rangemap::test::writeFileBytes(dir.str("cut.rawlog"), cut);
   EXPECT_THROW(readAll(dir.str("cut.rawlog")), FileError);
+}
+
+// A rotating scan stored in an external text file (MRPT >= 2.11.4) whose header claims
+// 65535 x 65535 pixels is refused before anything that size is allocated.
+TEST(RotatingScanReader, ImplausibleExternalSizeIsAFileError) {
+  RANGEMAP_REQUIRE_SHARED_DATA(path, "mrpt/rot_scan_2d.rawlog");
+  std::vector<std::uint8_t> bytes = rangemap::test::readGzipFile(path.string());
+  ASSERT_EQ(bytes.size(), 1271u);
+  bytes[38] = bytes[39] = bytes[40] = bytes[41] = 0xFF;  // rowCount, columnCount
+  std::vector<std::uint8_t> external = {2, 6, 0, 0, 0, 'p', 'x', '.', 't', 'x', 't', 0x88};  // storage 2, "px.txt"
+  bytes.resize(177);
+  bytes.insert(bytes.end(), external.begin(), external.end());
+  TempDir dir;
+  rangemap::test::writeFileBytes(dir.str("big.rawlog"), bytes);
+  std::filesystem::create_directories(dir.str("big_Images"));
+  rangemap::test::writeFileBytes(dir.str("big_Images/px.txt"), std::string("0 0 0 1 0 0 0\n"));
+  io::RawlogReader reader(dir.str("big.rawlog"));
+  try {
+    reader.nextEntry();
+    ADD_FAILURE() << "a 65535 x 65535 scan was accepted";
+  } catch (const FileError& e) {
+    EXPECT_NE(std::string(e.what()).find("implausibly many"), std::string::npos) << e.what();
+  }
 }

@@ -78,6 +78,9 @@ void readTextPixels(const std::string& path, ObservationRotatingScan& obs) {
   std::ifstream in(path);
   if (!in) throw FileError(path, "cannot open the rotating scan's text file");
   const Eigen::Index rows = obs.rowCount, cols = obs.columnCount;
+  if (std::uint64_t(rows) * std::uint64_t(cols) > kMaxPixels) {
+    throw FileError(path, "the scan's " + std::to_string(rows) + "x" + std::to_string(cols) + " pixels are implausibly many");
+  }
   obs.rangeImage = ObservationRotatingScan::U16Image::Zero(rows, cols);
   obs.intensityImage = ObservationRotatingScan::U8Image::Zero(rows, cols);
   obs.organizedPoints = ObservationRotatingScan::PointImage::Zero(rows * cols, 3);
