@@ -80,6 +80,16 @@ void addReadState(const std::map<std::string, std::size_t>& skipped, const std::
   if (stopped) j["stopped"] = stopped->message;
 }
 
+/// What a reader left out, by reason: the rest of the file after a class it cannot step over,
+/// and the rotating scans that cannot be projected.
+std::map<std::string, std::size_t> skippedFrames(const char* file_kind, const std::optional<io::RawlogStop>& stopped,
+                                                 std::size_t unprojectable) {
+  std::map<std::string, std::size_t> out;
+  if (stopped) out[std::string("not read: the rest of the ") + file_kind + " from class " + stopped->class_name] = 1;
+  if (unprojectable > 0) out[kUnprojectable] = unprojectable;
+  return out;
+}
+
 /// Warns once on standard error where a reader had to stop.
 class StopWarning {
  public:
@@ -112,12 +122,7 @@ class RawlogSource : public FrameSource {
   }
   std::optional<io::Trajectory> ownPoses() const override { return std::nullopt; }
   std::string kind() const override { return "rawlog"; }
-  std::map<std::string, std::size_t> skipped() const override {
-    std::map<std::string, std::size_t> out;
-    if (reader_.stopped()) out["not read: the rest of the rawlog from class " + reader_.stopped()->class_name] = 1;
-    if (unprojectable_ > 0) out[kUnprojectable] = unprojectable_;
-    return out;
-  }
+  std::map<std::string, std::size_t> skipped() const override { return skippedFrames("rawlog", reader_.stopped(), unprojectable_); }
 
   nlohmann::json describe() override {
     std::optional<io::Trajectory> poses;
@@ -161,7 +166,11 @@ class SimplemapSource : public FrameSource {
       }
       pose_ = kf->robotPose;
       for (auto& obs : kf->observations) {
-        if (auto scan = asRangeScan3D(std::move(obs))) pending_.push_back(std::move(scan));
+        if (auto scan = asRangeScan3D(std::move(obs))) {
+          pending_.push_back(std::move(scan));
+        } else {
+          ++unprojectable_;
+        }
       }
       std::reverse(pending_.begin(), pending_.end());
     }
@@ -174,11 +183,7 @@ class SimplemapSource : public FrameSource {
   std::optional<io::Trajectory> ownPoses() const override { return std::nullopt; }
   std::string kind() const override { return "simplemap"; }
   std::optional<std::size_t> sizeHint() const override { return std::nullopt; }
-  std::map<std::string, std::size_t> skipped() const override {
-    std::map<std::string, std::size_t> out;
-    if (reader_.stopped()) out["not read: the rest of the simplemap from class " + reader_.stopped()->class_name] = 1;
-    return out;
-  }
+  std::map<std::string, std::size_t> skipped() const override { return skippedFrames("simplemap", reader_.stopped(), unprojectable_); }
   nlohmann::json describe() override {
     ObservationCounts counts;
     while (auto kf = reader_.next()) {
@@ -198,6 +203,7 @@ class SimplemapSource : public FrameSource {
   std::vector<std::shared_ptr<const Observation3DRangeScan>> pending_;
   Pose3D pose_;
   std::size_t index_ = 0;
+  std::size_t unprojectable_ = 0;
   StopWarning stop_warning_;
 };
 

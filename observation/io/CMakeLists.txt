@@ -4,7 +4,9 @@ rangemap_add_library(observation_io SOURCES
   src/MrptClasses.cpp
   src/MrptImage.cpp
   src/MrptMotion.cpp
+  src/MrptObservations.cpp
   src/MrptObjects.cpp
+  src/MrptPosePdf.cpp
   src/MrptPointCloud.cpp
   src/MrptRotatingScan.cpp
   src/MrptVelodyne.cpp

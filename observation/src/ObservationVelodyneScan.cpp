@@ -1,7 +1,9 @@
 #include <rangemap/observation/ObservationVelodyneScan.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
 
@@ -54,10 +56,12 @@ const BearingTable& bearingTable() {
 /// MRPT's azimuth step of a packet: the 7th smallest of the block-to-block differences.
 int medianAzimuthStep(const std::uint8_t* packet, bool dual) {
   const int stride = dual ? 2 : 1;
-  std::vector<int> steps;
+  // 11 differences, or 10 in dual mode: the unused slot sorts last.
+  std::array<int, kBlocks - 1> steps;
+  steps.fill(std::numeric_limits<int>::max());
   for (int b = 0; b + stride < kBlocks; ++b) {
     const int a0 = u16(packet + b * kBlockBytes + 2), a1 = u16(packet + (b + stride) * kBlockBytes + 2);
-    steps.push_back(wrapRotation(long{a1} - a0));
+    steps[std::size_t(b)] = wrapRotation(long{a1} - a0);
   }
   std::sort(steps.begin(), steps.end());
   return steps[6];
@@ -133,7 +137,7 @@ void addBlock(const ScanGeometry& g, const std::uint8_t* packet, int b, int azim
     if (d < g.min_distance || d > g.max_distance) continue;
     const FiringTime t = firingTime(g.model, b, k, laser, dual);
     // The times are f32 sums, the interpolation is in double, rounded half to even: MRPT's
-    // arithmetic (in float, 110 of the sample's 11,305 points moved by one azimuth unit).
+    // arithmetic, which the test against MRPT's VLP-16 sample holds bit for bit.
     const double shift = std::nearbyint(double(azimuth_step) * double(t.tau - t.tau0) / double(t.tau1 - t.tau0));
     const int a = wrapRotation(std::lrint(static_cast<float>(azimuth) + static_cast<float>(shift)));
     if (!g.window.contains(a)) continue;

@@ -28,7 +28,7 @@ struct OctreeFileLayout {
 };
 
 /// The comment line that carries a map's double-precision origin in an OctoMap file's header
-/// (OctoMap and octovis skip '#' lines); empty for the origin (0,0,0), so that such files stay
+/// (OctoMap's readers skip '#' lines); empty for the origin (0,0,0), so that such files stay
 /// byte for byte what OctoMap writes.
 std::string mapOriginComment(const Eigen::Vector3d& origin);
 /// `bytes`, an OctoMap file, with mapOriginComment(origin) after its first line.

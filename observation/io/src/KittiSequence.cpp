@@ -81,9 +81,9 @@ std::shared_ptr<Observation3DRangeScan> KittiSequence::load(std::size_t i) const
   CompressedInputFile in(f.file);
   std::vector<float> raw;
   in.readArray(raw, bytes / 4, "x y z reflectance");
-  auto obs = std::make_shared<Observation3DRangeScan>();
   const std::size_t n = raw.size() / 4;
-  obs->resizePoints3DVectors(n);
+  auto obs = std::make_shared<Observation3DRangeScan>(
+      Observation3DRangeScan::ofSensorPoints(n, Pose3D(), timestampFromUnixSeconds(timestamp(i)), "KITTI_VELODYNE", 120.0f));
   obs->points3D_intensity.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
     obs->points3D_x[k] = raw[4 * k];
@@ -91,14 +91,7 @@ std::shared_ptr<Observation3DRangeScan> KittiSequence::load(std::size_t i) const
     obs->points3D_z[k] = raw[4 * k + 2];
     obs->points3D_intensity[k] = raw[4 * k + 3];
   }
-  // Not from pixels: no pixel indices.
-  obs->points3D_idxs_x.clear();
-  obs->points3D_idxs_y.clear();
-  obs->hasPoints3D = true;
-  obs->maxRange = 120.0f;
   obs->stdError = 0.02f;
-  obs->sensorLabel = "KITTI_VELODYNE";
-  obs->timestamp = timestampFromUnixSeconds(timestamp(i));
   return obs;
 }
 

@@ -55,6 +55,10 @@ class MrptArchive {
   /// The 0x88 end-of-object marker of `cls` (nothing for a legacy-framed object).
   void readEndMarker(const ObjectHeader& cls);
 
+  /// "<class>: unsupported version <v>" at the object's header.
+  [[noreturn]] void failUnsupportedVersion(const ObjectHeader& h) const {
+    fail(h.name + ": unsupported version " + std::to_string(h.version), h.offset);
+  }
   [[noreturn]] void fail(const std::string& what, std::optional<std::uint64_t> at = {}) const {
     throw FileError(in_.path(), what, at ? at : std::optional<std::uint64_t>(in_.offset()));
   }

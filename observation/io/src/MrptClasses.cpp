@@ -24,7 +24,7 @@ Pose3D poseFromMatrix(MrptArchive& ar, const Eigen::MatrixXd& m, std::uint64_t a
 
 Eigen::MatrixXd readMatrix(MrptArchive& ar, std::uint32_t max_elements) {
   const ObjectHeader h = ar.expectHeader({"CMatrixF", "CMatrixD"}, "a CMatrix");
-  if (h.version != 0) ar.fail(h.name + ": unsupported version " + std::to_string(h.version), h.offset);
+  if (h.version != 0) ar.failUnsupportedVersion(h);
   const auto rows = ar.read<std::uint32_t>("matrix rows"), cols = ar.read<std::uint32_t>("matrix cols");
   if (std::uint64_t(rows) * cols > max_elements) {
     ar.fail(h.name + ": " + std::to_string(rows) + "x" + std::to_string(cols) + " is not plausible here", h.offset);

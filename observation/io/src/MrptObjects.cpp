@@ -136,7 +136,7 @@ std::uint64_t containerSize(MrptArchive& ar, const ObjectHeader& h) {
     if (h.version <= 1) ar.read<std::uint32_t>("sensory frame ID");
     if (h.version == 0) ar.read<std::uint64_t>("sensory frame timestamp");
   } else if (h.version > 1) {
-    ar.fail(h.name + ": unsupported version " + std::to_string(h.version), h.offset);
+    ar.failUnsupportedVersion(h);
   }
   const std::uint64_t at = ar.offset();
   const auto n = ar.read<std::uint32_t>("object count");

@@ -1,11 +1,12 @@
 #include "MrptClasses.h"
-#include "MrptMotion.h"
+#include "MrptObservations.h"
 
 #include <rangemap/observation/LazyLoadPath.h>
 
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 namespace rangemap::io::detail {
@@ -44,7 +45,7 @@ void readChannel(MrptArchive& ar, const ObjectHeader& h, std::size_t points, std
 
 void readGenericParams(MrptArchive& ar) {
   const ObjectHeader p = ar.expectHeader({"TMapGenericParams"}, "a TMapGenericParams");
-  if (p.version != 0) ar.fail(p.name + ": unsupported version " + std::to_string(p.version), p.offset);
+  if (p.version != 0) ar.failUnsupportedVersion(p);
   ar.skipBytes(3, "TMapGenericParams");
   ar.readEndMarker(p);
 }
@@ -104,7 +105,7 @@ void readPointsMap(MrptArchive& ar, const ObjectHeader& h, Cloud& c) {
     readPointsMapPayload(ar, h, c);
     return;
   }
-  if (h.version != 0) ar.fail(h.name + ": unsupported version " + std::to_string(h.version), h.offset);
+  if (h.version != 0) ar.failUnsupportedVersion(h);
   readXyz(ar, h, c);
   ar.readArray(c.intensity, c.x.size(), "intensity");
   readInsertionAndLikelihood(ar);
@@ -169,11 +170,9 @@ Cloud readExternalCloud(MrptArchive& ar, std::uint8_t storage, const std::string
 
 std::uint8_t colourByte(float v) { return static_cast<std::uint8_t>(std::clamp(std::lround(v * 255.0f), 0L, 255L)); }
 
+/// The cloud's points, intensities and colours into `obs`, made by ofSensorPoints.
 void moveCloudInto(Cloud& c, Observation3DRangeScan& obs) {
   const std::size_t n = c.x.size();
-  obs.resizePoints3DVectors(n);
-  obs.points3D_idxs_x.clear();  // not from pixels
-  obs.points3D_idxs_y.clear();
   std::copy(c.x.begin(), c.x.end(), obs.points3D_x.begin());
   std::copy(c.y.begin(), c.y.end(), obs.points3D_y.begin());
   std::copy(c.z.begin(), c.z.end(), obs.points3D_z.begin());
@@ -182,24 +181,23 @@ void moveCloudInto(Cloud& c, Observation3DRangeScan& obs) {
     obs.points3D_rgb.resize(n);
     for (std::size_t i = 0; i < n; ++i) obs.points3D_rgb[i] = RGB8{colourByte(c.r[i]), colourByte(c.g[i]), colourByte(c.b[i])};
   }
-  obs.hasPoints3D = true;
 }
 
 }  // namespace
 
 std::shared_ptr<Observation3DRangeScan> readPointCloudPayload(MrptArchive& ar, const ObjectHeader& h, const std::string& images_dir) {
-  if (h.version != 0) ar.fail(h.name + ": unsupported version " + std::to_string(h.version), h.offset);
-  auto obs = std::make_shared<Observation3DRangeScan>();
-  obs->sensorLabel = ar.readString("sensorLabel", 4096);
-  obs->timestamp = ar.read<std::uint64_t>("timestamp");
-  obs->sensorPose = readPose3D(ar);
+  if (h.version != 0) ar.failUnsupportedVersion(h);
+  const std::string label = ar.readString("sensorLabel", 4096);
+  const auto timestamp = ar.read<std::uint64_t>("timestamp");
+  const Pose3D sensor_pose = readPose3D(ar);
   const std::uint64_t at = ar.offset();
   const auto storage = ar.read<std::uint8_t>("point cloud storage");
   if (storage > 3) ar.fail(h.name + ": storage " + std::to_string(storage) + " unknown", at);
   Cloud cloud = storage == 0 ? readFramedPointsMap(ar) : readExternalCloud(ar, storage, images_dir);
+  // A cloud states no range limit.
+  auto obs = std::make_shared<Observation3DRangeScan>(Observation3DRangeScan::ofSensorPoints(
+      cloud.x.size(), sensor_pose, timestamp, label, std::numeric_limits<float>::max()));
   moveCloudInto(cloud, *obs);
-  obs->hasRangeImage = false;
-  obs->maxRange = std::numeric_limits<float>::max();  // a cloud states no range limit
   return obs;
 }
 

@@ -1,5 +1,5 @@
 #include "MrptClasses.h"
-#include "MrptMotion.h"
+#include "MrptObservations.h"
 
 #include <rangemap/observation/LazyLoadPath.h>
 
@@ -34,10 +34,12 @@ bool isLayoutB(MrptArchive& ar, const ObservationRotatingScan& obs, std::uint64_
           at);
 }
 
+bool plausiblePixels(std::uint64_t rows, std::uint64_t cols) { return rows * cols <= kMaxPixels; }
+
 std::pair<std::uint16_t, std::uint16_t> readDims(MrptArchive& ar, const char* what) {
   const std::uint64_t at = ar.offset();
   const auto cols = ar.read<std::uint16_t>(what), rows = ar.read<std::uint16_t>(what);
-  if (std::uint64_t(rows) * cols > kMaxPixels) ar.fail(std::string("rotating scan: ") + what + " is implausibly large", at);
+  if (!plausiblePixels(rows, cols)) ar.fail(std::string("rotating scan: ") + what + " is implausibly large", at);
   return {rows, cols};
 }
 
@@ -78,7 +80,7 @@ void readTextPixels(const std::string& path, ObservationRotatingScan& obs) {
   std::ifstream in(path);
   if (!in) throw FileError(path, "cannot open the rotating scan's text file");
   const Eigen::Index rows = obs.rowCount, cols = obs.columnCount;
-  if (std::uint64_t(rows) * std::uint64_t(cols) > kMaxPixels) {
+  if (!plausiblePixels(std::uint64_t(rows), std::uint64_t(cols))) {
     throw FileError(path, "the scan's " + std::to_string(rows) + "x" + std::to_string(cols) + " pixels are implausibly many");
   }
   obs.rangeImage = ObservationRotatingScan::U16Image::Zero(rows, cols);
@@ -137,7 +139,7 @@ void readHeaderFields(MrptArchive& ar, const ObjectHeader& h, ObservationRotatin
 }  // namespace
 
 std::shared_ptr<ObservationRotatingScan> readRotatingScanPayload(MrptArchive& ar, const ObjectHeader& h, const std::string& images_dir) {
-  if (h.version != 0) ar.fail(h.name + ": unsupported version " + std::to_string(h.version), h.offset);
+  if (h.version != 0) ar.failUnsupportedVersion(h);
   auto obs = std::make_shared<ObservationRotatingScan>();
   readHeaderFields(ar, h, *obs);
   const std::uint64_t at = ar.offset();

@@ -1,5 +1,5 @@
 #include "MrptClasses.h"
-#include "MrptMotion.h"
+#include "MrptObservations.h"
 
 #include <cmath>
 #include <cstring>
@@ -74,7 +74,7 @@ void readStoredPoints(MrptArchive& ar, const ObjectHeader& h, ObservationVelodyn
 }  // namespace
 
 std::shared_ptr<ObservationVelodyneScan> readVelodynePayload(MrptArchive& ar, const ObjectHeader& h) {
-  if (h.version > 2) ar.fail(h.name + ": unsupported version " + std::to_string(h.version), h.offset);
+  if (h.version > 2) ar.failUnsupportedVersion(h);
   auto obs = std::make_shared<ObservationVelodyneScan>();
   obs->timestamp = ar.read<std::uint64_t>("timestamp");
   obs->sensorLabel = ar.readString("sensorLabel", 4096);

@@ -3,6 +3,7 @@
 #include "MrptArchive.h"
 #include "MrptClasses.h"
 #include "MrptMotion.h"
+#include "MrptObservations.h"
 
 #include <cstring>
 #include <filesystem>

@@ -3,6 +3,8 @@
 #include "MrptArchive.h"
 #include "MrptClasses.h"
 #include "MrptMotion.h"
+#include "MrptObservations.h"
+#include "MrptPosePdf.h"
 
 namespace rangemap::io {
 

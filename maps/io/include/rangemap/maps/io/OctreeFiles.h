@@ -12,7 +12,7 @@ namespace rangemap::io {
 /// and OctoMap's tools read it. The tree itself is not changed. Atomic; throws FileError.
 ///
 /// Every writer here puts a map origin other than (0,0,0) in a header comment,
-/// "# rangemap map_origin x y z" (17 significant digits), which OctoMap and octovis skip and
+/// "# rangemap map_origin x y z" (17 significant digits), which OctoMap's readers skip and
 /// rangemap's readers restore; a map at the origin gives exactly OctoMap's bytes.
 void writeBt(const OccupancyOctree& map, const std::string& path);
 /// .bt of a colour tree: occupancy only (.bt cannot hold colour).
