@@ -106,6 +106,9 @@ std::optional<MapBuildConfig> parseCommandLine(int argc, char** argv, int& exit_
   app.add_flag("--json", c.json, "with --info: print JSON");
   app.add_option("--resolution", c.resolution, "voxel edge in metres")->check(CLI::Range(1e-4, 100.0));
   app.add_option("--max-range", c.max_range, "cut rays longer than this (metres; < 0: no limit)");
+  app.add_flag("--free-no-return", c.free_no_return,
+               "2D laser scans: a ray without a return clears free space up to half the last valid range, as MRPT's "
+               "occupancy grids do (never beyond --max-range)");
   app.add_option("--threads", c.threads, "worker threads (0: all)")->check(CLI::Range(0, 1024));
   app.add_option("--map", c.map, "map behind .pcd/.ply/.png/.html")->check(CLI::IsMember({"voxel", "octree", "points"}));
   app.add_flag("--octomap-exact", c.octomap_exact, "build .bt/.ot exactly as OctoMap's insertPointCloud would");

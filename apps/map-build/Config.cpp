@@ -10,6 +10,7 @@ nlohmann::json MapBuildConfig::toJson() const {
           {"continue", continue_from},
           {"resolution", resolution},
           {"max-range", max_range},
+          {"free-no-return", free_no_return},
           {"threads", threads},
           {"map", map},
           {"octomap-exact", octomap_exact},

@@ -21,6 +21,7 @@ struct MapBuildConfig {
 
   double resolution = 0.05;
   double max_range = -1.0;
+  bool free_no_return = false;  ///< 2D scans' invalid rays as free space (MRPT's grid rule)
   int threads = 0;
   std::string map = "voxel";  ///< the map behind .pcd/.ply/.png: voxel | octree | points
   bool octomap_exact = false; ///< .bt/.ot from OctoMap-identical insertion

@@ -163,6 +163,9 @@ const Scan& MapSet::cropped(const Scan& scan) {
     if (scan.hasColours()) crop_.colours.push_back(scan.colours[i]);
     if (scan.hasSigmas()) crop_.sigmas.push_back(scan.sigmas[i]);
   }
+  for (const Eigen::Vector3f& end : scan.free_ends) {
+    if ((end.array() >= lo.array()).all() && (end.array() <= hi.array()).all()) crop_.free_ends.push_back(end);
+  }
   return crop_;
 }
 

@@ -12,15 +12,21 @@ namespace {
 
 constexpr const char* kUnprojectable = "not projected: rotating scans of several rings without organised points";
 
+/// What becomes of 2D scans' rays without a return (--free-no-return): free space out to MRPT's
+/// grid limit, which map-build takes from --max-range (the scan's maxRange without one).
+NoReturnRays noReturnRaysOf(const MapBuildConfig& config) {
+  return NoReturnRays{config.free_no_return, config.max_range > 0 ? static_cast<float>(config.max_range) : 0.0f};
+}
+
 /// What maps take of an observation: 2D, Velodyne and rotating scans as the 3D scan of their
 /// points; nullptr for a rotating scan that cannot be projected.
-std::shared_ptr<const Observation3DRangeScan> asRangeScan3D(io::RawlogObservation obs) {
+std::shared_ptr<const Observation3DRangeScan> asRangeScan3D(io::RawlogObservation obs, const NoReturnRays& no_return) {
   if (auto* rotating = std::get_if<std::shared_ptr<ObservationRotatingScan>>(&obs)) {
     if (!(*rotating)->canProject()) return nullptr;
     return std::make_shared<const Observation3DRangeScan>((*rotating)->toRangeScan3D());
   }
   if (auto* scan2d = std::get_if<std::shared_ptr<Observation2DRangeScan>>(&obs)) {
-    return std::make_shared<const Observation3DRangeScan>((*scan2d)->toRangeScan3D());
+    return std::make_shared<const Observation3DRangeScan>((*scan2d)->toRangeScan3D(no_return));
   }
   if (auto* velodyne = std::get_if<std::shared_ptr<ObservationVelodyneScan>>(&obs)) {
     return std::make_shared<const Observation3DRangeScan>((*velodyne)->toRangeScan3D());
@@ -109,7 +115,7 @@ class RawlogSource : public FrameSource {
 
   std::optional<Frame> next() override {
     while (std::optional<io::RawlogEntry> e = reader_.nextEntry()) {
-      std::shared_ptr<const Observation3DRangeScan> obs = asRangeScan3D(std::move(e->observation));
+      std::shared_ptr<const Observation3DRangeScan> obs = asRangeScan3D(std::move(e->observation), noReturnRaysOf(config_));
       if (!obs) {
         ++unprojectable_;
         continue;
@@ -166,7 +172,7 @@ class SimplemapSource : public FrameSource {
       }
       pose_ = kf->robotPose;
       for (auto& obs : kf->observations) {
-        if (auto scan = asRangeScan3D(std::move(obs))) {
+        if (auto scan = asRangeScan3D(std::move(obs), noReturnRaysOf(config_))) {
           pending_.push_back(std::move(scan));
         } else {
           ++unprojectable_;

@@ -196,6 +196,7 @@ nlohmann::json runSummary(const MapBuildConfig& config, const FrameSource& sourc
           {"input_format", source.kind()},
           {"frames", {{"read", counts.read}, {"used", counts.used}, {"not_selected", counts.not_selected}, {"skipped", counts.skipped}}},
           {"points", {{"inserted", totals.scan.points}, {"invalid", totals.scan.invalid}, {"outside_bbox", maps.outsideBox()}}},
+          {"free_rays", totals.scan.free_rays},
           {"maps", maps.summary()},
           {"outputs", config.outputs},
           {"seconds", seconds},

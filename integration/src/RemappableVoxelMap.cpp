@@ -90,7 +90,8 @@ struct RemappableVoxelMap::Kept {
   std::size_t bytes() const {
     return sizeof(*this) + range_image.capacity() + points.capacity() + intensity.capacity() +
            updates.bytes() + observation.points3D_rgb.capacity() * sizeof(RGB8) +
-           observation.points3D_intensity.capacity() * sizeof(float);
+           observation.points3D_intensity.capacity() * sizeof(float) +
+           observation.freeRayEnds.capacity() * sizeof(Eigen::Vector3f);
   }
 };
 

@@ -120,19 +120,23 @@ ScanBuildStats exactPointsIntoScan(const Observation3DRangeScan& obs, const Pose
   return stats;
 }
 
-}  // namespace
+/// The observation's free ray ends in the map frame, through T in double precision.
+void freeRaysIntoScan(const Observation3DRangeScan& obs, const Pose3D& T, Scan& out, ScanBuildStats& stats) {
+  out.free_ends.reserve(obs.freeRayEnds.size());
+  for (const Eigen::Vector3f& e : obs.freeRayEnds) {
+    if (!isValidPoint(e.x(), e.y(), e.z())) {
+      ++stats.invalid;
+      continue;
+    }
+    out.free_ends.push_back(T.composePoint(e.cast<double>()).cast<float>());
+  }
+  stats.free_rays = out.free_ends.size();
+}
 
-ScanBuildStats buildScan(const Observation3DRangeScan& obs, const Pose3D& robotPose, const Eigen::Vector3d& mapOrigin,
-                         const ScanFields& fields, const RangeNoiseModel& noise, Scan& out) {
-  obs.load();
-  const Pose3D T = Pose3D(mapOrigin.x(), mapOrigin.y(), mapOrigin.z()).inverse() + robotPose + obs.sensorPose;
+ScanBuildStats pointsIntoScan(const Observation3DRangeScan& obs, const Pose3D& T, const ScanFields& fields,
+                              const RangeNoiseModel& noise, Scan& out) {
   const Eigen::Matrix3f R = T.rotation().cast<float>();
   const Eigen::Vector3f t = T.translation().cast<float>();
-  out.clear();
-  out.origin = t;
-  if (!obs.hasPoints3D && !obs.hasRangeImage) {
-    throw std::invalid_argument("insertObservationInto: the observation has neither 3D points nor a range image");
-  }
   if (fields.exact_points && !fields.colours && !fields.sigmas) return exactPointsIntoScan(obs, T, out);
   if (!obs.hasPoints3D && !fields.colours && !fields.sigmas) return projectIntoScan(obs, R, t, out);
   ScanBuildStats stats;
@@ -157,6 +161,22 @@ ScanBuildStats buildScan(const Observation3DRangeScan& obs, const Pose3D& robotP
     }
   }
   stats.points = out.points.size();
+  return stats;
+}
+
+}  // namespace
+
+ScanBuildStats buildScan(const Observation3DRangeScan& obs, const Pose3D& robotPose, const Eigen::Vector3d& mapOrigin,
+                         const ScanFields& fields, const RangeNoiseModel& noise, Scan& out) {
+  obs.load();
+  const Pose3D T = Pose3D(mapOrigin.x(), mapOrigin.y(), mapOrigin.z()).inverse() + robotPose + obs.sensorPose;
+  out.clear();
+  out.origin = T.translation().cast<float>();
+  if (!obs.hasPoints3D && !obs.hasRangeImage) {
+    throw std::invalid_argument("insertObservationInto: the observation has neither 3D points nor a range image");
+  }
+  ScanBuildStats stats = pointsIntoScan(obs, T, fields, noise, out);
+  freeRaysIntoScan(obs, T, out, stats);
   return stats;
 }
 

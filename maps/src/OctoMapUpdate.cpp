@@ -162,6 +162,16 @@ struct RayEnds {
   }
 };
 
+/// The ends of a scan's free rays (Scan::free_ends), as RayEnds gives the ends of its points.
+struct FreeRayEnds {
+  const Scan& scan;
+  std::size_t size() const { return scan.free_ends.size(); }
+  octomap::point3d operator()(std::size_t i) const {
+    const Eigen::Vector3f& p = scan.free_ends[i];
+    return octomap::point3d(p.x(), p.y(), p.z());
+  }
+};
+
 /// Step 1, the key box: the origin and every ray end (cut at max range), with the counts of
 /// rays out of bounds and cut. Sets every_ray_uncut when no ray is cut and every end is in the
 /// key range, so tracing may skip the per-ray checks.
@@ -197,14 +207,18 @@ OctoMapScanUpdate::OctoMapScanUpdate(const OctoMapKeying& keying, const Scan& sc
   RayEnds ends{scan, {}, discretize};
   if (discretize) inThreadArena(threads, [&] { ends.discrete = discreteEndPoints(keying, scan, stats_); });
   bool every_ray_uncut = false;
-  const RayBox box = keyBoxOf(keying, ends, origin, origin_key, max_range, threads, every_ray_uncut);
+  RayBox box = keyBoxOf(keying, ends, origin, origin_key, max_range, threads, every_ray_uncut);
+  const FreeRayEnds free_ends{scan};
+  if (free_ends.size() > 0) inThreadArena(threads, [&] { rayBoxOf(free_ends.size(), free_ends, keying, origin, max_range, box); });
   stats_.out_of_bounds += box.out_of_bounds;
   stats_.clipped += box.clipped;
   // The updates live in bits over the key box, widened by 2 voxels for DDA rounding.
   const KeyBox key_range{VoxelIndex::Zero(), VoxelIndex::Constant(65535)};
   key_box_ = box.keys.widened(2).clampedTo(key_range);
   voxels_.emplace(key_box_.lo, key_box_.hi);
-  trace(keying, ends, origin, max_range, every_ray_uncut, threads);
+  trace(keying, ends, origin, max_range, every_ray_uncut, threads, true);
+  // Free rays are one more set of rays whose ends are no hits, as if each were cut at max range.
+  if (free_ends.size() > 0) trace(keying, free_ends, origin, max_range, false, threads, false);
   voxels_->finish();
   stats_.free_updates = voxels_->freeCount();
   stats_.occupied_updates = voxels_->occupiedCount();
@@ -212,7 +226,7 @@ OctoMapScanUpdate::OctoMapScanUpdate(const OctoMapKeying& keying, const Scan& sc
 
 template <class Ends>
 void OctoMapScanUpdate::trace(const OctoMapKeying& keying, const Ends& end_at, const octomap::point3d& origin,
-                              double max_range, bool every_ray_uncut, int threads) {
+                              double max_range, bool every_ray_uncut, int threads, bool ends_are_hits) {
   std::atomic<std::size_t> out_of_bounds{0};
   const std::function<void(const octomap::OcTreeKey&)> mark_listed = [&](const octomap::OcTreeKey& k) {
     voxels_->markFree(voxelIndexOfKey(k));
@@ -234,7 +248,7 @@ void OctoMapScanUpdate::trace(const OctoMapKeying& keying, const Ends& end_at, c
       const Ray ray = RayTo(end_at(i), keying, origin, max_range).ray;
       if (!ray.valid) continue;
       ends.push_back(ray.end);
-      hits.push_back(ray.hit);
+      hits.push_back(ray.hit && ends_are_hits);
     }
     const std::size_t missed = markRays(keying, origin, ends, hits, free, mark_listed);
     if (missed) out_of_bounds.fetch_add(missed, std::memory_order_relaxed);

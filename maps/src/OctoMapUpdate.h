@@ -33,10 +33,11 @@ class OctoMapScanUpdate {
   const KeyBox& keyBox() const { return key_box_; }
 
  private:
-  /// Step 2: every ray traced (OctoMap's DDA, eight at a time where the CPU allows) into voxels_.
+  /// Step 2: every ray traced (OctoMap's DDA, eight at a time where the CPU allows) into voxels_;
+  /// with `ends_are_hits` false (free rays) no end is marked occupied.
   template <class Ends>
   void trace(const OctoMapKeying& keying, const Ends& ends, const octomap::point3d& origin, double max_range,
-             bool every_ray_uncut, int threads);
+             bool every_ray_uncut, int threads, bool ends_are_hits);
   /// Starts the rays to `ends`, marks the hits occupied and the keys they cross free; returns
   /// how many could not be traced (an end outside the key range).
   std::size_t markRays(const OctoMapKeying& keying, const octomap::point3d& origin, const std::vector<octomap::point3d>& ends,

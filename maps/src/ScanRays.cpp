@@ -58,8 +58,27 @@ inline bool rayEndOf(const Eigen::Vector3f& point, const Eigen::Vector3d& origin
   return true;
 }
 
-/// The scan's rays: cut at max range, σ from the scan when the uncertainty model is on; points
+/// The scan's free rays (Scan::free_ends): cut at max range like any ray and never a hit; ends
 /// outside the addressable range are counted and dropped.
+std::vector<RayEnd> freeRaysOf(const Scan& scan, const Eigen::Vector3d& origin, const OccupancyOptions& options,
+                               double inv_resolution, InsertStats& stats) {
+  std::vector<RayEnd> rays;
+  rays.reserve(scan.free_ends.size());
+  RayEnd ray;
+  for (const Eigen::Vector3f& end : scan.free_ends) {
+    if (!rayEndOf(end, origin, options, inv_resolution, ray)) {
+      ++stats.out_of_bounds;
+      continue;
+    }
+    if (!ray.hit) ++stats.clipped;
+    ray.hit = false;
+    rays.push_back(ray);
+  }
+  return rays;
+}
+
+/// The scan's rays: cut at max range, σ from the scan when the uncertainty model is on, then its
+/// free rays; points outside the addressable range are counted and dropped.
 std::vector<RayEnd> raysOf(const Scan& scan, const Eigen::Vector3d& origin, const OccupancyOptions& options,
                            double inv_resolution, bool uncertain, InsertStats& stats) {
   std::vector<RayEnd> rays;
@@ -74,28 +93,29 @@ std::vector<RayEnd> raysOf(const Scan& scan, const Eigen::Vector3d& origin, cons
     if (uncertain && ray.hit) ray.sigma = std::max(0.0f, scan.sigmas[i]);
     rays.push_back(ray);
   }
+  const std::vector<RayEnd> free = freeRaysOf(scan, origin, options, inv_resolution, stats);
+  rays.insert(rays.end(), free.begin(), free.end());
   return rays;
 }
 
 // A point's end voxel, packed, with this bit set when its ray is cut at max range.
 constexpr std::uint64_t kCutBit = std::uint64_t{1} << 63;
 
-/// One ray per distinct (end voxel, hit) pair straight from the scan, without materialising a
-/// ray per point: a parallel pass finds every point's end voxel and their box, a second marks
-/// them in bits. Nothing when the box is too large for bits (the caller then sorts).
-std::optional<std::vector<RayEnd>> distinctRaysOf(const Scan& scan, const Eigen::Vector3d& origin,
-                                                  const OccupancyOptions& options, double inv_resolution, int threads,
-                                                  std::vector<std::uint64_t>& ends, InsertStats& stats) {
-  // The end voxels' box and what was counted on the way, per thread.
-  struct EndBox {
-    KeyBox box;
-    std::size_t valid = 0, clipped = 0;
-    void add(const EndBox& other) {
-      box.add(other.box);
-      valid += other.valid;
-      clipped += other.clipped;
-    }
-  };
+/// The end voxels' box and what was counted on the way.
+struct EndBox {
+  KeyBox box;
+  std::size_t valid = 0, clipped = 0;
+  void add(const EndBox& other) {
+    box.add(other.box);
+    valid += other.valid;
+    clipped += other.clipped;
+  }
+};
+
+/// Every point's end voxel packed into `ends` (kNoEnd outside the addressable range, kCutBit
+/// set where the ray is cut at max range), in parallel, and the box of those voxels.
+EndBox packRayEnds(const Scan& scan, const Eigen::Vector3d& origin, const OccupancyOptions& options, double inv_resolution,
+                   int threads, std::vector<std::uint64_t>& ends) {
   const std::size_t n = scan.size();
   ends.resize(n);  // every entry is written below; kept between scans to spare the page faults
   tbb::enumerable_thread_specific<EndBox> boxes;
@@ -117,16 +137,31 @@ std::optional<std::vector<RayEnd>> distinctRaysOf(const Scan& scan, const Eigen:
     }
     boxes.local().add(local);
   });
-  const EndBox box = boxes.combine([](EndBox a, const EndBox& b) {
+  return boxes.combine([](EndBox a, const EndBox& b) {
     a.add(b);
     return a;
   });
+}
+
+/// One ray per distinct (end voxel, hit) pair straight from the scan, without materialising a
+/// ray per point: a parallel pass finds every point's end voxel and their box, a second marks
+/// them in bits (free rays among the cut ones). Nothing when the box is too large for bits (the
+/// caller then sorts).
+std::optional<std::vector<RayEnd>> distinctRaysOf(const Scan& scan, const Eigen::Vector3d& origin,
+                                                  const OccupancyOptions& options, double inv_resolution, int threads,
+                                                  std::vector<std::uint64_t>& ends, InsertStats& stats) {
+  const std::size_t n = scan.size();
+  EndBox box = packRayEnds(scan, origin, options, inv_resolution, threads, ends);
+  InsertStats free_stats;
+  const std::vector<RayEnd> free = freeRaysOf(scan, origin, options, inv_resolution, free_stats);
+  for (const RayEnd& r : free) box.box.add(r.index);
   if (box.valid == 0 || !BlockBitSet::fits(box.box.lo, box.box.hi)) {
     return std::nullopt;
   }
-  stats.out_of_bounds += n - box.valid;
-  stats.clipped += box.clipped;
+  stats.out_of_bounds += n - box.valid + free_stats.out_of_bounds;
+  stats.clipped += box.clipped + free_stats.clipped;
   BlockBitSet hits(box.box.lo, box.box.hi), cuts(box.box.lo, box.box.hi);
+  for (const RayEnd& r : free) cuts.insert(r.index);
   parallelFor(threads, n, kPointGrain, [&](const tbb::blocked_range<std::size_t>& range) {
     // Neighbouring points of a depth image mostly share their end voxel: skip repeats.
     std::uint64_t previous = kNoEnd;

@@ -22,15 +22,35 @@ double Observation2DRangeScan::getScanAngle(std::size_t i) const {
   return rightToLeft ? -0.5 * double(aperture) + double(i) * step : 0.5 * double(aperture) - double(i) * step;
 }
 
-Observation3DRangeScan Observation2DRangeScan::toRangeScan3D() const {
+std::vector<float> Observation2DRangeScan::freeRayLengths(const NoReturnRays& no_return) const {
+  std::vector<float> lengths(scan.size(), 0.0f);
+  if (!no_return.as_free_space) return lengths;
+  const float limit = no_return.max_distance > 0.0f ? no_return.max_distance : maxRange;
+  float last_valid = limit;
+  for (std::size_t i = 0; i < scan.size(); ++i) {
+    if (isValidRay(i)) {
+      last_valid = scan[i];
+    } else {
+      lengths[i] = std::min(limit, 0.5f * last_valid);
+    }
+  }
+  return lengths;
+}
+
+Observation3DRangeScan Observation2DRangeScan::toRangeScan3D(const NoReturnRays& no_return) const {
   const std::size_t n = scan.size();
   Observation3DRangeScan out = Observation3DRangeScan::ofSensorPoints(n, sensorPose, timestamp, sensorLabel, maxRange);
   // MRPT's look-up table starts at ∓aperture/2 and adds ±dA once per ray, in double.
   const double step = n > 1 ? double(aperture) / double(n - 1) : 0.0;
   double angle = rightToLeft ? -0.5 * double(aperture) : 0.5 * double(aperture);
+  const std::vector<float> free_lengths = freeRayLengths(no_return);
   for (std::size_t i = 0; i < n; ++i, angle += rightToLeft ? step : -step) {
     if (!isValidRay(i)) {
       out.points3D_x[i] = out.points3D_y[i] = out.points3D_z[i] = 0.0f;
+      if (free_lengths[i] > 0.0f) {
+        out.freeRayEnds.emplace_back(free_lengths[i] * static_cast<float>(std::cos(angle)),
+                                     free_lengths[i] * static_cast<float>(std::sin(angle)), 0.0f);
+      }
       continue;
     }
     out.points3D_x[i] = scan[i] * static_cast<float>(std::cos(angle));

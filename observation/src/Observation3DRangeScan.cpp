@@ -198,6 +198,7 @@ void Observation3DRangeScan::swap(Observation3DRangeScan& o) noexcept {
   points3D_idxs_y.swap(o.points3D_idxs_y);
   points3D_rgb.swap(o.points3D_rgb);
   points3D_intensity.swap(o.points3D_intensity);
+  freeRayEnds.swap(o.freeRayEnds);
   swap(hasRangeImage, o.hasRangeImage);
   rangeImage.swap(o.rangeImage);
   swap(range_is_depth, o.range_is_depth);

@@ -13,6 +13,7 @@ namespace {
 void use(const rangemap::io::RawlogObservation& observation) {
   if (const auto* scan2d = std::get_if<std::shared_ptr<rangemap::Observation2DRangeScan>>(&observation)) {
     (*scan2d)->toRangeScan3D();
+    (*scan2d)->toRangeScan3D(rangemap::NoReturnRays{true, 0.0f});  // free rays from whatever maxRange it holds
     return;
   }
   if (const auto* rotating = std::get_if<std::shared_ptr<rangemap::ObservationRotatingScan>>(&observation)) {

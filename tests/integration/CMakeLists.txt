@@ -5,6 +5,7 @@ rangemap_add_test(test_integration
     test_batch_insert.cpp
     test_remap.cpp
     test_octree_sensor_model.cpp
+    test_free_rays.cpp
   LIBS rangemap::integration rangemap::maps_io opencv_imgcodecs)
 # Maps queried while they grow: also built and run under ThreadSanitizer (label "concurrent").
 rangemap_add_test(test_live_map SOURCES test_live_map.cpp LIBS rangemap::integration LABELS concurrent)

@@ -17,6 +17,10 @@
 #include <octomap/AbstractOcTree.h>
 #include <octomap/OcTree.h>
 
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <fstream>
 #include <memory>
 
 using namespace rangemap;
@@ -91,6 +95,85 @@ TEST(MrptMapBuild, RawlogWithItsOdometryIsMrptsDeadReckoningPlusOctomap) {
   ASSERT_EQ(log.scans.size(), 225u);
   octomap::OcTree reference(0.1);
   for (std::size_t k = 1; k < log.scans.size(); ++k) insertWithMrptAndOctomap(*log.scans[k], log.poses[k], reference);
+  expectSameTree(dir.str("m.ot"), reference, 20000);
+}
+
+/// MRPT's grid rule for a scan's rays without a return, written out again: half the last valid
+/// range, never beyond `limit`, `limit` standing in before the first valid ray.
+std::vector<float> freeLengthsAsMrptsGrid(const mrpt::obs::CObservation2DRangeScan& scan, float limit) {
+  std::vector<float> lengths(scan.getScanSize(), 0.0f);
+  float last_valid = limit;
+  for (std::size_t i = 0; i < scan.getScanSize(); ++i) {
+    if (scan.getScanRangeValidity(i)) {
+      last_valid = scan.getScanRange(i);
+    } else {
+      lengths[i] = std::min(limit, 0.5f * last_valid);
+    }
+  }
+  return lengths;
+}
+
+/// OctoMap's insertPointCloud of the scan's points with max range, plus the keys computeRayKeys
+/// gives from the sensor to each free ray's end (MRPT's look-up-table point at the free length,
+/// posed as the points are; cut at max range as OctoMap cuts a ray), occupied winning.
+void insertWithFreeRays(const mrpt::obs::CObservation2DRangeScan& scan, const mrpt::poses::CPose3D& robot, float max_range,
+                        octomap::OcTree& tree) {
+  const mrpt::poses::CPose3D sensor = robot + scan.sensorPose;
+  auto posed = [&](const mrpt::obs::CObservation2DRangeScan& s) {
+    mrpt::obs::CObservation2DRangeScan in_sensor_frame = s;
+    in_sensor_frame.sensorPose = mrpt::poses::CPose3D();
+    mrpt::maps::CSimplePointsMap points;
+    points.insertionOptions.minDistBetweenLaserPoints = 0;
+    points.loadFromRangeScan(in_sensor_frame);
+    octomap::Pointcloud cloud;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      float x, y, z;
+      points.getPoint(i, x, y, z);
+      double wx, wy, wz;
+      sensor.composePoint(double(x), double(y), double(z), wx, wy, wz);
+      cloud.push_back(float(wx), float(wy), float(wz));
+    }
+    return cloud;
+  };
+  mrpt::obs::CObservation2DRangeScan free_rays = scan;
+  const std::vector<float> lengths = freeLengthsAsMrptsGrid(scan, max_range);
+  for (std::size_t i = 0; i < scan.getScanSize(); ++i) {
+    free_rays.setScanRange(i, lengths[i]);
+    free_rays.setScanRangeValidity(i, lengths[i] > 0.0f);
+  }
+  const octomap::point3d origin(float(sensor.x()), float(sensor.y()), float(sensor.z()));
+  octomap::KeySet free, occupied;
+  tree.computeUpdate(posed(scan), origin, free, occupied, max_range);
+  octomap::KeyRay ray;
+  for (const octomap::point3d& end : posed(free_rays)) {
+    const octomap::point3d cut = (end - origin).norm() > max_range ? origin + (end - origin).normalized() * max_range : end;
+    if (!tree.computeRayKeys(origin, cut, ray)) continue;
+    for (const octomap::OcTreeKey& k : ray) {
+      if (!occupied.count(k)) free.insert(k);
+    }
+  }
+  for (const auto& k : free) tree.updateNode(k, false, false);
+  for (const auto& k : occupied) tree.updateNode(k, true, false);
+}
+
+// --free-no-return: SENA's rays without a return clear space as MRPT's occupancy grids clear it;
+// the tree is OctoMap's of the points plus those rays.
+TEST(MrptMapBuild, RaysWithoutAReturnClearAsInMrptsGrids) {
+  RANGEMAP_REQUIRE_SHARED_DATA(path, "mrpt/2006-01ENE-21-SENA_Telecom_Faculty_one_loop_only.rawlog");
+  TempDir dir;
+  const auto r = mapBuild({path.string(), "--poses", "odometry", "--octomap-exact", "--free-no-return", "--max-range", "15",
+                           "--resolution", "0.1", "--stats", dir.str("stats.json"), "-o", dir.str("m.ot")});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const MrptDeadReckoning log = readDeadReckoningWithMrpt(path.string());
+  octomap::OcTree reference(0.1);
+  std::size_t invalid = 0;
+  for (std::size_t k = 1; k < log.scans.size(); ++k) {
+    insertWithFreeRays(*log.scans[k], log.poses[k], 15.0f, reference);
+    for (std::size_t i = 0; i < log.scans[k]->getScanSize(); ++i) invalid += !log.scans[k]->getScanRangeValidity(i);
+  }
+  EXPECT_GT(invalid, 1000u);
+  std::ifstream stats(dir.str("stats.json"));
+  EXPECT_EQ(nlohmann::json::parse(stats)["free_rays"].get<std::size_t>(), invalid);
   expectSameTree(dir.str("m.ot"), reference, 20000);
 }
 

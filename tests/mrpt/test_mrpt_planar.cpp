@@ -9,6 +9,7 @@
 
 #include <mrpt/io/CFileGZInputStream.h>
 #include <mrpt/io/CFileGZOutputStream.h>
+#include <mrpt/maps/COccupancyGridMap2D.h>
 #include <mrpt/maps/CSimpleMap.h>
 #include <mrpt/maps/CSimplePointsMap.h>
 #include <mrpt/obs/CActionCollection.h>
@@ -508,4 +509,66 @@ TEST(MrptPlanar, RotatingScanOfSeveralRingsWithoutPointsCannotBeProjected) {
   EXPECT_EQ(ours->rowCount, 16);
   EXPECT_FALSE(ours->canProject());
   EXPECT_THROW(ours->toRangeScan3D(), std::logic_error);
+}
+
+// Rays without a return as free space: MRPT 2.5.8's COccupancyGridMap2D (considerInvalidRangesAsFreeSpace,
+// its default) clears each of them out to half the range of the last valid ray before it, or
+// to maxDistanceInsertion. Along the middle ray of each run of invalid rays (far enough from the
+// valid ones that their beams do not reach it) the grid's free cells end where rangemap's free
+// ray does, to within the cells MRPT's end-exclusive walk and its rounding take. (MRPT's grid
+// only checks the lengths: it is a 2D map with a walk of its own, not a tree to compare.)
+TEST(MrptPlanar, FreeRaysOfInvalidRaysEndWhereMrptsGridStopsClearing) {
+  struct Case {
+    bool right_to_left;
+    float max_distance;
+    std::vector<std::pair<int, int>> invalid;  // runs of rays without a return, inclusive
+  };
+  const std::vector<Case> cases = {{true, 15.0f, {{0, 20}, {60, 80}, {120, 150}}},
+                                   {false, 15.0f, {{30, 50}, {100, 130}}},
+                                   {true, 4.0f, {{0, 25}, {70, 95}}},
+                                   {true, 10.0f, {{0, 180}}}};
+  constexpr double kResolution = 0.05;
+  std::size_t rays_checked = 0;
+  for (const Case& c : cases) {
+    mrpt::obs::CObservation2DRangeScan m;
+    m.aperture = float(M_PI);
+    m.rightToLeft = c.right_to_left;
+    m.maxRange = 80.0f;
+    m.resizeScan(181);
+    for (int i = 0; i < 181; ++i) {
+      m.setScanRange(std::size_t(i), 2.0f + 0.045f * float((i * 37) % 100));  // 2 to 6.5 m
+      bool valid = true;
+      for (const auto& [a, b] : c.invalid) valid = valid && !(i >= a && i <= b);
+      m.setScanRangeValidity(std::size_t(i), valid);
+    }
+    mrpt::maps::COccupancyGridMap2D grid(-35, 35, -35, 35, float(kResolution));
+    grid.insertionOptions.maxDistanceInsertion = c.max_distance;
+    ASSERT_TRUE(grid.insertObservation(m, mrpt::poses::CPose3D()));
+
+    Observation2DRangeScan ours;
+    ours.aperture = m.aperture;
+    ours.rightToLeft = m.rightToLeft;
+    ours.maxRange = m.maxRange;
+    ours.resizeScan(181);
+    for (std::size_t i = 0; i < 181; ++i) ours.scan[i] = m.getScanRange(i), ours.validRange[i] = m.getScanRangeValidity(i);
+    const std::vector<float> lengths = ours.freeRayLengths({true, c.max_distance});
+    for (const auto& [a, b] : c.invalid) {
+      const std::size_t mid = std::size_t(a + b) / 2;
+      const double angle = ours.getScanAngle(mid);
+      // MRPT walks a ray in fixed point, drifting up to a cell off the line on long rays: a
+      // cell beside the line counts too.
+      const double nx = -std::sin(angle) * kResolution, ny = std::cos(angle) * kResolution;
+      double last_free = 0;
+      for (double r = 0.01; r < 34.0; r += 0.01) {
+        const double x = r * std::cos(angle), y = r * std::sin(angle);
+        for (const double side : {-1.0, 0.0, 1.0}) {
+          if (grid.getPos(float(x + side * nx), float(y + side * ny)) > 0.5f) last_free = r;
+        }
+      }
+      EXPECT_NEAR(last_free, lengths[mid], 2.5 * kResolution) << "ray " << mid << ", runs from ray " << a;
+      EXPECT_GT(lengths[mid], 0.5f);
+      ++rays_checked;
+    }
+  }
+  EXPECT_EQ(rays_checked, 8u);
 }

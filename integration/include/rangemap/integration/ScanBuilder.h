@@ -23,10 +23,12 @@ struct ScanBuildStats {
   std::size_t points = 0;   ///< valid points put into the scan
   std::size_t invalid = 0;  ///< dropped: points at (0,0,0), NaN or inf, or pixels ≤ 0, NaN or inf
   bool projected = false;   ///< the range image was projected because there were no points
+  std::size_t free_rays = 0;  ///< free ray ends put into the scan (Observation3DRangeScan::freeRayEnds)
 
   ScanBuildStats& operator+=(const ScanBuildStats& o) {
     points += o.points;
     invalid += o.invalid;
+    free_rays += o.free_rays;
     projected = projected || o.projected;
     return *this;
   }
@@ -37,7 +39,9 @@ struct ScanBuildStats {
 /// with a range image, the image is projected on the fly (MRPT would insert nothing); an
 /// externally stored observation is loaded first. Colours come from the intensity image when
 /// asked for and available, σ from `noise` when asked for. With `exact_points` (and neither
-/// colours nor σ) every point is computed in double precision and rounded to float once.
+/// colours nor σ) every point is computed in double precision and rounded to float once. The
+/// observation's free ray ends go through T into Scan::free_ends (non-finite ones are dropped
+/// and counted invalid).
 /// Throws std::invalid_argument if the observation has neither points nor a range image.
 ScanBuildStats buildScan(const Observation3DRangeScan& obs, const Pose3D& robotPose,
                          const Eigen::Vector3d& mapOrigin, const ScanFields& fields,

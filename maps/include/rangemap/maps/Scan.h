@@ -19,6 +19,10 @@ struct Scan {
   std::vector<RGB8> colours;
   /// Empty, or one range σ (metres) per point, for the uncertainty-aware sensor model.
   std::vector<float> sigmas;
+  /// Ends of rays that saw no return but cross known free space (a planar laser's invalid rays
+  /// under MRPT's grid rule): every voxel the ray crosses is free, none is a hit, and the ray is
+  /// cut at max range like any other. Map frame, finite.
+  std::vector<Eigen::Vector3f> free_ends;
 
   std::size_t size() const { return points.size(); }
   bool hasColours() const { return !colours.empty(); }
@@ -27,6 +31,7 @@ struct Scan {
     points.clear();
     colours.clear();
     sigmas.clear();
+    free_ends.clear();
   }
 };
 

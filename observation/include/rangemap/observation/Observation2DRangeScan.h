@@ -11,6 +11,18 @@
 
 namespace rangemap {
 
+/// What becomes of a planar scan's rays without a return. By default they are dropped, as MRPT's
+/// points maps and its COctoMap drop them. As free space they follow MRPT's COccupancyGridMap2D
+/// (`considerInvalidRangesAsFreeSpace`): such a ray is free up to half the range of the last
+/// valid ray before it in ray order (no return often means glass or a dark surface, not open
+/// space), never beyond `max_distance`, and up to `max_distance` before the first valid ray.
+struct NoReturnRays {
+  bool as_free_space = false;
+  /// MRPT's maxDistanceInsertion, metres; ≤ 0: the scan's maxRange. Give the map's max range to
+  /// get MRPT's grid.
+  float max_distance = 0.0f;
+};
+
 /// A planar laser scan: N ranges over a fan of `aperture` radians in the sensor's XY plane.
 /// Modelled on MRPT's CObservation2DRangeScan, with its field names and semantics
 /// (mrpt-reference-2 §10).
@@ -53,8 +65,13 @@ class Observation2DRangeScan {
   /// (r cos θ_i, r sin θ_i, 0), computed as MRPT's look-up table does (θ accumulated in double,
   /// cos and sin rounded to float, the product in float). An invalid ray becomes the point
   /// (0,0,0), which every insertion path counts as invalid, so the maps see the points MRPT's
-  /// points maps would (with minDistBetweenLaserPoints = 0).
-  Observation3DRangeScan toRangeScan3D() const;
+  /// points maps would (with minDistBetweenLaserPoints = 0). With `no_return.as_free_space`,
+  /// each invalid ray also gets a free ray end (Observation3DRangeScan::freeRayEnds) along θ_i.
+  Observation3DRangeScan toRangeScan3D(const NoReturnRays& no_return = {}) const;
+
+  /// The length of free space each invalid ray stands for under `no_return` (0 for valid rays and
+  /// when no_return is off), in ray order.
+  std::vector<float> freeRayLengths(const NoReturnRays& no_return) const;
 };
 
 /// Options of convertTo2DScan, as MRPT's T3DPointsTo2DScanParams (the sensor-pose-preserving

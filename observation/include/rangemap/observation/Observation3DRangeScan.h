@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
 #include <opencv2/core/mat.hpp>
 
 namespace rangemap {
@@ -101,6 +102,11 @@ class Observation3DRangeScan {
   std::vector<RGB8> points3D_rgb;
   /// Optional intensity per point (empty, or one per point), e.g. LiDAR reflectance.
   std::vector<float> points3D_intensity;
+  /// rangemap's own, not MRPT's (never written to a rawlog): sensor-frame ends of rays that saw
+  /// no return but whose path is taken as free space, as a planar laser's invalid rays are by
+  /// MRPT's occupancy grids (Observation2DRangeScan::toRangeScan3D with NoReturnRays). Maps clear
+  /// the space up to each end and mark nothing occupied; point maps ignore them.
+  std::vector<Eigen::Vector3f> freeRayEnds;
 
   // ---- range image -----------------------------------------------------------------------
   bool hasRangeImage = false;
