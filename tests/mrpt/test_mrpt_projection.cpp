@@ -183,3 +183,59 @@ TEST(MrptProjection, ConvertTo2DScanMatchesMrpt258) {
     EXPECT_GT(valid, ours.getScanSize() / 2);
   }
 }
+
+// The variant seen from the robot's origin (use_origin_sensor_pose): the image's points in the
+// robot frame, within a band of heights, binned by bearing. The camera is mounted off the robot's
+// origin, pitched down and turned, so the sensor pose matters.
+TEST(MrptProjection, ConvertTo2DScanFromTheRobotOriginMatchesMrpt258) {
+  TempDir dir;
+  BothScans both;
+  both.ours = test::tumDepthObservation(0);
+  both.ours.sensorLabel = "KINECT";
+  both.ours.sensorPose = Pose3D(0.2, -0.1, 0.6, 0.3, 0.1, -0.05);
+  {
+    io::RawlogWriter writer(dir.str("frame.rawlog"), "");
+    writer.write(both.ours);
+    writer.close();
+  }
+  mrpt::io::CFileGZInputStream in(dir.str("frame.rawlog"));
+  auto ar = mrpt::serialization::archiveFrom(in);
+  both.theirs = std::dynamic_pointer_cast<MrptScan>(ar.ReadObject());
+  ASSERT_TRUE(both.theirs);
+  for (const auto& [z_min, z_max, ratio] : {std::tuple{-1e300, 1e300, 1.2}, std::tuple{0.1, 0.5, 0.5}, std::tuple{-0.3, 0.8, 2.0}}) {
+    SCOPED_TRACE("z in [" + std::to_string(z_min) + ", " + std::to_string(z_max) + "], x" + std::to_string(ratio));
+    mrpt::obs::T3DPointsTo2DScanParams mp;
+    mp.use_origin_sensor_pose = true;
+    mp.z_min = z_min;
+    mp.z_max = z_max;
+    mp.oversampling_ratio = ratio;
+    mrpt::obs::CObservation2DRangeScan theirs;
+    both.theirs->convertTo2DScan(theirs, mp);
+    Points3DTo2DScanOptions op;
+    op.use_origin_sensor_pose = true;
+    op.z_min = z_min;
+    op.z_max = z_max;
+    op.oversampling_ratio = ratio;
+    const Observation2DRangeScan ours = convertTo2DScan(both.ours, op);
+    ASSERT_EQ(theirs.getScanSize(), ours.getScanSize());
+    EXPECT_FLOAT_EQ(theirs.aperture, ours.aperture);
+    EXPECT_TRUE(ours.rightToLeft);
+    EXPECT_EQ(theirs.rightToLeft, ours.rightToLeft);
+    EXPECT_TRUE(ours.sensorPose.translation().isZero());
+    // Within float rounding: the points themselves agree with MRPT's to 1e-5 m (above).
+    std::size_t differing = 0, valid = 0;
+    for (std::size_t i = 0; i < ours.getScanSize(); ++i) {
+      valid += ours.validRange[i] != 0;
+      differing += theirs.getScanRangeValidity(i) != (ours.validRange[i] != 0) ||
+                   std::abs(theirs.getScanRange(i) - ours.scan[i]) > 1e-5f;
+    }
+    EXPECT_EQ(differing, 0u) << "of " << ours.getScanSize() << " rays";
+    EXPECT_GT(valid, ours.getScanSize() / 4);
+  }
+  Points3DTo2DScanOptions below_one;
+  below_one.use_origin_sensor_pose = true;
+  below_one.oversampling_ratio = 0.5;
+  EXPECT_NO_THROW(convertTo2DScan(both.ours, below_one));
+  below_one.use_origin_sensor_pose = false;
+  EXPECT_THROW(convertTo2DScan(both.ours, below_one), std::invalid_argument);
+}

@@ -5,6 +5,7 @@
 #include <rangemap/observation/Observation3DRangeScan.h>
 
 #include <cstdint>
+#include <limits>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -74,25 +75,35 @@ class Observation2DRangeScan {
   std::vector<float> freeRayLengths(const NoReturnRays& no_return) const;
 };
 
-/// Options of convertTo2DScan, as MRPT's T3DPointsTo2DScanParams (the sensor-pose-preserving
-/// variant only: MRPT's use_origin_sensor_pose = false).
+/// Options of convertTo2DScan, as MRPT's T3DPointsTo2DScanParams.
 struct Points3DTo2DScanOptions {
   /// The scan's label; empty: the observation's (MRPT 2.5.8 always takes the observation's).
   std::string sensorLabel;
-  /// Upper and lower half-angles of the vertical field of view kept, radians (MRPT: 5°).
+  /// Upper and lower half-angles of the vertical field of view kept, radians (MRPT: 5°). Only
+  /// without use_origin_sensor_pose.
   double angle_sup = 5.0 * std::numbers::pi / 180.0, angle_inf = 5.0 * std::numbers::pi / 180.0;
-  /// Rays of the virtual scan per image column, > 1 (MRPT: 1.2).
+  /// Only with use_origin_sensor_pose: the points kept have robot-frame z in [z_min, z_max].
+  double z_min = -std::numeric_limits<double>::max(), z_max = std::numeric_limits<double>::max();
+  /// Rays of the virtual scan per image column: > 1, or > 0 with use_origin_sensor_pose (MRPT: 1.2).
   double oversampling_ratio = 1.2;
+  /// false: the scan sits at the observation's sensor pose, a ray per column direction. true:
+  /// the image's points, in the robot frame, are seen again from the robot's origin (the scan's
+  /// sensor pose is the identity), as MRPT's use_origin_sensor_pose does.
+  bool use_origin_sensor_pose = false;
 };
 
 /// A virtual planar laser scan from a depth image, as 2D SLAM on RGB-D robots uses it (MRPT's
-/// CObservation3DRangeScan::convertTo2DScan): rays evenly spread over the camera's horizontal
-/// field of view (left to right), each taking the nearest depth along its image column within
-/// the vertical field of view, as a range in the sensor's XY plane; rays with none are invalid
-/// at 2·maxRange. The scan keeps the observation's sensor pose and timestamp. `masks` filter the
-/// pixels as for projection (only its range masks are used). Tested ray for ray against MRPT
-/// 2.5.8. Throws std::logic_error without a range image, std::invalid_argument for an
-/// oversampling ratio ≤ 1.
+/// CObservation3DRangeScan::convertTo2DScan). Rays are evenly spread over the camera's
+/// horizontal field of view; rays with nothing are invalid at 2·maxRange.
+///  - By default (left to right), each ray takes the nearest depth along its image column within
+///    the vertical field of view, as a range in the sensor's XY plane, and the scan keeps the
+///    observation's sensor pose.
+///  - With use_origin_sensor_pose (right to left), every projected point within [z_min, z_max]
+///    in the robot frame goes to the ray of its bearing from the robot's origin, whose range is
+///    the nearest such point's distance in the XY plane; the scan's sensor pose is the identity.
+/// The timestamp is kept. `masks` filter the pixels as for projection (only its range masks are
+/// used). Tested ray for ray against MRPT 2.5.8. Throws std::logic_error without a range image,
+/// std::invalid_argument for an oversampling ratio out of range.
 Observation2DRangeScan convertTo2DScan(const Observation3DRangeScan& obs, const Points3DTo2DScanOptions& options = {},
                                        const ProjectionOptions& masks = {});
 
