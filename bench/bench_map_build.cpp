@@ -17,21 +17,29 @@ const std::string kTum = std::string(RANGEMAP_SHARED_DATA_DIR) + "/tum_rgbd_fr1_
 
 std::string outputPath(const char* name) { return (std::filesystem::temp_directory_path() / name).string(); }
 
+// map-build's default map behind .bt is the VoxelMap (one ray per distinct end voxel, OctoMap's
+// discretize=true semantics); --octomap-exact builds OctoMap's own tree (discretize=false).
+// Threads: 0 is map-build's default (all, 2 here).
 void BM_MapBuildTum60(benchmark::State& state) {
   if (!std::filesystem::is_directory(kTum)) return state.SkipWithError("shared TUM frames not found");
+  const bool exact = state.range(0) != 0;
   const std::string cmd = std::string("'") + MAP_BUILD + "' '" + kTum + "' -o '" + outputPath("rangemap-bench.bt") +
-                          "' --resolution 0.05 > /dev/null 2>&1";
+                          "' --resolution 0.05 --threads " + std::to_string(state.range(1)) + (exact ? " --octomap-exact" : "") +
+                          " > /dev/null 2>&1";
   for (auto _ : state) {
     if (std::system(cmd.c_str()) != 0) return state.SkipWithError("map-build failed");
   }
 }
-BENCHMARK(BM_MapBuildTum60)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+BENCHMARK(BM_MapBuildTum60)->Args({0, 0})->Args({0, 1})->Args({1, 0})->Args({1, 1})->ArgNames({"octomap_exact", "threads"})
+    ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 
 // The hand-written baseline: cv::imread each depth PNG, back-project with TUM's intrinsics,
 // place it with the ground-truth pose (an optical-frame camera pose, as TUM gives it) and call
-// OcTree::insertPointCloud; then write the .bt.
+// OcTree::insertPointCloud (discretize as the argument says, one thread: OctoMap has no other);
+// then write the .bt.
 void BM_OpenCvOctoMapLoopTum60(benchmark::State& state) {
   if (!std::filesystem::is_directory(kTum)) return state.SkipWithError("shared TUM frames not found");
+  const bool discretize = state.range(0) != 0;
   const rangemap::io::TumRgbdFolder folder(kTum);
   const auto trajectory = folder.groundTruth();
   const rangemap::TCamera cam = folder.camera();
@@ -51,12 +59,12 @@ void BM_OpenCvOctoMapLoopTum60(benchmark::State& state) {
         }
       }
       const Eigen::Vector3d o = pose->translation();
-      tree.insertPointCloud(cloud, octomap::point3d(float(o.x()), float(o.y()), float(o.z())));
+      tree.insertPointCloud(cloud, octomap::point3d(float(o.x()), float(o.y()), float(o.z())), -1, false, discretize);
     }
     tree.writeBinary(outputPath("octomap-bench.bt"));
   }
 }
-BENCHMARK(BM_OpenCvOctoMapLoopTum60)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+BENCHMARK(BM_OpenCvOctoMapLoopTum60)->Arg(0)->Arg(1)->ArgName("discretize")->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 
 }  // namespace
 

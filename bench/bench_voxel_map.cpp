@@ -72,29 +72,50 @@ void BM_VoxelMapProjective(benchmark::State& state) {
 }
 BENCHMARK(BM_VoxelMapProjective)->Args({5, 1})->Args({5, 2})->ArgNames({"res_cm", "threads"})->Unit(benchmark::kMillisecond)->Iterations(10);
 
-// One KITTI Velodyne scan (~120 k points, rays up to 80 m) at 0.1 m, from the LiDAR origin.
+// One KITTI Velodyne scan (~120 k points, rays up to 80 m) at 0.1 m, from the LiDAR origin, with
+// and without OctoMap's discretize (one ray per distinct end voxel).
 void BM_OctoMapKitti(benchmark::State& state) {
   const Scan scan = test::kittiVelodyneScan("000094");
   if (scan.points.empty()) return state.SkipWithError("shared KITTI data not found");
   const octomap::Pointcloud cloud = test::toOctomapCloud(scan);
   for (auto _ : state) {
     octomap::OcTree tree(0.1);
-    tree.insertPointCloud(cloud, octomap::point3d(0, 0, 0), -1, false, false);
+    tree.insertPointCloud(cloud, octomap::point3d(0, 0, 0), -1, false, state.range(0) != 0);
     benchmark::DoNotOptimize(tree.size());
   }
 }
-BENCHMARK(BM_OctoMapKitti)->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK(BM_OctoMapKitti)->Arg(0)->Arg(1)->ArgName("discretize")->Unit(benchmark::kMillisecond)->Iterations(2);
 
 void BM_VoxelMapKitti(benchmark::State& state) {
   const Scan scan = test::kittiVelodyneScan("000094");
   if (scan.points.empty()) return state.SkipWithError("shared KITTI data not found");
   for (auto _ : state) {
-    VoxelMap map({options(0.1), true, false, 2});
+    VoxelMap map({options(0.1), state.range(0) != 0, false, 2});
     map.insertScan(scan);
     benchmark::DoNotOptimize(map.blockCount());
   }
 }
-BENCHMARK(BM_VoxelMapKitti)->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK(BM_VoxelMapKitti)->Arg(0)->Arg(1)->ArgName("discretize")->Unit(benchmark::kMillisecond)->Iterations(5);
+
+// The total bytes of the same map of that KITTI scan (the same rays: discretize off on both
+// sides), OctoMap's memoryUsage() beside VoxelMap's, as counters.
+void BM_MemoryKitti(benchmark::State& state) {
+  const Scan scan = test::kittiVelodyneScan("000094");
+  if (scan.points.empty()) return state.SkipWithError("shared KITTI data not found");
+  const octomap::Pointcloud cloud = test::toOctomapCloud(scan);
+  double octomap_bytes = 0, voxel_bytes = 0;
+  for (auto _ : state) {
+    octomap::OcTree tree(0.1);
+    tree.insertPointCloud(cloud, octomap::point3d(0, 0, 0), -1, false, false);
+    VoxelMap map({options(0.1), false, false, 2});
+    map.insertScan(scan);
+    octomap_bytes = double(tree.memoryUsage());
+    voxel_bytes = double(map.memoryUsage());
+  }
+  state.counters["octomap_MB"] = octomap_bytes / 1e6;
+  state.counters["voxelmap_MB"] = voxel_bytes / 1e6;
+}
+BENCHMARK(BM_MemoryKitti)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 // Box queries on the 10 shipped TUM frames at 5 cm: a 1 m cube around a point of the map through
 // forEachOccupiedInBox (only the blocks overlapping the box) against the baseline, a scan of
