@@ -3,6 +3,7 @@
 #include <rangemap/observation/DepthProjection.h>
 #include <rangemap/observation/IntensityColourSampler.h>
 
+#include <algorithm>
 #include <optional>
 
 #include <cmath>
@@ -80,10 +81,15 @@ ScanBuildStats projectIntoScan(const Observation3DRangeScan& obs, const Eigen::M
 
 /// A range image value in double precision: the integer count of `unit` it was made from (a
 /// depth PNG's or a rawlog's units) when it lies within float rounding of one, else the float.
+/// The count is divided by the units per metre when that is a whole number (TUM's 5000, 1000),
+/// as a user's raw / 5000.0 does, so the depth is the correctly rounded double of the quotient.
 double exactRange(float d, double unit) {
   const double units = double(d) / unit;
   const double whole = std::nearbyint(units);
-  return std::abs(units - whole) < 1e-3 ? whole * unit : double(d);
+  // d = float(count · float(unit)): two float roundings, within 2^-23 of the count, relatively.
+  if (!(std::abs(units - whole) <= std::max(1e-3, std::abs(whole) * 0x1p-22))) return double(d);
+  const double per_metre = std::nearbyint(1.0 / unit);
+  return per_metre >= 1.0 && std::abs(per_metre * unit - 1.0) < 1e-12 ? whole / per_metre : whole * unit;
 }
 
 /// Map-frame end points computed in double and rounded to float once (ScanFields::exact_points):

@@ -225,10 +225,11 @@ void expectOctomapExactEqualsThePlainPipeline(const std::string& folder, double 
 }  // namespace
 
 // --octomap-exact computes every end point in double precision from the depth image's integer
-// units and rounds it once, so its tree is exactly the plain pipeline's (with float kernels, 1 of
-// 41,575 occupied leaves differed on the 60 shared frames at 5 cm). At 2 cm 3 of 1.5 million
-// leaves still differ (15 with double directions but float depths); that run takes a minute
-// and a half and is left out here.
+// units (the depth as count / 5000, as raw / 5000.0 gives it) and rounds it once, so its tree is
+// exactly the plain pipeline's at any resolution: its points are the pipeline's bit for bit
+// (test_exact_points). With float kernels 1 of 41,575 occupied leaves differed at 5 cm; with
+// depths beyond ~3 m taken from the float image, 3 of 1.5 M leaves at 2 cm (now none, checked
+// once: 80 s).
 TEST(MapBuild, OctomapExactEqualsThePlainPipeline) {
   expectOctomapExactEqualsThePlainPipeline(shippedTum(), 0.05, 9000);
 }

@@ -6,6 +6,7 @@ rangemap_add_test(test_integration
     test_remap.cpp
     test_octree_sensor_model.cpp
     test_free_rays.cpp
-  LIBS rangemap::integration rangemap::maps_io opencv_imgcodecs)
+    test_exact_points.cpp
+  LIBS rangemap::integration rangemap::maps_io rangemap::observation_io opencv_imgcodecs)
 # Maps queried while they grow: also built and run under ThreadSanitizer (label "concurrent").
 rangemap_add_test(test_live_map SOURCES test_live_map.cpp LIBS rangemap::integration LABELS concurrent)
