@@ -149,6 +149,10 @@ def cpu_name():
 def main(folder, out):
     medians, counters, ctx = load(folder)
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
+    # Figures measured from uncommitted sources say so: the commit alone would not reproduce them.
+    dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], capture_output=True, text=True).stdout.strip()
+    if dirty:
+        commit += " with uncommitted changes"
     lines = [
         "# Benchmark results",
         "",

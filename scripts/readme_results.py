@@ -12,7 +12,7 @@ BEGIN, END = "<!-- results:begin (scripts/readme_results.py) -->", "<!-- results
 
 
 def expected_block(results: str) -> str:
-    commit = re.search(r"^- commit: (\S+)", results, re.M)
+    commit = re.search(r"^- commit: (.+)$", results, re.M)
     date = re.search(r"^- date: (.+)$", results, re.M)
     section = results.split("## Comparisons", 1)[1].split("\n## ", 1)[0]  # the comparisons, not every benchmark
     table = [line for line in section.strip().splitlines() if line.startswith("|")]
