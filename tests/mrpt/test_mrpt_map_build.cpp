@@ -29,10 +29,9 @@ using ::testing::HasSubstr;
 
 namespace {
 
-/// MRPT's sensor-frame points of a scan (its look-up table, no 2 cm decimation) posed by
-/// robot ⊕ sensorPose in double, rounded once, into OctoMap from the sensor's position.
-void insertWithMrptAndOctomap(const mrpt::obs::CObservation2DRangeScan& scan, const mrpt::poses::CPose3D& robot,
-                              octomap::OcTree& tree) {
+/// MRPT's sensor-frame points of a scan's valid rays (its look-up table, no 2 cm decimation),
+/// posed by robot ⊕ sensorPose in double and rounded once.
+octomap::Pointcloud mrptPointsPosed(const mrpt::obs::CObservation2DRangeScan& scan, const mrpt::poses::CPose3D& robot) {
   mrpt::obs::CObservation2DRangeScan in_sensor_frame = scan;
   in_sensor_frame.sensorPose = mrpt::poses::CPose3D();
   mrpt::maps::CSimplePointsMap points;
@@ -47,7 +46,18 @@ void insertWithMrptAndOctomap(const mrpt::obs::CObservation2DRangeScan& scan, co
     sensor.composePoint(double(x), double(y), double(z), wx, wy, wz);
     cloud.push_back(float(wx), float(wy), float(wz));
   }
-  tree.insertPointCloud(cloud, octomap::point3d(float(sensor.x()), float(sensor.y()), float(sensor.z())), -1, false, false);
+  return cloud;
+}
+
+octomap::point3d sensorPosition(const mrpt::obs::CObservation2DRangeScan& scan, const mrpt::poses::CPose3D& robot) {
+  const mrpt::poses::CPose3D sensor = robot + scan.sensorPose;
+  return octomap::point3d(float(sensor.x()), float(sensor.y()), float(sensor.z()));
+}
+
+/// Those points into OctoMap from the sensor's position.
+void insertWithMrptAndOctomap(const mrpt::obs::CObservation2DRangeScan& scan, const mrpt::poses::CPose3D& robot,
+                              octomap::OcTree& tree) {
+  tree.insertPointCloud(mrptPointsPosed(scan, robot), sensorPosition(scan, robot), -1, false, false);
 }
 
 /// map-build's .ot against the reference tree: every leaf and every log-odds.
@@ -118,34 +128,17 @@ std::vector<float> freeLengthsAsMrptsGrid(const mrpt::obs::CObservation2DRangeSc
 /// posed as the points are; cut at max range as OctoMap cuts a ray), occupied winning.
 void insertWithFreeRays(const mrpt::obs::CObservation2DRangeScan& scan, const mrpt::poses::CPose3D& robot, float max_range,
                         octomap::OcTree& tree) {
-  const mrpt::poses::CPose3D sensor = robot + scan.sensorPose;
-  auto posed = [&](const mrpt::obs::CObservation2DRangeScan& s) {
-    mrpt::obs::CObservation2DRangeScan in_sensor_frame = s;
-    in_sensor_frame.sensorPose = mrpt::poses::CPose3D();
-    mrpt::maps::CSimplePointsMap points;
-    points.insertionOptions.minDistBetweenLaserPoints = 0;
-    points.loadFromRangeScan(in_sensor_frame);
-    octomap::Pointcloud cloud;
-    for (std::size_t i = 0; i < points.size(); ++i) {
-      float x, y, z;
-      points.getPoint(i, x, y, z);
-      double wx, wy, wz;
-      sensor.composePoint(double(x), double(y), double(z), wx, wy, wz);
-      cloud.push_back(float(wx), float(wy), float(wz));
-    }
-    return cloud;
-  };
   mrpt::obs::CObservation2DRangeScan free_rays = scan;
   const std::vector<float> lengths = freeLengthsAsMrptsGrid(scan, max_range);
   for (std::size_t i = 0; i < scan.getScanSize(); ++i) {
     free_rays.setScanRange(i, lengths[i]);
     free_rays.setScanRangeValidity(i, lengths[i] > 0.0f);
   }
-  const octomap::point3d origin(float(sensor.x()), float(sensor.y()), float(sensor.z()));
+  const octomap::point3d origin = sensorPosition(scan, robot);
   octomap::KeySet free, occupied;
-  tree.computeUpdate(posed(scan), origin, free, occupied, max_range);
+  tree.computeUpdate(mrptPointsPosed(scan, robot), origin, free, occupied, max_range);
   octomap::KeyRay ray;
-  for (const octomap::point3d& end : posed(free_rays)) {
+  for (const octomap::point3d& end : mrptPointsPosed(free_rays, robot)) {
     const octomap::point3d cut = (end - origin).norm() > max_range ? origin + (end - origin).normalized() * max_range : end;
     if (!tree.computeRayKeys(origin, cut, ray)) continue;
     for (const octomap::OcTreeKey& k : ray) {

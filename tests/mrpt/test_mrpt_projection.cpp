@@ -30,9 +30,10 @@ struct BothScans {
   MrptScan::Ptr theirs;
 };
 
-BothScans tumFrameInBoth(const TempDir& dir) {
+BothScans tumFrameInBoth(const TempDir& dir, const Pose3D& sensor_pose = Pose3D()) {
   BothScans both{test::tumDepthObservation(0), nullptr};
   both.ours.sensorLabel = "KINECT";
+  both.ours.sensorPose = sensor_pose;
   {
     io::RawlogWriter writer(dir.str("frame.rawlog"), "");
     writer.write(both.ours);
@@ -65,6 +66,19 @@ void expectSameProjection(BothScans& both, const mrpt::obs::T3DPointsProjectionP
   }
   EXPECT_EQ(differing, 0u) << "of " << cloud.size() << " points";
   EXPECT_EQ(indices, 0u) << "pixel indices differ";
+}
+
+/// The rays of two virtual scans that differ in validity or by more than float rounding (the
+/// points themselves agree with MRPT's to 1e-5 m), and how many of ours are valid.
+std::size_t differingRays(const mrpt::obs::CObservation2DRangeScan& theirs, const Observation2DRangeScan& ours, std::size_t& valid) {
+  std::size_t differing = 0;
+  valid = 0;
+  for (std::size_t i = 0; i < ours.getScanSize(); ++i) {
+    valid += ours.validRange[i] != 0;
+    differing += theirs.getScanRangeValidity(i) != (ours.validRange[i] != 0) ||
+                 std::abs(theirs.getScanRange(i) - ours.scan[i]) > 1e-5f;
+  }
+  return differing;
 }
 
 }  // namespace
@@ -173,13 +187,8 @@ TEST(MrptProjection, ConvertTo2DScanMatchesMrpt258) {
     EXPECT_EQ(theirs.rightToLeft, ours.rightToLeft);
     EXPECT_EQ(theirs.sensorLabel, "KINECT");  // MRPT 2.5.8 keeps the observation's label
     EXPECT_EQ(ours.sensorLabel, "VIRTUAL");
-    std::size_t differing = 0, valid = 0;
-    for (std::size_t i = 0; i < ours.getScanSize(); ++i) {
-      valid += ours.validRange[i] != 0;
-      differing += theirs.getScanRangeValidity(i) != (ours.validRange[i] != 0) ||
-                   std::abs(theirs.getScanRange(i) - ours.scan[i]) > 1e-5f;
-    }
-    EXPECT_EQ(differing, 0u) << "of " << ours.getScanSize() << " rays";
+    std::size_t valid = 0;
+    EXPECT_EQ(differingRays(theirs, ours, valid), 0u) << "of " << ours.getScanSize() << " rays";
     EXPECT_GT(valid, ours.getScanSize() / 2);
   }
 }
@@ -189,18 +198,7 @@ TEST(MrptProjection, ConvertTo2DScanMatchesMrpt258) {
 // origin, pitched down and turned, so the sensor pose matters.
 TEST(MrptProjection, ConvertTo2DScanFromTheRobotOriginMatchesMrpt258) {
   TempDir dir;
-  BothScans both;
-  both.ours = test::tumDepthObservation(0);
-  both.ours.sensorLabel = "KINECT";
-  both.ours.sensorPose = Pose3D(0.2, -0.1, 0.6, 0.3, 0.1, -0.05);
-  {
-    io::RawlogWriter writer(dir.str("frame.rawlog"), "");
-    writer.write(both.ours);
-    writer.close();
-  }
-  mrpt::io::CFileGZInputStream in(dir.str("frame.rawlog"));
-  auto ar = mrpt::serialization::archiveFrom(in);
-  both.theirs = std::dynamic_pointer_cast<MrptScan>(ar.ReadObject());
+  BothScans both = tumFrameInBoth(dir, Pose3D(0.2, -0.1, 0.6, 0.3, 0.1, -0.05));
   ASSERT_TRUE(both.theirs);
   for (const auto& [z_min, z_max, ratio] : {std::tuple{-1e300, 1e300, 1.2}, std::tuple{0.1, 0.5, 0.5}, std::tuple{-0.3, 0.8, 2.0}}) {
     SCOPED_TRACE("z in [" + std::to_string(z_min) + ", " + std::to_string(z_max) + "], x" + std::to_string(ratio));
@@ -222,14 +220,8 @@ TEST(MrptProjection, ConvertTo2DScanFromTheRobotOriginMatchesMrpt258) {
     EXPECT_TRUE(ours.rightToLeft);
     EXPECT_EQ(theirs.rightToLeft, ours.rightToLeft);
     EXPECT_TRUE(ours.sensorPose.translation().isZero());
-    // Within float rounding: the points themselves agree with MRPT's to 1e-5 m (above).
-    std::size_t differing = 0, valid = 0;
-    for (std::size_t i = 0; i < ours.getScanSize(); ++i) {
-      valid += ours.validRange[i] != 0;
-      differing += theirs.getScanRangeValidity(i) != (ours.validRange[i] != 0) ||
-                   std::abs(theirs.getScanRange(i) - ours.scan[i]) > 1e-5f;
-    }
-    EXPECT_EQ(differing, 0u) << "of " << ours.getScanSize() << " rays";
+    std::size_t valid = 0;
+    EXPECT_EQ(differingRays(theirs, ours, valid), 0u) << "of " << ours.getScanSize() << " rays";
     EXPECT_GT(valid, ours.getScanSize() / 4);
   }
   Points3DTo2DScanOptions below_one;
