@@ -20,20 +20,27 @@ ctest --test-dir build/release -j "$jobs" --output-on-failure
 echo "== Function size (clang-tidy readability-function-size, 60 lines) [${SECONDS} s] =="
 scripts/check-function-size.sh
 
+# The instrumented builds below are unity builds (8 sources per compiler run: the heavy headers
+# are parsed once per batch, 5 minutes instead of 13 for this one); the Release build above
+# compiles every file on its own, so each still builds standalone.
+unity=(-DCMAKE_UNITY_BUILD=ON -DCMAKE_UNITY_BUILD_BATCH_SIZE=8)
+
 echo "== AddressSanitizer + UndefinedBehaviorSanitizer build [${SECONDS} s] =="
 # -O1 (AddressSanitizer's recommended level) and line tables only (-g1): reports still name
 # functions, files and lines, and a heavy test file compiles in 18 s instead of 45 with -O2 -g.
-cmake -S . -B build/sanitize -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRANGEMAP_WERROR=ON \
+cmake -S . -B build/sanitize -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRANGEMAP_WERROR=ON "${unity[@]}" \
       -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DRANGEMAP_SANITIZE=ON -DRANGEMAP_BUILD_BENCH=OFF \
       -DRANGEMAP_BUILD_PYTHON=OFF  # an instrumented module would need the sanitizer runtime preloaded into python3
 cmake --build build/sanitize -j "$jobs"
+# Every test but the 60-frame tree comparison (90 s under ASan), whose code paths the 10-frame
+# one runs on the shipped frames; the Release stage runs it.
 ASAN_OPTIONS="detect_leaks=1:abort_on_error=1" UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
-  ctest --test-dir build/sanitize -j "$jobs" --output-on-failure
+  ctest --test-dir build/sanitize -j "$jobs" --output-on-failure -E '^MapBuild\.OctomapExactEqualsThePlainPipelineOnSixtyFrames$'
 
 echo "== ThreadSanitizer: the concurrent tests (maps queried while they grow) [${SECONDS} s] =="
 # Only the test programs labelled "concurrent" are built; the maps insert on one thread there, as
 # oneTBB's own hand-offs between its workers are not instrumented.
-cmake -S . -B build/tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRANGEMAP_WERROR=ON \
+cmake -S . -B build/tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRANGEMAP_WERROR=ON "${unity[@]}" \
       -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DRANGEMAP_SANITIZE_THREAD=ON -DRANGEMAP_BUILD_BENCH=OFF \
       -DRANGEMAP_BUILD_PYTHON=OFF -DRANGEMAP_BUILD_APPS=OFF
 cmake --build build/tsan -j "$jobs" --target test_live_map
@@ -42,7 +49,7 @@ TSAN_OPTIONS="halt_on_error=1:suppressions=$PWD/tests/tsan.supp" \
 
 echo "== libFuzzer: rawlog and simplemap readers, trajectory parser, image decoder, TUM/KITTI/external files, .bt/.ot/.pcd/.ply/.vdb readers, bounded time [${SECONDS} s] =="
 fuzz_seconds="${RANGEMAP_FUZZ_SECONDS:-20}"
-cmake -S . -B build/fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" \
+cmake -S . -B build/fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" "${unity[@]}" \
       -DCMAKE_CXX_COMPILER=clang++ \
       -DRANGEMAP_BUILD_FUZZERS=ON -DRANGEMAP_BUILD_TESTS=OFF -DRANGEMAP_BUILD_BENCH=OFF -DRANGEMAP_BUILD_APPS=OFF -DRANGEMAP_BUILD_PYTHON=OFF
 cmake --build build/fuzz -j "$jobs" --target fuzz_rawlog fuzz_trajectory fuzz_image fuzz_sequence fuzz_map_files fuzz_vdb

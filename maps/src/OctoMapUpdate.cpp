@@ -20,7 +20,7 @@
 namespace rangemap::detail {
 namespace {
 
-constexpr std::size_t kGrain = 512;
+constexpr std::size_t kOctoMapRayGrain = 512;  // rays per task
 
 /// One ray of the scan: where it ends (cut at max range or not), whether that end is a hit, and
 /// whether it is cast at all (its point lies inside the key range).
@@ -253,7 +253,7 @@ void OctoMapScanUpdate::trace(const OctoMapKeying& keying, const Ends& end_at, c
     const std::size_t missed = markRays(keying, origin, ends, hits, free, mark_listed);
     if (missed) out_of_bounds.fetch_add(missed, std::memory_order_relaxed);
   };
-  inThreadArena(threads, [&] { tbb::parallel_for(tbb::blocked_range<std::size_t>(0, end_at.size(), kGrain), trace_range); });
+  inThreadArena(threads, [&] { tbb::parallel_for(tbb::blocked_range<std::size_t>(0, end_at.size(), kOctoMapRayGrain), trace_range); });
   stats_.out_of_bounds += out_of_bounds.load();
 }
 

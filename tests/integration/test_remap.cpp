@@ -18,13 +18,13 @@ using namespace rangemap;
 
 namespace {
 
-struct Frames {
+struct RemapFrames {
   std::vector<std::shared_ptr<const Observation3DRangeScan>> observations;
   std::vector<Pose3D> poses;
 };
 
-Frames tumFrames(int n = 10) {
-  Frames f;
+RemapFrames tumFrames(int n = 10) {
+  RemapFrames f;
   for (int i = 0; i < n; ++i) {
     f.observations.push_back(std::make_shared<const Observation3DRangeScan>(test::tumDepthObservation(i % 10)));
     f.poses.emplace_back(1.3 + 0.01 * i, 0.6, 1.5, 0.05 * i, 0.3, 0.02 * i);
@@ -53,7 +53,7 @@ std::string btBytes(const VoxelMap& map) {
 }
 
 /// The map of inserting every frame not in `skip`, in order, at `poses`.
-VoxelMap freshBuild(const VoxelMapOptions& o, const Frames& f, const std::vector<Pose3D>& poses, const std::set<std::size_t>& skip = {}) {
+VoxelMap freshBuild(const VoxelMapOptions& o, const RemapFrames& f, const std::vector<Pose3D>& poses, const std::set<std::size_t>& skip = {}) {
   VoxelMap map(o);
   for (std::size_t i = 0; i < f.observations.size(); ++i) {
     if (!skip.contains(i)) insertObservationInto(map, *f.observations[i], &poses[i]);
@@ -61,7 +61,7 @@ VoxelMap freshBuild(const VoxelMapOptions& o, const Frames& f, const std::vector
   return map;
 }
 
-RemappableVoxelMap remappable(const VoxelMapOptions& o, const Frames& f) {
+RemappableVoxelMap remappable(const VoxelMapOptions& o, const RemapFrames& f) {
   RemappableVoxelMap map(o);
   for (std::size_t i = 0; i < f.observations.size(); ++i) map.insert(ScanId(i), *f.observations[i], f.poses[i]);
   return map;
@@ -84,7 +84,7 @@ Pose3D corrected(const Pose3D& pose, std::mt19937& random) {
 }  // namespace
 
 TEST(RemappableVoxelMap, PoseUpdatesEqualAFreshBuildWithTheNewPoses) {
-  const Frames f = tumFrames();
+  const RemapFrames f = tumFrames();
   RemappableVoxelMap map = remappable(options(), f);
   expectSameMap(map.map(), freshBuild(options(), f, f.poses), "before any update");
   std::vector<Pose3D> poses = f.poses;
@@ -105,7 +105,7 @@ TEST(RemappableVoxelMap, PoseUpdatesEqualAFreshBuildWithTheNewPoses) {
 }
 
 TEST(RemappableVoxelMap, RemovalsEqualABuildWithoutTheScans) {
-  const Frames f = tumFrames();
+  const RemapFrames f = tumFrames();
   RemappableVoxelMap map = remappable(options(), f);
   std::set<std::size_t> removed;
   for (std::size_t i : {std::size_t(4), std::size_t(0), std::size_t(9)}) {
@@ -120,7 +120,7 @@ TEST(RemappableVoxelMap, RemovalsEqualABuildWithoutTheScans) {
 TEST(RemappableVoxelMap, ClampedVoxelsComeOutAsAFreshBuildsDo) {
   // The same frame eight times saturates its voxels at the clamping bounds; moving one of them
   // must give what a build with the moved frame gives, not just "one update less".
-  Frames f;
+  RemapFrames f;
   for (int i = 0; i < 8; ++i) {
     f.observations.push_back(std::make_shared<const Observation3DRangeScan>(test::tumDepthObservation(2)));
     f.poses.emplace_back(1.3, 0.6, 1.5, 0.1, 0.3, 0.0);
@@ -135,7 +135,7 @@ TEST(RemappableVoxelMap, ClampedVoxelsComeOutAsAFreshBuildsDo) {
 TEST(RemappableVoxelMap, OnlyTheScansThatReachTheChangeAreReplayed) {
   // Two rooms 40 m apart, four frames each: correcting a frame of the second replays only
   // scans of the second.
-  Frames f = tumFrames(8);
+  RemapFrames f = tumFrames(8);
   for (std::size_t i = 4; i < 8; ++i) f.poses[i] = Pose3D(40, 0, 0, 0, 0, 0) + f.poses[i];
   RemappableVoxelMap map = remappable(options(), f);
   std::vector<Pose3D> poses = f.poses;
@@ -149,7 +149,7 @@ TEST(RemappableVoxelMap, OnlyTheScansThatReachTheChangeAreReplayed) {
 
 TEST(RemappableVoxelMap, ColoursComeOutAsAFreshBuildsDo) {
   // Shipped depth frames with a made-up colour image: the fused colours take part in the replay.
-  Frames f;
+  RemapFrames f;
   for (int i = 0; i < 6; ++i) {
     auto obs = std::make_shared<Observation3DRangeScan>(test::tumDepthObservation(i));
     obs->hasIntensityImage = true;
@@ -184,7 +184,7 @@ TEST(RemappableVoxelMap, ColoursComeOutAsAFreshBuildsDo) {
 
 TEST(RemappableVoxelMap, RangeUncertaintyBandsComeOutAsAFreshBuildsDo) {
   // The σ model's band updates are recorded per voxel: moving and removing frames replays them.
-  const Frames f = tumFrames(6);
+  const RemapFrames f = tumFrames(6);
   VoxelMapOptions o = options();
   o.occupancy.sensor_model = SensorModel::range_uncertainty;
   RemappableVoxelMap map = remappable(o, f);
@@ -199,7 +199,7 @@ TEST(RemappableVoxelMap, RangeUncertaintyBandsComeOutAsAFreshBuildsDo) {
 }
 
 TEST(RemappableVoxelMap, KeepsATumFrameInWellUnderAMegabyte) {
-  const Frames f = tumFrames(3);
+  const RemapFrames f = tumFrames(3);
   const RemappableVoxelMap map = remappable(options(), f);
   EXPECT_LT(map.keptBytes() / 3, 700'000u) << "a 640×480 float range image alone is 1.2 MB";
 }
@@ -216,7 +216,7 @@ TEST(RemappableVoxelMap, RefusesWhatItCannotReplay) {
 
 TEST(RemappableVoxelMap, KittiScansRemapExactly) {
   const std::vector<std::string> names{"000094", "000095", "000198"};
-  Frames f;
+  RemapFrames f;
   for (std::size_t i = 0; i < names.size(); ++i) {
     const Scan scan = test::kittiVelodyneScan(names[i]);
     if (scan.points.empty()) GTEST_SKIP() << "shared KITTI scans not found";

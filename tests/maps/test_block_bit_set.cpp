@@ -12,12 +12,12 @@
 #include <vector>
 
 using rangemap::detail::BlockBitSet;
-using Voxel = std::tuple<int, int, int>;
+using VoxelTuple = std::tuple<int, int, int>;
 
 namespace {
 
-std::set<Voxel> contents(const BlockBitSet& bits) {
-  std::set<Voxel> out;
+std::set<VoxelTuple> contents(const BlockBitSet& bits) {
+  std::set<VoxelTuple> out;
   bits.forEach([&](const Eigen::Vector3i& v) { out.emplace(v.x(), v.y(), v.z()); });
   return out;
 }
@@ -30,7 +30,7 @@ void checkBox(const Eigen::Vector3i& lo, const Eigen::Vector3i& hi) {
   for (int i = 0; i < 2000; ++i) voxels.push_back(voxels[std::size_t(i) * 3]);  // repeats
   voxels.push_back(lo);
   voxels.push_back(hi);
-  std::set<Voxel> expected;
+  std::set<VoxelTuple> expected;
   for (const auto& v : voxels) expected.emplace(v.x(), v.y(), v.z());
 
   BlockBitSet bits(lo, hi);
@@ -47,7 +47,7 @@ void checkBox(const Eigen::Vector3i& lo, const Eigen::Vector3i& hi) {
 
   // Subtracting half of the voxels leaves the other half.
   BlockBitSet half(lo, hi);
-  std::set<Voxel> rest = expected;
+  std::set<VoxelTuple> rest = expected;
   for (std::size_t i = 0; i < voxels.size(); i += 2) {
     half.insert(voxels[i]);
     rest.erase({voxels[i].x(), voxels[i].y(), voxels[i].z()});

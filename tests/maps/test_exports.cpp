@@ -28,7 +28,7 @@ using rangemap::test::TempDir;
 
 namespace {
 
-OccupancyOptions opts(double res) {
+OccupancyOptions exportOptions(double res) {
   OccupancyOptions o;
   o.resolution = res;
   return o;
@@ -73,7 +73,7 @@ std::string firstLines(const std::string& path, int n) {
 
 TEST(Exports, BtAndOtAreReadBackByOctoMap) {
   TempDir dir;
-  OccupancyOctree map({opts(0.1)});
+  OccupancyOctree map({exportOptions(0.1)});
   map.insertScan(room());
   io::writeBt(map, dir.str("m.bt"));
   io::writeOt(map, dir.str("m.ot"));
@@ -102,7 +102,7 @@ TEST(Exports, BtAndOtAreReadBackByOctoMap) {
 
 TEST(Exports, ColourOctreeOtKeepsColours) {
   TempDir dir;
-  ColourOctree map({opts(0.1)});
+  ColourOctree map({exportOptions(0.1)});
   Scan scan = room();
   for (const auto& p : scan.points) scan.colours.push_back(RGB8{std::uint8_t(p.z() * 80), 10, 200});
   map.insertScan(scan);
@@ -278,7 +278,7 @@ TEST(Exports, UtmScaleCloudsKeepTheirMillimetres) {
 
 TEST(Exports, PngPreviewsShowTheMap) {
   TempDir dir;
-  VoxelMap map({opts(0.05)});
+  VoxelMap map({exportOptions(0.05)});
   map.insertScan(room());
   const MapCloud occupied = occupiedVoxelCentres(map);
   io::writeTopViewPng(occupied, 0.05, dir.str("top.png"));
@@ -307,7 +307,7 @@ TEST(Exports, PngPreviewsShowTheMap) {
 }
 
 TEST(Exports, VoxelMapConvertsToAnOctoMapTree) {
-  VoxelMap voxels({opts(0.1)});
+  VoxelMap voxels({exportOptions(0.1)});
   const Scan scan = room();
   voxels.insertScan(scan);
   voxels.insertScan(scan);
@@ -327,7 +327,7 @@ TEST(Exports, VoxelMapConvertsToAnOctoMapTree) {
 TEST(Exports, VoxelMapBtIsByteForByteOctoMapsOwn) {
   TempDir dir;
   // Real depth frames, inserted twice over: free space reaches the clamp and prunes.
-  VoxelMap tum({opts(0.05)});
+  VoxelMap tum({exportOptions(0.05)});
   for (const Scan& scan : test::tumScans({.frames = 3, .stride = 2})) {
     tum.insertScan(scan);
     tum.insertScan(scan);
@@ -336,23 +336,23 @@ TEST(Exports, VoxelMapBtIsByteForByteOctoMapsOwn) {
   EXPECT_GT(prunedLeavesIn(dir.str("direct.bt"), 0.05), 100u);
 
   // A room swept until its whole inside is clamped free: nodes collapse several levels up.
-  VoxelMap swept({opts(0.1)});
+  VoxelMap swept({exportOptions(0.1)});
   for (int i = 0; i < 6; ++i) swept.insertScan(room());
   expectBtAsOctoMapWritesIt(swept, dir);
   EXPECT_GT(prunedLeavesIn(dir.str("direct.bt"), 0.1), 100u);
 
   // Undiscretised end points and negative coordinates.
-  VoxelMap exact({opts(0.07), false});
+  VoxelMap exact({exportOptions(0.07), false});
   exact.insertScan(test::roomScan({-0.4f, -1.1f, 0.6f}, 2.2f, 1.5f, 2.0f, 90, 30, -0.8f));
   expectBtAsOctoMapWritesIt(exact, dir);
 
-  expectBtAsOctoMapWritesIt(VoxelMap({opts(0.05)}), dir);  // empty: a header and no nodes
+  expectBtAsOctoMapWritesIt(VoxelMap({exportOptions(0.05)}), dir);  // empty: a header and no nodes
 }
 
 TEST(Exports, VoxelMapBtLeavesOutVoxelsBeyondOctoMapKeys) {
   TempDir dir;
   // At 1 mm, OctoMap's 16-bit keys end 32.768 m from the origin; this scan crosses that edge.
-  VoxelMap map({opts(0.001)});
+  VoxelMap map({exportOptions(0.001)});
   Scan scan;
   scan.origin = Eigen::Vector3f(32.70f, 0.0f, 0.0f);
   for (int i = 0; i < 20; ++i) scan.points.emplace_back(32.80f, 0.001f * float(i), 0.0005f);

@@ -24,7 +24,7 @@ LogOdds logOddsOf(const VoxelMap& map) {
   return out;
 }
 
-VoxelMapOptions options() {
+VoxelMapOptions voxelOptions() {
   VoxelMapOptions o;
   o.occupancy.resolution = 0.05;
   return o;
@@ -34,9 +34,9 @@ VoxelMapOptions options() {
 
 TEST(VoxelMapFromOctree, KeepsEveryLogOddsAndInsertionContinuesAsInTheOriginal) {
   const std::vector<Scan> scans = test::tumScans();
-  VoxelMap original(options());
+  VoxelMap original(voxelOptions());
   for (int k = 0; k < 5; ++k) original.insertScan(scans[std::size_t(k)]);
-  VoxelMap restored = toVoxelMap(toOccupancyOctree(original), options());
+  VoxelMap restored = toVoxelMap(toOccupancyOctree(original), voxelOptions());
   ASSERT_EQ(logOddsOf(restored), logOddsOf(original)) << "pruned leaves expand back into their voxels";
   restored.forEachKnownVoxel([](const VoxelIndex&, const Voxel& v) { ASSERT_EQ(v.hit_count, 0); });
   for (int k = 5; k < 10; ++k) {
@@ -95,7 +95,7 @@ TEST(VoxelMapFromOctree, OctoMapsPublishedMapReadIntoAVoxelMap) {
   const fs::path path = test::sharedData("octomap_maps") / "fr_078_tidyup.bt";
   if (!fs::exists(path)) GTEST_SKIP() << "shared OctoMap map not found at " << path;
   const OccupancyOctree tree = io::readBt(path.string());
-  const VoxelMap map = toVoxelMap(tree, options());
+  const VoxelMap map = toVoxelMap(tree, voxelOptions());
   const octomap::OcTree& t = tree.octree();
   std::size_t voxels = 0, occupied_leaves = 0;
   for (auto it = t.begin_leafs(), end = t.end_leafs(); it != end; ++it) {
