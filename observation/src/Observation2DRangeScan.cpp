@@ -135,8 +135,9 @@ void scanFromTheOrigin(const Observation3DRangeScan& obs, const Points3DTo2DScan
   for (std::size_t k = 0; k < projected.points3D_x.size(); ++k) {
     const Eigen::Vector3f p = R * Eigen::Vector3f(projected.points3D_x[k], projected.points3D_y[k], projected.points3D_z[k]) + t;
     if (p.z() < options.z_min || p.z() > options.z_max) continue;
-    const auto i = static_cast<long long>(std::floor((std::atan2(double(p.y()), double(p.x())) - first) / step + 0.5));
-    if (i < 0 || i >= static_cast<long long>(rays)) continue;
+    const double bin = std::floor((std::atan2(double(p.y()), double(p.x())) - first) / step + 0.5);
+    if (!(bin >= 0.0 && bin < double(rays))) continue;  // NaN too
+    const auto i = static_cast<long long>(bin);
     const float r = std::hypot(p.x(), p.y());
     out.scan[std::size_t(i)] = std::min(out.scan[std::size_t(i)], r);
     out.validRange[std::size_t(i)] = 1;
@@ -148,9 +149,15 @@ void scanFromTheOrigin(const Observation3DRangeScan& obs, const Points3DTo2DScan
 Observation2DRangeScan convertTo2DScan(const Observation3DRangeScan& obs, const Points3DTo2DScanOptions& options,
                                        const ProjectionOptions& masks) {
   if (!obs.hasRangeImage) throw std::logic_error("convertTo2DScan: the observation has no range image");
+  if (!obs.cameraParams.isValid()) {
+    throw std::invalid_argument("convertTo2DScan: cameraParams cannot give ray directions (fx and fy must be non-zero, "
+                                "every parameter finite)");
+  }
   const double least_ratio = options.use_origin_sensor_pose ? 0.0 : 1.0;
-  if (!(options.oversampling_ratio > least_ratio)) {
-    throw std::invalid_argument("convertTo2DScan: oversampling_ratio must be > " + std::to_string(int(least_ratio)));
+  // 64 rays a column at most: a ratio beyond that only allocates (1e12 would ask for terabytes).
+  if (!(options.oversampling_ratio > least_ratio && options.oversampling_ratio <= 64.0)) {
+    throw std::invalid_argument("convertTo2DScan: oversampling_ratio must be > " + std::to_string(int(least_ratio)) +
+                                " and at most 64, got " + std::to_string(options.oversampling_ratio));
   }
   Observation2DRangeScan out = emptyVirtualScan(obs, options);
   if (out.scan.size() < 2) throw std::invalid_argument("convertTo2DScan: the virtual scan would have fewer than 2 rays");

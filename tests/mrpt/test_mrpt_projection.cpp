@@ -230,4 +230,10 @@ TEST(MrptProjection, ConvertTo2DScanFromTheRobotOriginMatchesMrpt258) {
   EXPECT_NO_THROW(convertTo2DScan(both.ours, below_one));
   below_one.use_origin_sensor_pose = false;
   EXPECT_THROW(convertTo2DScan(both.ours, below_one), std::invalid_argument);
+  Points3DTo2DScanOptions huge;
+  huge.oversampling_ratio = 1e12;  // would allocate terabytes of rays
+  EXPECT_THROW(convertTo2DScan(both.ours, huge), std::invalid_argument);
+  Observation3DRangeScan no_camera = both.ours;
+  no_camera.cameraParams.fx = 0;
+  EXPECT_THROW(convertTo2DScan(no_camera, {}), std::invalid_argument);
 }
