@@ -1,11 +1,12 @@
 // Exact re-mapping after a loop closure: the 60 shared TUM fr1/rpy frames at 5 cm (ground-truth
 // poses), the last 10 poses corrected as a pose-graph optimisation would (a rotation and a
 // translation growing along the trajectory, up to 1° and 5 cm), brought into the map by
-// RemappableVoxelMap::updatePoses, beside rebuilding the map from all 60 frames.
+// RemappableVoxelMap::updatePoses, beside rebuilding the map from all 60 frames; the same for the
+// OctoMap-exact octree (RemappableOctree).
 #include <DataPaths.h>
 
 #include <rangemap/integration/InsertObservation.h>
-#include <rangemap/integration/RemappableVoxelMap.h>
+#include <rangemap/integration/RemappableMap.h>
 #include <rangemap/observation/io/TumRgbdFolder.h>
 
 #include <benchmark/benchmark.h>
@@ -42,23 +43,33 @@ const Frames& frames() {
   return f;
 }
 
-VoxelMapOptions options() {
+VoxelMapOptions optionsOf(const VoxelMap*) {
   VoxelMapOptions o;
   o.occupancy.resolution = 0.05;
   return o;
 }
 
+/// The OctoMap-exact octree (insertPointCloud's tree, discretize=false) on the default 2 threads.
+OctreeOptions optionsOf(const OccupancyOctree*) {
+  OctreeOptions o;
+  o.occupancy.resolution = 0.05;
+  return o;
+}
+
+template <class Map>
 void BM_RebuildAfterLoopClosure(benchmark::State& state) {
   const Frames& f = frames();
   if (f.observations.size() < 60) return state.SkipWithError("the shared TUM fr1/rpy frames are not there");
   for (auto _ : state) {
-    VoxelMap map(options());
+    Map map(optionsOf(static_cast<const Map*>(nullptr)));
     for (std::size_t i = 0; i < f.observations.size(); ++i) insertObservationInto(map, *f.observations[i], &f.corrected[i]);
-    benchmark::DoNotOptimize(map.knownVoxelCount());
+    benchmark::DoNotOptimize(&map);
   }
 }
-BENCHMARK(BM_RebuildAfterLoopClosure)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_RebuildAfterLoopClosure<VoxelMap>)->Name("BM_RebuildAfterLoopClosure")->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_RebuildAfterLoopClosure<OccupancyOctree>)->Name("BM_RebuildOctreeAfterLoopClosure")->Unit(benchmark::kMillisecond)->Iterations(3);
 
+template <class Map>
 void BM_RemapAfterLoopClosure(benchmark::State& state) {
   const Frames& f = frames();
   if (f.observations.size() < 60) return state.SkipWithError("the shared TUM fr1/rpy frames are not there");
@@ -68,7 +79,7 @@ void BM_RemapAfterLoopClosure(benchmark::State& state) {
   std::size_t kept_bytes = 0;
   for (auto _ : state) {
     state.PauseTiming();
-    auto map = std::make_unique<RemappableVoxelMap>(options());
+    auto map = std::make_unique<RemappableMap<Map>>(optionsOf(static_cast<const Map*>(nullptr)));
     for (std::size_t i = 0; i < f.observations.size(); ++i) map->insert(ScanId(i), *f.observations[i], f.poses[i]);
     kept_bytes = map->keptBytes();
     state.ResumeTiming();
@@ -81,7 +92,8 @@ void BM_RemapAfterLoopClosure(benchmark::State& state) {
   state.counters["blocks_reset"] = double(stats.blocks_reset);
   state.counters["kept_bytes_per_scan"] = double(kept_bytes) / double(f.observations.size());
 }
-BENCHMARK(BM_RemapAfterLoopClosure)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_RemapAfterLoopClosure<VoxelMap>)->Name("BM_RemapAfterLoopClosure")->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_RemapAfterLoopClosure<OccupancyOctree>)->Name("BM_RemapOctreeAfterLoopClosure")->Unit(benchmark::kMillisecond)->Iterations(3);
 
 }  // namespace
 

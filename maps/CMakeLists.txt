@@ -15,7 +15,8 @@ rangemap_add_library(maps SOURCES
   src/RayKernels.cpp
   src/RayKernelsAvx512.cpp
   src/OctoMapUpdate.cpp
-  src/OctoMapUpdateOrder.cpp)
+  src/OctoMapUpdateOrder.cpp
+  src/OctreeRecords.cpp)
 target_link_libraries(rangemap_maps
   PUBLIC rangemap::core rangemap::octomap Eigen3::Eigen
   PRIVATE TBB::tbb)

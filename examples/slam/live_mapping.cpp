@@ -13,7 +13,7 @@
 // Usage: live_mapping TUM_FOLDER OUTPUT_FOLDER
 #include <rangemap/integration/InsertObservation.h>
 #include <rangemap/integration/LiveMap.h>
-#include <rangemap/integration/RemappableVoxelMap.h>
+#include <rangemap/integration/RemappableMap.h>
 #include <rangemap/maps/RenderDepth.h>
 #include <rangemap/maps/io/VdbFile.h>
 #include <rangemap/observation/io/TumRgbdFolder.h>

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 namespace rangemap::detail {
@@ -26,8 +27,10 @@ class OctreeBatchUpdate {
  public:
   using Node = typename Tree::NodeType;
 
-  OctreeBatchUpdate(Tree& tree, const OctoMapScanUpdate& update, int threads)
-      : tree_(tree), hit_(tree.getProbHitLog()), miss_(tree.getProbMissLog()), codes_(update.sortedCodes(threads)) {}
+  OctreeBatchUpdate(Tree& tree, const OctoMapScanUpdate& update, int threads) : OctreeBatchUpdate(tree, update.sortedCodes(threads)) {}
+  /// Updates as OctoMapScanUpdate::sortedCodes gives them: distinct keys, in increasing order.
+  OctreeBatchUpdate(Tree& tree, std::vector<std::uint64_t> codes)
+      : tree_(tree), hit_(tree.getProbHitLog()), miss_(tree.getProbMissLog()), codes_(std::move(codes)) {}
 
   void apply() {
     if (codes_.empty()) return;

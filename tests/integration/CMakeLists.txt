@@ -4,6 +4,7 @@ rangemap_add_test(test_integration
     test_insert_observation.cpp
     test_batch_insert.cpp
     test_remap.cpp
+    test_remap_octree.cpp
     test_octree_sensor_model.cpp
     test_free_rays.cpp
     test_exact_points.cpp

@@ -3,7 +3,7 @@
 // octree is checked against OctoMap's own update sets and ray keys; MRPT's grid itself is the
 // reference for the lengths in tests/mrpt.
 #include <rangemap/integration/InsertObservation.h>
-#include <rangemap/integration/RemappableVoxelMap.h>
+#include <rangemap/integration/RemappableMap.h>
 #include <rangemap/maps/ColourOctree.h>
 #include <rangemap/maps/OccupancyOctree.h>
 #include <rangemap/maps/VoxelMap.h>

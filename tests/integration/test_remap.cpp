@@ -1,10 +1,9 @@
 // RemappableVoxelMap: after pose corrections and removals the map equals a fresh build with the
 // new poses (or without the removed scans), byte for byte on the written .bt and voxel for voxel.
-#include <KittiScans.h>
+#include <RemapFrames.h>
 #include <TestData.h>
-#include <TumFrames.h>
 
-#include <rangemap/integration/RemappableVoxelMap.h>
+#include <rangemap/integration/RemappableMap.h>
 #include <rangemap/maps/io/OctreeFiles.h>
 
 #include <gtest/gtest.h>
@@ -18,19 +17,9 @@ using namespace rangemap;
 
 namespace {
 
-struct RemapFrames {
-  std::vector<std::shared_ptr<const Observation3DRangeScan>> observations;
-  std::vector<Pose3D> poses;
-};
+using test::RemapFrames;
 
-RemapFrames tumFrames(int n = 10) {
-  RemapFrames f;
-  for (int i = 0; i < n; ++i) {
-    f.observations.push_back(std::make_shared<const Observation3DRangeScan>(test::tumDepthObservation(i % 10)));
-    f.poses.emplace_back(1.3 + 0.01 * i, 0.6, 1.5, 0.05 * i, 0.3, 0.02 * i);
-  }
-  return f;
-}
+RemapFrames tumFrames(int n = 10) { return test::tumRemapFrames(n); }
 
 VoxelMapOptions options(double res = 0.05) {
   VoxelMapOptions o;
@@ -75,11 +64,7 @@ void expectSameMap(const VoxelMap& remapped, const VoxelMap& fresh, const std::s
   EXPECT_EQ(remapped.knownBox().hi, fresh.knownBox().hi) << what;
 }
 
-/// A small correction, as a loop closure makes: up to 3° and 8 cm.
-Pose3D corrected(const Pose3D& pose, std::mt19937& random) {
-  std::uniform_real_distribution<double> angle(-0.05, 0.05), shift(-0.08, 0.08);
-  return Pose3D(shift(random), shift(random), shift(random), angle(random), angle(random), angle(random)) + pose;
-}
+Pose3D corrected(const Pose3D& pose, std::mt19937& random) { return test::loopClosureCorrection(pose, random); }
 
 }  // namespace
 
@@ -215,20 +200,8 @@ TEST(RemappableVoxelMap, RefusesWhatItCannotReplay) {
 }
 
 TEST(RemappableVoxelMap, KittiScansRemapExactly) {
-  const std::vector<std::string> names{"000094", "000095", "000198"};
-  RemapFrames f;
-  for (std::size_t i = 0; i < names.size(); ++i) {
-    const Scan scan = test::kittiVelodyneScan(names[i]);
-    if (scan.points.empty()) GTEST_SKIP() << "shared KITTI scans not found";
-    auto obs = std::make_shared<Observation3DRangeScan>();
-    obs->hasPoints3D = true;
-    obs->maxRange = 120.0f;
-    for (const Eigen::Vector3f& p : scan.points) {
-      obs->points3D_x.push_back(p.x()), obs->points3D_y.push_back(p.y()), obs->points3D_z.push_back(p.z());
-    }
-    f.observations.push_back(obs);
-    f.poses.emplace_back(0.8 * double(i), 0.0, 1.7, 0.01 * double(i), 0.0, 0.0);
-  }
+  const RemapFrames f = test::kittiRemapFrames();
+  if (f.observations.empty()) GTEST_SKIP() << "shared KITTI scans not found";
   const VoxelMapOptions o = options(0.2);
   RemappableVoxelMap map = remappable(o, f);
   std::vector<Pose3D> poses = f.poses;

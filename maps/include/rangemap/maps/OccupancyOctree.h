@@ -4,12 +4,15 @@
 #include <rangemap/maps/InsertStats.h>
 #include <rangemap/maps/OccupancyMap.h>
 #include <rangemap/maps/OctreeOptions.h>
+#include <rangemap/maps/OctreeScanUpdates.h>
 #include <rangemap/maps/Scan.h>
 
 #include <octomap/OcTree.h>
 
+#include <cstdint>
 #include <functional>
 #include <optional>
+#include <unordered_set>
 
 #include <Eigen/Core>
 
@@ -44,6 +47,18 @@ class OccupancyOctree {
 
   /// Inserts one scan; returns whether any voxel was updated.
   bool insertScan(const Scan& scan, InsertStats* stats = nullptr);
+  /// What insertScan would do to the tree, recorded instead of applied: every leaf's update,
+  /// node of 8×8×8 leaves by node. The tree is not changed. OctoMap's sensor model only (the
+  /// range_uncertainty model is std::logic_error): a leaf's update then depends only on the scan.
+  OctreeScanUpdates traceScan(const Scan& scan, InsertStats* stats = nullptr) const;
+  /// Applies a record of traceScan, in the blocks of `only` alone when given, with OctoMap's
+  /// update and pruning; returns whether any leaf was updated. Applying every scan's record in
+  /// order gives the tree that inserting them gives, node for node.
+  bool applyScanUpdates(const OctreeScanUpdates& updates, const std::unordered_set<std::uint64_t>* only = nullptr);
+  /// Makes every leaf of these blocks (OctreeScanUpdates::Block::key) unknown, leaving the tree
+  /// as OctoMap would have it had they never been updated: inner nodes at the maximum of their
+  /// children, pruned nodes around them expanded.
+  void eraseBlocks(const std::unordered_set<std::uint64_t>& keys);
 
   /// End points in double precision, rounded once (OctoMap's tree from the cloud a careful user
   /// computes); per-point σ for the range-uncertainty model.

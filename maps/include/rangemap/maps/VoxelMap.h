@@ -112,7 +112,7 @@ class VoxelMap {
   /// only on the scan, so applying the record later gives what the insertion would have.
   ScanUpdates traceScan(const Scan& scan, InsertStats* stats = nullptr);
   /// Applies a record of traceScan, in the blocks of `only` alone when given (exact
-  /// re-mapping: RemappableVoxelMap replays records into the blocks it cleared); returns
+  /// re-mapping: RemappableMap replays records into the blocks it cleared); returns
   /// whether any voxel was updated.
   bool applyScanUpdates(const ScanUpdates& updates, const std::unordered_set<std::uint64_t>* only = nullptr);
   /// Removes these blocks (all their voxels become unknown) and shrinks knownBox() to the rest.

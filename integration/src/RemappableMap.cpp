@@ -1,10 +1,11 @@
-#include <rangemap/integration/RemappableVoxelMap.h>
+#include <rangemap/integration/RemappableMap.h>
 
 #include <zstd.h>
 
 #include <algorithm>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace rangemap {
 namespace {
@@ -13,7 +14,7 @@ namespace {
 std::vector<char> compress(const void* data, std::size_t size) {
   std::vector<char> out(ZSTD_compressBound(size));
   const std::size_t n = ZSTD_compress(out.data(), out.size(), data, size, 1);
-  if (ZSTD_isError(n)) throw std::runtime_error(std::string("RemappableVoxelMap: zstd: ") + ZSTD_getErrorName(n));
+  if (ZSTD_isError(n)) throw std::runtime_error(std::string("RemappableMap: zstd: ") + ZSTD_getErrorName(n));
   out.resize(n);
   out.shrink_to_fit();
   return out;
@@ -21,11 +22,24 @@ std::vector<char> compress(const void* data, std::size_t size) {
 
 void decompress(const std::vector<char>& in, void* data, std::size_t size) {
   const std::size_t n = ZSTD_decompress(data, size, in.data(), in.size());
-  if (ZSTD_isError(n) || n != size) throw std::logic_error("RemappableVoxelMap: a kept scan does not decompress to its size");
+  if (ZSTD_isError(n) || n != size) throw std::logic_error("RemappableMap: a kept scan does not decompress to its size");
 }
 
-void addBlocks(const ScanUpdates& updates, std::unordered_set<std::uint64_t>& blocks) {
-  for (const ScanUpdates::Block& b : updates.blocks) blocks.insert(b.key);
+template <class Updates>
+void addBlocks(const Updates& updates, std::unordered_set<std::uint64_t>& blocks) {
+  for (const auto& b : updates.blocks) blocks.insert(b.key);
+}
+
+void checkRecordable(const VoxelMapOptions& options) {
+  if (options.insertion == VoxelInsertion::projective) {
+    throw std::invalid_argument("RemappableVoxelMap: re-mapping replays ray-cast scans; projective insertion is not supported");
+  }
+}
+
+void checkRecordable(const OctreeOptions& options) {
+  if (options.occupancy.sensor_model == SensorModel::range_uncertainty) {
+    throw std::invalid_argument("RemappableOctree: re-mapping replays OctoMap's sensor model; range_uncertainty is not supported");
+  }
 }
 
 }  // namespace
@@ -33,14 +47,15 @@ void addBlocks(const ScanUpdates& updates, std::unordered_set<std::uint64_t>& bl
 /// A scan as the map keeps it: the observation without its range image and points, which are
 /// kept compressed beside it (to trace it again under a new pose), the robot pose, and the
 /// record of its updates (to replay it without tracing).
-struct RemappableVoxelMap::Kept {
+template <class Map>
+struct RemappableMap<Map>::Kept {
   Observation3DRangeScan observation;
   Eigen::Index rows = 0, cols = 0;
   std::vector<char> range_image, points, intensity;
   std::size_t point_count = 0;
   int intensity_rows = 0, intensity_cols = 0, intensity_type = 0;
   Pose3D robot_pose;
-  ScanUpdates updates;  // what the scan does to the map at robot_pose
+  decltype(std::declval<Map&>().traceScan(std::declval<const Scan&>())) updates;  // what the scan does to the map at robot_pose
 
   /// Keeps what buildScan reads: the intensity image only for maps that fuse colour.
   Kept(const Observation3DRangeScan& obs, const Pose3D& pose, bool colour) : observation(obs), robot_pose(pose) {
@@ -95,57 +110,63 @@ struct RemappableVoxelMap::Kept {
   }
 };
 
-RemappableVoxelMap::RemappableVoxelMap(const VoxelMapOptions& options, const Eigen::Vector3d& map_origin,
-                                       const InsertObservationOptions& insert)
-    : map_(options, map_origin), insert_(insert) {
-  if (options.insertion == VoxelInsertion::projective) {
-    throw std::invalid_argument("RemappableVoxelMap: re-mapping replays ray-cast scans; projective insertion is not supported");
-  }
-}
+template <class Map>
+RemappableMap<Map>::RemappableMap(const Options& options, const Eigen::Vector3d& map_origin, const InsertObservationOptions& insert)
+    : map_((checkRecordable(options), std::make_unique<Map>(options, map_origin))), insert_(insert) {}
 
-RemappableVoxelMap::~RemappableVoxelMap() = default;
-RemappableVoxelMap::RemappableVoxelMap(RemappableVoxelMap&&) noexcept = default;
-RemappableVoxelMap& RemappableVoxelMap::operator=(RemappableVoxelMap&&) noexcept = default;
+template <class Map>
+RemappableMap<Map>::~RemappableMap() = default;
+template <class Map>
+RemappableMap<Map>::RemappableMap(RemappableMap&&) noexcept = default;
+template <class Map>
+RemappableMap<Map>& RemappableMap<Map>::operator=(RemappableMap&&) noexcept = default;
 
-std::size_t RemappableVoxelMap::scanCount() const { return scans_.size(); }
+template <class Map>
+std::size_t RemappableMap<Map>::scanCount() const { return scans_.size(); }
 
-const Pose3D& RemappableVoxelMap::robotPose(ScanId id) const {
+template <class Map>
+const Pose3D& RemappableMap<Map>::robotPose(ScanId id) const {
   const auto it = scans_.find(id);
-  if (it == scans_.end()) throw std::out_of_range("RemappableVoxelMap: no scan " + std::to_string(id));
+  if (it == scans_.end()) throw std::out_of_range("RemappableMap: no scan " + std::to_string(id));
   return it->second->robot_pose;
 }
 
-std::size_t RemappableVoxelMap::keptBytes() const {
+template <class Map>
+std::size_t RemappableMap<Map>::keptBytes() const {
   std::size_t n = 0;
   for (const auto& [id, kept] : scans_) n += kept->bytes();
   return n;
 }
 
-RemappableVoxelMap::Kept& RemappableVoxelMap::kept(ScanId id) {
+template <class Map>
+typename RemappableMap<Map>::Kept& RemappableMap<Map>::kept(ScanId id) {
   const auto it = scans_.find(id);
-  if (it == scans_.end()) throw std::out_of_range("RemappableVoxelMap: no scan " + std::to_string(id));
+  if (it == scans_.end()) throw std::out_of_range("RemappableMap: no scan " + std::to_string(id));
   return *it->second;
 }
 
-const Scan& RemappableVoxelMap::scanOf(const Kept& k) {
-  buildScan(k.restored(), k.robot_pose, map_.mapOrigin(), scanFieldsOf(map_), insert_.noise, scan_);
+template <class Map>
+const Scan& RemappableMap<Map>::scanOf(const Kept& k) {
+  buildScan(k.restored(), k.robot_pose, map_->mapOrigin(), scanFieldsOf(*map_), insert_.noise, scan_);
   return scan_;
 }
 
-bool RemappableVoxelMap::insert(ScanId id, const Observation3DRangeScan& obs, const Pose3D& robot_pose) {
+template <class Map>
+bool RemappableMap<Map>::insert(ScanId id, const Observation3DRangeScan& obs, const Pose3D& robot_pose) {
   if (!scans_.empty() && id <= scans_.rbegin()->first) {
-    throw std::invalid_argument("RemappableVoxelMap: scan id " + std::to_string(id) + " is not larger than every id so far");
+    throw std::invalid_argument("RemappableMap: scan id " + std::to_string(id) + " is not larger than every id so far");
   }
   obs.load();  // an externally stored observation: keep its data, not just its file names
-  auto k = std::make_unique<Kept>(obs, robot_pose, scanFieldsOf(map_).colours);
-  buildScan(obs, robot_pose, map_.mapOrigin(), scanFieldsOf(map_), insert_.noise, scan_);
-  k->updates = map_.traceScan(scan_);
-  const bool changed = map_.applyScanUpdates(k->updates);
+  auto k = std::make_unique<Kept>(obs, robot_pose, scanFieldsOf(*map_).colours);
+  buildScan(obs, robot_pose, map_->mapOrigin(), scanFieldsOf(*map_), insert_.noise, scan_);
+  k->updates = map_->traceScan(scan_);
+  const bool changed = map_->applyScanUpdates(k->updates);
   scans_.emplace(id, std::move(k));
   return changed;
 }
 
-RemapStats RemappableVoxelMap::updatePoses(const std::map<ScanId, Pose3D>& robot_poses) {
+template <class Map>
+RemapStats RemappableMap<Map>::updatePoses(const std::map<ScanId, Pose3D>& robot_poses) {
   for (const auto& [id, pose] : robot_poses) kept(id);  // every id is checked before anything changes
   std::unordered_set<std::uint64_t> dirty;
   std::unordered_set<ScanId> changed;
@@ -153,7 +174,7 @@ RemapStats RemappableVoxelMap::updatePoses(const std::map<ScanId, Pose3D>& robot
     Kept& k = kept(id);
     addBlocks(k.updates, dirty);  // under the old pose
     k.robot_pose = pose;
-    k.updates = map_.traceScan(scanOf(k));
+    k.updates = map_->traceScan(scanOf(k));
     addBlocks(k.updates, dirty);  // under the new one
     changed.insert(id);
   }
@@ -162,29 +183,34 @@ RemapStats RemappableVoxelMap::updatePoses(const std::map<ScanId, Pose3D>& robot
   return stats;
 }
 
-RemapStats RemappableVoxelMap::remove(ScanId id) {
+template <class Map>
+RemapStats RemappableMap<Map>::remove(ScanId id) {
   const auto it = scans_.find(id);
-  if (it == scans_.end()) throw std::out_of_range("RemappableVoxelMap: no scan " + std::to_string(id));
+  if (it == scans_.end()) throw std::out_of_range("RemappableMap: no scan " + std::to_string(id));
   std::unordered_set<std::uint64_t> dirty;
   addBlocks(it->second->updates, dirty);
   scans_.erase(it);
   return replay(dirty, {});
 }
 
-RemapStats RemappableVoxelMap::replay(const std::unordered_set<std::uint64_t>& dirty, const std::unordered_set<ScanId>& changed) {
+template <class Map>
+RemapStats RemappableMap<Map>::replay(const std::unordered_set<std::uint64_t>& dirty, const std::unordered_set<ScanId>& changed) {
   RemapStats stats;
   stats.blocks_reset = dirty.size();
-  map_.eraseBlocks(dirty);
+  map_->eraseBlocks(dirty);
   for (auto& [id, k] : scans_) {
     const auto& blocks = k->updates.blocks;
     const bool reaches = changed.contains(id) ||
-                         std::any_of(blocks.begin(), blocks.end(), [&](const ScanUpdates::Block& b) { return dirty.contains(b.key); });
+                         std::any_of(blocks.begin(), blocks.end(), [&](const auto& b) { return dirty.contains(b.key); });
     if (!reaches) continue;
-    map_.applyScanUpdates(k->updates, &dirty);
+    map_->applyScanUpdates(k->updates, &dirty);
     ++stats.scans_replayed;
   }
   stats.scans_kept = scans_.size();
   return stats;
 }
+
+template class RemappableMap<VoxelMap>;
+template class RemappableMap<OccupancyOctree>;
 
 }  // namespace rangemap
