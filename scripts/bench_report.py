@@ -90,6 +90,8 @@ COMPARISONS = [
      "BM_LoadBtIntoOctree/iterations:5", "BM_LoadVdb/iterations:5"),
     ("exact re-mapping after a loop closure (last 10 of the 60 shared TUM frames corrected, 5 cm): updatePoses vs rebuilding from all 60",
      "BM_RebuildAfterLoopClosure/iterations:3", "BM_RemapAfterLoopClosure/iterations:3"),
+    ("the same for the OctoMap-exact octree (discretize=false, 2 threads): RemappableOctree::updatePoses vs rebuilding the OccupancyOctree from all 60",
+     "BM_RebuildOctreeAfterLoopClosure/iterations:3", "BM_RemapOctreeAfterLoopClosure/iterations:3"),
     ("map-build, 60 shared TUM frames at 5 cm to .bt, process wall clock: VoxelMap (discretize=true, 2 threads) vs an OpenCV + OctoMap loop (discretize=true, 1 thread)",
      "BM_OpenCvOctoMapLoopTum60/discretize:1/iterations:1/real_time", "BM_MapBuildTum60/octomap_exact:0/threads:0/iterations:1/real_time"),
     ("the same: VoxelMap (discretize=true, 1 thread) vs the OpenCV + OctoMap loop (discretize=true, 1 thread)",

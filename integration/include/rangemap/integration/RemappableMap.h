@@ -67,9 +67,10 @@ class RemappableMap {
   const Map& map() const { return *map_; }
   /// A copy-on-write snapshot of the map (VoxelMap::snapshot), to publish to readers, e.g. as
   /// `live.update([&](VoxelMap& m) { m = remappable.snapshot(); })` on a LiveMap<VoxelMap>.
-  Map snapshot()
-    requires std::same_as<Map, VoxelMap>
-  {
+  /// (A member template, so that the octree's explicit instantiation leaves it out.)
+  template <class M = Map>
+    requires std::same_as<M, VoxelMap>
+  M snapshot() {
     return map_->snapshot();
   }
   std::size_t scanCount() const;
