@@ -1,7 +1,8 @@
 // A voxel map written as OctoMap's .bt without building an OcTree: the bytes OctoMap's
-// writeBinaryConst gives for toOccupancyOctree(map), from the voxels walked in the tree's own
-// depth-first order. The tree would allocate a node per voxel only to be serialised and freed;
-// this walk allocates one array.
+// writeBinaryConst gives for toOccupancyOctree(map), from the map's blocks walked in the tree's
+// own depth-first order. A block of 8×8×8 voxels is exactly a node three levels above the leaves
+// (OctoMap's key offset 2^15 is a multiple of 8), so the walk sorts the blocks only and reads
+// each block's voxels in place: no node, and no copy of the voxels, is made.
 #include <rangemap/maps/io/OctreeFiles.h>
 
 #include "OctreeFileCheck.h"
@@ -13,6 +14,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <span>
 #include <sstream>
 #include <vector>
@@ -21,21 +23,16 @@ namespace rangemap::io {
 namespace {
 
 constexpr int kTreeLevels = 16;  // OctoMap's tree depth: 16-bit keys
+constexpr int kBlockLevels = 3;  // a block is the node 3 levels above its 512 leaves
 
-struct Leaf {
-  std::uint64_t code;  // Morton code of the 16-bit OctoMap key (rangemap::detail::mortonOf)
-  float log_odds;
-  bool occupied;
+struct BlockRef {
+  std::uint64_t code;  // Morton code of the block's first OctoMap key, >> 9
+  const VoxelMap::Block* block;
 };
 
-/// Every known voxel whose OctoMap key exists, sorted by Morton code: blocks sorted by the
-/// Morton code of their key prefix, voxels in Morton order inside each. Blocks are aligned with
-/// key bits (OctoMap's key offset 2^15 is a multiple of 8), so no voxel needs sorting.
-std::vector<Leaf> leavesInTreeOrder(const VoxelMap& map, std::size_t* skipped) {
-  struct BlockRef {
-    std::uint64_t code;
-    const VoxelMap::Block* block;
-  };
+/// Every allocated block whose OctoMap keys exist, sorted by Morton code: the tree's depth-first
+/// order of the nodes they are. Counts the known voxels of the others into `skipped`.
+std::vector<BlockRef> blocksInTreeOrder(const VoxelMap& map, std::size_t* skipped) {
   std::vector<BlockRef> blocks;
   std::size_t n_skipped = 0;
   map.forEachBlock([&](const VoxelIndex& first, const VoxelMap::Block& block) {
@@ -45,36 +42,39 @@ std::vector<Leaf> leavesInTreeOrder(const VoxelMap& map, std::size_t* skipped) {
           std::count_if(block.voxels.begin(), block.voxels.end(), [](const Voxel& v) { return v.known; }));
       return;
     }
-    blocks.push_back({rangemap::detail::mortonOf(unsigned(k.x()), unsigned(k.y()), unsigned(k.z())), &block});
+    blocks.push_back({rangemap::detail::mortonOf(unsigned(k.x()), unsigned(k.y()), unsigned(k.z())) >> 9, &block});
   });
   std::sort(blocks.begin(), blocks.end(), [](const BlockRef& a, const BlockRef& b) { return a.code < b.code; });
-  std::vector<Leaf> leaves;
-  leaves.reserve(blocks.size() * VoxelMap::kBlockVoxels);
-  for (const BlockRef& b : blocks) {
-    for (unsigned m = 0; m < 512; ++m) {
-      const Voxel& v = b.block->voxels[rangemap::detail::kMortonToRaster[m]];
-      if (v.known) leaves.push_back({b.code | m, v.log_odds, map.isOccupied(v)});
-    }
-  }
   if (skipped) *skipped = n_skipped;
-  return leaves;
+  return blocks;
 }
 
-/// OctoMap's binary node stream of a tree holding `leaves` at the finest level, pruned as
-/// OcTree::prune() leaves a fresh tree: a node below the root collapses into a leaf when all its
-/// eight children are leaves of equal log-odds. Pre-order, two bytes per inner node, two bits
-/// per child: 00 unknown, 10 free leaf, 01 occupied leaf, 11 inner node.
+/// Bit c of a byte to bit 2c: the two-bit child codes of a node from a mask of its children.
+constexpr std::array<std::uint16_t, 256> kSpreadTwoBits = [] {
+  std::array<std::uint16_t, 256> t{};
+  for (unsigned b = 0; b < 256; ++b) {
+    for (unsigned c = 0; c < 8; ++c) t[b] = static_cast<std::uint16_t>(t[b] | (((b >> c) & 1u) << (2 * c)));
+  }
+  return t;
+}();
+
+/// OctoMap's binary node stream of a tree holding the map's known voxels at the finest level,
+/// pruned as OcTree::prune() leaves a fresh tree: a node below the root collapses into a leaf when
+/// all its eight children are leaves of equal log-odds. Pre-order, two bytes per inner node, two
+/// bits per child: 00 unknown, 01 free leaf, 10 occupied leaf, 11 inner node.
 class BtNodeWriter {
  public:
-  explicit BtNodeWriter(std::span<const Leaf> leaves) : leaves_(leaves) {}
+  BtNodeWriter(const VoxelMap& map, std::span<const BlockRef> blocks) : map_(map), blocks_(blocks) {}
 
   void writeTree() {
-    if (!leaves_.empty()) write(0, leaves_.size(), kTreeLevels);
+    if (!blocks_.empty()) writeAboveBlocks(0, blocks_.size(), kTreeLevels);
   }
   const std::string& bytes() const { return bytes_; }
   std::size_t nodeCount() const { return nodes_; }
 
  private:
+  /// What a parent needs of a child subtree: whether it exists, and whether it is a leaf (of
+  /// which log-odds and state).
   struct Node {
     bool exists = false;
     bool leaf = false;
@@ -82,53 +82,108 @@ class BtNodeWriter {
     bool occupied = false;
   };
 
-  /// The node over leaves_[lo, hi), all of which share the key bits above `level`.
-  Node write(std::size_t lo, std::size_t hi, int level) {
-    ++nodes_;
-    if (level == 0) return {true, true, leaves_[lo].log_odds, leaves_[lo].occupied};
-    const std::size_t at = bytes_.size();
-    bytes_.append(2, '\0');
-    const int shift = 3 * (level - 1);
+  /// The node over blocks_[lo, hi), which share the key bits above `level`.
+  Node writeAboveBlocks(std::size_t lo, std::size_t hi, int level) {
+    if (level == kBlockLevels) return writeBlock(*blocks_[lo].block);
+    const std::size_t at = openNode();
+    const int shift = 3 * (level - 1 - kBlockLevels);
     std::array<Node, 8> child{};
     for (std::size_t i = lo; i < hi;) {
-      const std::uint64_t prefix = leaves_[i].code >> shift;
-      const auto end = std::partition_point(leaves_.begin() + std::ptrdiff_t(i), leaves_.begin() + std::ptrdiff_t(hi),
-                                            [&](const Leaf& l) { return (l.code >> shift) == prefix; });
-      const auto j = static_cast<std::size_t>(end - leaves_.begin());
-      child[prefix & 7u] = write(i, j, level - 1);
+      const std::uint64_t prefix = blocks_[i].code >> shift;
+      std::size_t j = i + 1;
+      while (j < hi && (blocks_[j].code >> shift) == prefix) ++j;
+      child[prefix & 7u] = writeAboveBlocks(i, j, level - 1);
       i = j;
     }
-    if (level < kTreeLevels && collapsible(child)) {
-      bytes_.resize(at);
-      nodes_ -= 8;
-      return child[0];
+    return closeNode(at, child, level < kTreeLevels);
+  }
+
+  /// A block's subtree, from a Morton-ordered view of its voxels.
+  Node writeBlock(const VoxelMap::Block& block) {
+    known_.fill(0), occupied_.fill(0);
+    for (unsigned r = 0; r < unsigned(VoxelMap::kBlockVoxels); ++r) {
+      const Voxel& v = block.voxels[r];
+      if (!v.known) continue;
+      const unsigned m = rangemap::detail::kRasterToMorton[r];
+      known_[m >> 6] |= std::uint64_t{1} << (m & 63u);
+      if (map_.isOccupied(v)) occupied_[m >> 6] |= std::uint64_t{1} << (m & 63u);
+      log_odds_[m] = v.log_odds;
     }
-    std::array<std::uint8_t, 2> bits{};
-    for (unsigned c = 0; c < 8; ++c) {
-      if (!child[c].exists) continue;
-      const unsigned code = !child[c].leaf ? 3u : child[c].occupied ? 2u : 1u;
-      bits[c / 4] = static_cast<std::uint8_t>(bits[c / 4] | (code << (2 * (c % 4))));
+    return writeInBlock(0, kBlockLevels);
+  }
+
+  /// The node `level` levels above the leaves over the block's Morton indices from `base`.
+  Node writeInBlock(unsigned base, int level) {
+    if (level == 1) return writeOctet(base);
+    if (level == 2 ? known_[base >> 6] == 0 : std::all_of(known_.begin(), known_.end(), [](std::uint64_t w) { return w == 0; })) {
+      return {};
     }
-    bytes_[at] = static_cast<char>(bits[0]);
-    bytes_[at + 1] = static_cast<char>(bits[1]);
+    const std::size_t at = openNode();
+    const unsigned child_span = 1u << (3 * (level - 1));
+    std::array<Node, 8> child{};
+    for (unsigned c = 0; c < 8; ++c) child[c] = writeInBlock(base + c * child_span, level - 1);
+    return closeNode(at, child, true);
+  }
+
+  /// The node over eight leaves, straight from the bit masks.
+  Node writeOctet(unsigned base) {
+    const auto known = static_cast<unsigned>((known_[base >> 6] >> (base & 63u)) & 0xFFu);
+    if (known == 0) return {};
+    const auto occupied = static_cast<unsigned>((occupied_[base >> 6] >> (base & 63u)) & 0xFFu);
+    const float* lo = &log_odds_[base];
+    if (known == 0xFFu && std::all_of(lo + 1, lo + 8, [&](float v) { return v == lo[0]; })) {
+      ++nodes_;
+      return {true, true, lo[0], (occupied & 1u) != 0};
+    }
+    nodes_ += 1 + std::size_t(std::popcount(known));
+    const unsigned codes = kSpreadTwoBits[known & ~occupied] | (unsigned(kSpreadTwoBits[occupied]) << 1);
+    bytes_.push_back(static_cast<char>(codes & 0xFFu));
+    bytes_.push_back(static_cast<char>(codes >> 8));
     return {true, false};
   }
 
-  static bool collapsible(const std::array<Node, 8>& child) {
-    return std::all_of(child.begin(), child.end(),
-                       [&](const Node& n) { return n.exists && n.leaf && n.log_odds == child[0].log_odds; });
+  /// Counts an inner node and holds its two bytes' place; returns where they are.
+  std::size_t openNode() {
+    ++nodes_;
+    bytes_.append(2, '\0');
+    return bytes_.size() - 2;
   }
 
-  std::span<const Leaf> leaves_;
+  /// Fills in the bytes of the node opened at `at`, or takes it back: as a leaf when it may
+  /// collapse and its children allow, not at all when none of them exists.
+  Node closeNode(std::size_t at, const std::array<Node, 8>& child, bool may_collapse) {
+    const bool none = std::none_of(child.begin(), child.end(), [](const Node& n) { return n.exists; });
+    const bool collapses = may_collapse && std::all_of(child.begin(), child.end(), [&](const Node& n) {
+      return n.exists && n.leaf && n.log_odds == child[0].log_odds;
+    });
+    if (none || collapses) {
+      bytes_.resize(at);
+      nodes_ -= collapses ? 8 : 1;
+      return none ? Node{} : child[0];
+    }
+    unsigned codes = 0;
+    for (unsigned c = 0; c < 8; ++c) {
+      if (child[c].exists) codes |= (!child[c].leaf ? 3u : child[c].occupied ? 2u : 1u) << (2 * c);
+    }
+    bytes_[at] = static_cast<char>(codes & 0xFFu);
+    bytes_[at + 1] = static_cast<char>(codes >> 8);
+    return {true, false};
+  }
+
+  const VoxelMap& map_;
+  std::span<const BlockRef> blocks_;
   std::string bytes_;
   std::size_t nodes_ = 0;
+  // The block being written, in Morton order.
+  std::array<std::uint64_t, 8> known_{}, occupied_{};
+  std::array<float, VoxelMap::kBlockVoxels> log_odds_{};
 };
 
 }  // namespace
 
 void writeBt(const VoxelMap& map, const std::string& path, std::size_t* skipped) {
-  const std::vector<Leaf> leaves = leavesInTreeOrder(map, skipped);
-  BtNodeWriter writer(leaves);
+  const std::vector<BlockRef> blocks = blocksInTreeOrder(map, skipped);
+  BtNodeWriter writer(map, blocks);
   writer.writeTree();
   std::ostringstream header;
   header << "# Octomap OcTree binary file\n"
