@@ -1,5 +1,6 @@
 #include <rangemap/maps/VoxelMap.h>
 
+#include "BlockPool.h"
 #include "PackedVoxelIndex.h"
 #include "RayTracing.h"
 #include "ScanRays.h"
@@ -23,7 +24,10 @@ using detail::packVoxelIndex;
 using detail::unpackVoxelIndex;
 
 VoxelMap::VoxelMap(const VoxelMapOptions& options, const Eigen::Vector3d& map_origin)
-    : options_(options), map_origin_(map_origin), inv_resolution_(1.0 / options.occupancy.resolution) {
+    : options_(options),
+      map_origin_(map_origin),
+      inv_resolution_(1.0 / options.occupancy.resolution),
+      pool_(std::make_shared<detail::BlockPool>()) {
   const OccupancyOptions& o = options_.occupancy;
   o.validate();
   hit_ = logOdds(o.prob_hit);
@@ -50,13 +54,14 @@ VoxelMap VoxelMap::snapshot() {
 }
 
 VoxelMap::Block& VoxelMap::blockAt(std::uint64_t key) {
+  if (!pool_) pool_ = std::make_shared<detail::BlockPool>();  // a map moved from and used again
   BlockSlot& slot = blocks_[key];
   if (!slot.block) {
-    slot.block = std::make_shared<Block>();
+    slot.block = std::allocate_shared<Block>(detail::PoolAllocator<Block>(pool_));
     slot.epoch = epoch_;
     known_blocks_.add(unpackVoxelIndex(key));
   } else if (slot.epoch != epoch_) {
-    auto own = std::make_shared<Block>();
+    auto own = std::allocate_shared<Block>(detail::PoolAllocator<Block>(pool_));
     own->voxels = slot.block->voxels;
     if (slot.block->colours) own->colours = std::make_unique<std::array<RGB8, kBlockVoxels>>(*slot.block->colours);
     slot = {std::move(own), epoch_};

@@ -10,6 +10,7 @@
 #include <atomic>
 #include <bit>
 #include <map>
+#include <memory>
 #include <thread>
 #include <tuple>
 #include <vector>
@@ -200,6 +201,20 @@ TEST(VoxelMapSnapshot, ManySnapshotsEachKeepTheirScans) {
     snapshots.push_back(map.snapshot());
   }
   for (std::size_t k = 0; k < snapshots.size(); ++k) EXPECT_EQ(digest(snapshots[k]), expected[k]) << k;
+}
+
+TEST(VoxelMapSnapshot, OutlivesItsMapAndDiesOnAnotherThread) {
+  // A snapshot's blocks live in its map's block pool: the pool must stay while they do.
+  const std::vector<Scan> scans = colouredScans();
+  auto map = std::make_unique<VoxelMap>(voxelOptions(true));
+  map->insertScan(scans[0]);
+  VoxelMap snapshot = map->snapshot();
+  const auto expected = dump(*map);
+  map->insertScan(scans[1]);  // copies the blocks it writes, from the same pool
+  map.reset();
+  EXPECT_EQ(dump(snapshot), expected);
+  snapshot.insertScan(scans[1]);  // goes on from the blocks of a map that is gone
+  std::thread([kept = std::move(snapshot)]() mutable { kept = VoxelMap(voxelOptions(true)); }).join();
 }
 
 TEST(LiveMap, VoxelMapReadersSeeWholeScans) { checkReadersSeeWholeScans<VoxelMap>(voxelOptions()); }

@@ -20,6 +20,7 @@
 
 namespace rangemap {
 namespace detail {
+class BlockPool;
 class VoxelUpdateSet;
 }  // namespace detail
 
@@ -212,6 +213,7 @@ class VoxelMap {
   Eigen::Vector3d map_origin_;
   double inv_resolution_;
   float hit_, miss_, clamp_min_, clamp_max_, occupied_log_odds_;
+  std::shared_ptr<detail::BlockPool> pool_;  // where this map's new blocks live
   std::unordered_map<std::uint64_t, BlockSlot> blocks_;
   std::uint64_t epoch_ = 0;      // snapshots taken so far
   ScanUpdates* recording_ = nullptr;  // set by traceScan: insertScan records instead of applying
