@@ -1,7 +1,15 @@
 // map-build end to end (wall clock, a fresh process: PNG decoding, projection, insertion and
 // the .bt write) on the 60 shared TUM fr1 frames, beside the loop a user would write by hand
-// with OpenCV and OctoMap on the same frames and poses.
+// with OpenCV and OctoMap on the same frames and poses; and on the 4 shared KITTI scans, beside
+// the same loop over OctoMap with the scans read by rangemap's reader. map-build's peak resident
+// memory is a counter (peak_MB, from the kernel's account of the process).
+#include <rangemap/observation/io/KittiSequence.h>
 #include <rangemap/observation/io/TumRgbdFolder.h>
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
 
 #include <benchmark/benchmark.h>
 #include <octomap/OcTree.h>
@@ -10,6 +18,9 @@
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <vector>
+
+extern char** environ;
 
 namespace {
 
@@ -17,20 +28,46 @@ const std::string kTum = std::string(RANGEMAP_SHARED_DATA_DIR) + "/tum_rgbd_fr1_
 
 std::string outputPath(const char* name) { return (std::filesystem::temp_directory_path() / name).string(); }
 
+/// Runs map-build with these arguments, output to /dev/null; returns its peak resident memory in
+/// MB, or a negative number when it failed.
+double runMapBuild(const std::vector<std::string>& args) {
+  std::vector<std::string> all{MAP_BUILD};
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t quiet;
+  posix_spawn_file_actions_init(&quiet);
+  posix_spawn_file_actions_addopen(&quiet, 1, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&quiet, 2, "/dev/null", O_WRONLY, 0);
+  pid_t pid = 0;
+  const int spawned = posix_spawn(&pid, MAP_BUILD, &quiet, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&quiet);
+  if (spawned != 0) return -1;
+  int status = 0;
+  rusage usage{};
+  if (wait4(pid, &status, 0, &usage) != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0) return -1;
+  return double(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB
+}
+
 // map-build's default map behind .bt is the VoxelMap (one ray per distinct end voxel, OctoMap's
 // discretize=true semantics); --octomap-exact builds OctoMap's own tree (discretize=false).
 // Threads: 0 is map-build's default (all, 2 here).
 void BM_MapBuildTum60(benchmark::State& state) {
   if (!std::filesystem::is_directory(kTum)) return state.SkipWithError("shared TUM frames not found");
-  const bool exact = state.range(0) != 0;
-  const std::string cmd = std::string("'") + MAP_BUILD + "' '" + kTum + "' -o '" + outputPath("rangemap-bench.bt") +
-                          "' --resolution 0.05 --threads " + std::to_string(state.range(1)) + (exact ? " --octomap-exact" : "") +
-                          " > /dev/null 2>&1";
+  std::vector<std::string> args{kTum, "-o", outputPath("rangemap-bench.bt"), "--resolution", state.range(2) ? "0.02" : "0.05",
+                                "--threads", std::to_string(state.range(1))};
+  if (state.range(0) != 0) args.emplace_back("--octomap-exact");
+  double peak_mb = 0;
   for (auto _ : state) {
-    if (std::system(cmd.c_str()) != 0) return state.SkipWithError("map-build failed");
+    peak_mb = runMapBuild(args);
+    if (peak_mb < 0) return state.SkipWithError("map-build failed");
   }
+  state.counters["peak_MB"] = peak_mb;
 }
-BENCHMARK(BM_MapBuildTum60)->Args({0, 0})->Args({0, 1})->Args({1, 0})->Args({1, 1})->ArgNames({"octomap_exact", "threads"})
+// At 5 cm beside the loop below; at 2 cm (fine:1) on its own, for the time and memory it takes.
+BENCHMARK(BM_MapBuildTum60)->Args({0, 0, 0})->Args({0, 1, 0})->Args({1, 0, 0})->Args({1, 1, 0})->Args({0, 0, 1})->Args({0, 1, 1})
+    ->ArgNames({"octomap_exact", "threads", "fine"})
     ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 
 // The hand-written baseline: cv::imread each depth PNG, back-project with TUM's intrinsics,
@@ -65,6 +102,50 @@ void BM_OpenCvOctoMapLoopTum60(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_OpenCvOctoMapLoopTum60)->Arg(0)->Arg(1)->ArgName("discretize")->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+
+const std::string kKitti = std::string(RANGEMAP_SHARED_DATA_DIR) + "/kitti_odometry_00_excerpt";
+
+// The 4 KITTI scans with their ground-truth LiDAR poses into map-build's default VoxelMap
+// (discretize=true) and a .bt; resolution in mm as the argument.
+void BM_MapBuildKitti(benchmark::State& state) {
+  if (!std::filesystem::is_directory(kKitti)) return state.SkipWithError("shared KITTI scans not found");
+  const std::string resolution = std::to_string(double(state.range(0)) / 1000.0);
+  double peak_mb = 0;
+  for (auto _ : state) {
+    peak_mb = runMapBuild({kKitti + "/sequences/00", "--poses", kKitti + "/poses/00.txt", "-o", outputPath("rangemap-kitti.bt"),
+                           "--resolution", resolution, "--max-range", "50"});
+    if (peak_mb < 0) return state.SkipWithError("map-build failed");
+  }
+  state.counters["peak_MB"] = peak_mb;
+}
+BENCHMARK(BM_MapBuildKitti)->Arg(100)->Arg(50)->ArgName("resolution_mm")->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+
+// The hand-written baseline at 0.1 m: each scan read (rangemap's KITTI reader), placed at its
+// pose and handed to OcTree::insertPointCloud (discretize=true, max range 50 m, one thread);
+// then the .bt written.
+void BM_OctoMapLoopKitti(benchmark::State& state) {
+  if (!std::filesystem::is_directory(kKitti)) return state.SkipWithError("shared KITTI scans not found");
+  const rangemap::io::KittiSequence sequence(kKitti + "/sequences/00");
+  const rangemap::io::Trajectory poses = sequence.lidarPoses(kKitti + "/poses/00.txt");
+  for (auto _ : state) {
+    octomap::OcTree tree(0.1);
+    for (std::size_t i = 0; i < sequence.size(); ++i) {
+      const auto obs = sequence.load(i);
+      const auto pose = poses.at(sequence.timestamp(i), 0.01);
+      if (!pose) return state.SkipWithError("a scan without a pose");
+      octomap::Pointcloud cloud;
+      cloud.reserve(obs->points3D_x.size());
+      for (std::size_t k = 0; k < obs->points3D_x.size(); ++k) {
+        const Eigen::Vector3d p = pose->composePoint(Eigen::Vector3d(obs->points3D_x[k], obs->points3D_y[k], obs->points3D_z[k]));
+        cloud.push_back(float(p.x()), float(p.y()), float(p.z()));
+      }
+      const Eigen::Vector3d o = pose->translation();
+      tree.insertPointCloud(cloud, octomap::point3d(float(o.x()), float(o.y()), float(o.z())), 50.0, false, true);
+    }
+    tree.writeBinary(outputPath("octomap-kitti.bt"));
+  }
+}
+BENCHMARK(BM_OctoMapLoopKitti)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 
 }  // namespace
 

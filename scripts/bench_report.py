@@ -93,15 +93,19 @@ COMPARISONS = [
     ("the same for the OctoMap-exact octree (discretize=false, 2 threads): RemappableOctree::updatePoses vs rebuilding the OccupancyOctree from all 60",
      "BM_RebuildOctreeAfterLoopClosure/iterations:3", "BM_RemapOctreeAfterLoopClosure/iterations:3"),
     ("map-build, 60 shared TUM frames at 5 cm to .bt, process wall clock: VoxelMap (discretize=true, 2 threads) vs an OpenCV + OctoMap loop (discretize=true, 1 thread)",
-     "BM_OpenCvOctoMapLoopTum60/discretize:1/iterations:1/real_time", "BM_MapBuildTum60/octomap_exact:0/threads:0/iterations:1/real_time"),
+     "BM_OpenCvOctoMapLoopTum60/discretize:1/iterations:1/real_time", "BM_MapBuildTum60/octomap_exact:0/threads:0/fine:0/iterations:1/real_time"),
     ("the same: VoxelMap (discretize=true, 1 thread) vs the OpenCV + OctoMap loop (discretize=true, 1 thread)",
-     "BM_OpenCvOctoMapLoopTum60/discretize:1/iterations:1/real_time", "BM_MapBuildTum60/octomap_exact:0/threads:1/iterations:1/real_time"),
+     "BM_OpenCvOctoMapLoopTum60/discretize:1/iterations:1/real_time", "BM_MapBuildTum60/octomap_exact:0/threads:1/fine:0/iterations:1/real_time"),
     ("the same: VoxelMap, 2 threads vs 1 thread",
-     "BM_MapBuildTum60/octomap_exact:0/threads:1/iterations:1/real_time", "BM_MapBuildTum60/octomap_exact:0/threads:0/iterations:1/real_time"),
+     "BM_MapBuildTum60/octomap_exact:0/threads:1/fine:0/iterations:1/real_time", "BM_MapBuildTum60/octomap_exact:0/threads:0/fine:0/iterations:1/real_time"),
     ("the same: --octomap-exact (OccupancyOctree, discretize=false, 2 threads; OctoMap's tree leaf for leaf) vs the OpenCV + OctoMap loop (discretize=false, 1 thread)",
-     "BM_OpenCvOctoMapLoopTum60/discretize:0/iterations:1/real_time", "BM_MapBuildTum60/octomap_exact:1/threads:0/iterations:1/real_time"),
+     "BM_OpenCvOctoMapLoopTum60/discretize:0/iterations:1/real_time", "BM_MapBuildTum60/octomap_exact:1/threads:0/fine:0/iterations:1/real_time"),
     ("the same: --octomap-exact on 1 thread vs the OpenCV + OctoMap loop (discretize=false, 1 thread)",
-     "BM_OpenCvOctoMapLoopTum60/discretize:0/iterations:1/real_time", "BM_MapBuildTum60/octomap_exact:1/threads:1/iterations:1/real_time"),
+     "BM_OpenCvOctoMapLoopTum60/discretize:0/iterations:1/real_time", "BM_MapBuildTum60/octomap_exact:1/threads:1/fine:0/iterations:1/real_time"),
+    ("the same at 2 cm: VoxelMap (discretize=true), 2 threads vs 1 thread",
+     "BM_MapBuildTum60/octomap_exact:0/threads:1/fine:1/iterations:1/real_time", "BM_MapBuildTum60/octomap_exact:0/threads:0/fine:1/iterations:1/real_time"),
+    ("map-build, the 4 shared KITTI scans at 0.1 m (--max-range 50) to .bt, process wall clock: VoxelMap (discretize=true, 2 threads) vs an OctoMap loop (insertPointCloud, discretize=true, 1 thread)",
+     "BM_OctoMapLoopKitti/iterations:1/real_time", "BM_MapBuildKitti/resolution_mm:100/iterations:1/real_time"),
 ]
 
 # (what is compared, benchmark, counter of the baseline, counter of rangemap)
@@ -114,6 +118,15 @@ COUNTER_COMPARISONS = [
 
 UNIT_TO_MS = {"ns": 1e-6, "us": 1e-3, "ms": 1.0, "s": 1e3}
 
+
+# (what is measured, benchmark): map-build runs whose peak resident memory (peak_MB) is reported
+PEAKS = [
+    ("60 shared TUM frames at 5 cm, VoxelMap, 2 threads", "BM_MapBuildTum60/octomap_exact:0/threads:0/fine:0/iterations:1/real_time"),
+    ("60 shared TUM frames at 5 cm, --octomap-exact, 2 threads", "BM_MapBuildTum60/octomap_exact:1/threads:0/fine:0/iterations:1/real_time"),
+    ("60 shared TUM frames at 2 cm, VoxelMap, 2 threads", "BM_MapBuildTum60/octomap_exact:0/threads:0/fine:1/iterations:1/real_time"),
+    ("4 shared KITTI scans at 0.1 m, --max-range 50, VoxelMap, 2 threads", "BM_MapBuildKitti/resolution_mm:100/iterations:1/real_time"),
+    ("4 shared KITTI scans at 5 cm, --max-range 50, VoxelMap, 2 threads", "BM_MapBuildKitti/resolution_mm:50/iterations:1/real_time"),
+]
 
 # (what is measured, benchmark): query latency counters of a benchmark that queries while inserting
 LATENCIES = [
@@ -186,6 +199,15 @@ def main(folder, out):
             lines.append(f"| {title} | {c[base]:.2f} | {c[cand]:.2f} | {c[base] / c[cand]:.2f}x (less is better) |")
         else:
             lines.append(f"| {title} | missing | missing | — |")
+    lines += ["", "## map-build: whole process", "",
+              "Wall clock and peak resident memory of the map-build process (the kernel's account, wait4).", "",
+              "| run | wall clock (ms) | peak memory (MB) |", "|---|---|---|"]
+    for title, bench in PEAKS:
+        c = counters.get(bench, {})
+        if bench in medians and "peak_MB" in c:
+            lines.append(f"| {title} | {medians[bench]:.1f} | {c['peak_MB']:.1f} |")
+        else:
+            lines.append(f"| {title} | missing | missing |")
     lines += ["", "## Query latency while inserting", "",
               "One query: take a view of the map, one castRay of up to 4 m and one occupancyAt, while one thread",
               "inserts the 10 TUM frames at 5 cm (medians over the repetitions of each figure).", "",
