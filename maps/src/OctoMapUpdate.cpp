@@ -30,31 +30,61 @@ struct Ray {
   bool valid;
 };
 
+constexpr std::size_t kEndPointGrain = 16384;
+const VoxelIndex kOutsideKeys = VoxelIndex::Constant(-1);  // keys are 0 .. 65535
+
+/// Each end point's key as a voxel index (kOutsideKeys where it has none), the box of the keys,
+/// and how many had none; in parallel over fixed chunks, so the result is the same for any
+/// thread count.
+struct EndKeys {
+  std::vector<VoxelIndex> keys;
+  KeyBox box;
+  std::size_t outside = 0;
+
+  EndKeys(const OctoMapKeying& keying, const Scan& scan) : keys(scan.size()) {
+    const std::size_t chunks = (scan.size() + kEndPointGrain - 1) / kEndPointGrain;
+    std::vector<KeyBox> boxes(chunks);
+    std::vector<std::size_t> outside_of(chunks, 0);
+    tbb::parallel_for(std::size_t{0}, chunks, [&](std::size_t c) {
+      const std::size_t end = std::min(scan.size(), (c + 1) * kEndPointGrain);
+      for (std::size_t i = c * kEndPointGrain; i < end; ++i) {
+        const Eigen::Vector3f& p = scan.points[i];
+        octomap::OcTreeKey k;
+        if (!keying.coordToKeyChecked(octomap::point3d(p.x(), p.y(), p.z()), k)) {
+          keys[i] = kOutsideKeys;
+          ++outside_of[c];
+          continue;
+        }
+        keys[i] = voxelIndexOfKey(k);
+        boxes[c].add(keys[i]);
+      }
+    });
+    for (std::size_t c = 0; c < chunks; ++c) box.add(boxes[c]), outside += outside_of[c];
+  }
+};
+
 /// End points as OctoMap's computeDiscreteUpdate makes them: one per distinct voxel, at the
 /// voxel centre. The order differs from OctoMap's, which does not change the resulting sets.
 std::vector<octomap::point3d> discreteEndPoints(const OctoMapKeying& keying, const Scan& scan, InsertStats& stats) {
-  std::vector<VoxelIndex> keys;
-  keys.reserve(scan.size());
-  KeyBox box;
-  for (const Eigen::Vector3f& p : scan.points) {
-    octomap::OcTreeKey k;
-    if (!keying.coordToKeyChecked(octomap::point3d(p.x(), p.y(), p.z()), k)) {
-      ++stats.out_of_bounds;
-      continue;
-    }
-    keys.push_back(voxelIndexOfKey(k));
-    box.add(keys.back());
-  }
+  const EndKeys ends(keying, scan);
+  stats.out_of_bounds += ends.outside;
   std::vector<octomap::point3d> out;
   auto add = [&](const VoxelIndex& v) { out.push_back(keying.keyToCoord(keyOfVoxelIndex(v))); };
-  // Distinct end voxels: in bits when the box allows, else by sorting.
-  if (!keys.empty() && BlockBitSet::fits(box.lo, box.hi)) {
-    BlockBitSet distinct(box.lo, box.hi);
-    for (const VoxelIndex& v : keys) distinct.insert(v);
+  // Distinct end voxels: in bits when the box allows (marked in parallel), else by sorting.
+  if (ends.outside < ends.keys.size() && BlockBitSet::fits(ends.box.lo, ends.box.hi)) {
+    BlockBitSet distinct(ends.box.lo, ends.box.hi);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, ends.keys.size(), kEndPointGrain), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+        if (ends.keys[i] != kOutsideKeys) distinct.insert(ends.keys[i]);
+      }
+    });
     distinct.forEach(add);
   } else {
-    std::vector<std::uint64_t> packed(keys.size());
-    for (std::size_t i = 0; i < keys.size(); ++i) packed[i] = packVoxelIndex(keys[i]);
+    std::vector<std::uint64_t> packed;
+    packed.reserve(ends.keys.size() - ends.outside);
+    for (const VoxelIndex& v : ends.keys) {
+      if (v != kOutsideKeys) packed.push_back(packVoxelIndex(v));
+    }
     std::sort(packed.begin(), packed.end());
     packed.erase(std::unique(packed.begin(), packed.end()), packed.end());
     for (std::uint64_t k : packed) add(unpackVoxelIndex(k));
