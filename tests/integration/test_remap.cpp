@@ -105,14 +105,10 @@ TEST(RemappableVoxelMap, RemovalsEqualABuildWithoutTheScans) {
 TEST(RemappableVoxelMap, ClampedVoxelsComeOutAsAFreshBuildsDo) {
   // The same frame eight times saturates its voxels at the clamping bounds; moving one of them
   // must give what a build with the moved frame gives, not just "one update less".
-  RemapFrames f;
-  for (int i = 0; i < 8; ++i) {
-    f.observations.push_back(std::make_shared<const Observation3DRangeScan>(test::tumDepthObservation(2)));
-    f.poses.emplace_back(1.3, 0.6, 1.5, 0.1, 0.3, 0.0);
-  }
+  const RemapFrames f = test::saturatingRemapFrames();
   RemappableVoxelMap map = remappable(options(), f);
   std::vector<Pose3D> poses = f.poses;
-  poses[3] = Pose3D(1.35, 0.6, 1.5, 0.15, 0.3, 0.0);
+  poses[3] = test::movedSaturatingPose();
   map.updatePoses({{3, poses[3]}});
   expectSameMap(map.map(), freshBuild(options(), f, poses), "a moved frame among saturated voxels");
 }

@@ -131,14 +131,10 @@ TEST(RemappableOctree, ClampedAndPrunedNodesComeOutAsAFreshBuildsDo) {
   // The same frame eight times saturates its leaves at the clamping bounds, and OctoMap prunes
   // the saturated free space into large nodes; moving one frame must expand, rebuild and prune
   // them again as a build with the moved frame does.
-  RemapFrames f;
-  for (int i = 0; i < 8; ++i) {
-    f.observations.push_back(std::make_shared<const Observation3DRangeScan>(test::tumDepthObservation(2)));
-    f.poses.emplace_back(1.3, 0.6, 1.5, 0.1, 0.3, 0.0);
-  }
+  const RemapFrames f = test::saturatingRemapFrames();
   RemappableOctree map = remappableOctree(octreeOptions(), f);
   std::vector<Pose3D> poses = f.poses;
-  poses[3] = Pose3D(1.35, 0.6, 1.5, 0.15, 0.3, 0.0);
+  poses[3] = test::movedSaturatingPose();
   map.updatePoses({{3, poses[3]}});
   const auto fresh = freshOctree(octreeOptions(), f, poses);
   EXPECT_LT(fresh->leafCount(), fresh->octree().calcNumNodes()) << "the scene should hold pruned nodes";

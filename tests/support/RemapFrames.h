@@ -31,6 +31,19 @@ inline RemapFrames tumRemapFrames(int n = 10) {
   return f;
 }
 
+/// One shipped frame eight times at one pose: its voxels saturate at the clamping bounds.
+inline RemapFrames saturatingRemapFrames() {
+  RemapFrames f;
+  for (int i = 0; i < 8; ++i) {
+    f.observations.push_back(std::make_shared<const Observation3DRangeScan>(tumDepthObservation(2)));
+    f.poses.emplace_back(1.3, 0.6, 1.5, 0.1, 0.3, 0.0);
+  }
+  return f;
+}
+
+/// saturatingRemapFrames' pose moved by 5 cm and 0.05 rad.
+inline Pose3D movedSaturatingPose() { return Pose3D(1.35, 0.6, 1.5, 0.15, 0.3, 0.0); }
+
 /// The shared KITTI scans 000094, 000095 and 000198 as point observations 0.8 m apart; empty
 /// when the shared data is not there.
 inline RemapFrames kittiRemapFrames() {
