@@ -15,6 +15,7 @@ void bindObservation(py::module_& m);
 void bindOptions(py::module_& m);
 void bindMaps(py::module_& m);
 void bindInsertion(py::module_& m);
+void bindRemapping(py::module_& m);
 void bindFiles(py::module_& io);
 void bindReaders(py::module_& io);
 

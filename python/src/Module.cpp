@@ -11,6 +11,7 @@ PYBIND11_MODULE(_rangemap, m) {
   bindOptions(m);
   bindInsertion(m);
   bindMaps(m);
+  bindRemapping(m);
   py::module_ io = m.def_submodule("io", "File formats: map exports, rawlogs, TUM RGB-D folders, KITTI scans, trajectories.");
   bindFiles(io);
   bindReaders(io);
