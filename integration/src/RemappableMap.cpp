@@ -1,8 +1,14 @@
 #include <rangemap/integration/RemappableMap.h>
 
+#include "KeptBlobs.h"
+
+#include <rangemap/files/FileError.h>
+
 #include <zstd.h>
 
 #include <algorithm>
+#include <memory>
+#include <new>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -10,19 +16,29 @@
 namespace rangemap {
 namespace {
 
-/// Bytes compressed with zstd (level 1: a depth frame in a few milliseconds), and back.
+/// Bytes compressed with zstd (level 1: a depth frame in a few milliseconds), with zstd's
+/// checksum, so that a spill file changed on disk fails to decompress instead of giving another
+/// scan; and back.
 std::vector<char> compress(const void* data, std::size_t size) {
+  const std::unique_ptr<ZSTD_CCtx, decltype(&ZSTD_freeCCtx)> context(ZSTD_createCCtx(), &ZSTD_freeCCtx);
+  if (!context) throw std::bad_alloc();
+  ZSTD_CCtx_setParameter(context.get(), ZSTD_c_compressionLevel, 1);
+  ZSTD_CCtx_setParameter(context.get(), ZSTD_c_checksumFlag, 1);
   std::vector<char> out(ZSTD_compressBound(size));
-  const std::size_t n = ZSTD_compress(out.data(), out.size(), data, size, 1);
+  const std::size_t n = ZSTD_compress2(context.get(), out.data(), out.size(), data, size);
   if (ZSTD_isError(n)) throw std::runtime_error(std::string("RemappableMap: zstd: ") + ZSTD_getErrorName(n));
   out.resize(n);
   out.shrink_to_fit();
   return out;
 }
 
-void decompress(const std::vector<char>& in, void* data, std::size_t size) {
+/// `from`: the spill file the bytes were read from, named when they do not decompress.
+void decompress(const std::vector<char>& in, void* data, std::size_t size, const std::filesystem::path& from) {
   const std::size_t n = ZSTD_decompress(data, size, in.data(), in.size());
-  if (ZSTD_isError(n) || n != size) throw std::logic_error("RemappableMap: a kept scan does not decompress to its size");
+  if (ZSTD_isError(n) || n != size) {
+    if (!from.empty()) throw FileError(from.string(), "a kept scan that does not decompress to its size (the file was changed)");
+    throw std::logic_error("RemappableMap: a kept scan does not decompress to its size");
+  }
 }
 
 template <class Updates>
@@ -45,13 +61,14 @@ void checkRecordable(const OctreeOptions& options) {
 }  // namespace
 
 /// A scan as the map keeps it: the observation without its range image and points, which are
-/// kept compressed beside it (to trace it again under a new pose), the robot pose, and the
-/// record of its updates (to replay it without tracing).
+/// kept compressed beside it or in a spill file (to trace it again under a new pose), the robot
+/// pose, and the record of its updates (to replay it without tracing).
 template <class Map>
 struct RemappableMap<Map>::Kept {
   Observation3DRangeScan observation;
   Eigen::Index rows = 0, cols = 0;
-  std::vector<char> range_image, points, intensity;
+  detail::KeptBlobs blobs;
+  std::filesystem::path spill_file;  // where the blobs are when not in memory
   std::size_t point_count = 0;
   int intensity_rows = 0, intensity_cols = 0, intensity_type = 0;
   Pose3D robot_pose;
@@ -62,7 +79,7 @@ struct RemappableMap<Map>::Kept {
     keepIntensity(colour);
     observation.confidenceImage.release();  // scans are built without it
     rows = observation.rangeImage.rows(), cols = observation.rangeImage.cols();
-    range_image = compress(observation.rangeImage.data(), std::size_t(observation.rangeImage.size()) * sizeof(float));
+    blobs.range_image = compress(observation.rangeImage.data(), std::size_t(observation.rangeImage.size()) * sizeof(float));
     observation.rangeImage.resize(0, 0);
     point_count = observation.points3D_x.size();
     std::vector<float> xyz;
@@ -70,7 +87,7 @@ struct RemappableMap<Map>::Kept {
     for (const auto* axis : {&observation.points3D_x, &observation.points3D_y, &observation.points3D_z}) {
       xyz.insert(xyz.end(), axis->begin(), axis->end());
     }
-    points = compress(xyz.data(), xyz.size() * sizeof(float));
+    blobs.points = compress(xyz.data(), xyz.size() * sizeof(float));
     for (auto* axis : {&observation.points3D_x, &observation.points3D_y, &observation.points3D_z}) std::vector<float>().swap(*axis);
   }
 
@@ -79,22 +96,38 @@ struct RemappableMap<Map>::Kept {
     if (colour && !image.empty()) {
       const cv::Mat continuous = image.isContinuous() ? image : image.clone();
       intensity_rows = continuous.rows, intensity_cols = continuous.cols, intensity_type = continuous.type();
-      intensity = compress(continuous.data, continuous.total() * continuous.elemSize());
+      blobs.intensity = compress(continuous.data, continuous.total() * continuous.elemSize());
     }
     image.release();
   }
 
+  Kept(const Kept&) = delete;
+  Kept& operator=(const Kept&) = delete;
+  ~Kept() {
+    std::error_code ignored;
+    if (!spill_file.empty()) std::filesystem::remove(spill_file, ignored);
+  }
+
+  /// Moves the blobs out of memory into `file`.
+  void spill(const std::filesystem::path& file) {
+    detail::writeKeptBlobs(file, blobs);
+    spill_file = file;
+    blobs = {};
+  }
+
   /// The observation as it was inserted (as far as buildScan reads it).
   Observation3DRangeScan restored() const {
+    const detail::KeptBlobs read = spill_file.empty() ? detail::KeptBlobs{} : detail::readKeptBlobs(spill_file);
+    const detail::KeptBlobs& b = spill_file.empty() ? blobs : read;
     Observation3DRangeScan obs = observation;
-    if (!intensity.empty()) {
+    if (!b.intensity.empty()) {
       obs.intensityImage.create(intensity_rows, intensity_cols, intensity_type);
-      decompress(intensity, obs.intensityImage.data, obs.intensityImage.total() * obs.intensityImage.elemSize());
+      decompress(b.intensity, obs.intensityImage.data, obs.intensityImage.total() * obs.intensityImage.elemSize(), spill_file);
     }
     obs.rangeImage.resize(rows, cols);
-    decompress(range_image, obs.rangeImage.data(), std::size_t(obs.rangeImage.size()) * sizeof(float));
+    decompress(b.range_image, obs.rangeImage.data(), std::size_t(obs.rangeImage.size()) * sizeof(float), spill_file);
     std::vector<float> xyz(3 * point_count);
-    decompress(points, xyz.data(), xyz.size() * sizeof(float));
+    decompress(b.points, xyz.data(), xyz.size() * sizeof(float), spill_file);
     const auto n = std::ptrdiff_t(point_count);
     obs.points3D_x.assign(xyz.begin(), xyz.begin() + n);
     obs.points3D_y.assign(xyz.begin() + n, xyz.begin() + 2 * n);
@@ -103,16 +136,21 @@ struct RemappableMap<Map>::Kept {
   }
 
   std::size_t bytes() const {
-    return sizeof(*this) + range_image.capacity() + points.capacity() + intensity.capacity() +
-           updates.bytes() + observation.points3D_rgb.capacity() * sizeof(RGB8) +
+    return sizeof(*this) + blobs.bytes() + updates.bytes() + observation.points3D_rgb.capacity() * sizeof(RGB8) +
            observation.points3D_intensity.capacity() * sizeof(float) +
            observation.freeRayEnds.capacity() * sizeof(Eigen::Vector3f);
   }
 };
 
 template <class Map>
-RemappableMap<Map>::RemappableMap(const Options& options, const Eigen::Vector3d& map_origin, const InsertObservationOptions& insert)
-    : map_((checkRecordable(options), std::make_unique<Map>(options, map_origin))), insert_(insert) {}
+RemappableMap<Map>::RemappableMap(const Options& options, const Eigen::Vector3d& map_origin, const InsertObservationOptions& insert,
+                                  std::filesystem::path spill_folder)
+    : map_((checkRecordable(options), std::make_unique<Map>(options, map_origin))), insert_(insert), spill_folder_(std::move(spill_folder)) {
+  std::error_code error;
+  if (!spill_folder_.empty() && !std::filesystem::is_directory(spill_folder_) && !std::filesystem::create_directories(spill_folder_, error)) {
+    throw FileError(spill_folder_.string(), "cannot create the spill folder: " + error.message());
+  }
+}
 
 template <class Map>
 RemappableMap<Map>::~RemappableMap() = default;
@@ -146,8 +184,8 @@ typename RemappableMap<Map>::Kept& RemappableMap<Map>::kept(ScanId id) {
 }
 
 template <class Map>
-const Scan& RemappableMap<Map>::scanOf(const Kept& k) {
-  buildScan(k.restored(), k.robot_pose, map_->mapOrigin(), scanFieldsOf(*map_), insert_.noise, scan_);
+const Scan& RemappableMap<Map>::scanOf(const Kept& k, const Pose3D& robot_pose) {
+  buildScan(k.restored(), robot_pose, map_->mapOrigin(), scanFieldsOf(*map_), insert_.noise, scan_);
   return scan_;
 }
 
@@ -158,6 +196,7 @@ bool RemappableMap<Map>::insert(ScanId id, const Observation3DRangeScan& obs, co
   }
   obs.load();  // an externally stored observation: keep its data, not just its file names
   auto k = std::make_unique<Kept>(obs, robot_pose, scanFieldsOf(*map_).colours);
+  if (!spill_folder_.empty()) k->spill(spill_folder_ / ("scan-" + std::to_string(id) + ".kept"));
   buildScan(obs, robot_pose, map_->mapOrigin(), scanFieldsOf(*map_), insert_.noise, scan_);
   k->updates = map_->traceScan(scan_);
   const bool changed = map_->applyScanUpdates(k->updates);
@@ -167,16 +206,22 @@ bool RemappableMap<Map>::insert(ScanId id, const Observation3DRangeScan& obs, co
 
 template <class Map>
 RemapStats RemappableMap<Map>::updatePoses(const std::map<ScanId, Pose3D>& robot_poses) {
-  for (const auto& [id, pose] : robot_poses) kept(id);  // every id is checked before anything changes
+  // Every scan is traced under its new pose before anything changes: an unknown id or a spill
+  // file that cannot be read leaves the map as it was.
+  std::vector<std::pair<Kept*, decltype(Kept::updates)>> traced;
+  for (const auto& [id, pose] : robot_poses) kept(id);
+  for (const auto& [id, pose] : robot_poses) traced.emplace_back(&kept(id), map_->traceScan(scanOf(kept(id), pose)));
   std::unordered_set<std::uint64_t> dirty;
   std::unordered_set<ScanId> changed;
+  auto next = traced.begin();
   for (const auto& [id, pose] : robot_poses) {
-    Kept& k = kept(id);
+    Kept& k = *next->first;
     addBlocks(k.updates, dirty);  // under the old pose
     k.robot_pose = pose;
-    k.updates = map_->traceScan(scanOf(k));
+    k.updates = std::move(next->second);
     addBlocks(k.updates, dirty);  // under the new one
     changed.insert(id);
+    ++next;
   }
   RemapStats stats = replay(dirty, changed);
   stats.scans_retraced = changed.size();

@@ -11,6 +11,7 @@
 
 #include <map>
 #include <memory>
+#include <string>
 #include <utility>
 
 namespace rangemap::python {
@@ -36,9 +37,12 @@ void bindRemappable(py::module_& m, const char* name, const char* doc, const cha
   using Options = typename Remappable::Options;
   using Guarded = GuardedRemappable<Map>;
   py::class_<Guarded, std::shared_ptr<Guarded>>(m, name, doc)
-      .def(py::init([](const Options& options, const Eigen::Vector3d& origin) { return std::make_shared<Guarded>(options, origin); }),
-           py::arg("options") = Options{}, py::arg("map_origin") = Eigen::Vector3d::Zero().eval(),
-           "An empty map. ValueError for options whose insertion cannot be recorded.")
+      .def(py::init([](const Options& options, const Eigen::Vector3d& origin, const std::string& spill_folder) {
+             return std::make_shared<Guarded>(options, origin, InsertObservationOptions{}, spill_folder);
+           }),
+           py::arg("options") = Options{}, py::arg("map_origin") = Eigen::Vector3d::Zero().eval(), py::arg("spill_folder") = "",
+           "An empty map. ValueError for options whose insertion cannot be recorded. With spill_folder, the kept scans' "
+           "compressed observations live in files there (read back only to trace a scan again).")
       .def(
           "insert",
           [](Guarded& g, ScanId id, const std::shared_ptr<Observation3DRangeScan>& obs, const Pose3D& robot_pose) {

@@ -3,11 +3,15 @@
 #include <RemapFrames.h>
 #include <TestData.h>
 
+#include <rangemap/files/FileError.h>
 #include <rangemap/integration/RemappableMap.h>
 #include <rangemap/maps/io/OctreeFiles.h>
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <map>
 #include <random>
 #include <set>
@@ -65,6 +69,14 @@ void expectSameMap(const VoxelMap& remapped, const VoxelMap& fresh, const std::s
 }
 
 Pose3D corrected(const Pose3D& pose, std::mt19937& random) { return test::loopClosureCorrection(pose, random); }
+
+/// A spill folder apart from the test's TempDir, which btBytes empties on every call.
+struct SpillFolder {
+  std::filesystem::path path = std::filesystem::temp_directory_path() /
+                               ("rangemap-spill-" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+  SpillFolder() { std::filesystem::remove_all(path); }
+  ~SpillFolder() { std::filesystem::remove_all(path); }
+};
 
 }  // namespace
 
@@ -207,4 +219,56 @@ TEST(RemappableVoxelMap, KittiScansRemapExactly) {
   expectSameMap(map.map(), freshBuild(o, f, poses), "KITTI after a pose update");
   map.remove(2);
   expectSameMap(map.map(), freshBuild(o, f, poses, {2}), "KITTI after a removal");
+}
+
+TEST(RemappableVoxelMap, SpilledScansRemapExactlyAndLeaveNoFiles) {
+  const SpillFolder spill;
+  const std::filesystem::path folder = spill.path / "kept";
+  const RemapFrames f = tumFrames(6);
+  std::size_t in_memory_bytes = 0;
+  {
+    RemappableVoxelMap in_memory = remappable(options(), f);
+    in_memory_bytes = in_memory.keptBytes();
+    RemappableVoxelMap map(options(), Eigen::Vector3d::Zero(), {}, folder);
+    for (std::size_t i = 0; i < f.observations.size(); ++i) map.insert(ScanId(i), *f.observations[i], f.poses[i]);
+    const auto files = [&] { return std::distance(std::filesystem::directory_iterator(folder), {}); };
+    EXPECT_EQ(files(), 6);
+    EXPECT_LT(map.keptBytes() * 2, in_memory_bytes) << "the compressed observations should be in the files";
+    std::vector<Pose3D> poses = f.poses;
+    std::mt19937 random(31);
+    poses[2] = corrected(poses[2], random);
+    map.updatePoses({{2, poses[2]}});
+    expectSameMap(map.map(), freshBuild(options(), f, poses), "spilled, after a pose update");
+    map.remove(4);
+    EXPECT_EQ(files(), 5);
+    expectSameMap(map.map(), freshBuild(options(), f, poses, {4}), "spilled, after a removal");
+  }
+  EXPECT_TRUE(std::filesystem::is_empty(folder)) << "the spill files outlived their map";
+}
+
+TEST(RemappableVoxelMap, ADamagedSpillFileIsAnErrorNamingItAndChangesNothing) {
+  const SpillFolder spill;
+  const RemapFrames f = tumFrames(2);
+  RemappableVoxelMap map(options(), Eigen::Vector3d::Zero(), {}, spill.path);
+  for (std::size_t i = 0; i < f.observations.size(); ++i) map.insert(ScanId(i), *f.observations[i], f.poses[i]);
+  const std::string before = btBytes(map.map());
+  const std::string file = (spill.path / "scan-1.kept").string();
+  const auto expectFileError = [&](const std::string& what) {
+    try {
+      map.updatePoses({{0, f.poses[1]}, {1, f.poses[0]}});
+      ADD_FAILURE() << what << ": no error";
+    } catch (const FileError& e) {
+      EXPECT_EQ(e.path(), file) << what;
+    }
+    EXPECT_EQ(btBytes(map.map()), before) << what << ": the map changed";
+    EXPECT_EQ(map.robotPose(0).translation(), f.poses[0].translation()) << what;
+  };
+  std::string bytes = test::readFileBytes(file);
+  std::filesystem::resize_file(file, bytes.size() / 2);
+  expectFileError("a truncated spill file");
+  bytes[bytes.size() / 2] = char(bytes[bytes.size() / 2] ^ 0x5a);  // inside the compressed range image
+  std::ofstream(file, std::ios::binary).write(bytes.data(), std::streamsize(bytes.size()));
+  expectFileError("a changed byte");
+  std::filesystem::remove(file);
+  expectFileError("a missing spill file");
 }

@@ -61,6 +61,20 @@ def test_corrections_and_removals_equal_a_fresh_build(rm, tum_folder, kinds, tmp
     assert bt_bytes(rm, snapshot, tmp_path / "snapshot.bt") == expected, "a map handed out changed with the re-mapping"
 
 
+def test_spilled_scans_remap_exactly(rm, tum_folder, tmp_path):
+    pairs = frames(rm, tum_folder)[:3]
+    options = rm.VoxelMapOptions(occupancy=rm.OccupancyOptions(resolution=0.05))
+    remappable = rm.RemappableVoxelMap(options, spill_folder=str(tmp_path / "kept"))
+    for k, (obs, pose) in enumerate(pairs):
+        remappable.insert(k, obs, pose)
+    assert len(list((tmp_path / "kept").iterdir())) == 3
+    poses = [pose for _, pose in pairs]
+    poses[1] = rm.Pose3D(0.02, 0.0, 0.0, 0.01, 0.0, 0.0).compose(poses[1])
+    remappable.updatePoses({1: poses[1]})
+    fresh = fresh_build(lambda: rm.VoxelMap(options), [obs for obs, _ in pairs], poses)
+    assert bt_bytes(rm, remappable.map(), tmp_path / "a.bt") == bt_bytes(rm, fresh, tmp_path / "b.bt")
+
+
 def test_bad_ids_and_options_are_errors(rm, tum_folder):
     obs, pose = frames(rm, tum_folder)[0]
     remappable = rm.RemappableVoxelMap(rm.VoxelMapOptions(occupancy=rm.OccupancyOptions(resolution=0.05)))

@@ -6,6 +6,7 @@
 
 #include <concepts>
 #include <cstdint>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <type_traits>
@@ -48,9 +49,12 @@ class RemappableMap {
   using Options = std::remove_cvref_t<decltype(std::declval<const Map&>().options())>;
 
   /// Throws std::invalid_argument for a map whose insertion cannot be recorded (a projective
-  /// VoxelMap, an octree with the range_uncertainty model).
+  /// VoxelMap, an octree with the range_uncertainty model). With a `spill_folder` (created when
+  /// missing; FileError when it cannot be), each kept scan's compressed observation goes to a
+  /// file there (scan-<id>.kept, removed with the scan) and is read back only to trace the scan
+  /// again; the update records stay in memory.
   explicit RemappableMap(const Options& options, const Eigen::Vector3d& map_origin = Eigen::Vector3d::Zero(),
-                         const InsertObservationOptions& insert = {});
+                         const InsertObservationOptions& insert = {}, std::filesystem::path spill_folder = {});
   ~RemappableMap();
   RemappableMap(RemappableMap&&) noexcept;
   RemappableMap& operator=(RemappableMap&&) noexcept;
@@ -76,7 +80,8 @@ class RemappableMap {
   std::size_t scanCount() const;
   /// The robot pose a kept scan is inserted at now.
   const Pose3D& robotPose(ScanId id) const;
-  /// The bytes the kept scans take (compressed observations and update records).
+  /// The bytes the kept scans take in memory (compressed observations unless spilled, update
+  /// records).
   std::size_t keptBytes() const;
 
  private:
@@ -84,12 +89,13 @@ class RemappableMap {
   /// Clears `dirty` and replays into it every scan whose blocks meet it; `changed` scans replay
   /// whatever their blocks.
   RemapStats replay(const std::unordered_set<std::uint64_t>& dirty, const std::unordered_set<ScanId>& changed);
-  /// The scan of a kept observation at its current pose.
-  const Scan& scanOf(const Kept& kept);
+  /// The scan of a kept observation at a robot pose.
+  const Scan& scanOf(const Kept& kept, const Pose3D& robot_pose);
   Kept& kept(ScanId id);
 
   std::unique_ptr<Map> map_;  // on the heap: an OctoMap tree cannot move
   InsertObservationOptions insert_;
+  std::filesystem::path spill_folder_;
   std::map<ScanId, std::unique_ptr<Kept>> scans_;
   Scan scan_;  // scratch: the scan being inserted or replayed
 };
