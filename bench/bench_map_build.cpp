@@ -15,7 +15,6 @@
 #include <octomap/OcTree.h>
 #include <opencv2/imgcodecs.hpp>
 
-#include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <vector>

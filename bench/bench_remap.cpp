@@ -43,15 +43,11 @@ const Frames& frames() {
   return f;
 }
 
-VoxelMapOptions optionsOf(const VoxelMap*) {
-  VoxelMapOptions o;
-  o.occupancy.resolution = 0.05;
-  return o;
-}
-
-/// The OctoMap-exact octree (insertPointCloud's tree, discretize=false) on the default 2 threads.
-OctreeOptions optionsOf(const OccupancyOctree*) {
-  OctreeOptions o;
+/// 5 cm; the octree is the OctoMap-exact one (insertPointCloud's tree, discretize=false) on the
+/// default 2 threads.
+template <class Map>
+typename RemappableMap<Map>::Options optionsOf() {
+  typename RemappableMap<Map>::Options o;
   o.occupancy.resolution = 0.05;
   return o;
 }
@@ -61,7 +57,7 @@ void BM_RebuildAfterLoopClosure(benchmark::State& state) {
   const Frames& f = frames();
   if (f.observations.size() < 60) return state.SkipWithError("the shared TUM fr1/rpy frames are not there");
   for (auto _ : state) {
-    Map map(optionsOf(static_cast<const Map*>(nullptr)));
+    Map map(optionsOf<Map>());
     for (std::size_t i = 0; i < f.observations.size(); ++i) insertObservationInto(map, *f.observations[i], &f.corrected[i]);
     benchmark::DoNotOptimize(&map);
   }
@@ -79,7 +75,7 @@ void BM_RemapAfterLoopClosure(benchmark::State& state) {
   std::size_t kept_bytes = 0;
   for (auto _ : state) {
     state.PauseTiming();
-    auto map = std::make_unique<RemappableMap<Map>>(optionsOf(static_cast<const Map*>(nullptr)));
+    auto map = std::make_unique<RemappableMap<Map>>(optionsOf<Map>());
     for (std::size_t i = 0; i < f.observations.size(); ++i) map->insert(ScanId(i), *f.observations[i], f.poses[i]);
     kept_bytes = map->keptBytes();
     state.ResumeTiming();

@@ -164,9 +164,7 @@ std::size_t RemappableMap<Map>::scanCount() const { return scans_.size(); }
 
 template <class Map>
 const Pose3D& RemappableMap<Map>::robotPose(ScanId id) const {
-  const auto it = scans_.find(id);
-  if (it == scans_.end()) throw std::out_of_range("RemappableMap: no scan " + std::to_string(id));
-  return it->second->robot_pose;
+  return kept(id).robot_pose;
 }
 
 template <class Map>
@@ -177,10 +175,15 @@ std::size_t RemappableMap<Map>::keptBytes() const {
 }
 
 template <class Map>
-typename RemappableMap<Map>::Kept& RemappableMap<Map>::kept(ScanId id) {
+const typename RemappableMap<Map>::Kept& RemappableMap<Map>::kept(ScanId id) const {
   const auto it = scans_.find(id);
   if (it == scans_.end()) throw std::out_of_range("RemappableMap: no scan " + std::to_string(id));
   return *it->second;
+}
+
+template <class Map>
+typename RemappableMap<Map>::Kept& RemappableMap<Map>::kept(ScanId id) {
+  return const_cast<Kept&>(std::as_const(*this).kept(id));
 }
 
 template <class Map>
@@ -208,20 +211,18 @@ template <class Map>
 RemapStats RemappableMap<Map>::updatePoses(const std::map<ScanId, Pose3D>& robot_poses) {
   // Every scan is traced under its new pose before anything changes: an unknown id or a spill
   // file that cannot be read leaves the map as it was.
-  std::vector<std::pair<Kept*, decltype(Kept::updates)>> traced;
-  for (const auto& [id, pose] : robot_poses) kept(id);
-  for (const auto& [id, pose] : robot_poses) traced.emplace_back(&kept(id), map_->traceScan(scanOf(kept(id), pose)));
+  std::vector<decltype(Kept::updates)> traced;
+  for (const auto& [id, pose] : robot_poses) traced.push_back(map_->traceScan(scanOf(kept(id), pose)));
   std::unordered_set<std::uint64_t> dirty;
   std::unordered_set<ScanId> changed;
   auto next = traced.begin();
   for (const auto& [id, pose] : robot_poses) {
-    Kept& k = *next->first;
+    Kept& k = kept(id);
     addBlocks(k.updates, dirty);  // under the old pose
     k.robot_pose = pose;
-    k.updates = std::move(next->second);
+    k.updates = std::move(*next++);
     addBlocks(k.updates, dirty);  // under the new one
     changed.insert(id);
-    ++next;
   }
   RemapStats stats = replay(dirty, changed);
   stats.scans_retraced = changed.size();

@@ -27,7 +27,7 @@ void* BlockPool::allocate(std::size_t bytes) {
     free_.pop_back();
     return p;
   }
-  if (next_ == end_ || std::size_t(end_ - next_) < slot_bytes_) {
+  if (std::size_t(end_ - next_) < slot_bytes_) {
     chunks_.reserve(chunks_.size() + 1);
     void* chunk = std::aligned_alloc(kChunkBytes, kChunkBytes);
     if (!chunk) throw std::bad_alloc();

@@ -91,6 +91,8 @@ class RemappableMap {
   RemapStats replay(const std::unordered_set<std::uint64_t>& dirty, const std::unordered_set<ScanId>& changed);
   /// The scan of a kept observation at a robot pose.
   const Scan& scanOf(const Kept& kept, const Pose3D& robot_pose);
+  /// The kept scan `id`; std::out_of_range when there is none.
+  const Kept& kept(ScanId id) const;
   Kept& kept(ScanId id);
 
   std::unique_ptr<Map> map_;  // on the heap: an OctoMap tree cannot move
