@@ -17,7 +17,8 @@ rangemap_add_library(maps SOURCES
   src/RayKernelsAvx512.cpp
   src/OctoMapUpdate.cpp
   src/OctoMapUpdateOrder.cpp
-  src/OctreeRecords.cpp)
+  src/OctreeRecords.cpp
+  src/OctreeTile.cpp)
 target_link_libraries(rangemap_maps
   PUBLIC rangemap::core rangemap::octomap Eigen3::Eigen
   PRIVATE TBB::tbb)

@@ -2,11 +2,18 @@ find_package(nlohmann_json REQUIRED)
 add_executable(map-build
   Cli.cpp
   Config.cpp
+  Executors.cpp
   Input.cpp
+  Interrupt.cpp
   MapSet.cpp
+  OutputCommit.cpp
+  Planner.cpp
+  PosedFrames.cpp
   Progress.cpp
   RawlogSource.cpp
   Run.cpp
+  TilePlan.cpp
+  TileSteps.cpp
   main.cpp)
 target_link_libraries(map-build PRIVATE
   rangemap::integration rangemap::maps_io rangemap::observation_io CLI11::CLI11 nlohmann_json::nlohmann_json)

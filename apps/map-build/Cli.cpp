@@ -2,6 +2,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 
@@ -87,9 +88,59 @@ std::vector<std::string> presetArgs(int argc, char** argv) {
   return args;
 }
 
+/// The options of a tiled build (plan, --executor).
+void addTilingOptions(CLI::App& app, TilingConfig& t, bool plan) {
+  if (!plan) {
+    app.add_option("--executor", t.executor,
+                   "build the map in tiles: local (a pool of processes) or slurm (jobs on a Slurm cluster); the map is byte for "
+                   "byte the one-process map")
+        ->check(CLI::IsMember({"local", "slurm"}));
+    app.add_option("--workers", t.workers, "local: tile jobs at once (0: the hardware threads)")->check(CLI::Range(0, 1024));
+    app.add_option("--plan-dir", t.plan_dir, "where the plan, tile fragments and logs go (default: beside the first output)");
+    app.add_option("--max-parallel", t.max_parallel, "slurm: tile tasks running at once (the job array's %K)")->check(CLI::Range(0, 1 << 20));
+    app.add_option("--sbatch", t.sbatch, "slurm: an option for every sbatch, e.g. --sbatch=--partition=big (repeatable)")
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+        ->allow_extra_args(false);
+    app.add_flag("--keep-plan", t.keep_plan, "keep the plan folder after a successful tiled build");
+  }
+  app.add_option("--tile-depth", t.tile_depth, "tiled build: depth of the tiles in OctoMap's tree (0..13; 10: 1024 voxels a side)")
+      ->check(CLI::Range(0, 13));
+  app.add_option("--groups", t.groups, "tiled build: tile jobs (0: the workers, or 8 on slurm)")->check(CLI::Range(0, 1 << 20));
+}
+
 }  // namespace
 
-std::optional<MapBuildConfig> parseCommandLine(int argc, char** argv, int& exit_code) {
+std::optional<TileStepArgs> parseTileStep(const std::string& step, int argc, char** argv, int& exit_code) {
+  TileStepArgs a;
+  CLI::App app{step == "tile" ? "map-build tile: builds one group of a tile plan's tiles (map-build plan) into fragments"
+                              : step == "merge" ? "map-build merge: writes the maps of a tile plan from its tiles' fragments"
+                                                : "map-build plan --request: plans from the request a tiled build left in the folder"};
+  app.add_option("plan_dir", a.plan_dir, "the plan folder")->required();
+  app.add_flag("-q,--quiet", a.quiet, "no progress and no summary");
+  if (step == "tile") {
+    app.add_option("--group", a.group, "the group to build (default: $SLURM_ARRAY_TASK_ID)")->check(CLI::NonNegativeNumber);
+    app.add_option("--threads", a.threads, "worker threads (0: all)")->check(CLI::Range(0, 1024));
+  }
+  if (step == "plan") app.add_flag("--request", a.request, "read the options from PLAN_DIR/request.json")->required();
+  try {
+    app.parse(argc, argv);
+    if (step == "tile" && !a.group) {
+      const char* task = std::getenv("SLURM_ARRAY_TASK_ID");
+      if (!task) throw CLI::RequiredError("--group (or SLURM_ARRAY_TASK_ID)");
+      try {
+        a.group = std::stoi(task);
+      } catch (const std::exception&) {
+        throw CLI::ValidationError("SLURM_ARRAY_TASK_ID", std::string("'") + task + "' is not a group number");
+      }
+    }
+  } catch (const CLI::ParseError& e) {
+    exit_code = app.exit(e) == 0 ? 0 : 2;
+    return std::nullopt;
+  }
+  return a;
+}
+
+std::optional<MapBuildConfig> parseCommandLine(int argc, char** argv, int& exit_code, bool plan) {
   MapBuildConfig c;
   CLI::App app{"map-build: builds metric maps (OctoMap .bt/.ot, .pcd, .ply, .png, a 3D view .html) from range and depth logs\n"
                "(MRPT .rawlog and .simplemap, TUM RGB-D folders, KITTI odometry sequences) and their poses."};
@@ -97,6 +148,8 @@ std::optional<MapBuildConfig> parseCommandLine(int argc, char** argv, int& exit_
   app.footer(kExamples);
   app.set_version_flag("--version", std::string("map-build (rangemap) ") + RANGEMAP_VERSION);
   app.add_option("input", c.input, "rawlog or simplemap file, TUM RGB-D folder or KITTI sequence folder")->required();
+  if (plan) app.add_option("plan_dir", c.tiling.plan_dir, "the plan folder to write")->required();
+  addTilingOptions(app, c.tiling, plan);
   app.add_option("--format", c.format, "input type (default: detected from the content)")
       ->check(CLI::IsMember({"auto", "rawlog", "simplemap", "tum", "kitti"}));
   app.add_option("--poses", c.poses, "trajectory file (TUM: t tx ty tz qx qy qz qw; KITTI: 12 numbers), or 'odometry': a rawlog's own odometry, dead-reckoned");
@@ -159,6 +212,7 @@ std::optional<MapBuildConfig> parseCommandLine(int argc, char** argv, int& exit_
       }
     }
     if (!(c.clamp_min < c.clamp_max)) throw CLI::ValidationError("--clamp-min", "must be below --clamp-max");
+    if (plan && c.tiling.groups == 0) c.tiling.groups = 1;
   } catch (const CLI::ParseError& e) {
     exit_code = app.exit(e) == 0 ? 0 : 2;
     return std::nullopt;

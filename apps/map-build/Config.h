@@ -9,6 +9,18 @@
 
 namespace rangemap::app {
 
+/// How a tiled build runs (map-build plan/tile/merge, --executor): none of it changes the map.
+struct TilingConfig {
+  std::string executor;  ///< "", local or slurm: empty builds in this process
+  int tile_depth = 10;   ///< depth of the tiles in OctoMap's tree (0 the root .. 13)
+  int groups = 0;        ///< tile jobs; 0: the workers (local) or 8 (slurm)
+  int workers = 0;       ///< local: tile jobs at once; 0: the hardware threads
+  std::string plan_dir;  ///< where plan, fragments and logs go; empty: beside the first output
+  int max_parallel = 0;  ///< slurm: the array's %K throttle; 0: none
+  std::vector<std::string> sbatch;  ///< slurm: options passed to every sbatch as they are
+  bool keep_plan = false;  ///< keep the plan folder after a successful run
+};
+
 /// Everything map-build was asked to do, after the config file, --set and the command line.
 struct MapBuildConfig {
   std::string input;
@@ -44,7 +56,12 @@ struct MapBuildConfig {
   std::string stats;
   bool quiet = false;
 
+  TilingConfig tiling;
+
+  /// The options that decide the map (every field but `tiling`), keyed by long option name.
   nlohmann::json toJson() const;
+  /// The inverse of toJson; throws std::invalid_argument for a missing or mistyped key.
+  static MapBuildConfig fromJson(const nlohmann::json& j);
 };
 
 }  // namespace rangemap::app

@@ -2,6 +2,7 @@
 
 #include <rangemap/maps/VoxelCloud.h>
 #include <rangemap/maps/io/OctreeFiles.h>
+#include <rangemap/maps/io/OctreeTiles.h>
 #include <rangemap/maps/io/VdbFile.h>
 #include <rangemap/maps/io/PcdFile.h>
 #include <rangemap/maps/io/PlyFile.h>
@@ -169,9 +170,28 @@ const Scan& MapSet::cropped(const Scan& scan) {
   return crop_;
 }
 
+bool MapSet::insertInTiles(const Scan& scan, InsertStats& stats) {
+  if (octree_) {
+    OctreeScanUpdates updates = octree_->traceScan(scan, &stats);
+    keepOnlyTiles(updates, *tiles_);
+    octree_stats_ += stats;
+    return octree_->applyScanUpdates(updates);
+  }
+  ScanUpdates updates = voxels_->traceScan(scan, &stats);
+  keepOnlyTiles(updates, *tiles_);
+  voxel_stats_ += stats;
+  return voxels_->applyScanUpdates(updates);
+}
+
 bool MapSet::insertScan(const Scan& input, InsertStats* stats) {
   trajectory_.push_back(input.origin.cast<double>());
   const Scan& scan = cropped(input);
+  if (tiles_) {
+    InsertStats s;
+    const bool changed = insertInTiles(scan, s);
+    if (stats) *stats += s;
+    return changed;
+  }
   bool changed = false;
   auto insert = [&](auto& map, InsertStats& own) {
     if (!map) return;
@@ -234,6 +254,23 @@ void MapSet::writeOutputs(const std::function<std::string(const std::string&)>& 
     } else if (ext == ".vdb") {
       io::writeVdb(*voxels_, tmp);
     }
+  }
+}
+
+void MapSet::writeFragments(const std::function<std::string(std::size_t, const OctreeTile&)>& path) const {
+  std::optional<OccupancyOctree> converted;  // the voxel map as an OctoMap tree, for .ot
+  for (std::size_t k = 0; k < config_.outputs.size(); ++k) {
+    const bool bt = extensionOf(config_.outputs[k]) == ".bt";
+    std::vector<io::OctreeFragment> fragments;
+    if (octree_) {
+      fragments = bt ? io::btFragments(*octree_, *tiles_) : io::otFragments(*octree_, *tiles_);
+    } else if (bt) {
+      fragments = io::btFragments(*voxels_, *tiles_);
+    } else {
+      if (!converted) converted.emplace(toOccupancyOctree(*voxels_));
+      fragments = io::otFragments(*converted, *tiles_);
+    }
+    for (const io::OctreeFragment& f : fragments) io::writeOctreeFragment(f, path(k, f.tile));
   }
 }
 

@@ -6,6 +6,7 @@
 #include <rangemap/maps/ColourOctree.h>
 #include <rangemap/maps/DepthImageView.h>
 #include <rangemap/maps/OccupancyOctree.h>
+#include <rangemap/maps/OctreeTile.h>
 #include <rangemap/maps/PointCloudMap.h>
 #include <rangemap/maps/VoxelCloud.h>
 #include <rangemap/maps/VoxelMap.h>
@@ -34,6 +35,13 @@ class MapSet {
   /// Writes every output to `temporary(output)`; the caller renames them into place.
   void writeOutputs(const std::function<std::string(const std::string&)>& temporary) const;
 
+  /// A tile job's maps: each scan is still traced whole (so that every per-scan decision is the
+  /// whole scan's), and only its updates inside these tiles are applied.
+  void restrictToTiles(OctreeTileSet tiles) { tiles_.emplace(std::move(tiles)); }
+  /// Writes the fragment of each .bt/.ot output for each tile of the restriction, to
+  /// path(output index, tile) (atomically).
+  void writeFragments(const std::function<std::string(std::size_t, const OctreeTile&)>& path) const;
+
   /// Per-map statistics: updates, leaves or voxels, memory.
   nlohmann::json summary() const;
   /// End points dropped because they fell outside --bbox.
@@ -41,6 +49,8 @@ class MapSet {
 
  private:
   const Scan& cropped(const Scan& scan);
+  /// The tile job's insertion: trace the scan, keep the tiles' updates, apply them.
+  bool insertInTiles(const Scan& scan, InsertStats& stats);
   /// The point-cloud map down-sampled to --resolution (what --map points writes).
   MapCloud downsampledPoints() const;
   /// The map behind .pcd/.ply/.png/.html as a 3D view, with the trajectory and statistics.
@@ -63,6 +73,7 @@ class MapSet {
   Scan crop_;
   std::vector<Eigen::Vector3d> trajectory_;  // each inserted frame's sensor origin (map frame = world)
   std::size_t outside_box_ = 0;
+  std::optional<OctreeTileSet> tiles_;
 };
 
 }  // namespace rangemap::app

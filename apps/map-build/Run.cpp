@@ -1,14 +1,16 @@
 #include "Run.h"
 
 #include "Input.h"
+#include "Interrupt.h"
 #include "MapSet.h"
+#include "OutputCommit.h"
+#include "PosedFrames.h"
 #include "Progress.h"
 
 #include <rangemap/integration/BatchInsert.h>
 #include <rangemap/files/AtomicFile.h>
 #include <rangemap/files/FileError.h>
 
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -17,67 +19,6 @@
 
 namespace rangemap::app {
 namespace {
-
-volatile std::sig_atomic_t g_interrupted = 0;
-extern "C" void onSignal(int) { g_interrupted = 1; }
-
-/// Outputs are written beside their final names, then renamed together at the end, with the
-/// signals blocked; a failure or an interrupt before that removes the temporaries and leaves
-/// every existing output as it was.
-class OutputCommit {
- public:
-  std::string temporaryFor(const std::string& out) {
-    const std::string tmp = out + ".map-build-" + std::to_string(::getpid()) + ".tmp";
-    pending_.push_back({tmp, out});
-    return tmp;
-  }
-  void commit() {
-    sigset_t block, old;
-    sigemptyset(&block);
-    sigaddset(&block, SIGINT);
-    sigaddset(&block, SIGTERM);
-    sigprocmask(SIG_BLOCK, &block, &old);
-    for (const auto& [tmp, out] : pending_) {
-      std::error_code ec;
-      std::filesystem::rename(tmp, out, ec);
-      if (ec) {
-        sigprocmask(SIG_SETMASK, &old, nullptr);
-        throw FileError(out, "cannot move the finished map into place: " + ec.message());
-      }
-    }
-    pending_.clear();
-    sigprocmask(SIG_SETMASK, &old, nullptr);
-  }
-  ~OutputCommit() {
-    for (const auto& [tmp, out] : pending_) {
-      std::error_code ec;
-      std::filesystem::remove(tmp, ec);
-    }
-  }
-
- private:
-  std::vector<std::pair<std::string, std::string>> pending_;
-};
-
-struct FrameCounts {
-  std::size_t read = 0, used = 0, not_selected = 0;
-  std::map<std::string, std::size_t> skipped;
-};
-
-const char* lookupReason(io::PoseLookup why) {
-  switch (why) {
-    case io::PoseLookup::before_start: return "no pose: before the trajectory starts";
-    case io::PoseLookup::after_end: return "no pose: after the trajectory ends";
-    case io::PoseLookup::gap_too_large: return "no pose: gap between poses above --max-gap";
-    default: return "no pose";
-  }
-}
-
-bool selected(const MapBuildConfig& c, std::size_t index) {
-  if (index < c.first) return false;
-  if (c.count > 0 && index >= c.first + c.count * c.every) return false;
-  return (index - c.first) % c.every == 0;
-}
 
 void printInfo(const nlohmann::json& info, bool json) {
   if (json) {
@@ -101,88 +42,11 @@ void printSummary(const nlohmann::json& s) {
   for (const auto& out : s["outputs"]) std::fprintf(stderr, "  wrote %s\n", out.get<std::string>().c_str());
 }
 
-/// The frames to insert, one at a time: read, selected by --first/--count/--every, posed by the
-/// trajectory (frames it cannot pose are counted by reason and skipped).
-/// Where frames get their robot poses: a trajectory, the frames themselves (odometry, simplemap
-/// keyframes), or nowhere (the identity).
-struct RobotPoses {
-  std::optional<io::Trajectory> trajectory;
-  bool from_frames = false;
-
-  /// The frame's robot pose, or the reason it has none.
-  std::variant<Pose3D, const char*> of(const Frame& frame, double max_gap) const {
-    if (from_frames) {
-      if (frame.pose) return *frame.pose;
-      return "no pose: before the log's first odometry";
-    }
-    if (!trajectory) return Pose3D();
-    io::PoseLookup why = io::PoseLookup::ok;
-    const auto p = trajectory->at(frame.time, max_gap, &why);
-    if (p) return *p;
-    return lookupReason(why);
-  }
-};
-
-std::function<std::optional<PosedObservation>()> posedFrames(FrameSource& source, const MapBuildConfig& config,
-                                                             const RobotPoses& poses, FrameCounts& counts,
-                                                             Progress& progress) {
-  return [&]() -> std::optional<PosedObservation> {
-    while (!g_interrupted) {
-      std::optional<Frame> frame = source.next();
-      if (!frame) return std::nullopt;
-      ++counts.read;
-      progress.update(counts.read);
-      if (!selected(config, frame->index)) {
-        ++counts.not_selected;
-        continue;
-      }
-      const std::variant<Pose3D, const char*> pose = poses.of(*frame, config.max_gap);
-      if (const char* const* why = std::get_if<const char*>(&pose)) {
-        ++counts.skipped[*why];
-        continue;
-      }
-      ++counts.used;
-      return PosedObservation{frame->observation, std::get<Pose3D>(pose), frame->load};
-    }
-    return std::nullopt;
-  };
-}
-
-RobotPoses robotPosesOf(FrameSource& source, const MapBuildConfig& config) {
-  RobotPoses out;
-  if (config.poses == "odometry") {
-    if (source.kind() != "rawlog") throw std::invalid_argument("--poses odometry needs an MRPT rawlog input");
-    out.from_frames = true;
-    return out;
-  }
-  if (config.poses.empty() && source.framesCarryPoses()) {
-    out.from_frames = true;
-    return out;
-  }
-  out.trajectory = config.poses.empty() ? source.ownPoses() : source.loadPoses(config.poses);
-  if (out.trajectory) {
-    for (const auto& w : out.trajectory->warnings()) std::fprintf(stderr, "map-build: warning: %s\n", w.c_str());
-  } else if (!config.quiet) {
-    std::fprintf(stderr, "map-build: no poses given or found: every frame at the identity robot pose\n");
-  }
-  return out;
-}
-
-BatchInsertOptions batchOptions(const MapBuildConfig& config) {
-  BatchInsertOptions batch;
-  batch.threads = config.threads;
-  batch.cancelled = [] { return g_interrupted != 0; };
-  if (config.sigma_a > 0 || config.sigma_b > 0) {
-    batch.insert.noise = {RangeNoiseModel::Source::depth_quadratic, config.sigma_a, config.sigma_b};
-  }
-  return batch;
-}
-
 /// Every output into a temporary file, then all renamed into place; false when interrupted.
 bool writeOutputs(const MapSet& maps) {
   OutputCommit commit;
   maps.writeOutputs([&](const std::string& out) { return commit.temporaryFor(out); });
-  if (g_interrupted) {
+  if (interrupted()) {
     std::fprintf(stderr, "map-build: interrupted while writing; existing files untouched\n");
     return false;
   }
@@ -221,15 +85,14 @@ int run(const MapBuildConfig& config) {
     std::fprintf(stderr, "map-build: usage error: %s\n", e.what());
     return 2;
   }
-  std::signal(SIGINT, onSignal);
-  std::signal(SIGTERM, onSignal);
+  catchInterrupts();
   FrameCounts counts;
   Progress progress(source->sizeHint(), !config.quiet);
   const auto start = std::chrono::steady_clock::now();
   const ObservationInsertStats totals =
       insertObservations(*maps, posedFrames(*source, config, poses, counts, progress), batchOptions(config));
   progress.finish(counts.read);
-  if (g_interrupted) {
+  if (interrupted()) {
     std::fprintf(stderr, "map-build: interrupted after %zu frames; no output written, existing files untouched\n", counts.read);
     return 1;
   }

@@ -1,11 +1,16 @@
 // map-build: the batch mapper. Reads a log of range/depth observations and their poses and
 // writes maps; all algorithms live in the rangemap libraries.
 #include "Cli.h"
+#include "Executors.h"
+#include "Planner.h"
 #include "Run.h"
+#include "TileSteps.h"
 
 #include <rangemap/files/FileError.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <string>
 #include <exception>
 
 #if defined(__GLIBC__)
@@ -26,15 +31,47 @@ void keepScratchMemoryBetweenScans() {
 #endif
 }
 
+namespace app = rangemap::app;
+
+bool tileable(const app::MapBuildConfig& config) {
+  try {
+    app::checkTileable(config);
+    return true;
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "map-build: usage error: %s\n", e.what());
+    return false;
+  }
+}
+
+/// `map-build plan|tile|merge ...`: one step of a tiled build.
+int runStep(const std::string& step, int argc, char** argv) {
+  int exit_code = 0;
+  const bool request = step == "plan" && std::any_of(argv + 1, argv + argc, [](const char* a) { return std::string(a) == "--request"; });
+  if (step == "plan" && !request) {
+    auto config = app::parseCommandLine(argc, argv, exit_code, true);
+    if (!config) return exit_code;
+    if (!tileable(*config)) return 2;
+    return app::runPlan(*config, config->tiling.plan_dir);
+  }
+  const auto args = app::parseTileStep(step, argc, argv, exit_code);
+  if (!args) return exit_code;
+  if (step == "tile") return app::runTile(args->plan_dir, *args->group, args->threads, args->quiet);
+  if (step == "merge") return app::runMerge(args->plan_dir, args->quiet);
+  return app::runPlanRequest(args->plan_dir, args->quiet);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   keepScratchMemoryBetweenScans();
   int exit_code = 0;
-  const auto config = rangemap::app::parseCommandLine(argc, argv, exit_code);
-  if (!config) return exit_code;
   try {
-    return rangemap::app::run(*config);
+    const std::string first = argc > 1 ? argv[1] : "";
+    if (first == "plan" || first == "tile" || first == "merge") return runStep(first, argc - 1, argv + 1);
+    const auto config = app::parseCommandLine(argc, argv, exit_code);
+    if (!config) return exit_code;
+    if (!config->tiling.executor.empty()) return tileable(*config) ? app::runTiled(*config) : 2;
+    return app::run(*config);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "map-build: error: %s\n", e.what());
     return 1;

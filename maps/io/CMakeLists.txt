@@ -17,7 +17,9 @@ rangemap_add_library(maps_io SOURCES
   src/VdbFile.cpp
   src/VdbReader.cpp
   src/VdbReaderChild.cpp
-  src/VoxelMapBt.cpp)
+  src/VoxelMapBt.cpp
+  src/OctreeFragments.cpp
+  src/OctreeMerge.cpp)
 target_link_libraries(rangemap_maps_io
   PUBLIC rangemap::maps rangemap::files
   PRIVATE liblzf::liblzf opencv_imgproc OpenVDB::openvdb)

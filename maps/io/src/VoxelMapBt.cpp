@@ -4,6 +4,7 @@
 // (OctoMap's key offset 2^15 is a multiple of 8), so the walk sorts the blocks only and reads
 // each block's voxels in place: no node, and no copy of the voxels, is made.
 #include <rangemap/maps/io/OctreeFiles.h>
+#include <rangemap/maps/io/OctreeTiles.h>
 
 #include "OctreeFileCheck.h"
 
@@ -68,6 +69,19 @@ class BtNodeWriter {
 
   void writeTree() {
     if (!blocks_.empty()) writeAboveBlocks(0, blocks_.size(), kTreeLevels);
+  }
+  /// The subtree of a tile that holds all the blocks (none outside it).
+  io::OctreeFragment writeTile(const OctreeTile& tile) {
+    io::OctreeFragment f;
+    f.format = io::OctreeFileFormat::bt;
+    f.tile = tile;
+    f.resolution = map_.resolution();
+    if (blocks_.empty()) return f;
+    const Node root = writeAboveBlocks(0, blocks_.size(), kTreeLevels - tile.depth);
+    f.exists = root.exists, f.leaf = root.leaf, f.occupied = root.occupied, f.log_odds = root.log_odds;
+    f.nodes = nodes_;
+    f.bytes = std::move(bytes_);
+    return f;
   }
   const std::string& bytes() const { return bytes_; }
   std::size_t nodeCount() const { return nodes_; }
@@ -180,6 +194,21 @@ class BtNodeWriter {
 };
 
 }  // namespace
+
+std::vector<OctreeFragment> btFragments(const VoxelMap& map, const OctreeTileSet& tiles) {
+  const std::vector<BlockRef> blocks = blocksInTreeOrder(map, nullptr);
+  std::vector<OctreeFragment> out;
+  for (const OctreeTile& tile : tiles.tiles()) {
+    // A block is the node at depth 13; the tile's blocks are the run of codes under its own.
+    const int shift = 3 * (OctreeTile::kMaxDepth - tile.depth);
+    auto below = [&](const BlockRef& b, std::uint64_t c) { return (b.code >> shift) < c; };
+    const auto lo = std::lower_bound(blocks.begin(), blocks.end(), tile.code, below);
+    const auto hi = std::lower_bound(lo, blocks.end(), tile.code + 1, below);
+    BtNodeWriter writer(map, std::span(lo, hi));
+    out.push_back(writer.writeTile(tile));
+  }
+  return out;
+}
 
 void writeBt(const VoxelMap& map, const std::string& path, std::size_t* skipped) {
   const std::vector<BlockRef> blocks = blocksInTreeOrder(map, skipped);

@@ -1,0 +1,42 @@
+#include "OutputCommit.h"
+
+#include <rangemap/files/FileError.h>
+
+#include <csignal>
+#include <filesystem>
+#include <unistd.h>
+
+namespace rangemap::app {
+
+std::string OutputCommit::temporaryFor(const std::string& out) {
+  const std::string tmp = out + ".map-build-" + std::to_string(::getpid()) + ".tmp";
+  pending_.push_back({tmp, out});
+  return tmp;
+}
+
+void OutputCommit::commit() {
+  sigset_t block, old;
+  sigemptyset(&block);
+  sigaddset(&block, SIGINT);
+  sigaddset(&block, SIGTERM);
+  sigprocmask(SIG_BLOCK, &block, &old);
+  for (const auto& [tmp, out] : pending_) {
+    std::error_code ec;
+    std::filesystem::rename(tmp, out, ec);
+    if (ec) {
+      sigprocmask(SIG_SETMASK, &old, nullptr);
+      throw FileError(out, "cannot move the finished map into place: " + ec.message());
+    }
+  }
+  pending_.clear();
+  sigprocmask(SIG_SETMASK, &old, nullptr);
+}
+
+OutputCommit::~OutputCommit() {
+  for (const auto& [tmp, out] : pending_) {
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+  }
+}
+
+}  // namespace rangemap::app
