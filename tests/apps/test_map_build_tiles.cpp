@@ -1,0 +1,223 @@
+// Tiled map-build (plan, tile, merge; --executor local) gives byte for byte the one-process map.
+#include "MapBuildRunner.h"
+
+#include <nlohmann/json.hpp>
+
+#include <gmock/gmock.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+namespace rangemap::test {
+namespace {
+
+using ::testing::HasSubstr;
+namespace fs = std::filesystem;
+
+void expectSameFile(const std::string& a, const std::string& b, const std::string& what) {
+  const std::string x = readAll(a), y = readAll(b);
+  ASSERT_FALSE(x.empty()) << a;
+  EXPECT_TRUE(x == y) << what << ": " << a << " (" << x.size() << " bytes) differs from " << b << " (" << y.size() << " bytes)";
+}
+
+/// The fragment files of a plan folder with their contents.
+std::map<std::string, std::string> fragmentsIn(const std::string& plan_dir) {
+  std::map<std::string, std::string> out;
+  for (const auto& e : fs::directory_iterator(fs::path(plan_dir) / "fragments")) out[e.path().filename().string()] = readAll(e.path().string());
+  return out;
+}
+
+nlohmann::json planOf(const std::string& plan_dir) {
+  std::ifstream in(fs::path(plan_dir) / "plan.json");
+  return nlohmann::json::parse(in);
+}
+
+TEST(MapBuildTiles, LocalExecutorGivesTheOneProcessMapOnTheShippedTumFrames) {
+  const TempDir dir;
+  ASSERT_EQ(mapBuild({shippedTum(), "-o", dir.str("one.bt"), "-o", dir.str("one.ot"), "-q"}).code, 0);
+  for (const std::string depth : {"0", "10", "13"}) {
+    for (const std::string groups : {"1", "3"}) {
+      const auto r = mapBuild({shippedTum(), "-o", dir.str("t.bt"), "-o", dir.str("t.ot"), "-q", "--executor", "local", "--tile-depth", depth,
+                               "--groups", groups, "--workers", "2"});
+      ASSERT_EQ(r.code, 0) << r.err;
+      expectSameFile(dir.str("t.bt"), dir.str("one.bt"), "depth " + depth + ", " + groups + " groups");
+      expectSameFile(dir.str("t.ot"), dir.str("one.ot"), "depth " + depth + ", " + groups + " groups");
+      EXPECT_FALSE(fs::exists(dir.str("t.bt.tiles"))) << "the plan folder outlived a successful build";
+    }
+  }
+}
+
+TEST(MapBuildTiles, LocalExecutorGivesTheOctomapExactMap) {
+  const TempDir dir;
+  ASSERT_EQ(mapBuild({shippedTum(), "--octomap-exact", "-o", dir.str("one.bt"), "-o", dir.str("one.ot"), "-q"}).code, 0);
+  const auto r = mapBuild({shippedTum(), "--octomap-exact", "-o", dir.str("t.bt"), "-o", dir.str("t.ot"), "-q", "--executor", "local",
+                           "--tile-depth", "11", "--groups", "4", "--workers", "2"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  expectSameFile(dir.str("t.bt"), dir.str("one.bt"), "--octomap-exact .bt");
+  expectSameFile(dir.str("t.ot"), dir.str("one.ot"), "--octomap-exact .ot");
+}
+
+TEST(MapBuildTiles, StepsRunByHandAreIdempotentAndAMissingGroupIsNamed) {
+  const TempDir dir;
+  const std::string plan = dir.str("plan");
+  ASSERT_EQ(mapBuild({shippedTum(), "-o", dir.str("one.ot"), "-q"}).code, 0);
+  auto r = mapBuild({"plan", shippedTum(), "-o", dir.str("t.ot"), "--tile-depth", "12", "--groups", "3", plan});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("in 3 groups"));
+  ASSERT_EQ(mapBuild({"tile", plan, "--group", "2"}).code, 0);
+  ASSERT_EQ(mapBuild({"tile", plan, "--group", "0"}).code, 0);
+  r = mapBuild({"merge", plan});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("tile group 1 has not been built"));
+  EXPECT_FALSE(fs::exists(dir.str("t.ot")));
+  ASSERT_EQ(::setenv("SLURM_ARRAY_TASK_ID", "1", 1), 0);  // as a Slurm array task finds its group
+  r = mapBuild({"tile", plan});
+  ::unsetenv("SLURM_ARRAY_TASK_ID");
+  ASSERT_EQ(r.code, 0) << r.err;
+  ASSERT_EQ(mapBuild({"merge", plan}).code, 0);
+  expectSameFile(dir.str("t.ot"), dir.str("one.ot"), "steps by hand");
+  // A task run again writes nothing new; one killed (its fragment lost) and run again writes the
+  // same bytes.
+  const auto built = fragmentsIn(plan);
+  r = mapBuild({"tile", plan, "--group", "1"});
+  EXPECT_THAT(r.err, HasSubstr("every tile is built"));
+  const auto first = built.begin()->first;
+  fs::remove(fs::path(plan) / "fragments" / first);
+  const int group = [&] {
+    for (int g = 0; g < 3; ++g) {
+      mapBuild({"tile", plan, "--group", std::to_string(g)});
+      if (fs::exists(fs::path(plan) / "fragments" / first)) return g;
+    }
+    return -1;
+  }();
+  EXPECT_GE(group, 0);
+  EXPECT_EQ(fragmentsIn(plan), built);
+  ASSERT_EQ(mapBuild({"merge", plan}).code, 0);
+  expectSameFile(dir.str("t.ot"), dir.str("one.ot"), "after a re-run task");
+}
+
+/// A TUM folder of four frames, the shipped first depth image seen from 8 m apart along x (so
+/// that each frame reaches tiles of its own), and its trajectory with the last frame moved by
+/// `dx` metres.
+std::string spreadTumFolder(const TempDir& dir, const std::string& name, double dx) {
+  const fs::path folder = dir.path() / name;
+  fs::create_directories(folder / "depth");
+  std::ifstream list(fs::path(shippedTum()) / "depth.txt");
+  std::string first;
+  for (std::string line; std::getline(list, line);) {
+    if (!line.empty() && line[0] != '#') {
+      first = line.substr(line.find(' ') + 1);
+      break;
+    }
+  }
+  fs::copy_file(fs::path(shippedTum()) / first, folder / "depth" / "frame.png");
+  std::ofstream depth(folder / "depth.txt"), truth(folder / "groundtruth.txt");
+  for (int i = 0; i < 4; ++i) {
+    const double t = 1000.0 + i;
+    depth << std::fixed << t << " depth/frame.png\n";
+    truth << std::fixed << t - 0.01 << " " << 8.0 * i + (i == 3 ? dx : 0.0) << " 0.6 1.5 0.66 0.65 -0.29 -0.23\n";
+    truth << std::fixed << t + 0.01 << " " << 8.0 * i + (i == 3 ? dx : 0.0) << " 0.6 1.5 0.66 0.65 -0.29 -0.23\n";
+  }
+  return folder.string();
+}
+
+TEST(MapBuildTiles, ReplanningAfterAPoseCorrectionRebuildsOnlyTheTilesItsFramesReach) {
+  const TempDir dir;
+  const std::string plan = dir.str("plan"), input = spreadTumFolder(dir, "rgbd_dataset_freiburg1_run", 0.0);
+  const std::string truth = input + "/groundtruth.txt";
+  const std::string moved = spreadTumFolder(dir, "rgbd_dataset_freiburg1_moved", 0.04) + "/groundtruth.txt";
+  const std::vector<std::string> tiled = {"-o", dir.str("t.bt"), "-q", "--executor", "local", "--tile-depth", "12", "--groups", "3",
+                                          "--plan-dir", plan, "--keep-plan"};
+  auto args = tiled;
+  args.insert(args.begin(), {input, "--poses", truth});
+  ASSERT_EQ(mapBuild(args).code, 0);
+  const nlohmann::json before = planOf(plan);
+  const auto built = fragmentsIn(plan);
+  args = tiled;
+  args.insert(args.begin(), {input, "--poses", moved});
+  const auto r = mapBuild(args);
+  ASSERT_EQ(r.code, 0) << r.err;
+  ASSERT_EQ(mapBuild({input, "--poses", moved, "-o", dir.str("one.bt"), "-q"}).code, 0);
+  expectSameFile(dir.str("t.bt"), dir.str("one.bt"), "after the pose correction");
+  // The tiles the moved frame reaches, under its old or its new pose, were built again; every
+  // other fragment is the one built before.
+  const nlohmann::json after = planOf(plan);
+  ASSERT_EQ(after["frames"].size(), 4u);
+  std::set<std::string> reached;
+  auto name = [](const nlohmann::json& t) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "out0-d%d-%012llx.frag", t["depth"].get<int>(), t["code"].get<unsigned long long>());
+    return std::string(buf);
+  };
+  for (const nlohmann::json* p : {&before, &after}) {
+    for (std::size_t f = 0; f < 4; ++f) {
+      if (before["frames"][f]["pose"] == after["frames"][f]["pose"]) continue;
+      EXPECT_EQ(f, 3u);
+      for (const auto& t : (*p)["frames"][f]["tiles"]) reached.insert(name((*p)["tiles"][t.get<std::size_t>()]));
+    }
+  }
+  ASSERT_FALSE(reached.empty());
+  const auto now = fragmentsIn(plan);
+  std::size_t kept = 0;
+  for (const auto& [file, bytes] : now) {
+    if (reached.contains(file)) continue;
+    ASSERT_TRUE(built.contains(file)) << file << ": a tile the moved frame does not reach is new";
+    EXPECT_EQ(bytes, built.at(file)) << file;
+    ++kept;
+  }
+  EXPECT_GT(kept, 2 * reached.size()) << "three of the four frames did not move";
+  EXPECT_THAT(r.err, ::testing::Not(HasSubstr("error")));
+}
+
+TEST(MapBuildTiles, SharedKittiScansTiledEqualTheOneProcessMap) {
+  RANGEMAP_REQUIRE_SHARED_DATA(path, "kitti_odometry_00_excerpt/sequences/00");
+  const TempDir dir;
+  const std::vector<std::string> common = {path.string(), "--resolution", "0.1", "--max-range", "30", "-q"};
+  for (const bool exact : {false, true}) {
+    auto one = common, tiled = common;
+    for (auto* a : {&one, &tiled}) {
+      if (exact) a->push_back("--octomap-exact");
+    }
+    one.insert(one.end(), {"-o", dir.str("one.bt"), "-o", dir.str("one.ot")});
+    tiled.insert(tiled.end(), {"-o", dir.str("t.bt"), "-o", dir.str("t.ot"), "--executor", "local", "--tile-depth", exact ? "11" : "9",
+                               "--groups", "3", "--workers", "2"});
+    ASSERT_EQ(mapBuild(one).code, 0);
+    const auto r = mapBuild(tiled);
+    ASSERT_EQ(r.code, 0) << r.err;
+    expectSameFile(dir.str("t.bt"), dir.str("one.bt"), exact ? "KITTI --octomap-exact .bt" : "KITTI .bt");
+    expectSameFile(dir.str("t.ot"), dir.str("one.ot"), exact ? "KITTI --octomap-exact .ot" : "KITTI .ot");
+  }
+}
+
+TEST(MapBuildTiles, UsageAndRuntimeErrors) {
+  const TempDir dir;
+  auto r = mapBuild({shippedTum(), "-o", dir.str("m.pcd"), "--executor", "local"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("writes .bt and .ot"));
+  r = mapBuild({"plan", shippedTum(), "-o", dir.str("m.ot"), "--colour", dir.str("plan")});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("colour"));
+  r = mapBuild({shippedTum(), "-o", dir.str("m.bt"), "--executor", "local", "--tile-depth", "14"});
+  EXPECT_EQ(r.code, 2);
+  r = mapBuild({"merge", dir.str("nowhere")});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("plan.json"));
+  ASSERT_EQ(mapBuild({"plan", shippedTum(), "-o", dir.str("m.bt"), "--groups", "2", dir.str("plan")}).code, 0);
+  r = mapBuild({"tile", dir.str("plan"), "--group", "2"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("group 2 is not in 0..1"));
+  ::unsetenv("SLURM_ARRAY_TASK_ID");
+  EXPECT_EQ(mapBuild({"tile", dir.str("plan")}).code, 2);
+  // A damaged plan: an error naming it.
+  std::ofstream(dir.str("plan/plan.json"), std::ios::trunc) << "{\"format\": \"rangemap tile plan\", \"version\": 1}";
+  r = mapBuild({"tile", dir.str("plan"), "--group", "0"});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("plan.json"));
+}
+
+}  // namespace
+}  // namespace rangemap::test
