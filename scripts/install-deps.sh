@@ -20,6 +20,7 @@ packages=(
   chromium  # the headless browser the 3D view is tested in
   libmrpt-obs-dev libmrpt-maps-dev  # MRPT 2.5.8, the reference the interop tests hold rangemap to (never linked by the libraries)
   clang-tidy clang-format  # the function-size check and the layout
+  slurmctld slurmd slurm-client  # the one-node Slurm cluster map-build's Slurm executor is tested on
   clang libclang-rt-14-dev  # the fuzzer runtime: only a recommendation of clang's, and recommendations are not installed
 )
 

@@ -17,6 +17,11 @@ cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DRANGEMAP_WERRO
 cmake --build build/release -j "$jobs"
 ctest --test-dir build/release -j "$jobs" --output-on-failure
 
+echo "== Slurm: map-build --executor slurm on a one-node cluster of this machine [${SECONDS} s] =="
+status=0
+tests/apps/slurm_executor.sh build/release/apps/map-build/map-build build/release/apps/synth-city/synth-city || status=$?
+if [ "$status" -ne 0 ] && [ "$status" -ne 77 ]; then exit "$status"; fi
+
 echo "== Function size (clang-tidy readability-function-size, 60 lines) [${SECONDS} s] =="
 scripts/check-function-size.sh
 

@@ -1,8 +1,8 @@
 rangemap_add_test(test_map_build
-  SOURCES test_map_build.cpp test_map_build_options.cpp test_map_build_tiles.cpp
+  SOURCES test_map_build.cpp test_map_build_options.cpp test_map_build_tiles.cpp test_synth_city.cpp
   LIBS rangemap::integration rangemap::observation_io rangemap::pcl_io)
-target_compile_definitions(test_map_build PRIVATE MAP_BUILD="$<TARGET_FILE:map-build>")
-add_dependencies(test_map_build map-build)
+target_compile_definitions(test_map_build PRIVATE MAP_BUILD="$<TARGET_FILE:map-build>" SYNTH_CITY="$<TARGET_FILE:synth-city>")
+add_dependencies(test_map_build map-build synth-city)
 
 # The 3D view in headless Chromium (skipped with a message where Chromium is not installed).
 rangemap_add_test(test_html_view_browser
