@@ -75,7 +75,7 @@ TEST(SynthCity, TiledBuildsOfACityEqualTheOneProcessMap) {
     std::vector<std::string> one = {seq, "--resolution", "0.1", "--max-range", "45", "-q", "-o", dir.str("one.bt"), "-o", dir.str("one.ot")};
     if (exact) one.push_back("--octomap-exact");
     ASSERT_EQ(mapBuild(one).code, 0);
-    for (const std::string depth : exact ? std::vector<std::string>{"10"} : std::vector<std::string>{"7", "10"}) {
+    for (const std::string& depth : exact ? std::vector<std::string>{"10"} : std::vector<std::string>{"7", "10"}) {
       std::vector<std::string> tiled = {seq, "--resolution", "0.1", "--max-range", "45", "-q", "-o", dir.str("t.bt"), "-o", dir.str("t.ot"),
                                         "--executor", "local", "--tile-depth", depth, "--groups", "3", "--workers", "2"};
       if (exact) tiled.push_back("--octomap-exact");
