@@ -170,7 +170,9 @@ const Scan& MapSet::cropped(const Scan& scan) {
   return crop_;
 }
 
-bool MapSet::insertInTiles(const Scan& scan, InsertStats& stats) {
+bool MapSet::insertInTiles(const Scan& whole, InsertStats& stats) {
+  const double band = config_.sensor_model == "range" ? config_.sigma_extent : 0.0;
+  const Scan scan = raysReaching(whole, *tiles_, config_.resolution, config_.max_range, band);
   if (octree_) {
     OctreeScanUpdates updates = octree_->traceScan(scan, &stats);
     keepOnlyTiles(updates, *tiles_);

@@ -35,8 +35,9 @@ class MapSet {
   /// Writes every output to `temporary(output)`; the caller renames them into place.
   void writeOutputs(const std::function<std::string(const std::string&)>& temporary) const;
 
-  /// A tile job's maps: each scan is still traced whole (so that every per-scan decision is the
-  /// whole scan's), and only its updates inside these tiles are applied.
+  /// A tile job's maps: of each scan only the rays that may reach these tiles are traced (every
+  /// per-ray decision is the one the whole scan makes), and only updates inside the tiles are
+  /// applied.
   void restrictToTiles(OctreeTileSet tiles) { tiles_.emplace(std::move(tiles)); }
   /// Writes the fragment of each .bt/.ot output for each tile of the restriction, to
   /// path(output index, tile) (atomically).

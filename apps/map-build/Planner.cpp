@@ -24,6 +24,12 @@ namespace {
 constexpr int kKeyOffset = 1 << (OctreeTile::kTreeDepth - 1);
 constexpr int kKeyMax = (1 << OctreeTile::kTreeDepth) - 1;
 
+/// Costs are gathered this many levels below the tile depth, so that a tile too costly for one
+/// group can be split into its children.
+constexpr int kSplitLevels = 2;
+
+int fineDepth(int tile_depth) { return std::min(tile_depth + kSplitLevels, OctreeTile::kMaxDepth); }
+
 /// The frames handed to the batch insertion and not yet inserted: the first stage of its
 /// pipeline adds them, the last takes them, on different threads.
 class FramesInFlight {
@@ -49,7 +55,7 @@ class FramesInFlight {
 class ScanTiles {
  public:
   ScanTiles(const MapBuildConfig& config, FramesInFlight& in_flight)
-      : config_(config), frames_(in_flight), inv_resolution_(1.0 / config.resolution) {}
+      : config_(config), frames_(in_flight), inv_resolution_(1.0 / config.resolution), depth_(fineDepth(config.tiling.tile_depth)) {}
 
   bool insertScan(const Scan& scan, InsertStats*) {
     auto [index, pose] = frames_.pop();
@@ -74,53 +80,81 @@ class ScanTiles {
   std::vector<std::vector<std::pair<std::uint64_t, double>>> scan_costs;  // per frame: tile code, cost
 
  private:
-  /// The tiles of the box of the ray's voxels (one voxel wider: the walk's rounding; beyond the
-  /// end by the range model's band), each with its share of the ray's length and the end point.
-  void addRay(const Eigen::Vector3d& o, Eigen::Vector3d end, double band, double end_cost,
+  /// The tiles of the box of the voxels the ray may update (rayReach), each with its share of
+  /// the ray's length and, the end point's tile, one for the end point.
+  void addRay(const Eigen::Vector3d& o, const Eigen::Vector3d& end, double band, double end_cost,
               std::unordered_map<std::uint64_t, double>& cost) const {
-    const double length = (end - o).norm();
-    if (!std::isfinite(length)) return;
-    if (config_.max_range > 0 && length > config_.max_range) end = o + (end - o) * (config_.max_range / length);
-    if (band > 0 && length > 0) end += (end - o) * (band / length);
-    const int margin = 1 + (band > 0 ? int(std::ceil(band * inv_resolution_)) : 0);
-    const Eigen::Array3d a = (o * inv_resolution_).array().floor(), b = (end * inv_resolution_).array().floor();
-    const int shift = OctreeTile::kTreeDepth - config_.tiling.tile_depth;
-    Eigen::Array3i lo, hi;
-    for (int k = 0; k < 3; ++k) {
-      const double l = std::clamp(std::min(a[k], b[k]) - margin + kKeyOffset, 0.0, double(kKeyMax));
-      const double h = std::clamp(std::max(a[k], b[k]) + margin + kKeyOffset, 0.0, double(kKeyMax));
-      lo[k] = int(l) >> shift, hi[k] = int(h) >> shift;
-    }
-    const double tiles = double((hi - lo + 1).prod());
-    const double share = length * inv_resolution_ / tiles;
-    const Eigen::Array3d e = (end * inv_resolution_).array().floor() + kKeyOffset;
-    const bool end_inside = (e >= 0).all() && (e <= kKeyMax).all();
-    const Eigen::Array3i end_tile = end_inside ? Eigen::Array3i(e.cast<int>() / (1 << shift)) : Eigen::Array3i::Constant(-1);
-    for (int z = lo.z(); z <= hi.z(); ++z) {
-      for (int y = lo.y(); y <= hi.y(); ++y) {
-        for (int x = lo.x(); x <= hi.x(); ++x) {
-          const bool is_end = x == end_tile.x() && y == end_tile.y() && z == end_tile.z();
-          cost[rangemap::detail::mortonOf(unsigned(x), unsigned(y), unsigned(z))] += share + (is_end ? end_cost : 0.0);
-        }
-      }
-    }
+    const KeyBox box = rayReach(o, end, config_.resolution, config_.max_range, band);
+    const std::vector<OctreeTile> tiles = OctreeTile::overlapping(box, depth_);
+    if (tiles.empty()) return;
+    const double length = std::min((end - o).norm(), config_.max_range > 0 ? config_.max_range : 1e300);
+    const double share = length * inv_resolution_ / double(tiles.size());
+    VoxelIndex end_voxel;
+    const std::optional<OctreeTile> end_tile =
+        voxelIndexOf(Eigen::Vector3d(end), inv_resolution_, end_voxel) ? OctreeTile::containing(end_voxel, depth_) : std::nullopt;
+    for (const OctreeTile& t : tiles) cost[t.code] += share + (end_tile && *end_tile == t ? end_cost : 0.0);
   }
 
   const MapBuildConfig& config_;
   FramesInFlight& frames_;
   double inv_resolution_;
+  int depth_;
 };
 
-/// Largest first, each to the group with the least cost so far (ties: the lowest group).
-void packGroups(std::vector<PlannedTile>& tiles, int groups) {
-  std::vector<std::size_t> order(tiles.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return tiles[a].cost > tiles[b].cost; });
-  std::vector<double> load(std::size_t(groups), 0.0);
-  for (std::size_t i : order) {
-    const auto g = std::size_t(std::min_element(load.begin(), load.end()) - load.begin());
-    tiles[i].group = int(g);
-    load[g] += tiles[i].cost;
+/// The plan's tiles from the costs of the tiles `levels` below them (Morton order): a tile that
+/// costs more than `target` is split into its children, down to the finest level. `final_of`
+/// gets, for each fine tile, the index of the tile that holds it.
+class TileSplitter {
+ public:
+  TileSplitter(const std::vector<std::pair<std::uint64_t, double>>& fine, int fine_depth, double target)
+      : fine_(fine), fine_depth_(fine_depth), target_(target) {}
+
+  void split(int depth, std::vector<PlannedTile>& tiles, std::unordered_map<std::uint64_t, std::uint32_t>& final_of) {
+    tiles_ = &tiles, final_of_ = &final_of;
+    forEachRun(0, fine_.size(), depth, [&](std::size_t lo, std::size_t hi, std::uint64_t code) { place(lo, hi, depth, code); });
+  }
+
+ private:
+  template <class Visit>
+  void forEachRun(std::size_t lo, std::size_t hi, int depth, Visit visit) const {
+    const int shift = 3 * (fine_depth_ - depth);
+    for (std::size_t i = lo; i < hi;) {
+      const std::uint64_t code = fine_[i].first >> shift;
+      std::size_t j = i + 1;
+      while (j < hi && (fine_[j].first >> shift) == code) ++j;
+      visit(i, j, code);
+      i = j;
+    }
+  }
+
+  void place(std::size_t lo, std::size_t hi, int depth, std::uint64_t code) {
+    double cost = 0;
+    for (std::size_t i = lo; i < hi; ++i) cost += fine_[i].second;
+    if (cost > target_ && depth < fine_depth_) {
+      forEachRun(lo, hi, depth + 1, [&](std::size_t a, std::size_t b, std::uint64_t c) { place(a, b, depth + 1, c); });
+      return;
+    }
+    for (std::size_t i = lo; i < hi; ++i) (*final_of_)[fine_[i].first] = std::uint32_t(tiles_->size());
+    tiles_->push_back({{depth, code}, cost, 0});
+  }
+
+  const std::vector<std::pair<std::uint64_t, double>>& fine_;
+  int fine_depth_;
+  double target_;
+  std::vector<PlannedTile>* tiles_ = nullptr;
+  std::unordered_map<std::uint64_t, std::uint32_t>* final_of_ = nullptr;
+};
+
+/// Runs of consecutive tiles (the tree's depth-first order keeps each group's tiles together in
+/// space, so that a frame reaches few groups) of about equal cost.
+void packGroups(std::vector<PlannedTile>& tiles, int groups, double total) {
+  const double share = total / groups;
+  double before = 0;
+  int g = 0;
+  for (PlannedTile& t : tiles) {
+    if (g < groups - 1 && before + t.cost / 2 > share * (g + 1)) ++g;
+    t.group = g;
+    before += t.cost;
   }
 }
 
@@ -165,18 +199,19 @@ TilePlan planTiles(const MapBuildConfig& config) {
   for (const auto& scan : index.scan_costs) {
     for (const auto& [code, c] : scan) all[code] += c;
   }
-  std::unordered_map<std::uint64_t, std::uint32_t> position;
-  for (const auto& [code, c] : all) {
-    position[code] = std::uint32_t(plan.tiles.size());
-    plan.tiles.push_back({{plan.tile_depth, code}, c, 0});
-  }
+  const std::vector<std::pair<std::uint64_t, double>> fine(all.begin(), all.end());
+  double total = 0;
+  for (const auto& [code, c] : fine) total += c;
+  std::unordered_map<std::uint64_t, std::uint32_t> final_of;
+  TileSplitter(fine, fineDepth(plan.tile_depth), total / plan.groups).split(plan.tile_depth, plan.tiles, final_of);
   for (std::size_t f = 0; f < index.frames.size(); ++f) {
     PlannedFrame& frame = index.frames[f];
-    for (const auto& [code, c] : index.scan_costs[f]) frame.tiles.push_back(position[code]);
+    for (const auto& [code, c] : index.scan_costs[f]) frame.tiles.push_back(final_of.at(code));
     std::sort(frame.tiles.begin(), frame.tiles.end());
+    frame.tiles.erase(std::unique(frame.tiles.begin(), frame.tiles.end()), frame.tiles.end());
   }
   plan.frames = std::move(index.frames);
-  packGroups(plan.tiles, plan.groups);
+  packGroups(plan.tiles, plan.groups, total);
   plan.plan_summary = {{"frames", {{"read", counts.read}, {"used", counts.used}, {"not_selected", counts.not_selected}, {"skipped", counts.skipped}}},
                        {"points", {{"inserted", totals.scan.points}, {"invalid", totals.scan.invalid}}},
                        {"seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()}};

@@ -3,6 +3,7 @@
 #include <rangemap/core/KeyBox.h>
 #include <rangemap/core/VoxelIndex.h>
 #include <rangemap/maps/OctreeScanUpdates.h>
+#include <rangemap/maps/Scan.h>
 #include <rangemap/maps/ScanUpdates.h>
 
 #include <compare>
@@ -44,11 +45,19 @@ struct OctreeTile {
   auto operator<=>(const OctreeTile&) const = default;
 };
 
+/// The voxels one ray of a scan may update, as a box: from the origin's voxel to the end
+/// point's, the ray cut at `max_range` (< 0: no limit) and carried on past the end point by
+/// `band` metres (the range model's hits), one voxel wider on every side (the walk's rounding).
+/// Map frame, origin at (0,0,0).
+KeyBox rayReach(const Eigen::Vector3d& origin, Eigen::Vector3d end, double resolution, double max_range, double band = 0.0);
+
 /// A set of tiles that do not overlap (of one or more depths): what one tile job builds.
 class OctreeTileSet {
  public:
   explicit OctreeTileSet(std::vector<OctreeTile> tiles);
   bool contains(const VoxelIndex& voxel) const;
+  /// Whether a box of voxels shares a voxel with one of the tiles.
+  bool overlaps(const KeyBox& voxels) const;
   /// The tile of the set holding this voxel, if any.
   std::optional<OctreeTile> tileOf(const VoxelIndex& voxel) const;
   /// In depth-first order.
@@ -64,5 +73,10 @@ class OctreeTileSet {
 /// update was decided for the whole scan when it was traced.
 void keepOnlyTiles(ScanUpdates& updates, const OctreeTileSet& tiles);
 void keepOnlyTiles(OctreeScanUpdates& updates, const OctreeTileSet& tiles);
+
+/// The scan's rays that may reach the tiles (rayReach), and nothing else: a tile job traces
+/// only these. Exact for every voxel in the tiles, as a ray updates only voxels of its box.
+/// `band_per_sigma`: the range model's half-width in σ (0 with the point-hit model).
+Scan raysReaching(const Scan& scan, const OctreeTileSet& tiles, double resolution, double max_range, double band_per_sigma);
 
 }  // namespace rangemap
