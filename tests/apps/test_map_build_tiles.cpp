@@ -60,7 +60,8 @@ TEST(MapBuildTiles, HotTilesAreSplitIntoTheirChildren) {
                            "--groups", "6", "--keep-plan"});
   ASSERT_EQ(r.code, 0) << r.err;
   std::set<int> depths;
-  for (const auto& t : planOf(dir.str("t.bt.tiles"))["tiles"]) depths.insert(t["depth"].get<int>());
+  const nlohmann::json plan = planOf(dir.str("t.bt.tiles"));
+  for (const auto& t : plan["tiles"]) depths.insert(t["depth"].get<int>());
   EXPECT_GT(depths.size(), 1u);
   EXPECT_GT(*depths.rbegin(), 8);
   expectSameFile(dir.str("t.bt"), dir.str("one.bt"), "split tiles .bt");
