@@ -9,6 +9,7 @@
 #include <rangemap/files/FileError.h>
 
 #include <algorithm>
+#include <array>
 #include <cerrno>
 #include <chrono>
 #include <csignal>
@@ -20,6 +21,7 @@
 #include <spawn.h>
 #include <sstream>
 #include <stdexcept>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <thread>
 #include <unistd.h>
@@ -99,7 +101,8 @@ std::vector<int> unbuiltGroups(const std::string& dir) {
 }
 
 /// The tile jobs as processes, `workers` at a time, each with its share of the threads.
-int runLocalTiles(const std::string& dir, const TilePlan& plan, int workers, int threads, bool quiet) {
+/// `largest_rss` gets the largest peak resident size of a tile job (bytes).
+int runLocalTiles(const std::string& dir, const TilePlan& plan, int workers, int threads, bool quiet, std::size_t& largest_rss) {
   const std::string exe = selfExecutable();
   fs::create_directories(plan_files::logs(dir));
   std::vector<int> pending = unbuiltGroups(dir);
@@ -116,7 +119,8 @@ int runLocalTiles(const std::string& dir, const TilePlan& plan, int workers, int
     }
     if (running.empty()) break;
     int status = 0;
-    const pid_t done = waitpid(-1, &status, 0);
+    struct rusage usage {};
+    const pid_t done = wait4(-1, &status, 0, &usage);
     if (done < 0) {
       if (errno != EINTR) break;
       if (interrupted()) {
@@ -126,6 +130,7 @@ int runLocalTiles(const std::string& dir, const TilePlan& plan, int workers, int
     }
     const auto it = std::find_if(running.begin(), running.end(), [&](const auto& r) { return r.first == done; });
     if (it == running.end()) continue;
+    largest_rss = std::max(largest_rss, std::size_t(usage.ru_maxrss) * 1024);
     if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) failed.push_back(it->second);
     running.erase(it);
   }
@@ -137,18 +142,56 @@ int runLocalTiles(const std::string& dir, const TilePlan& plan, int workers, int
   return failed.empty() ? 0 : 1;
 }
 
+double secondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+/// What a local tiled run reports (--stats, and a line on stderr).
+void reportLocalRun(const MapBuildConfig& config, const TilePlan& plan, const std::array<double, 3>& seconds, std::size_t largest_rss) {
+  struct rusage self {};
+  getrusage(RUSAGE_SELF, &self);
+  const nlohmann::json stats = {{"executor", "local"},
+                                {"input", config.input},
+                                {"outputs", plan.config.outputs},
+                                {"tile_depth", plan.tile_depth},
+                                {"groups", plan.groups},
+                                {"tiles", plan.tiles.size()},
+                                {"frames", plan.frames.size()},
+                                {"seconds", {{"plan", seconds[0]}, {"tiles", seconds[1]}, {"merge", seconds[2]}, {"total", seconds[0] + seconds[1] + seconds[2]}}},
+                                {"largest_tile_job_peak_rss_bytes", largest_rss},
+                                {"plan_and_merge_peak_rss_bytes", std::size_t(self.ru_maxrss) * 1024},
+                                {"plan", plan.plan_summary},
+                                {"config", plan.config.toJson()}};
+  if (!config.stats.empty()) {
+    const std::string text = stats.dump(2) + "\n";
+    writeFileAtomically(config.stats, std::span(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()));
+  }
+  if (!config.quiet) {
+    std::fprintf(stderr, "map-build: %zu frames, %zu tiles in %d groups: plan %.2f s, tiles %.2f s, merge %.2f s; largest tile job %.0f MB\n",
+                 plan.frames.size(), plan.tiles.size(), plan.groups, seconds[0], seconds[1], seconds[2], double(largest_rss) / 1e6);
+  }
+}
+
 int runLocal(const MapBuildConfig& config, const std::string& dir) {
   const int hardware = int(std::max(1u, std::thread::hardware_concurrency()));
   const int workers = config.tiling.workers > 0 ? config.tiling.workers : hardware;
   MapBuildConfig c = config;
   if (c.tiling.groups == 0) c.tiling.groups = workers;
+  std::array<double, 3> seconds{};
+  auto start = std::chrono::steady_clock::now();
   if (const int rc = runPlan(c, dir); rc != 0) return rc;
   const TilePlan plan = loadPlan(dir);
-  if (const int rc = runLocalTiles(dir, plan, workers, config.threads > 0 ? config.threads : hardware, config.quiet); rc != 0) {
+  seconds[0] = secondsSince(start), start = std::chrono::steady_clock::now();
+  std::size_t largest_rss = 0;
+  if (const int rc = runLocalTiles(dir, plan, workers, config.threads > 0 ? config.threads : hardware, config.quiet, largest_rss); rc != 0) {
     std::fprintf(stderr, "map-build: no output written; the plan stays in %s (the same command builds only what is missing)\n", dir.c_str());
     return rc;
   }
-  return runMerge(dir, config.quiet);
+  seconds[1] = secondsSince(start), start = std::chrono::steady_clock::now();
+  if (const int rc = runMerge(dir, config.quiet); rc != 0) return rc;
+  seconds[2] = secondsSince(start);
+  reportLocalRun(config, plan, seconds, largest_rss);
+  return 0;
 }
 
 // ---- Slurm --------------------------------------------------------------------------------

@@ -59,13 +59,18 @@ class ScanTiles {
 
   bool insertScan(const Scan& scan, InsertStats*) {
     auto [index, pose] = frames_.pop();
-    std::unordered_map<std::uint64_t, double> cost;
     const Eigen::Vector3d o = scan.origin.cast<double>();
+    std::unordered_map<std::uint64_t, RayBundle> bundles;
     for (std::size_t i = 0; i < scan.points.size(); ++i) {
       const double band = scan.hasSigmas() ? config_.sigma_extent * double(scan.sigmas[i]) : 0.0;
-      addRay(o, scan.points[i].cast<double>(), band, 1.0, cost);
+      addRay(o, scan.points[i].cast<double>(), band, 1.0, bundles);
     }
-    for (const Eigen::Vector3f& end : scan.free_ends) addRay(o, end.cast<double>(), 0.0, 0.0, cost);
+    for (const Eigen::Vector3f& end : scan.free_ends) addRay(o, end.cast<double>(), 0.0, 0.0, bundles);
+    std::unordered_map<std::uint64_t, double> cost;
+    for (const auto& [end_tile, bundle] : bundles) {
+      const std::vector<OctreeTile> tiles = OctreeTile::overlapping(bundle.reach, depth_);
+      for (const OctreeTile& t : tiles) cost[t.code] += bundle.voxels / double(tiles.size()) + (t.code == end_tile ? bundle.ends : 0.0);
+    }
     frames.push_back({index, pose, {}});
     scan_costs.emplace_back(cost.begin(), cost.end());
     std::sort(scan_costs.back().begin(), scan_costs.back().end());
@@ -80,19 +85,28 @@ class ScanTiles {
   std::vector<std::vector<std::pair<std::uint64_t, double>>> scan_costs;  // per frame: tile code, cost
 
  private:
-  /// The tiles of the box of the voxels the ray may update (rayReach), each with its share of
-  /// the ray's length and, the end point's tile, one for the end point.
+  /// The rays of a scan that end in one tile: the box of the voxels they may update (the union
+  /// of their rayReach boxes), the voxels they cross and their end points.
+  struct RayBundle {
+    KeyBox reach;
+    double voxels = 0, ends = 0;
+  };
+
+  /// Adds a ray to the bundle of its end's tile: the tiles of a bundle's box are found once, not
+  /// once a ray (a frame's rays from one origin end in a few hundred tiles).
   void addRay(const Eigen::Vector3d& o, const Eigen::Vector3d& end, double band, double end_cost,
-              std::unordered_map<std::uint64_t, double>& cost) const {
+              std::unordered_map<std::uint64_t, RayBundle>& bundles) const {
     const KeyBox box = rayReach(o, end, config_.resolution, config_.max_range, band);
-    const std::vector<OctreeTile> tiles = OctreeTile::overlapping(box, depth_);
-    if (tiles.empty()) return;
-    const double length = std::min((end - o).norm(), config_.max_range > 0 ? config_.max_range : 1e300);
-    const double share = length * inv_resolution_ / double(tiles.size());
-    VoxelIndex end_voxel;
-    const std::optional<OctreeTile> end_tile =
-        voxelIndexOf(Eigen::Vector3d(end), inv_resolution_, end_voxel) ? OctreeTile::containing(end_voxel, depth_) : std::nullopt;
-    for (const OctreeTile& t : tiles) cost[t.code] += share + (end_tile && *end_tile == t ? end_cost : 0.0);
+    if (box.empty()) return;
+    // The box's corners are the origin's and the end's voxels, each moved out by the same margin.
+    VoxelIndex origin_voxel;
+    if (!voxelIndexOf(o, inv_resolution_, origin_voxel)) return;
+    const VoxelIndex end_voxel = box.lo + box.hi - origin_voxel;
+    const std::optional<OctreeTile> end_tile = OctreeTile::containing(end_voxel, depth_);
+    RayBundle& b = bundles[end_tile ? end_tile->code : ~std::uint64_t{0}];
+    b.reach.add(box);
+    b.voxels += std::min((end - o).norm(), config_.max_range > 0 ? config_.max_range : 1e300) * inv_resolution_;
+    b.ends += end_cost;
   }
 
   const MapBuildConfig& config_;
