@@ -52,18 +52,18 @@ TEST(MapBuildTiles, LocalExecutorGivesTheOneProcessMapOnTheShippedTumFrames) {
 }
 
 TEST(MapBuildTiles, HotTilesAreSplitIntoTheirChildren) {
-  // At depth 8 (12.8 m tiles at 5 cm) the room falls into two tiles, one far costlier than a
-  // sixth of the work: the plan splits it, so tiles of several depths are merged.
+  // At depth 10 (51 cm tiles at 5 cm) some tiles of the room hold far more than a fifth of the
+  // work: the plan splits them, so tiles of several depths are merged.
   const TempDir dir;
   ASSERT_EQ(mapBuild({shippedTum(), "-o", dir.str("one.bt"), "-o", dir.str("one.ot"), "-q"}).code, 0);
-  const auto r = mapBuild({shippedTum(), "-o", dir.str("t.bt"), "-o", dir.str("t.ot"), "-q", "--executor", "local", "--tile-depth", "8",
-                           "--groups", "6", "--keep-plan"});
+  const auto r = mapBuild({shippedTum(), "-o", dir.str("t.bt"), "-o", dir.str("t.ot"), "-q", "--executor", "local", "--tile-depth", "10",
+                           "--groups", "5", "--keep-plan"});
   ASSERT_EQ(r.code, 0) << r.err;
   std::set<int> depths;
   const nlohmann::json plan = planOf(dir.str("t.bt.tiles"));
   for (const auto& t : plan["tiles"]) depths.insert(t["depth"].get<int>());
   EXPECT_GT(depths.size(), 1u);
-  EXPECT_GT(*depths.rbegin(), 8);
+  EXPECT_GT(*depths.rbegin(), 10);
   expectSameFile(dir.str("t.bt"), dir.str("one.bt"), "split tiles .bt");
   expectSameFile(dir.str("t.ot"), dir.str("one.ot"), "split tiles .ot");
 }
