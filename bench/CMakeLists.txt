@@ -48,6 +48,14 @@ if(TARGET map-build)
     LIBS rangemap::observation_io rangemap::octomap opencv_imgcodecs)
   target_compile_definitions(bench_map_build PRIVATE MAP_BUILD="$<TARGET_FILE:map-build>")
   add_dependencies(bench_map_build map-build)
+
+  # Tiled map-build on a synthetic city (synth-city writes it when the benchmark starts).
+  find_package(nlohmann_json REQUIRED)
+  rangemap_add_bench(bench_tiled_build
+    SOURCES bench_tiled_build.cpp
+    LIBS nlohmann_json::nlohmann_json)
+  target_compile_definitions(bench_tiled_build PRIVATE MAP_BUILD="$<TARGET_FILE:map-build>" SYNTH_CITY="$<TARGET_FILE:synth-city>")
+  add_dependencies(bench_tiled_build map-build synth-city)
 endif()
 
 # A benchmark beside two probes: small programs, one linking the baseline's library and one

@@ -8,6 +8,8 @@ import subprocess
 import sys
 from datetime import datetime, timezone
 
+CITY = "synthetic city (synth-city, 24x24 blocks, 1.8 km square; 200 scans of a 64-beam LiDAR along 400 m of street) at 0.1 m, --max-range 50, to .bt"
+
 # (what is compared, baseline benchmark, candidate benchmark)
 COMPARISONS = [
     ("640x480 TUM frame to world points: LUT (auto kernel) vs naive loop",
@@ -106,6 +108,18 @@ COMPARISONS = [
      "BM_MapBuildTum60/octomap_exact:0/threads:1/fine:1/iterations:1/real_time", "BM_MapBuildTum60/octomap_exact:0/threads:0/fine:1/iterations:1/real_time"),
     ("map-build, the 4 shared KITTI scans at 0.1 m (--max-range 50) to .bt, process wall clock: VoxelMap (discretize=true, 2 threads) vs an OctoMap loop (insertPointCloud, discretize=true, 1 thread)",
      "BM_OctoMapLoopKitti/iterations:1/real_time", "BM_MapBuildKitti/resolution_mm:100/iterations:1/real_time"),
+    (f"map-build, {CITY}, process wall clock: --executor local, 2 workers, tile depth 7, 2 groups vs one process (2 threads); the same bytes",
+     "BM_CityOneProcess/iterations:1/real_time", "BM_CityTiled/workers:2/tile_depth:7/groups:2/iterations:1/real_time"),
+    ("the same: --executor local, 2 workers vs 1 worker (tile depth 7, 2 groups)",
+     "BM_CityTiled/workers:1/tile_depth:7/groups:2/iterations:1/real_time", "BM_CityTiled/workers:2/tile_depth:7/groups:2/iterations:1/real_time"),
+]
+
+# (what is measured, benchmark): tiled map-build runs, with --stats' shares and tile job memory
+TILED = [
+    ("one process, 2 threads", "BM_CityOneProcess/iterations:1/real_time"),
+    ("--executor local, 1 worker, tile depth 7, 2 groups", "BM_CityTiled/workers:1/tile_depth:7/groups:2/iterations:1/real_time"),
+    ("--executor local, 2 workers, tile depth 7, 2 groups", "BM_CityTiled/workers:2/tile_depth:7/groups:2/iterations:1/real_time"),
+    ("--executor local, 2 workers, tile depth 9, 8 groups", "BM_CityTiled/workers:2/tile_depth:9/groups:8/iterations:1/real_time"),
 ]
 
 # (what is compared, benchmark, counter of the baseline, counter of rangemap)
@@ -208,6 +222,19 @@ def main(folder, out):
             lines.append(f"| {title} | {medians[bench]:.1f} | {c['peak_MB']:.1f} |")
         else:
             lines.append(f"| {title} | missing | missing |")
+    lines += ["", "## map-build in tiles", "", f"The {CITY}; every tiled run writes the one-process .bt byte for byte.",
+              "Peak memory: the run's largest process (wait4); the largest tile job's and the shares from map-build's --stats.", "",
+              "| run | wall clock (ms) | peak memory (MB) | largest tile job (MB) | plan share | merge share | tiles |",
+              "|---|---|---|---|---|---|---|"]
+    for title, bench in TILED:
+        c = counters.get(bench, {})
+        if bench not in medians or "peak_MB" not in c:
+            lines.append(f"| {title} | missing | missing | | | | |")
+        elif "largest_tile_job_MB" in c:
+            lines.append(f"| {title} | {medians[bench]:.0f} | {c['peak_MB']:.0f} | {c['largest_tile_job_MB']:.0f} | "
+                         f"{c['plan_share']:.1%} | {c['merge_share']:.1%} | {c['tiles']:.0f} |")
+        else:
+            lines.append(f"| {title} | {medians[bench]:.0f} | {c['peak_MB']:.0f} | — | — | — | — |")
     lines += ["", "## Query latency while inserting", "",
               "One query: take a view of the map, one castRay of up to 4 m and one occupancyAt, while one thread",
               "inserts the 10 TUM frames at 5 cm (medians over the repetitions of each figure).", "",

@@ -34,6 +34,10 @@ constexpr const char* kExamples = R"(Examples:
   # what an input holds
   map-build --info run.rawlog --json
 
+  # in tiles, on a Slurm cluster: byte for byte the one-process map (see also plan, tile, merge)
+  map-build kitti/sequences/00 --max-range 50 --resolution 0.1 -o map.bt --executor slurm --groups 32 \
+      --max-parallel 8 --sbatch=--partition=big
+
 Config files are JSON objects whose keys are long option names, e.g.
   {"resolution": 0.1, "max-range": 4.0, "map": "points"}
 --set key=value sets one of them; the command line overrides both.
