@@ -87,6 +87,8 @@ macro(rangemap_find_dependencies_of component)
     rangemap_find_package(liblzf)
     # OpenVDB, for the voxel map's .vdb.
     rangemap_find_openvdb()
+    # nlohmann-json, for the index of map sets (OctreeMapSet).
+    rangemap_find_package(nlohmann_json)
   elseif("${component}" STREQUAL "integration")
     rangemap_find_package(TBB)
     rangemap_find_pkg_config(zstd libzstd)  # the scans a RemappableVoxelMap keeps

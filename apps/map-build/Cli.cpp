@@ -157,7 +157,7 @@ std::optional<MapBuildConfig> parseCommandLine(int argc, char** argv, int& exit_
   app.add_option("--format", c.format, "input type (default: detected from the content)")
       ->check(CLI::IsMember({"auto", "rawlog", "simplemap", "tum", "kitti"}));
   app.add_option("--poses", c.poses, "trajectory file (TUM: t tx ty tz qx qy qz qw; KITTI: 12 numbers), or 'odometry': a rawlog's own odometry, dead-reckoned");
-  app.add_option("-o,--output", c.outputs, "output map; the extension picks the format: .bt .ot .vdb .pcd .ply .png .html")
+  app.add_option("-o,--output", c.outputs, "output map; the extension picks the format: .bt .ot .vdb .pcd .ply .png .html, or .mapset (a folder of .bt super-tiles, for maps beyond OctoMap's keys)")
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   app.add_flag("--info", c.info, "describe the input instead of building maps");
   app.add_flag("--json", c.json, "with --info: print JSON");
@@ -211,8 +211,9 @@ std::optional<MapBuildConfig> parseCommandLine(int argc, char** argv, int& exit_
     for (const auto& out : c.outputs) {
       const auto dot = out.rfind('.');
       const std::string ext = dot == std::string::npos ? "" : out.substr(dot);
-      if (ext != ".bt" && ext != ".ot" && ext != ".vdb" && ext != ".pcd" && ext != ".ply" && ext != ".png" && ext != ".html") {
-        throw CLI::ValidationError("-o", "'" + out + "': unknown extension (use .bt .ot .vdb .pcd .ply .png .html)");
+      if (ext != ".bt" && ext != ".ot" && ext != ".vdb" && ext != ".pcd" && ext != ".ply" && ext != ".png" && ext != ".html" &&
+          ext != ".mapset") {
+        throw CLI::ValidationError("-o", "'" + out + "': unknown extension (use .bt .ot .vdb .pcd .ply .png .html .mapset)");
       }
     }
     if (!(c.clamp_min < c.clamp_max)) throw CLI::ValidationError("--clamp-min", "must be below --clamp-max");

@@ -2,6 +2,7 @@
 
 #include <rangemap/maps/VoxelCloud.h>
 #include <rangemap/maps/io/OctreeFiles.h>
+#include <rangemap/maps/io/OctreeMapSet.h>
 #include <rangemap/maps/io/OctreeTiles.h>
 #include <rangemap/maps/io/VdbFile.h>
 #include <rangemap/maps/io/PcdFile.h>
@@ -48,7 +49,7 @@ MapSet::MapSet(const MapBuildConfig& config) : config_(config) {
   for (const auto& out : config.outputs) {
     const std::string ext = extensionOf(out);
     want_octree |= ext == ".bt" || ext == ".ot";
-    want_vdb |= ext == ".vdb";
+    want_vdb |= ext == ".vdb" || ext == ".mapset";
     want_cloud |= ext == ".pcd" || ext == ".ply" || ext == ".png" || ext == ".html";
   }
   const OccupancyOptions options = occupancyOptions(config);
@@ -255,6 +256,8 @@ void MapSet::writeOutputs(const std::function<std::string(const std::string&)>& 
       io::writeHtmlView(view(), tmp);
     } else if (ext == ".vdb") {
       io::writeVdb(*voxels_, tmp);
+    } else if (ext == ".mapset") {
+      io::writeOctreeMapSet(*voxels_, tmp);
     }
   }
 }

@@ -22,7 +22,16 @@ void OutputCommit::commit() {
   sigprocmask(SIG_BLOCK, &block, &old);
   for (const auto& [tmp, out] : pending_) {
     std::error_code ec;
-    std::filesystem::rename(tmp, out, ec);
+    // A folder output (a map set) cannot be renamed over an old one: that one is moved aside first.
+    const std::string aside = out + ".map-build-old";
+    const bool folder = std::filesystem::is_directory(out);
+    if (folder) std::filesystem::rename(out, aside, ec);
+    if (!ec) std::filesystem::rename(tmp, out, ec);
+    if (folder) {
+      std::error_code ignored;
+      if (ec) std::filesystem::rename(aside, out, ignored);
+      std::filesystem::remove_all(aside, ignored);
+    }
     if (ec) {
       sigprocmask(SIG_SETMASK, &old, nullptr);
       throw FileError(out, "cannot move the finished map into place: " + ec.message());
@@ -35,7 +44,7 @@ void OutputCommit::commit() {
 OutputCommit::~OutputCommit() {
   for (const auto& [tmp, out] : pending_) {
     std::error_code ec;
-    std::filesystem::remove(tmp, ec);
+    std::filesystem::remove_all(tmp, ec);
   }
 }
 

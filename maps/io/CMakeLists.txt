@@ -19,7 +19,8 @@ rangemap_add_library(maps_io SOURCES
   src/VdbReaderChild.cpp
   src/VoxelMapBt.cpp
   src/OctreeFragments.cpp
-  src/OctreeMerge.cpp)
+  src/OctreeMerge.cpp
+  src/OctreeMapSet.cpp)
 target_link_libraries(rangemap_maps_io
   PUBLIC rangemap::maps rangemap::files
-  PRIVATE liblzf::liblzf opencv_imgproc OpenVDB::openvdb)
+  PRIVATE liblzf::liblzf opencv_imgproc OpenVDB::openvdb nlohmann_json::nlohmann_json)

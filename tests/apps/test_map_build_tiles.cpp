@@ -1,6 +1,9 @@
 // Tiled map-build (plan, tile, merge; --executor local) gives byte for byte the one-process map.
 #include "MapBuildRunner.h"
 
+#include <rangemap/maps/io/OctreeFiles.h>
+#include <rangemap/maps/io/OctreeMapSet.h>
+
 #include <nlohmann/json.hpp>
 
 #include <gmock/gmock.h>
@@ -208,6 +211,30 @@ TEST(MapBuildTiles, SharedKittiScansTiledEqualTheOneProcessMap) {
     expectSameFile(dir.str("t.bt"), dir.str("one.bt"), exact ? "KITTI --octomap-exact .bt" : "KITTI .bt");
     expectSameFile(dir.str("t.ot"), dir.str("one.ot"), exact ? "KITTI --octomap-exact .ot" : "KITTI .ot");
   }
+}
+
+TEST(MapBuildTiles, MapSetOutputAgreesWithTheBtAndReplacesAnOldSet) {
+  const TempDir dir;
+  for (int run = 0; run < 2; ++run) {  // the second run writes over the first's set
+    const auto r = mapBuild({shippedTum(), "-o", dir.str("m.mapset"), "-o", dir.str("m.bt"), "-q", "--count", run == 0 ? "3" : "10"});
+    ASSERT_EQ(r.code, 0) << r.err;
+  }
+  const io::OctreeMapSet set = io::OctreeMapSet::open(dir.str("m.mapset"));
+  const OccupancyOctree bt = io::readBt(dir.str("m.bt"));
+  std::size_t known = 0;
+  for (double x = -3; x < 3; x += 0.037) {
+    for (double y = -3; y < 3; y += 0.041) {
+      for (double z = -1; z < 3; z += 0.13) {
+        const Eigen::Vector3d p(x, y, z);
+        ASSERT_EQ(set.stateAt(p), bt.stateAt(p)) << p.transpose();
+        known += bt.stateAt(p) != Occupancy::unknown;
+      }
+    }
+  }
+  EXPECT_GT(known, 5000u);
+  std::size_t beside = 0;
+  for (const auto& e : fs::directory_iterator(dir.path())) beside += e.path().filename().string().starts_with("m.mapset") ? 1 : 0;
+  EXPECT_EQ(beside, 1u);
 }
 
 TEST(MapBuildTiles, UsageAndRuntimeErrors) {

@@ -18,6 +18,7 @@ rangemap_add_test(test_maps
     test_voxel_map_from_octree.cpp
     test_vdb_file.cpp
     test_octree_tiles.cpp
+    test_octree_map_set.cpp
   LIBS rangemap::maps rangemap::maps_io rangemap::pcl_io opencv_imgcodecs OpenVDB::openvdb)
 # White-box tests of the maps library's internal kernels.
 target_include_directories(test_maps PRIVATE ${PROJECT_SOURCE_DIR}/maps/src)

@@ -7,6 +7,7 @@
 #include <rangemap/maps/io/OctreeTiles.h>
 
 #include "OctreeFileCheck.h"
+#include "VoxelMapBt.h"
 
 #include <rangemap/maps/Morton.h>
 
@@ -33,11 +34,14 @@ struct BlockRef {
 
 /// Every allocated block whose OctoMap keys exist, sorted by Morton code: the tree's depth-first
 /// order of the nodes they are. Counts the known voxels of the others into `skipped`.
-std::vector<BlockRef> blocksInTreeOrder(const VoxelMap& map, std::size_t* skipped) {
+/// With `centre` as OctoMap's key 32768 and, when given, only the blocks inside `region`.
+std::vector<BlockRef> blocksInTreeOrder(const VoxelMap& map, std::size_t* skipped, const VoxelIndex& centre = VoxelIndex::Zero(),
+                                        const KeyBox* region = nullptr) {
   std::vector<BlockRef> blocks;
   std::size_t n_skipped = 0;
   map.forEachBlock([&](const VoxelIndex& first, const VoxelMap::Block& block) {
-    const Eigen::Vector3i k = first.array() + OctoMapKeying::kTreeMaxVal;
+    if (region && !region->contains(first)) return;
+    const Eigen::Vector3i k = first.array() - centre.array() + OctoMapKeying::kTreeMaxVal;
     if ((k.array() < 0).any() || (k.array() > 65535).any()) {
       n_skipped += static_cast<std::size_t>(
           std::count_if(block.voxels.begin(), block.voxels.end(), [](const Voxel& v) { return v.known; }));
@@ -210,13 +214,16 @@ std::vector<OctreeFragment> btFragments(const VoxelMap& map, const OctreeTileSet
   return out;
 }
 
-void writeBt(const VoxelMap& map, const std::string& path, std::size_t* skipped) {
-  const std::vector<BlockRef> blocks = blocksInTreeOrder(map, skipped);
+namespace detail {
+
+void writeVoxelMapBt(const VoxelMap& map, const std::string& path, const VoxelIndex& centre, const KeyBox* region, std::size_t* skipped) {
+  const std::vector<BlockRef> blocks = blocksInTreeOrder(map, skipped, centre, region);
   BtNodeWriter writer(map, blocks);
   writer.writeTree();
+  const Eigen::Vector3d origin = map.mapOrigin() + centre.cast<double>() * map.resolution();
   std::ostringstream header;
   header << "# Octomap OcTree binary file\n"
-         << io::detail::mapOriginComment(map.mapOrigin())
+         << io::detail::mapOriginComment(origin)
          << "# (feel free to add / change comments, but leave the first line as it is!)\n#\n"
          << "id OcTree\n"
          << "size " << writer.nodeCount() << "\n"
@@ -225,6 +232,12 @@ void writeBt(const VoxelMap& map, const std::string& path, std::size_t* skipped)
   std::string bytes = header.str();
   bytes += writer.bytes();
   writeFileAtomically(path, std::span(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()));
+}
+
+}  // namespace detail
+
+void writeBt(const VoxelMap& map, const std::string& path, std::size_t* skipped) {
+  detail::writeVoxelMapBt(map, path, VoxelIndex::Zero(), nullptr, skipped);
 }
 
 }  // namespace rangemap::io
