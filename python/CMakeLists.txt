@@ -40,7 +40,8 @@ pybind11_add_module(rangemap_python MODULE NO_EXTRAS
   src/InsertBindings.cpp
   src/FileBindings.cpp
   src/ReaderBindings.cpp
-  src/RemapBindings.cpp)
+  src/RemapBindings.cpp
+  src/MapSetBindings.cpp)
 set_target_properties(rangemap_python PROPERTIES
   OUTPUT_NAME _rangemap
   LIBRARY_OUTPUT_DIRECTORY ${RANGEMAP_PYTHON_PACKAGE_DIR})

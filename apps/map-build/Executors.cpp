@@ -51,35 +51,33 @@ pid_t spawnLogged(const std::vector<std::string>& args, const std::string& log) 
   return pid;
 }
 
-/// Runs a command and returns what it wrote to stdout; throws with its output when it fails.
+/// Runs a command (looked up on PATH) and returns what it wrote to stdout; throws with what it
+/// wrote to stderr (kept in `log`) when it fails.
 std::string runCommand(const std::vector<std::string>& args, const std::string& log) {
   const std::string out = log + ".stdout";
-  {
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_addopen(&actions, 2, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-    std::vector<char*> argv;
-    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    pid_t pid = 0;
-    const int rc = posix_spawnp(&pid, argv[0], &actions, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&actions);
-    if (rc != 0) throw std::runtime_error("cannot run " + args[0] + ": " + std::strerror(rc) + " (is Slurm's client installed?)");
-    int status = 0;
-    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-    }
-    std::ifstream in(out);
-    std::string text((std::istreambuf_iterator<char>(in)), {});
-    std::error_code ec;
-    fs::remove(out, ec);
-    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-      std::ifstream err(log);
-      std::string why((std::istreambuf_iterator<char>(err)), {});
-      throw std::runtime_error(args[0] + " failed: " + why);
-    }
-    return text;
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&actions, 2, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  std::vector<char*> argv;
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  const int rc = posix_spawnp(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) throw std::runtime_error("cannot run " + args[0] + ": " + std::strerror(rc) + " (is Slurm's client installed?)");
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
   }
+  std::ifstream in(out);
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  std::error_code ec;
+  fs::remove(out, ec);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    std::ifstream err(log);
+    throw std::runtime_error(args[0] + " failed: " + std::string((std::istreambuf_iterator<char>(err)), {}));
+  }
+  return text;
 }
 
 std::string defaultPlanDir(const MapBuildConfig& c) { return fs::absolute(c.outputs.front() + ".tiles").string(); }
@@ -216,10 +214,15 @@ std::string submit(const MapBuildConfig& c, const std::string& dir, std::vector<
 bool anyQueued(const std::vector<std::string>& ids, const std::string& dir) {
   std::string list;
   for (const std::string& id : ids) list += (list.empty() ? "" : ",") + id;
-  try {
-    return !runCommand({"squeue", "-h", "-o", "%i", "-j", list}, (fs::path(plan_files::logs(dir)) / "squeue.log").string()).empty();
-  } catch (const std::runtime_error&) {
-    return false;  // squeue refuses ids it has forgotten: they are done
+  for (int attempt = 0;; ++attempt) {
+    try {
+      return !runCommand({"squeue", "-h", "-o", "%i", "-j", list}, (fs::path(plan_files::logs(dir)) / "squeue.log").string()).empty();
+    } catch (const std::runtime_error&) {
+      // squeue refuses ids it has forgotten (they are done), or the controller is busy: asked
+      // again before the jobs are taken as done.
+      if (attempt == 2) return false;
+      std::this_thread::sleep_for(std::chrono::seconds(1));
+    }
   }
 }
 
@@ -274,16 +277,22 @@ int runSlurm(const MapBuildConfig& config, const std::string& dir) {
   return 0;
 }
 
+/// Removes what a tiled build wrote into the plan folder, and the folder once empty: a folder the
+/// user named may hold other files, which stay.
+void removePlanFolder(const std::string& dir) {
+  std::error_code ec;
+  for (const std::string& p : {plan_files::plan(dir), plan_files::request(dir)}) fs::remove(p, ec);
+  for (const char* sub : {"fragments", "logs"}) fs::remove_all(fs::path(dir) / sub, ec);
+  fs::remove(dir, ec);  // only when empty
+}
+
 }  // namespace
 
 int runTiled(MapBuildConfig config) {
   catchInterrupts();
   const std::string dir = config.tiling.plan_dir.empty() ? defaultPlanDir(config) : fs::absolute(config.tiling.plan_dir).string();
   const int rc = config.tiling.executor == "slurm" ? runSlurm(config, dir) : runLocal(config, dir);
-  if (rc == 0 && !config.tiling.keep_plan) {
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-  }
+  if (rc == 0 && !config.tiling.keep_plan) removePlanFolder(dir);
   return rc;
 }
 

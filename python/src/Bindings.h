@@ -18,5 +18,6 @@ void bindInsertion(py::module_& m);
 void bindRemapping(py::module_& m);
 void bindFiles(py::module_& io);
 void bindReaders(py::module_& io);
+void bindMapSets(py::module_& io);
 
 }  // namespace rangemap::python

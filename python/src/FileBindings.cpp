@@ -5,6 +5,7 @@
 #include <rangemap/maps/VoxelCloud.h>
 #include <rangemap/maps/io/HtmlView.h>
 #include <rangemap/maps/io/OctreeFiles.h>
+#include <rangemap/maps/io/OctreeMapSet.h>
 #include <rangemap/maps/io/PcdFile.h>
 #include <rangemap/maps/io/PlyFile.h>
 #include <rangemap/maps/io/PreviewPng.h>
@@ -182,6 +183,10 @@ void bindWriteByExtension(py::module_& io) {
         const std::string ext = dot == std::string::npos ? "" : path.substr(dot);
         if (ext == ".bt" || ext == ".ot") return writeOctree(map, path, ext == ".ot");
         if (ext == ".vdb") return writeVdbOf(map, path);
+        if (ext == ".mapset") {
+          if (!py::isinstance<GuardedMap<VoxelMap>>(map)) throw py::type_error("a map set is written from a VoxelMap");
+          return reading(map.cast<const GuardedMap<VoxelMap>&>(), [&](const VoxelMap& m) { io::writeOctreeMapSet(m, path); });
+        }
         if (ext == ".html") return writeHtml(map, path, {}, {}, io::HtmlViewOptions{}.voxel_budget);
         const MapCloud cloud = cloudOf(map);
         const double resolution = ext == ".png" ? map.attr("resolution").cast<double>() : 0.0;
@@ -192,7 +197,8 @@ void bindWriteByExtension(py::module_& io) {
         throw std::invalid_argument(path + ": unknown map format '" + ext + "' (expected .bt, .ot, .vdb, .pcd, .ply, .png or .html)");
       },
       py::arg("map"), py::arg("path"),
-      "Writes a map in the format its path's extension names (.bt, .ot, .vdb, .pcd, .ply, .png, .html), as map-build does, "
+      "Writes a map in the format its path's extension names (.bt, .ot, .vdb, .pcd, .ply, .png, .html, .mapset), as map-build "
+      "does, "
       "atomically.");
   io.def("writeVdb", &writeVdbOf, py::arg("map"), py::arg("path"),
          "A VoxelMap as OpenVDB's .vdb, losslessly (grids log_odds, hit_count, colour; origin in the transform; options as "
@@ -258,6 +264,7 @@ void bindFiles(py::module_& io) {
   bindWriters(io);
   bindWriteByExtension(io);
   bindMapReaders(io);
+  bindMapSets(io);
 }
 
 }  // namespace rangemap::python
