@@ -6,10 +6,7 @@
 #include <rangemap/observation/io/KittiSequence.h>
 #include <rangemap/observation/io/TumRgbdFolder.h>
 
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/resource.h>
-#include <sys/wait.h>
+#include "QuietProcess.h"
 
 #include <benchmark/benchmark.h>
 #include <octomap/OcTree.h>
@@ -19,35 +16,14 @@
 #include <string>
 #include <vector>
 
-extern char** environ;
-
 namespace {
 
 const std::string kTum = std::string(RANGEMAP_SHARED_DATA_DIR) + "/tum_rgbd_fr1_rpy";
 
 std::string outputPath(const char* name) { return (std::filesystem::temp_directory_path() / name).string(); }
 
-/// Runs map-build with these arguments, output to /dev/null; returns its peak resident memory in
-/// MB, or a negative number when it failed.
-double runMapBuild(const std::vector<std::string>& args) {
-  std::vector<std::string> all{MAP_BUILD};
-  all.insert(all.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (std::string& a : all) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t quiet;
-  posix_spawn_file_actions_init(&quiet);
-  posix_spawn_file_actions_addopen(&quiet, 1, "/dev/null", O_WRONLY, 0);
-  posix_spawn_file_actions_addopen(&quiet, 2, "/dev/null", O_WRONLY, 0);
-  pid_t pid = 0;
-  const int spawned = posix_spawn(&pid, MAP_BUILD, &quiet, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&quiet);
-  if (spawned != 0) return -1;
-  int status = 0;
-  rusage usage{};
-  if (wait4(pid, &status, 0, &usage) != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0) return -1;
-  return double(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB
-}
+/// map-build with these arguments as a fresh process; its peak memory in MiB, negative on failure.
+double runMapBuild(const std::vector<std::string>& args) { return rangemap::bench::runQuietly(MAP_BUILD, args); }
 
 // map-build's default map behind .bt is the VoxelMap (one ray per distinct end voxel, OctoMap's
 // discretize=true semantics); --octomap-exact builds OctoMap's own tree (discretize=false).

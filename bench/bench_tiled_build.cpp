@@ -4,10 +4,7 @@
 // clock; peak_MB from wait4: the largest process of the run). From map-build's --stats: the share
 // of the plan and of the merge in the whole, and the peak memory of the largest tile job, which
 // falls as the tiles get smaller and more groups share the map.
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/resource.h>
-#include <sys/wait.h>
+#include "QuietProcess.h"
 
 #include <benchmark/benchmark.h>
 #include <nlohmann/json.hpp>
@@ -18,32 +15,11 @@
 #include <string>
 #include <vector>
 
-extern char** environ;
-
 namespace {
 
 namespace fs = std::filesystem;
 
-/// Runs a program quietly; returns its peak resident memory in MB (its largest process), or a
-/// negative number when it failed.
-double runQuietly(const std::string& program, std::vector<std::string> args) {
-  args.insert(args.begin(), program);
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t quiet;
-  posix_spawn_file_actions_init(&quiet);
-  posix_spawn_file_actions_addopen(&quiet, 1, "/dev/null", O_WRONLY, 0);
-  posix_spawn_file_actions_addopen(&quiet, 2, "/dev/null", O_WRONLY, 0);
-  pid_t pid = 0;
-  const int spawned = posix_spawn(&pid, program.c_str(), &quiet, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&quiet);
-  if (spawned != 0) return -1;
-  int status = 0;
-  rusage usage{};
-  if (wait4(pid, &status, 0, &usage) != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0) return -1;
-  return double(usage.ru_maxrss) / 1024.0;
-}
+using rangemap::bench::runQuietly;
 
 const fs::path kWork = fs::temp_directory_path() / "rangemap-bench-city";
 

@@ -1,5 +1,7 @@
 #include "MapSet.h"
 
+#include "CloudFragments.h"
+
 #include <rangemap/maps/VoxelCloud.h>
 #include <rangemap/maps/io/OctreeFiles.h>
 #include <rangemap/maps/io/OctreeMapSet.h>
@@ -10,6 +12,7 @@
 #include <rangemap/maps/io/PreviewPng.h>
 
 #include <cmath>
+#include <map>
 #include <stdexcept>
 
 namespace rangemap::app {
@@ -174,16 +177,23 @@ const Scan& MapSet::cropped(const Scan& scan) {
 bool MapSet::insertInTiles(const Scan& whole, InsertStats& stats) {
   const double band = config_.sensor_model == "range" ? config_.sigma_extent : 0.0;
   const Scan scan = raysReaching(whole, *tiles_, config_.resolution, config_.max_range, band);
+  bool changed = false;
   if (octree_) {
-    OctreeScanUpdates updates = octree_->traceScan(scan, &stats);
+    InsertStats s;
+    OctreeScanUpdates updates = octree_->traceScan(scan, &s);
     keepOnlyTiles(updates, *tiles_);
-    octree_stats_ += stats;
-    return octree_->applyScanUpdates(updates);
+    changed |= octree_->applyScanUpdates(updates);
+    octree_stats_ += s, stats += s;
   }
-  ScanUpdates updates = voxels_->traceScan(scan, &stats);
-  keepOnlyTiles(updates, *tiles_);
-  voxel_stats_ += stats;
-  return voxels_->applyScanUpdates(updates);
+  if (voxels_) {
+    InsertStats s;
+    ScanUpdates updates = voxels_->traceScan(scan, &s);
+    keepOnlyTiles(updates, *tiles_);
+    changed |= voxels_->applyScanUpdates(updates);
+    voxel_stats_ += s;
+    if (!octree_) stats += s;
+  }
+  return changed;
 }
 
 bool MapSet::insertScan(const Scan& input, InsertStats* stats) {
@@ -243,15 +253,8 @@ void MapSet::writeOutputs(const std::function<std::string(const std::string&)>& 
       } else {
         io::writeOt(octree(), tmp);
       }
-    } else if (ext == ".pcd") {
-      const auto enc = config_.pcd_encoding == "ascii"    ? io::PcdEncoding::ascii
-                       : config_.pcd_encoding == "binary" ? io::PcdEncoding::binary
-                                                          : io::PcdEncoding::binary_compressed;
-      io::writePcd(the_cloud(), tmp, enc);
-    } else if (ext == ".ply") {
-      io::writePly(the_cloud(), tmp, config_.ply_encoding == "ascii" ? io::PlyEncoding::ascii : io::PlyEncoding::binary_little_endian);
-    } else if (ext == ".png") {
-      io::writeTopViewPng(the_cloud(), config_.resolution, tmp);
+    } else if (ext == ".pcd" || ext == ".ply" || ext == ".png") {
+      writeCloudOutput(the_cloud(), ext, tmp, config_);
     } else if (ext == ".html") {
       io::writeHtmlView(view(), tmp);
     } else if (ext == ".vdb") {
@@ -264,12 +267,21 @@ void MapSet::writeOutputs(const std::function<std::string(const std::string&)>& 
 
 void MapSet::writeFragments(const std::function<std::string(std::size_t, const OctreeTile&)>& path) const {
   std::optional<OccupancyOctree> converted;  // the voxel map as an OctoMap tree, for .ot
+  std::optional<std::map<OctreeTile, std::vector<Eigen::Vector3f>>> clouds;  // occupied voxel centres by tile
   for (std::size_t k = 0; k < config_.outputs.size(); ++k) {
-    const bool bt = extensionOf(config_.outputs[k]) == ".bt";
+    const std::string ext = extensionOf(config_.outputs[k]);
+    if (ext != ".bt" && ext != ".ot") {
+      if (!clouds) clouds = occupiedCentresByTile();
+      for (const OctreeTile& t : tiles_->tiles()) {
+        const auto it = clouds->find(t);
+        writeCloudFragment(it == clouds->end() ? std::vector<Eigen::Vector3f>{} : it->second, path(k, t));
+      }
+      continue;
+    }
     std::vector<io::OctreeFragment> fragments;
     if (octree_) {
-      fragments = bt ? io::btFragments(*octree_, *tiles_) : io::otFragments(*octree_, *tiles_);
-    } else if (bt) {
+      fragments = ext == ".bt" ? io::btFragments(*octree_, *tiles_) : io::otFragments(*octree_, *tiles_);
+    } else if (ext == ".bt") {
       fragments = io::btFragments(*voxels_, *tiles_);
     } else {
       if (!converted) converted.emplace(toOccupancyOctree(*voxels_));
@@ -277,6 +289,18 @@ void MapSet::writeFragments(const std::function<std::string(std::size_t, const O
     }
     for (const io::OctreeFragment& f : fragments) io::writeOctreeFragment(f, path(k, f.tile));
   }
+}
+
+std::map<OctreeTile, std::vector<Eigen::Vector3f>> MapSet::occupiedCentresByTile() const {
+  const MapCloud cloud = config_.map == "octree" ? occupiedVoxelCentres(*octree_) : occupiedVoxelCentres(*voxels_);
+  std::map<OctreeTile, std::vector<Eigen::Vector3f>> out;
+  const double inv = 1.0 / config_.resolution;
+  for (const Eigen::Vector3f& p : cloud.points) {
+    VoxelIndex v;
+    if (!voxelIndexOf(p, inv, v)) continue;
+    if (const std::optional<OctreeTile> t = tiles_->tileOf(v)) out[*t].push_back(p);
+  }
+  return out;
 }
 
 MapCloud MapSet::downsampledPoints() const {

@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <map>
 #include <memory>
 #include <optional>
 
@@ -39,8 +40,8 @@ class MapSet {
   /// per-ray decision is the one the whole scan makes), and only updates inside the tiles are
   /// applied.
   void restrictToTiles(OctreeTileSet tiles) { tiles_.emplace(std::move(tiles)); }
-  /// Writes the fragment of each .bt/.ot output for each tile of the restriction, to
-  /// path(output index, tile) (atomically).
+  /// Writes the fragment of each output for each tile of the restriction, to path(output index,
+  /// tile) (atomically): the subtree for .bt/.ot, the occupied voxel centres for .pcd/.ply/.png.
   void writeFragments(const std::function<std::string(std::size_t, const OctreeTile&)>& path) const;
 
   /// Per-map statistics: updates, leaves or voxels, memory.
@@ -52,6 +53,8 @@ class MapSet {
   const Scan& cropped(const Scan& scan);
   /// The tile job's insertion: trace the scan, keep the tiles' updates, apply them.
   bool insertInTiles(const Scan& scan, InsertStats& stats);
+  /// The occupied voxel centres of the map behind .pcd/.ply/.png, by tile of the restriction.
+  std::map<OctreeTile, std::vector<Eigen::Vector3f>> occupiedCentresByTile() const;
   /// The point-cloud map down-sampled to --resolution (what --map points writes).
   MapCloud downsampledPoints() const;
   /// The map behind .pcd/.ply/.png/.html as a 3D view, with the trajectory and statistics.

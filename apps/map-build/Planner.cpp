@@ -175,11 +175,15 @@ void packGroups(std::vector<PlannedTile>& tiles, int groups, double total) {
 }  // namespace
 
 void checkTileable(const MapBuildConfig& c) {
+  bool cloud = false;
   for (const std::string& out : c.outputs) {
-    if (!out.ends_with(".bt") && !out.ends_with(".ot")) {
-      throw std::invalid_argument("a tiled build writes .bt and .ot maps; '" + out + "' is neither (build it in one process)");
+    const bool octree = out.ends_with(".bt") || out.ends_with(".ot");
+    cloud |= out.ends_with(".pcd") || out.ends_with(".ply") || out.ends_with(".png");
+    if (!octree && !out.ends_with(".pcd") && !out.ends_with(".ply") && !out.ends_with(".png")) {
+      throw std::invalid_argument("a tiled build writes .bt, .ot, .pcd, .ply and .png; '" + out + "' is none of them (build it in one process)");
     }
   }
+  if (cloud && c.map == "points") throw std::invalid_argument("a tiled build's .pcd/.ply/.png come from --map voxel or octree, not points");
   if (c.colour) throw std::invalid_argument("a tiled build does not keep colour (--colour)");
   if (!c.continue_from.empty()) throw std::invalid_argument("a tiled build cannot --continue a map");
   if (c.insertion == "projective") throw std::invalid_argument("a tiled build ray-casts (not --insertion projective)");

@@ -13,8 +13,9 @@ namespace rangemap::app {
 /// FileError for bad input.
 TilePlan planTiles(const MapBuildConfig& config);
 
-/// Throws std::invalid_argument unless the configuration can be built in tiles: .bt and .ot
-/// outputs only, ray casting, no colour, no --continue, a tile depth in 0..13.
+/// Throws std::invalid_argument unless the configuration can be built in tiles: .bt, .ot, .pcd,
+/// .ply and .png outputs (clouds of --map voxel or octree), ray casting, no colour, no
+/// --continue, a tile depth in 0..13.
 void checkTileable(const MapBuildConfig& config);
 
 }  // namespace rangemap::app

@@ -106,9 +106,6 @@ std::string fragment(const std::string& dir, std::size_t output, const OctreeTil
   std::snprintf(name, sizeof name, "out%zu-d%d-%012llx.frag", output, tile.depth, static_cast<unsigned long long>(tile.code));
   return (std::filesystem::path(dir) / "fragments" / name).string();
 }
-std::string done(const std::string& dir, int group) {
-  return (std::filesystem::path(dir) / "done" / ("group-" + std::to_string(group) + ".json")).string();
-}
 std::string logs(const std::string& dir) { return (std::filesystem::path(dir) / "logs").string(); }
 }  // namespace plan_files
 

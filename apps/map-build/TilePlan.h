@@ -51,7 +51,6 @@ namespace plan_files {
 std::string plan(const std::string& dir);
 std::string request(const std::string& dir);
 std::string fragment(const std::string& dir, std::size_t output, const OctreeTile& tile);
-std::string done(const std::string& dir, int group);
 std::string logs(const std::string& dir);
 }  // namespace plan_files
 

@@ -1,5 +1,6 @@
 #include "TileSteps.h"
 
+#include "CloudFragments.h"
 #include "Input.h"
 #include "Interrupt.h"
 #include "MapSet.h"
@@ -187,21 +188,39 @@ int runTile(const std::string& plan_dir, int group, std::optional<int> threads, 
   return 0;
 }
 
+namespace {
+
+/// The output's fragments, one per tile in the plan's (depth-first) order; a missing one is a
+/// FileError naming its group and the command that builds it.
+std::vector<std::string> fragmentsOf(const std::string& plan_dir, const TilePlan& plan, std::size_t output) {
+  std::vector<std::string> paths;
+  for (const PlannedTile& t : plan.tiles) {
+    paths.push_back(plan_files::fragment(plan_dir, output, t.tile));
+    if (!fs::exists(paths.back())) {
+      throw FileError(paths.back(), "missing: tile group " + std::to_string(t.group) + " has not been built (map-build tile " + plan_dir +
+                                        " --group " + std::to_string(t.group) + ")");
+    }
+  }
+  return paths;
+}
+
+}  // namespace
+
 int runMerge(const std::string& plan_dir, bool quiet) {
   const TilePlan plan = loadPlan(plan_dir);
   OutputCommit commit;
   for (std::size_t k = 0; k < plan.config.outputs.size(); ++k) {
     const std::string& out = plan.config.outputs[k];
-    std::vector<std::string> paths;
-    for (const PlannedTile& t : plan.tiles) {
-      paths.push_back(plan_files::fragment(plan_dir, k, t.tile));
-      if (!fs::exists(paths.back())) {
-        throw FileError(paths.back(), "missing: tile group " + std::to_string(t.group) + " has not been built (map-build tile " + plan_dir +
-                                          " --group " + std::to_string(t.group) + ")");
-      }
+    const std::string ext = fs::path(out).extension().string();
+    const std::vector<std::string> paths = fragmentsOf(plan_dir, plan, k);
+    if (ext == ".bt" || ext == ".ot") {
+      const auto format = ext == ".bt" ? io::OctreeFileFormat::bt : io::OctreeFileFormat::ot;
+      io::mergeOctreeFragments(paths, format, plan.config.resolution, Eigen::Vector3d::Zero(), commit.temporaryFor(out));
+      continue;
     }
-    const auto format = out.ends_with(".bt") ? io::OctreeFileFormat::bt : io::OctreeFileFormat::ot;
-    io::mergeOctreeFragments(paths, format, plan.config.resolution, Eigen::Vector3d::Zero(), commit.temporaryFor(out));
+    MapCloud cloud;  // the occupied voxels only: a small part of the map
+    for (const std::string& p : paths) appendCloudFragment(p, cloud);
+    writeCloudOutput(cloud, ext, commit.temporaryFor(out), plan.config);
   }
   commit.commit();
   if (!quiet) {

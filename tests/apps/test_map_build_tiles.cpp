@@ -10,6 +10,8 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <algorithm>
+#include <array>
 #include <fstream>
 #include <map>
 #include <set>
@@ -193,6 +195,22 @@ TEST(MapBuildTiles, ReplanningAfterAPoseCorrectionRebuildsOnlyTheTilesItsFramesR
   EXPECT_THAT(r.err, ::testing::Not(HasSubstr("error")));
 }
 
+TEST(MapBuildTiles, SharedTumSixtyFramesTiledEqualTheOneProcessMap) {
+  RANGEMAP_REQUIRE_SHARED_DATA(path, "tum_rgbd_fr1_rpy");
+  const TempDir dir;
+  for (const bool exact : {false, true}) {
+    std::vector<std::string> one = {path.string(), "-q", "-o", dir.str("one.bt"), "-o", dir.str("one.ot")};
+    std::vector<std::string> tiled = {path.string(), "-q", "-o", dir.str("t.bt"), "-o", dir.str("t.ot"), "--executor", "local",
+                                      "--tile-depth", exact ? "12" : "10", "--groups", exact ? "3" : "4"};
+    if (exact) one.push_back("--octomap-exact"), tiled.push_back("--octomap-exact");
+    ASSERT_EQ(mapBuild(one).code, 0);
+    const auto r = mapBuild(tiled);
+    ASSERT_EQ(r.code, 0) << r.err;
+    expectSameFile(dir.str("t.bt"), dir.str("one.bt"), exact ? "60 TUM frames, --octomap-exact .bt" : "60 TUM frames .bt");
+    expectSameFile(dir.str("t.ot"), dir.str("one.ot"), exact ? "60 TUM frames, --octomap-exact .ot" : "60 TUM frames .ot");
+  }
+}
+
 TEST(MapBuildTiles, SharedKittiScansTiledEqualTheOneProcessMap) {
   RANGEMAP_REQUIRE_SHARED_DATA(path, "kitti_odometry_00_excerpt/sequences/00");
   const TempDir dir;
@@ -237,11 +255,38 @@ TEST(MapBuildTiles, MapSetOutputAgreesWithTheBtAndReplacesAnOldSet) {
   EXPECT_EQ(beside, 1u);
 }
 
+std::vector<std::array<double, 3>> sortedPoints(const std::string& pcd) {
+  std::vector<std::array<double, 3>> out;
+  for (const Eigen::Vector3d& p : loadPcd(pcd)) out.push_back({p.x(), p.y(), p.z()});
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+TEST(MapBuildTiles, CloudsAndPreviewsFromTilesHoldTheOneProcessPoints) {
+  const TempDir dir;
+  for (const bool exact : {false, true}) {
+    std::vector<std::string> one = {shippedTum(), "-q", "-o", dir.str("one.pcd"), "-o", dir.str("one.png"), "-o", dir.str("one.bt")};
+    std::vector<std::string> tiled = {shippedTum(), "-q", "-o", dir.str("t.pcd"), "-o", dir.str("t.png"), "-o", dir.str("t.bt"),
+                                      "--executor", "local", "--tile-depth", "11", "--groups", "3"};
+    if (exact) one.push_back("--octomap-exact"), tiled.push_back("--octomap-exact");  // the .bt from the octree, the cloud from the voxel map
+    ASSERT_EQ(mapBuild(one).code, 0);
+    const auto r = mapBuild(tiled);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto a = sortedPoints(dir.str("one.pcd")), b = sortedPoints(dir.str("t.pcd"));
+    EXPECT_GT(a.size(), 1000u);
+    EXPECT_TRUE(a == b) << a.size() << " points in one process, " << b.size() << " from tiles";
+    expectSameFile(dir.str("t.png"), dir.str("one.png"), "the top view");
+    expectSameFile(dir.str("t.bt"), dir.str("one.bt"), exact ? "--octomap-exact .bt beside a cloud" : ".bt beside a cloud");
+  }
+}
+
 TEST(MapBuildTiles, UsageAndRuntimeErrors) {
   const TempDir dir;
-  auto r = mapBuild({shippedTum(), "-o", dir.str("m.pcd"), "--executor", "local"});
+  auto r = mapBuild({shippedTum(), "-o", dir.str("m.html"), "--executor", "local"});
   EXPECT_EQ(r.code, 2);
-  EXPECT_THAT(r.err, HasSubstr("writes .bt and .ot"));
+  EXPECT_THAT(r.err, HasSubstr("is none of them"));
+  r = mapBuild({shippedTum(), "-o", dir.str("m.pcd"), "--map", "points", "--executor", "local"});
+  EXPECT_EQ(r.code, 2);
   r = mapBuild({"plan", shippedTum(), "-o", dir.str("m.ot"), "--colour", dir.str("plan")});
   EXPECT_EQ(r.code, 2);
   EXPECT_THAT(r.err, HasSubstr("colour"));
