@@ -93,10 +93,10 @@ std::function<std::optional<PosedObservation>()> plannedFrames(FrameSource& sour
   return [&source, &frames, &input, next = std::size_t{0}]() mutable -> std::optional<PosedObservation> {
     while (next < frames.size() && !interrupted()) {
       std::optional<Frame> frame = source.next();
-      if (!frame) {
+      if (frame && frame->index < frames[next]->index) continue;
+      if (!frame || frame->index != frames[next]->index) {
         throw FileError(input, "frame " + std::to_string(frames[next]->index) + " of the tile plan is not in the input (was it changed?)");
       }
-      if (frame->index < frames[next]->index) continue;
       const PlannedFrame& f = *frames[next++];
       return PosedObservation{frame->observation, f.robot_pose, frame->load};
     }
@@ -214,6 +214,11 @@ int runMerge(const std::string& plan_dir, bool quiet) {
     const std::string ext = fs::path(out).extension().string();
     const std::vector<std::string> paths = fragmentsOf(plan_dir, plan, k);
     if (ext == ".bt" || ext == ".ot") {
+      for (std::size_t i = 0; i < paths.size(); ++i) {
+        if (io::readOctreeFragmentHeader(paths[i]).tile != plan.tiles[i].tile) {
+          throw FileError(paths[i], "holds another tile than the plan names for this file");
+        }
+      }
       const auto format = ext == ".bt" ? io::OctreeFileFormat::bt : io::OctreeFileFormat::ot;
       io::mergeOctreeFragments(paths, format, plan.config.resolution, Eigen::Vector3d::Zero(), commit.temporaryFor(out));
       continue;

@@ -301,6 +301,21 @@ TEST(MapBuildTiles, UsageAndRuntimeErrors) {
   EXPECT_THAT(r.err, HasSubstr("group 2 is not in 0..1"));
   ::unsetenv("SLURM_ARRAY_TASK_ID");
   EXPECT_EQ(mapBuild({"tile", dir.str("plan")}).code, 2);
+  // An input changed after planning: the frame the plan names is not there.
+  const fs::path copy = dir.path() / "rgbd_dataset_freiburg1_copy";
+  fs::copy(shippedTum(), copy, fs::copy_options::recursive);
+  ASSERT_EQ(mapBuild({"plan", copy.string(), "-o", dir.str("c.bt"), "--groups", "1", dir.str("cplan")}).code, 0);
+  {
+    std::ifstream in(copy / "depth.txt");
+    std::vector<std::string> lines;
+    for (std::string line; std::getline(in, line);) lines.push_back(line);
+    in.close();
+    std::ofstream out(copy / "depth.txt", std::ios::trunc);
+    for (std::size_t i = 0; i + 1 < lines.size(); ++i) out << lines[i] << "\n";  // the last frame gone
+  }
+  r = mapBuild({"tile", dir.str("cplan"), "--group", "0"});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, HasSubstr("of the tile plan is not in the input"));
   // A damaged plan: an error naming it.
   std::ofstream(dir.str("plan/plan.json"), std::ios::trunc) << "{\"format\": \"rangemap tile plan\", \"version\": 1}";
   r = mapBuild({"tile", dir.str("plan"), "--group", "0"});
