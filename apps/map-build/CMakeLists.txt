@@ -7,6 +7,7 @@ add_executable(map-build
   Input.cpp
   Interrupt.cpp
   MapSet.cpp
+  MapSetTiles.cpp
   OutputCommit.cpp
   Planner.cpp
   PosedFrames.cpp

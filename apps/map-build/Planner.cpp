@@ -61,11 +61,14 @@ class ScanTiles {
     auto [index, pose] = frames_.pop();
     const Eigen::Vector3d o = scan.origin.cast<double>();
     std::unordered_map<std::uint64_t, RayBundle> bundles;
-    for (std::size_t i = 0; i < scan.points.size(); ++i) {
-      const double band = scan.hasSigmas() ? config_.sigma_extent * double(scan.sigmas[i]) : 0.0;
-      addRay(o, scan.points[i].cast<double>(), band, 1.0, bundles);
+    VoxelIndex origin_voxel;
+    if (voxelIndexOf(o, inv_resolution_, origin_voxel)) {
+      for (std::size_t i = 0; i < scan.points.size(); ++i) {
+        const double band = scan.hasSigmas() ? config_.sigma_extent * double(scan.sigmas[i]) : 0.0;
+        addRay(o, origin_voxel, scan.points[i].cast<double>(), band, 1.0, bundles);
+      }
+      for (const Eigen::Vector3f& end : scan.free_ends) addRay(o, origin_voxel, end.cast<double>(), 0.0, 0.0, bundles);
     }
-    for (const Eigen::Vector3f& end : scan.free_ends) addRay(o, end.cast<double>(), 0.0, 0.0, bundles);
     std::unordered_map<std::uint64_t, double> cost;
     for (const auto& [end_tile, bundle] : bundles) {
       const std::vector<OctreeTile> tiles = OctreeTile::overlapping(bundle.reach, depth_);
@@ -94,13 +97,11 @@ class ScanTiles {
 
   /// Adds a ray to the bundle of its end's tile: the tiles of a bundle's box are found once, not
   /// once a ray (a frame's rays from one origin end in a few hundred tiles).
-  void addRay(const Eigen::Vector3d& o, const Eigen::Vector3d& end, double band, double end_cost,
+  void addRay(const Eigen::Vector3d& o, const VoxelIndex& origin_voxel, const Eigen::Vector3d& end, double band, double end_cost,
               std::unordered_map<std::uint64_t, RayBundle>& bundles) const {
     const KeyBox box = rayReach(o, end, config_.resolution, config_.max_range, band);
     if (box.empty()) return;
     // The box's corners are the origin's and the end's voxels, each moved out by the same margin.
-    VoxelIndex origin_voxel;
-    if (!voxelIndexOf(o, inv_resolution_, origin_voxel)) return;
     const VoxelIndex end_voxel = box.lo + box.hi - origin_voxel;
     const std::optional<OctreeTile> end_tile = OctreeTile::containing(end_voxel, depth_);
     RayBundle& b = bundles[end_tile ? end_tile->code : ~std::uint64_t{0}];

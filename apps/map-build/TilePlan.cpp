@@ -50,19 +50,6 @@ std::vector<OctreeTile> TilePlan::tilesOf(int group) const {
   return out;
 }
 
-std::vector<const PlannedFrame*> TilePlan::framesOf(int group) const {
-  std::vector<const PlannedFrame*> out;
-  for (const PlannedFrame& f : frames) {
-    for (std::uint32_t t : f.tiles) {
-      if (tiles[t].group == group) {
-        out.push_back(&f);
-        break;
-      }
-    }
-  }
-  return out;
-}
-
 nlohmann::json TilePlan::toJson() const {
   nlohmann::json fs = nlohmann::json::array(), ts = nlohmann::json::array();
   for (const PlannedFrame& f : frames) fs.push_back({{"index", f.index}, {"pose", poseJson(f.robot_pose)}, {"tiles", f.tiles}});

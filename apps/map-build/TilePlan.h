@@ -38,8 +38,6 @@ struct TilePlan {
   nlohmann::json plan_summary;  ///< frames read, used and skipped; points; seconds
 
   std::vector<OctreeTile> tilesOf(int group) const;
-  /// The frames with a ray into one of the group's tiles, in input order.
-  std::vector<const PlannedFrame*> framesOf(int group) const;
 
   nlohmann::json toJson() const;
   /// Throws std::invalid_argument for a plan that is not one (naming what is wrong).
