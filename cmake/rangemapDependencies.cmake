@@ -48,10 +48,6 @@ function(rangemap_find_openvdb)
             NO_DEFAULT_PATH)
   list(APPEND CMAKE_MODULE_PATH "${RANGEMAP_OPENVDB_MODULE_DIR}")
   rangemap_find_package(OpenVDB)
-  if(NOT TARGET OpenVDB::openvdb AND RANGEMAP_CONFIG_MODE)
-    set(rangemap_FOUND FALSE PARENT_SCOPE)
-    set(rangemap_NOT_FOUND_MESSAGE "rangemap::maps_io needs OpenVDB (Debian: libopenvdb-dev)" PARENT_SCOPE)
-  endif()
 endfunction()
 
 macro(rangemap_find_dependencies_of component)
@@ -85,8 +81,11 @@ macro(rangemap_find_dependencies_of component)
     rangemap_find_package(OpenCV COMPONENTS core imgproc)
     # LZF, for binary_compressed .pcd files, as PCL compresses them.
     rangemap_find_package(liblzf)
-    # OpenVDB, for the voxel map's .vdb.
-    rangemap_find_openvdb()
+    # OpenVDB, for the voxel map's .vdb: only the module maps_io loads at run time links it, so
+    # a project linking an installed rangemap::maps_io does not need it.
+    if(NOT RANGEMAP_CONFIG_MODE)
+      rangemap_find_openvdb()
+    endif()
     # nlohmann-json, for the index of map sets (OctreeMapSet).
     rangemap_find_package(nlohmann_json)
   elseif("${component}" STREQUAL "integration")

@@ -46,8 +46,8 @@ std::uint64_t packBlock(const VoxelIndex& b) {
 OccupiedBlocks occupiedBlocksOf(const VoxelMap& map) {
   OccupiedBlocks blocks;
   map.forEachBlock([&](const VoxelIndex& first, const VoxelMap::Block& block) {
-    for (const Voxel& v : block.voxels) {
-      if (map.isOccupied(v)) {
+    for (int i = 0; i < VoxelMap::kBlockVoxels; ++i) {
+      if (map.isOccupied(block, i)) {
         blocks.emplace(packBlock(first / VoxelMap::kBlockSize), &block);
         return;
       }
@@ -123,7 +123,7 @@ float firstOccupiedDepth(const VoxelMap& map, const OccupiedBlocks& occupied, co
       t = w.leaveCube(b * VoxelMap::kBlockSize, VoxelMap::kBlockSize);
     } else {
       do {  // inside a block with occupied voxels: voxel by voxel
-        if (map.isOccupied(it->second->voxels[static_cast<std::size_t>(detail::localOffset(w.v))])) return static_cast<float>(t);
+        if (map.isOccupied(*it->second, detail::localOffset(w.v))) return static_cast<float>(t);
         t = w.stepOnce();
       } while (t <= t_out && VoxelIndex(w.v.x() >> VoxelMap::kBlockBits, w.v.y() >> VoxelMap::kBlockBits, w.v.z() >> VoxelMap::kBlockBits) == b);
     }

@@ -112,8 +112,7 @@ MapCloud occupiedVoxelCentres(const VoxelMap& map) {
   });
   for (const auto& [first, block] : blocks) {
     for (int offset = 0; offset < VoxelMap::kBlockVoxels; ++offset) {
-      const Voxel& v = block->voxels[std::size_t(offset)];
-      if (!map.isOccupied(v)) continue;
+      if (!map.isOccupied(*block, offset)) continue;
       const VoxelIndex i = first + VoxelIndex(offset & 7, (offset >> 3) & 7, offset >> 6);
       out.points.push_back(map.centreOf(i).cast<float>());
       if (colour) out.colours.push_back(block->colours ? (*block->colours)[std::size_t(offset)] : RGB8{});

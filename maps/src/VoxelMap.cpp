@@ -53,6 +53,32 @@ VoxelMap VoxelMap::snapshot() {
   return copy;
 }
 
+namespace {
+
+/// A private copy of a block shared with a snapshot.
+void copyBlockInto(const VoxelMap::Block& from, VoxelMap::Block& to) {
+  to.log_odds = from.log_odds;
+  to.known = from.known;
+  if (from.hit_counts) to.hit_counts = std::make_unique<std::array<std::uint16_t, VoxelMap::kBlockVoxels>>(*from.hit_counts);
+  if (from.colours) to.colours = std::make_unique<std::array<RGB8, VoxelMap::kBlockVoxels>>(*from.colours);
+}
+
+void markKnown(VoxelMap::Block& block, int offset) {
+  block.known[std::size_t(offset >> 6)] |= std::uint64_t{1} << (offset & 63);
+}
+
+}  // namespace
+
+bool VoxelMap::Block::anyKnown() const {
+  return std::any_of(known.begin(), known.end(), [](std::uint64_t w) { return w != 0; });
+}
+
+int VoxelMap::Block::knownCount() const {
+  int n = 0;
+  for (const std::uint64_t w : known) n += __builtin_popcountll(w);
+  return n;
+}
+
 VoxelMap::Block& VoxelMap::blockAt(std::uint64_t key) {
   if (!pool_) pool_ = std::make_shared<detail::BlockPool>();  // a map moved from and used again
   BlockSlot& slot = blocks_[key];
@@ -62,40 +88,62 @@ VoxelMap::Block& VoxelMap::blockAt(std::uint64_t key) {
     known_blocks_.add(unpackVoxelIndex(key));
   } else if (slot.epoch != epoch_) {
     auto own = std::allocate_shared<Block>(detail::PoolAllocator<Block>(pool_));
-    own->voxels = slot.block->voxels;
-    if (slot.block->colours) own->colours = std::make_unique<std::array<RGB8, kBlockVoxels>>(*slot.block->colours);
+    copyBlockInto(*slot.block, *own);
     slot = {std::move(own), epoch_};
   }
   return *slot;
 }
 
-Voxel& VoxelMap::touch(const VoxelIndex& index) {
+VoxelMap::Block& VoxelMap::touch(const VoxelIndex& index) {
   const std::uint64_t key = blockKey(index);
   if (key != last_key_) {
     last_block_ = &blockAt(key);
     last_key_ = key;
   }
-  return last_block_->voxels[static_cast<std::size_t>(detail::localOffset(index))];
+  return *last_block_;
 }
 
 void VoxelMap::restoreVoxel(const VoxelIndex& index, float log_odds, std::uint16_t hit_count, const std::optional<RGB8>& colour) {
-  Voxel& v = touch(index);
-  v = Voxel{log_odds, hit_count, true};
+  Block& block = touch(index);
+  const int offset = detail::localOffset(index);
+  markKnown(block, offset);
+  block.log_odds[std::size_t(offset)] = log_odds;
+  if (hit_count > 0 || block.hit_counts) {
+    if (!block.hit_counts) block.hit_counts = std::make_unique<std::array<std::uint16_t, kBlockVoxels>>();
+    (*block.hit_counts)[std::size_t(offset)] = hit_count;
+  }
   if (!colour) return;
-  auto& colours = last_block_->colours;
-  if (!colours) colours = std::make_unique<std::array<RGB8, kBlockVoxels>>();
-  (*colours)[static_cast<std::size_t>(detail::localOffset(index))] = *colour;
+  if (!block.colours) block.colours = std::make_unique<std::array<RGB8, kBlockVoxels>>();
+  (*block.colours)[std::size_t(offset)] = *colour;
 }
 
-void VoxelMap::applyFree(Voxel& v) const {
-  v.known = true;
-  v.log_odds = std::max(clamp_min_, v.log_odds + miss_);
+void VoxelMap::applyFree(Block& block, int offset) const {
+  markKnown(block, offset);
+  float& l = block.log_odds[std::size_t(offset)];
+  l = std::max(clamp_min_, l + miss_);
 }
 
-void VoxelMap::applyHit(Voxel& v, float update) const {
-  v.known = true;
-  v.log_odds = std::clamp(v.log_odds + update, clamp_min_, clamp_max_);
-  if (update > 0 && v.hit_count < 65535) ++v.hit_count;
+void VoxelMap::applyFreeWord(Block& block, int w, std::uint64_t bits) const {
+  block.known[std::size_t(w)] |= bits;
+  float* l = block.log_odds.data() + 64 * w;
+  if (bits == ~std::uint64_t{0}) {  // common near the sensor: a loop the compiler vectorises
+    for (int i = 0; i < 64; ++i) l[i] = std::max(clamp_min_, l[i] + miss_);
+    return;
+  }
+  for (; bits; bits &= bits - 1) {
+    float& v = l[__builtin_ctzll(bits)];
+    v = std::max(clamp_min_, v + miss_);
+  }
+}
+
+void VoxelMap::applyHit(Block& block, int offset, float update) const {
+  markKnown(block, offset);
+  float& l = block.log_odds[std::size_t(offset)];
+  l = std::clamp(l + update, clamp_min_, clamp_max_);
+  if (!(update > 0)) return;
+  if (!block.hit_counts) block.hit_counts = std::make_unique<std::array<std::uint16_t, kBlockVoxels>>();
+  std::uint16_t& n = (*block.hit_counts)[std::size_t(offset)];
+  if (n < 65535) ++n;
 }
 
 void VoxelMap::applyUpdates(const detail::VoxelUpdateSet& updates, const std::function<float(const VoxelIndex&)>& hit_update) {
@@ -112,16 +160,19 @@ void VoxelMap::applyUpdates(const detail::VoxelUpdateSet& updates, const std::fu
       for (std::size_t k = range.begin(); k != range.end(); ++k) {
         const std::size_t b = work[k].first;
         Block* block = work[k].second;  // not a structured binding: clang-tidy (clang 14) cannot capture one
-        detail::forEachBit(free->blockWords(b), [&](int i) { applyFree(block->voxels[std::size_t(i)]); });
+        const std::uint64_t* free_words = free->blockWords(b);
+        for (int w = 0; w < detail::BlockBitSet::kWordsPerBlock; ++w) {
+          if (free_words[w]) applyFreeWord(*block, w, free_words[w]);
+        }
         const VoxelIndex base = free->blockCoordinates(b) * kBlockSize;
         detail::forEachBit(occupied.blockWords(b), [&](int i) {
-          applyHit(block->voxels[std::size_t(i)], hit_update(base + detail::BlockBitSet::localVoxel(i)));
+          applyHit(*block, i, hit_update(base + detail::BlockBitSet::localVoxel(i)));
         });
       }
     });
   }
-  updates.forEachListedFree([&](const VoxelIndex& v) { applyFree(touch(v)); });
-  updates.forEachListedOccupied([&](const VoxelIndex& v) { applyHit(touch(v), hit_update(v)); });
+  updates.forEachListedFree([&](const VoxelIndex& v) { applyFree(touch(v), detail::localOffset(v)); });
+  updates.forEachListedOccupied([&](const VoxelIndex& v) { applyHit(touch(v), detail::localOffset(v), hit_update(v)); });
 }
 
 void VoxelMap::eraseBlocks(const std::unordered_set<std::uint64_t>& keys) {
@@ -181,12 +232,12 @@ void VoxelMap::fuseColours(const Scan& scan) {
 }
 
 void VoxelMap::fuseColour(const VoxelIndex& index, const Eigen::Vector3d& mean) {
-  Voxel& v = touch(index);
-  if (!isOccupied(v)) return;
-  auto& colours = last_block_->colours;
-  if (!colours) colours = std::make_unique<std::array<RGB8, kBlockVoxels>>();
-  RGB8& colour = (*colours)[static_cast<std::size_t>(detail::localOffset(index))];
-  const double n = std::max<double>(1, v.hit_count);
+  Block& block = touch(index);
+  const int offset = detail::localOffset(index);
+  if (!isOccupied(block, offset)) return;
+  if (!block.colours) block.colours = std::make_unique<std::array<RGB8, kBlockVoxels>>();
+  RGB8& colour = (*block.colours)[std::size_t(offset)];
+  const double n = std::max<double>(1, block.hitCount(offset));
   const Eigen::Vector3d old(colour.r, colour.g, colour.b);
   const Eigen::Vector3d fused = (old * (n - 1) + mean) / n;
   colour = RGB8{std::uint8_t(std::lround(fused.x())), std::uint8_t(std::lround(fused.y())), std::uint8_t(std::lround(fused.z()))};

@@ -15,19 +15,20 @@ namespace rangemap {
 
 using detail::unpackVoxelIndex;
 
-const Voxel* VoxelMap::voxel(const VoxelIndex& index) const {
+std::optional<Voxel> VoxelMap::voxel(const VoxelIndex& index) const {
   const auto it = blocks_.find(blockKey(index));
-  if (it == blocks_.end()) return nullptr;
-  const Voxel& v = it->second->voxels[static_cast<std::size_t>(detail::localOffset(index))];
-  return v.known ? &v : nullptr;
+  if (it == blocks_.end()) return std::nullopt;
+  const int offset = detail::localOffset(index);
+  if (!it->second->isKnown(offset)) return std::nullopt;
+  return it->second->voxel(offset);
 }
 
 std::optional<RGB8> VoxelMap::colourOf(const VoxelIndex& index) const {
   const auto it = blocks_.find(blockKey(index));
   if (it == blocks_.end() || !it->second->colours) return std::nullopt;
-  const auto offset = static_cast<std::size_t>(detail::localOffset(index));
-  if (!it->second->voxels[offset].known) return std::nullopt;
-  return (*it->second->colours)[offset];
+  const int offset = detail::localOffset(index);
+  if (!it->second->isKnown(offset)) return std::nullopt;
+  return (*it->second->colours)[std::size_t(offset)];
 }
 
 std::optional<VoxelIndex> VoxelMap::indexOf(const Eigen::Vector3d& p) const {
@@ -42,14 +43,14 @@ Eigen::Vector3d VoxelMap::centreOf(const VoxelIndex& index) const {
 
 std::optional<double> VoxelMap::occupancyAt(const Eigen::Vector3d& p) const {
   const auto idx = indexOf(p);
-  const Voxel* v = idx ? voxel(*idx) : nullptr;
+  const std::optional<Voxel> v = idx ? voxel(*idx) : std::nullopt;
   if (!v) return std::nullopt;
   return probability(v->log_odds);
 }
 
 Occupancy VoxelMap::stateAt(const Eigen::Vector3d& p) const {
   const auto idx = indexOf(p);
-  const Voxel* v = idx ? voxel(*idx) : nullptr;
+  const std::optional<Voxel> v = idx ? voxel(*idx) : std::nullopt;
   if (!v) return Occupancy::unknown;
   return isOccupied(*v) ? Occupancy::occupied : Occupancy::free;
 }
@@ -86,7 +87,7 @@ std::optional<Eigen::Vector3d> VoxelMap::castRay(const Eigen::Vector3d& origin, 
     // As OctoMap's castRay: the origin's voxel always counts, later ones while their centre is in range.
     if (!first && max_range_m > 0 && (c - origin).squaredNorm() > max_squared) return false;
     first = false;
-    const Voxel* vox = voxel(v);
+    const std::optional<Voxel> vox = voxel(v);
     if (vox && isOccupied(*vox)) {
       hit = c;
       return false;
@@ -101,11 +102,10 @@ void VoxelMap::forEachOccupiedInBox(const Eigen::AlignedBox3d& box, const std::f
   const double res = resolution(), h = res / 2;
   auto visitBlock = [&](const VoxelIndex& first, const Block& block) {
     for (int i = 0; i < kBlockVoxels; ++i) {
-      const Voxel& v = block.voxels[std::size_t(i)];
-      if (!isOccupied(v)) continue;
+      if (!isOccupied(block, i)) continue;
       const Eigen::Vector3d c = centreOf(first + detail::BlockBitSet::localVoxel(i));
       if ((c.array() + h < box.min().array()).any() || (c.array() - h > box.max().array()).any()) continue;
-      visit({c, res, probability(v.log_odds)});
+      visit({c, res, probability(block.log_odds[std::size_t(i)])});
     }
   };
   // The blocks the box overlaps (a voxel touching the box's faces counts): looked up one by one
@@ -136,11 +136,7 @@ void VoxelMap::forEachOccupiedInBox(const Eigen::AlignedBox3d& box, const std::f
 void VoxelMap::forEachKnownVoxel(const std::function<void(const VoxelIndex&, const Voxel&)>& visit) const {
   for (const auto& [key, block] : blocks_) {
     const VoxelIndex base = unpackVoxelIndex(key) * kBlockSize;
-    for (int i = 0; i < kBlockVoxels; ++i) {
-      const Voxel& v = block->voxels[static_cast<std::size_t>(i)];
-      if (!v.known) continue;
-      visit(base + detail::BlockBitSet::localVoxel(i), v);
-    }
+    detail::forEachBit(block->known.data(), [&](int i) { visit(base + detail::BlockBitSet::localVoxel(i), block->voxel(i)); });
   }
 }
 
@@ -150,18 +146,19 @@ void VoxelMap::forEachBlock(const std::function<void(const VoxelIndex&, const Bl
 
 std::size_t VoxelMap::knownVoxelCount() const {
   std::size_t n = 0;
-  for (const auto& [key, block] : blocks_) {
-    n += static_cast<std::size_t>(std::count_if(block->voxels.begin(), block->voxels.end(), [](const Voxel& v) { return v.known; }));
-  }
+  for (const auto& [key, block] : blocks_) n += static_cast<std::size_t>(block->knownCount());
   return n;
 }
 
 std::size_t VoxelMap::memoryUsage() const {
-  // Blocks and their colours, plus the hash map's buckets and nodes (key, pointer, next link).
-  std::size_t colours = 0;
-  for (const auto& [key, block] : blocks_) colours += block->colours ? sizeof(*block->colours) : 0;
+  // Blocks, their hit counts and colours, plus the hash map's buckets and nodes (key, pointer,
+  // next link).
+  std::size_t extras = 0;
+  for (const auto& [key, block] : blocks_) {
+    extras += (block->hit_counts ? sizeof(*block->hit_counts) : 0) + (block->colours ? sizeof(*block->colours) : 0);
+  }
   return blocks_.size() * (sizeof(Block) + sizeof(std::uint64_t) + 2 * sizeof(void*)) +
-         blocks_.bucket_count() * sizeof(void*) + colours;
+         blocks_.bucket_count() * sizeof(void*) + extras;
 }
 
 }  // namespace rangemap

@@ -17,3 +17,8 @@ add_dependencies(test_html_view_browser map-build)
 add_test(NAME example.live_mapping
          COMMAND live_mapping ${PROJECT_SOURCE_DIR}/data/tum_rgbd_fr1_rpy_10 ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(example.live_mapping PROPERTIES TIMEOUT 300)
+
+# OpenVDB is loaded by maps_io only for a .vdb (VdbModule.h): map-build must not link it, or
+# every run pays its start-up again.
+add_test(NAME map-build.links_no_openvdb
+         COMMAND sh -c "if readelf -d \"$0\" | grep -q 'libopenvdb'; then echo \"$0 links OpenVDB\"; exit 1; fi" $<TARGET_FILE:map-build>)

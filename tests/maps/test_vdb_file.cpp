@@ -10,6 +10,8 @@
 #include <openvdb/io/Stream.h>
 #include <openvdb/openvdb.h>
 
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <random>
@@ -180,4 +182,49 @@ TEST(VdbFile, AVdbOfOtherGridsOrNoVdbIsRefused) {
     EXPECT_NE(std::string(e.what()).find("magic"), std::string::npos) << e.what();
   }
   EXPECT_THROW(io::readVdb(dir.str("missing.vdb")), FileError);
+}
+
+namespace {
+
+bool processHolds(const std::string& library) {
+  std::ifstream maps("/proc/self/maps");
+  for (std::string line; std::getline(maps, line);) {
+    if (line.find(library) != std::string::npos) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+// OpenVDB's half lives in a module loaded on the first .vdb (its relocations cost every process
+// tens of milliseconds at start-up otherwise). Each check runs in a fresh process of its own.
+TEST(VdbFile, OpenVdbsModuleLoadsOnTheFirstVdbOnly) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  EXPECT_EXIT(
+      {
+        if (processHolds("librangemap_vdb.so")) std::exit(1);
+        test::TempDir dir;
+        io::writeVdb(VoxelMap(colourOptions()), dir.str("map.vdb"));
+        std::exit(processHolds("librangemap_vdb.so") ? 0 : 2);
+      },
+      ::testing::ExitedWithCode(0), "");
+}
+
+TEST(VdbFile, AModuleThatCannotLoadIsAFileErrorNamingTheFile) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  test::TempDir dir;
+  const std::string fake = dir.str("not-a-module.so");
+  std::ofstream(fake) << "not a shared object\n";
+  EXPECT_EXIT(
+      {
+        ::setenv("RANGEMAP_VDB_MODULE", fake.c_str(), 1);
+        try {
+          io::writeVdb(VoxelMap(colourOptions()), dir.str("map.vdb"));
+        } catch (const FileError& e) {
+          std::fprintf(stderr, "%s\n", e.what());
+          std::exit(std::filesystem::exists(dir.str("map.vdb")) ? 4 : 3);
+        }
+        std::exit(0);
+      },
+      ::testing::ExitedWithCode(3), "map\\.vdb.*cannot load OpenVDB's module .*not-a-module\\.so");
 }

@@ -126,6 +126,33 @@ TEST(VoxelMap, HugeScanBoxesGiveTheSameUpdates) {
   }
 }
 
+// A block keeps hit counts only once one of its voxels took a hit: the free space of a room's
+// rays, most of its blocks, pays 2 KiB of log-odds and 64 bytes of known bits per block and no more.
+TEST(VoxelMap, OnlyBlocksWithHitsCarryHitCounts) {
+  VoxelMap map(voxelOpts(0.05));
+  map.insertScan(test::roomScan({0.0f, 0.0f, 1.5f}, 4.97f, 3.97f, 2.97f, 360, 120, 0.03f));
+  std::size_t with_hits = 0, without = 0;
+  map.forEachBlock([&](const VoxelIndex&, const VoxelMap::Block& block) {
+    int hits = 0, known = 0;
+    for (int i = 0; i < VoxelMap::kBlockVoxels; ++i) {
+      hits += block.hitCount(i) > 0;
+      known += block.isKnown(i);
+      if (!block.isKnown(i)) {
+        EXPECT_EQ(block.log_odds[std::size_t(i)], 0.0f) << "an unknown voxel holds no log-odds";
+      }
+    }
+    EXPECT_EQ(known, block.knownCount());
+    EXPECT_EQ(block.hit_counts != nullptr, hits > 0) << "hit counts allocated for a block without hits, or missing";
+    ++(hits > 0 ? with_hits : without);
+  });
+  EXPECT_GT(with_hits, 100u);
+  EXPECT_GT(without, with_hits) << "the room's free space spans more blocks than its walls";
+  const std::size_t blocks = map.blockCount() * (sizeof(VoxelMap::Block) + sizeof(std::uint64_t) + 2 * sizeof(void*));
+  EXPECT_GE(map.memoryUsage(), blocks + with_hits * sizeof(std::array<std::uint16_t, VoxelMap::kBlockVoxels>))
+      << "memoryUsage leaves out the hit counts";
+  EXPECT_LE(sizeof(VoxelMap::Block), 2 * 1024 + 64 + 2 * sizeof(void*));
+}
+
 TEST(VoxelMap, QueriesOnAKnownRoom) {
   VoxelMap map(voxelOpts(0.1));
   const Scan scan = test::roomScan({0.0f, 0.0f, 1.5f}, 4.97f, 3.97f, 2.97f, 360, 120, 0.03f);
@@ -157,8 +184,8 @@ TEST(VoxelMap, ColourIsTheRunningMeanOfHits) {
   map.insertScan(scan);  // mean of the scan: 150
   scan.colours = {RGB8{50, 0, 0}, RGB8{50, 0, 0}};
   map.insertScan(scan);  // running mean over 2 hits: (150 + 50) / 2
-  const Voxel* v = map.voxel({10, 0, 0});
-  ASSERT_NE(v, nullptr);
+  const std::optional<Voxel> v = map.voxel({10, 0, 0});
+  ASSERT_TRUE(v);
   EXPECT_EQ(v->hit_count, 2);
   EXPECT_EQ(map.colourOf({10, 0, 0}), (RGB8{100, 0, 0}));
 }

@@ -76,7 +76,7 @@ TEST(VoxelMapFromOctree, KeepsTheTreesOptionsOriginAndColours) {
   }
   EXPECT_GT(checked, 100u);
   const VoxelMap plain = toVoxelMap(tree);
-  ASSERT_NE(plain.voxel(coloured_voxel), nullptr);
+  ASSERT_TRUE(plain.voxel(coloured_voxel));
   EXPECT_FALSE(plain.colourOf(coloured_voxel)) << "no colour unless asked";
 }
 
@@ -106,8 +106,8 @@ TEST(VoxelMapFromOctree, OctoMapsPublishedMapReadIntoAVoxelMap) {
     const octomap::OcTreeKey k = it.getIndexKey();
     for (int corner : {0, n - 1}) {
       const VoxelIndex v = VoxelIndex(k[0] + corner, k[1] + corner, k[2] + corner).array() - 32768;
-      const Voxel* voxel = map.voxel(v);
-      ASSERT_NE(voxel, nullptr);
+      const std::optional<Voxel> voxel = map.voxel(v);
+      ASSERT_TRUE(voxel);
       ASSERT_EQ(voxel->log_odds, it->getLogOdds());
     }
   }

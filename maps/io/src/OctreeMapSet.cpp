@@ -52,12 +52,7 @@ void replaceFolder(const fs::path& built, const fs::path& folder) {
 void writeOctreeMapSet(const VoxelMap& map, const std::string& folder) {
   std::set<std::array<int, 3>> tiles;
   map.forEachBlock([&](const VoxelIndex& first, const VoxelMap::Block& block) {
-    for (const Voxel& v : block.voxels) {
-      if (v.known) {
-        tiles.insert(superTileOf(first));
-        return;
-      }
-    }
+    if (block.anyKnown()) tiles.insert(superTileOf(first));
   });
   const fs::path target = fs::absolute(folder);
   const fs::path built = target.string() + ".tmp-" + std::to_string(::getpid());

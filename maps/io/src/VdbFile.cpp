@@ -1,195 +1,50 @@
 #include <rangemap/maps/io/VdbFile.h>
 
-#include "VdbVoxelStream.h"
+#include "VdbModule.h"
 
 #include <rangemap/files/AtomicFile.h>
 #include <rangemap/files/FileError.h>
 
-#include <openvdb/io/Stream.h>
-#include <openvdb/openvdb.h>
+#include <vector>
 
-#include <cstdio>
-#include <mutex>
-#include <sstream>
-
-// The .vdb writer, and the OpenVDB half of the reader, which runs in the child process that
-// VdbReader.cpp starts: the grids in, the voxel stream (VdbVoxelStream.h) out.
+// The .vdb writer's rangemap half: the map's header and blocks, handed to OpenVDB's module
+// (VdbGrids.cpp), and the bytes it makes written atomically.
 
 namespace rangemap::io {
 namespace {
 
-constexpr int kFormatVersion = 1;
-
-const char* insertionName(VoxelInsertion insertion) {
-  return insertion == VoxelInsertion::projective ? "projective" : "ray_casting";
-}
-
-void addMetadata(openvdb::GridBase& grid, const VoxelMap& map) {
+detail::VdbMapHeader headerOf(const VoxelMap& map) {
   const OccupancyOptions& o = map.occupancyOptions();
-  grid.insertMeta("rangemap_format", openvdb::Int32Metadata(kFormatVersion));
-  grid.insertMeta("resolution", openvdb::DoubleMetadata(o.resolution));
-  grid.insertMeta("map_origin", openvdb::Vec3DMetadata(openvdb::Vec3d(map.mapOrigin().x(), map.mapOrigin().y(), map.mapOrigin().z())));
-  grid.insertMeta("max_range_m", openvdb::DoubleMetadata(o.max_range_m));
-  grid.insertMeta("prob_hit", openvdb::DoubleMetadata(o.prob_hit));
-  grid.insertMeta("prob_miss", openvdb::DoubleMetadata(o.prob_miss));
-  grid.insertMeta("clamp_min", openvdb::DoubleMetadata(o.clamp_min));
-  grid.insertMeta("clamp_max", openvdb::DoubleMetadata(o.clamp_max));
-  grid.insertMeta("occupancy_threshold", openvdb::DoubleMetadata(o.occupancy_threshold));
-  grid.insertMeta("sensor_model", openvdb::StringMetadata(o.sensor_model == SensorModel::range_uncertainty ? "range_uncertainty" : "point_hit"));
-  grid.insertMeta("sigma_extent", openvdb::DoubleMetadata(o.sigma_extent));
-  grid.insertMeta("discretize", openvdb::BoolMetadata(map.options().discretize));
-  grid.insertMeta("colour", openvdb::BoolMetadata(map.options().colour));
-  grid.insertMeta("insertion", openvdb::StringMetadata(insertionName(map.options().insertion)));
-}
-
-/// Index space to world: voxel (i, j, k)'s centre at origin + (index + ½)·resolution.
-openvdb::math::Transform::Ptr transformOf(const VoxelMap& map) {
-  auto transform = openvdb::math::Transform::createLinearTransform(map.resolution());
-  const Eigen::Vector3d centre0 = map.mapOrigin().array() + 0.5 * map.resolution();
-  transform->postTranslate(openvdb::Vec3d(centre0.x(), centre0.y(), centre0.z()));
-  return transform;
-}
-
-/// OpenVDB stamps each file with a random UUID (header bytes 21–56), so the same map would give
-/// different files; a digest of the rest of the file in its place makes the file a function of
-/// the map (same map, same bytes), which is what idempotent, comparable outputs need.
-void replaceUuidWithDigest(std::string& bytes) {
-  constexpr std::size_t kUuidAt = 21, kUuidSize = 36;
-  if (bytes.size() < kUuidAt + kUuidSize) return;
-  std::uint64_t a = 0xcbf29ce484222325ull, b = 0x84222325cbf29ce4ull;  // two FNV-1a lanes
-  for (std::size_t i = kUuidAt + kUuidSize; i < bytes.size(); ++i) {
-    a = (a ^ std::uint8_t(bytes[i])) * 0x100000001b3ull;
-    b = (b ^ std::uint8_t(bytes[i])) * 0x100000001b3ull + 1;
-  }
-  char uuid[kUuidSize + 1];
-  std::snprintf(uuid, sizeof uuid, "%08x-%04x-%04x-%04x-%012llx", unsigned(a >> 32), unsigned(a >> 16) & 0xffff, unsigned(a) & 0xffff,
-                unsigned(b >> 48), static_cast<unsigned long long>(b & 0xffffffffffffull));
-  bytes.replace(kUuidAt, kUuidSize, uuid, kUuidSize);
-}
-
-template <class Grid>
-typename Grid::Ptr namedGrid(const char* name, const openvdb::math::Transform::Ptr& transform) {
-  typename Grid::Ptr grid = Grid::create();
-  grid->setName(name);
-  grid->setTransform(transform);
-  return grid;
-}
-
-/// The metadata of a .vdb's "log_odds" grid as the voxel stream's header; throws
-/// std::runtime_error naming what is missing or out of range.
-detail::VdbMapHeader headerOf(const openvdb::GridBase& grid) {
-  if (grid.metaValue<int>("rangemap_format") != kFormatVersion) throw std::runtime_error("an unknown rangemap_format version");
-  detail::VdbMapHeader h;
-  h.resolution = grid.metaValue<double>("resolution");
-  const openvdb::Vec3d origin = grid.metaValue<openvdb::Vec3d>("map_origin");
-  h.origin = {origin.x(), origin.y(), origin.z()};
-  h.max_range_m = grid.metaValue<double>("max_range_m");
-  h.prob_hit = grid.metaValue<double>("prob_hit");
-  h.prob_miss = grid.metaValue<double>("prob_miss");
-  h.clamp_min = grid.metaValue<double>("clamp_min");
-  h.clamp_max = grid.metaValue<double>("clamp_max");
-  h.occupancy_threshold = grid.metaValue<double>("occupancy_threshold");
-  const std::string model = grid.metaValue<std::string>("sensor_model");
-  if (model != "point_hit" && model != "range_uncertainty") throw std::runtime_error("an unknown sensor_model '" + model + "'");
-  h.range_uncertainty = model == "range_uncertainty";
-  h.sigma_extent = grid.metaValue<double>("sigma_extent");
-  h.discretize = grid.metaValue<bool>("discretize");
-  h.colour = grid.metaValue<bool>("colour");
-  const std::string insertion = grid.metaValue<std::string>("insertion");
-  if (insertion != "projective" && insertion != "ray_casting") throw std::runtime_error("an unknown insertion '" + insertion + "'");
-  h.projective = insertion == "projective";
+  detail::VdbMapHeader h{};
+  h.resolution = o.resolution;
+  h.max_range_m = o.max_range_m;
+  h.prob_hit = o.prob_hit;
+  h.prob_miss = o.prob_miss;
+  h.clamp_min = o.clamp_min;
+  h.clamp_max = o.clamp_max;
+  h.occupancy_threshold = o.occupancy_threshold;
+  h.sigma_extent = o.sigma_extent;
+  h.origin = {map.mapOrigin().x(), map.mapOrigin().y(), map.mapOrigin().z()};
+  h.range_uncertainty = o.sensor_model == SensorModel::range_uncertainty;
+  h.discretize = map.options().discretize;
+  h.colour = map.options().colour;
+  h.projective = map.options().insertion == VoxelInsertion::projective;
   return h;
-}
-
-template <class Grid>
-typename Grid::ConstPtr gridNamed(const openvdb::GridPtrVec& grids, const std::string& name, bool required) {
-  for (const auto& g : grids) {
-    if (g->getName() != name) continue;
-    auto typed = openvdb::GridBase::grid<Grid>(openvdb::ConstPtrCast<const openvdb::GridBase>(g));
-    if (!typed) throw std::runtime_error("grid '" + name + "' is a " + g->type() + ", not a " + Grid::gridType());
-    return typed;
-  }
-  if (required) throw std::runtime_error("no grid named '" + name + "'");
-  return nullptr;
 }
 
 }  // namespace
 
 void writeVdb(const VoxelMap& map, const std::string& path) {
-  openvdb::initialize();
-  const auto transform = transformOf(map);
-  auto log_odds = namedGrid<openvdb::FloatGrid>("log_odds", transform);
-  auto hits = namedGrid<openvdb::FloatGrid>("hit_count", transform);
-  auto colours = namedGrid<openvdb::Vec3SGrid>("colour", transform);
-  addMetadata(*log_odds, map);
-  auto l = log_odds->getAccessor();
-  auto h = hits->getAccessor();
-  auto c = colours->getAccessor();
+  const detail::VdbModuleApi& vdb = detail::vdbModule(path);
+  std::vector<detail::VdbBlockView> blocks;
+  blocks.reserve(map.blockCount());
   map.forEachBlock([&](const VoxelIndex& first, const VoxelMap::Block& block) {
-    for (int i = 0; i < VoxelMap::kBlockVoxels; ++i) {
-      const Voxel& v = block.voxels[std::size_t(i)];
-      if (!v.known) continue;
-      const openvdb::Coord xyz(first.x() + (i & 7), first.y() + ((i >> 3) & 7), first.z() + (i >> 6));
-      l.setValue(xyz, v.log_odds);
-      if (v.hit_count > 0) h.setValue(xyz, float(v.hit_count));
-      if (block.colours) {
-        const RGB8 rgb = (*block.colours)[std::size_t(i)];
-        c.setValue(xyz, openvdb::Vec3s(rgb.r, rgb.g, rgb.b));
-      }
-    }
+    blocks.push_back({{first.x(), first.y(), first.z()}, block.log_odds.data(), block.known.data(),
+                      block.hit_counts ? block.hit_counts->data() : nullptr, block.colours ? block.colours->data() : nullptr});
   });
-  openvdb::GridPtrVec grids{log_odds, hits};
-  if (map.options().colour) grids.push_back(colours);
-  std::ostringstream out(std::ios::binary);
-  openvdb::io::Stream(out).write(grids);
-  std::string bytes = out.str();
-  replaceUuidWithDigest(bytes);
+  std::string bytes, error;
+  if (!vdb.write(headerOf(map), blocks, map.options().colour, bytes, error)) throw FileError(path, "OpenVDB cannot write it: " + error);
   writeFileAtomically(path, std::span(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()));
 }
 
-namespace detail {
-
-void initializeVdb() {
-  // Reading a grid the first time also loads what OpenVDB reads with (TBB's allocator among
-  // it): done once here, on a file this process wrote, instead of in every child.
-  static std::once_flag once;
-  std::call_once(once, [] {
-    openvdb::initialize();
-    std::ostringstream out(std::ios::binary);
-    auto grid = openvdb::FloatGrid::create();
-    grid->getAccessor().setValue(openvdb::Coord(0, 0, 0), 1.0f);
-    openvdb::io::Stream(static_cast<std::ostream&>(out)).write(openvdb::GridCPtrVec{grid});
-    std::istringstream in(out.str(), std::ios::binary);
-    openvdb::io::Stream(static_cast<std::istream&>(in), /*delayLoad=*/false).getGrids();
-  });
-}
-
-void streamVoxelsOfVdb(const std::string& bytes, VdbVoxelWriter& out) {
-  openvdb::initialize();
-  std::istringstream in(bytes, std::ios::binary);
-  openvdb::io::Stream stream(in, /*delayLoad=*/false);
-  const openvdb::GridPtrVecPtr grids = stream.getGrids();
-  if (!grids) throw std::runtime_error("no grids");
-  const auto log_odds = gridNamed<openvdb::FloatGrid>(*grids, "log_odds", true);
-  const auto hits = gridNamed<openvdb::FloatGrid>(*grids, "hit_count", true);
-  const auto colours = gridNamed<openvdb::Vec3SGrid>(*grids, "colour", false);
-  out.header(headerOf(*log_odds));
-  auto h = hits->getConstAccessor();
-  std::optional<openvdb::Vec3SGrid::ConstAccessor> c;
-  if (colours) c.emplace(colours->getConstAccessor());
-  // Serial iterators only: this runs in a forked child, where TBB's workers do not exist.
-  for (auto it = log_odds->cbeginValueOn(); it; ++it) {
-    if (!it.isVoxelValue()) throw std::runtime_error("grid 'log_odds' holds tiles, not voxels");
-    const openvdb::Coord xyz = it.getCoord();
-    VdbVoxel v{{xyz.x(), xyz.y(), xyz.z()}, *it, h.getValue(xyz), false, {}};
-    if (c && c->isValueOn(xyz)) {
-      const openvdb::Vec3s rgb = c->getValue(xyz);
-      v.has_colour = true;
-      v.colour = {rgb.x(), rgb.y(), rgb.z()};
-    }
-    out.voxel(v);
-  }
-}
-
-}  // namespace detail
 }  // namespace rangemap::io

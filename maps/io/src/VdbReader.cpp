@@ -1,6 +1,6 @@
 #include <rangemap/maps/io/VdbFile.h>
 
-#include "VdbVoxelStream.h"
+#include "VdbReaderChild.h"
 
 #include <rangemap/files/CompressedInputFile.h>
 #include <rangemap/files/FileError.h>
@@ -206,7 +206,8 @@ std::string childOutcome(pid_t pid) {
 VoxelMap readVdb(const std::string& path, int threads) {
   const std::string bytes = readAllBytes(path);
   checkVdbHeader(path, bytes);
-  detail::initializeVdb();
+  const detail::VdbModuleApi& vdb = detail::vdbModule(path);
+  vdb.initialize();  // here, so that every child inherits it
   int fds[2];
   if (::pipe(fds) != 0) throw FileError(path, std::string("cannot start its reader: pipe: ") + std::strerror(errno));
   const pid_t parent = ::getpid();
@@ -217,7 +218,7 @@ VoxelMap readVdb(const std::string& path, int threads) {
   }
   if (pid == 0) {
     ::close(fds[0]);
-    detail::runVdbReaderChild(bytes, fds[1], parent);
+    detail::runVdbReaderChild(vdb, bytes, fds[1], parent);
   }
   ::close(fds[1]);
   RecordReader in(fds[0], secondsWithoutProgress(bytes.size()));

@@ -1,4 +1,4 @@
-#include "VdbVoxelStream.h"
+#include "VdbReaderChild.h"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -53,7 +53,7 @@ rlim_t childCpuSeconds(std::size_t file_bytes) { return 3 + rlim_t(file_bytes >>
 
 }  // namespace
 
-void runVdbReaderChild(const std::string& bytes, int fd, int parent) {
+void runVdbReaderChild(const VdbModuleApi& vdb, const std::string& bytes, int fd, int parent) {
   // The child never outlives its parent, holds no descriptor but its pipe (a pipeline reading
   // the parent's output must see it end), and whatever OpenVDB does on a damaged file stays in
   // here: no output, a CPU-time limit, and fatal signals that end the child plainly (instead of
@@ -76,18 +76,13 @@ void runVdbReaderChild(const std::string& bytes, int fd, int parent) {
   const rlimit address_space{most, most};
   setrlimit(RLIMIT_AS, &address_space);
   detail::VdbVoxelWriter out(fd);
-  int status = 0;
-  try {
-    detail::streamVoxelsOfVdb(bytes, out);
-    out.end();
-  } catch (const std::exception& e) {
-    out.error(e.what());
-    status = 1;
-  } catch (...) {
-    out.error("an unknown exception");
-    status = 1;
+  std::string error;
+  if (!vdb.read(bytes, out, error)) {
+    out.error(error);
+    ::_exit(1);
   }
-  ::_exit(status);
+  out.end();
+  ::_exit(0);
 }
 
 }  // namespace rangemap::io::detail

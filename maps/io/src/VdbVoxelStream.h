@@ -28,34 +28,15 @@ struct VdbVoxel {
 
 enum class VdbRecord : std::uint8_t { header = 'H', voxel = 'V', end = 'E', error = 'X' };
 
-/// Buffered writes of records to a file descriptor (the pipe's write end).
-class VdbVoxelWriter {
+/// Where OpenVDB's reader (in the module, VdbModule.h) hands a file's header and voxels, in
+/// that order.
+class VdbRecordSink {
  public:
-  explicit VdbVoxelWriter(int fd) : fd_(fd) {}
-  void header(const VdbMapHeader& h) { record(VdbRecord::header, &h, sizeof h); }
-  void voxel(const VdbVoxel& v) { record(VdbRecord::voxel, &v, sizeof v); }
-  void end() {
-    record(VdbRecord::end, nullptr, 0);
-    flush();
-  }
-  void error(const std::string& message);
-  void flush();
+  virtual void header(const VdbMapHeader& h) = 0;
+  virtual void voxel(const VdbVoxel& v) = 0;
 
- private:
-  void record(VdbRecord kind, const void* data, std::size_t size);
-  int fd_;
-  std::vector<char> buffer_;
+ protected:
+  ~VdbRecordSink() = default;
 };
-
-/// In a forked child of readVdb: reads the .vdb's bytes with OpenVDB and writes the records to
-/// `fd`, under a memory and a CPU-time limit, and exits without running the parent's destructors.
-[[noreturn]] void runVdbReaderChild(const std::string& bytes, int fd, int parent_pid);
-
-/// OpenVDB's type registry, set up once in the parent so that each child inherits it.
-void initializeVdb();
-
-/// Reads the grids of a .vdb (its bytes) with OpenVDB and writes them as records (VdbFile.cpp).
-/// Throws on anything OpenVDB or the checks of the grids refuse.
-void streamVoxelsOfVdb(const std::string& bytes, VdbVoxelWriter& out);
 
 }  // namespace rangemap::io::detail

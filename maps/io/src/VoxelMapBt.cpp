@@ -43,8 +43,7 @@ std::vector<BlockRef> blocksInTreeOrder(const VoxelMap& map, std::size_t* skippe
     if (region && !region->contains(first)) return;
     const Eigen::Vector3i k = first.array() - centre.array() + OctoMapKeying::kTreeMaxVal;
     if ((k.array() < 0).any() || (k.array() > 65535).any()) {
-      n_skipped += static_cast<std::size_t>(
-          std::count_if(block.voxels.begin(), block.voxels.end(), [](const Voxel& v) { return v.known; }));
+      n_skipped += static_cast<std::size_t>(block.knownCount());
       return;
     }
     blocks.push_back({rangemap::detail::mortonOf(unsigned(k.x()), unsigned(k.y()), unsigned(k.z())) >> 9, &block});
@@ -119,13 +118,14 @@ class BtNodeWriter {
   /// A block's subtree, from a Morton-ordered view of its voxels.
   Node writeBlock(const VoxelMap::Block& block) {
     known_.fill(0), occupied_.fill(0);
-    for (unsigned r = 0; r < unsigned(VoxelMap::kBlockVoxels); ++r) {
-      const Voxel& v = block.voxels[r];
-      if (!v.known) continue;
-      const unsigned m = rangemap::detail::kRasterToMorton[r];
-      known_[m >> 6] |= std::uint64_t{1} << (m & 63u);
-      if (map_.isOccupied(v)) occupied_[m >> 6] |= std::uint64_t{1} << (m & 63u);
-      log_odds_[m] = v.log_odds;
+    for (unsigned w = 0; w < block.known.size(); ++w) {
+      for (std::uint64_t bits = block.known[w]; bits; bits &= bits - 1) {
+        const int r = int(64 * w) + std::countr_zero(bits);
+        const unsigned m = rangemap::detail::kRasterToMorton[unsigned(r)];
+        known_[m >> 6] |= std::uint64_t{1} << (m & 63u);
+        if (map_.isOccupied(block, r)) occupied_[m >> 6] |= std::uint64_t{1} << (m & 63u);
+        log_odds_[m] = block.log_odds[std::size_t(r)];
+      }
     }
     return writeInBlock(0, kBlockLevels);
   }

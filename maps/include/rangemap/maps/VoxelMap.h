@@ -24,14 +24,13 @@ class BlockPool;
 class VoxelUpdateSet;
 }  // namespace detail
 
-/// One voxel of a VoxelMap (8 bytes; its colour, when the map keeps colour, is stored beside
-/// it: see VoxelMap::colourOf).
+/// One voxel of a VoxelMap, as queries hand it out (by value: a block stores its voxels' fields
+/// in separate arrays, see VoxelMap::Block).
 struct Voxel {
   float log_odds = 0.0f;        ///< occupancy log-odds, clamped to the options' bounds
   std::uint16_t hit_count = 0;  ///< occupied updates so far (saturates at 65535)
   bool known = false;           ///< observed at least once
 };
-static_assert(sizeof(Voxel) == 8, "a voxel is meant to take 8 bytes");
 
 /// How a VoxelMap takes an observation that comes with an organised depth image.
 enum class VoxelInsertion {
@@ -84,11 +83,24 @@ class VoxelMap {
   static constexpr int kBlockBits = 3;
   static constexpr int kBlockSize = 1 << kBlockBits;
   static constexpr int kBlockVoxels = kBlockSize * kBlockSize * kBlockSize;
+  /// 8×8×8 voxels, each field in an array of its own indexed by the voxel's offset
+  /// x | y << 3 | z << 6: 2 KiB of log-odds and 64 bytes of known bits for every block, the
+  /// hit counts and colours only for the blocks that need them. Most blocks of a LiDAR map are
+  /// free space and never take a hit.
   struct Block {
-    std::array<Voxel, kBlockVoxels> voxels;
+    std::array<float, kBlockVoxels> log_odds{};  ///< 0 where the voxel is unknown
+    std::array<std::uint64_t, kBlockVoxels / 64> known{};  ///< bit i: voxel i was observed
+    /// Occupied updates per voxel (saturating at 65535); allocated with the block's first hit.
+    std::unique_ptr<std::array<std::uint16_t, kBlockVoxels>> hit_counts;
     /// The running mean colour of each voxel's hits; allocated with the block's first colour,
     /// so maps without colour do not pay for it.
     std::unique_ptr<std::array<RGB8, kBlockVoxels>> colours;
+
+    bool isKnown(int offset) const { return (known[std::size_t(offset >> 6)] >> (offset & 63) & 1u) != 0; }
+    bool anyKnown() const;
+    int knownCount() const;
+    std::uint16_t hitCount(int offset) const { return hit_counts ? (*hit_counts)[std::size_t(offset)] : 0; }
+    Voxel voxel(int offset) const { return {log_odds[std::size_t(offset)], hitCount(offset), isKnown(offset)}; }
   };
 
   explicit VoxelMap(const VoxelMapOptions& options = {}, const Eigen::Vector3d& map_origin = Eigen::Vector3d::Zero());
@@ -100,7 +112,7 @@ class VoxelMap {
 
   /// A copy of the map as it is now, in O(blocks) without copying a voxel: the copy shares every
   /// block with this map, and whichever of the two next changes a shared block first gives
-  /// itself a private copy of it (4 KiB, plus its colours). So the snapshot never changes
+  /// itself a private copy of it (about 2 KiB, plus its hit counts and colours). So the snapshot never changes
   /// while this map goes on inserting, and it may be queried from other threads meanwhile;
   /// each insertion afterwards copies the blocks it touches once. Not const: it marks this
   /// map's blocks as shared. Must not run concurrently with an insertion into this map.
@@ -147,7 +159,8 @@ class VoxelMap {
   double resolution() const { return options_.occupancy.resolution; }
 
   // ---- queries (map-frame coordinates) --------------------------------------------------
-  const Voxel* voxel(const VoxelIndex& index) const;
+  /// The voxel at `index`, or nothing while it is unknown.
+  std::optional<Voxel> voxel(const VoxelIndex& index) const;
   /// The running mean colour of a known voxel's hits; nothing for an unknown voxel or when no
   /// colour was ever fused into its block.
   std::optional<RGB8> colourOf(const VoxelIndex& index) const;
@@ -159,10 +172,10 @@ class VoxelMap {
                                          double max_range_m) const;
   /// Visits only the blocks that overlap the box.
   void forEachOccupiedInBox(const Eigen::AlignedBox3d& box, const std::function<void(const OccupiedCell&)>& visit) const;
-  /// Calls visit(index, voxel) for every known voxel.
+  /// Calls visit(index, voxel) for every known voxel (`voxel` is a temporary).
   void forEachKnownVoxel(const std::function<void(const VoxelIndex&, const Voxel&)>& visit) const;
   /// Calls visit(first, block) for every allocated block, in no set order: the voxel at offset
-  /// x | y << 3 | z << 6 of block.voxels is first + (x, y, z). For exporters that walk blocks in
+  /// x | y << 3 | z << 6 of the block is first + (x, y, z). For exporters that walk blocks in
   /// an order of their own.
   void forEachBlock(const std::function<void(const VoxelIndex& first, const Block& block)>& visit) const;
   std::size_t knownVoxelCount() const;
@@ -176,13 +189,20 @@ class VoxelMap {
   /// The bytes of blocks and index; blocks shared with a snapshot count in both maps.
   std::size_t memoryUsage() const;
   bool isOccupied(const Voxel& v) const { return v.known && v.log_odds >= occupied_log_odds_; }
+  /// The same for the voxel at `offset` in a block of this map.
+  bool isOccupied(const Block& block, int offset) const {
+    return block.isKnown(offset) && block.log_odds[std::size_t(offset)] >= occupied_log_odds_;
+  }
 
  private:
   Block& blockAt(std::uint64_t key);
-  Voxel& touch(const VoxelIndex& index);
-  void applyFree(Voxel& v) const;
+  /// The block holding `index`, made when missing and private to this map.
+  Block& touch(const VoxelIndex& index);
+  void applyFree(Block& block, int offset) const;
+  /// A miss to every voxel of a word of free bits (word `w` of the block's offsets).
+  void applyFreeWord(Block& block, int w, std::uint64_t bits) const;
   /// Adds a log-odds update to an occupied-side voxel (counted as a hit when positive).
-  void applyHit(Voxel& v, float update) const;
+  void applyHit(Block& block, int offset, float update) const;
   /// Applies a scan's de-duplicated updates: a miss to each free voxel, hit_update(v) to each
   /// occupied one.
   void applyUpdates(const detail::VoxelUpdateSet& updates, const std::function<float(const VoxelIndex&)>& hit_update);

@@ -13,7 +13,9 @@ namespace rangemap::io {
 /// (i, j, k) is the voxel of that VoxelIndex; the grid transform places it at its centre, map
 /// origin + (index + ½)·resolution, in double precision. Metadata on "log_odds": the format
 /// version, resolution, map origin, the occupancy options and the insertion options
-/// (discretize, colour, insertion). Atomic; throws FileError.
+/// (discretize, colour, insertion). Atomic; throws FileError. OpenVDB itself is loaded on the
+/// first .vdb read or written, from the module librangemap_vdb.so (RANGEMAP_VDB_MODULE names it
+/// where it was moved); a module that cannot be loaded is a FileError naming `path`.
 void writeVdb(const VoxelMap& map, const std::string& path);
 
 /// Reads a .vdb that writeVdb wrote into the same map, bit for bit: same voxels, log-odds, hit
