@@ -198,15 +198,9 @@ bool MapSet::insertScan(const Scan& input, InsertStats* stats) {
 }
 
 void MapSet::writeOutputs(const std::function<std::string(const std::string&)>& temporary) const {
-  std::optional<OccupancyOctree> converted;  // the voxel map as an OctoMap tree, made once
-  auto octree = [&]() -> const OccupancyOctree& {
-    if (octree_) return *octree_;
-    if (!converted) converted.emplace(toOccupancyOctree(*voxels_));
-    return *converted;
-  };
   auto cloud = [&]() -> MapCloud {
     if (config_.map == "points") return downsampledPoints();
-    if (config_.map == "octree") return colour_octree_ ? occupiedVoxelCentres(*colour_octree_) : occupiedVoxelCentres(octree());
+    if (config_.map == "octree") return colour_octree_ ? occupiedVoxelCentres(*colour_octree_) : occupiedVoxelCentres(*octree_);
     return occupiedVoxelCentres(*voxels_);
   };
   std::optional<MapCloud> cached_cloud;
@@ -227,8 +221,10 @@ void MapSet::writeOutputs(const std::function<std::string(const std::string&)>& 
     } else if (ext == ".ot") {
       if (colour_octree_) {
         io::writeOt(*colour_octree_, tmp);
+      } else if (octree_) {
+        io::writeOt(*octree_, tmp);
       } else {
-        io::writeOt(octree(), tmp);
+        io::writeOt(*voxels_, tmp);
       }
     } else if (ext == ".pcd" || ext == ".ply" || ext == ".png") {
       writeCloudOutput(the_cloud(), ext, tmp, config_);

@@ -41,16 +41,23 @@ std::string fileBytes(const std::string& path) {
   return {std::istreambuf_iterator<char>(in), {}};
 }
 
-/// The voxel map's own .bt writer against OctoMap's writer of the converted tree.
+/// The voxel map's own .bt and .ot writers against OctoMap's writers of the converted tree.
 void expectBtAsOctoMapWritesIt(const VoxelMap& map, const TempDir& dir) {
-  std::size_t skipped = 0, skipped_by_conversion = 0;
-  io::writeBt(map, dir.str("direct.bt"), &skipped);
-  io::writeBt(toOccupancyOctree(map, &skipped_by_conversion), dir.str("octomap.bt"));
-  EXPECT_EQ(skipped, skipped_by_conversion);
-  const std::string direct = fileBytes(dir.str("direct.bt")), reference = fileBytes(dir.str("octomap.bt"));
-  ASSERT_EQ(direct.size(), reference.size());
-  EXPECT_TRUE(direct == reference) << "first difference at byte "
-                                   << std::mismatch(direct.begin(), direct.end(), reference.begin()).first - direct.begin();
+  std::size_t skipped_bt = 0, skipped_ot = 0, skipped_by_conversion = 0;
+  io::writeBt(map, dir.str("direct.bt"), &skipped_bt);
+  io::writeOt(map, dir.str("direct.ot"), &skipped_ot);
+  const OccupancyOctree tree = toOccupancyOctree(map, &skipped_by_conversion);
+  io::writeBt(tree, dir.str("octomap.bt"));
+  io::writeOt(tree, dir.str("octomap.ot"));
+  EXPECT_EQ(skipped_bt, skipped_by_conversion);
+  EXPECT_EQ(skipped_ot, skipped_by_conversion);
+  for (const char* ext : {".bt", ".ot"}) {
+    SCOPED_TRACE(ext);
+    const std::string direct = fileBytes(dir.str(std::string("direct") + ext)), reference = fileBytes(dir.str(std::string("octomap") + ext));
+    ASSERT_EQ(direct.size(), reference.size());
+    EXPECT_TRUE(direct == reference) << "first difference at byte "
+                                     << std::mismatch(direct.begin(), direct.end(), reference.begin()).first - direct.begin();
+  }
 }
 
 /// Leaves of a .bt above the finest level, i.e. nodes pruned by OctoMap.
@@ -324,7 +331,7 @@ TEST(Exports, VoxelMapConvertsToAnOctoMapTree) {
   EXPECT_EQ(occupiedVoxelCentres(tree).points.size(), occupiedVoxelCentres(voxels).points.size());
 }
 
-TEST(Exports, VoxelMapBtIsByteForByteOctoMapsOwn) {
+TEST(Exports, VoxelMapBtAndOtAreByteForByteOctoMapsOwn) {
   TempDir dir;
   // Real depth frames, inserted twice over: free space reaches the clamp and prunes.
   VoxelMap tum({exportOptions(0.05)});

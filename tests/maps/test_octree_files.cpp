@@ -186,7 +186,8 @@ TEST(OctreeFiles, MapOriginSurvivesEveryOctreeFile) {
   VoxelMap voxels(vo, utm);
   for (const Scan& s : test::tumScans()) voxels.insertScan(s);
   io::writeBt(voxels, path("v.bt"));
-  for (const char* name : {"m.bt", "m.ot", "c.ot", "v.bt"}) {
+  io::writeOt(voxels, path("v.ot"));
+  for (const char* name : {"m.bt", "m.ot", "c.ot", "v.bt", "v.ot"}) {
     SCOPED_TRACE(name);
     EXPECT_NE(test::readFileBytes(path(name)).find("# rangemap map_origin 4512345.67890123"), std::string::npos);
     std::unique_ptr<octomap::AbstractOcTree> theirs(std::string(name).ends_with(".bt") ? nullptr : octomap::AbstractOcTree::read(path(name)));

@@ -1,5 +1,5 @@
-// A voxel map written as OctoMap's .bt without building an OcTree: the bytes OctoMap's
-// writeBinaryConst gives for toOccupancyOctree(map), from the map's blocks walked in the tree's
+// A voxel map written as OctoMap's .bt or .ot without building an OcTree: the bytes OctoMap's
+// writeBinaryConst (or write) gives for toOccupancyOctree(map), from the map's blocks walked in the tree's
 // own depth-first order. A block of 8×8×8 voxels is exactly a node three levels above the leaves
 // (OctoMap's key offset 2^15 is a multiple of 8), so the walk sorts the blocks only and reads
 // each block's voxels in place: no node, and no copy of the voxels, is made.
@@ -12,11 +12,14 @@
 #include <rangemap/maps/Morton.h>
 
 #include <rangemap/maps/OctoMapRays.h>
+#include <octomap/octomap_utils.h>
 #include <rangemap/files/AtomicFile.h>
 
 #include <algorithm>
 #include <array>
 #include <bit>
+#include <cstring>
+#include <limits>
 #include <span>
 #include <sstream>
 #include <vector>
@@ -62,19 +65,31 @@ constexpr std::array<std::uint16_t, 256> kSpreadTwoBits = [] {
   return t;
 }();
 
-/// OctoMap's binary node stream of a tree holding the map's known voxels at the finest level,
-/// pruned as OcTree::prune() leaves a fresh tree: a node below the root collapses into a leaf when
-/// all its eight children are leaves of equal log-odds. Pre-order, two bytes per inner node, two
-/// bits per child: 00 unknown, 01 free leaf, 10 occupied leaf, 11 inner node.
-class BtNodeWriter {
+/// OctoMap's two node streams: .bt's (pre-order, two bytes per inner node, two bits per child:
+/// 00 unknown, 01 free leaf, 10 occupied leaf, 11 inner node) and .ot's (pre-order, every node
+/// as its float log-odds and a byte of child bits; an inner node holds its children's largest
+/// log-odds, as OcTree::updateInnerOccupancy leaves it).
+enum class NodeStream { binary, full };
+
+/// The node stream of a tree holding the map's known voxels at the finest level (their
+/// log-odds clamped as OcTree::setNodeValue clamps them), pruned as OcTree::prune() leaves a
+/// fresh tree: a node below the root collapses into a leaf when all its eight children are
+/// leaves of equal log-odds.
+template <NodeStream kStream>
+class NodeStreamWriter {
  public:
-  BtNodeWriter(const VoxelMap& map, std::span<const BlockRef> blocks) : map_(map), blocks_(blocks) {}
+  NodeStreamWriter(const VoxelMap& map, std::span<const BlockRef> blocks)
+      : map_(map),
+        blocks_(blocks),
+        clamp_min_(octomap::logodds(map.occupancyOptions().clamp_min)),
+        clamp_max_(octomap::logodds(map.occupancyOptions().clamp_max)) {}
 
   void writeTree() {
     if (!blocks_.empty()) writeAboveBlocks(0, blocks_.size(), kTreeLevels);
   }
   /// The subtree of a tile that holds all the blocks (none outside it).
   io::OctreeFragment writeTile(const OctreeTile& tile) {
+    static_assert(kStream == NodeStream::binary, "fragments of voxel maps are .bt's");
     io::OctreeFragment f;
     f.format = io::OctreeFileFormat::bt;
     f.tile = tile;
@@ -90,8 +105,10 @@ class BtNodeWriter {
   std::size_t nodeCount() const { return nodes_; }
 
  private:
-  /// What a parent needs of a child subtree: whether it exists, and whether it is a leaf (of
-  /// which log-odds and state).
+  static constexpr std::size_t kRecordBytes = kStream == NodeStream::binary ? 2 : sizeof(float) + 1;
+
+  /// What a parent needs of a child subtree: whether it exists, whether it is a leaf (of which
+  /// state), and its log-odds (a leaf's own, an inner node's largest child's).
   struct Node {
     bool exists = false;
     bool leaf = false;
@@ -124,7 +141,7 @@ class BtNodeWriter {
         const unsigned m = rangemap::detail::kRasterToMorton[unsigned(r)];
         known_[m >> 6] |= std::uint64_t{1} << (m & 63u);
         if (map_.isOccupied(block, r)) occupied_[m >> 6] |= std::uint64_t{1} << (m & 63u);
-        log_odds_[m] = block.log_odds[std::size_t(r)];
+        log_odds_[m] = std::clamp(block.log_odds[std::size_t(r)], clamp_min_, clamp_max_);
       }
     }
     return writeInBlock(0, kBlockLevels);
@@ -151,23 +168,42 @@ class BtNodeWriter {
     const float* lo = &log_odds_[base];
     if (known == 0xFFu && std::all_of(lo + 1, lo + 8, [&](float v) { return v == lo[0]; })) {
       ++nodes_;
+      if constexpr (kStream == NodeStream::full) appendRecord(lo[0], 0);
       return {true, true, lo[0], (occupied & 1u) != 0};
     }
     nodes_ += 1 + std::size_t(std::popcount(known));
-    const unsigned codes = kSpreadTwoBits[known & ~occupied] | (unsigned(kSpreadTwoBits[occupied]) << 1);
-    bytes_.push_back(static_cast<char>(codes & 0xFFu));
-    bytes_.push_back(static_cast<char>(codes >> 8));
-    return {true, false};
+    if constexpr (kStream == NodeStream::binary) {
+      const unsigned codes = kSpreadTwoBits[known & ~occupied] | (unsigned(kSpreadTwoBits[occupied]) << 1);
+      bytes_.push_back(static_cast<char>(codes & 0xFFu));
+      bytes_.push_back(static_cast<char>(codes >> 8));
+      return {true, false};
+    } else {
+      float largest = -std::numeric_limits<float>::max();
+      for (unsigned c = 0; c < 8; ++c) largest = (known >> c & 1u) ? std::max(largest, lo[c]) : largest;
+      appendRecord(largest, known);
+      for (unsigned c = 0; c < 8; ++c) {
+        if (known >> c & 1u) appendRecord(lo[c], 0);
+      }
+      return {true, false, largest, false};
+    }
   }
 
-  /// Counts an inner node and holds its two bytes' place; returns where they are.
+  /// A node of the full stream: its log-odds, then which children follow.
+  void appendRecord(float log_odds, unsigned children) {
+    char record[kRecordBytes];
+    std::memcpy(record, &log_odds, sizeof log_odds);
+    record[sizeof log_odds] = static_cast<char>(children);
+    bytes_.append(record, sizeof record);
+  }
+
+  /// Counts an inner node and holds its record's place; returns where it is.
   std::size_t openNode() {
     ++nodes_;
-    bytes_.append(2, '\0');
-    return bytes_.size() - 2;
+    bytes_.append(kRecordBytes, '\0');
+    return bytes_.size() - kRecordBytes;
   }
 
-  /// Fills in the bytes of the node opened at `at`, or takes it back: as a leaf when it may
+  /// Fills in the record of the node opened at `at`, or takes it back: as a leaf when it may
   /// collapse and its children allow, not at all when none of them exists.
   Node closeNode(std::size_t at, const std::array<Node, 8>& child, bool may_collapse) {
     const bool none = std::none_of(child.begin(), child.end(), [](const Node& n) { return n.exists; });
@@ -177,19 +213,34 @@ class BtNodeWriter {
     if (none || collapses) {
       bytes_.resize(at);
       nodes_ -= collapses ? 8 : 1;
+      if (kStream == NodeStream::full && collapses) appendRecord(child[0].log_odds, 0);
       return none ? Node{} : child[0];
     }
-    unsigned codes = 0;
-    for (unsigned c = 0; c < 8; ++c) {
-      if (child[c].exists) codes |= (!child[c].leaf ? 3u : child[c].occupied ? 2u : 1u) << (2 * c);
+    if constexpr (kStream == NodeStream::binary) {
+      unsigned codes = 0;
+      for (unsigned c = 0; c < 8; ++c) {
+        if (child[c].exists) codes |= (!child[c].leaf ? 3u : child[c].occupied ? 2u : 1u) << (2 * c);
+      }
+      bytes_[at] = static_cast<char>(codes & 0xFFu);
+      bytes_[at + 1] = static_cast<char>(codes >> 8);
+      return {true, false};
+    } else {
+      float largest = -std::numeric_limits<float>::max();
+      unsigned children = 0;
+      for (unsigned c = 0; c < 8; ++c) {
+        if (!child[c].exists) continue;
+        largest = std::max(largest, child[c].log_odds);
+        children |= 1u << c;
+      }
+      std::memcpy(&bytes_[at], &largest, sizeof largest);
+      bytes_[at + sizeof largest] = static_cast<char>(children);
+      return {true, false, largest, false};
     }
-    bytes_[at] = static_cast<char>(codes & 0xFFu);
-    bytes_[at + 1] = static_cast<char>(codes >> 8);
-    return {true, false};
   }
 
   const VoxelMap& map_;
   std::span<const BlockRef> blocks_;
+  float clamp_min_, clamp_max_;
   std::string bytes_;
   std::size_t nodes_ = 0;
   // The block being written, in Morton order.
@@ -208,36 +259,52 @@ std::vector<OctreeFragment> btFragments(const VoxelMap& map, const OctreeTileSet
     auto below = [&](const BlockRef& b, std::uint64_t c) { return (b.code >> shift) < c; };
     const auto lo = std::lower_bound(blocks.begin(), blocks.end(), tile.code, below);
     const auto hi = std::lower_bound(lo, blocks.end(), tile.code + 1, below);
-    BtNodeWriter writer(map, std::span(lo, hi));
+    NodeStreamWriter<NodeStream::binary> writer(map, std::span(lo, hi));
     out.push_back(writer.writeTile(tile));
   }
   return out;
 }
 
+namespace {
+
+/// OctoMap's header (first line, the origin's comment, id, size, res) and the node stream, atomically.
+void writeTreeFile(const std::string& path, const char* first_line, const Eigen::Vector3d& origin, std::size_t nodes,
+                   double resolution, const std::string& stream) {
+  std::ostringstream header;
+  header << first_line << io::detail::mapOriginComment(origin)
+         << "# (feel free to add / change comments, but leave the first line as it is!)\n#\n"
+         << "id OcTree\n"
+         << "size " << nodes << "\n"
+         << "res " << resolution << "\n"
+         << "data\n";
+  std::string bytes = header.str();
+  bytes += stream;
+  writeFileAtomically(path, std::span(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()));
+}
+
+}  // namespace
+
 namespace detail {
 
 void writeVoxelMapBt(const VoxelMap& map, const std::string& path, const VoxelIndex& centre, const KeyBox* region, std::size_t* skipped) {
   const std::vector<BlockRef> blocks = blocksInTreeOrder(map, skipped, centre, region);
-  BtNodeWriter writer(map, blocks);
+  NodeStreamWriter<NodeStream::binary> writer(map, blocks);
   writer.writeTree();
   const Eigen::Vector3d origin = map.mapOrigin() + centre.cast<double>() * map.resolution();
-  std::ostringstream header;
-  header << "# Octomap OcTree binary file\n"
-         << io::detail::mapOriginComment(origin)
-         << "# (feel free to add / change comments, but leave the first line as it is!)\n#\n"
-         << "id OcTree\n"
-         << "size " << writer.nodeCount() << "\n"
-         << "res " << map.resolution() << "\n"
-         << "data\n";
-  std::string bytes = header.str();
-  bytes += writer.bytes();
-  writeFileAtomically(path, std::span(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()));
+  writeTreeFile(path, "# Octomap OcTree binary file\n", origin, writer.nodeCount(), map.resolution(), writer.bytes());
 }
 
 }  // namespace detail
 
 void writeBt(const VoxelMap& map, const std::string& path, std::size_t* skipped) {
   detail::writeVoxelMapBt(map, path, VoxelIndex::Zero(), nullptr, skipped);
+}
+
+void writeOt(const VoxelMap& map, const std::string& path, std::size_t* skipped) {
+  const std::vector<BlockRef> blocks = blocksInTreeOrder(map, skipped);
+  NodeStreamWriter<NodeStream::full> writer(map, blocks);
+  writer.writeTree();
+  writeTreeFile(path, "# Octomap OcTree file\n", map.mapOrigin(), writer.nodeCount(), map.resolution(), writer.bytes());
 }
 
 }  // namespace rangemap::io

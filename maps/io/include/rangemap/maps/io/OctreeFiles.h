@@ -24,6 +24,10 @@ void writeBt(const VoxelMap& map, const std::string& path, std::size_t* skipped 
 void writeOt(const OccupancyOctree& map, const std::string& path);
 /// .ot of a colour tree ("ColorOcTree"): log-odds and colours. Atomic.
 void writeOt(const ColourOctree& map, const std::string& path);
+/// .ot of a voxel map: byte for byte what writeOt(toOccupancyOctree(map)) writes, streamed from
+/// the blocks without building the tree. Voxels outside OctoMap's key range are left out
+/// (counted in `skipped`).
+void writeOt(const VoxelMap& map, const std::string& path, std::size_t* skipped = nullptr);
 
 
 /// Reads OctoMap's .bt (plain or gzip) into an occupancy octree as OctoMap's readBinary does:
