@@ -106,17 +106,7 @@ void bindMapCloud(py::module_& io) {
 template <class Map>
 void writeOctreeFile(const py::object& map, const std::string& path, bool ot) {
   const auto& g = map.cast<const GuardedMap<Map>&>();
-  reading(g, [&](const Map& m) {
-    if constexpr (std::is_same_v<Map, VoxelMap>) {
-      if (ot) {
-        io::writeOt(toOccupancyOctree(m), path);
-      } else {
-        io::writeBt(m, path);
-      }
-    } else {
-      ot ? io::writeOt(m, path) : io::writeBt(m, path);
-    }
-  });
+  reading(g, [&](const Map& m) { ot ? io::writeOt(m, path) : io::writeBt(m, path); });
 }
 
 void writeOctree(const py::object& map, const std::string& path, bool ot) {

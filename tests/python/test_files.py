@@ -212,3 +212,19 @@ def test_html_view_from_python(rm, tmp_path):
         assert f'"voxels":{occupied},' in page and "THREE.OrbitControls" in page
     with pytest.raises(TypeError):
         rm.io.writeHtmlView(rm.PointCloudMap(), str(tmp_path / "c.html"))
+
+
+def test_voxel_map_ot_holds_every_known_voxels_log_odds(rm, tum_folder, tmp_path):
+    # The voxel map's .ot is streamed from its blocks: OctoMap's tree read back from it holds
+    # each known voxel's log-odds (pruned leaves hold their children's common value).
+    tum = rm.io.TumRgbdFolder(tum_folder, rm.io.TumRgbdOptions(colour=False))
+    truth = tum.groundTruth()
+    m = rm.VoxelMap(rm.VoxelMapOptions(occupancy=rm.OccupancyOptions(resolution=0.05)))
+    m.insertObservations([(tum[k], truth.at(tum.timestamp(k))) for k in range(3)])
+    rm.io.write(m, str(tmp_path / "voxels.ot"))
+    tree = rm.io.readOt(str(tmp_path / "voxels.ot"))
+    known = m.knownVoxels()
+    assert len(known["log_odds"]) > 10000
+    centres = (known["index"].astype(np.float64) + 0.5) * 0.05
+    np.testing.assert_allclose(tree.occupancyAt(centres), 1.0 / (1.0 + np.exp(-known["log_odds"].astype(np.float64))),
+                               rtol=1e-6)
