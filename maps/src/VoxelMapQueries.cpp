@@ -134,9 +134,10 @@ void VoxelMap::forEachOccupiedInBox(const Eigen::AlignedBox3d& box, const std::f
 }
 
 void VoxelMap::forEachKnownVoxel(const std::function<void(const VoxelIndex&, const Voxel&)>& visit) const {
-  for (const auto& [key, block] : blocks_) {
-    const VoxelIndex base = unpackVoxelIndex(key) * kBlockSize;
-    detail::forEachBit(block->known.data(), [&](int i) { visit(base + detail::BlockBitSet::localVoxel(i), block->voxel(i)); });
+  for (const auto& entry : blocks_) {  // not a structured binding: clang 14 cannot capture one
+    const VoxelIndex base = unpackVoxelIndex(entry.first) * kBlockSize;
+    const Block& block = *entry.second;
+    detail::forEachBit(block.known.data(), [&](int i) { visit(base + detail::BlockBitSet::localVoxel(i), block.voxel(i)); });
   }
 }
 
