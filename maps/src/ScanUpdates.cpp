@@ -91,9 +91,7 @@ bool VoxelMap::applyScanUpdates(const ScanUpdates& updates, const std::unordered
                      std::any_of(b.occupied.begin(), b.occupied.end(), [](std::uint64_t w) { return w != 0; });
     if (!any || !inScope(b.key)) continue;  // a block only colours reach is made by the fusion below, as in insertScan
     Block& block = blockAt(b.key);
-    for (int w = 0; w < detail::BlockBitSet::kWordsPerBlock; ++w) {
-      if (b.free[std::size_t(w)]) applyFreeWord(block, w, b.free[std::size_t(w)]);
-    }
+    applyFreeBits(block, b.free.data());
     std::size_t k = 0;
     detail::forEachBit(b.occupied.data(), [&](int i) { applyHit(block, i, b.hits.empty() ? hit_ : b.hits[k++]); });
     changed = true;

@@ -67,6 +67,16 @@ void markKnown(VoxelMap::Block& block, int offset) {
   block.known[std::size_t(offset >> 6)] |= std::uint64_t{1} << (offset & 63);
 }
 
+/// A block's hit count or colour at `offset`, their array allocated on first use.
+std::uint16_t& hitCountAt(VoxelMap::Block& block, int offset) {
+  if (!block.hit_counts) block.hit_counts = std::make_unique<std::array<std::uint16_t, VoxelMap::kBlockVoxels>>();
+  return (*block.hit_counts)[std::size_t(offset)];
+}
+RGB8& colourAt(VoxelMap::Block& block, int offset) {
+  if (!block.colours) block.colours = std::make_unique<std::array<RGB8, VoxelMap::kBlockVoxels>>();
+  return (*block.colours)[std::size_t(offset)];
+}
+
 }  // namespace
 
 bool VoxelMap::Block::anyKnown() const {
@@ -108,13 +118,8 @@ void VoxelMap::restoreVoxel(const VoxelIndex& index, float log_odds, std::uint16
   const int offset = detail::localOffset(index);
   markKnown(block, offset);
   block.log_odds[std::size_t(offset)] = log_odds;
-  if (hit_count > 0 || block.hit_counts) {
-    if (!block.hit_counts) block.hit_counts = std::make_unique<std::array<std::uint16_t, kBlockVoxels>>();
-    (*block.hit_counts)[std::size_t(offset)] = hit_count;
-  }
-  if (!colour) return;
-  if (!block.colours) block.colours = std::make_unique<std::array<RGB8, kBlockVoxels>>();
-  (*block.colours)[std::size_t(offset)] = *colour;
+  if (hit_count > 0 || block.hit_counts) hitCountAt(block, offset) = hit_count;
+  if (colour) colourAt(block, offset) = *colour;
 }
 
 void VoxelMap::applyFree(Block& block, int offset) const {
@@ -123,16 +128,19 @@ void VoxelMap::applyFree(Block& block, int offset) const {
   l = std::max(clamp_min_, l + miss_);
 }
 
-void VoxelMap::applyFreeWord(Block& block, int w, std::uint64_t bits) const {
-  block.known[std::size_t(w)] |= bits;
-  float* l = block.log_odds.data() + 64 * w;
-  if (bits == ~std::uint64_t{0}) {  // common near the sensor: a loop the compiler vectorises
-    for (int i = 0; i < 64; ++i) l[i] = std::max(clamp_min_, l[i] + miss_);
-    return;
-  }
-  for (; bits; bits &= bits - 1) {
-    float& v = l[__builtin_ctzll(bits)];
-    v = std::max(clamp_min_, v + miss_);
+void VoxelMap::applyFreeBits(Block& block, const std::uint64_t* words) const {
+  for (std::size_t w = 0; w < block.known.size(); ++w) {
+    std::uint64_t bits = words[w];
+    block.known[w] |= bits;
+    float* l = block.log_odds.data() + 64 * w;
+    if (bits == ~std::uint64_t{0}) {  // common near the sensor: a loop the compiler vectorises
+      for (int i = 0; i < 64; ++i) l[i] = std::max(clamp_min_, l[i] + miss_);
+      continue;
+    }
+    for (; bits; bits &= bits - 1) {
+      float& v = l[__builtin_ctzll(bits)];
+      v = std::max(clamp_min_, v + miss_);
+    }
   }
 }
 
@@ -141,8 +149,7 @@ void VoxelMap::applyHit(Block& block, int offset, float update) const {
   float& l = block.log_odds[std::size_t(offset)];
   l = std::clamp(l + update, clamp_min_, clamp_max_);
   if (!(update > 0)) return;
-  if (!block.hit_counts) block.hit_counts = std::make_unique<std::array<std::uint16_t, kBlockVoxels>>();
-  std::uint16_t& n = (*block.hit_counts)[std::size_t(offset)];
+  std::uint16_t& n = hitCountAt(block, offset);
   if (n < 65535) ++n;
 }
 
@@ -160,10 +167,7 @@ void VoxelMap::applyUpdates(const detail::VoxelUpdateSet& updates, const std::fu
       for (std::size_t k = range.begin(); k != range.end(); ++k) {
         const std::size_t b = work[k].first;
         Block* block = work[k].second;  // not a structured binding: clang-tidy (clang 14) cannot capture one
-        const std::uint64_t* free_words = free->blockWords(b);
-        for (int w = 0; w < detail::BlockBitSet::kWordsPerBlock; ++w) {
-          if (free_words[w]) applyFreeWord(*block, w, free_words[w]);
-        }
+        applyFreeBits(*block, free->blockWords(b));
         const VoxelIndex base = free->blockCoordinates(b) * kBlockSize;
         detail::forEachBit(occupied.blockWords(b), [&](int i) {
           applyHit(*block, i, hit_update(base + detail::BlockBitSet::localVoxel(i)));
@@ -235,8 +239,7 @@ void VoxelMap::fuseColour(const VoxelIndex& index, const Eigen::Vector3d& mean) 
   Block& block = touch(index);
   const int offset = detail::localOffset(index);
   if (!isOccupied(block, offset)) return;
-  if (!block.colours) block.colours = std::make_unique<std::array<RGB8, kBlockVoxels>>();
-  RGB8& colour = (*block.colours)[std::size_t(offset)];
+  RGB8& colour = colourAt(block, offset);
   const double n = std::max<double>(1, block.hitCount(offset));
   const Eigen::Vector3d old(colour.r, colour.g, colour.b);
   const Eigen::Vector3d fused = (old * (n - 1) + mean) / n;

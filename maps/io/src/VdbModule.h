@@ -10,10 +10,8 @@
 #include <string>
 
 // OpenVDB's half of .vdb files lives in a module of its own (librangemap_vdb.so), loaded on the
-// first .vdb read or written: linked into every program, OpenVDB's 60 thousand relocations cost
-// each process tens of milliseconds at start-up (map-build --version: 80-130 ms and 40 MB
-// resident with it linked, 10 ms and 11.5 MB without),
-// whether it touches a .vdb or not. This is the interface between the two halves: plain types,
+// first .vdb read or written: linked into every program, OpenVDB's 60 thousand relocations are
+// resolved at each process's start-up, whether it touches a .vdb or not. This is the interface between the two halves: plain types,
 // no rangemap code on the module's side, so the module links OpenVDB alone.
 
 namespace rangemap::io::detail {

@@ -199,8 +199,8 @@ class VoxelMap {
   /// The block holding `index`, made when missing and private to this map.
   Block& touch(const VoxelIndex& index);
   void applyFree(Block& block, int offset) const;
-  /// A miss to every voxel of a word of free bits (word `w` of the block's offsets).
-  void applyFreeWord(Block& block, int w, std::uint64_t bits) const;
+  /// A miss to every voxel whose bit is set in a block's 8 words of free bits.
+  void applyFreeBits(Block& block, const std::uint64_t* words) const;
   /// Adds a log-odds update to an occupied-side voxel (counted as a hit when positive).
   void applyHit(Block& block, int offset, float update) const;
   /// Applies a scan's de-duplicated updates: a miss to each free voxel, hit_update(v) to each
