@@ -8,7 +8,7 @@
 namespace rangemap::detail {
 
 /// Memory for VoxelMap's blocks, carved from 2 MiB chunks that ask the kernel for transparent
-/// huge pages: a LiDAR map allocates tens of thousands of 2 KiB blocks, and one page fault per
+/// huge pages: a LiDAR map allocates tens of thousands of blocks, and one page fault per
 /// 4 KiB page (each first write to one) cost a quarter of KITTI's map-build. Freed slots are reused;
 /// chunks go back when the pool dies. Thread-safe (a snapshot may free its blocks on a reader's
 /// thread), and kept alive by every block it holds (PoolAllocator), so blocks may outlive the map.

@@ -57,7 +57,9 @@ namespace {
 
 /// A private copy of a block shared with a snapshot.
 void copyBlockInto(const VoxelMap::Block& from, VoxelMap::Block& to) {
-  to.log_odds = from.log_odds;
+  to.codes = from.codes;
+  to.palette = from.palette;
+  if (from.values) to.values = std::make_unique<std::array<float, VoxelMap::kBlockVoxels>>(*from.values);
   to.known = from.known;
   if (from.hit_counts) to.hit_counts = std::make_unique<std::array<std::uint16_t, VoxelMap::kBlockVoxels>>(*from.hit_counts);
   if (from.colours) to.colours = std::make_unique<std::array<RGB8, VoxelMap::kBlockVoxels>>(*from.colours);
@@ -77,7 +79,62 @@ RGB8& colourAt(VoxelMap::Block& block, int offset) {
   return (*block.colours)[std::size_t(offset)];
 }
 
+constexpr std::size_t kPaletteSize = VoxelMap::kPaletteSize;
+
+/// Drops the palette entries no known voxel uses (unknown voxels keep code 0, value 0).
+void compactPalette(VoxelMap::Block& block) {
+  std::array<bool, kPaletteSize> used{};
+  used[0] = true;
+  detail::forEachBit(block.known.data(), [&](int i) { used[block.codes[std::size_t(i)]] = true; });
+  std::array<std::uint8_t, kPaletteSize> renumbered{};
+  std::size_t kept = 0;
+  for (std::size_t c = 0; c < block.palette.size(); ++c) {
+    if (!used[c]) continue;
+    renumbered[c] = std::uint8_t(kept);
+    block.palette[kept++] = block.palette[c];
+  }
+  block.palette.resize(kept);
+  for (std::uint8_t& code : block.codes) code = renumbered[code];
+}
+
+/// Whether the block's palette can take `extra` new values, compacted first where it cannot;
+/// a block still over half full after compaction goes over to plain floats (so a block of
+/// many live values is not compacted at every new one).
+bool paletteHasRoom(VoxelMap::Block& block, std::size_t extra) {
+  if (block.values) return false;
+  if (block.palette.size() + extra <= kPaletteSize) return true;
+  compactPalette(block);
+  if (block.palette.size() <= kPaletteSize / 2 && block.palette.size() + extra <= kPaletteSize) return true;
+  block.values = std::make_unique<std::array<float, VoxelMap::kBlockVoxels>>();
+  for (std::size_t i = 0; i < block.codes.size(); ++i) (*block.values)[i] = block.palette[block.codes[i]];
+  block.palette = {0.0f};
+  block.palette.shrink_to_fit();
+  return false;
+}
+
+/// The code of `value` in the block's palette, added when missing (the caller made room).
+std::uint8_t paletteCode(VoxelMap::Block& block, float value) {
+  const auto it = std::find(block.palette.begin(), block.palette.end(), value);
+  if (it != block.palette.end()) return std::uint8_t(it - block.palette.begin());
+  block.palette.push_back(value);
+  return std::uint8_t(block.palette.size() - 1);
+}
+
+/// The log-odds of a voxel set to `value`.
+void setLogOdds(VoxelMap::Block& block, int offset, float value) {
+  if (paletteHasRoom(block, 1)) {
+    block.codes[std::size_t(offset)] = paletteCode(block, value);
+  } else {
+    (*block.values)[std::size_t(offset)] = value;
+  }
+}
+
 }  // namespace
+
+std::size_t VoxelMap::Block::heapBytes() const {
+  return palette.capacity() * sizeof(float) + (values ? sizeof(*values) : 0) + (hit_counts ? sizeof(*hit_counts) : 0) +
+         (colours ? sizeof(*colours) : 0);
+}
 
 bool VoxelMap::Block::anyKnown() const {
   return std::any_of(known.begin(), known.end(), [](std::uint64_t w) { return w != 0; });
@@ -117,22 +174,23 @@ void VoxelMap::restoreVoxel(const VoxelIndex& index, float log_odds, std::uint16
   Block& block = touch(index);
   const int offset = detail::localOffset(index);
   markKnown(block, offset);
-  block.log_odds[std::size_t(offset)] = log_odds;
+  setLogOdds(block, offset, log_odds);
   if (hit_count > 0 || block.hit_counts) hitCountAt(block, offset) = hit_count;
   if (colour) colourAt(block, offset) = *colour;
 }
 
 void VoxelMap::applyFree(Block& block, int offset) const {
   markKnown(block, offset);
-  float& l = block.log_odds[std::size_t(offset)];
-  l = std::max(clamp_min_, l + miss_);
+  setLogOdds(block, offset, std::max(clamp_min_, block.logOdds(offset) + miss_));
 }
 
 void VoxelMap::applyFreeBits(Block& block, const std::uint64_t* words) const {
+  // A miss maps each value to one value: the palette needs at most one new entry per entry.
+  if (paletteHasRoom(block, block.palette.size())) return applyFreeBitsInPalette(block, words);
   for (std::size_t w = 0; w < block.known.size(); ++w) {
     std::uint64_t bits = words[w];
     block.known[w] |= bits;
-    float* l = block.log_odds.data() + 64 * w;
+    float* l = block.values->data() + 64 * w;
     if (bits == ~std::uint64_t{0}) {  // common near the sensor: a loop the compiler vectorises
       for (int i = 0; i < 64; ++i) l[i] = std::max(clamp_min_, l[i] + miss_);
       continue;
@@ -144,10 +202,27 @@ void VoxelMap::applyFreeBits(Block& block, const std::uint64_t* words) const {
   }
 }
 
+void VoxelMap::applyFreeBitsInPalette(Block& block, const std::uint64_t* words) const {
+  // Each code's successor is looked up once per block and scan.
+  constexpr std::uint16_t kNotYet = 0xffff;
+  std::array<std::uint16_t, kPaletteSize> after_miss;
+  std::fill_n(after_miss.begin(), block.palette.size(), kNotYet);
+  for (std::size_t w = 0; w < block.known.size(); ++w) {
+    std::uint64_t bits = words[w];
+    block.known[w] |= bits;
+    std::uint8_t* codes = block.codes.data() + 64 * w;
+    for (; bits; bits &= bits - 1) {
+      std::uint8_t& code = codes[__builtin_ctzll(bits)];
+      std::uint16_t& next = after_miss[code];
+      if (next == kNotYet) next = paletteCode(block, std::max(clamp_min_, block.palette[code] + miss_));
+      code = std::uint8_t(next);
+    }
+  }
+}
+
 void VoxelMap::applyHit(Block& block, int offset, float update) const {
   markKnown(block, offset);
-  float& l = block.log_odds[std::size_t(offset)];
-  l = std::clamp(l + update, clamp_min_, clamp_max_);
+  setLogOdds(block, offset, std::clamp(block.logOdds(offset) + update, clamp_min_, clamp_max_));
   if (!(update > 0)) return;
   std::uint16_t& n = hitCountAt(block, offset);
   if (n < 65535) ++n;

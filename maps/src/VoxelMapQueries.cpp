@@ -105,7 +105,7 @@ void VoxelMap::forEachOccupiedInBox(const Eigen::AlignedBox3d& box, const std::f
       if (!isOccupied(block, i)) continue;
       const Eigen::Vector3d c = centreOf(first + detail::BlockBitSet::localVoxel(i));
       if ((c.array() + h < box.min().array()).any() || (c.array() - h > box.max().array()).any()) continue;
-      visit({c, res, probability(block.log_odds[std::size_t(i)])});
+      visit({c, res, probability(block.logOdds(i))});
     }
   };
   // The blocks the box overlaps (a voxel touching the box's faces counts): looked up one by one
@@ -152,12 +152,10 @@ std::size_t VoxelMap::knownVoxelCount() const {
 }
 
 std::size_t VoxelMap::memoryUsage() const {
-  // Blocks, their hit counts and colours, plus the hash map's buckets and nodes (key, pointer,
-  // next link).
+  // Blocks, their palettes, hit counts and colours, plus the hash map's buckets and nodes (key,
+  // pointer, next link).
   std::size_t extras = 0;
-  for (const auto& [key, block] : blocks_) {
-    extras += (block->hit_counts ? sizeof(*block->hit_counts) : 0) + (block->colours ? sizeof(*block->colours) : 0);
-  }
+  for (const auto& [key, block] : blocks_) extras += block->heapBytes();
   return blocks_.size() * (sizeof(Block) + sizeof(std::uint64_t) + 2 * sizeof(void*)) +
          blocks_.bucket_count() * sizeof(void*) + extras;
 }

@@ -6,6 +6,7 @@ rangemap_add_test(test_maps
     test_ray_properties.cpp
     test_occupancy_map.cpp
     test_voxel_map.cpp
+    test_voxel_map_palette.cpp
     test_point_cloud_map.cpp
     test_exports.cpp
     test_end_voxels.cpp

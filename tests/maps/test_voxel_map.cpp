@@ -138,7 +138,7 @@ TEST(VoxelMap, OnlyBlocksWithHitsCarryHitCounts) {
       hits += block.hitCount(i) > 0;
       known += block.isKnown(i);
       if (!block.isKnown(i)) {
-        EXPECT_EQ(block.log_odds[std::size_t(i)], 0.0f) << "an unknown voxel holds no log-odds";
+        EXPECT_EQ(block.logOdds(i), 0.0f) << "an unknown voxel holds no log-odds";
       }
     }
     EXPECT_EQ(known, block.knownCount());

@@ -135,7 +135,7 @@ std::string gridsToBytes(const VdbMapHeader& header, std::span<const VdbBlockVie
     for (int i = 0; i < 512; ++i) {
       if ((block.known[i >> 6] >> (i & 63) & 1u) == 0) continue;
       const openvdb::Coord xyz(block.first[0] + (i & 7), block.first[1] + ((i >> 3) & 7), block.first[2] + (i >> 6));
-      l.setValue(xyz, block.log_odds[i]);
+      l.setValue(xyz, block.log_odds ? block.log_odds[i] : block.palette[block.codes[i]]);
       if (block.hit_counts && block.hit_counts[i] > 0) h.setValue(xyz, float(block.hit_counts[i]));
       if (block.colours) c.setValue(xyz, openvdb::Vec3s(block.colours[i].r, block.colours[i].g, block.colours[i].b));
     }

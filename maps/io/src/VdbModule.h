@@ -19,7 +19,9 @@ namespace rangemap::io::detail {
 /// A voxel map's block as the module reads it: offsets x | y << 3 | z << 6 from `first`.
 struct VdbBlockView {
   std::array<int, 3> first;
-  const float* log_odds;
+  const float* log_odds;              // null: the log-odds are palette[codes[i]]
+  const std::uint8_t* codes;
+  const float* palette;
   const std::uint64_t* known;        // 8 words
   const std::uint16_t* hit_counts;   // null: no hits in the block
   const RGB8* colours;               // null: no colour in the block
@@ -38,7 +40,7 @@ struct VdbModuleApi {
   bool (*read)(const std::string& bytes, VdbRecordSink& sink, std::string& error);
 };
 
-inline constexpr int kVdbModuleVersion = 1;
+inline constexpr int kVdbModuleVersion = 2;
 
 /// The module's one exported symbol.
 inline constexpr const char* kVdbModuleEntry = "rangemap_vdb_module";

@@ -141,7 +141,7 @@ class NodeStreamWriter {
         const unsigned m = rangemap::detail::kRasterToMorton[unsigned(r)];
         known_[m >> 6] |= std::uint64_t{1} << (m & 63u);
         if (map_.isOccupied(block, r)) occupied_[m >> 6] |= std::uint64_t{1} << (m & 63u);
-        log_odds_[m] = std::clamp(block.log_odds[std::size_t(r)], clamp_min_, clamp_max_);
+        log_odds_[m] = std::clamp(block.logOdds(r), clamp_min_, clamp_max_);
       }
     }
     return writeInBlock(0, kBlockLevels);

@@ -83,12 +83,24 @@ class VoxelMap {
   static constexpr int kBlockBits = 3;
   static constexpr int kBlockSize = 1 << kBlockBits;
   static constexpr int kBlockVoxels = kBlockSize * kBlockSize * kBlockSize;
+  /// The most distinct log-odds a block's palette holds.
+  static constexpr int kPaletteSize = 256;
   /// 8×8×8 voxels, each field in an array of its own indexed by the voxel's offset
-  /// x | y << 3 | z << 6: 2 KiB of log-odds and 64 bytes of known bits for every block, the
-  /// hit counts and colours only for the blocks that need them. Most blocks of a LiDAR map are
-  /// free space and never take a hit.
+  /// x | y << 3 | z << 6. A block holds few distinct log-odds (the same update sequence reaches
+  /// the same value: on LiDAR and depth-camera logs a median of 2 to 6, rarely over 100), so
+  /// each voxel's log-odds is a one-byte code into the block's palette of values; a block that
+  /// keeps more than half a palette of values alive goes over to plain floats. That is 512
+  /// bytes of codes and 64 of known bits for every block, the hit counts and colours only for
+  /// the blocks that need them: most blocks of a LiDAR map are free space and never take a hit.
   struct Block {
-    std::array<float, kBlockVoxels> log_odds{};  ///< 0 where the voxel is unknown
+    /// Palette index of each voxel's log-odds; 0 (value 0) where the voxel is unknown. Unused
+    /// once `values` is set.
+    std::array<std::uint8_t, kBlockVoxels> codes{};
+    /// The distinct log-odds, at most kPaletteSize; palette[0] is 0. Entries no voxel uses any
+    /// more stay until the palette fills up and is compacted.
+    std::vector<float> palette{0.0f};
+    /// The log-odds as plain floats, for a block whose values outgrew its palette.
+    std::unique_ptr<std::array<float, kBlockVoxels>> values;
     std::array<std::uint64_t, kBlockVoxels / 64> known{};  ///< bit i: voxel i was observed
     /// Occupied updates per voxel (saturating at 65535); allocated with the block's first hit.
     std::unique_ptr<std::array<std::uint16_t, kBlockVoxels>> hit_counts;
@@ -99,8 +111,14 @@ class VoxelMap {
     bool isKnown(int offset) const { return (known[std::size_t(offset >> 6)] >> (offset & 63) & 1u) != 0; }
     bool anyKnown() const;
     int knownCount() const;
+    /// The voxel's log-odds; 0 where it is unknown.
+    float logOdds(int offset) const {
+      return values ? (*values)[std::size_t(offset)] : palette[codes[std::size_t(offset)]];
+    }
     std::uint16_t hitCount(int offset) const { return hit_counts ? (*hit_counts)[std::size_t(offset)] : 0; }
-    Voxel voxel(int offset) const { return {log_odds[std::size_t(offset)], hitCount(offset), isKnown(offset)}; }
+    Voxel voxel(int offset) const { return {logOdds(offset), hitCount(offset), isKnown(offset)}; }
+    /// The bytes the block holds outside itself: palette, plain values, hit counts, colours.
+    std::size_t heapBytes() const;
   };
 
   explicit VoxelMap(const VoxelMapOptions& options = {}, const Eigen::Vector3d& map_origin = Eigen::Vector3d::Zero());
@@ -112,7 +130,7 @@ class VoxelMap {
 
   /// A copy of the map as it is now, in O(blocks) without copying a voxel: the copy shares every
   /// block with this map, and whichever of the two next changes a shared block first gives
-  /// itself a private copy of it (about 2 KiB, plus its hit counts and colours). So the snapshot never changes
+  /// itself a private copy of it (under 1 KiB, plus its hit counts and colours). So the snapshot never changes
   /// while this map goes on inserting, and it may be queried from other threads meanwhile;
   /// each insertion afterwards copies the blocks it touches once. Not const: it marks this
   /// map's blocks as shared. Must not run concurrently with an insertion into this map.
@@ -191,7 +209,7 @@ class VoxelMap {
   bool isOccupied(const Voxel& v) const { return v.known && v.log_odds >= occupied_log_odds_; }
   /// The same for the voxel at `offset` in a block of this map.
   bool isOccupied(const Block& block, int offset) const {
-    return block.isKnown(offset) && block.log_odds[std::size_t(offset)] >= occupied_log_odds_;
+    return block.isKnown(offset) && block.logOdds(offset) >= occupied_log_odds_;
   }
 
  private:
@@ -199,6 +217,8 @@ class VoxelMap {
   /// The block holding `index`, made when missing and private to this map.
   Block& touch(const VoxelIndex& index);
   void applyFree(Block& block, int offset) const;
+  /// applyFreeBits on a block whose palette has room for a new value per value it holds.
+  void applyFreeBitsInPalette(Block& block, const std::uint64_t* words) const;
   /// A miss to every voxel whose bit is set in a block's 8 words of free bits.
   void applyFreeBits(Block& block, const std::uint64_t* words) const;
   /// Adds a log-odds update to an occupied-side voxel (counted as a hit when positive).
