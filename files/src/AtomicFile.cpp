@@ -20,12 +20,13 @@ std::string temporaryPathFor(const std::string& path) {
   return path + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
 }
 
-void writeAll(int fd, std::span<const std::uint8_t> bytes, const std::string& tmp) {
+/// Writes `bytes`, which start at byte `offset` of the file (for the error's place).
+void writeAll(int fd, std::span<const std::uint8_t> bytes, const std::string& tmp, std::size_t offset) {
   std::size_t done = 0;
   while (done < bytes.size()) {
     const ssize_t w = ::write(fd, bytes.data() + done, bytes.size() - done);
     if (w < 0 && errno == EINTR) continue;
-    if (w <= 0) throw FileError(tmp, std::string("write failed: ") + std::strerror(errno), done);
+    if (w <= 0) throw FileError(tmp, std::string("write failed: ") + std::strerror(errno), offset + done);
     done += static_cast<std::size_t>(w);
   }
 }
@@ -33,13 +34,21 @@ void writeAll(int fd, std::span<const std::uint8_t> bytes, const std::string& tm
 }  // namespace
 
 void writeFileAtomically(const std::string& path, std::span<const std::uint8_t> bytes) {
+  writeFileAtomically(path, {bytes});
+}
+
+void writeFileAtomically(const std::string& path, std::initializer_list<std::span<const std::uint8_t>> pieces) {
   const std::string tmp = temporaryPathFor(path);
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
   if (fd < 0) {
     throw FileError(path, std::string("cannot create temporary file: ") + std::strerror(errno));
   }
   try {
-    writeAll(fd, bytes, tmp);
+    std::size_t offset = 0;
+    for (const std::span<const std::uint8_t> piece : pieces) {
+      writeAll(fd, piece, tmp, offset);
+      offset += piece.size();
+    }
     if (::fsync(fd) != 0) throw FileError(tmp, std::string("fsync: ") + std::strerror(errno));
   } catch (...) {
     ::close(fd);

@@ -267,7 +267,8 @@ std::vector<OctreeFragment> btFragments(const VoxelMap& map, const OctreeTileSet
 
 namespace {
 
-/// OctoMap's header (first line, the origin's comment, id, size, res) and the node stream, atomically.
+/// OctoMap's header (first line, the origin's comment, id, size, res) and the node stream,
+/// atomically; the stream is not copied behind the header (it is 80 MB for a KITTI scan's .ot).
 void writeTreeFile(const std::string& path, const char* first_line, const Eigen::Vector3d& origin, std::size_t nodes,
                    double resolution, const std::string& stream) {
   std::ostringstream header;
@@ -277,9 +278,9 @@ void writeTreeFile(const std::string& path, const char* first_line, const Eigen:
          << "size " << nodes << "\n"
          << "res " << resolution << "\n"
          << "data\n";
-  std::string bytes = header.str();
-  bytes += stream;
-  writeFileAtomically(path, std::span(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()));
+  const std::string head = header.str();
+  const auto bytesOf = [](const std::string& s) { return std::span(reinterpret_cast<const std::uint8_t*>(s.data()), s.size()); };
+  writeFileAtomically(path, {bytesOf(head), bytesOf(stream)});
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <initializer_list>
 #include <span>
 #include <string>
 #include <vector>
@@ -12,6 +13,9 @@ namespace rangemap {
 /// renamed over `path`. A failure (or a crash) leaves any existing file at `path` untouched.
 /// Throws FileError naming the path if the folder is not writable or the disk is full.
 void writeFileAtomically(const std::string& path, std::span<const std::uint8_t> bytes);
+/// The same for a file of several pieces in turn (a header and a body held apart, say), without
+/// joining them in memory first.
+void writeFileAtomically(const std::string& path, std::initializer_list<std::span<const std::uint8_t>> pieces);
 
 /// For writers that can only write to a named file (e.g. PCL's): calls write(temporary) to
 /// create a temporary file beside `path`, then renames it over `path`. If write throws or creates
