@@ -57,7 +57,12 @@ namespace {
 
 /// A private copy of a block shared with a snapshot.
 void copyBlockInto(const VoxelMap::Block& from, VoxelMap::Block& to) {
-  to.codes = from.codes;
+  to.code_bits = from.code_bits;
+  if (from.codes) {
+    const std::size_t bytes = std::size_t(VoxelMap::kBlockVoxels / 8 * from.code_bits);
+    to.codes = std::make_unique<std::uint8_t[]>(bytes);
+    std::copy_n(from.codes.get(), bytes, to.codes.get());
+  }
   to.palette = from.palette;
   if (from.values) to.values = std::make_unique<std::array<float, VoxelMap::kBlockVoxels>>(*from.values);
   to.known = from.known;
@@ -80,12 +85,49 @@ RGB8& colourAt(VoxelMap::Block& block, int offset) {
 }
 
 constexpr std::size_t kPaletteSize = VoxelMap::kPaletteSize;
+using Codes = std::array<std::uint8_t, VoxelMap::kBlockVoxels>;
 
-/// Drops the palette entries no known voxel uses (unknown voxels keep code 0, value 0).
-void compactPalette(VoxelMap::Block& block) {
+constexpr std::size_t capacityOf(int code_bits) { return std::size_t{1} << code_bits; }
+
+/// The fewest code bits (0, 1, 2, 4, 8) for a palette of `entries`.
+int codeBitsFor(std::size_t entries) {
+  int bits = 0;
+  while (capacityOf(bits) < entries) bits = bits == 0 ? 1 : 2 * bits;
+  return bits;
+}
+
+void setCode(VoxelMap::Block& block, int offset, unsigned code) {
+  if (block.code_bits == 0) return;  // the palette holds one value: every code is 0
+  const unsigned bit = unsigned(offset) * block.code_bits;
+  const unsigned mask = (1u << block.code_bits) - 1u;
+  std::uint8_t& byte = block.codes[bit >> 3];
+  byte = std::uint8_t((byte & ~(mask << (bit & 7u))) | (code << (bit & 7u)));
+}
+
+Codes decodedCodes(const VoxelMap::Block& block) {
+  Codes codes{};
+  if (block.code_bits == 0) return codes;
+  for (int i = 0; i < VoxelMap::kBlockVoxels; ++i) codes[std::size_t(i)] = std::uint8_t(block.code(i));
+  return codes;
+}
+
+/// The block's codes re-encoded in `code_bits` bits.
+void encodeCodes(VoxelMap::Block& block, const Codes& codes, int code_bits) {
+  block.code_bits = std::uint8_t(code_bits);
+  block.codes = code_bits == 0 ? nullptr : std::make_unique<std::uint8_t[]>(std::size_t(VoxelMap::kBlockVoxels / 8 * code_bits));
+  if (code_bits == 0) return;
+  for (int i = 0; i < VoxelMap::kBlockVoxels; ++i) {
+    if (codes[std::size_t(i)] != 0) setCode(block, i, codes[std::size_t(i)]);
+  }
+}
+
+/// Drops the palette entries no known voxel uses (unknown voxels keep code 0, value 0), with
+/// codes wide enough for `extra` more.
+void compactPalette(VoxelMap::Block& block, std::size_t extra) {
+  Codes codes = decodedCodes(block);
   std::array<bool, kPaletteSize> used{};
   used[0] = true;
-  detail::forEachBit(block.known.data(), [&](int i) { used[block.codes[std::size_t(i)]] = true; });
+  detail::forEachBit(block.known.data(), [&](int i) { used[codes[std::size_t(i)]] = true; });
   std::array<std::uint8_t, kPaletteSize> renumbered{};
   std::size_t kept = 0;
   for (std::size_t c = 0; c < block.palette.size(); ++c) {
@@ -94,36 +136,45 @@ void compactPalette(VoxelMap::Block& block) {
     block.palette[kept++] = block.palette[c];
   }
   block.palette.resize(kept);
-  for (std::uint8_t& code : block.codes) code = renumbered[code];
+  for (std::uint8_t& code : codes) code = renumbered[code];
+  encodeCodes(block, codes, codeBitsFor(std::min(kept + extra, kPaletteSize)));
 }
 
-/// Whether the block's palette can take `extra` new values, compacted first where it cannot;
-/// a block still over half full after compaction goes over to plain floats (so a block of
-/// many live values is not compacted at every new one).
-bool paletteHasRoom(VoxelMap::Block& block, std::size_t extra) {
-  if (block.values) return false;
-  if (block.palette.size() + extra <= kPaletteSize) return true;
-  compactPalette(block);
-  if (block.palette.size() <= kPaletteSize / 2 && block.palette.size() + extra <= kPaletteSize) return true;
+void toPlainValues(VoxelMap::Block& block) {
   block.values = std::make_unique<std::array<float, VoxelMap::kBlockVoxels>>();
-  for (std::size_t i = 0; i < block.codes.size(); ++i) (*block.values)[i] = block.palette[block.codes[i]];
+  for (int i = 0; i < VoxelMap::kBlockVoxels; ++i) (*block.values)[std::size_t(i)] = block.palette[block.code(i)];
+  block.codes.reset();
+  block.code_bits = 0;
   block.palette = {0.0f};
   block.palette.shrink_to_fit();
+}
+
+/// Room in the block's palette for `extra` new values: compacted when full (which may free
+/// less than counted: call again with a recount), its codes widened when that is not enough.
+/// False, with the block gone over to plain floats, when it would keep more than half of
+/// kPaletteSize values alive (so a block of many values is not compacted at every new one).
+bool makeRoom(VoxelMap::Block& block, std::size_t extra) {
+  if (block.values) return false;
+  if (block.palette.size() + extra <= capacityOf(block.code_bits)) return true;
+  compactPalette(block, extra);
+  if (block.palette.size() <= kPaletteSize / 2 && block.palette.size() + extra <= kPaletteSize) return true;
+  toPlainValues(block);
   return false;
 }
 
 /// The code of `value` in the block's palette, added when missing (the caller made room).
-std::uint8_t paletteCode(VoxelMap::Block& block, float value) {
+unsigned paletteCode(VoxelMap::Block& block, float value) {
   const auto it = std::find(block.palette.begin(), block.palette.end(), value);
-  if (it != block.palette.end()) return std::uint8_t(it - block.palette.begin());
+  if (it != block.palette.end()) return unsigned(it - block.palette.begin());
   block.palette.push_back(value);
-  return std::uint8_t(block.palette.size() - 1);
+  return unsigned(block.palette.size() - 1);
 }
 
 /// The log-odds of a voxel set to `value`.
 void setLogOdds(VoxelMap::Block& block, int offset, float value) {
-  if (paletteHasRoom(block, 1)) {
-    block.codes[std::size_t(offset)] = paletteCode(block, value);
+  const bool listed = !block.values && std::find(block.palette.begin(), block.palette.end(), value) != block.palette.end();
+  if (listed || makeRoom(block, 1)) {
+    setCode(block, offset, paletteCode(block, value));
   } else {
     (*block.values)[std::size_t(offset)] = value;
   }
@@ -132,7 +183,7 @@ void setLogOdds(VoxelMap::Block& block, int offset, float value) {
 }  // namespace
 
 std::size_t VoxelMap::Block::heapBytes() const {
-  return palette.capacity() * sizeof(float) + (values ? sizeof(*values) : 0) + (hit_counts ? sizeof(*hit_counts) : 0) +
+  return std::size_t(kBlockVoxels / 8 * code_bits) + palette.capacity() * sizeof(float) + (values ? sizeof(*values) : 0) + (hit_counts ? sizeof(*hit_counts) : 0) +
          (colours ? sizeof(*colours) : 0);
 }
 
@@ -185,8 +236,11 @@ void VoxelMap::applyFree(Block& block, int offset) const {
 }
 
 void VoxelMap::applyFreeBits(Block& block, const std::uint64_t* words) const {
-  // A miss maps each value to one value: the palette needs at most one new entry per entry.
-  if (paletteHasRoom(block, block.palette.size())) return applyFreeBitsInPalette(block, words);
+  // A miss adds at most one value per value held: a palette of up to half of kPaletteSize
+  // values cannot overflow in one pass.
+  if (!block.values && block.palette.size() > kPaletteSize / 2) compactPalette(block, 0);
+  if (!block.values && block.palette.size() > kPaletteSize / 2) toPlainValues(block);
+  if (!block.values) return applyFreeBitsInPalette(block, words);
   for (std::size_t w = 0; w < block.known.size(); ++w) {
     std::uint64_t bits = words[w];
     block.known[w] |= bits;
@@ -202,21 +256,64 @@ void VoxelMap::applyFreeBits(Block& block, const std::uint64_t* words) const {
   }
 }
 
-void VoxelMap::applyFreeBitsInPalette(Block& block, const std::uint64_t* words) const {
-  // Each code's successor is looked up once per block and scan.
-  constexpr std::uint16_t kNotYet = 0xffff;
+namespace {
+
+/// A miss pass over a block's palette codes: each code's successor is looked up once per block
+/// and scan.
+struct MissPass {
+  static constexpr std::uint16_t kNotYet = 0xffff;
+  VoxelMap::Block& block;
+  const std::uint64_t* words;
+  float miss, clamp_min;
   std::array<std::uint16_t, kPaletteSize> after_miss;
-  std::fill_n(after_miss.begin(), block.palette.size(), kNotYet);
-  for (std::size_t w = 0; w < block.known.size(); ++w) {
-    std::uint64_t bits = words[w];
-    block.known[w] |= bits;
-    std::uint8_t* codes = block.codes.data() + 64 * w;
-    for (; bits; bits &= bits - 1) {
-      std::uint8_t& code = codes[__builtin_ctzll(bits)];
-      std::uint16_t& next = after_miss[code];
-      if (next == kNotYet) next = paletteCode(block, std::max(clamp_min_, block.palette[code] + miss_));
-      code = std::uint8_t(next);
+
+  /// Updates the voxels from `from` on with codes of `kBits` bits; returns where a new value
+  /// found the palette full (the codes must widen first), or kBlockVoxels when done.
+  template <int kBits>
+  int run(int from) {
+    constexpr unsigned kMask = (1u << kBits) - 1u;
+    std::uint8_t* codes = block.codes.get();
+    for (int w = from >> 6; w < VoxelMap::kBlockVoxels / 64; ++w) {
+      std::uint64_t bits = words[w];
+      if (w == from >> 6) bits &= ~std::uint64_t{0} << (from & 63);
+      for (; bits; bits &= bits - 1) {
+        const int i = 64 * w + __builtin_ctzll(bits);
+        const unsigned bit = unsigned(i) * kBits;
+        std::uint8_t& byte = codes[bit >> 3];
+        const unsigned code = unsigned(byte >> (bit & 7u)) & kMask;
+        std::uint16_t& next = after_miss[code];
+        if (next == kNotYet) {
+          const float v = std::max(clamp_min, block.palette[code] + miss);
+          const auto it = std::find(block.palette.begin(), block.palette.end(), v);
+          if (it == block.palette.end() && block.palette.size() == capacityOf(kBits)) return i;
+          next = std::uint16_t(paletteCode(block, v));
+        }
+        byte = std::uint8_t((byte & ~(kMask << (bit & 7u))) | (unsigned(next) << (bit & 7u)));
+      }
     }
+    return VoxelMap::kBlockVoxels;
+  }
+};
+
+}  // namespace
+
+void VoxelMap::applyFreeBitsInPalette(Block& block, const std::uint64_t* words) const {
+  // Dead values are compacted away only when the palette is full; otherwise the codes widen
+  // as the pass needs (widening keeps the codes' meaning, so the pass goes on where it was).
+  if (block.palette.size() == capacityOf(block.code_bits)) compactPalette(block, 1);
+  MissPass pass{block, words, miss_, clamp_min_, {}};
+  std::fill_n(pass.after_miss.begin(), block.palette.size(), MissPass::kNotYet);
+  for (std::size_t w = 0; w < block.known.size(); ++w) block.known[w] |= words[w];
+  int from = 0;
+  while (from < kBlockVoxels) {
+    if (block.code_bits == 0) encodeCodes(block, Codes{}, 1);
+    switch (block.code_bits) {
+      case 1: from = pass.run<1>(from); break;
+      case 2: from = pass.run<2>(from); break;
+      case 4: from = pass.run<4>(from); break;
+      default: from = pass.run<8>(from); break;
+    }
+    if (from < kBlockVoxels) encodeCodes(block, decodedCodes(block), 2 * block.code_bits);
   }
 }
 

@@ -154,7 +154,7 @@ TEST(VoxelMapPalette, ManyDistinctValuesGoOverToPlainFloatsExactly) {
 // voxels both mark (same end voxels; OctoMap's float walk differs on a few grazed free voxels,
 // and the differences add up over the scans), and a
 // block takes far less memory than 512 floats.
-TEST(VoxelMapPalette, RoomScansTakeAQuarterOfPlainFloats) {
+TEST(VoxelMapPalette, RoomScansTakeAThirdOfPlainFloats) {
   VoxelMap map(options());
   octomap::OcTree tree = referenceTree(map);
   for (int k = 0; k < 6; ++k) {
@@ -171,13 +171,15 @@ TEST(VoxelMapPalette, RoomScansTakeAQuarterOfPlainFloats) {
   });
   EXPECT_GT(both, 10000u);
   EXPECT_GT(double(same) / double(both), 0.95);
-  std::size_t bytes = 0, plain_bytes = 0;
+  std::size_t bytes = 0, plain_bytes = 0, narrow = 0;
   map.forEachBlock([&](const VoxelIndex&, const VoxelMap::Block& block) {
     EXPECT_FALSE(block.values) << "a room's block holds few distinct values";
-    bytes += sizeof(block.codes) + block.palette.capacity() * sizeof(float);
+    narrow += block.code_bits <= 4;
+    bytes += std::size_t(VoxelMap::kBlockVoxels / 8 * block.code_bits) + block.palette.capacity() * sizeof(float);
     plain_bytes += VoxelMap::kBlockVoxels * sizeof(float);
   });
   EXPECT_LT(bytes * 3, plain_bytes);
+  EXPECT_GT(narrow * 4, map.blockCount() * 3) << "most blocks hold up to 16 distinct values, in codes of 4 bits or fewer";
 }
 
 // A snapshot keeps its values while the map's shared blocks change their palettes.

@@ -39,7 +39,8 @@ void writeVdb(const VoxelMap& map, const std::string& path) {
   std::vector<detail::VdbBlockView> blocks;
   blocks.reserve(map.blockCount());
   map.forEachBlock([&](const VoxelIndex& first, const VoxelMap::Block& block) {
-    blocks.push_back({{first.x(), first.y(), first.z()}, block.values ? block.values->data() : nullptr, block.codes.data(), block.palette.data(), block.known.data(),
+    blocks.push_back({{first.x(), first.y(), first.z()}, block.values ? block.values->data() : nullptr, block.codes.get(), block.code_bits, block.palette.data(),
+                      block.known.data(),
                       block.hit_counts ? block.hit_counts->data() : nullptr, block.colours ? block.colours->data() : nullptr});
   });
   std::string bytes, error;

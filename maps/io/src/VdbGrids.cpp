@@ -68,6 +68,13 @@ typename Grid::Ptr namedGrid(const char* name, const openvdb::math::Transform::P
   return grid;
 }
 
+float logOddsOf(const VdbBlockView& block, int i) {
+  if (block.log_odds) return block.log_odds[i];
+  if (block.code_bits == 0) return block.palette[0];
+  const unsigned bit = unsigned(i * block.code_bits);
+  return block.palette[unsigned(block.codes[bit >> 3] >> (bit & 7u)) & ((1u << block.code_bits) - 1u)];
+}
+
 /// The metadata of a .vdb's "log_odds" grid as the voxel stream's header; throws
 /// std::runtime_error naming what is missing or out of range.
 VdbMapHeader headerOf(const openvdb::GridBase& grid) {
@@ -135,7 +142,7 @@ std::string gridsToBytes(const VdbMapHeader& header, std::span<const VdbBlockVie
     for (int i = 0; i < 512; ++i) {
       if ((block.known[i >> 6] >> (i & 63) & 1u) == 0) continue;
       const openvdb::Coord xyz(block.first[0] + (i & 7), block.first[1] + ((i >> 3) & 7), block.first[2] + (i >> 6));
-      l.setValue(xyz, block.log_odds ? block.log_odds[i] : block.palette[block.codes[i]]);
+      l.setValue(xyz, logOddsOf(block, i));
       if (block.hit_counts && block.hit_counts[i] > 0) h.setValue(xyz, float(block.hit_counts[i]));
       if (block.colours) c.setValue(xyz, openvdb::Vec3s(block.colours[i].r, block.colours[i].g, block.colours[i].b));
     }

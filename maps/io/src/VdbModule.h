@@ -19,8 +19,9 @@ namespace rangemap::io::detail {
 /// A voxel map's block as the module reads it: offsets x | y << 3 | z << 6 from `first`.
 struct VdbBlockView {
   std::array<int, 3> first;
-  const float* log_odds;              // null: the log-odds are palette[codes[i]]
-  const std::uint8_t* codes;
+  const float* log_odds;              // null: the log-odds are palette[code i]
+  const std::uint8_t* codes;         // voxel i's code at bit i·code_bits; null when code_bits is 0
+  int code_bits;
   const float* palette;
   const std::uint64_t* known;        // 8 words
   const std::uint16_t* hit_counts;   // null: no hits in the block

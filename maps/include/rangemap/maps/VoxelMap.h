@@ -88,16 +88,19 @@ class VoxelMap {
   /// 8×8×8 voxels, each field in an array of its own indexed by the voxel's offset
   /// x | y << 3 | z << 6. A block holds few distinct log-odds (the same update sequence reaches
   /// the same value: on LiDAR and depth-camera logs a median of 2 to 6, rarely over 100), so
-  /// each voxel's log-odds is a one-byte code into the block's palette of values; a block that
-  /// keeps more than half a palette of values alive goes over to plain floats. That is 512
-  /// bytes of codes and 64 of known bits for every block, the hit counts and colours only for
-  /// the blocks that need them: most blocks of a LiDAR map are free space and never take a hit.
+  /// each voxel's log-odds is a code of 1, 2, 4 or 8 bits, as few as the block's palette of
+  /// values needs (64 to 512 bytes a block); a block that keeps more than half of kPaletteSize
+  /// values alive goes over to plain floats. Known bits take 64 bytes; hit counts and colours
+  /// exist only for the blocks that need them: most blocks of a LiDAR map are free space and
+  /// never take a hit.
   struct Block {
-    /// Palette index of each voxel's log-odds; 0 (value 0) where the voxel is unknown. Unused
+    /// Each voxel's palette index in `code_bits` bits (voxel i at bit i·code_bits); 0 (value 0)
+    /// where the voxel is unknown. Null while code_bits is 0 (every voxel is palette[0]) and
     /// once `values` is set.
-    std::array<std::uint8_t, kBlockVoxels> codes{};
-    /// The distinct log-odds, at most kPaletteSize; palette[0] is 0. Entries no voxel uses any
-    /// more stay until the palette fills up and is compacted.
+    std::unique_ptr<std::uint8_t[]> codes;
+    std::uint8_t code_bits = 0;  ///< 0, 1, 2, 4 or 8: the palette holds up to 2^code_bits values
+    /// The distinct log-odds; palette[0] is 0. Entries no voxel uses any more stay until the
+    /// palette fills up and is compacted.
     std::vector<float> palette{0.0f};
     /// The log-odds as plain floats, for a block whose values outgrew its palette.
     std::unique_ptr<std::array<float, kBlockVoxels>> values;
@@ -111,10 +114,14 @@ class VoxelMap {
     bool isKnown(int offset) const { return (known[std::size_t(offset >> 6)] >> (offset & 63) & 1u) != 0; }
     bool anyKnown() const;
     int knownCount() const;
-    /// The voxel's log-odds; 0 where it is unknown.
-    float logOdds(int offset) const {
-      return values ? (*values)[std::size_t(offset)] : palette[codes[std::size_t(offset)]];
+    /// The voxel's palette index (of a block without plain values).
+    unsigned code(int offset) const {
+      if (code_bits == 0) return 0;
+      const unsigned bit = unsigned(offset) * code_bits;
+      return unsigned(codes[bit >> 3] >> (bit & 7u)) & ((1u << code_bits) - 1u);
     }
+    /// The voxel's log-odds; 0 where it is unknown.
+    float logOdds(int offset) const { return values ? (*values)[std::size_t(offset)] : palette[code(offset)]; }
     std::uint16_t hitCount(int offset) const { return hit_counts ? (*hit_counts)[std::size_t(offset)] : 0; }
     Voxel voxel(int offset) const { return {logOdds(offset), hitCount(offset), isKnown(offset)}; }
     /// The bytes the block holds outside itself: palette, plain values, hit counts, colours.
@@ -217,7 +224,7 @@ class VoxelMap {
   /// The block holding `index`, made when missing and private to this map.
   Block& touch(const VoxelIndex& index);
   void applyFree(Block& block, int offset) const;
-  /// applyFreeBits on a block whose palette has room for a new value per value it holds.
+  /// applyFreeBits on a block of at most half of kPaletteSize palette values.
   void applyFreeBitsInPalette(Block& block, const std::uint64_t* words) const;
   /// A miss to every voxel whose bit is set in a block's 8 words of free bits.
   void applyFreeBits(Block& block, const std::uint64_t* words) const;
