@@ -210,7 +210,8 @@ def main(folder, out):
     for title, bench, base, cand in COUNTER_COMPARISONS:
         c = counters.get(bench, {})
         if base in c and cand in c:
-            lines.append(f"| {title} | {c[base]:.2f} | {c[cand]:.2f} | {c[base] / c[cand]:.2f}x (less is better) |")
+            # A ratio of bytes, rangemap's over the baseline's: below 1 is smaller.
+            lines.append(f"| {title} | {c[base]:.2f} | {c[cand]:.2f} | {c[cand] / c[base]:.2f}x the bytes |")
         else:
             lines.append(f"| {title} | missing | missing | — |")
     lines += ["", "## map-build: whole process", "",

@@ -249,3 +249,30 @@ TEST(MapBuildOptions, RangeSensorModelOnTheColourOctree) {
   EXPECT_EQ(exact.code, 2);
   EXPECT_THAT(exact.err, HasSubstr("exclude each other"));
 }
+
+// A relocated install: map-build looks for OpenVDB's module beside itself and in its
+// ../lib/rangemap before the build tree, found through the kernel's name of the program (for
+// code in the main program dladdr gives argv[0], which names no folder when run through PATH). A file there that is no module is an error naming it.
+TEST(MapBuildOptions, OpenVdbsModuleIsLookedForBesideTheProgram) {
+  test::TempDir dir;
+  for (const std::string module_folder : {"bin", "lib/rangemap"}) {
+    const std::filesystem::path root = dir.path() / module_folder.substr(0, 3);
+    std::filesystem::create_directories(root / "bin");
+    std::filesystem::create_directories(root / module_folder);
+    std::filesystem::copy_file(MAP_BUILD, root / "bin" / "map-build", std::filesystem::copy_options::overwrite_existing);
+    const std::filesystem::path fake = root / module_folder / "librangemap_vdb.so";
+    std::ofstream(fake) << "not a shared object\n";
+    // Run by its bare name through PATH, as an installed program is: argv[0] names no folder.
+    const std::string cmd = "env -u RANGEMAP_VDB_MODULE PATH='" + (root / "bin").string() + ":/usr/bin:/bin' map-build '" +
+                            shippedTum() + "' --count 1 -o '" + (root / "m.vdb").string() + "' 2>&1";
+    FILE* p = ::popen(cmd.c_str(), "r");
+    std::string err;
+    char buf[4096];
+    while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) err.append(buf, n);
+    const int status = ::pclose(p);
+    EXPECT_NE(status, 0) << module_folder;
+    EXPECT_THAT(err, HasSubstr("m.vdb")) << module_folder;
+    EXPECT_THAT(err, HasSubstr(std::filesystem::canonical(fake).string())) << module_folder;
+    EXPECT_FALSE(std::filesystem::exists(root / "m.vdb"));
+  }
+}

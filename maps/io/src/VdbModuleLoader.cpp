@@ -19,9 +19,12 @@ constexpr const char* kModuleFile = "librangemap_vdb.so";
 /// The folder of the program or shared library this code was linked into.
 std::filesystem::path folderOfThisCode() {
   Dl_info info{};
-  if (::dladdr(reinterpret_cast<void*>(&vdbModule), &info) == 0 || !info.dli_fname) return {};
+  const bool found = ::dladdr(reinterpret_cast<void*>(&vdbModule), &info) != 0 && info.dli_fname;
+  // For code in the main program dladdr names no file (an empty name, or argv[0] as typed):
+  // the kernel knows the program's own.
+  const bool absolute = found && std::filesystem::path(info.dli_fname).is_absolute();
   std::error_code ec;
-  const std::filesystem::path file = std::filesystem::canonical(info.dli_fname, ec);
+  const std::filesystem::path file = std::filesystem::canonical(absolute ? info.dli_fname : "/proc/self/exe", ec);
   return ec ? std::filesystem::path{} : file.parent_path();
 }
 
@@ -30,7 +33,7 @@ std::vector<std::string> candidates() {
   if (const char* env = std::getenv("RANGEMAP_VDB_MODULE"); env && *env) paths.emplace_back(env);
   if (const std::filesystem::path here = folderOfThisCode(); !here.empty()) {
     paths.push_back((here / kModuleFile).string());
-    paths.push_back((here / ".." / "lib" / "rangemap" / kModuleFile).string());
+    paths.push_back((here / ".." / "lib" / "rangemap" / kModuleFile).lexically_normal().string());
   }
   paths.emplace_back(RANGEMAP_VDB_MODULE_BUILD_PATH);
   paths.emplace_back(RANGEMAP_VDB_MODULE_INSTALL_PATH);
