@@ -75,6 +75,20 @@ class BlockBitSet {
     if ((word.load(std::memory_order_relaxed) & bit) == 0) word.fetch_or(bit, std::memory_order_relaxed);
   }
 
+  /// Thread-safe. The words of the block holding v (inside the box), allocated when missing:
+  /// for walkers that insert many voxels of one block in a row (wordOf, bitOf, orBits).
+  std::uint64_t* wordsFor(const Eigen::Vector3i& v) { return mutableBlockWords(blockIndex(v)); }
+  /// The word of a block's words (from wordsFor) that holds v's bit, and that bit.
+  static std::uint64_t* wordOf(std::uint64_t* block_words, const Eigen::Vector3i& v) { return block_words + (localIndex(v) >> 6); }
+  static std::uint64_t bitOf(const Eigen::Vector3i& v) { return std::uint64_t{1} << (localIndex(v) & 63); }
+  /// Thread-safe: sets bits in a word of a set's (from wordOf), with no atomic write when all are set.
+  static void orBits(std::uint64_t* word, std::uint64_t bits) {
+    std::atomic_ref<std::uint64_t> ref(*word);
+    if ((ref.load(std::memory_order_relaxed) & bits) != bits) ref.fetch_or(bits, std::memory_order_relaxed);
+  }
+  /// Block coordinates (voxel index >> 3) of a voxel.
+  static Eigen::Vector3i blockOfVoxel(const Eigen::Vector3i& v) { return shiftDown(v); }
+
   /// For vector kernels, in the all-blocks layout only: the words (block b's at 8·b), the first
   /// block's grid coordinates and the box size in blocks; bit i is block i >> 9, local i & 511.
   bool dense() const { return dense_; }

@@ -3,6 +3,8 @@
 
 #include <rangemap/core/KernelLevel.h>
 
+#include <limits>
+
 namespace rangemap::detail {
 namespace {
 
@@ -10,25 +12,81 @@ namespace {
 bool vectorWalkers() { return kernelsMayUse(KernelLevel::avx512); }
 #endif
 
+/// BoxMarker for walks: a walk crosses several voxels of a block in a row, so the block's words
+/// (and whether it lies in the box, which holds whole blocks) are looked up once per block, and
+/// bits bound for one word are gathered and set with one atomic OR (a full barrier on x86)
+/// when the walk leaves that word, not one per voxel.
+class WalkMarker {
+ public:
+  explicit WalkMarker(const BoxMarker& mark) : mark_(mark) {}
+  WalkMarker(const WalkMarker&) = delete;
+  WalkMarker& operator=(const WalkMarker&) = delete;
+  ~WalkMarker() { flush(); }
+
+  void operator()(const VoxelIndex& v) {
+    const Eigen::Vector3i block = BlockBitSet::blockOfVoxel(v);
+    if (block != block_) {
+      block_ = block;
+      words_ = mark_.free && mark_.free->contains(v) ? mark_.free->wordsFor(v) : nullptr;
+    }
+    if (!words_) return mark_.outside(v);
+    std::uint64_t* word = BlockBitSet::wordOf(words_, v);
+    if (word != word_) {
+      flush();
+      word_ = word;
+    }
+    pending_ |= BlockBitSet::bitOf(v);
+  }
+
+  void flush() {
+    if (word_) BlockBitSet::orBits(word_, pending_);
+    word_ = nullptr;
+    pending_ = 0;
+  }
+
+ private:
+  const BoxMarker& mark_;
+  Eigen::Vector3i block_{std::numeric_limits<int>::min(), 0, 0};  // no block's coordinates
+  std::uint64_t* words_ = nullptr;
+  std::uint64_t* word_ = nullptr;  // the word pending_'s bits go to
+  std::uint64_t pending_ = 0;
+};
+
 void markRayKeysScalar(const OctoMapKeying::RayWalk* walks, std::size_t n, const BoxMarker& mark) {
+  WalkMarker marker(mark);
   for (std::size_t i = 0; i < n; ++i) {
     OctoMapKeying::RayWalk w = walks[i];
     if (w.current == w.end) continue;
     do {
-      mark(voxelIndexOfKey(w.current));
+      marker(voxelIndexOfKey(w.current));
     } while (OctoMapKeying::nextRayKey(w));
   }
 }
 
-void markVoxelWalksScalar(const VoxelWalk* walks, std::size_t n, const BoxMarker& mark) {
-  for (std::size_t i = 0; i < n; ++i) {
-    VoxelWalk w = walks[i];
-    mark(w.current);
-    while (w.steps > 0) {
-      stepVoxelWalk(w);
-      mark(w.current);
+/// stepVoxelWalk's walk, step for step, with its state in scalars: indexing the walk's arrays
+/// by the chosen axis kept them in memory, and each step waited on the store of the one before.
+void walkInRegisters(const VoxelWalk& walk, WalkMarker& marker) {
+  int x = walk.current.x(), y = walk.current.y(), z = walk.current.z();
+  const int ex = walk.end.x(), ey = walk.end.y(), ez = walk.end.z();
+  double tx = walk.t_max[0], ty = walk.t_max[1], tz = walk.t_max[2];
+  marker(VoxelIndex(x, y, z));
+  for (int steps = walk.steps; steps > 0; --steps) {
+    int axis = tx < ty ? (tx < tz ? 0 : 2) : (ty < tz ? 1 : 2);
+    if ((axis == 0 && x == ex) || (axis == 1 && y == ey) || (axis == 2 && z == ez)) axis = x != ex ? 0 : (y != ey ? 1 : 2);
+    if (axis == 0) {
+      x += walk.step[0], tx += walk.t_delta[0];
+    } else if (axis == 1) {
+      y += walk.step[1], ty += walk.t_delta[1];
+    } else {
+      z += walk.step[2], tz += walk.t_delta[2];
     }
+    marker(VoxelIndex(x, y, z));
   }
+}
+
+void markVoxelWalksScalar(const VoxelWalk* walks, std::size_t n, const BoxMarker& mark) {
+  WalkMarker marker(mark);
+  for (std::size_t i = 0; i < n; ++i) walkInRegisters(walks[i], marker);
 }
 
 }  // namespace

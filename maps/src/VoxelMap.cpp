@@ -104,20 +104,49 @@ void setCode(VoxelMap::Block& block, int offset, unsigned code) {
   byte = std::uint8_t((byte & ~(mask << (bit & 7u))) | (code << (bit & 7u)));
 }
 
+/// Codes of kBits bits packed into bytes and back: voxel i at bit i·kBits, as Block::code reads.
+template <int kBits>
+void packCodes(const Codes& codes, std::uint8_t* out) {
+  constexpr int kPerByte = 8 / kBits;
+  for (int byte = 0; byte < VoxelMap::kBlockVoxels / kPerByte; ++byte) {
+    unsigned packed = 0;
+    for (int j = 0; j < kPerByte; ++j) packed |= unsigned(codes[std::size_t(byte * kPerByte + j)]) << (j * kBits);
+    out[byte] = std::uint8_t(packed);
+  }
+}
+template <int kBits>
+void unpackCodes(const std::uint8_t* in, Codes& codes) {
+  constexpr int kPerByte = 8 / kBits;
+  constexpr unsigned kMask = (1u << kBits) - 1u;
+  for (int byte = 0; byte < VoxelMap::kBlockVoxels / kPerByte; ++byte) {
+    for (int j = 0; j < kPerByte; ++j) codes[std::size_t(byte * kPerByte + j)] = std::uint8_t((in[byte] >> (j * kBits)) & kMask);
+  }
+}
+
 Codes decodedCodes(const VoxelMap::Block& block) {
   Codes codes{};
-  if (block.code_bits == 0) return codes;
-  for (int i = 0; i < VoxelMap::kBlockVoxels; ++i) codes[std::size_t(i)] = std::uint8_t(block.code(i));
+  switch (block.code_bits) {
+    case 0: break;
+    case 1: unpackCodes<1>(block.codes.get(), codes); break;
+    case 2: unpackCodes<2>(block.codes.get(), codes); break;
+    case 4: unpackCodes<4>(block.codes.get(), codes); break;
+    default: unpackCodes<8>(block.codes.get(), codes); break;
+  }
   return codes;
 }
 
-/// The block's codes re-encoded in `code_bits` bits.
+/// The block's codes re-encoded in `code_bits` bits (in the same bytes when the width stays).
 void encodeCodes(VoxelMap::Block& block, const Codes& codes, int code_bits) {
-  block.code_bits = std::uint8_t(code_bits);
-  block.codes = code_bits == 0 ? nullptr : std::make_unique<std::uint8_t[]>(std::size_t(VoxelMap::kBlockVoxels / 8 * code_bits));
-  if (code_bits == 0) return;
-  for (int i = 0; i < VoxelMap::kBlockVoxels; ++i) {
-    if (codes[std::size_t(i)] != 0) setCode(block, i, codes[std::size_t(i)]);
+  if (code_bits != block.code_bits) {
+    block.code_bits = std::uint8_t(code_bits);
+    block.codes = code_bits == 0 ? nullptr : std::make_unique<std::uint8_t[]>(std::size_t(VoxelMap::kBlockVoxels / 8 * code_bits));
+  }
+  switch (code_bits) {
+    case 0: break;
+    case 1: packCodes<1>(codes, block.codes.get()); break;
+    case 2: packCodes<2>(codes, block.codes.get()); break;
+    case 4: packCodes<4>(codes, block.codes.get()); break;
+    default: packCodes<8>(codes, block.codes.get()); break;
   }
 }
 
