@@ -102,6 +102,9 @@ class BlockBitSet {
     if ((word.load(std::memory_order_relaxed) & bit) == 0) word.fetch_or(bit, std::memory_order_relaxed);
   }
 
+  /// Thread-safe, in the all-blocks layout: sets bits of word w, with no atomic write when all are set.
+  void orDenseWord(std::size_t w, std::uint64_t bits) { orBits(words_.data() + w, bits); }
+
   /// insertDenseBit for a set only the calling thread writes: a plain OR (an atomic one is a full
   /// barrier on x86, which stalls a walker's loads in flight).
   void insertDenseBitExclusive(std::size_t i) { words_[i >> 6] |= std::uint64_t{1} << (i & 63); }

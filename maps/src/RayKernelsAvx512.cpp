@@ -3,6 +3,7 @@
 
 #ifdef RANGEMAP_HAVE_AVX512_RAYS
 
+#include <array>
 #include <limits>
 #include <optional>
 
@@ -148,8 +149,35 @@ struct DenseLaneMarker {
   }
 
   void setQueuedBits() {
-    for (unsigned i = 0; i < queued; ++i) setBit(queue[i]);
+    if (exclusive) {
+      for (unsigned i = 0; i < queued; ++i) bits.insertDenseBitExclusive(queue[i]);
+    } else {
+      setQueuedBitsByWord();
+    }
     queued = 0;
+  }
+
+  /// Neighbouring rays in the lanes and a lane's steps in a row queue bits of the same words:
+  /// gathered per word in a small direct-mapped table, each word takes one atomic OR (a full
+  /// barrier on x86) for all its queued bits, not one per bit.
+  void setQueuedBitsByWord() {
+    constexpr unsigned kSlots = 32;
+    std::array<std::uint32_t, kSlots> word;
+    std::array<std::uint64_t, kSlots> word_bits{};
+    word.fill(std::numeric_limits<std::uint32_t>::max());
+    for (unsigned i = 0; i < queued; ++i) {
+      const std::uint32_t w = queue[i] >> 6;
+      const unsigned slot = w % kSlots;
+      if (word[slot] != w) {
+        if (word_bits[slot]) bits.orDenseWord(word[slot], word_bits[slot]);
+        word[slot] = w;
+        word_bits[slot] = 0;
+      }
+      word_bits[slot] |= std::uint64_t{1} << (queue[i] & 63);
+    }
+    for (unsigned slot = 0; slot < kSlots; ++slot) {
+      if (word_bits[slot]) bits.orDenseWord(word[slot], word_bits[slot]);
+    }
   }
 
   [[gnu::target("avx512f,avx512vl")]] unsigned mark(const __m256i (&C)[3], __mmask8 go) {
