@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <unordered_map>
 
 // Storage, the occupancy update rule and ray-cast insertion; queries are in
@@ -291,10 +292,44 @@ namespace {
 /// and scan.
 struct MissPass {
   static constexpr std::uint16_t kNotYet = 0xffff;
+  /// A code of kBits bits times this fills 64 bits with it.
+  template <int kBits>
+  static constexpr std::uint64_t kRepeat = ~std::uint64_t{0} / ((std::uint64_t{1} << kBits) - 1u);
   VoxelMap::Block& block;
   const std::uint64_t* words;
   float miss, clamp_min;
   std::array<std::uint16_t, kPaletteSize> after_miss;
+
+  /// The code a voxel of `code` takes after a miss; kNotYet when that value is new and the
+  /// palette is full at `capacity` (the codes must widen first).
+  std::uint16_t successor(unsigned code, std::size_t capacity) {
+    std::uint16_t& next = after_miss[code];
+    if (next != kNotYet) return next;
+    const float v = std::max(clamp_min, block.palette[code] + miss);
+    const auto it = std::find(block.palette.begin(), block.palette.end(), v);
+    if (it == block.palette.end() && block.palette.size() == capacity) return kNotYet;
+    next = std::uint16_t(paletteCode(block, v));
+    return next;
+  }
+
+  /// A whole word of misses over 64 voxels of one code (free space seen in every scan): the
+  /// successor is written to all 64 at once. False when the codes differ or the palette is full.
+  template <int kBits>
+  bool missUniformWord(int w) {
+    std::uint8_t* word_codes = block.codes.get() + std::size_t(w) * 8 * kBits;  // 64 codes
+    const std::uint64_t first = word_codes[0] & ((1u << kBits) - 1u);
+    const std::uint64_t repeated = first * kRepeat<kBits>;
+    for (int k = 0; k < kBits; ++k) {
+      std::uint64_t eight;
+      std::memcpy(&eight, word_codes + 8 * k, 8);
+      if (eight != repeated) return false;
+    }
+    const std::uint16_t next = successor(unsigned(first), capacityOf(kBits));
+    if (next == kNotYet) return false;
+    const std::uint64_t filled = next * kRepeat<kBits>;
+    for (int k = 0; k < kBits; ++k) std::memcpy(word_codes + 8 * k, &filled, 8);
+    return true;
+  }
 
   /// Updates the voxels from `from` on with codes of `kBits` bits; returns where a new value
   /// found the palette full (the codes must widen first), or kBlockVoxels when done.
@@ -305,18 +340,14 @@ struct MissPass {
     for (int w = from >> 6; w < VoxelMap::kBlockVoxels / 64; ++w) {
       std::uint64_t bits = words[w];
       if (w == from >> 6) bits &= ~std::uint64_t{0} << (from & 63);
+      if (bits == ~std::uint64_t{0} && missUniformWord<kBits>(w)) continue;
       for (; bits; bits &= bits - 1) {
         const int i = 64 * w + __builtin_ctzll(bits);
         const unsigned bit = unsigned(i) * kBits;
         std::uint8_t& byte = codes[bit >> 3];
         const unsigned code = unsigned(byte >> (bit & 7u)) & kMask;
-        std::uint16_t& next = after_miss[code];
-        if (next == kNotYet) {
-          const float v = std::max(clamp_min, block.palette[code] + miss);
-          const auto it = std::find(block.palette.begin(), block.palette.end(), v);
-          if (it == block.palette.end() && block.palette.size() == capacityOf(kBits)) return i;
-          next = std::uint16_t(paletteCode(block, v));
-        }
+        const std::uint16_t next = successor(code, capacityOf(kBits));
+        if (next == kNotYet) return i;
         byte = std::uint8_t((byte & ~(kMask << (bit & 7u))) | (unsigned(next) << (bit & 7u)));
       }
     }
