@@ -14,6 +14,19 @@ std::string OutputCommit::temporaryFor(const std::string& out) {
   return tmp;
 }
 
+void OutputCommit::namingOutputs(const std::function<void()>& write) const {
+  try {
+    write();
+  } catch (const FileError& e) {
+    for (const auto& [tmp, out] : pending_) {
+      if (e.path().compare(0, tmp.size(), tmp) != 0) continue;
+      const std::string rest = e.path().substr(tmp.size());
+      throw FileError(rest.starts_with('/') ? out + rest : out, e.reason(), e.offset(), e.line());
+    }
+    throw;
+  }
+}
+
 void OutputCommit::commit() {
   sigset_t block, old;
   sigemptyset(&block);

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -18,6 +19,10 @@ class OutputCommit {
 
   /// Where to write `out` until commit().
   std::string temporaryFor(const std::string& out);
+  /// Runs `write`, which writes to temporaries from temporaryFor: a FileError naming one (or a
+  /// file in one, or a writer's own temporary beside it) is rethrown naming its output, the name
+  /// the user gave, with the same reason and place.
+  void namingOutputs(const std::function<void()>& write) const;
   /// Renames every temporary over its output; throws FileError naming an output it cannot move.
   void commit();
 

@@ -45,7 +45,7 @@ void printSummary(const nlohmann::json& s) {
 /// Every output into a temporary file, then all renamed into place; false when interrupted.
 bool writeOutputs(const MapSet& maps) {
   OutputCommit commit;
-  maps.writeOutputs([&](const std::string& out) { return commit.temporaryFor(out); });
+  commit.namingOutputs([&] { maps.writeOutputs([&](const std::string& out) { return commit.temporaryFor(out); }); });
   if (interrupted()) {
     std::fprintf(stderr, "map-build: interrupted while writing; existing files untouched\n");
     return false;

@@ -220,12 +220,14 @@ int runMerge(const std::string& plan_dir, bool quiet) {
         }
       }
       const auto format = ext == ".bt" ? io::OctreeFileFormat::bt : io::OctreeFileFormat::ot;
-      io::mergeOctreeFragments(paths, format, plan.config.resolution, Eigen::Vector3d::Zero(), commit.temporaryFor(out));
+      commit.namingOutputs([&] {
+        io::mergeOctreeFragments(paths, format, plan.config.resolution, Eigen::Vector3d::Zero(), commit.temporaryFor(out));
+      });
       continue;
     }
     MapCloud cloud;  // the occupied voxels only: a small part of the map
     for (const std::string& p : paths) appendCloudFragment(p, cloud);
-    writeCloudOutput(cloud, ext, commit.temporaryFor(out), plan.config);
+    commit.namingOutputs([&] { writeCloudOutput(cloud, ext, commit.temporaryFor(out), plan.config); });
   }
   commit.commit();
   if (!quiet) {

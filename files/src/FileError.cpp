@@ -22,6 +22,7 @@ FileError::FileError(std::string path, std::string what, std::optional<std::uint
                      std::optional<std::uint64_t> line)
     : std::runtime_error(describe(path, what, offset, line)),
       path_(std::move(path)),
+      reason_(std::move(what)),
       offset_(offset),
       line_(line) {}
 

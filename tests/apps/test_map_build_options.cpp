@@ -20,6 +20,7 @@
 using namespace rangemap;
 using namespace rangemap::test;
 using ::testing::HasSubstr;
+using ::testing::Not;
 namespace fs = std::filesystem;
 
 namespace {
@@ -275,4 +276,19 @@ TEST(MapBuildOptions, OpenVdbsModuleIsLookedForBesideTheProgram) {
     EXPECT_THAT(err, HasSubstr(std::filesystem::canonical(fake).string())) << module_folder;
     EXPECT_FALSE(std::filesystem::exists(root / "m.vdb"));
   }
+}
+
+// Outputs are written to temporaries beside them and renamed at the end; an error writing one
+// names the output the user gave, not the temporary.
+TEST(MapBuildOptions, AWriteErrorNamesTheOutputNotItsTemporary) {
+  test::TempDir dir;
+  const std::string fake = dir.str("librangemap_vdb.so");
+  std::ofstream(fake) << "not a shared object\n";
+  ::setenv("RANGEMAP_VDB_MODULE", fake.c_str(), 1);
+  const auto run = mapBuild({shippedTum(), "--count", "1", "-o", dir.str("m.vdb")});
+  ::unsetenv("RANGEMAP_VDB_MODULE");
+  EXPECT_EQ(run.code, 1) << run.err;
+  EXPECT_THAT(run.err, HasSubstr(dir.str("m.vdb") + ": "));
+  EXPECT_THAT(run.err, Not(HasSubstr(".tmp")));
+  EXPECT_FALSE(std::filesystem::exists(dir.str("m.vdb")));
 }

@@ -15,11 +15,14 @@ class FileError : public std::runtime_error {
             std::optional<std::uint64_t> line = {});
 
   const std::string& path() const { return path_; }
+  /// What went wrong, without the path and place.
+  const std::string& reason() const { return reason_; }
   std::optional<std::uint64_t> offset() const { return offset_; }
   std::optional<std::uint64_t> line() const { return line_; }
 
  private:
   std::string path_;
+  std::string reason_;
   std::optional<std::uint64_t> offset_;
   std::optional<std::uint64_t> line_;
 };
