@@ -101,19 +101,42 @@ std::vector<RayEnd> raysOf(const Scan& scan, const Eigen::Vector3d& origin, cons
 // A point's end voxel, packed, with this bit set when its ray is cut at max range.
 constexpr std::uint64_t kCutBit = std::uint64_t{1} << 63;
 
-/// The end voxels' box and what was counted on the way.
+/// A run of end voxels in `ends`, each unlike the one before it.
+struct EndRun {
+  std::size_t begin, count;
+};
+
+/// The end voxels' box, their runs, and what was counted on the way.
 struct EndBox {
   KeyBox box;
   std::size_t valid = 0, clipped = 0;
+  std::vector<EndRun> runs;
   void add(const EndBox& other) {
     box.add(other.box);
     valid += other.valid;
     clipped += other.clipped;
+    runs.insert(runs.end(), other.runs.begin(), other.runs.end());
   }
 };
 
+/// Neighbouring points of a depth image mostly share their end voxel: the range's end voxels
+/// moved to its start without repeats in a row and without kNoEnd (branch-free), as a run.
+EndRun withoutRepeats(std::uint64_t* ends, std::size_t begin, std::size_t count) {
+  std::size_t kept = 0;
+  std::uint64_t previous = kNoEnd;
+  for (std::size_t i = begin; i != begin + count; ++i) {
+    const std::uint64_t end = ends[i];
+    ends[begin + kept] = end;
+    const bool fresh = end != kNoEnd && end != previous;
+    kept += fresh;
+    previous = end == kNoEnd ? previous : end;
+  }
+  return {begin, kept};
+}
+
 /// Every point's end voxel packed into `ends` (kNoEnd outside the addressable range, kCutBit
-/// set where the ray is cut at max range), in parallel, and the box of those voxels.
+/// set where the ray is cut at max range), in parallel, then reduced to runs without repeats
+/// (withoutRepeats), and the box of those voxels.
 EndBox packRayEnds(const Scan& scan, const Eigen::Vector3d& origin, const OccupancyOptions& options, double inv_resolution,
                    int threads, std::vector<std::uint64_t>& ends) {
   const std::size_t n = scan.size();
@@ -122,7 +145,7 @@ EndBox packRayEnds(const Scan& scan, const Eigen::Vector3d& origin, const Occupa
   parallelFor(threads, n, kPointGrain, [&](const tbb::blocked_range<std::size_t>& range) {
     const std::size_t begin = range.begin(), count = range.size();
     const EndVoxelBox run = packEndVoxels(scan.points.data() + begin, count, inv_resolution, ends.data() + begin);
-    EndBox local{run.box, run.valid, 0};
+    EndBox local{run.box, run.valid, 0, {}};
     if (options.max_range_m >= 0) {
       // Rays longer than max_range_m end where they are cut, inside the box of origin and point.
       const double limit = options.max_range_m * options.max_range_m;
@@ -135,6 +158,7 @@ EndBox packRayEnds(const Scan& scan, const Eigen::Vector3d& origin, const Occupa
         ++local.clipped;
       }
     }
+    local.runs.push_back(withoutRepeats(ends.data(), begin, count));
     boxes.local().add(local);
   });
   return boxes.combine([](EndBox a, const EndBox& b) {
@@ -162,14 +186,13 @@ std::optional<std::vector<RayEnd>> distinctRaysOf(const Scan& scan, const Eigen:
   stats.clipped += box.clipped + free_stats.clipped;
   BlockBitSet hits(box.box.lo, box.box.hi), cuts(box.box.lo, box.box.hi);
   for (const RayEnd& r : free) cuts.insert(r.index);
-  parallelFor(threads, n, kPointGrain, [&](const tbb::blocked_range<std::size_t>& range) {
-    // Neighbouring points of a depth image mostly share their end voxel: skip repeats.
-    std::uint64_t previous = kNoEnd;
-    for (std::size_t i = range.begin(); i != range.end(); ++i) {
-      const std::uint64_t end = ends[i];
-      if (end == kNoEnd || end == previous) continue;
-      previous = end;
-      (end & kCutBit ? cuts : hits).insert(unpackVoxelIndex(end & ~kCutBit));
+  parallelFor(threads, box.runs.size(), 1, [&](const tbb::blocked_range<std::size_t>& range) {
+    for (std::size_t r = range.begin(); r != range.end(); ++r) {
+      const EndRun run = box.runs[r];
+      for (std::size_t i = run.begin; i != run.begin + run.count; ++i) {
+        const std::uint64_t end = ends[i];
+        (end & kCutBit ? cuts : hits).insert(unpackVoxelIndex(end & ~kCutBit));
+      }
     }
   });
   const double res = 1.0 / inv_resolution;
