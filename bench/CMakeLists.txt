@@ -41,21 +41,25 @@ if(RANGEMAP_BENCH_PCL_FILTERS)
     LIBS rangemap::maps rangemap::observation rangemap::pcl_io ${RANGEMAP_BENCH_PCL_FILTERS} opencv_imgcodecs)
 endif()
 
-# map-build end to end: needs the app, and the shared TUM frames at run time.
+# map-build end to end: needs the app, and the shared TUM frames at run time. Its peak memory
+# comes from peak-rss, a small program that spawns it (see QuietProcess.h).
 if(TARGET map-build)
+  add_executable(peak-rss probes/peak_rss.cpp)
+  rangemap_set_warnings(peak-rss)
   rangemap_add_bench(bench_map_build
     SOURCES bench_map_build.cpp
     LIBS rangemap::observation_io rangemap::octomap opencv_imgcodecs)
-  target_compile_definitions(bench_map_build PRIVATE MAP_BUILD="$<TARGET_FILE:map-build>")
-  add_dependencies(bench_map_build map-build)
+  target_compile_definitions(bench_map_build PRIVATE MAP_BUILD="$<TARGET_FILE:map-build>" PEAK_RSS="$<TARGET_FILE:peak-rss>")
+  add_dependencies(bench_map_build map-build peak-rss)
 
   # Tiled map-build on a synthetic city (synth-city writes it when the benchmark starts).
   find_package(nlohmann_json REQUIRED)
   rangemap_add_bench(bench_tiled_build
     SOURCES bench_tiled_build.cpp
     LIBS nlohmann_json::nlohmann_json)
-  target_compile_definitions(bench_tiled_build PRIVATE MAP_BUILD="$<TARGET_FILE:map-build>" SYNTH_CITY="$<TARGET_FILE:synth-city>")
-  add_dependencies(bench_tiled_build map-build synth-city)
+  target_compile_definitions(bench_tiled_build PRIVATE MAP_BUILD="$<TARGET_FILE:map-build>" SYNTH_CITY="$<TARGET_FILE:synth-city>"
+                             PEAK_RSS="$<TARGET_FILE:peak-rss>")
+  add_dependencies(bench_tiled_build map-build synth-city peak-rss)
 endif()
 
 # A benchmark beside two probes: small programs, one linking the baseline's library and one
