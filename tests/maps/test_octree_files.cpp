@@ -64,6 +64,24 @@ TEST(OctreeFiles, BtRoundTripAndOctoMapsOwnReader) {
   EXPECT_EQ(a.str(), b.str()) << "every node's log-odds as OctoMap's own readBinary sets them";
 }
 
+// writeBt gives the bytes of OctoMap's own writeBinaryConst, for both tree classes, without the
+// " done." that writeBinaryConst prints on standard error.
+TEST(OctreeFiles, BtIsOctoMapsWriteBinaryConstAndSilent) {
+  const test::TempDir dir;
+  const OccupancyOctree plain = tumMap(0, 3, OccupancyOctree(options()));
+  const ColourOctree colour = tumMap(0, 3, ColourOctree(options()));
+  const fs::path plain_bt = dir.path() / "plain.bt", colour_bt = dir.path() / "colour.bt";
+  testing::internal::CaptureStderr();
+  io::writeBt(plain, plain_bt.string());
+  io::writeBt(colour, colour_bt.string());
+  EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
+  std::ostringstream plain_ref, colour_ref;
+  ASSERT_TRUE(plain.octree().writeBinaryConst(plain_ref));
+  ASSERT_TRUE(colour.octree().writeBinaryConst(colour_ref));
+  EXPECT_EQ(test::readFileBytes(plain_bt), plain_ref.str());
+  EXPECT_EQ(test::readFileBytes(colour_bt), colour_ref.str());
+}
+
 TEST(OctreeFiles, ColourOtRoundTrip) {
   const test::TempDir dir;
   auto scans = test::tumScans();

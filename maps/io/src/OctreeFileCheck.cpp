@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <sstream>
 
 namespace rangemap::io::detail {
 namespace {
@@ -133,6 +134,18 @@ std::string mapOriginComment(const Eigen::Vector3d& origin) {
   char line[128];
   std::snprintf(line, sizeof line, "# rangemap map_origin %.17g %.17g %.17g\n", origin.x(), origin.y(), origin.z());
   return line;
+}
+
+std::string octreeFileHeader(OctreeFileKind kind, std::string_view id, std::uint64_t nodes, double resolution,
+                             const Eigen::Vector3d& origin) {
+  std::ostringstream h;
+  h << (kind == OctreeFileKind::binary ? "# Octomap OcTree binary file\n" : "# Octomap OcTree file\n") << mapOriginComment(origin)
+    << "# (feel free to add / change comments, but leave the first line as it is!)\n#\n"
+    << "id " << id << "\n"
+    << "size " << nodes << "\n"
+    << "res " << resolution << "\n"
+    << "data\n";
+  return h.str();
 }
 
 std::string withMapOrigin(std::string bytes, const Eigen::Vector3d& origin) {

@@ -34,6 +34,11 @@ std::string mapOriginComment(const Eigen::Vector3d& origin);
 /// `bytes`, an OctoMap file, with mapOriginComment(origin) after its first line.
 std::string withMapOrigin(std::string bytes, const Eigen::Vector3d& origin);
 
+/// The header OctoMap's writers put before a tree's nodes (first line, id, size, res, data)
+/// with mapOriginComment(origin) after the first line.
+std::string octreeFileHeader(OctreeFileKind kind, std::string_view id, std::uint64_t nodes, double resolution,
+                             const Eigen::Vector3d& origin);
+
 /// Parses the header and walks every node of `bytes`, the content of `path`. Throws FileError
 /// naming the path and the byte offset for a wrong first line, a missing or malformed id, size
 /// or resolution, a tree class other than OcTree or ColorOcTree, truncated node data, an inner

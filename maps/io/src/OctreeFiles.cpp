@@ -18,6 +18,17 @@ void writeStream(const std::string& path, const std::ostringstream& os, const Ei
   writeFileAtomically(path, std::span(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()));
 }
 
+/// The bytes of OctoMap's writeBinaryConst: its header (written here, with the origin's comment)
+/// and its node data. writeBinaryConst itself prints " done." on standard error.
+void writeBinaryTree(const octomap::AbstractOccupancyOcTree& tree, const Eigen::Vector3d& map_origin, const std::string& path) {
+  std::ostringstream os;
+  os << detail::octreeFileHeader(detail::OctreeFileKind::binary, tree.getTreeType(), tree.size(), tree.getResolution(), map_origin);
+  tree.writeBinaryData(os);
+  if (!os.good()) throw FileError(path, "OctoMap could not serialise the tree");
+  const std::string bytes = os.str();
+  writeFileAtomically(path, std::span(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()));
+}
+
 OctreeOptions withResolution(OctreeOptions options, double resolution) {
   options.occupancy.resolution = resolution;
   return options;
@@ -60,17 +71,9 @@ ColourOctree readColourOt(const std::string& path, const OctreeOptions& options)
                                       [](octomap::ColorOcTree& tree, std::istream& data) { tree.readData(data); });
 }
 
-void writeBt(const OccupancyOctree& map, const std::string& path) {
-  std::ostringstream os;
-  if (!map.octree().writeBinaryConst(os)) throw FileError(path, "OctoMap could not serialise the tree");
-  writeStream(path, os, map.mapOrigin());
-}
+void writeBt(const OccupancyOctree& map, const std::string& path) { writeBinaryTree(map.octree(), map.mapOrigin(), path); }
 
-void writeBt(const ColourOctree& map, const std::string& path) {
-  std::ostringstream os;
-  if (!map.octree().writeBinaryConst(os)) throw FileError(path, "OctoMap could not serialise the tree");
-  writeStream(path, os, map.mapOrigin());
-}
+void writeBt(const ColourOctree& map, const std::string& path) { writeBinaryTree(map.octree(), map.mapOrigin(), path); }
 
 void writeOt(const OccupancyOctree& map, const std::string& path) {
   std::ostringstream os;

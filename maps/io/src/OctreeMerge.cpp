@@ -159,16 +159,6 @@ class MergedTree {
   int root_ = -1;
 };
 
-std::string fileHeader(OctreeFileFormat format, std::uint64_t nodes, double resolution, const Eigen::Vector3d& origin) {
-  std::ostringstream h;
-  h << (format == OctreeFileFormat::bt ? "# Octomap OcTree binary file\n" : "# Octomap OcTree file\n")
-    << detail::mapOriginComment(origin) << "# (feel free to add / change comments, but leave the first line as it is!)\n#\n"
-    << "id OcTree\n"
-    << "size " << nodes << "\n"
-    << "res " << resolution << "\n"
-    << "data\n";
-  return h.str();
-}
 
 }  // namespace
 
@@ -189,7 +179,8 @@ void mergeOctreeFragments(const std::vector<std::string>& fragment_paths, Octree
   MergedTree tree(std::move(fragments), format);
   writeFileAtomicallyWith(path, [&](const std::string& temporary) {
     std::ofstream out(temporary, std::ios::binary);
-    out << fileHeader(format, tree.nodeCount(), resolution, map_origin);
+    out << detail::octreeFileHeader(format == OctreeFileFormat::bt ? detail::OctreeFileKind::binary : detail::OctreeFileKind::full, "OcTree",
+                                   tree.nodeCount(), resolution, map_origin);
     tree.write(out);
     out.flush();
     if (!out) throw FileError(path, "cannot write the merged map (disk full?)");

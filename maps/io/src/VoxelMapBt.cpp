@@ -269,16 +269,9 @@ namespace {
 
 /// OctoMap's header (first line, the origin's comment, id, size, res) and the node stream,
 /// atomically; the stream is not copied behind the header (it is 80 MB for a KITTI scan's .ot).
-void writeTreeFile(const std::string& path, const char* first_line, const Eigen::Vector3d& origin, std::size_t nodes,
+void writeTreeFile(const std::string& path, io::detail::OctreeFileKind kind, const Eigen::Vector3d& origin, std::size_t nodes,
                    double resolution, const std::string& stream) {
-  std::ostringstream header;
-  header << first_line << io::detail::mapOriginComment(origin)
-         << "# (feel free to add / change comments, but leave the first line as it is!)\n#\n"
-         << "id OcTree\n"
-         << "size " << nodes << "\n"
-         << "res " << resolution << "\n"
-         << "data\n";
-  const std::string head = header.str();
+  const std::string head = io::detail::octreeFileHeader(kind, "OcTree", nodes, resolution, origin);
   const auto bytesOf = [](const std::string& s) { return std::span(reinterpret_cast<const std::uint8_t*>(s.data()), s.size()); };
   writeFileAtomically(path, {bytesOf(head), bytesOf(stream)});
 }
@@ -292,7 +285,7 @@ void writeVoxelMapBt(const VoxelMap& map, const std::string& path, const VoxelIn
   NodeStreamWriter<NodeStream::binary> writer(map, blocks);
   writer.writeTree();
   const Eigen::Vector3d origin = map.mapOrigin() + centre.cast<double>() * map.resolution();
-  writeTreeFile(path, "# Octomap OcTree binary file\n", origin, writer.nodeCount(), map.resolution(), writer.bytes());
+  writeTreeFile(path, io::detail::OctreeFileKind::binary, origin, writer.nodeCount(), map.resolution(), writer.bytes());
 }
 
 }  // namespace detail
@@ -305,7 +298,7 @@ void writeOt(const VoxelMap& map, const std::string& path, std::size_t* skipped)
   const std::vector<BlockRef> blocks = blocksInTreeOrder(map, skipped);
   NodeStreamWriter<NodeStream::full> writer(map, blocks);
   writer.writeTree();
-  writeTreeFile(path, "# Octomap OcTree file\n", map.mapOrigin(), writer.nodeCount(), map.resolution(), writer.bytes());
+  writeTreeFile(path, io::detail::OctreeFileKind::full, map.mapOrigin(), writer.nodeCount(), map.resolution(), writer.bytes());
 }
 
 }  // namespace rangemap::io
