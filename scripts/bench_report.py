@@ -215,7 +215,7 @@ def main(folder, out):
         else:
             lines.append(f"| {title} | missing | missing | — |")
     lines += ["", "## map-build: whole process", "",
-              "Wall clock and peak resident memory of the map-build process (the kernel's account, wait4).", "",
+              "Wall clock and peak resident memory of the map-build process (the kernel's account, wait4, taken by bench/probes/peak_rss.cpp so that the benchmark's own memory is not counted).", "",
               "| run | wall clock (ms) | peak memory (MB) |", "|---|---|---|"]
     for title, bench in PEAKS:
         c = counters.get(bench, {})
