@@ -70,9 +70,7 @@ class BlockBitSet {
     const std::size_t b = blockIndex(v);
     const int i = localIndex(v);
     std::uint64_t* words = dense_ ? words_.data() + b * kWordsPerBlock : sparseBlock(b);
-    std::atomic_ref<std::uint64_t> word(words[i >> 6]);
-    const std::uint64_t bit = std::uint64_t{1} << (i & 63);
-    if ((word.load(std::memory_order_relaxed) & bit) == 0) word.fetch_or(bit, std::memory_order_relaxed);
+    orBits(words + (i >> 6), std::uint64_t{1} << (i & 63));
   }
 
   /// Thread-safe. The words of the block holding v (inside the box), allocated when missing:
@@ -96,12 +94,7 @@ class BlockBitSet {
   const Eigen::Vector3i& blockMin() const { return block_min_; }
   const Eigen::Vector3i& blockDims() const { return block_dims_; }
   /// Thread-safe, all-blocks layout only. Sets bit i.
-  void insertDenseBit(std::size_t i) {
-    std::atomic_ref<std::uint64_t> word(words_[i >> 6]);
-    const std::uint64_t bit = std::uint64_t{1} << (i & 63);
-    if ((word.load(std::memory_order_relaxed) & bit) == 0) word.fetch_or(bit, std::memory_order_relaxed);
-  }
-
+  void insertDenseBit(std::size_t i) { orDenseWord(i >> 6, std::uint64_t{1} << (i & 63)); }
   /// Thread-safe, in the all-blocks layout: sets bits of word w, with no atomic write when all are set.
   void orDenseWord(std::size_t w, std::uint64_t bits) { orBits(words_.data() + w, bits); }
 
