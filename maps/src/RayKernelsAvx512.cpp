@@ -8,8 +8,9 @@
 #include <optional>
 
 #if defined(__GNUC__) && !defined(__clang__)
-// GCC 12 reports the "undefined" operand inside AVX-512 intrinsics as maybe uninitialised.
+// GCC 12 reports the "undefined" operand inside AVX-512 intrinsics as (maybe) uninitialised.
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
 #endif
 
 namespace rangemap::detail {
@@ -50,7 +51,7 @@ template <class Walk>
 /// Gives every lane a walk (fill(l) puts the next one into lane l, false when none are left)
 /// and returns the lanes that have one.
 template <class Fill>
-__mmask8 fillLanes(Fill&& fill) {
+[[gnu::target("avx512f,avx512vl"), gnu::always_inline]] inline __mmask8 fillLanes(Fill&& fill) {
   __mmask8 active = 0;
   for (int l = 0; l < 8; ++l) {
     if (fill(l)) active = __mmask8(active | (1u << l));
@@ -60,7 +61,7 @@ __mmask8 fillLanes(Fill&& fill) {
 
 /// Gives the lanes in `done` their next walk; lanes left without one leave `active`.
 template <class Fill>
-void refillLanes(unsigned done, __mmask8& active, Fill&& fill) {
+[[gnu::target("avx512f,avx512vl"), gnu::always_inline]] inline void refillLanes(unsigned done, __mmask8& active, Fill&& fill) {
   for (unsigned m = done; m; m &= m - 1) {
     const int l = __builtin_ctz(m);
     if (!fill(l)) active = __mmask8(active & ~(1u << l));
@@ -98,18 +99,23 @@ void refillLanes(unsigned done, __mmask8& active, Fill&& fill) {
 template <bool kQueueNewBits>
 struct DenseLaneMarker {
   static constexpr unsigned kQueue = 512;
+  /// What changes step by step. The stepping loops (stepKeyLanes, stepVoxelLanes) copy it into
+  /// locals and back: as a member it lived in memory, since the queue's vector stores may alias it.
+  struct Cache {
+    __m512i words;
+    __m256i index;
+    unsigned queued = 0;
+    // Without the queue, a step's voxels are tested against the cache one step late, so that the
+    // branch on the result waits on the previous step's gather, not on this one's.
+    __m256i pending_index;
+    __m512i pending_bit;
+    __mmask8 pending = 0;
+  };
   BlockBitSet& bits;
   bool exclusive;
   __m256i lo[3], dims[3];
-  __m512i cached_words;
-  __m256i cached_index;
-  unsigned queued = 0;
+  Cache cache;
   alignas(32) std::uint32_t queue[kQueue + 8];  // room for a whole vector past kQueue
-  // Without the queue, a step's voxels are tested against the cache one step late, so that the
-  // branch on the result waits on the previous step's gather, not on this one's.
-  __m256i pending_index;
-  __m512i pending_bit;
-  __mmask8 pending = 0;
 
   [[gnu::target("avx512f,avx512vl")]] DenseLaneMarker(BlockBitSet& b, BitSetSharing sharing)
       : bits(b), exclusive(sharing == BitSetSharing::exclusive) {
@@ -117,19 +123,21 @@ struct DenseLaneMarker {
       lo[a] = _mm256_set1_epi32(b.blockMin()[a]);
       dims[a] = _mm256_set1_epi32(b.blockDims()[a]);
     }
-    cached_words = _mm512_setzero_si512();
-    cached_index = _mm256_set1_epi32(-1);
-    pending_index = _mm256_setzero_si256();
-    pending_bit = _mm512_setzero_si512();
+    cache.words = _mm512_setzero_si512();
+    cache.index = _mm256_set1_epi32(-1);
+    cache.pending_index = _mm256_setzero_si256();
+    cache.pending_bit = _mm512_setzero_si512();
   }
   DenseLaneMarker(const DenseLaneMarker&) = delete;
   DenseLaneMarker& operator=(const DenseLaneMarker&) = delete;
   [[gnu::target("avx512f,avx512vl")]] ~DenseLaneMarker() {
-    setPendingBits();
+    setPendingBits(cache);
     setQueuedBits();
   }
 
-  void setBit(std::uint32_t i) {
+  bool queueFull() const { return cache.queued >= kQueue; }
+
+  void setBit(std::uint32_t i) const {
     if (exclusive) {
       bits.insertDenseBitExclusive(i);
     } else {
@@ -138,23 +146,23 @@ struct DenseLaneMarker {
   }
 
   /// Sets the pending voxels' bits that the cache does not show set.
-  [[gnu::target("avx512f,avx512vl")]] void setPendingBits() {
-    if (const __mmask8 fresh = _mm512_mask_testn_epi64_mask(pending, cached_words, pending_bit)) {
+  [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] void setPendingBits(Cache& c) const {
+    if (const __mmask8 fresh = _mm512_mask_testn_epi64_mask(c.pending, c.words, c.pending_bit)) {
       alignas(32) std::uint32_t bit_index[8];
-      _mm256_store_si256(reinterpret_cast<__m256i*>(bit_index), pending_index);
+      _mm256_store_si256(reinterpret_cast<__m256i*>(bit_index), c.pending_index);
       for (unsigned m = fresh; m; m &= m - 1) setBit(bit_index[__builtin_ctz(m)]);
-      cached_words = _mm512_mask_or_epi64(cached_words, fresh, cached_words, pending_bit);
+      c.words = _mm512_mask_or_epi64(c.words, fresh, c.words, c.pending_bit);
     }
-    pending = 0;
+    c.pending = 0;
   }
 
   void setQueuedBits() {
     if (exclusive) {
-      for (unsigned i = 0; i < queued; ++i) bits.insertDenseBitExclusive(queue[i]);
+      for (unsigned i = 0; i < cache.queued; ++i) bits.insertDenseBitExclusive(queue[i]);
     } else {
       setQueuedBitsByWord();
     }
-    queued = 0;
+    cache.queued = 0;
   }
 
   /// Neighbouring rays in the lanes and a lane's steps in a row queue bits of the same words:
@@ -165,7 +173,7 @@ struct DenseLaneMarker {
     std::array<std::uint32_t, kSlots> word;
     std::array<std::uint64_t, kSlots> word_bits{};
     word.fill(std::numeric_limits<std::uint32_t>::max());
-    for (unsigned i = 0; i < queued; ++i) {
+    for (unsigned i = 0; i < cache.queued; ++i) {
       const std::uint32_t w = queue[i] >> 6;
       const unsigned slot = w % kSlots;
       if (word[slot] != w) {
@@ -180,7 +188,8 @@ struct DenseLaneMarker {
     }
   }
 
-  [[gnu::target("avx512f,avx512vl")]] unsigned mark(const __m256i (&C)[3], __mmask8 go) {
+  /// Marks the lanes in `go` at C with the cache c (the stepping loop's copy of `cache`).
+  [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] unsigned mark(Cache& c, const __m256i (&C)[3], __mmask8 go) {
     const __m256i seven = _mm256_set1_epi32(7);
     __m256i d[3];
     __mmask8 inside = go;
@@ -195,32 +204,38 @@ struct DenseLaneMarker {
         _mm256_or_si256(_mm256_slli_epi32(_mm256_and_si256(C[1], seven), 3), _mm256_slli_epi32(_mm256_and_si256(C[2], seven), 6)));
     const __m256i index = _mm256_or_si256(_mm256_slli_epi32(block, 9), local);
     const __m256i word_index = _mm256_srli_epi32(index, 6);
-    const __mmask8 moved = __mmask8(inside & ~_mm256_cmpeq_epi32_mask(word_index, cached_index));
+    const __mmask8 moved = __mmask8(inside & ~_mm256_cmpeq_epi32_mask(word_index, c.index));
     // The previous step's voxels, before their lanes' cached words are replaced.
-    if constexpr (!kQueueNewBits) setPendingBits();
+    if constexpr (!kQueueNewBits) setPendingBits(c);
     // Gathered into zeros, then blended: merging into the cache would chain every gather to the
     // previous step's.
     if (moved) {
       const __m512i read = _mm512_mask_i32gather_epi64(_mm512_setzero_si512(), moved, word_index,
                                                        reinterpret_cast<const long long*>(bits.denseWords()), 8);
-      cached_words = _mm512_mask_blend_epi64(moved, cached_words, read);
-      cached_index = _mm256_mask_mov_epi32(cached_index, moved, word_index);
+      c.words = _mm512_mask_blend_epi64(moved, c.words, read);
+      c.index = _mm256_mask_mov_epi32(c.index, moved, word_index);
     }
     const __m512i bit = _mm512_sllv_epi64(_mm512_set1_epi64(1), _mm512_cvtepu32_epi64(_mm256_and_si256(index, _mm256_set1_epi32(63))));
     if constexpr (kQueueNewBits) {
-      const __mmask8 fresh = _mm512_mask_testn_epi64_mask(inside, cached_words, bit);
+      const __mmask8 fresh = _mm512_mask_testn_epi64_mask(inside, c.words, bit);
       // Compressed in registers, then stored whole: a compress-store to memory is slow on AMD.
-      _mm256_storeu_si256(reinterpret_cast<__m256i*>(queue + queued), _mm256_maskz_compress_epi32(fresh, index));
-      queued += unsigned(__builtin_popcount(fresh));
-      if (queued >= kQueue) setQueuedBits();
-      cached_words = _mm512_mask_or_epi64(cached_words, fresh, cached_words, bit);
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(queue + c.queued), _mm256_maskz_compress_epi32(fresh, index));
+      c.queued += unsigned(__builtin_popcount(fresh));
+      c.words = _mm512_mask_or_epi64(c.words, fresh, c.words, bit);
     } else {
-      pending_index = index;
-      pending_bit = bit;
-      pending = inside;
+      c.pending_index = index;
+      c.pending_bit = bit;
+      c.pending = inside;
     }
     return unsigned(go & ~inside);
   }
+};
+
+/// Why a stepping loop handed its lanes back: lanes whose walk is over (to refill) and lanes
+/// whose voxel lies outside the bits (to mark in scalars), either or both possibly none when
+/// the marker's queue is full.
+struct LaneExit {
+  unsigned done = 0, outside = 0;
 };
 
 /// The coordinates of the lanes in `lanes`, for the rare scalar fall-backs.
@@ -234,35 +249,75 @@ template <class Visit>
   }
 }
 
-}  // namespace
+/// The walks of a batch handed to the lanes in turn (putLane), skipping those with no step to
+/// take. Call-free, so that the stepping loops refill lanes without leaving registers: each
+/// walk's first voxel is marked before the lanes start (markFirstVoxels).
+struct KeyWalkFeed {
+  const OctoMapKeying::RayWalk* walks;
+  std::size_t n, next = 0;
 
-/// Eight rays stepped together, one per lane of double-precision vectors: the same comparisons,
-/// additions and minimum as nextRayKey, so every lane visits exactly the scalar walk's keys. A
-/// lane whose ray ends takes the next ray at once.
-[[gnu::target("avx512f,avx512vl")]] void markRayKeysAvx512(const OctoMapKeying::RayWalk* walks, std::size_t n,
-                                                           const BoxMarker& mark) {
-  LaneRegisters r;
-  std::size_t next = 0;
-  // The walks of a scan all start at its origin: its key is marked once, not once per ray.
-  std::optional<octomap::OcTreeKey> first_marked;
-  // Puts the next walk with at least one key into lane l and marks that first key.
-  auto fill = [&](int l) __attribute__((target("avx512f,avx512vl"))) {
+  [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] bool fill(LaneRegisters& r, int l) {
     while (next < n) {
       const OctoMapKeying::RayWalk& w = walks[next++];
       if (w.current == w.end) continue;
-      if (first_marked != w.current) {
-        mark(voxelIndexOfKey(w.current));
-        first_marked = w.current;
-      }
       putLane(r, l, w);
       r.L = _mm512_mask_mov_pd(r.L, __mmask8(1u << l), _mm512_set1_pd(double(w.length)));
       return true;
     }
     return false;
-  };
-  __mmask8 active = fillLanes(fill);
-  DenseLaneMarker<false> marker(*mark.free, BitSetSharing::shared);
+  }
+  static bool stepsFrom(const OctoMapKeying::RayWalk& w) { return w.current != w.end; }
+  static VoxelIndex firstVoxel(const OctoMapKeying::RayWalk& w) { return voxelIndexOfKey(w.current); }
+};
+
+struct VoxelWalkFeed {
+  const VoxelWalk* walks;
+  std::size_t n, next = 0;
+
+  [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] bool fill(LaneRegisters& r, int l) {
+    while (next < n) {
+      const VoxelWalk& w = walks[next++];
+      if (w.steps == 0) continue;
+      putLane(r, l, w);
+      r.left = _mm256_mask_set1_epi32(r.left, __mmask8(1u << l), w.steps);
+      return true;
+    }
+    return false;
+  }
+  // A VoxelMap walk marks its first voxel even with no step to take; an OctoMap walk does not.
+  static bool stepsFrom(const VoxelWalk&) { return true; }
+  static VoxelIndex firstVoxel(const VoxelWalk& w) { return w.current; }
+};
+
+/// Marks each walk's first voxel, as the scalar walkers do, once per run of equal ones: the
+/// walks of a scan all start at its origin.
+template <class Feed, class Walk>
+void markFirstVoxels(const Walk* walks, std::size_t n, const BoxMarker& mark) {
+  std::optional<VoxelIndex> last;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!Feed::stepsFrom(walks[i])) continue;
+    const VoxelIndex v = Feed::firstVoxel(walks[i]);
+    if (last != v) {
+      mark(v);
+      last = v;
+    }
+  }
+}
+
+/// The OctoMap walks' steps (markRayKeysAvx512), refilling lanes as walks end, until a lane's
+/// voxel lies outside the bits or no walk is left. No call inside, so the lanes and the marker's
+/// cache stay in registers: a call on the refill path made the compiler keep them on the stack,
+/// stored and loaded again on every step. Lanes in exit.done are left for the caller to refill
+/// (after it has marked the outside ones, whose coordinates a refill would overwrite).
+[[gnu::target("avx512f,avx512vl"), gnu::noinline]] LaneExit stepKeyLanes(LaneRegisters& lanes, DenseLaneMarker<false>& marker,
+                                                                         KeyWalkFeed& feed, __mmask8& active_lanes) {
+  LaneRegisters r = lanes;
+  DenseLaneMarker<false>::Cache cache = marker.cache;
+  KeyWalkFeed f = feed;
+  __mmask8 active = active_lanes;
   const __m256i key_mask = _mm256_set1_epi32(0xFFFF);  // keys are 16-bit and wrap as OctoMap's do
+  auto fill = [&](int l) __attribute__((target("avx512f,avx512vl"), always_inline)) { return f.fill(r, l); };
+  LaneExit exit;
   while (active) {
     __mmask8 along[3];
     nearestAxisMasks(r.T, active, along);
@@ -274,12 +329,83 @@ template <class Visit>
                                      _mm256_cmpeq_epi32_mask(r.C[2], r.E[2]));
     const __m512d t_min = _mm512_min_pd(_mm512_min_pd(r.T[0], r.T[1]), r.T[2]);
     const __mmask8 go = __mmask8(active & ~at_end & _mm512_cmp_pd_mask(t_min, r.L, _CMP_LE_OQ));
+    const unsigned done = unsigned(active & ~go);
     if (go) {
-      if (const unsigned out = marker.mark(r.C, go)) {
-        forEachLane(r.C, out, [&](int x, int y, int z) { mark.outside(VoxelIndex(x, y, z)); });
+      if (const unsigned outside = marker.mark(cache, r.C, go)) {
+        exit = {done, outside};
+        break;
       }
     }
-    if (const unsigned done = unsigned(active & ~go)) refillLanes(done, active, fill);
+    if (done) refillLanes(done, active, fill);
+  }
+  lanes = r;
+  marker.cache = cache;
+  feed = f;
+  active_lanes = active;
+  return exit;
+}
+
+/// The VoxelMap walks' steps (markVoxelWalksAvx512) as stepKeyLanes steps OctoMap's; also hands
+/// back when the marker's queue is full.
+[[gnu::target("avx512f,avx512vl"), gnu::noinline]] LaneExit stepVoxelLanes(LaneRegisters& lanes, DenseLaneMarker<true>& marker,
+                                                                           VoxelWalkFeed& feed, __mmask8& active_lanes) {
+  LaneRegisters r = lanes;
+  DenseLaneMarker<true>::Cache cache = marker.cache;
+  VoxelWalkFeed f = feed;
+  __mmask8 active = active_lanes;
+  const __m256i one = _mm256_set1_epi32(1);
+  auto fill = [&](int l) __attribute__((target("avx512f,avx512vl"), always_inline)) { return f.fill(r, l); };
+  LaneExit exit;
+  while (active && cache.queued < DenseLaneMarker<true>::kQueue) {
+    __mmask8 along[3];
+    nearestAxisMasks(r.T, active, along);
+    // An axis that has already reached the end's coordinate gives way to the first that has not.
+    const __mmask8 at[3] = {_mm256_cmpeq_epi32_mask(r.C[0], r.E[0]), _mm256_cmpeq_epi32_mask(r.C[1], r.E[1]),
+                            _mm256_cmpeq_epi32_mask(r.C[2], r.E[2])};
+    const auto stuck = __mmask8((along[0] & at[0]) | (along[1] & at[1]) | (along[2] & at[2]));
+    if (stuck) {
+      for (__mmask8& a : along) a = __mmask8(a & ~stuck);
+      along[0] = __mmask8(along[0] | (stuck & ~at[0]));
+      along[1] = __mmask8(along[1] | (stuck & at[0] & ~at[1]));
+      along[2] = __mmask8(along[2] | (stuck & at[0] & at[1]));
+    }
+    for (int a = 0; a < 3; ++a) {
+      r.C[a] = _mm256_mask_add_epi32(r.C[a], along[a], r.C[a], r.S[a]);
+      r.T[a] = _mm512_mask_add_pd(r.T[a], along[a], r.T[a], r.D[a]);
+    }
+    r.left = _mm256_mask_sub_epi32(r.left, active, r.left, one);
+    const unsigned outside = marker.mark(cache, r.C, active);
+    const unsigned done = unsigned(active & _mm256_cmpeq_epi32_mask(r.left, _mm256_setzero_si256()));
+    if (outside) {
+      exit = {done, outside};
+      break;
+    }
+    if (done) refillLanes(done, active, fill);
+  }
+  lanes = r;
+  marker.cache = cache;
+  feed = f;
+  active_lanes = active;
+  return exit;
+}
+
+}  // namespace
+
+/// Eight rays stepped together, one per lane of double-precision vectors: the same comparisons,
+/// additions and minimum as nextRayKey, so every lane visits exactly the scalar walk's keys. A
+/// lane whose ray ends takes the next ray at once.
+[[gnu::target("avx512f,avx512vl")]] void markRayKeysAvx512(const OctoMapKeying::RayWalk* walks, std::size_t n,
+                                                           const BoxMarker& mark) {
+  markFirstVoxels<KeyWalkFeed>(walks, n, mark);
+  LaneRegisters r;
+  KeyWalkFeed feed{walks, n};
+  auto fill = [&](int l) __attribute__((target("avx512f,avx512vl"))) { return feed.fill(r, l); };
+  __mmask8 active = fillLanes(fill);
+  DenseLaneMarker<false> marker(*mark.free, BitSetSharing::shared);
+  while (active) {
+    const LaneExit exit = stepKeyLanes(r, marker, feed, active);
+    if (exit.outside) forEachLane(r.C, exit.outside, [&](int x, int y, int z) { mark.outside(VoxelIndex(x, y, z)); });
+    if (exit.done) refillLanes(exit.done, active, fill);
   }
 }
 
@@ -364,51 +490,17 @@ template <class Visit>
 /// stepVoxelWalk, so every lane visits exactly the scalar walk's voxels.
 [[gnu::target("avx512f,avx512vl")]] void markVoxelWalksAvx512(const VoxelWalk* walks, std::size_t n, const BoxMarker& mark,
                                                              BitSetSharing sharing) {
+  markFirstVoxels<VoxelWalkFeed>(walks, n, mark);
   LaneRegisters r;
-  std::size_t next = 0;
-  std::optional<VoxelIndex> first_marked;  // as in markRayKeysAvx512: the origin's, once
-  // Puts the next walk with a step left into lane l; marks each walk's first voxel.
-  auto fill = [&](int l) __attribute__((target("avx512f,avx512vl"))) {
-    while (next < n) {
-      const VoxelWalk& w = walks[next++];
-      if (first_marked != w.current) {
-        mark(w.current);
-        first_marked = w.current;
-      }
-      if (w.steps == 0) continue;
-      putLane(r, l, w);
-      r.left = _mm256_mask_set1_epi32(r.left, __mmask8(1u << l), w.steps);
-      return true;
-    }
-    return false;
-  };
+  VoxelWalkFeed feed{walks, n};
+  auto fill = [&](int l) __attribute__((target("avx512f,avx512vl"))) { return feed.fill(r, l); };
   __mmask8 active = fillLanes(fill);
   DenseLaneMarker<true> marker(*mark.free, sharing);
-  const __m256i one = _mm256_set1_epi32(1);
   while (active) {
-    __mmask8 along[3];
-    nearestAxisMasks(r.T, active, along);
-    // An axis that has already reached the end's coordinate gives way to the first that has not.
-    const __mmask8 at[3] = {_mm256_cmpeq_epi32_mask(r.C[0], r.E[0]), _mm256_cmpeq_epi32_mask(r.C[1], r.E[1]),
-                            _mm256_cmpeq_epi32_mask(r.C[2], r.E[2])};
-    const auto stuck = __mmask8((along[0] & at[0]) | (along[1] & at[1]) | (along[2] & at[2]));
-    if (stuck) {
-      for (__mmask8& a : along) a = __mmask8(a & ~stuck);
-      along[0] = __mmask8(along[0] | (stuck & ~at[0]));
-      along[1] = __mmask8(along[1] | (stuck & at[0] & ~at[1]));
-      along[2] = __mmask8(along[2] | (stuck & at[0] & at[1]));
-    }
-    for (int a = 0; a < 3; ++a) {
-      r.C[a] = _mm256_mask_add_epi32(r.C[a], along[a], r.C[a], r.S[a]);
-      r.T[a] = _mm512_mask_add_pd(r.T[a], along[a], r.T[a], r.D[a]);
-    }
-    r.left = _mm256_mask_sub_epi32(r.left, active, r.left, one);
-    if (const unsigned out = marker.mark(r.C, active)) {
-      forEachLane(r.C, out, [&](int x, int y, int z) { mark.outside(VoxelIndex(x, y, z)); });
-    }
-    if (const unsigned done = unsigned(active & _mm256_cmpeq_epi32_mask(r.left, _mm256_setzero_si256()))) {
-      refillLanes(done, active, fill);
-    }
+    const LaneExit exit = stepVoxelLanes(r, marker, feed, active);
+    if (exit.outside) forEachLane(r.C, exit.outside, [&](int x, int y, int z) { mark.outside(VoxelIndex(x, y, z)); });
+    if (marker.queueFull()) marker.setQueuedBits();
+    if (exit.done) refillLanes(exit.done, active, fill);
   }
 }
 
