@@ -100,7 +100,8 @@ class BlockBitSet {
 
   /// insertDenseBit for a set only the calling thread writes: a plain OR (an atomic one is a full
   /// barrier on x86, which stalls a walker's loads in flight).
-  void insertDenseBitExclusive(std::size_t i) { words_[i >> 6] |= std::uint64_t{1} << (i & 63); }
+  void insertDenseBitExclusive(std::size_t i) { orDenseWordExclusive(i >> 6, std::uint64_t{1} << (i & 63)); }
+  void orDenseWordExclusive(std::size_t w, std::uint64_t bits) { words_[w] |= bits; }
   /// Number of words in the all-blocks layout (0 otherwise).
   std::size_t denseWordCount() const { return words_.size(); }
   /// this ∪ other, both in the all-blocks layout over the same box. Not thread-safe.

@@ -3,7 +3,6 @@
 
 #ifdef RANGEMAP_HAVE_AVX512_RAYS
 
-#include <array>
 #include <limits>
 #include <optional>
 
@@ -81,118 +80,22 @@ template <class Fill>
   along[2] = _mm512_mask_cmp_pd_mask(_mm512_mask_cmp_pd_mask(active, T[2], T[0], _CMP_LE_OQ), T[2], T[1], _CMP_LE_OQ);
 }
 
-/// Sets the voxels of the lanes in `go` (coordinates C, in grid or key units) in a dense
-/// BlockBitSet: bit = block index << 9 | x & 7 | (y & 7) << 3 | (z & 7) << 6. Most voxels are set
-/// already (rays share the voxels near the sensor), so all eight bits are tested with one gather
-/// and memory is written one lane at a time only for new ones. Returns the lanes outside the set.
-///
-/// Each lane keeps the last word it read: a ray's next voxel is often in the same word, and a
-/// cached word can only lack bits set since (never show a bit that is not set), so it is read
-/// again only when the lane moves to another word, and a clear bit is checked in memory.
-///
-/// With kQueueNewBits, new bits are queued, not set at once, and set in memory when the queue
-/// fills and when the marker goes: whether a VoxelMap walker's step finds a new voxel is close
-/// to a coin toss (one ray per distinct end voxel, so many rays end in fresh space), and a
-/// branch on it stalled each step on its gather. A lane that reads a word before its queued bit
-/// is set queues that bit again, which is harmless. The OctoMap walker, whose steps seldom find
-/// a new voxel (many rays per end voxel), keeps the well-predicted branch, tested a step late.
-template <bool kQueueNewBits>
-struct DenseLaneMarker {
-  static constexpr unsigned kQueue = 512;
-  /// What changes step by step. The stepping loops (stepKeyLanes, stepVoxelLanes) copy it into
-  /// locals and back: as a member it lived in memory, since the queue's vector stores may alias it.
-  struct Cache {
-    __m512i words;
-    __m256i index;
-    unsigned queued = 0;
-    // Without the queue, a step's voxels are tested against the cache one step late, so that the
-    // branch on the result waits on the previous step's gather, not on this one's.
-    __m256i pending_index;
-    __m512i pending_bit;
-    __mmask8 pending = 0;
-  };
-  BlockBitSet& bits;
-  bool exclusive;
+/// Where the lanes' voxels (coordinates C, in grid or key units) lie in a dense BlockBitSet:
+/// bit = block index << 9 | x & 7 | (y & 7) << 3 | (z & 7) << 6.
+struct DenseBitIndex {
   __m256i lo[3], dims[3];
-  Cache cache;
-  alignas(32) std::uint32_t queue[kQueue + 8];  // room for a whole vector past kQueue
 
-  [[gnu::target("avx512f,avx512vl")]] DenseLaneMarker(BlockBitSet& b, BitSetSharing sharing)
-      : bits(b), exclusive(sharing == BitSetSharing::exclusive) {
+  [[gnu::target("avx512f,avx512vl")]] explicit DenseBitIndex(const BlockBitSet& b) {
     for (int a = 0; a < 3; ++a) {
       lo[a] = _mm256_set1_epi32(b.blockMin()[a]);
       dims[a] = _mm256_set1_epi32(b.blockDims()[a]);
     }
-    cache.words = _mm512_setzero_si512();
-    cache.index = _mm256_set1_epi32(-1);
-    cache.pending_index = _mm256_setzero_si256();
-    cache.pending_bit = _mm512_setzero_si512();
-  }
-  DenseLaneMarker(const DenseLaneMarker&) = delete;
-  DenseLaneMarker& operator=(const DenseLaneMarker&) = delete;
-  [[gnu::target("avx512f,avx512vl")]] ~DenseLaneMarker() {
-    setPendingBits(cache);
-    setQueuedBits();
   }
 
-  bool queueFull() const { return cache.queued >= kQueue; }
-
-  void setBit(std::uint32_t i) const {
-    if (exclusive) {
-      bits.insertDenseBitExclusive(i);
-    } else {
-      bits.insertDenseBit(i);
-    }
-  }
-
-  /// Sets the pending voxels' bits that the cache does not show set.
-  [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] void setPendingBits(Cache& c) const {
-    if (const __mmask8 fresh = _mm512_mask_testn_epi64_mask(c.pending, c.words, c.pending_bit)) {
-      alignas(32) std::uint32_t bit_index[8];
-      _mm256_store_si256(reinterpret_cast<__m256i*>(bit_index), c.pending_index);
-      for (unsigned m = fresh; m; m &= m - 1) setBit(bit_index[__builtin_ctz(m)]);
-      c.words = _mm512_mask_or_epi64(c.words, fresh, c.words, c.pending_bit);
-    }
-    c.pending = 0;
-  }
-
-  void setQueuedBits() {
-    if (exclusive) {
-      for (unsigned i = 0; i < cache.queued; ++i) bits.insertDenseBitExclusive(queue[i]);
-    } else {
-      setQueuedBitsByWord();
-    }
-    cache.queued = 0;
-  }
-
-  /// Neighbouring rays in the lanes and a lane's steps in a row queue bits of the same words:
-  /// gathered per word in a small direct-mapped table, each word takes one atomic OR (a full
-  /// barrier on x86) for all its queued bits, not one per bit.
-  void setQueuedBitsByWord() {
-    constexpr unsigned kSlots = 32;
-    std::array<std::uint32_t, kSlots> word;
-    std::array<std::uint64_t, kSlots> word_bits{};
-    word.fill(std::numeric_limits<std::uint32_t>::max());
-    for (unsigned i = 0; i < cache.queued; ++i) {
-      const std::uint32_t w = queue[i] >> 6;
-      const unsigned slot = w % kSlots;
-      if (word[slot] != w) {
-        if (word_bits[slot]) bits.orDenseWord(word[slot], word_bits[slot]);
-        word[slot] = w;
-        word_bits[slot] = 0;
-      }
-      word_bits[slot] |= std::uint64_t{1} << (queue[i] & 63);
-    }
-    for (unsigned slot = 0; slot < kSlots; ++slot) {
-      if (word_bits[slot]) bits.orDenseWord(word[slot], word_bits[slot]);
-    }
-  }
-
-  /// Marks the lanes in `go` at C with the cache c (the stepping loop's copy of `cache`).
-  [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] unsigned mark(Cache& c, const __m256i (&C)[3], __mmask8 go) {
+  /// The bits of the lanes at C; `inside` keeps those of its lanes whose voxel the set holds.
+  [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] __m256i operator()(const __m256i (&C)[3], __mmask8& inside) const {
     const __m256i seven = _mm256_set1_epi32(7);
     __m256i d[3];
-    __mmask8 inside = go;
     for (int a = 0; a < 3; ++a) {
       d[a] = _mm256_sub_epi32(_mm256_srai_epi32(C[a], 3), lo[a]);
       inside = __mmask8(inside & _mm256_cmplt_epu32_mask(d[a], dims[a]));
@@ -202,31 +105,152 @@ struct DenseLaneMarker {
     const __m256i local = _mm256_or_si256(
         _mm256_and_si256(C[0], seven),
         _mm256_or_si256(_mm256_slli_epi32(_mm256_and_si256(C[1], seven), 3), _mm256_slli_epi32(_mm256_and_si256(C[2], seven), 6)));
-    const __m256i index = _mm256_or_si256(_mm256_slli_epi32(block, 9), local);
-    const __m256i word_index = _mm256_srli_epi32(index, 6);
-    const __mmask8 moved = __mmask8(inside & ~_mm256_cmpeq_epi32_mask(word_index, c.index));
+    return _mm256_or_si256(_mm256_slli_epi32(block, 9), local);
+  }
+
+  /// The 64-bit word holding each bit, and each bit within its word.
+  [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] static __m256i wordOf(__m256i index) { return _mm256_srli_epi32(index, 6); }
+  [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] static __m512i bitOf(__m256i index) {
+    return _mm512_sllv_epi64(_mm512_set1_epi64(1), _mm512_cvtepu32_epi64(_mm256_and_si256(index, _mm256_set1_epi32(63))));
+  }
+};
+
+/// The VoxelMap walker's marker: sets the lanes' voxels in a dense BlockBitSet without reading
+/// the set on the way. Each lane ORs its voxels' bits into a word of its own while it stays
+/// within one 64-bit word of the set, and queues the (word, bits) pair when it moves on to
+/// another; the queue is ORed into the set when full and when the marker goes. Whether a
+/// VoxelMap walk's step finds a new voxel is close to a coin toss (one ray per distinct end
+/// voxel, so many rays end in fresh space): testing each step against the set, as
+/// CachedWordMarker does, took a gather of the moved lanes' words on nearly every step, which
+/// cost more than queueing the pairs (about a third of the lanes move to another word per step:
+/// a word is 8×8 voxels of one z).
+struct LaneWordMarker {
+  static constexpr unsigned kQueue = 1024;
+  /// What changes step by step. The stepping loop (stepVoxelLanes) copies it into locals and
+  /// back: as a member it lived in memory, since the queue's vector stores may alias it.
+  struct Lanes {
+    __m512i bits;
+    __m256i word;
+    unsigned queued = 0;
+  };
+  BlockBitSet& set;
+  bool exclusive;
+  DenseBitIndex bit_index;
+  Lanes lanes;
+  alignas(64) std::uint64_t queued_bits[kQueue + 8];  // room for a whole vector past kQueue
+  alignas(32) std::uint32_t queued_word[kQueue + 8];
+
+  [[gnu::target("avx512f,avx512vl")]] LaneWordMarker(BlockBitSet& b, BitSetSharing sharing)
+      : set(b), exclusive(sharing == BitSetSharing::exclusive), bit_index(b) {
+    lanes.bits = _mm512_setzero_si512();
+    lanes.word = _mm256_set1_epi32(-1);
+  }
+  LaneWordMarker(const LaneWordMarker&) = delete;
+  LaneWordMarker& operator=(const LaneWordMarker&) = delete;
+  [[gnu::target("avx512f,avx512vl")]] ~LaneWordMarker() {
+    queueLaneWords(lanes, __mmask8(_mm512_test_epi64_mask(lanes.bits, lanes.bits)));
+    setQueuedBits();
+  }
+
+  bool queueFull() const { return lanes.queued >= kQueue; }
+
+  /// Queues the words of the lanes in `m` and their bits.
+  [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] void queueLaneWords(Lanes& c, __mmask8 m) {
+    // Compressed in registers, then stored whole: a compress-store to memory is slow on AMD.
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(queued_word + c.queued), _mm256_maskz_compress_epi32(m, c.word));
+    _mm512_storeu_si512(queued_bits + c.queued, _mm512_maskz_compress_epi64(m, c.bits));
+    c.queued += unsigned(__builtin_popcount(m));
+  }
+
+  void setQueuedBits() {
+    if (exclusive) {
+      for (unsigned i = 0; i < lanes.queued; ++i) set.orDenseWordExclusive(queued_word[i], queued_bits[i]);
+    } else {
+      for (unsigned i = 0; i < lanes.queued; ++i) set.orDenseWord(queued_word[i], queued_bits[i]);
+    }
+    lanes.queued = 0;
+  }
+
+  /// Marks the lanes in `go` at C with the lanes' words c (the stepping loop's copy of `lanes`);
+  /// returns the lanes outside the set.
+  [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] unsigned mark(Lanes& c, const __m256i (&C)[3], __mmask8 go) {
+    __mmask8 inside = go;
+    const __m256i index = bit_index(C, inside);
+    const __m256i word = DenseBitIndex::wordOf(index);
+    const __mmask8 moved = __mmask8(inside & ~_mm256_cmpeq_epi32_mask(word, c.word));
+    queueLaneWords(c, __mmask8(moved & _mm512_test_epi64_mask(c.bits, c.bits)));
+    c.word = _mm256_mask_mov_epi32(c.word, moved, word);
+    const __m512i kept = _mm512_maskz_mov_epi64(__mmask8(~moved), c.bits);
+    c.bits = _mm512_mask_or_epi64(kept, inside, kept, DenseBitIndex::bitOf(index));
+    return unsigned(go & ~inside);
+  }
+};
+
+/// The OctoMap walker's marker: most of its voxels are set already (many rays per end voxel,
+/// all sharing the voxels near the sensor), so each step's voxels are tested against the set
+/// and memory is written one lane at a time only for new ones. Each lane keeps the last word it
+/// read, gathered when it moves to another: a ray's next voxel is often in the same word, and a
+/// cached word can only lack bits set since (never show a bit that is not set), so a clear bit
+/// is set in memory, where it may be set already. Here LaneWordMarker's pairs, nearly all
+/// redundant, cost more than the gathers.
+struct CachedWordMarker {
+  /// What changes step by step; copied by the stepping loop (stepKeyLanes) as LaneWordMarker's.
+  struct Cache {
+    const std::uint64_t* set_words;  // in a register: reading it through `set` each step delayed the gathers
+    __m512i words;
+    __m256i index;
+    // A step's voxels are tested against the cache one step late, so that the branch on the
+    // result waits on the previous step's gather, not on this one's.
+    __m256i pending_index;
+    __m512i pending_bit;
+    __mmask8 pending = 0;
+  };
+  BlockBitSet& set;
+  DenseBitIndex bit_index;
+  Cache cache;
+
+  [[gnu::target("avx512f,avx512vl")]] explicit CachedWordMarker(BlockBitSet& b) : set(b), bit_index(b) {
+    cache.set_words = b.denseWords();
+    cache.words = _mm512_setzero_si512();
+    cache.index = _mm256_set1_epi32(-1);
+    cache.pending_index = _mm256_setzero_si256();
+    cache.pending_bit = _mm512_setzero_si512();
+  }
+  CachedWordMarker(const CachedWordMarker&) = delete;
+  CachedWordMarker& operator=(const CachedWordMarker&) = delete;
+  [[gnu::target("avx512f,avx512vl")]] ~CachedWordMarker() { setPendingBits(cache); }
+
+  /// Sets the pending voxels' bits that the cache does not show set.
+  [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] void setPendingBits(Cache& c) const {
+    if (const __mmask8 fresh = _mm512_mask_testn_epi64_mask(c.pending, c.words, c.pending_bit)) {
+      alignas(32) std::uint32_t bits[8];
+      _mm256_store_si256(reinterpret_cast<__m256i*>(bits), c.pending_index);
+      for (unsigned m = fresh; m; m &= m - 1) set.insertDenseBit(bits[__builtin_ctz(m)]);
+      c.words = _mm512_mask_or_epi64(c.words, fresh, c.words, c.pending_bit);
+    }
+    c.pending = 0;
+  }
+
+  /// Marks the lanes in `go` at C with the cache c (the stepping loop's copy of `cache`);
+  /// returns the lanes outside the set.
+  [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] unsigned mark(Cache& c, const __m256i (&C)[3], __mmask8 go) {
+    __mmask8 inside = go;
+    const __m256i index = bit_index(C, inside);
+    const __m256i word = DenseBitIndex::wordOf(index);
+    const __mmask8 moved = __mmask8(inside & ~_mm256_cmpeq_epi32_mask(word, c.index));
     // The previous step's voxels, before their lanes' cached words are replaced.
-    if constexpr (!kQueueNewBits) setPendingBits(c);
+    setPendingBits(c);
     // Gathered into zeros, then blended: merging into the cache would chain every gather to the
     // previous step's.
     if (moved) {
-      const __m512i read = _mm512_mask_i32gather_epi64(_mm512_setzero_si512(), moved, word_index,
-                                                       reinterpret_cast<const long long*>(bits.denseWords()), 8);
+      const __m512i read =
+          _mm512_mask_i32gather_epi64(_mm512_setzero_si512(), moved, word, reinterpret_cast<const long long*>(c.set_words), 8);
       c.words = _mm512_mask_blend_epi64(moved, c.words, read);
-      c.index = _mm256_mask_mov_epi32(c.index, moved, word_index);
+      c.index = _mm256_mask_mov_epi32(c.index, moved, word);
     }
-    const __m512i bit = _mm512_sllv_epi64(_mm512_set1_epi64(1), _mm512_cvtepu32_epi64(_mm256_and_si256(index, _mm256_set1_epi32(63))));
-    if constexpr (kQueueNewBits) {
-      const __mmask8 fresh = _mm512_mask_testn_epi64_mask(inside, c.words, bit);
-      // Compressed in registers, then stored whole: a compress-store to memory is slow on AMD.
-      _mm256_storeu_si256(reinterpret_cast<__m256i*>(queue + c.queued), _mm256_maskz_compress_epi32(fresh, index));
-      c.queued += unsigned(__builtin_popcount(fresh));
-      c.words = _mm512_mask_or_epi64(c.words, fresh, c.words, bit);
-    } else {
-      c.pending_index = index;
-      c.pending_bit = bit;
-      c.pending = inside;
-    }
+    c.pending_index = index;
+    c.pending_bit = DenseBitIndex::bitOf(index);
+    c.pending = inside;
     return unsigned(go & ~inside);
   }
 };
@@ -309,10 +333,10 @@ void markFirstVoxels(const Walk* walks, std::size_t n, const BoxMarker& mark) {
 /// cache stay in registers: a call on the refill path made the compiler keep them on the stack,
 /// stored and loaded again on every step. Lanes in exit.done are left for the caller to refill
 /// (after it has marked the outside ones, whose coordinates a refill would overwrite).
-[[gnu::target("avx512f,avx512vl"), gnu::noinline]] LaneExit stepKeyLanes(LaneRegisters& lanes, DenseLaneMarker<false>& marker,
+[[gnu::target("avx512f,avx512vl"), gnu::noinline]] LaneExit stepKeyLanes(LaneRegisters& lanes, CachedWordMarker& marker,
                                                                          KeyWalkFeed& feed, __mmask8& active_lanes) {
   LaneRegisters r = lanes;
-  DenseLaneMarker<false>::Cache cache = marker.cache;
+  CachedWordMarker::Cache cache = marker.cache;
   KeyWalkFeed f = feed;
   __mmask8 active = active_lanes;
   const __m256i key_mask = _mm256_set1_epi32(0xFFFF);  // keys are 16-bit and wrap as OctoMap's do
@@ -347,16 +371,16 @@ void markFirstVoxels(const Walk* walks, std::size_t n, const BoxMarker& mark) {
 
 /// The VoxelMap walks' steps (markVoxelWalksAvx512) as stepKeyLanes steps OctoMap's; also hands
 /// back when the marker's queue is full.
-[[gnu::target("avx512f,avx512vl"), gnu::noinline]] LaneExit stepVoxelLanes(LaneRegisters& lanes, DenseLaneMarker<true>& marker,
+[[gnu::target("avx512f,avx512vl"), gnu::noinline]] LaneExit stepVoxelLanes(LaneRegisters& lanes, LaneWordMarker& marker,
                                                                            VoxelWalkFeed& feed, __mmask8& active_lanes) {
   LaneRegisters r = lanes;
-  DenseLaneMarker<true>::Cache cache = marker.cache;
+  LaneWordMarker::Lanes cache = marker.lanes;
   VoxelWalkFeed f = feed;
   __mmask8 active = active_lanes;
   const __m256i one = _mm256_set1_epi32(1);
   auto fill = [&](int l) __attribute__((target("avx512f,avx512vl"), always_inline)) { return f.fill(r, l); };
   LaneExit exit;
-  while (active && cache.queued < DenseLaneMarker<true>::kQueue) {
+  while (active && cache.queued < LaneWordMarker::kQueue) {
     __mmask8 along[3];
     nearestAxisMasks(r.T, active, along);
     // An axis that has already reached the end's coordinate gives way to the first that has not.
@@ -383,7 +407,7 @@ void markFirstVoxels(const Walk* walks, std::size_t n, const BoxMarker& mark) {
     if (done) refillLanes(done, active, fill);
   }
   lanes = r;
-  marker.cache = cache;
+  marker.lanes = cache;
   feed = f;
   active_lanes = active;
   return exit;
@@ -401,7 +425,7 @@ void markFirstVoxels(const Walk* walks, std::size_t n, const BoxMarker& mark) {
   KeyWalkFeed feed{walks, n};
   auto fill = [&](int l) __attribute__((target("avx512f,avx512vl"))) { return feed.fill(r, l); };
   __mmask8 active = fillLanes(fill);
-  DenseLaneMarker<false> marker(*mark.free, BitSetSharing::shared);
+  CachedWordMarker marker(*mark.free);
   while (active) {
     const LaneExit exit = stepKeyLanes(r, marker, feed, active);
     if (exit.outside) forEachLane(r.C, exit.outside, [&](int x, int y, int z) { mark.outside(VoxelIndex(x, y, z)); });
@@ -495,7 +519,7 @@ void markFirstVoxels(const Walk* walks, std::size_t n, const BoxMarker& mark) {
   VoxelWalkFeed feed{walks, n};
   auto fill = [&](int l) __attribute__((target("avx512f,avx512vl"))) { return feed.fill(r, l); };
   __mmask8 active = fillLanes(fill);
-  DenseLaneMarker<true> marker(*mark.free, sharing);
+  LaneWordMarker marker(*mark.free, sharing);
   while (active) {
     const LaneExit exit = stepVoxelLanes(r, marker, feed, active);
     if (exit.outside) forEachLane(r.C, exit.outside, [&](int x, int y, int z) { mark.outside(VoxelIndex(x, y, z)); });
