@@ -31,35 +31,22 @@ struct Ray {
 };
 
 constexpr std::size_t kEndPointGrain = 16384;
-const VoxelIndex kOutsideKeys = VoxelIndex::Constant(-1);  // keys are 0 .. 65535
 
-/// Each end point's key as a voxel index (kOutsideKeys where it has none), the box of the keys,
-/// and how many had none; in parallel over fixed chunks, so the result is the same for any
-/// thread count.
+/// Each end point's key, packed (keysOfPoints), the box of the keys, and how many had none; in
+/// parallel over fixed chunks, so the result is the same for any thread count.
 struct EndKeys {
-  std::vector<VoxelIndex> keys;
+  std::vector<std::uint64_t> keys;
   KeyBox box;
   std::size_t outside = 0;
 
   EndKeys(const OctoMapKeying& keying, const Scan& scan) : keys(scan.size()) {
     const std::size_t chunks = (scan.size() + kEndPointGrain - 1) / kEndPointGrain;
-    std::vector<KeyBox> boxes(chunks);
-    std::vector<std::size_t> outside_of(chunks, 0);
+    std::vector<PointKeys> found(chunks);
     tbb::parallel_for(std::size_t{0}, chunks, [&](std::size_t c) {
-      const std::size_t end = std::min(scan.size(), (c + 1) * kEndPointGrain);
-      for (std::size_t i = c * kEndPointGrain; i < end; ++i) {
-        const Eigen::Vector3f& p = scan.points[i];
-        octomap::OcTreeKey k;
-        if (!keying.coordToKeyChecked(octomap::point3d(p.x(), p.y(), p.z()), k)) {
-          keys[i] = kOutsideKeys;
-          ++outside_of[c];
-          continue;
-        }
-        keys[i] = voxelIndexOfKey(k);
-        boxes[c].add(keys[i]);
-      }
+      const std::size_t begin = c * kEndPointGrain, end = std::min(scan.size(), begin + kEndPointGrain);
+      found[c] = keysOfPoints(keying, scan.points.data() + begin, end - begin, keys.data() + begin);
     });
-    for (std::size_t c = 0; c < chunks; ++c) box.add(boxes[c]), outside += outside_of[c];
+    for (const PointKeys& f : found) box.add(f.box), outside += f.outside;
   }
 };
 
@@ -74,17 +61,20 @@ std::vector<octomap::point3d> discreteEndPoints(const OctoMapKeying& keying, con
   if (ends.outside < ends.keys.size() && BlockBitSet::fits(ends.box.lo, ends.box.hi)) {
     BlockBitSet distinct(ends.box.lo, ends.box.hi);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, ends.keys.size(), kEndPointGrain), [&](const tbb::blocked_range<std::size_t>& r) {
+      // Neighbouring pixels mostly end in the same voxel: a run of one key is inserted once.
+      std::uint64_t last = kNoPointKey;
       for (std::size_t i = r.begin(); i != r.end(); ++i) {
-        if (ends.keys[i] != kOutsideKeys) distinct.insert(ends.keys[i]);
+        const std::uint64_t k = ends.keys[i];
+        if (k == last || k == kNoPointKey) continue;
+        distinct.insert(unpackVoxelIndex(k));
+        last = k;
       }
     });
     distinct.forEach(add);
   } else {
     std::vector<std::uint64_t> packed;
     packed.reserve(ends.keys.size() - ends.outside);
-    for (const VoxelIndex& v : ends.keys) {
-      if (v != kOutsideKeys) packed.push_back(packVoxelIndex(v));
-    }
+    std::copy_if(ends.keys.begin(), ends.keys.end(), std::back_inserter(packed), [](std::uint64_t k) { return k != kNoPointKey; });
     std::sort(packed.begin(), packed.end());
     packed.erase(std::unique(packed.begin(), packed.end()), packed.end());
     for (std::uint64_t k : packed) add(unpackVoxelIndex(k));

@@ -91,6 +91,15 @@ void markVoxelWalksScalar(const VoxelWalk* walks, std::size_t n, const BoxMarker
 
 }  // namespace
 
+PointKeys keysOfPoints(const OctoMapKeying& keying, const Eigen::Vector3f* points, std::size_t n, std::uint64_t* keys) {
+#ifdef RANGEMAP_HAVE_AVX512_RAYS
+  if (vectorWalkers()) return keysOfPointsAvx512(keying, points, n, keys);
+#endif
+  PointKeys found;
+  for (std::size_t i = 0; i < n; ++i) keys[i] = keyOfPoint(keying, points[i], found);
+  return found;
+}
+
 void startRays(const OctoMapKeying& keying, const octomap::point3d& origin, const octomap::point3d* ends, std::size_t n,
                OctoMapKeying::RayWalk* walks, bool* traced) {
 #ifdef RANGEMAP_HAVE_AVX512_RAYS

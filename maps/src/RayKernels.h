@@ -6,7 +6,12 @@
 #include <rangemap/core/VoxelIndex.h>
 #include <rangemap/maps/VoxelWalk.h>
 
+#include <rangemap/core/KeyBox.h>
+
+#include <Eigen/Core>
+
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 
 namespace rangemap::detail {
@@ -20,6 +25,19 @@ namespace rangemap::detail {
 /// same precision, so the walks are identical bit for bit. The origin must be inside the key range.
 void startRays(const OctoMapKeying& keying, const octomap::point3d& origin, const octomap::point3d* ends, std::size_t n,
                OctoMapKeying::RayWalk* walks, bool* traced);
+
+/// What keysOfPoints found: the box of the keys and how many points had none.
+struct PointKeys {
+  KeyBox box;
+  std::size_t outside = 0;
+};
+/// Written for a point without a key (outside the key range, or not a number).
+constexpr std::uint64_t kNoPointKey = ~std::uint64_t{0};
+
+/// OctoMapKeying::coordToKeyChecked of n points: keys[i] is point i's key as
+/// packVoxelIndex(voxelIndexOfKey(key)), or kNoPointKey; eight points at a time where the CPU
+/// has AVX-512, with the same double-precision operations, so the keys are the same.
+PointKeys keysOfPoints(const OctoMapKeying& keying, const Eigen::Vector3f* points, std::size_t n, std::uint64_t* keys);
 
 /// Marks in `free` every key that OctoMapKeying::forEachRayKey visits for each started walk
 /// (startRay's result; walks of one voxel mark nothing), and hands keys outside free's box to

@@ -3,6 +3,7 @@
 
 #ifdef RANGEMAP_HAVE_AVX512_RAYS
 
+#include <algorithm>
 #include <limits>
 #include <optional>
 
@@ -431,6 +432,61 @@ void markFirstVoxels(const Walk* walks, std::size_t n, const BoxMarker& mark) {
     if (exit.outside) forEachLane(r.C, exit.outside, [&](int x, int y, int z) { mark.outside(VoxelIndex(x, y, z)); });
     if (exit.done) refillLanes(exit.done, active, fill);
   }
+}
+
+/// keysOfPoints for eight points per step: coordToKeyChecked's operations in each lane (the float
+/// coordinate as a double, times the factor, the range test, the floor), the keys packed as
+/// packVoxelIndex packs them. This file is compiled without floating-point contraction.
+[[gnu::target("avx512f,avx512vl")]] PointKeys keysOfPointsAvx512(const OctoMapKeying& keying, const Eigen::Vector3f* points,
+                                                                 std::size_t n, std::uint64_t* keys) {
+  const __m512d factor = _mm512_set1_pd(1.0 / keying.resolution());
+  const __m512d key_low = _mm512_set1_pd(-OctoMapKeying::kTreeMaxVal), key_high = _mm512_set1_pd(OctoMapKeying::kTreeMaxVal);
+  const __m256i key_offset = _mm256_set1_epi32(OctoMapKeying::kTreeMaxVal);
+  const __m512i pack_offset = _mm512_set1_epi64(kPackOffset), no_key = _mm512_set1_epi64(static_cast<long long>(kNoPointKey));
+  // Coordinate a of point l is float 3l + a of the eight points' 24 floats.
+  const __m512i pick[3] = {_mm512_setr_epi32(0, 3, 6, 9, 12, 15, 18, 21, 0, 0, 0, 0, 0, 0, 0, 0),
+                           _mm512_setr_epi32(1, 4, 7, 10, 13, 16, 19, 22, 0, 0, 0, 0, 0, 0, 0, 0),
+                           _mm512_setr_epi32(2, 5, 8, 11, 14, 17, 20, 23, 0, 0, 0, 0, 0, 0, 0, 0)};
+  __m256i lo[3], hi[3];
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = _mm256_set1_epi32(std::numeric_limits<int>::max());
+    hi[a] = _mm256_set1_epi32(std::numeric_limits<int>::min());
+  }
+  std::size_t outside = 0, i = 0;
+  for (; i + 8 <= n; i += 8) {
+    const float* f = points[i].data();
+    const __m512 first = _mm512_loadu_ps(f), rest = _mm512_maskz_loadu_ps(0x00FF, f + 16);
+    __mmask8 in = 0xFF;
+    __m256i key[3];
+    for (int a = 0; a < 3; ++a) {
+      const __m512d v = _mm512_mul_pd(factor, _mm512_cvtps_pd(_mm512_castps512_ps256(_mm512_permutex2var_ps(first, pick[a], rest))));
+      in = __mmask8(in & _mm512_cmp_pd_mask(v, key_low, _CMP_GE_OQ) & _mm512_cmp_pd_mask(v, key_high, _CMP_LT_OQ));
+      key[a] = _mm256_add_epi32(_mm512_cvttpd_epi32(_mm512_maskz_roundscale_pd(in, v, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC)),
+                                key_offset);
+    }
+    __m512i packed = _mm512_setzero_si512();
+    for (int a = 0; a < 3; ++a) {
+      packed = _mm512_or_si512(packed, _mm512_sll_epi64(_mm512_add_epi64(_mm512_cvtepu32_epi64(key[a]), pack_offset),
+                                                        _mm_cvtsi32_si128(21 * a)));
+      lo[a] = _mm256_mask_min_epi32(lo[a], in, lo[a], key[a]);
+      hi[a] = _mm256_mask_max_epi32(hi[a], in, hi[a], key[a]);
+    }
+    _mm512_storeu_si512(keys + i, _mm512_mask_mov_epi64(no_key, in, packed));
+    outside += std::size_t(8 - __builtin_popcount(in));
+  }
+  PointKeys found;
+  found.outside = outside;
+  for (int a = 0; a < 3; ++a) {
+    alignas(32) int l[8], h[8];
+    _mm256_store_si256(reinterpret_cast<__m256i*>(l), lo[a]);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(h), hi[a]);
+    for (int k = 0; k < 8; ++k) {
+      found.box.lo[a] = std::min(found.box.lo[a], l[k]);
+      found.box.hi[a] = std::max(found.box.hi[a], h[k]);
+    }
+  }
+  for (; i < n; ++i) keys[i] = keyOfPoint(keying, points[i], found);
+  return found;
 }
 
 /// startRay for eight rays per step (see startRays). Every operation is the scalar one's, in

@@ -3,6 +3,7 @@
 // The AVX-512 walkers behind RayKernels.h, for its dispatch only: call them only where
 // kernelsMayUse(KernelLevel::avx512) holds, and the mark functions only on a dense bit set (their
 // gathers need every block's words in place).
+#include "PackedVoxelIndex.h"
 #include "RayKernels.h"
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
@@ -27,7 +28,21 @@ struct BoxMarker {
   }
 };
 
+/// One point's step of keysOfPoints: its packed key (or kNoPointKey), added to `found`.
+inline std::uint64_t keyOfPoint(const OctoMapKeying& keying, const Eigen::Vector3f& p, PointKeys& found) {
+  octomap::OcTreeKey key;
+  if (!keying.coordToKeyChecked(octomap::point3d(p.x(), p.y(), p.z()), key)) {
+    ++found.outside;
+    return kNoPointKey;
+  }
+  const VoxelIndex v = voxelIndexOfKey(key);
+  found.box.add(v);
+  return packVoxelIndex(v);
+}
+
 #ifdef RANGEMAP_HAVE_AVX512_RAYS
+[[gnu::target("avx512f,avx512vl")]] PointKeys keysOfPointsAvx512(const OctoMapKeying& keying, const Eigen::Vector3f* points,
+                                                                 std::size_t n, std::uint64_t* keys);
 [[gnu::target("avx512f,avx512vl")]] void startRaysAvx512(const OctoMapKeying& keying, const octomap::point3d& origin,
                                                          const octomap::point3d* ends, std::size_t n,
                                                          OctoMapKeying::RayWalk* walks, bool* traced);

@@ -2,12 +2,15 @@
 // random directions, axis-parallel and diagonal rays (steps of 0 and ties between axes), rays
 // inside one voxel, rays from voxel borders, rays leaving the bit box (keys handed on), long
 // and short rays mixed so that lanes refill at different times.
+#include "PackedVoxelIndex.h"
 #include "RayKernels.h"
 
 #include <KernelLevelGuard.h>
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
 #include <memory>
 #include <random>
 #include <set>
@@ -149,4 +152,57 @@ TEST(RayKernels, BatchRayStartEqualsStartRay) {
     }
   }
   RANGEMAP_SKIP_UNLESS_CPU_RUNS(KernelLevel::avx512);
+}
+
+// Point keys against coordToKeyChecked, point by point, with both kernels: coordinates on voxel
+// borders and at the ends of the key range (2^15 voxels either side), just beyond them, NaN and
+// infinities, in a count that is no multiple of eight (the vector kernel's scalar tail).
+// At 0.5 m the range's ends are exact floats: ±16384 m scale to ±32768 exactly (the lower one a
+// key, the upper one not).
+void expectPointKeysEqualCoordToKeyChecked(double res);
+
+TEST(RayKernels, PointKeysEqualCoordToKeyChecked) {
+  for (double res : {0.05, 0.5}) {
+    SCOPED_TRACE("resolution " + std::to_string(res));
+    expectPointKeysEqualCoordToKeyChecked(res);
+  }
+  RANGEMAP_SKIP_UNLESS_CPU_RUNS(KernelLevel::avx512);
+}
+
+void expectPointKeysEqualCoordToKeyChecked(double res) {
+  const OctoMapKeying keying(res);
+  std::vector<Eigen::Vector3f> points;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-6.0f, 6.0f);
+  for (int i = 0; i < 2000; ++i) points.emplace_back(u(rng), u(rng), u(rng));
+  const float edge = float(32768 * res), nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  for (float c : {0.0f, -0.0f, 0.05f, -0.05f, 0.1f, -0.15f, edge, -edge, std::nextafter(edge, 0.0f), std::nextafter(-edge, 0.0f),
+                  std::nextafter(edge, 2 * edge), std::nextafter(-edge, -2 * edge), nan, inf, -inf, 1e30f}) {
+    points.emplace_back(c, 0.3f, -0.2f);
+    points.emplace_back(0.3f, c, -0.2f);
+    points.emplace_back(0.3f, -0.2f, c);
+  }
+  points.emplace_back(1.0f, 2.0f, 3.0f);  // 2049 + 48: a tail of one point
+  for (const KernelLevel level : test::levelsThisCpuRuns({KernelLevel::scalar, KernelLevel::avx512})) {
+    const test::ScopedKernelLevel forced(level);
+    std::vector<std::uint64_t> keys(points.size());
+    const detail::PointKeys found = detail::keysOfPoints(keying, points.data(), points.size(), keys.data());
+    std::size_t outside = 0;
+    KeyBox box;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      octomap::OcTreeKey expected;
+      const Eigen::Vector3f& p = points[i];
+      if (!keying.coordToKeyChecked(octomap::point3d(p.x(), p.y(), p.z()), expected)) {
+        ++outside;
+        EXPECT_EQ(keys[i], detail::kNoPointKey) << "point " << i;
+        continue;
+      }
+      box.add(voxelIndexOfKey(expected));
+      EXPECT_EQ(keys[i], detail::packVoxelIndex(voxelIndexOfKey(expected))) << "point " << i;
+    }
+    EXPECT_GT(outside, 10u);
+    EXPECT_EQ(found.outside, outside);
+    EXPECT_EQ(found.box.lo, box.lo);
+    EXPECT_EQ(found.box.hi, box.hi);
+  }
 }
