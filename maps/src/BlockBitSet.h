@@ -105,8 +105,10 @@ class BlockBitSet {
   /// Number of words in the all-blocks layout (0 otherwise).
   std::size_t denseWordCount() const { return words_.size(); }
   /// this ∪ other, both in the all-blocks layout over the same box. Not thread-safe.
-  void unite(const BlockBitSet& other) {
-    for (std::size_t w = 0; w < words_.size(); ++w) words_[w] |= other.words_[w];
+  void unite(const BlockBitSet& other) { uniteWords(other, 0, words_.size()); }
+  /// unite over words [begin, end) only: disjoint ranges may be united on several threads.
+  void uniteWords(const BlockBitSet& other, std::size_t begin, std::size_t end) {
+    for (std::size_t w = begin; w < end; ++w) words_[w] |= other.words_[w];
   }
 
   bool test(const Eigen::Vector3i& v) const {

@@ -18,8 +18,11 @@ namespace rangemap::detail {
 namespace {
 
 constexpr std::size_t kGrain = 256;  // rays per task
-// Up to this size (1 MB) each thread walking a scan may keep a copy of the free bits.
-constexpr std::size_t kMaxOwnBitWords = std::size_t{1} << 17;
+// Up to this size (8 MB) each thread walking a scan may keep a copy of the free bits: the
+// lane walkers' queued words are ORed in with atomics otherwise, which at 2 cm cost a 2-thread
+// TUM frame (boxes of 1.5 to 2 MB) more than its copies' clearing and uniting.
+constexpr std::size_t kMaxOwnBitWords = std::size_t{1} << 20;
+constexpr std::size_t kUniteGrain = std::size_t{1} << 14;  // words per task
 
 /// An uncertain range r ± σ: free up to r − band; within ±band the update blends from a miss to
 /// a hit with the Gaussian weight of the voxel's distance to r.
@@ -82,7 +85,13 @@ BandSums traceRays(const TraceContext& ctx, const std::vector<RayEnd>& rays, int
     }
     markVoxelWalks(walks.data(), walks.size(), target, mark_listed, sharing);
   });
-  for (const std::optional<BlockBitSet>& mine : own) free->unite(*mine);
+  if (own_bits) {
+    parallelFor(threads, free->denseWordCount(), kUniteGrain, [&](const tbb::blocked_range<std::size_t>& words) {
+      for (const std::optional<BlockBitSet>& mine : own) {
+        if (mine) free->uniteWords(*mine, words.begin(), words.end());
+      }
+    });
+  }
   updates.finish();
   BandSums merged;
   for (auto& local : bands) {
