@@ -4,6 +4,7 @@
 #include "PackedVoxelIndex.h"
 #include "RayKernels.h"
 #include "ThreadArena.h"
+#include "ThreadBits.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
@@ -251,7 +252,7 @@ void OctoMapScanUpdate::trace(const OctoMapKeying& keying, const Ends& end_at, c
   const std::function<void(const octomap::OcTreeKey&)> mark_listed = [&](const octomap::OcTreeKey& k) {
     voxels_->markFree(voxelIndexOfKey(k));
   };
-  BlockBitSet* free = voxels_->freeBitsCoveringTheBox();
+  ThreadBits marks(voxels_->freeBitsCoveringTheBox(), threads);
   auto trace_range = [&](const tbb::blocked_range<std::size_t>& range) {
     // The origin's key is valid, so a ray is traced exactly when its end's key is: then a hit
     // marks that key occupied; an untraced ray is counted out of bounds.
@@ -270,16 +271,18 @@ void OctoMapScanUpdate::trace(const OctoMapKeying& keying, const Ends& end_at, c
       ends.push_back(ray.end);
       hits.push_back(ray.hit && ends_are_hits);
     }
-    const std::size_t missed = markRays(keying, origin, ends, hits, free, mark_listed);
+    const std::size_t missed = markRays(keying, origin, ends, hits, marks.local(), marks.sharing(), mark_listed);
     if (missed) out_of_bounds.fetch_add(missed, std::memory_order_relaxed);
   };
   inThreadArena(threads, [&] { tbb::parallel_for(tbb::blocked_range<std::size_t>(0, end_at.size(), kOctoMapRayGrain), trace_range); });
+  marks.unite();
   stats_.out_of_bounds += out_of_bounds.load();
 }
 
 std::size_t OctoMapScanUpdate::markRays(const OctoMapKeying& keying, const octomap::point3d& origin,
                                         const std::vector<octomap::point3d>& ends, const std::vector<char>& hits,
-                                        BlockBitSet* free, const std::function<void(const octomap::OcTreeKey&)>& outside) {
+                                        BlockBitSet* free, BitSetSharing sharing,
+                                        const std::function<void(const octomap::OcTreeKey&)>& outside) {
   std::vector<OctoMapKeying::RayWalk> walks(ends.size());
   std::unique_ptr<bool[]> traced(new bool[ends.size()]);
   startRays(keying, origin, ends.data(), ends.size(), walks.data(), traced.get());
@@ -299,7 +302,7 @@ std::size_t OctoMapScanUpdate::markRays(const OctoMapKeying& keying, const octom
     ++kept;
   }
   walks.resize(kept);
-  markRayKeys(walks.data(), walks.size(), free, outside);
+  markRayKeys(walks.data(), walks.size(), free, outside, sharing);
   return missed;
 }
 

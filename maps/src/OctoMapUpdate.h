@@ -1,5 +1,6 @@
 #pragma once
 
+#include "RayKernels.h"
 #include "VoxelUpdateSet.h"
 
 #include <rangemap/core/KeyBox.h>
@@ -41,7 +42,7 @@ class OctoMapScanUpdate {
   /// Starts the rays to `ends`, marks the hits occupied and the keys they cross free; returns
   /// how many could not be traced (an end outside the key range).
   std::size_t markRays(const OctoMapKeying& keying, const octomap::point3d& origin, const std::vector<octomap::point3d>& ends,
-                       const std::vector<char>& hits, BlockBitSet* free,
+                       const std::vector<char>& hits, BlockBitSet* free, BitSetSharing sharing,
                        const std::function<void(const octomap::OcTreeKey&)>& outside);
 
   std::optional<VoxelUpdateSet> voxels_;

@@ -109,14 +109,16 @@ void startRays(const OctoMapKeying& keying, const octomap::point3d& origin, cons
 }
 
 void markRayKeys(const OctoMapKeying::RayWalk* walks, std::size_t n, BlockBitSet* free,
-                 const std::function<void(const octomap::OcTreeKey&)>& outside) {
+                 const std::function<void(const octomap::OcTreeKey&)>& outside, BitSetSharing sharing) {
   const std::function<void(const VoxelIndex&)> to_key = [&](const VoxelIndex& v) {
     outside(keyOfVoxelIndex(v));
   };
   const BoxMarker mark{free, to_key};
 #ifdef RANGEMAP_HAVE_AVX512_RAYS
   // The gather needs every block's words in place (boxes up to 2^26 voxels).
-  if (free && free->dense() && vectorWalkers()) return markRayKeysAvx512(walks, n, mark);
+  if (free && free->dense() && vectorWalkers()) return markRayKeysAvx512(walks, n, mark, sharing);
+#else
+  (void)sharing;
 #endif
   markRayKeysScalar(walks, n, mark);
 }

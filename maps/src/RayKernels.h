@@ -39,15 +39,16 @@ constexpr std::uint64_t kNoPointKey = ~std::uint64_t{0};
 /// has AVX-512, with the same double-precision operations, so the keys are the same.
 PointKeys keysOfPoints(const OctoMapKeying& keying, const Eigen::Vector3f* points, std::size_t n, std::uint64_t* keys);
 
+/// Who else writes the bit set a walker marks into while it runs (shared: other threads too).
+enum class BitSetSharing { shared, exclusive };
+
 /// Marks in `free` every key that OctoMapKeying::forEachRayKey visits for each started walk
 /// (startRay's result; walks of one voxel mark nothing), and hands keys outside free's box to
 /// `outside` (all of them when `free` is null). Thread-safe on `free` (many threads may walk
-/// into it at once).
+/// into it at once) unless it is declared exclusive (only this call writes it).
 void markRayKeys(const OctoMapKeying::RayWalk* walks, std::size_t n, BlockBitSet* free,
-                 const std::function<void(const octomap::OcTreeKey&)>& outside);
-
-/// Who else writes the bit set a walker marks into while it runs.
-enum class BitSetSharing { shared, exclusive };
+                 const std::function<void(const octomap::OcTreeKey&)>& outside,
+                 BitSetSharing sharing = BitSetSharing::shared);
 
 /// Marks in `free` every voxel of each walk (startVoxelWalk's result), first and last voxel
 /// included, and hands voxels outside free's box to `outside` (all of them when `free` is

@@ -207,10 +207,12 @@ struct CachedWordMarker {
     __mmask8 pending = 0;
   };
   BlockBitSet& set;
+  bool exclusive;
   DenseBitIndex bit_index;
   Cache cache;
 
-  [[gnu::target("avx512f,avx512vl")]] explicit CachedWordMarker(BlockBitSet& b) : set(b), bit_index(b) {
+  [[gnu::target("avx512f,avx512vl")]] CachedWordMarker(BlockBitSet& b, BitSetSharing sharing)
+      : set(b), exclusive(sharing == BitSetSharing::exclusive), bit_index(b) {
     cache.set_words = b.denseWords();
     cache.words = _mm512_setzero_si512();
     cache.index = _mm256_set1_epi32(-1);
@@ -226,7 +228,13 @@ struct CachedWordMarker {
     if (const __mmask8 fresh = _mm512_mask_testn_epi64_mask(c.pending, c.words, c.pending_bit)) {
       alignas(32) std::uint32_t bits[8];
       _mm256_store_si256(reinterpret_cast<__m256i*>(bits), c.pending_index);
-      for (unsigned m = fresh; m; m &= m - 1) set.insertDenseBit(bits[__builtin_ctz(m)]);
+      for (unsigned m = fresh; m; m &= m - 1) {
+        if (exclusive) {
+          set.insertDenseBitExclusive(bits[__builtin_ctz(m)]);
+        } else {
+          set.insertDenseBit(bits[__builtin_ctz(m)]);
+        }
+      }
       c.words = _mm512_mask_or_epi64(c.words, fresh, c.words, c.pending_bit);
     }
     c.pending = 0;
@@ -420,13 +428,13 @@ void markFirstVoxels(const Walk* walks, std::size_t n, const BoxMarker& mark) {
 /// additions and minimum as nextRayKey, so every lane visits exactly the scalar walk's keys. A
 /// lane whose ray ends takes the next ray at once.
 [[gnu::target("avx512f,avx512vl")]] void markRayKeysAvx512(const OctoMapKeying::RayWalk* walks, std::size_t n,
-                                                           const BoxMarker& mark) {
+                                                           const BoxMarker& mark, BitSetSharing sharing) {
   markFirstVoxels<KeyWalkFeed>(walks, n, mark);
   LaneRegisters r;
   KeyWalkFeed feed{walks, n};
   auto fill = [&](int l) __attribute__((target("avx512f,avx512vl"))) { return feed.fill(r, l); };
   __mmask8 active = fillLanes(fill);
-  CachedWordMarker marker(*mark.free);
+  CachedWordMarker marker(*mark.free, sharing);
   while (active) {
     const LaneExit exit = stepKeyLanes(r, marker, feed, active);
     if (exit.outside) forEachLane(r.C, exit.outside, [&](int x, int y, int z) { mark.outside(VoxelIndex(x, y, z)); });

@@ -47,7 +47,7 @@ inline std::uint64_t keyOfPoint(const OctoMapKeying& keying, const Eigen::Vector
                                                          const octomap::point3d* ends, std::size_t n,
                                                          OctoMapKeying::RayWalk* walks, bool* traced);
 [[gnu::target("avx512f,avx512vl")]] void markRayKeysAvx512(const OctoMapKeying::RayWalk* walks, std::size_t n,
-                                                           const BoxMarker& mark);
+                                                           const BoxMarker& mark, BitSetSharing sharing);
 [[gnu::target("avx512f,avx512vl")]] void markVoxelWalksAvx512(const VoxelWalk* walks, std::size_t n,
                                                               const BoxMarker& mark, BitSetSharing sharing);
 #endif

@@ -3,6 +3,7 @@
 #include "PackedVoxelIndex.h"
 #include "RayKernels.h"
 #include "ThreadArena.h"
+#include "ThreadBits.h"
 
 #include <rangemap/maps/VoxelWalk.h>
 
@@ -18,11 +19,6 @@ namespace rangemap::detail {
 namespace {
 
 constexpr std::size_t kGrain = 256;  // rays per task
-// Up to this size (8 MB) each thread walking a scan may keep a copy of the free bits: the
-// lane walkers' queued words are ORed in with atomics otherwise, which at 2 cm cost a 2-thread
-// TUM frame (boxes of 1.5 to 2 MB) more than its copies' clearing and uniting.
-constexpr std::size_t kMaxOwnBitWords = std::size_t{1} << 20;
-constexpr std::size_t kUniteGrain = std::size_t{1} << 14;  // words per task
 
 /// An uncertain range r ± σ: free up to r − band; within ±band the update blends from a miss to
 /// a hit with the Gaussian weight of the voxel's distance to r.
@@ -55,13 +51,7 @@ BandSums traceRays(const TraceContext& ctx, const std::vector<RayEnd>& rays, int
   tbb::enumerable_thread_specific<BandSums> bands;
   BlockBitSet* free = updates.freeBitsCoveringTheBox();
   const std::function<void(const VoxelIndex&)> mark_listed = [&](const VoxelIndex& v) { updates.markFree(v); };
-  // Walkers on several threads mark into bit sets of their own over the same box, united at the
-  // end, when the box is small enough for a copy per thread to cost less than setting every new
-  // bit with an atomic OR (a full barrier on x86).
-  const int workers = threads > 0 ? threads : tbb::this_task_arena::max_concurrency();
-  const bool own_bits = workers > 1 && free && free->dense() && free->denseWordCount() <= kMaxOwnBitWords;
-  const BitSetSharing sharing = own_bits || workers == 1 ? BitSetSharing::exclusive : BitSetSharing::shared;
-  tbb::enumerable_thread_specific<std::optional<BlockBitSet>> own;
+  ThreadBits marks(free, threads);
   parallelFor(threads, rays.size(), kGrain, [&](const tbb::blocked_range<std::size_t>& range) {
     // Point rays go to the batch walker (eight at a time where the CPU has AVX-512): free up to
     // the end voxel, which is occupied for a hit (occupied wins over free in finish()) and free
@@ -77,21 +67,9 @@ BandSums traceRays(const TraceContext& ctx, const std::vector<RayEnd>& rays, int
       walks.push_back(startVoxelWalk(ctx.origin, ray.end, ctx.resolution, ctx.origin_index, ray.index));
       if (ray.hit) updates.markOccupied(ray.index);
     }
-    BlockBitSet* target = free;
-    if (own_bits) {
-      std::optional<BlockBitSet>& mine = own.local();
-      if (!mine) mine.emplace(free->voxelMin(), free->voxelMax());
-      target = &*mine;
-    }
-    markVoxelWalks(walks.data(), walks.size(), target, mark_listed, sharing);
+    markVoxelWalks(walks.data(), walks.size(), marks.local(), mark_listed, marks.sharing());
   });
-  if (own_bits) {
-    parallelFor(threads, free->denseWordCount(), kUniteGrain, [&](const tbb::blocked_range<std::size_t>& words) {
-      for (const std::optional<BlockBitSet>& mine : own) {
-        if (mine) free->uniteWords(*mine, words.begin(), words.end());
-      }
-    });
-  }
+  marks.unite();
   updates.finish();
   BandSums merged;
   for (auto& local : bands) {
