@@ -98,6 +98,16 @@ class BlockBitSet {
   /// Thread-safe, in the all-blocks layout: sets bits of word w, with no atomic write when all are set.
   void orDenseWord(std::size_t w, std::uint64_t bits) { orBits(words_.data() + w, bits); }
 
+  /// For vector kernels, in either layout: sets bits of word w of the all-blocks numbering (word
+  /// w & 7 of block w >> 3), allocating the block in the sparse layout. Thread-safe, with no
+  /// atomic write when all are set; the Exclusive one for a set only the calling thread writes.
+  void orIndexedWord(std::size_t w, std::uint64_t bits) {
+    orBits(mutableBlockWords(w / kWordsPerBlock) + w % kWordsPerBlock, bits);
+  }
+  void orIndexedWordExclusive(std::size_t w, std::uint64_t bits) {
+    mutableBlockWords(w / kWordsPerBlock)[w % kWordsPerBlock] |= bits;
+  }
+
   /// insertDenseBit for a set only the calling thread writes: a plain OR (an atomic one is a full
   /// barrier on x86, which stalls a walker's loads in flight).
   void insertDenseBitExclusive(std::size_t i) { orDenseWordExclusive(i >> 6, std::uint64_t{1} << (i & 63)); }

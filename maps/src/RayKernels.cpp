@@ -127,7 +127,9 @@ void markVoxelWalks(const VoxelWalk* walks, std::size_t n, BlockBitSet* free,
                     const std::function<void(const VoxelIndex&)>& outside, BitSetSharing sharing) {
   const BoxMarker mark{free, outside};
 #ifdef RANGEMAP_HAVE_AVX512_RAYS
-  if (free && free->dense() && vectorWalkers()) return markVoxelWalksAvx512(walks, n, mark, sharing);
+  if (free && (free->dense() || free->blockCount() <= kMaxLaneBlocks) && vectorWalkers()) {
+    return markVoxelWalksAvx512(walks, n, mark, sharing);
+  }
 #else
   (void)sharing;
 #endif

@@ -81,8 +81,9 @@ template <class Fill>
   along[2] = _mm512_mask_cmp_pd_mask(_mm512_mask_cmp_pd_mask(active, T[2], T[0], _CMP_LE_OQ), T[2], T[1], _CMP_LE_OQ);
 }
 
-/// Where the lanes' voxels (coordinates C, in grid or key units) lie in a dense BlockBitSet:
-/// bit = block index << 9 | x & 7 | (y & 7) << 3 | (z & 7) << 6.
+/// Where the lanes' voxels (coordinates C, in grid or key units) lie in a BlockBitSet, numbered
+/// as in its all-blocks layout: bit = block index << 9 | x & 7 | (y & 7) << 3 | (z & 7) << 6 (in
+/// 32 bits, so for sets of up to kMaxLaneBlocks blocks).
 struct DenseBitIndex {
   __m256i lo[3], dims[3];
 
@@ -116,8 +117,8 @@ struct DenseBitIndex {
   }
 };
 
-/// The VoxelMap walker's marker: sets the lanes' voxels in a dense BlockBitSet without reading
-/// the set on the way. Each lane ORs its voxels' bits into a word of its own while it stays
+/// The VoxelMap walker's marker: sets the lanes' voxels in a BlockBitSet (either layout: the
+/// words are reached through their blocks) without reading the set on the way. Each lane ORs its voxels' bits into a word of its own while it stays
 /// within one 64-bit word of the set, and queues the (word, bits) pair when it moves on to
 /// another; the queue is ORed into the set when full and when the marker goes. Whether a
 /// VoxelMap walk's step finds a new voxel is close to a coin toss (one ray per distinct end
@@ -165,9 +166,9 @@ struct LaneWordMarker {
 
   void setQueuedBits() {
     if (exclusive) {
-      for (unsigned i = 0; i < lanes.queued; ++i) set.orDenseWordExclusive(queued_word[i], queued_bits[i]);
+      for (unsigned i = 0; i < lanes.queued; ++i) set.orIndexedWordExclusive(queued_word[i], queued_bits[i]);
     } else {
-      for (unsigned i = 0; i < lanes.queued; ++i) set.orDenseWord(queued_word[i], queued_bits[i]);
+      for (unsigned i = 0; i < lanes.queued; ++i) set.orIndexedWord(queued_word[i], queued_bits[i]);
     }
     lanes.queued = 0;
   }

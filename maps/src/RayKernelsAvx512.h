@@ -1,8 +1,9 @@
 #pragma once
 
 // The AVX-512 walkers behind RayKernels.h, for its dispatch only: call them only where
-// kernelsMayUse(KernelLevel::avx512) holds, and the mark functions only on a dense bit set (their
-// gathers need every block's words in place).
+// kernelsMayUse(KernelLevel::avx512) holds; markRayKeysAvx512 only on a dense bit set (its
+// gathers need every block's words in place), markVoxelWalksAvx512 on a dense one or a sparse one
+// of up to kMaxLaneBlocks blocks (its bit numbers are 32-bit).
 #include "PackedVoxelIndex.h"
 #include "RayKernels.h"
 
@@ -39,6 +40,8 @@ inline std::uint64_t keyOfPoint(const OctoMapKeying& keying, const Eigen::Vector
   found.box.add(v);
   return packVoxelIndex(v);
 }
+
+constexpr std::size_t kMaxLaneBlocks = std::size_t{1} << 23;
 
 #ifdef RANGEMAP_HAVE_AVX512_RAYS
 [[gnu::target("avx512f,avx512vl")]] PointKeys keysOfPointsAvx512(const OctoMapKeying& keying, const Eigen::Vector3f* points,

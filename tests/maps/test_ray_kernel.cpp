@@ -105,20 +105,28 @@ TEST(RayKernels, VectorVoxelWalkerVisitsExactlyTheScalarVoxels) {
         return true;
       });
     }
+    // A box of all its blocks, and one far longer in x that keeps only the blocks crossed.
     const Eigen::Vector3i lo = io.array() - 40, hi = io.array() + 50;
+    const Eigen::Vector3i far_hi = hi + Eigen::Vector3i(10000, 0, 0);
     for (const KernelLevel level : test::levelsThisCpuRuns({KernelLevel::scalar, KernelLevel::avx512})) {
       const test::ScopedKernelLevel forced(level);
-      detail::BlockBitSet bits(lo, hi);
-      std::set<Key> got;
-      std::size_t outside = 0;
-      detail::markVoxelWalks(walks.data(), walks.size(), &bits, [&](const VoxelIndex& v) {
-        EXPECT_FALSE(bits.contains(v));
-        got.emplace(v.x(), v.y(), v.z());
-        ++outside;
-      });
-      bits.forEach([&](const Eigen::Vector3i& v) { got.emplace(v.x(), v.y(), v.z()); });
-      EXPECT_GT(outside, 0u);
-      EXPECT_EQ(got, expected) << kernelLevelName(level);
+      for (const Eigen::Vector3i& box_hi : {hi, far_hi}) {
+        for (const auto sharing : {detail::BitSetSharing::shared, detail::BitSetSharing::exclusive}) {
+          detail::BlockBitSet bits(lo, box_hi);
+          ASSERT_EQ(bits.dense(), box_hi == hi);
+          std::set<Key> got;
+          std::size_t outside = 0;
+          detail::markVoxelWalks(walks.data(), walks.size(), &bits, [&](const VoxelIndex& v) {
+            EXPECT_FALSE(bits.contains(v));
+            got.emplace(v.x(), v.y(), v.z());
+            ++outside;
+          }, sharing);
+          bits.forEach([&](const Eigen::Vector3i& v) { got.emplace(v.x(), v.y(), v.z()); });
+          EXPECT_GT(outside, 0u);
+          EXPECT_EQ(got, expected) << kernelLevelName(level) << (bits.dense() ? ", all blocks" : ", sparse")
+                                   << (sharing == detail::BitSetSharing::shared ? ", shared" : ", exclusive");
+        }
+      }
     }
   }
   RANGEMAP_SKIP_UNLESS_CPU_RUNS(KernelLevel::avx512);
