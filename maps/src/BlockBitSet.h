@@ -120,6 +120,19 @@ class BlockBitSet {
   void uniteWords(const BlockBitSet& other, std::size_t begin, std::size_t end) {
     for (std::size_t w = begin; w < end; ++w) words_[w] |= other.words_[w];
   }
+  /// this ∪ other over blocks [begin, end), in either layout (both sets over the same box): the
+  /// blocks other has, allocated here where missing. Thread-safe for disjoint block ranges.
+  void uniteBlocks(const BlockBitSet& other, std::size_t begin, std::size_t end) {
+    for (std::size_t b = begin; b < end; ++b) {
+      if (!other.dense_ && other.slots_[b].load(std::memory_order_relaxed) == 0) continue;
+      const std::uint64_t* theirs = other.blockWords(b);
+      std::uint64_t any = 0;
+      for (int w = 0; w < kWordsPerBlock; ++w) any |= theirs[w];
+      if (any == 0) continue;
+      std::uint64_t* mine = mutableBlockWords(b);
+      for (int w = 0; w < kWordsPerBlock; ++w) mine[w] |= theirs[w];
+    }
+  }
 
   bool test(const Eigen::Vector3i& v) const {
     const int i = localIndex(v);

@@ -22,12 +22,15 @@ class ThreadBits {
   /// 2 MB) were above the 1 MB once allowed, and their walkers spent more on atomic ORs than the
   /// copies' clearing and uniting cost.
   static constexpr std::size_t kMaxOwnWords = std::size_t{1} << 20;
+  /// A sparse set's copy holds a 4-byte slot per block and the blocks its thread crosses: up to
+  /// 2^22 blocks (16 MB of slots) it costs a LiDAR scan less than atomic ORs into shared blocks.
+  static constexpr std::size_t kMaxOwnSparseBlocks = std::size_t{1} << 22;
 
   /// `threads` as parallelFor takes it; `shared` may be null (nothing to mark into).
   ThreadBits(BlockBitSet* shared, int threads)
       : shared_(shared),
         threads_(threads),
-        own_(workers(threads) > 1 && shared && shared->dense() && shared->denseWordCount() <= kMaxOwnWords),
+        own_(workers(threads) > 1 && shared && worthCopying(*shared)),
         sharing_(own_ || workers(threads) == 1 ? BitSetSharing::exclusive : BitSetSharing::shared) {}
 
   /// The set the calling thread marks into, and who else writes it meanwhile.
@@ -43,6 +46,14 @@ class ThreadBits {
   /// after all marking.
   void unite() {
     if (!own_) return;
+    if (!shared_->dense()) {
+      parallelFor(threads_, shared_->blockCount(), kUniteGrain, [&](const tbb::blocked_range<std::size_t>& blocks) {
+        for (const std::optional<BlockBitSet>& mine : copies_) {
+          if (mine) shared_->uniteBlocks(*mine, blocks.begin(), blocks.end());
+        }
+      });
+      return;
+    }
     parallelFor(threads_, shared_->denseWordCount(), kUniteGrain, [&](const tbb::blocked_range<std::size_t>& words) {
       for (const std::optional<BlockBitSet>& mine : copies_) {
         if (mine) shared_->uniteWords(*mine, words.begin(), words.end());
@@ -51,7 +62,10 @@ class ThreadBits {
   }
 
  private:
-  static constexpr std::size_t kUniteGrain = std::size_t{1} << 14;  // words per task
+  static constexpr std::size_t kUniteGrain = std::size_t{1} << 14;  // words (or blocks) per task
+  static bool worthCopying(const BlockBitSet& set) {
+    return set.dense() ? set.denseWordCount() <= kMaxOwnWords : set.blockCount() <= kMaxOwnSparseBlocks;
+  }
   static int workers(int threads) { return threads > 0 ? threads : tbb::this_task_arena::max_concurrency(); }
 
   BlockBitSet* shared_;
