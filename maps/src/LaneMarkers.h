@@ -1,0 +1,205 @@
+#pragma once
+
+// The AVX-512 walkers' markers (RayKernelsAvx512.cpp, their one user): how eight lanes' voxels
+// are set in a BlockBitSet, step by step.
+#include "RayKernelsAvx512.h"
+
+#ifdef RANGEMAP_HAVE_AVX512_RAYS
+
+#include <cstdint>
+
+#if defined(__GNUC__) && !defined(__clang__)
+// GCC 12 reports the "undefined" operand inside AVX-512 intrinsics as (maybe) uninitialised.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#endif
+
+namespace rangemap::detail {
+
+/// Where the lanes' voxels (coordinates C, in grid or key units) lie in a BlockBitSet, numbered
+/// as in its all-blocks layout: bit = block index << 9 | x & 7 | (y & 7) << 3 | (z & 7) << 6 (in
+/// 32 bits, so for sets of up to kMaxLaneBlocks blocks).
+struct DenseBitIndex {
+  __m256i lo[3], dims[3];
+
+  [[gnu::target("avx512f,avx512vl")]] explicit DenseBitIndex(const BlockBitSet& b) {
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = _mm256_set1_epi32(b.blockMin()[a]);
+      dims[a] = _mm256_set1_epi32(b.blockDims()[a]);
+    }
+  }
+
+  /// The bits of the lanes at C; `inside` keeps those of its lanes whose voxel the set holds.
+  [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] __m256i operator()(const __m256i (&C)[3], __mmask8& inside) const {
+    const __m256i seven = _mm256_set1_epi32(7);
+    __m256i d[3];
+    for (int a = 0; a < 3; ++a) {
+      d[a] = _mm256_sub_epi32(_mm256_srai_epi32(C[a], 3), lo[a]);
+      inside = __mmask8(inside & _mm256_cmplt_epu32_mask(d[a], dims[a]));
+    }
+    const __m256i block =
+        _mm256_add_epi32(d[0], _mm256_mullo_epi32(dims[0], _mm256_add_epi32(d[1], _mm256_mullo_epi32(dims[1], d[2]))));
+    const __m256i local = _mm256_or_si256(
+        _mm256_and_si256(C[0], seven),
+        _mm256_or_si256(_mm256_slli_epi32(_mm256_and_si256(C[1], seven), 3), _mm256_slli_epi32(_mm256_and_si256(C[2], seven), 6)));
+    return _mm256_or_si256(_mm256_slli_epi32(block, 9), local);
+  }
+
+  /// The 64-bit word holding each bit, and each bit within its word.
+  [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] static __m256i wordOf(__m256i index) { return _mm256_srli_epi32(index, 6); }
+  [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] static __m512i bitOf(__m256i index) {
+    return _mm512_sllv_epi64(_mm512_set1_epi64(1), _mm512_cvtepu32_epi64(_mm256_and_si256(index, _mm256_set1_epi32(63))));
+  }
+};
+
+/// The VoxelMap walker's marker: sets the lanes' voxels in a BlockBitSet (either layout: the
+/// words are reached through their blocks) without reading the set on the way. Each lane ORs its voxels' bits into a word of its own while it stays
+/// within one 64-bit word of the set, and queues the (word, bits) pair when it moves on to
+/// another; the queue is ORed into the set when full and when the marker goes. Whether a
+/// VoxelMap walk's step finds a new voxel is close to a coin toss (one ray per distinct end
+/// voxel, so many rays end in fresh space): testing each step against the set, as
+/// CachedWordMarker does, took a gather of the moved lanes' words on nearly every step, which
+/// cost more than queueing the pairs (about a third of the lanes move to another word per step:
+/// a word is 8×8 voxels of one z).
+struct LaneWordMarker {
+  static constexpr unsigned kQueue = 1024;
+  /// What changes step by step. The stepping loop (stepVoxelLanes) copies it into locals and
+  /// back: as a member it lived in memory, since the queue's vector stores may alias it.
+  struct Lanes {
+    __m512i bits;
+    __m256i word;
+    unsigned queued = 0;
+  };
+  BlockBitSet& set;
+  bool exclusive;
+  DenseBitIndex bit_index;
+  Lanes lanes;
+  alignas(64) std::uint64_t queued_bits[kQueue + 8];  // room for a whole vector past kQueue
+  alignas(32) std::uint32_t queued_word[kQueue + 8];
+
+  [[gnu::target("avx512f,avx512vl")]] LaneWordMarker(BlockBitSet& b, BitSetSharing sharing)
+      : set(b), exclusive(sharing == BitSetSharing::exclusive), bit_index(b) {
+    lanes.bits = _mm512_setzero_si512();
+    lanes.word = _mm256_set1_epi32(-1);
+  }
+  LaneWordMarker(const LaneWordMarker&) = delete;
+  LaneWordMarker& operator=(const LaneWordMarker&) = delete;
+  [[gnu::target("avx512f,avx512vl")]] ~LaneWordMarker() {
+    queueLaneWords(lanes, __mmask8(_mm512_test_epi64_mask(lanes.bits, lanes.bits)));
+    setQueuedBits();
+  }
+
+  bool queueFull() const { return lanes.queued >= kQueue; }
+
+  /// Queues the words of the lanes in `m` and their bits.
+  [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] void queueLaneWords(Lanes& c, __mmask8 m) {
+    // Compressed in registers, then stored whole: a compress-store to memory is slow on AMD.
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(queued_word + c.queued), _mm256_maskz_compress_epi32(m, c.word));
+    _mm512_storeu_si512(queued_bits + c.queued, _mm512_maskz_compress_epi64(m, c.bits));
+    c.queued += unsigned(__builtin_popcount(m));
+  }
+
+  void setQueuedBits() {
+    if (exclusive) {
+      for (unsigned i = 0; i < lanes.queued; ++i) set.orIndexedWordExclusive(queued_word[i], queued_bits[i]);
+    } else {
+      for (unsigned i = 0; i < lanes.queued; ++i) set.orIndexedWord(queued_word[i], queued_bits[i]);
+    }
+    lanes.queued = 0;
+  }
+
+  /// Marks the lanes in `go` at C with the lanes' words c (the stepping loop's copy of `lanes`);
+  /// returns the lanes outside the set.
+  [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] unsigned mark(Lanes& c, const __m256i (&C)[3], __mmask8 go) {
+    __mmask8 inside = go;
+    const __m256i index = bit_index(C, inside);
+    const __m256i word = DenseBitIndex::wordOf(index);
+    const __mmask8 moved = __mmask8(inside & ~_mm256_cmpeq_epi32_mask(word, c.word));
+    queueLaneWords(c, __mmask8(moved & _mm512_test_epi64_mask(c.bits, c.bits)));
+    c.word = _mm256_mask_mov_epi32(c.word, moved, word);
+    const __m512i kept = _mm512_maskz_mov_epi64(__mmask8(~moved), c.bits);
+    c.bits = _mm512_mask_or_epi64(kept, inside, kept, DenseBitIndex::bitOf(index));
+    return unsigned(go & ~inside);
+  }
+};
+
+/// The OctoMap walker's marker: most of its voxels are set already (many rays per end voxel,
+/// all sharing the voxels near the sensor), so each step's voxels are tested against the set
+/// and memory is written one lane at a time only for new ones. Each lane keeps the last word it
+/// read, gathered when it moves to another: a ray's next voxel is often in the same word, and a
+/// cached word can only lack bits set since (never show a bit that is not set), so a clear bit
+/// is set in memory, where it may be set already. Here LaneWordMarker's pairs, nearly all
+/// redundant, cost more than the gathers.
+struct CachedWordMarker {
+  /// What changes step by step; copied by the stepping loop (stepKeyLanes) as LaneWordMarker's.
+  struct Cache {
+    const std::uint64_t* set_words;  // in a register: reading it through `set` each step delayed the gathers
+    __m512i words;
+    __m256i index;
+    // A step's voxels are tested against the cache one step late, so that the branch on the
+    // result waits on the previous step's gather, not on this one's.
+    __m256i pending_index;
+    __m512i pending_bit;
+    __mmask8 pending = 0;
+  };
+  BlockBitSet& set;
+  bool exclusive;
+  DenseBitIndex bit_index;
+  Cache cache;
+
+  [[gnu::target("avx512f,avx512vl")]] CachedWordMarker(BlockBitSet& b, BitSetSharing sharing)
+      : set(b), exclusive(sharing == BitSetSharing::exclusive), bit_index(b) {
+    cache.set_words = b.denseWords();
+    cache.words = _mm512_setzero_si512();
+    cache.index = _mm256_set1_epi32(-1);
+    cache.pending_index = _mm256_setzero_si256();
+    cache.pending_bit = _mm512_setzero_si512();
+  }
+  CachedWordMarker(const CachedWordMarker&) = delete;
+  CachedWordMarker& operator=(const CachedWordMarker&) = delete;
+  [[gnu::target("avx512f,avx512vl")]] ~CachedWordMarker() { setPendingBits(cache); }
+
+  /// Sets the pending voxels' bits that the cache does not show set.
+  [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] void setPendingBits(Cache& c) const {
+    if (const __mmask8 fresh = _mm512_mask_testn_epi64_mask(c.pending, c.words, c.pending_bit)) {
+      alignas(32) std::uint32_t bits[8];
+      _mm256_store_si256(reinterpret_cast<__m256i*>(bits), c.pending_index);
+      for (unsigned m = fresh; m; m &= m - 1) {
+        if (exclusive) {
+          set.insertDenseBitExclusive(bits[__builtin_ctz(m)]);
+        } else {
+          set.insertDenseBit(bits[__builtin_ctz(m)]);
+        }
+      }
+      c.words = _mm512_mask_or_epi64(c.words, fresh, c.words, c.pending_bit);
+    }
+    c.pending = 0;
+  }
+
+  /// Marks the lanes in `go` at C with the cache c (the stepping loop's copy of `cache`);
+  /// returns the lanes outside the set.
+  [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] unsigned mark(Cache& c, const __m256i (&C)[3], __mmask8 go) {
+    __mmask8 inside = go;
+    const __m256i index = bit_index(C, inside);
+    const __m256i word = DenseBitIndex::wordOf(index);
+    const __mmask8 moved = __mmask8(inside & ~_mm256_cmpeq_epi32_mask(word, c.index));
+    // The previous step's voxels, before their lanes' cached words are replaced.
+    setPendingBits(c);
+    // Gathered into zeros, then blended: merging into the cache would chain every gather to the
+    // previous step's.
+    if (moved) {
+      const __m512i read =
+          _mm512_mask_i32gather_epi64(_mm512_setzero_si512(), moved, word, reinterpret_cast<const long long*>(c.set_words), 8);
+      c.words = _mm512_mask_blend_epi64(moved, c.words, read);
+      c.index = _mm256_mask_mov_epi32(c.index, moved, word);
+    }
+    c.pending_index = index;
+    c.pending_bit = DenseBitIndex::bitOf(index);
+    c.pending = inside;
+    return unsigned(go & ~inside);
+  }
+};
+
+}  // namespace rangemap::detail
+
+#endif
