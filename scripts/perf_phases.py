@@ -14,8 +14,11 @@ import sys
 PHASES = [
     ("read/decode", r"libdeflate|libz\.|decodePng|TumRgbdFolder|KittiSource|ImageFiles|Trajectory::load|from_chars"),
     ("projection", r"project|buildScan|Lut"),
-    ("end voxels", r"packEndVoxels|packRayEnds|distinctRaysOf|withoutRepeats|rayBox|discretizeRays"),
-    ("ray walk", r"markVoxelWalks|markRayKeys|traceRays|startVoxelWalk|BlockBitSet::BlockBitSet|mutableBlockWords"),
+    ("end voxels", r"packEndVoxels|packRayEnds|distinctRaysOf|withoutRepeats|rayBox|discretizeRays|keysOfPoints|"
+                   r"discreteEndPoints|EndKeys"),
+    ("ray walk", r"markVoxelWalks|markRayKeys|traceRays|startVoxelWalk|BlockBitSet::BlockBitSet|mutableBlockWords|"
+                 r"stepVoxelLanes|stepKeyLanes|LaneWordMarker|CachedWordMarker|markFirstVoxels|ThreadBits|uniteWords|"
+                 r"uniteBlocks|orIndexedWord|startRays|walkInRegisters"),
     ("update", r"applyFree|applyHit|applyUpdates|[Pp]alette|setLogOdds|decodedCodes|encodeCodes|toPlainValues|"
                r"VoxelUpdateSet|popcount|blockAt|insertScan|Block::|_Map_base|_Hashtable|__shared_count|forEachBit|makeRoom"),
     ("write", r"NodeStream|writeBt|writeFile|AtomicFile|copy_folio"),
