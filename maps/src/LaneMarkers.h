@@ -29,6 +29,20 @@ struct DenseBitIndex {
     }
   }
 
+  /// Of the lanes at C: their bits, the words holding them, and which of the lanes in `go` the
+  /// set holds.
+  struct LaneBits {
+    __m256i index, word;
+    __mmask8 inside;
+  };
+  [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] LaneBits of(const __m256i (&C)[3], __mmask8 go) const {
+    LaneBits b;
+    b.inside = go;
+    b.index = (*this)(C, b.inside);
+    b.word = wordOf(b.index);
+    return b;
+  }
+
   /// The bits of the lanes at C; `inside` keeps those of its lanes whose voxel the set holds.
   [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] __m256i operator()(const __m256i (&C)[3], __mmask8& inside) const {
     const __m256i seven = _mm256_set1_epi32(7);
@@ -111,15 +125,13 @@ struct LaneWordMarker {
   /// Marks the lanes in `go` at C with the lanes' words c (the stepping loop's copy of `lanes`);
   /// returns the lanes outside the set.
   [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] unsigned mark(Lanes& c, const __m256i (&C)[3], __mmask8 go) {
-    __mmask8 inside = go;
-    const __m256i index = bit_index(C, inside);
-    const __m256i word = DenseBitIndex::wordOf(index);
-    const __mmask8 moved = __mmask8(inside & ~_mm256_cmpeq_epi32_mask(word, c.word));
+    const DenseBitIndex::LaneBits at = bit_index.of(C, go);
+    const __mmask8 moved = __mmask8(at.inside & ~_mm256_cmpeq_epi32_mask(at.word, c.word));
     queueLaneWords(c, __mmask8(moved & _mm512_test_epi64_mask(c.bits, c.bits)));
-    c.word = _mm256_mask_mov_epi32(c.word, moved, word);
+    c.word = _mm256_mask_mov_epi32(c.word, moved, at.word);
     const __m512i kept = _mm512_maskz_mov_epi64(__mmask8(~moved), c.bits);
-    c.bits = _mm512_mask_or_epi64(kept, inside, kept, DenseBitIndex::bitOf(index));
-    return unsigned(go & ~inside);
+    c.bits = _mm512_mask_or_epi64(kept, at.inside, kept, DenseBitIndex::bitOf(at.index));
+    return unsigned(go & ~at.inside);
   }
 };
 
@@ -179,24 +191,22 @@ struct CachedWordMarker {
   /// Marks the lanes in `go` at C with the cache c (the stepping loop's copy of `cache`);
   /// returns the lanes outside the set.
   [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] unsigned mark(Cache& c, const __m256i (&C)[3], __mmask8 go) {
-    __mmask8 inside = go;
-    const __m256i index = bit_index(C, inside);
-    const __m256i word = DenseBitIndex::wordOf(index);
-    const __mmask8 moved = __mmask8(inside & ~_mm256_cmpeq_epi32_mask(word, c.index));
+    const DenseBitIndex::LaneBits at = bit_index.of(C, go);
+    const __mmask8 moved = __mmask8(at.inside & ~_mm256_cmpeq_epi32_mask(at.word, c.index));
     // The previous step's voxels, before their lanes' cached words are replaced.
     setPendingBits(c);
     // Gathered into zeros, then blended: merging into the cache would chain every gather to the
     // previous step's.
     if (moved) {
       const __m512i read =
-          _mm512_mask_i32gather_epi64(_mm512_setzero_si512(), moved, word, reinterpret_cast<const long long*>(c.set_words), 8);
+          _mm512_mask_i32gather_epi64(_mm512_setzero_si512(), moved, at.word, reinterpret_cast<const long long*>(c.set_words), 8);
       c.words = _mm512_mask_blend_epi64(moved, c.words, read);
-      c.index = _mm256_mask_mov_epi32(c.index, moved, word);
+      c.index = _mm256_mask_mov_epi32(c.index, moved, at.word);
     }
-    c.pending_index = index;
-    c.pending_bit = DenseBitIndex::bitOf(index);
-    c.pending = inside;
-    return unsigned(go & ~inside);
+    c.pending_index = at.index;
+    c.pending_bit = DenseBitIndex::bitOf(at.index);
+    c.pending = at.inside;
+    return unsigned(go & ~at.inside);
   }
 };
 

@@ -3,17 +3,11 @@
 
 #ifdef RANGEMAP_HAVE_AVX512_RAYS
 
-#include "LaneMarkers.h"
+#include "LaneMarkers.h"  // also turns off GCC 12's false uninitialised warnings in intrinsics
 
 #include <algorithm>
 #include <limits>
 #include <optional>
-
-#if defined(__GNUC__) && !defined(__clang__)
-// GCC 12 reports the "undefined" operand inside AVX-512 intrinsics as (maybe) uninitialised.
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#pragma GCC diagnostic ignored "-Wuninitialized"
-#endif
 
 namespace rangemap::detail {
 namespace {
