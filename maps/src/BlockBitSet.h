@@ -114,12 +114,6 @@ class BlockBitSet {
   void orDenseWordExclusive(std::size_t w, std::uint64_t bits) { words_[w] |= bits; }
   /// Number of words in the all-blocks layout (0 otherwise).
   std::size_t denseWordCount() const { return words_.size(); }
-  /// this ∪ other, both in the all-blocks layout over the same box. Not thread-safe.
-  void unite(const BlockBitSet& other) { uniteWords(other, 0, words_.size()); }
-  /// unite over words [begin, end) only: disjoint ranges may be united on several threads.
-  void uniteWords(const BlockBitSet& other, std::size_t begin, std::size_t end) {
-    for (std::size_t w = begin; w < end; ++w) words_[w] |= other.words_[w];
-  }
   /// this ∪ other over blocks [begin, end), in either layout (both sets over the same box): the
   /// blocks other has, allocated here where missing. Thread-safe for disjoint block ranges.
   void uniteBlocks(const BlockBitSet& other, std::size_t begin, std::size_t end) {

@@ -1,12 +1,12 @@
 #pragma once
 
 #include "BlockBitSet.h"
+#include "PackedVoxelIndex.h"
 
 #include <rangemap/maps/OctoMapRays.h>
+#include <rangemap/core/KeyBox.h>
 #include <rangemap/core/VoxelIndex.h>
 #include <rangemap/maps/VoxelWalk.h>
-
-#include <rangemap/core/KeyBox.h>
 
 #include <Eigen/Core>
 
@@ -38,6 +38,18 @@ constexpr std::uint64_t kNoPointKey = ~std::uint64_t{0};
 /// packVoxelIndex(voxelIndexOfKey(key)), or kNoPointKey; eight points at a time where the CPU
 /// has AVX-512, with the same double-precision operations, so the keys are the same.
 PointKeys keysOfPoints(const OctoMapKeying& keying, const Eigen::Vector3f* points, std::size_t n, std::uint64_t* keys);
+
+/// One point's step of keysOfPoints: its packed key (or kNoPointKey), added to `found`.
+inline std::uint64_t keyOfPoint(const OctoMapKeying& keying, const Eigen::Vector3f& p, PointKeys& found) {
+  octomap::OcTreeKey key;
+  if (!keying.coordToKeyChecked(octomap::point3d(p.x(), p.y(), p.z()), key)) {
+    ++found.outside;
+    return kNoPointKey;
+  }
+  const VoxelIndex v = voxelIndexOfKey(key);
+  found.box.add(v);
+  return packVoxelIndex(v);
+}
 
 /// Who else writes the bit set a walker marks into while it runs (shared: other threads too).
 enum class BitSetSharing { shared, exclusive };

@@ -4,7 +4,6 @@
 // kernelsMayUse(KernelLevel::avx512) holds; markRayKeysAvx512 only on a dense bit set (its
 // gathers need every block's words in place), markVoxelWalksAvx512 on a dense one or a sparse one
 // of up to kMaxLaneBlocks blocks (its bit numbers are 32-bit).
-#include "PackedVoxelIndex.h"
 #include "RayKernels.h"
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
@@ -28,18 +27,6 @@ struct BoxMarker {
     }
   }
 };
-
-/// One point's step of keysOfPoints: its packed key (or kNoPointKey), added to `found`.
-inline std::uint64_t keyOfPoint(const OctoMapKeying& keying, const Eigen::Vector3f& p, PointKeys& found) {
-  octomap::OcTreeKey key;
-  if (!keying.coordToKeyChecked(octomap::point3d(p.x(), p.y(), p.z()), key)) {
-    ++found.outside;
-    return kNoPointKey;
-  }
-  const VoxelIndex v = voxelIndexOfKey(key);
-  found.box.add(v);
-  return packVoxelIndex(v);
-}
 
 constexpr std::size_t kMaxLaneBlocks = std::size_t{1} << 23;
 

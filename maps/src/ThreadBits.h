@@ -42,27 +42,19 @@ class ThreadBits {
   }
   BitSetSharing sharing() const { return sharing_; }
 
-  /// Unites the threads' copies into the shared set (in parallel over its words). Call once,
+  /// Unites the threads' copies into the shared set (in parallel over its blocks). Call once,
   /// after all marking.
   void unite() {
     if (!own_) return;
-    if (!shared_->dense()) {
-      parallelFor(threads_, shared_->blockCount(), kUniteGrain, [&](const tbb::blocked_range<std::size_t>& blocks) {
-        for (const std::optional<BlockBitSet>& mine : copies_) {
-          if (mine) shared_->uniteBlocks(*mine, blocks.begin(), blocks.end());
-        }
-      });
-      return;
-    }
-    parallelFor(threads_, shared_->denseWordCount(), kUniteGrain, [&](const tbb::blocked_range<std::size_t>& words) {
+    parallelFor(threads_, shared_->blockCount(), kUniteGrain, [&](const tbb::blocked_range<std::size_t>& blocks) {
       for (const std::optional<BlockBitSet>& mine : copies_) {
-        if (mine) shared_->uniteWords(*mine, words.begin(), words.end());
+        if (mine) shared_->uniteBlocks(*mine, blocks.begin(), blocks.end());
       }
     });
   }
 
  private:
-  static constexpr std::size_t kUniteGrain = std::size_t{1} << 14;  // words (or blocks) per task
+  static constexpr std::size_t kUniteGrain = std::size_t{1} << 11;  // blocks (16384 words) per task
   static bool worthCopying(const BlockBitSet& set) {
     return set.dense() ? set.denseWordCount() <= kMaxOwnWords : set.blockCount() <= kMaxOwnSparseBlocks;
   }
