@@ -13,6 +13,8 @@ rangemap_add_library(maps SOURCES
   src/RayTracing.cpp
   src/ScanUpdates.cpp
   src/EndVoxels.cpp
+  src/DistinctEnds.cpp
+  src/ScanEndVoxels.cpp
   src/RayKernels.cpp
   src/RayKernelsAvx512.cpp
   src/OctoMapUpdate.cpp

@@ -31,6 +31,11 @@ class MapSet {
   bool wantsDepthImages() const;
   bool insertDepthImage(const DepthImageView& image, InsertStats* stats);
   ScanFields scanFields() const { return fields_; }
+  /// The voxel map's, when the scans it gets are those built (no --bbox crop, no tiles).
+  std::optional<EndVoxelGrid> endVoxelGrid() const {
+    if (!voxels_ || config_.bbox.size() == 6 || tiles_) return std::nullopt;
+    return voxels_->endVoxelGrid();
+  }
   Eigen::Vector3d mapOrigin() const { return Eigen::Vector3d::Zero(); }
 
   /// Writes every output to `temporary(output)`; the caller renames them into place.

@@ -58,19 +58,40 @@ SensorPoints sensorPointsOf(const Observation3DRangeScan& obs, ScanBuildStats& s
   return p;
 }
 
+/// Rows of a range image projected together when the scan's end voxels are found on the way:
+/// a band's points (up to 16 rows of 640 pixels: 120 KB) are still in cache when they are keyed.
+constexpr int kBandRows = 16;
+
 /// A range image straight into the scan's storage, in the map frame: nothing needs
 /// sensor-frame points (no colours, no σ), so the projection kernel (vectorised where the CPU
 /// allows) places the valid points itself. Sized for every pixel, so a reused scan never regrows
-/// into fresh (page-faulting) memory.
-ScanBuildStats projectIntoScan(const Observation3DRangeScan& obs, const Eigen::Matrix3f& R, const Eigen::Vector3f& t, Scan& out) {
+/// into fresh (page-faulting) memory. With `end_voxels`, the end voxels of each band of rows are
+/// found right after the band is projected.
+ScanBuildStats projectIntoScan(const Observation3DRangeScan& obs, const Eigen::Matrix3f& R, const Eigen::Vector3f& t,
+                               const std::optional<EndVoxelGrid>& end_voxels, Scan& out) {
   static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float));
   Eigen::Isometry3f Tf = Eigen::Isometry3f::Identity();
   Tf.linear() = R;
   Tf.translation() = t;
   out.points.resize(static_cast<std::size_t>(obs.rangeImage.size()));
-  PointArrays dst;
-  dst.xyz = out.points.empty() ? nullptr : out.points.front().data();
-  const std::size_t n = projectRangeImage(obs.rangeImage, obs.cameraParams, obs.range_is_depth, true, dst, &Tf);
+  const auto at = [&](std::size_t i) {
+    PointArrays dst;
+    dst.xyz = out.points.empty() ? nullptr : (out.points.data() + i)->data();
+    return dst;
+  };
+  std::size_t n = 0;
+  if (!end_voxels) {
+    n = projectRangeImage(obs.rangeImage, obs.cameraParams, obs.range_is_depth, true, at(0), &Tf);
+  } else {
+    out.end_voxels.start(*end_voxels, out.origin);
+    checkProjectable(obs.cameraParams, obs.rangeImage.cols(), obs.rangeImage.rows());
+    for (int r = 0; r < obs.rangeImage.rows(); r += kBandRows) {
+      const std::size_t band = projectRangeImageRows(obs.rangeImage, obs.cameraParams, obs.range_is_depth, r, r + kBandRows,
+                                                     at(n), &Tf);
+      out.end_voxels.add(out.points.data() + n, band);
+      n += band;
+    }
+  }
   out.points.resize(n);
   ScanBuildStats stats;
   stats.projected = true;
@@ -144,7 +165,7 @@ ScanBuildStats pointsIntoScan(const Observation3DRangeScan& obs, const Pose3D& T
   const Eigen::Matrix3f R = T.rotation().cast<float>();
   const Eigen::Vector3f t = T.translation().cast<float>();
   if (fields.exact_points && !fields.colours && !fields.sigmas) return exactPointsIntoScan(obs, T, out);
-  if (!obs.hasPoints3D && !fields.colours && !fields.sigmas) return projectIntoScan(obs, R, t, out);
+  if (!obs.hasPoints3D && !fields.colours && !fields.sigmas) return projectIntoScan(obs, R, t, fields.end_voxels, out);
   ScanBuildStats stats;
   const SensorPoints p = sensorPointsOf(obs, stats);
   const bool colours = fields.colours && obs.hasIntensityImage && !obs.intensityImage.empty();
@@ -183,6 +204,13 @@ ScanBuildStats buildScan(const Observation3DRangeScan& obs, const Pose3D& robotP
   }
   ScanBuildStats stats = pointsIntoScan(obs, T, fields, noise, out);
   freeRaysIntoScan(obs, T, out, stats);
+  if (fields.end_voxels) {
+    if (!out.end_voxels.started()) {
+      out.end_voxels.start(*fields.end_voxels, out.origin);
+      out.end_voxels.add(out.points.data(), out.points.size());
+    }
+    out.end_voxels.finish(out);
+  }
   return stats;
 }
 

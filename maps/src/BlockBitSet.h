@@ -72,6 +72,8 @@ class BlockBitSet {
     std::uint64_t* words = dense_ ? words_.data() + b * kWordsPerBlock : sparseBlock(b);
     orBits(words + (i >> 6), std::uint64_t{1} << (i & 63));
   }
+  /// insert for a set only the calling thread writes: a plain OR.
+  void insertExclusive(const Eigen::Vector3i& v) { *wordOf(wordsFor(v), v) |= bitOf(v); }
 
   /// Thread-safe. The words of the block holding v (inside the box), allocated when missing:
   /// for walkers that insert many voxels of one block in a row (wordOf, bitOf, orBits).

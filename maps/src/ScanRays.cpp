@@ -1,7 +1,6 @@
 #include "ScanRays.h"
 
-#include "BlockBitSet.h"
-#include "EndVoxels.h"
+#include "DistinctEnds.h"
 #include "PackedVoxelIndex.h"
 #include "ThreadArena.h"
 
@@ -34,49 +33,6 @@ void discretizeRays(std::vector<RayEnd>& rays, double resolution) {
   rays.swap(unique);
 }
 
-// Kept out of line so that rayEndOf's common path inlines into the per-point loops.
-[[gnu::noinline]] void cutAtMaxRange(const Eigen::Vector3d& origin, double max_range, double range_squared,
-                                     double inv_resolution, RayEnd& out) {
-  out.end = origin + (out.end - origin) * (max_range / std::sqrt(range_squared));
-  voxelIndexOf(out.end, inv_resolution, out.index);
-  out.hit = false;
-}
-
-/// Where the ray to one point ends: the point itself, or cut at max range (then not a hit).
-/// False for a point outside the addressable range.
-inline bool rayEndOf(const Eigen::Vector3f& point, const Eigen::Vector3d& origin, const OccupancyOptions& options,
-                     double inv_resolution, RayEnd& out) {
-  if (!voxelIndexOf(point, inv_resolution, out.index)) return false;
-  out.end = point.cast<double>();
-  out.hit = true;
-  out.sigma = 0.0f;
-  if (options.max_range_m < 0) return true;
-  const double range_squared = (out.end - origin).squaredNorm();
-  if (range_squared > options.max_range_m * options.max_range_m) {
-    cutAtMaxRange(origin, options.max_range_m, range_squared, inv_resolution, out);
-  }
-  return true;
-}
-
-/// The scan's free rays (Scan::free_ends): cut at max range like any ray and never a hit; ends
-/// outside the addressable range are counted and dropped.
-std::vector<RayEnd> freeRaysOf(const Scan& scan, const Eigen::Vector3d& origin, const OccupancyOptions& options,
-                               double inv_resolution, InsertStats& stats) {
-  std::vector<RayEnd> rays;
-  rays.reserve(scan.free_ends.size());
-  RayEnd ray;
-  for (const Eigen::Vector3f& end : scan.free_ends) {
-    if (!rayEndOf(end, origin, options, inv_resolution, ray)) {
-      ++stats.out_of_bounds;
-      continue;
-    }
-    if (!ray.hit) ++stats.clipped;
-    ray.hit = false;
-    rays.push_back(ray);
-  }
-  return rays;
-}
-
 /// The scan's rays: cut at max range, σ from the scan when the uncertainty model is on, then its
 /// free rays; points outside the addressable range are counted and dropped.
 std::vector<RayEnd> raysOf(const Scan& scan, const Eigen::Vector3d& origin, const OccupancyOptions& options,
@@ -85,7 +41,7 @@ std::vector<RayEnd> raysOf(const Scan& scan, const Eigen::Vector3d& origin, cons
   rays.reserve(scan.size());
   RayEnd ray;
   for (std::size_t i = 0; i < scan.size(); ++i) {
-    if (!rayEndOf(scan.points[i], origin, options, inv_resolution, ray)) {
+    if (!rayEndOf(scan.points[i], origin, options.max_range_m, inv_resolution, ray)) {
       ++stats.out_of_bounds;
       continue;
     }
@@ -93,73 +49,20 @@ std::vector<RayEnd> raysOf(const Scan& scan, const Eigen::Vector3d& origin, cons
     if (uncertain && ray.hit) ray.sigma = std::max(0.0f, scan.sigmas[i]);
     rays.push_back(ray);
   }
-  const std::vector<RayEnd> free = freeRaysOf(scan, origin, options, inv_resolution, stats);
+  const std::vector<RayEnd> free = freeRaysOf(scan, origin, options.max_range_m, inv_resolution, stats);
   rays.insert(rays.end(), free.begin(), free.end());
   return rays;
 }
 
-// A point's end voxel, packed, with this bit set when its ray is cut at max range.
-constexpr std::uint64_t kCutBit = std::uint64_t{1} << 63;
-
-/// A run of end voxels in `ends`, each unlike the one before it.
-struct EndRun {
-  std::size_t begin, count;
-};
-
-/// The end voxels' box, their runs, and what was counted on the way.
-struct EndBox {
-  KeyBox box;
-  std::size_t valid = 0, clipped = 0;
-  std::vector<EndRun> runs;
-  void add(const EndBox& other) {
-    box.add(other.box);
-    valid += other.valid;
-    clipped += other.clipped;
-    runs.insert(runs.end(), other.runs.begin(), other.runs.end());
-  }
-};
-
-/// Neighbouring points of a depth image mostly share their end voxel: the range's end voxels
-/// moved to its start without repeats in a row and without kNoEnd (branch-free), as a run.
-EndRun withoutRepeats(std::uint64_t* ends, std::size_t begin, std::size_t count) {
-  std::size_t kept = 0;
-  std::uint64_t previous = kNoEnd;
-  for (std::size_t i = begin; i != begin + count; ++i) {
-    const std::uint64_t end = ends[i];
-    ends[begin + kept] = end;
-    const bool fresh = end != kNoEnd && end != previous;
-    kept += fresh;
-    previous = end == kNoEnd ? previous : end;
-  }
-  return {begin, kept};
-}
-
-/// Every point's end voxel packed into `ends` (kNoEnd outside the addressable range, kCutBit
-/// set where the ray is cut at max range), in parallel, then reduced to runs without repeats
-/// (withoutRepeats), and the box of those voxels.
+/// Every point's end voxel packed into `ends` in parallel, a run of them without repeats per
+/// task (packEndRun), and the box of those voxels.
 EndBox packRayEnds(const Scan& scan, const Eigen::Vector3d& origin, const OccupancyOptions& options, double inv_resolution,
                    int threads, std::vector<std::uint64_t>& ends) {
-  const std::size_t n = scan.size();
-  ends.resize(n);  // every entry is written below; kept between scans to spare the page faults
+  ends.resize(scan.size());  // every entry is written below; kept between scans to spare the page faults
   tbb::enumerable_thread_specific<EndBox> boxes;
-  parallelFor(threads, n, kPointGrain, [&](const tbb::blocked_range<std::size_t>& range) {
-    const std::size_t begin = range.begin(), count = range.size();
-    const EndVoxelBox run = packEndVoxels(scan.points.data() + begin, count, inv_resolution, ends.data() + begin);
-    EndBox local{run.box, run.valid, 0, {}};
-    if (options.max_range_m >= 0) {
-      // Rays longer than max_range_m end where they are cut, inside the box of origin and point.
-      const double limit = options.max_range_m * options.max_range_m;
-      RayEnd ray;
-      for (std::size_t i = begin; i != begin + count; ++i) {
-        if (ends[i] == kNoEnd || (scan.points[i].cast<double>() - origin).squaredNorm() <= limit) continue;
-        rayEndOf(scan.points[i], origin, options, inv_resolution, ray);
-        ends[i] = packVoxelIndex(ray.index) | kCutBit;
-        local.box.add(ray.index);
-        ++local.clipped;
-      }
-    }
-    local.runs.push_back(withoutRepeats(ends.data(), begin, count));
-    boxes.local().add(local);
+  parallelFor(threads, scan.size(), kPointGrain, [&](const tbb::blocked_range<std::size_t>& range) {
+    boxes.local().add(packEndRun(scan.points.data() + range.begin(), range.size(), origin, options.max_range_m, inv_resolution,
+                                 ends.data(), range.begin()));
   });
   return boxes.combine([](EndBox a, const EndBox& b) {
     a.add(b);
@@ -174,41 +77,26 @@ EndBox packRayEnds(const Scan& scan, const Eigen::Vector3d& origin, const Occupa
 std::optional<std::vector<RayEnd>> distinctRaysOf(const Scan& scan, const Eigen::Vector3d& origin,
                                                   const OccupancyOptions& options, double inv_resolution, int threads,
                                                   std::vector<std::uint64_t>& ends, InsertStats& stats) {
-  const std::size_t n = scan.size();
-  EndBox box = packRayEnds(scan, origin, options, inv_resolution, threads, ends);
+  const EndBox box = packRayEnds(scan, origin, options, inv_resolution, threads, ends);
   InsertStats free_stats;
-  const std::vector<RayEnd> free = freeRaysOf(scan, origin, options, inv_resolution, free_stats);
-  for (const RayEnd& r : free) box.box.add(r.index);
-  if (box.valid == 0 || !BlockBitSet::fits(box.box.lo, box.box.hi)) {
-    return std::nullopt;
-  }
-  stats.out_of_bounds += n - box.valid + free_stats.out_of_bounds;
+  const std::vector<RayEnd> free = freeRaysOf(scan, origin, options.max_range_m, inv_resolution, free_stats);
+  DistinctEndKeys distinct;
+  if (!distinctEndKeys(ends.data(), box, free, threads, distinct)) return std::nullopt;
+  stats.out_of_bounds += scan.size() - box.valid + free_stats.out_of_bounds;
   stats.clipped += box.clipped + free_stats.clipped;
-  BlockBitSet hits(box.box.lo, box.box.hi), cuts(box.box.lo, box.box.hi);
-  for (const RayEnd& r : free) cuts.insert(r.index);
-  parallelFor(threads, box.runs.size(), 1, [&](const tbb::blocked_range<std::size_t>& range) {
-    for (std::size_t r = range.begin(); r != range.end(); ++r) {
-      const EndRun run = box.runs[r];
-      for (std::size_t i = run.begin; i != run.begin + run.count; ++i) {
-        const std::uint64_t end = ends[i];
-        (end & kCutBit ? cuts : hits).insert(unpackVoxelIndex(end & ~kCutBit));
-      }
-    }
-  });
-  const double res = 1.0 / inv_resolution;
-  std::vector<RayEnd> rays;
-  rays.reserve(hits.count() + cuts.count());
-  hits.forEach([&](const VoxelIndex& v) { rays.push_back({voxelCentre(v, res), v, true, 0.0f}); });
-  cuts.forEach([&](const VoxelIndex& v) { rays.push_back({voxelCentre(v, res), v, false, 0.0f}); });
-  return rays;
+  return raysOfDistinctEnds(distinct.keys, distinct.hits, 1.0 / inv_resolution);
 }
-
 
 }  // namespace
 
 std::vector<RayEnd> scanRays(const Scan& scan, const Eigen::Vector3d& origin, const OccupancyOptions& options,
                              double inv_resolution, const ScanRayOptions& how, std::vector<std::uint64_t>& ends,
                              InsertStats& stats) {
+  if (how.discretize && !how.uncertain && scan.end_voxels.foundFor(scan, {options.resolution, options.max_range_m})) {
+    stats.out_of_bounds += scan.end_voxels.outOfBounds();
+    stats.clipped += scan.end_voxels.clipped();
+    return raysOfDistinctEnds(scan.end_voxels.keys(), scan.end_voxels.hitCount(), 1.0 / inv_resolution);
+  }
   if (how.discretize && !how.uncertain) {
     if (auto distinct = distinctRaysOf(scan, origin, options, inv_resolution, how.threads, ends, stats)) return std::move(*distinct);
   }

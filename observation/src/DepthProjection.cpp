@@ -172,6 +172,32 @@ std::size_t ProjectionLUT::cacheSize() {
   return lutCache().tables.size();
 }
 
+namespace {
+
+/// Rows [row_begin, row_end) (inside the image) through the table's kernels: the inputs of those
+/// rows alone, as if they were an image of their own.
+std::size_t projectRows(const RangeImage& range, const ProjectionLUT& lut, int row_begin, int row_end, const PointArrays& out,
+                        const Eigen::Isometry3f* T) {
+  const int W = static_cast<int>(range.cols());
+  const std::size_t skip = std::size_t(row_begin) * std::size_t(W);
+  Eigen::Matrix<float, 3, 3, Eigen::RowMajor> R;
+  Eigen::Vector3f t;
+  if (T) R = T->linear(), t = T->translation();
+  // The separable form has no planes (null): only pointers to something are moved.
+  const auto rows = [](const float* plane, std::size_t offset) { return plane ? plane + offset : nullptr; };
+  const detail::LutKernelInput in{range.data() + skip, W, row_end - row_begin, lut.unitX() ? nullptr : rows(lut.kx(), skip),
+                                  rows(lut.ky(), skip), rows(lut.kz(), skip), lut.separable() ? lut.kyColumn() : nullptr,
+                                  lut.separable() ? lut.kzRow() + row_begin : nullptr, T ? R.data() : nullptr,
+                                  T ? t.data() : nullptr};
+  const std::size_t n = kernelsMayUse(KernelLevel::avx512) ? detail::projectLutAvx512(in, out) : detail::projectLutScalar(in, out);
+  if (out.row && row_begin > 0) {
+    for (std::size_t i = 0; i < n; ++i) out.row[i] = static_cast<std::uint16_t>(out.row[i] + row_begin);
+  }
+  return n;
+}
+
+}  // namespace
+
 std::size_t projectRangeImage(const RangeImage& range, const TCamera& cam, bool range_is_depth,
                               bool use_lut, const PointArrays& out, const Eigen::Isometry3f* T) {
   checkProjectable(cam, range.cols(), range.rows());
@@ -181,13 +207,18 @@ std::size_t projectRangeImage(const RangeImage& range, const TCamera& cam, bool 
   // once, by the same function, so both ways give the same bits through the same kernels.
   const std::shared_ptr<const ProjectionLUT> lut =
       use_lut ? ProjectionLUT::get(cam, W, H, range_is_depth) : std::make_shared<const ProjectionLUT>(cam, W, H, range_is_depth);
-  Eigen::Matrix<float, 3, 3, Eigen::RowMajor> R;
-  Eigen::Vector3f t;
-  if (T) R = T->linear(), t = T->translation();
-  const detail::LutKernelInput in{range.data(), W, H, lut->unitX() ? nullptr : lut->kx(), lut->ky(), lut->kz(),
-                                  lut->separable() ? lut->kyColumn() : nullptr, lut->separable() ? lut->kzRow() : nullptr,
-                                  T ? R.data() : nullptr, T ? t.data() : nullptr};
-  return kernelsMayUse(KernelLevel::avx512) ? detail::projectLutAvx512(in, out) : detail::projectLutScalar(in, out);
+  return projectRows(range, *lut, 0, H, out, T);
+}
+
+std::size_t projectRangeImageRows(const RangeImage& range, const TCamera& cam, bool range_is_depth, int row_begin,
+                                  int row_end, const PointArrays& out, const Eigen::Isometry3f* T) {
+  checkProjectable(cam, range.cols(), range.rows());
+  const int H = static_cast<int>(range.rows());
+  row_begin = std::clamp(row_begin, 0, H);
+  row_end = std::clamp(row_end, row_begin, H);
+  if (range.size() == 0 || row_begin == row_end) return 0;
+  const std::shared_ptr<const ProjectionLUT> lut = ProjectionLUT::get(cam, static_cast<int>(range.cols()), H, range_is_depth);
+  return projectRows(range, *lut, row_begin, row_end, out, T);
 }
 
 }  // namespace rangemap

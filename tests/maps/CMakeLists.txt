@@ -10,6 +10,7 @@ rangemap_add_test(test_maps
     test_point_cloud_map.cpp
     test_exports.cpp
     test_end_voxels.cpp
+    test_scan_end_voxels.cpp
     test_ray_kernel.cpp
     test_block_bit_set.cpp
     test_octree_files.cpp

@@ -300,3 +300,46 @@ TEST(Projection, NegativeFocalLengthsFollowTheFormula) {
   auto zero = rangemap::test::makeObservation(makeCamera(9, 7, 0, 38, 4.25, 3.0), true, [](int, int) { return 1.0f; });
   EXPECT_THROW(zero.project3DPointsFromDepthImage(), std::invalid_argument);
 }
+
+// Bands of rows (projectRangeImageRows), projected one after another, give the whole image's
+// points, pixel indices included, in either LUT form and kernel, with bands that split the image
+// unevenly, reach past its end and are empty.
+TEST(Projection, RowBandsConcatenateToTheWholeImage) {
+  TCamera cam = makeCamera(37, 29, 40, 41, 18.2, 14.1);
+  const Eigen::Isometry3f T = Pose3D(0.5, -1, 2, 0.3, 0.1, -0.2).asIsometry().cast<float>();
+  for (int variant = 0; variant < 3; ++variant) {
+    const bool depth = variant != 1;
+    cam.distortion = variant == 2 ? DistortionModel::plumb_bob : DistortionModel::none;
+    cam.dist[0] = variant == 2 ? 0.05 : 0.0;
+    auto obs = rangemap::test::makeRandomObservation(cam, depth, 11);
+    obs.rangeImage(3, 3) = std::numeric_limits<float>::quiet_NaN();
+    obs.rangeImage(20, 0) = 0.0f;
+    const auto size = static_cast<std::size_t>(obs.rangeImage.size());
+    for (const KernelLevel level : rangemap::test::levelsThisCpuRuns({KernelLevel::scalar, KernelLevel::avx512})) {
+      SCOPED_TRACE(std::string(kernelLevelName(level)) + " variant " + std::to_string(variant));
+      const rangemap::test::ScopedKernelLevel forced(level);
+      std::vector<float> x(size), y(size), z(size);
+      std::vector<std::uint16_t> col(size), row(size);
+      const std::size_t n = projectRangeImage(obs.rangeImage, cam, depth, true,
+                                              PointArrays{x.data(), y.data(), z.data(), col.data(), row.data()}, &T);
+      for (int band : {1, 5, 16, 29, 40}) {
+        std::vector<float> bx(size), by(size), bz(size);
+        std::vector<std::uint16_t> bcol(size), brow(size);
+        std::size_t m = 0;
+        for (int r = -band; r < 29 + band; r += band) {
+          m += projectRangeImageRows(obs.rangeImage, cam, depth, r, r + band,
+                                     PointArrays{bx.data() + m, by.data() + m, bz.data() + m, bcol.data() + m, brow.data() + m}, &T);
+        }
+        ASSERT_EQ(m, n) << "band " << band;
+        EXPECT_EQ(bx, x) << "band " << band;
+        EXPECT_EQ(by, y) << "band " << band;
+        EXPECT_EQ(bz, z) << "band " << band;
+        EXPECT_EQ(bcol, col) << "band " << band;
+        EXPECT_EQ(brow, row) << "band " << band;
+      }
+      EXPECT_EQ(projectRangeImageRows(obs.rangeImage, cam, depth, 12, 12, PointArrays{x.data(), y.data(), z.data()}), 0u);
+      EXPECT_EQ(projectRangeImageRows(obs.rangeImage, cam, depth, 30, 90, PointArrays{x.data(), y.data(), z.data()}), 0u);
+    }
+  }
+  RANGEMAP_SKIP_UNLESS_CPU_RUNS(KernelLevel::avx512);
+}

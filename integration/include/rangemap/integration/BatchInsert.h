@@ -54,7 +54,9 @@ ObservationInsertStats insertObservations(Map& map, const std::function<std::opt
   // frame's megabytes of points are not allocated (and faulted in) afresh every time.
   std::vector<std::shared_ptr<Job>> spare;
   std::mutex spare_mutex;
-  const ScanFields fields = scanFieldsOf(map);
+  ScanFields fields = scanFieldsOf(map);
+  // Found on the threads that build scans, while the map inserts earlier ones.
+  fields.end_voxels = endVoxelGridOf(map);
   const Eigen::Vector3d origin = map.mapOrigin();
   bool depth_images = false;
   if constexpr (DepthImageMap<Map>) depth_images = map.wantsDepthImages();

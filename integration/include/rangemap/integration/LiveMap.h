@@ -181,6 +181,7 @@ class LiveMap {
     return storage_.writerMap().wantsDepthImages();
   }
   ScanFields scanFields() const { return scanFieldsOf(storage_.writerMap()); }
+  std::optional<EndVoxelGrid> endVoxelGrid() const { return endVoxelGridOf(storage_.writerMap()); }
   Eigen::Vector3d mapOrigin() const { return storage_.writerMap().mapOrigin(); }
 
  private:

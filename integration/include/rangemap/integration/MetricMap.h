@@ -4,6 +4,7 @@
 #include <rangemap/maps/Scan.h>
 
 #include <concepts>
+#include <optional>
 #include <utility>
 
 #include <Eigen/Core>
@@ -24,6 +25,17 @@ ScanFields scanFieldsOf(const M& map) {
     return map.scanFields();
   } else {
     return {};
+  }
+}
+
+/// The grid on which the map would take a scan's distinct ray ends found by its builder
+/// (Scan::end_voxels), if it takes them.
+template <class M>
+std::optional<EndVoxelGrid> endVoxelGridOf(const M& map) {
+  if constexpr (requires { { map.endVoxelGrid() } -> std::convertible_to<std::optional<EndVoxelGrid>>; }) {
+    return map.endVoxelGrid();
+  } else {
+    return std::nullopt;
   }
 }
 

@@ -1,6 +1,9 @@
 #pragma once
 
 #include <rangemap/core/RGB8.h>
+#include <rangemap/maps/ScanEndVoxels.h>
+
+#include <optional>
 
 #include <vector>
 
@@ -23,6 +26,9 @@ struct Scan {
   /// under MRPT's grid rule): every voxel the ray crosses is free, none is a hit, and the ray is
   /// cut at max range like any other. Map frame, finite.
   std::vector<Eigen::Vector3f> free_ends;
+  /// Not found, or the distinct ray ends on a map's grid, found where the scan was built
+  /// (ScanFields::end_voxels).
+  ScanEndVoxels end_voxels;
 
   std::size_t size() const { return points.size(); }
   bool hasColours() const { return !colours.empty(); }
@@ -32,6 +38,7 @@ struct Scan {
     colours.clear();
     sigmas.clear();
     free_ends.clear();
+    end_voxels.clear();
   }
 };
 
@@ -44,6 +51,11 @@ struct ScanFields {
   /// OctoMap computes the cloud handed to insertPointCloud (TUM's formula in double): maps that
   /// promise OctoMap's own tree ask for it.
   bool exact_points = false;
+  /// The grid to find the scan's distinct ray ends on while it is built (Scan::end_voxels). Only
+  /// batch insertion asks for them (from a map's `std::optional<EndVoxelGrid> endVoxelGrid()
+  /// const`, endVoxelGridOf): it builds scans on other threads while the map inserts; a single
+  /// insertion is better served by the map's own parallel search.
+  std::optional<EndVoxelGrid> end_voxels = std::nullopt;
 };
 
 }  // namespace rangemap

@@ -177,6 +177,12 @@ class VoxelMap {
   ScanFields scanFields() const {
     return {options_.colour, options_.occupancy.sensor_model == SensorModel::range_uncertainty};
   }
+  /// Where a scan's builder may find its distinct ray ends (Scan::end_voxels) for this map: with
+  /// discretize and the point sensor model, the map casts one ray per distinct end voxel.
+  std::optional<EndVoxelGrid> endVoxelGrid() const {
+    if (!options_.discretize || options_.occupancy.sensor_model == SensorModel::range_uncertainty) return std::nullopt;
+    return EndVoxelGrid{options_.occupancy.resolution, options_.occupancy.max_range_m};
+  }
 
   const VoxelMapOptions& options() const { return options_; }
   const OccupancyOptions& occupancyOptions() const { return options_.occupancy; }
