@@ -8,4 +8,4 @@ rangemap_add_library(files SOURCES
   src/PngFastPath.cpp)
 target_link_libraries(rangemap_files
   PUBLIC opencv_core
-  PRIVATE opencv_imgproc PNG::PNG rangemap::deflate rangemap::turbojpeg ZLIB::ZLIB rangemap::zstd)
+  PRIVATE rangemap::core opencv_imgproc PNG::PNG rangemap::deflate rangemap::turbojpeg ZLIB::ZLIB rangemap::zstd)

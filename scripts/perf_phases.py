@@ -15,7 +15,7 @@ PHASES = [
     ("read/decode", r"libdeflate|libz\.|decodePng|TumRgbdFolder|KittiSource|ImageFiles|Trajectory::load|from_chars"),
     ("projection", r"project|buildScan|Lut"),
     ("end voxels", r"packEndVoxels|packRayEnds|distinctRaysOf|withoutRepeats|rayBox|discretizeRays|keysOfPoints|"
-                   r"discreteEndPoints|EndKeys"),
+                   r"discreteEndPoints|EndKeys|packEndRun|DistinctEnds|ScanEndVoxels|freeRaysOf"),
     ("ray walk", r"markVoxelWalks|markRayKeys|traceRays|startVoxelWalk|BlockBitSet::BlockBitSet|mutableBlockWords|"
                  r"stepVoxelLanes|stepKeyLanes|LaneWordMarker|CachedWordMarker|markFirstVoxels|ThreadBits|uniteWords|"
                  r"uniteBlocks|orIndexedWord|startRays|walkInRegisters"),

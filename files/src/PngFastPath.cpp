@@ -1,8 +1,14 @@
 #include "PngFastPath.h"
 
+#include <rangemap/core/KernelLevel.h>
 #include <rangemap/files/ImageFiles.h>
 
 #include <libdeflate.h>
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#define RANGEMAP_HAVE_AVX512_UNFILTER 1
+#endif
 
 #include <bit>
 #include <cstdlib>
@@ -110,7 +116,44 @@ bool unfilterRow(int filter, std::uint8_t* row, const std::uint8_t* prior, std::
   }
 }
 
+#ifdef RANGEMAP_HAVE_AVX512_UNFILTER
+/// The Sub filter undone 64 bytes a step, for pixels of an even number of bytes (16-bit samples,
+/// or 8-bit grey-alpha and RGBA): each byte becomes the sum (mod 256) of itself and every byte a
+/// whole number of pixels before it in the row, a prefix sum with a stride of one pixel found
+/// in log steps inside the vector (16-bit lanes moved by 1, 2, 4... pixels), plus the sums of the
+/// previous vector's last pixel. The scalar loop is one serial chain of byte adds.
+[[gnu::target("avx512f,avx512bw")]] void unfilterSubAvx512(std::uint8_t* row, std::size_t n, int bpp) {
+  const int pixel = bpp / 2;  // in 16-bit lanes
+  __m512i moves[5];
+  __mmask32 kept[5];
+  int steps = 0;
+  alignas(64) std::uint16_t lanes[32];
+  for (int k = pixel; k < 32; k *= 2, ++steps) {
+    for (int i = 0; i < 32; ++i) lanes[i] = std::uint16_t(i >= k ? i - k : 0);
+    moves[steps] = _mm512_load_si512(lanes);
+    kept[steps] = __mmask32(~((std::uint64_t{1} << k) - 1));
+  }
+  for (int i = 0; i < 32; ++i) lanes[i] = std::uint16_t(32 - pixel + i % pixel);
+  const __m512i last_pixel = _mm512_load_si512(lanes);
+  __m512i carry = _mm512_setzero_si512();
+  for (std::size_t i = 0; i < n; i += 64) {
+    const __mmask64 bytes = n - i >= 64 ? ~__mmask64{0} : (__mmask64{1} << (n - i)) - 1;
+    __m512i x = _mm512_maskz_loadu_epi8(bytes, row + i);
+    for (int s = 0; s < steps; ++s) x = _mm512_add_epi8(x, _mm512_maskz_permutexvar_epi16(kept[s], moves[s], x));
+    x = _mm512_add_epi8(x, carry);
+    _mm512_mask_storeu_epi8(row + i, bytes, x);
+    carry = _mm512_permutexvar_epi16(last_pixel, x);
+  }
+}
+#endif
+
 bool unfilterRow(int bpp, int filter, std::uint8_t* row, const std::uint8_t* prior, std::size_t n) {
+#ifdef RANGEMAP_HAVE_AVX512_UNFILTER
+  if (filter == 1 && bpp % 2 == 0 && kernelsMayUse(KernelLevel::avx512)) {
+    unfilterSubAvx512(row, n, bpp);
+    return true;
+  }
+#endif
   switch (bpp) {
   case 1: return unfilterRow<1>(filter, row, prior, n);
   case 2: return unfilterRow<2>(filter, row, prior, n);

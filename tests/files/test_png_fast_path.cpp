@@ -4,6 +4,7 @@
 #include "PngFastPath.h"
 
 #include <ImageAsserts.h>
+#include <KernelLevelGuard.h>
 
 #include <rangemap/files/ImageFiles.h>
 
@@ -126,6 +127,29 @@ TEST(PngFastPath, EveryFilterInEveryLayoutDecodesAsLibpngDoes) {
       expectAsLibpngAndOpenCv(png);
     }
   }
+}
+
+// The Sub filter on every row, for the vector kernel (pixels of 2, 4, 6 and 8 bytes) and the
+// scalar loop alike: rows of several vectors and a partial one, and rows shorter than a vector.
+TEST(PngFastPath, SubFilteredRowsDecodeAsLibpngDoesWithEitherKernel) {
+  for (const KernelLevel level : test::levelsThisCpuRuns({KernelLevel::scalar, KernelLevel::avx512})) {
+    const test::ScopedKernelLevel forced(level);
+    for (int depth : {8, 16}) {
+      for (int colour : {0, 2, 6}) {
+        for (int width : {5, 203}) {
+          SCOPED_TRACE(std::string(kernelLevelName(level)) + ", depth " + std::to_string(depth) + ", colour type " +
+                       std::to_string(colour) + ", width " + std::to_string(width));
+          HandPng spec = pattern(depth, colour, width, 7);
+          spec.filter_of = [](int) { return 1; };
+          const auto png = spec.bytes();
+          cv::Mat fast;
+          ASSERT_TRUE(detail::decodePngFast(png, fast));
+          test::expectSamePixels(fast, detail::decodePngWithLibpng(png));
+        }
+      }
+    }
+  }
+  RANGEMAP_SKIP_UNLESS_CPU_RUNS(KernelLevel::avx512);
 }
 
 TEST(PngFastPath, OnePixelWideAndOneRowImages) {
