@@ -12,7 +12,7 @@ import re
 import sys
 
 PHASES = [
-    ("read/decode", r"libdeflate|libz\.|decodePng|TumRgbdFolder|KittiSource|ImageFiles|Trajectory::load|from_chars"),
+    ("read/decode", r"libdeflate|libz\.|decodePng|unfilter|TumRgbdFolder|KittiSource|ImageFiles|Trajectory::load|from_chars"),
     ("projection", r"project|buildScan|Lut"),
     ("end voxels", r"packEndVoxels|packRayEnds|distinctRaysOf|withoutRepeats|rayBox|discretizeRays|keysOfPoints|"
                    r"discreteEndPoints|EndKeys|packEndRun|DistinctEnds|ScanEndVoxels|freeRaysOf"),
