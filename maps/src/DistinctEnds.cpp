@@ -89,7 +89,7 @@ struct EightEnds {
 };
 
 [[gnu::target("avx512f,avx512vl,avx512dq")]] inline EightEnds eightEnds(const float* xyz, __m512d scale) {
-  constexpr double kLimit = double(1 << 20);
+  constexpr double kIndexLimit = double(1 << 20);  // voxelIndexOf's range
   const __m512 a = _mm512_loadu_ps(xyz), b = _mm512_castps256_ps512(_mm256_loadu_ps(xyz + 16));
   EightEnds e;
   e.valid = 0xFF;
@@ -97,8 +97,8 @@ struct EightEnds {
   for (int k = 0; k < 3; ++k) {
     const __m512i lanes = _mm512_setr_epi32(k, k + 3, k + 6, k + 9, k + 12, k + 15, k + 18, k + 21, 0, 0, 0, 0, 0, 0, 0, 0);
     const __m512d v = _mm512_mul_pd(_mm512_cvtps_pd(_mm512_castps512_ps256(_mm512_permutex2var_ps(a, lanes, b))), scale);
-    const __mmask8 in = _mm512_cmp_pd_mask(v, _mm512_set1_pd(1 - kLimit), _CMP_GE_OQ) &
-                        _mm512_cmp_pd_mask(v, _mm512_set1_pd(kLimit), _CMP_LT_OQ);
+    const __mmask8 in = _mm512_cmp_pd_mask(v, _mm512_set1_pd(1 - kIndexLimit), _CMP_GE_OQ) &
+                        _mm512_cmp_pd_mask(v, _mm512_set1_pd(kIndexLimit), _CMP_LT_OQ);
     e.valid &= in;
     e.index[k] = _mm512_cvttpd_epi32(_mm512_maskz_roundscale_pd(in, v, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC));
     const __m512i biased = _mm512_add_epi64(_mm512_cvtepi32_epi64(e.index[k]), _mm512_set1_epi64(kPackOffset));
@@ -251,14 +251,13 @@ bool distinctEndKeys(const std::uint64_t* ends, const EndBox& box, const std::ve
   return true;
 }
 
-std::vector<RayEnd> raysOfDistinctEnds(const std::vector<std::uint64_t>& keys, std::size_t hits, double resolution) {
-  std::vector<RayEnd> rays;
+void raysOfDistinctEnds(const std::vector<std::uint64_t>& keys, std::size_t hits, double resolution, std::vector<RayEnd>& rays) {
+  rays.clear();
   rays.reserve(keys.size());
   for (std::size_t i = 0; i < keys.size(); ++i) {
     const VoxelIndex v = unpackVoxelIndex(keys[i]);
     rays.push_back({voxelCentre(v, resolution), v, i < hits, 0.0f});
   }
-  return rays;
 }
 
 }  // namespace rangemap::detail

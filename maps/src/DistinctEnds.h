@@ -64,7 +64,7 @@ struct DistinctEndKeys {
 bool distinctEndKeys(const std::uint64_t* ends, const EndBox& box, const std::vector<RayEnd>& free, int threads,
                      DistinctEndKeys& out);
 
-/// The rays of distinct end keys: to each voxel's centre, σ 0.
-std::vector<RayEnd> raysOfDistinctEnds(const std::vector<std::uint64_t>& keys, std::size_t hits, double resolution);
+/// The rays of distinct end keys: to each voxel's centre, σ 0, into `rays` (emptied first).
+void raysOfDistinctEnds(const std::vector<std::uint64_t>& keys, std::size_t hits, double resolution, std::vector<RayEnd>& rays);
 
 }  // namespace rangemap::detail

@@ -34,6 +34,8 @@ void ScanEndVoxels::finish(const Scan& scan) {
   keys_ = std::move(distinct.keys);
   if (!found) return;  // the map finds them itself, and falls back as it must
   hits_ = distinct.hits;
+  detail::raysOfDistinctEnds(keys_, hits_, 1.0 / inv_resolution_, rays_);  // the map's own centres, bit for bit
+  for (const RayEnd& r : rays_) ray_box_.add(r.index);
   out_of_bounds_ = points_ - valid_ + free_stats.out_of_bounds;
   clipped_ += free_stats.clipped;
   free_ends_ = scan.free_ends.size();
@@ -47,8 +49,9 @@ bool ScanEndVoxels::foundFor(const Scan& scan, const EndVoxelGrid& grid) const {
 void ScanEndVoxels::clear() {
   started_ = found_ = false;
   points_ = free_ends_ = kept_ = valid_ = hits_ = out_of_bounds_ = clipped_ = 0;
-  box_ = KeyBox{};
+  box_ = ray_box_ = KeyBox{};
   keys_.clear();
+  rays_.clear();
 }
 
 }  // namespace rangemap

@@ -84,7 +84,9 @@ std::optional<std::vector<RayEnd>> distinctRaysOf(const Scan& scan, const Eigen:
   if (!distinctEndKeys(ends.data(), box, free, threads, distinct)) return std::nullopt;
   stats.out_of_bounds += scan.size() - box.valid + free_stats.out_of_bounds;
   stats.clipped += box.clipped + free_stats.clipped;
-  return raysOfDistinctEnds(distinct.keys, distinct.hits, 1.0 / inv_resolution);
+  std::vector<RayEnd> rays;
+  raysOfDistinctEnds(distinct.keys, distinct.hits, 1.0 / inv_resolution, rays);
+  return rays;
 }
 
 }  // namespace
@@ -92,11 +94,6 @@ std::optional<std::vector<RayEnd>> distinctRaysOf(const Scan& scan, const Eigen:
 std::vector<RayEnd> scanRays(const Scan& scan, const Eigen::Vector3d& origin, const OccupancyOptions& options,
                              double inv_resolution, const ScanRayOptions& how, std::vector<std::uint64_t>& ends,
                              InsertStats& stats) {
-  if (how.discretize && !how.uncertain && scan.end_voxels.foundFor(scan, {options.resolution, options.max_range_m})) {
-    stats.out_of_bounds += scan.end_voxels.outOfBounds();
-    stats.clipped += scan.end_voxels.clipped();
-    return raysOfDistinctEnds(scan.end_voxels.keys(), scan.end_voxels.hitCount(), 1.0 / inv_resolution);
-  }
   if (how.discretize && !how.uncertain) {
     if (auto distinct = distinctRaysOf(scan, origin, options, inv_resolution, how.threads, ends, stats)) return std::move(*distinct);
   }
@@ -113,6 +110,12 @@ KeyBox rayBox(const std::vector<RayEnd>& rays, const VoxelIndex& origin_index, d
     band_voxels = std::max(band_voxels, 1 + int(std::ceil(extent * r.sigma * inv_resolution)));
   }
   return box.widened(band_voxels);
+}
+
+KeyBox rayBox(const KeyBox& ends, const VoxelIndex& origin_index) {
+  KeyBox box = KeyBox::around(origin_index);
+  box.add(ends);
+  return box.widened(1);  // rayBox's band for σ = 0
 }
 
 }  // namespace rangemap::detail

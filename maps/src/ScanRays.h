@@ -4,6 +4,7 @@
 #include <rangemap/core/VoxelIndex.h>
 #include <rangemap/maps/InsertStats.h>
 #include <rangemap/maps/OccupancyOptions.h>
+#include <rangemap/maps/RayEnd.h>
 #include <rangemap/maps/Scan.h>
 
 #include <cstdint>
@@ -13,14 +14,7 @@
 
 namespace rangemap::detail {
 
-/// One ray to cast: its end (cut at max range or not), the end's voxel, whether the end is a
-/// hit, and the range σ of the uncertainty model (0: point hit).
-struct RayEnd {
-  Eigen::Vector3d end;
-  VoxelIndex index;
-  bool hit;
-  float sigma;
-};
+using rangemap::RayEnd;
 
 /// How a VoxelMap turns a scan into rays.
 struct ScanRayOptions {
@@ -38,5 +32,7 @@ std::vector<RayEnd> scanRays(const Scan& scan, const Eigen::Vector3d& origin, co
 
 /// The voxel box of the origin and all rays, widened by the uncertainty model's hit bands.
 KeyBox rayBox(const std::vector<RayEnd>& rays, const VoxelIndex& origin_index, double extent, double inv_resolution);
+/// The same for rays without σ whose end voxels span `ends`.
+KeyBox rayBox(const KeyBox& ends, const VoxelIndex& origin_index);
 
 }  // namespace rangemap::detail

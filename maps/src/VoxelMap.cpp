@@ -430,9 +430,18 @@ bool VoxelMap::insertScan(const Scan& scan, InsertStats* stats_out) {
     return false;
   }
   const bool uncertain = o.sensor_model == SensorModel::range_uncertainty && scan.hasSigmas();
-  const std::vector<detail::RayEnd> rays = detail::scanRays(scan, c.origin, o, inv_resolution_,
-                                                            {options_.discretize, uncertain, options_.threads}, end_buffer_, stats);
-  const KeyBox box = detail::rayBox(rays, c.origin_index, c.extent, inv_resolution_);
+  // Rays found where the scan was built are taken as they are (one per distinct end voxel).
+  const bool found = options_.discretize && !uncertain && scan.end_voxels.foundFor(scan, {o.resolution, o.max_range_m});
+  std::vector<detail::RayEnd> own;
+  if (found) {
+    stats.out_of_bounds += scan.end_voxels.outOfBounds();
+    stats.clipped += scan.end_voxels.clipped();
+  } else {
+    own = detail::scanRays(scan, c.origin, o, inv_resolution_, {options_.discretize, uncertain, options_.threads}, end_buffer_, stats);
+  }
+  const std::vector<detail::RayEnd>& rays = found ? scan.end_voxels.rays() : own;
+  const KeyBox box = found ? detail::rayBox(scan.end_voxels.rayVoxels(), c.origin_index)
+                           : detail::rayBox(rays, c.origin_index, c.extent, inv_resolution_);
   detail::VoxelUpdateSet updates(box.lo, box.hi);
   const detail::BandSums bands = detail::traceRays(c, rays, options_.threads, updates);
 

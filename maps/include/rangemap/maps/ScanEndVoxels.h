@@ -1,6 +1,7 @@
 #pragma once
 
 #include <rangemap/core/KeyBox.h>
+#include <rangemap/maps/RayEnd.h>
 
 #include <cstddef>
 #include <cstdint>
@@ -40,10 +41,12 @@ class ScanEndVoxels {
   bool foundFor(const Scan& scan, const EndVoxelGrid& grid) const;
   void clear();
 
-  /// The distinct end voxels' packed keys: the hits first (hitCount of them), then those of rays
-  /// cut at max range and of free rays, each part in a fixed order (whatever the thread count).
-  const std::vector<std::uint64_t>& keys() const { return keys_; }
+  /// One ray per distinct end voxel, to its centre: the hits first (hitCount of them), then the
+  /// rays cut at max range and the free rays, each part in a fixed order (whatever the thread
+  /// count); and the box of their voxels.
+  const std::vector<RayEnd>& rays() const { return rays_; }
   std::size_t hitCount() const { return hits_; }
+  const KeyBox& rayVoxels() const { return ray_box_; }
   /// Points and free ends outside the addressable range, and rays cut at max range.
   std::size_t outOfBounds() const { return out_of_bounds_; }
   std::size_t clipped() const { return clipped_; }
@@ -59,7 +62,9 @@ class ScanEndVoxels {
   std::vector<std::uint64_t> ends_;
   std::size_t kept_ = 0, valid_ = 0;
   KeyBox box_;
-  std::vector<std::uint64_t> keys_;
+  std::vector<std::uint64_t> keys_;  // the distinct ends' keys, kept for their memory
+  std::vector<RayEnd> rays_;
+  KeyBox ray_box_;
   std::size_t hits_ = 0, out_of_bounds_ = 0, clipped_ = 0;
 };
 
