@@ -88,7 +88,7 @@ struct EightEnds {
   __m256i index[3];
 };
 
-[[gnu::target("avx512f,avx512vl,avx512dq")]] inline EightEnds eightEnds(const float* xyz, __m512d scale) {
+[[gnu::target("avx512f,avx512vl")]] inline EightEnds eightEnds(const float* xyz, __m512d scale) {
   constexpr double kIndexLimit = double(1 << 20);  // voxelIndexOf's range
   const __m512 a = _mm512_loadu_ps(xyz), b = _mm512_castps256_ps512(_mm256_loadu_ps(xyz + 16));
   EightEnds e;
@@ -110,7 +110,7 @@ struct EightEnds {
 
 /// Whether any of the eight points may lie beyond max range (squared ranges in double lanes, with
 /// a margin: the exact test is the scalar one, on the candidates only).
-[[gnu::target("avx512f,avx512vl,avx512dq")]] inline __mmask8 mayBeCut(const float* xyz, const Eigen::Vector3d& origin,
+[[gnu::target("avx512f,avx512vl")]] inline __mmask8 mayBeCut(const float* xyz, const Eigen::Vector3d& origin,
                                                                        double limit) {
   const __m512 a = _mm512_loadu_ps(xyz), b = _mm512_castps256_ps512(_mm256_loadu_ps(xyz + 16));
   __m512d squared = _mm512_setzero_pd();
@@ -123,14 +123,14 @@ struct EightEnds {
   return _mm512_cmp_pd_mask(squared, _mm512_set1_pd(limit * (1 - 1e-9)), _CMP_GT_OQ);
 }
 
-[[gnu::target("avx512f,avx512dq")]] inline std::uint64_t lastLane(__m512i v) {
-  return static_cast<std::uint64_t>(_mm_extract_epi64(_mm512_extracti64x2_epi64(v, 3), 1));
+[[gnu::target("avx512f")]] inline std::uint64_t lastLane(__m512i v) {
+  return static_cast<std::uint64_t>(_mm_extract_epi64(_mm512_extracti32x4_epi32(v, 3), 1));
 }
 
-/// packEndRun eight points a step: ends, box and counts as the scalar steps give them, repeats
-/// in a row dropped with a compressing store; groups with a point that may be beyond max range
-/// go through the scalar steps.
-[[gnu::target("avx512f,avx512vl,avx512dq")]] EndBox packEndRunAvx512(const Eigen::Vector3f* points, std::size_t count,
+/// packEndRun eight points a step (AVX-512 F and VL, within KernelLevel::avx512): ends, box and
+/// counts as the scalar steps give them, repeats of the lane before dropped; groups with a point
+/// that may be beyond max range go through the scalar steps.
+[[gnu::target("avx512f,avx512vl")]] EndBox packEndRunAvx512(const Eigen::Vector3f* points, std::size_t count,
                                                                       const Eigen::Vector3d& origin, double max_range_m,
                                                                       double inv_resolution, std::uint64_t* out) {
   EndBox run;
