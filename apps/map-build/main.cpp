@@ -35,12 +35,12 @@ void keepScratchMemoryBetweenScans() {
 }
 
 /// Transparent huge pages for the heap, as glibc's tunable glibc.malloc.hugetlb=1 gives them
-/// (which a process cannot set for itself): the heap's first 256 MB are taken from the system
+/// (which a process cannot set for itself): the heap's first 240 MB are taken from the system
 /// at once (in pieces below the mmap threshold, so from the heap itself), advised MADV_HUGEPAGE
 /// and given back to malloc, which keeps them (the trim threshold is above them). Scans, bit
 /// sets and map blocks then fault in 2 MB at a time instead of 4 KB; on this kind of VM each
 /// fault costs microseconds, and map-build took ~4700 of them on the 60 TUM frames at 5 cm
-/// (1600 with huge pages). Nothing is resident until touched. Without THP it changes nothing.
+/// (about 1200 with huge pages). Nothing is resident until touched. Without THP it changes nothing.
 void adviseHugePagesForTheHeap() {
 #if defined(__GLIBC__) && defined(MADV_HUGEPAGE)
   constexpr std::size_t kPiece = std::size_t{30} << 20, kPieces = 8, kHuge = std::size_t{2} << 20;

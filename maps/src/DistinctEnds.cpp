@@ -80,6 +80,21 @@ void packEndPoint(const Eigen::Vector3f& point, const Eigen::Vector3d& origin, d
 }
 
 #ifdef RANGEMAP_HAVE_AVX512_END_RUN
+/// Eight points' coordinates, axis by axis, in double lanes (24 floats loaded once).
+struct EightPoints {
+  __m512d axis[3];
+};
+
+[[gnu::target("avx512f,avx512vl")]] inline EightPoints eightPoints(const float* xyz) {
+  const __m512 a = _mm512_loadu_ps(xyz), b = _mm512_castps256_ps512(_mm256_loadu_ps(xyz + 16));
+  EightPoints p;
+  for (int k = 0; k < 3; ++k) {
+    const __m512i lanes = _mm512_setr_epi32(k, k + 3, k + 6, k + 9, k + 12, k + 15, k + 18, k + 21, 0, 0, 0, 0, 0, 0, 0, 0);
+    p.axis[k] = _mm512_cvtps_pd(_mm512_castps512_ps256(_mm512_permutex2var_ps(a, lanes, b)));
+  }
+  return p;
+}
+
 /// Eight points' packed end voxels (kNoEnd where voxelIndexOf rejects one) and the mask of those
 /// it takes, with the voxel indices for the box: voxelIndexOf's rule in double lanes.
 struct EightEnds {
@@ -88,15 +103,13 @@ struct EightEnds {
   __m256i index[3];
 };
 
-[[gnu::target("avx512f,avx512vl")]] inline EightEnds eightEnds(const float* xyz, __m512d scale) {
+[[gnu::target("avx512f,avx512vl")]] inline EightEnds eightEnds(const EightPoints& p, __m512d scale) {
   constexpr double kIndexLimit = double(1 << 20);  // voxelIndexOf's range
-  const __m512 a = _mm512_loadu_ps(xyz), b = _mm512_castps256_ps512(_mm256_loadu_ps(xyz + 16));
   EightEnds e;
   e.valid = 0xFF;
   __m512i packed = _mm512_setzero_si512();
   for (int k = 0; k < 3; ++k) {
-    const __m512i lanes = _mm512_setr_epi32(k, k + 3, k + 6, k + 9, k + 12, k + 15, k + 18, k + 21, 0, 0, 0, 0, 0, 0, 0, 0);
-    const __m512d v = _mm512_mul_pd(_mm512_cvtps_pd(_mm512_castps512_ps256(_mm512_permutex2var_ps(a, lanes, b))), scale);
+    const __m512d v = _mm512_mul_pd(p.axis[k], scale);
     const __mmask8 in = _mm512_cmp_pd_mask(v, _mm512_set1_pd(1 - kIndexLimit), _CMP_GE_OQ) &
                         _mm512_cmp_pd_mask(v, _mm512_set1_pd(kIndexLimit), _CMP_LT_OQ);
     e.valid &= in;
@@ -110,14 +123,10 @@ struct EightEnds {
 
 /// Whether any of the eight points may lie beyond max range (squared ranges in double lanes, with
 /// a margin: the exact test is the scalar one, on the candidates only).
-[[gnu::target("avx512f,avx512vl")]] inline __mmask8 mayBeCut(const float* xyz, const Eigen::Vector3d& origin,
-                                                                       double limit) {
-  const __m512 a = _mm512_loadu_ps(xyz), b = _mm512_castps256_ps512(_mm256_loadu_ps(xyz + 16));
+[[gnu::target("avx512f,avx512vl")]] inline __mmask8 mayBeCut(const EightPoints& p, const Eigen::Vector3d& origin, double limit) {
   __m512d squared = _mm512_setzero_pd();
   for (int k = 0; k < 3; ++k) {
-    const __m512i lanes = _mm512_setr_epi32(k, k + 3, k + 6, k + 9, k + 12, k + 15, k + 18, k + 21, 0, 0, 0, 0, 0, 0, 0, 0);
-    const __m512d d = _mm512_sub_pd(_mm512_cvtps_pd(_mm512_castps512_ps256(_mm512_permutex2var_ps(a, lanes, b))),
-                                    _mm512_set1_pd(origin[k]));
+    const __m512d d = _mm512_sub_pd(p.axis[k], _mm512_set1_pd(origin[k]));
     squared = _mm512_add_pd(squared, _mm512_mul_pd(d, d));
   }
   return _mm512_cmp_pd_mask(squared, _mm512_set1_pd(limit * (1 - 1e-9)), _CMP_GT_OQ);
@@ -143,14 +152,14 @@ struct EightEnds {
   __m512i last = _mm512_set1_epi64(static_cast<long long>(kNoEnd));
   const __m512i before = _mm512_setr_epi64(7, 8, 9, 10, 11, 12, 13, 14);
   for (; i + 8 <= count; i += 8) {
-    const float* xyz = points[i].data();
-    if (max_range_m >= 0 && mayBeCut(xyz, origin, max_range_m * max_range_m)) {
+    const EightPoints p = eightPoints(points[i].data());
+    if (max_range_m >= 0 && mayBeCut(p, origin, max_range_m * max_range_m)) {
       std::uint64_t previous = lastLane(last);
       for (std::size_t j = i; j != i + 8; ++j) packEndPoint(points[j], origin, max_range_m, inv_resolution, out, previous, run, kept);
       last = _mm512_set1_epi64(static_cast<long long>(previous));
       continue;
     }
-    const EightEnds e = eightEnds(xyz, scale);
+    const EightEnds e = eightEnds(p, scale);
     const __mmask8 fresh = e.valid & _mm512_cmpneq_epi64_mask(e.keys, _mm512_permutex2var_epi64(last, before, e.keys));
     // Compressed in a register and stored whole (kept ≤ i: the eight slots are the run's own):
     // a compressing store to memory is microcoded on some cores.

@@ -431,7 +431,8 @@ bool VoxelMap::insertScan(const Scan& scan, InsertStats* stats_out) {
   }
   const bool uncertain = o.sensor_model == SensorModel::range_uncertainty && scan.hasSigmas();
   // Rays found where the scan was built are taken as they are (one per distinct end voxel).
-  const bool found = options_.discretize && !uncertain && scan.end_voxels.foundFor(scan, {o.resolution, o.max_range_m});
+  const std::optional<EndVoxelGrid> grid = endVoxelGrid();
+  const bool found = grid && !uncertain && scan.end_voxels.foundFor(scan, *grid);
   std::vector<detail::RayEnd> own;
   if (found) {
     stats.out_of_bounds += scan.end_voxels.outOfBounds();
