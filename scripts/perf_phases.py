@@ -17,7 +17,7 @@ PHASES = [
     ("end voxels", r"packEndVoxels|packRayEnds|distinctRaysOf|withoutRepeats|rayBox|discretizeRays|keysOfPoints|"
                    r"discreteEndPoints|EndKeys|packEndRun|DistinctEnds|ScanEndVoxels|freeRaysOf"),
     ("ray walk", r"markVoxelWalks|markRayKeys|traceRays|startVoxelWalk|BlockBitSet::BlockBitSet|mutableBlockWords|"
-                 r"stepVoxelLanes|stepKeyLanes|LaneWordMarker|CachedWordMarker|markFirstVoxels|ThreadBits|uniteWords|"
+                 r"stepVoxelLanes|stepKeyLanes|LaneWordMarker|GatheredWordMarker|markFirstVoxels|ThreadBits|uniteWords|"
                  r"uniteBlocks|orIndexedWord|startRays|walkInRegisters"),
     ("update", r"applyFree|applyHit|applyUpdates|[Pp]alette|setLogOdds|decodedCodes|encodeCodes|toPlainValues|"
                r"VoxelUpdateSet|popcount|blockAt|insertScan|Block::|_Map_base|_Hashtable|__shared_count|forEachBit|makeRoom"),

@@ -72,7 +72,7 @@ struct DenseBitIndex {
 /// another; the queue is ORed into the set when full and when the marker goes. Whether a
 /// VoxelMap walk's step finds a new voxel is close to a coin toss (one ray per distinct end
 /// voxel, so many rays end in fresh space): testing each step against the set, as
-/// CachedWordMarker does, took a gather of the moved lanes' words on nearly every step, which
+/// GatheredWordMarker does, took a gather of the lanes' words on nearly every step, which
 /// cost more than queueing the pairs (about a third of the lanes move to another word per step:
 /// a word is 8×8 voxels of one z).
 struct LaneWordMarker {
@@ -137,18 +137,19 @@ struct LaneWordMarker {
 
 /// The OctoMap walker's marker: most of its voxels are set already (many rays per end voxel,
 /// all sharing the voxels near the sensor), so each step's voxels are tested against the set
-/// and memory is written one lane at a time only for new ones. Each lane keeps the last word it
-/// read, gathered when it moves to another: a ray's next voxel is often in the same word, and a
-/// cached word can only lack bits set since (never show a bit that is not set), so a clear bit
-/// is set in memory, where it may be set already. Here LaneWordMarker's pairs, nearly all
-/// redundant, cost more than the gathers.
-struct CachedWordMarker {
+/// and memory is written one lane at a time only for new ones. Every step gathers the lanes'
+/// words: a gather costs the same whatever its mask on the cores measured, and two thirds of a
+/// TUM frame's steps leave their word (a word is 8×8 voxels of one z, the camera looks along
+/// z), so keeping each lane's last word to skip the gather saved nothing and cost a compare and
+/// a branch a step. A word read one step ago can only lack bits set since (never show a bit that
+/// is not set), so a clear bit is set in memory, where it may be set already. Here
+/// LaneWordMarker's pairs, nearly all redundant, cost more than the gathers.
+struct GatheredWordMarker {
   /// What changes step by step; copied by the stepping loop (stepKeyLanes) as LaneWordMarker's.
-  struct Cache {
+  struct Lanes {
     const std::uint64_t* set_words;  // in a register: reading it through `set` each step delayed the gathers
     __m512i words;
-    __m256i index;
-    // A step's voxels are tested against the cache one step late, so that the branch on the
+    // A step's voxels are tested against their words one step late, so that the branch on the
     // result waits on the previous step's gather, not on this one's.
     __m256i pending_index;
     __m512i pending_bit;
@@ -157,22 +158,21 @@ struct CachedWordMarker {
   BlockBitSet& set;
   bool exclusive;
   DenseBitIndex bit_index;
-  Cache cache;
+  Lanes lanes;
 
-  [[gnu::target("avx512f,avx512vl")]] CachedWordMarker(BlockBitSet& b, BitSetSharing sharing)
+  [[gnu::target("avx512f,avx512vl")]] GatheredWordMarker(BlockBitSet& b, BitSetSharing sharing)
       : set(b), exclusive(sharing == BitSetSharing::exclusive), bit_index(b) {
-    cache.set_words = b.denseWords();
-    cache.words = _mm512_setzero_si512();
-    cache.index = _mm256_set1_epi32(-1);
-    cache.pending_index = _mm256_setzero_si256();
-    cache.pending_bit = _mm512_setzero_si512();
+    lanes.set_words = b.denseWords();
+    lanes.words = _mm512_setzero_si512();
+    lanes.pending_index = _mm256_setzero_si256();
+    lanes.pending_bit = _mm512_setzero_si512();
   }
-  CachedWordMarker(const CachedWordMarker&) = delete;
-  CachedWordMarker& operator=(const CachedWordMarker&) = delete;
-  [[gnu::target("avx512f,avx512vl")]] ~CachedWordMarker() { setPendingBits(cache); }
+  GatheredWordMarker(const GatheredWordMarker&) = delete;
+  GatheredWordMarker& operator=(const GatheredWordMarker&) = delete;
+  [[gnu::target("avx512f,avx512vl")]] ~GatheredWordMarker() { setPendingBits(lanes); }
 
-  /// Sets the pending voxels' bits that the cache does not show set.
-  [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] void setPendingBits(Cache& c) const {
+  /// Sets the pending voxels' bits that their words do not show set.
+  [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] void setPendingBits(Lanes& c) const {
     if (const __mmask8 fresh = _mm512_mask_testn_epi64_mask(c.pending, c.words, c.pending_bit)) {
       alignas(32) std::uint32_t bits[8];
       _mm256_store_si256(reinterpret_cast<__m256i*>(bits), c.pending_index);
@@ -183,26 +183,19 @@ struct CachedWordMarker {
           set.insertDenseBit(bits[__builtin_ctz(m)]);
         }
       }
-      c.words = _mm512_mask_or_epi64(c.words, fresh, c.words, c.pending_bit);
     }
     c.pending = 0;
   }
 
-  /// Marks the lanes in `go` at C with the cache c (the stepping loop's copy of `cache`);
-  /// returns the lanes outside the set.
-  [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] unsigned mark(Cache& c, const __m256i (&C)[3], __mmask8 go) {
+  /// Marks the lanes in `go` at C with c (the stepping loop's copy of `lanes`); returns the
+  /// lanes outside the set.
+  [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] unsigned mark(Lanes& c, const __m256i (&C)[3], __mmask8 go) {
     const DenseBitIndex::LaneBits at = bit_index.of(C, go);
-    const __mmask8 moved = __mmask8(at.inside & ~_mm256_cmpeq_epi32_mask(at.word, c.index));
-    // The previous step's voxels, before their lanes' cached words are replaced.
+    // The previous step's voxels, before their words are replaced.
     setPendingBits(c);
-    // Gathered into zeros, then blended: merging into the cache would chain every gather to the
-    // previous step's.
-    if (moved) {
-      const __m512i read =
-          _mm512_mask_i32gather_epi64(_mm512_setzero_si512(), moved, at.word, reinterpret_cast<const long long*>(c.set_words), 8);
-      c.words = _mm512_mask_blend_epi64(moved, c.words, read);
-      c.index = _mm256_mask_mov_epi32(c.index, moved, at.word);
-    }
+    // Gathered into zeros (a lane outside has nothing pending): merging into the last words
+    // would chain every gather to the previous step's.
+    c.words = _mm512_mask_i32gather_epi64(_mm512_setzero_si512(), at.inside, at.word, reinterpret_cast<const long long*>(c.set_words), 8);
     c.pending_index = at.index;
     c.pending_bit = DenseBitIndex::bitOf(at.index);
     c.pending = at.inside;

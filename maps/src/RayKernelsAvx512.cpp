@@ -152,13 +152,13 @@ void markFirstVoxels(const Walk* walks, std::size_t n, const BoxMarker& mark) {
 
 /// The OctoMap walks' steps (markRayKeysAvx512), refilling lanes as walks end, until a lane's
 /// voxel lies outside the bits or no walk is left. No call inside, so the lanes and the marker's
-/// cache stay in registers: a call on the refill path made the compiler keep them on the stack,
+/// words stay in registers: a call on the refill path made the compiler keep them on the stack,
 /// stored and loaded again on every step. Lanes in exit.done are left for the caller to refill
 /// (after it has marked the outside ones, whose coordinates a refill would overwrite).
-[[gnu::target("avx512f,avx512vl"), gnu::noinline]] LaneExit stepKeyLanes(LaneRegisters& lanes, CachedWordMarker& marker,
+[[gnu::target("avx512f,avx512vl"), gnu::noinline]] LaneExit stepKeyLanes(LaneRegisters& lanes, GatheredWordMarker& marker,
                                                                          KeyWalkFeed& feed, __mmask8& active_lanes) {
   LaneRegisters r = lanes;
-  CachedWordMarker::Cache cache = marker.cache;
+  GatheredWordMarker::Lanes words = marker.lanes;
   KeyWalkFeed f = feed;
   __mmask8 active = active_lanes;
   const __m256i key_mask = _mm256_set1_epi32(0xFFFF);  // keys are 16-bit and wrap as OctoMap's do
@@ -177,7 +177,7 @@ void markFirstVoxels(const Walk* walks, std::size_t n, const BoxMarker& mark) {
     const __mmask8 go = __mmask8(active & ~at_end & _mm512_cmp_pd_mask(t_min, r.L, _CMP_LE_OQ));
     const unsigned done = unsigned(active & ~go);
     if (go) {
-      if (const unsigned outside = marker.mark(cache, r.C, go)) {
+      if (const unsigned outside = marker.mark(words, r.C, go)) {
         exit = {done, outside};
         break;
       }
@@ -185,7 +185,7 @@ void markFirstVoxels(const Walk* walks, std::size_t n, const BoxMarker& mark) {
     if (done) refillLanes(done, active, fill);
   }
   lanes = r;
-  marker.cache = cache;
+  marker.lanes = words;
   feed = f;
   active_lanes = active;
   return exit;
@@ -247,7 +247,7 @@ void markFirstVoxels(const Walk* walks, std::size_t n, const BoxMarker& mark) {
   KeyWalkFeed feed{walks, n};
   auto fill = [&](int l) __attribute__((target("avx512f,avx512vl"))) { return feed.fill(r, l); };
   __mmask8 active = fillLanes(fill);
-  CachedWordMarker marker(*mark.free, sharing);
+  GatheredWordMarker marker(*mark.free, sharing);
   while (active) {
     const LaneExit exit = stepKeyLanes(r, marker, feed, active);
     if (exit.outside) forEachLane(r.C, exit.outside, [&](int x, int y, int z) { mark.outside(VoxelIndex(x, y, z)); });
