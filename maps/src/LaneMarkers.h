@@ -59,6 +59,12 @@ struct DenseBitIndex {
     return _mm256_or_si256(_mm256_slli_epi32(block, 9), local);
   }
 
+  /// The 32-bit half of the set's words holding each bit (the words are little-endian), and
+  /// each bit within it.
+  [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] static __m256i halfWordOf(__m256i index) { return _mm256_srli_epi32(index, 5); }
+  [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] static __m256i halfWordBitOf(__m256i index) {
+    return _mm256_sllv_epi32(_mm256_set1_epi32(1), _mm256_and_si256(index, _mm256_set1_epi32(31)));
+  }
   /// The 64-bit word holding each bit, and each bit within its word.
   [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] static __m256i wordOf(__m256i index) { return _mm256_srli_epi32(index, 6); }
   [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] static __m512i bitOf(__m256i index) {
@@ -137,22 +143,23 @@ struct LaneWordMarker {
 
 /// The OctoMap walker's marker: most of its voxels are set already (many rays per end voxel,
 /// all sharing the voxels near the sensor), so each step's voxels are tested against the set
-/// and memory is written one lane at a time only for new ones. Every step gathers the lanes'
-/// words: a gather costs the same whatever its mask on the cores measured, and two thirds of a
-/// TUM frame's steps leave their word (a word is 8×8 voxels of one z, the camera looks along
-/// z), so keeping each lane's last word to skip the gather saved nothing and cost a compare and
-/// a branch a step. A word read one step ago can only lack bits set since (never show a bit that
-/// is not set), so a clear bit is set in memory, where it may be set already. Here
-/// LaneWordMarker's pairs, nearly all redundant, cost more than the gathers.
+/// and memory is written one lane at a time only for new ones. Every step gathers the 32-bit
+/// halves of the lanes' words (a little faster than gathering whole words): a gather costs the
+/// same whatever its mask on the cores measured, and two thirds of a TUM frame's steps leave
+/// their word (a word is 8×8 voxels of one z, the camera looks along z), so keeping each lane's
+/// last word to skip the gather saved nothing and cost a compare and a branch a step. A word
+/// read one step ago can only lack bits set since (never show a bit that is not set), so a
+/// clear bit is set in memory, where it may be set already. Here LaneWordMarker's pairs, nearly
+/// all redundant, cost more than the gathers.
 struct GatheredWordMarker {
   /// What changes step by step; copied by the stepping loop (stepKeyLanes) as LaneWordMarker's.
   struct Lanes {
     const std::uint64_t* set_words;  // in a register: reading it through `set` each step delayed the gathers
-    __m512i words;
+    __m256i words;  // the half-words gathered for the pending voxels
     // A step's voxels are tested against their words one step late, so that the branch on the
     // result waits on the previous step's gather, not on this one's.
     __m256i pending_index;
-    __m512i pending_bit;
+    __m256i pending_bit;
     __mmask8 pending = 0;
   };
   BlockBitSet& set;
@@ -163,9 +170,9 @@ struct GatheredWordMarker {
   [[gnu::target("avx512f,avx512vl")]] GatheredWordMarker(BlockBitSet& b, BitSetSharing sharing)
       : set(b), exclusive(sharing == BitSetSharing::exclusive), bit_index(b) {
     lanes.set_words = b.denseWords();
-    lanes.words = _mm512_setzero_si512();
+    lanes.words = _mm256_setzero_si256();
     lanes.pending_index = _mm256_setzero_si256();
-    lanes.pending_bit = _mm512_setzero_si512();
+    lanes.pending_bit = _mm256_setzero_si256();
   }
   GatheredWordMarker(const GatheredWordMarker&) = delete;
   GatheredWordMarker& operator=(const GatheredWordMarker&) = delete;
@@ -173,7 +180,7 @@ struct GatheredWordMarker {
 
   /// Sets the pending voxels' bits that their words do not show set.
   [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] void setPendingBits(Lanes& c) const {
-    if (const __mmask8 fresh = _mm512_mask_testn_epi64_mask(c.pending, c.words, c.pending_bit)) {
+    if (const __mmask8 fresh = _mm256_mask_testn_epi32_mask(c.pending, c.words, c.pending_bit)) {
       alignas(32) std::uint32_t bits[8];
       _mm256_store_si256(reinterpret_cast<__m256i*>(bits), c.pending_index);
       for (unsigned m = fresh; m; m &= m - 1) {
@@ -195,9 +202,9 @@ struct GatheredWordMarker {
     setPendingBits(c);
     // Gathered into zeros (a lane outside has nothing pending): merging into the last words
     // would chain every gather to the previous step's.
-    c.words = _mm512_mask_i32gather_epi64(_mm512_setzero_si512(), at.inside, at.word, reinterpret_cast<const long long*>(c.set_words), 8);
+    c.words = _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), at.inside, DenseBitIndex::halfWordOf(at.index), c.set_words, 4);
     c.pending_index = at.index;
-    c.pending_bit = DenseBitIndex::bitOf(at.index);
+    c.pending_bit = DenseBitIndex::halfWordBitOf(at.index);
     c.pending = at.inside;
     return unsigned(go & ~at.inside);
   }
