@@ -17,6 +17,7 @@ rangemap_add_library(maps SOURCES
   src/ScanEndVoxels.cpp
   src/RayKernels.cpp
   src/RayKernelsAvx512.cpp
+  src/RayStartsAvx512.cpp
   src/OctoMapUpdate.cpp
   src/OctoMapUpdateOrder.cpp
   src/OctreeRecords.cpp
@@ -27,4 +28,4 @@ target_link_libraries(rangemap_maps
 add_subdirectory(io)
 
 # The vector ray walkers must repeat OctoMap's scalar arithmetic exactly: no fused multiply-add.
-set_source_files_properties(src/RayKernels.cpp src/RayKernelsAvx512.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+set_source_files_properties(src/RayKernels.cpp src/RayKernelsAvx512.cpp src/RayStartsAvx512.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
