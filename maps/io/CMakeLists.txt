@@ -24,7 +24,7 @@ rangemap_add_library(maps_io SOURCES
   src/OctreeMapSet.cpp)
 target_link_libraries(rangemap_maps_io
   PUBLIC rangemap::maps rangemap::files
-  PRIVATE liblzf::liblzf opencv_imgproc nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+  PRIVATE liblzf::liblzf opencv_imgproc nlohmann_json::nlohmann_json TBB::tbb ${CMAKE_DL_LIBS})
 
 # OpenVDB's half of .vdb files, a module that maps_io loads on the first .vdb (VdbModule.h says
 # why): built with maps_io, beside it in the build tree and in lib/rangemap when installed.

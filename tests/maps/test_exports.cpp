@@ -342,6 +342,20 @@ TEST(Exports, VoxelMapBtAndOtAreByteForByteOctoMapsOwn) {
   expectBtAsOctoMapWritesIt(tum, dir);
   EXPECT_GT(prunedLeavesIn(dir.str("direct.bt"), 0.05), 100u);
 
+  // Finer, so that the blocks' subtrees are written in several chunks (of 256 blocks, in
+  // parallel); the same map on one thread writes the same bytes.
+  VoxelMap fine({exportOptions(0.02)}), one_thread({exportOptions(0.02), true, false, 1});
+  for (const Scan& scan : test::tumScans({.frames = 3, .stride = 2})) {
+    fine.insertScan(scan);
+    one_thread.insertScan(scan);
+  }
+  ASSERT_GT(fine.blockCount(), 2 * 256u);
+  expectBtAsOctoMapWritesIt(fine, dir);
+  io::writeBt(one_thread, dir.str("one_thread.bt"));
+  io::writeOt(one_thread, dir.str("one_thread.ot"));
+  EXPECT_TRUE(fileBytes(dir.str("one_thread.bt")) == fileBytes(dir.str("direct.bt")));
+  EXPECT_TRUE(fileBytes(dir.str("one_thread.ot")) == fileBytes(dir.str("direct.ot")));
+
   // A room swept until its whole inside is clamped free: nodes collapse several levels up.
   VoxelMap swept({exportOptions(0.1)});
   for (int i = 0; i < 6; ++i) swept.insertScan(room());

@@ -15,6 +15,9 @@
 #include <octomap/octomap_utils.h>
 #include <rangemap/files/AtomicFile.h>
 
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
 #include <algorithm>
 #include <array>
 #include <bit>
@@ -78,14 +81,18 @@ enum class NodeStream { binary, full };
 template <NodeStream kStream>
 class NodeStreamWriter {
  public:
-  NodeStreamWriter(const VoxelMap& map, std::span<const BlockRef> blocks)
+  /// Writes the blocks' subtrees on `threads` threads (0: all).
+  NodeStreamWriter(const VoxelMap& map, std::span<const BlockRef> blocks, int threads = 1)
       : map_(map),
         blocks_(blocks),
+        threads_(threads),
         clamp_min_(octomap::logodds(map.occupancyOptions().clamp_min)),
         clamp_max_(octomap::logodds(map.occupancyOptions().clamp_max)) {}
 
   void writeTree() {
-    if (!blocks_.empty()) writeAboveBlocks(0, blocks_.size(), kTreeLevels);
+    if (blocks_.empty()) return;
+    writeBlockSubtrees();
+    writeAboveBlocks(0, blocks_.size(), kTreeLevels);
   }
   /// The subtree of a tile that holds all the blocks (none outside it).
   io::OctreeFragment writeTile(const OctreeTile& tile) {
@@ -95,6 +102,7 @@ class NodeStreamWriter {
     f.tile = tile;
     f.resolution = map_.resolution();
     if (blocks_.empty()) return f;
+    writeBlockSubtrees();
     const Node root = writeAboveBlocks(0, blocks_.size(), kTreeLevels - tile.depth);
     f.exists = root.exists, f.leaf = root.leaf, f.occupied = root.occupied, f.log_odds = root.log_odds;
     f.nodes = nodes_;
@@ -116,9 +124,56 @@ class NodeStreamWriter {
     bool occupied = false;
   };
 
+  /// A block's subtree, written apart from the rest of the stream.
+  struct BlockSubtree {
+    Node node;
+    std::size_t end = 0;    // where its bytes end in its chunk's
+    std::size_t nodes = 0;  // how many nodes it holds
+  };
+  static constexpr std::size_t kChunkBlocks = 256;
+
+  /// Every block's subtree (most of the work: each of its voxels read, re-indexed and clamped),
+  /// chunks of blocks in parallel, each into bytes of its own; writeAboveBlocks then puts the
+  /// nodes above the blocks around them.
+  void writeBlockSubtrees() {
+    const std::size_t n = blocks_.size(), chunks = (n + kChunkBlocks - 1) / kChunkBlocks;
+    chunk_bytes_.assign(chunks, std::string());
+    subtrees_.assign(n, BlockSubtree{});
+    const auto write_chunks = [&] {
+      tbb::parallel_for(std::size_t{0}, chunks, [&](std::size_t c) {
+        NodeStreamWriter part(map_, blocks_);
+        for (std::size_t i = c * kChunkBlocks; i < std::min(n, (c + 1) * kChunkBlocks); ++i) {
+          const std::size_t nodes_before = part.nodes_;
+          const Node node = part.writeBlock(*blocks_[i].block);
+          subtrees_[i] = {node, part.bytes_.size(), part.nodes_ - nodes_before};
+        }
+        chunk_bytes_[c] = std::move(part.bytes_);
+      });
+    };
+    if (threads_ > 0) {
+      tbb::task_arena(threads_).execute(write_chunks);
+    } else {
+      write_chunks();
+    }
+    std::size_t total = 0;
+    for (const std::string& b : chunk_bytes_) total += b.size();
+    bytes_.reserve(total + total / 8);  // the nodes above the blocks are a small part
+  }
+
+  /// Block i's subtree, appended to the stream; a chunk's bytes go once its last block is in.
+  Node appendBlockSubtree(std::size_t i) {
+    std::string& chunk = chunk_bytes_[i / kChunkBlocks];
+    const std::size_t begin = i % kChunkBlocks == 0 ? 0 : subtrees_[i - 1].end;
+    const BlockSubtree& s = subtrees_[i];
+    bytes_.append(chunk, begin, s.end - begin);
+    nodes_ += s.nodes;
+    if (i % kChunkBlocks == kChunkBlocks - 1 || i + 1 == subtrees_.size()) std::string().swap(chunk);
+    return s.node;
+  }
+
   /// The node over blocks_[lo, hi), which share the key bits above `level`.
   Node writeAboveBlocks(std::size_t lo, std::size_t hi, int level) {
-    if (level == kBlockLevels) return writeBlock(*blocks_[lo].block);
+    if (level == kBlockLevels) return appendBlockSubtree(lo);
     const std::size_t at = openNode();
     const int shift = 3 * (level - 1 - kBlockLevels);
     std::array<Node, 8> child{};
@@ -240,9 +295,12 @@ class NodeStreamWriter {
 
   const VoxelMap& map_;
   std::span<const BlockRef> blocks_;
+  int threads_ = 1;
   float clamp_min_, clamp_max_;
   std::string bytes_;
   std::size_t nodes_ = 0;
+  std::vector<std::string> chunk_bytes_;
+  std::vector<BlockSubtree> subtrees_;
   // The block being written, in Morton order.
   std::array<std::uint64_t, 8> known_{}, occupied_{};
   std::array<float, VoxelMap::kBlockVoxels> log_odds_{};
@@ -259,7 +317,7 @@ std::vector<OctreeFragment> btFragments(const VoxelMap& map, const OctreeTileSet
     auto below = [&](const BlockRef& b, std::uint64_t c) { return (b.code >> shift) < c; };
     const auto lo = std::lower_bound(blocks.begin(), blocks.end(), tile.code, below);
     const auto hi = std::lower_bound(lo, blocks.end(), tile.code + 1, below);
-    NodeStreamWriter<NodeStream::binary> writer(map, std::span(lo, hi));
+    NodeStreamWriter<NodeStream::binary> writer(map, std::span(lo, hi), map.options().threads);
     out.push_back(writer.writeTile(tile));
   }
   return out;
@@ -282,7 +340,7 @@ namespace detail {
 
 void writeVoxelMapBt(const VoxelMap& map, const std::string& path, const VoxelIndex& centre, const KeyBox* region, std::size_t* skipped) {
   const std::vector<BlockRef> blocks = blocksInTreeOrder(map, skipped, centre, region);
-  NodeStreamWriter<NodeStream::binary> writer(map, blocks);
+  NodeStreamWriter<NodeStream::binary> writer(map, blocks, map.options().threads);
   writer.writeTree();
   const Eigen::Vector3d origin = map.mapOrigin() + centre.cast<double>() * map.resolution();
   writeTreeFile(path, io::detail::OctreeFileKind::binary, origin, writer.nodeCount(), map.resolution(), writer.bytes());
@@ -296,7 +354,7 @@ void writeBt(const VoxelMap& map, const std::string& path, std::size_t* skipped)
 
 void writeOt(const VoxelMap& map, const std::string& path, std::size_t* skipped) {
   const std::vector<BlockRef> blocks = blocksInTreeOrder(map, skipped);
-  NodeStreamWriter<NodeStream::full> writer(map, blocks);
+  NodeStreamWriter<NodeStream::full> writer(map, blocks, map.options().threads);
   writer.writeTree();
   writeTreeFile(path, io::detail::OctreeFileKind::full, map.mapOrigin(), writer.nodeCount(), map.resolution(), writer.bytes());
 }

@@ -46,7 +46,7 @@ struct VoxelMapOptions {
   bool discretize = true;
   /// Fuse the scans' colours into occupied voxels.
   bool colour = false;
-  /// Threads an insertion uses; 0: all of the caller's arena.
+  /// Threads an insertion, and writing the map as .bt or .ot, uses; 0: all of the caller's arena.
   int threads = 0;
   /// Chosen by insertObservationInto for observations with an organised depth image; scans
   /// without one are always ray-cast.
