@@ -6,7 +6,7 @@ cd "$(dirname "$0")/.."
 jobs="${RANGEMAP_JOBS:-2}"
 # Older exceptions, to shrink and never to grow: a table of command-line options, an AVX-512
 # kernel kept in one piece for its register allocation.
-allowed='Cli\.cpp:[0-9:]+ warning: function .parseCommandLine.|RayKernelsAvx512\.cpp:[0-9:]+ warning: function .startRaysAvx512.'
+allowed='Cli\.cpp:[0-9:]+ warning: function .parseCommandLine.|RayStartsAvx512\.cpp:[0-9:]+ warning: function .startRaysAvx512.'
 cmake -S . -B build/tidy -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_EXPORT_COMPILE_COMMANDS=ON \
       -DRANGEMAP_BUILD_TESTS=OFF -DRANGEMAP_BUILD_BENCH=OFF >/dev/null
 report="$(run-clang-tidy -p build/tidy -j "$jobs" -quiet -checks='-*,readability-function-size' \
