@@ -194,9 +194,10 @@ class NodeStreamWriter {
       for (std::uint64_t bits = block.known[w]; bits; bits &= bits - 1) {
         const int r = int(64 * w) + std::countr_zero(bits);
         const unsigned m = rangemap::detail::kRasterToMorton[unsigned(r)];
+        const float log_odds = block.logOdds(r);  // decoded once for both uses
         known_[m >> 6] |= std::uint64_t{1} << (m & 63u);
-        if (map_.isOccupied(block, r)) occupied_[m >> 6] |= std::uint64_t{1} << (m & 63u);
-        log_odds_[m] = std::clamp(block.logOdds(r), clamp_min_, clamp_max_);
+        if (map_.isOccupied(Voxel{log_odds, 0, true})) occupied_[m >> 6] |= std::uint64_t{1} << (m & 63u);
+        log_odds_[m] = std::clamp(log_odds, clamp_min_, clamp_max_);
       }
     }
     return writeInBlock(0, kBlockLevels);
