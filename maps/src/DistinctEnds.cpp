@@ -15,11 +15,7 @@
 #include <immintrin.h>
 #define RANGEMAP_HAVE_AVX512_END_RUN 1
 #endif
-#if defined(__GNUC__) && !defined(__clang__)
-// GCC 12 takes the undefined upper half of a widening cast (_mm512_castps256_ps512) for a read.
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#pragma GCC diagnostic ignored "-Wuninitialized"
-#endif
+#include "QuietIntrinsicWarnings.h"
 
 namespace rangemap::detail {
 namespace {

@@ -8,11 +8,7 @@
 
 #include <cstdint>
 
-#if defined(__GNUC__) && !defined(__clang__)
-// GCC 12 reports the "undefined" operand inside AVX-512 intrinsics as (maybe) uninitialised.
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#pragma GCC diagnostic ignored "-Wuninitialized"
-#endif
+#include "QuietIntrinsicWarnings.h"
 
 namespace rangemap::detail {
 
