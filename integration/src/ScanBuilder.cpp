@@ -4,6 +4,7 @@
 #include <rangemap/observation/IntensityColourSampler.h>
 
 #include <algorithm>
+#include <memory>
 #include <optional>
 
 #include <cmath>
@@ -85,9 +86,10 @@ ScanBuildStats projectIntoScan(const Observation3DRangeScan& obs, const Eigen::M
   } else {
     out.end_voxels.start(*end_voxels, out.origin);
     checkProjectable(obs.cameraParams, obs.rangeImage.cols(), obs.rangeImage.rows());
+    const std::shared_ptr<const ProjectionLUT> lut = ProjectionLUT::get(
+        obs.cameraParams, static_cast<int>(obs.rangeImage.cols()), static_cast<int>(obs.rangeImage.rows()), obs.range_is_depth);
     for (int r = 0; r < obs.rangeImage.rows(); r += kBandRows) {
-      const std::size_t band = projectRangeImageRows(obs.rangeImage, obs.cameraParams, obs.range_is_depth, r, r + kBandRows,
-                                                     at(n), &Tf);
+      const std::size_t band = projectRangeImageRows(obs.rangeImage, *lut, r, r + kBandRows, at(n), &Tf);
       out.end_voxels.add(out.points.data() + n, band);
       n += band;
     }

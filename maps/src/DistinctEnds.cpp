@@ -61,8 +61,8 @@ void packEndPoint(const Eigen::Vector3f& point, const Eigen::Vector3d& origin, d
                   std::uint64_t* out, std::uint64_t& previous, EndBox& run, std::size_t& kept) {
   RayEnd ray;
   if (!rayEndOf(point, origin, max_range_m, inv_resolution, ray)) return;
-  VoxelIndex own;
-  voxelIndexOf(point, inv_resolution, own);
+  VoxelIndex own = ray.index;  // the point's own voxel, unless its ray is cut short of it
+  if (!ray.hit) voxelIndexOf(point, inv_resolution, own);
   run.box.add(own);
   ++run.valid;
   std::uint64_t end = packVoxelIndex(ray.index);

@@ -210,15 +210,17 @@ std::size_t projectRangeImage(const RangeImage& range, const TCamera& cam, bool 
   return projectRows(range, *lut, 0, H, out, T);
 }
 
-std::size_t projectRangeImageRows(const RangeImage& range, const TCamera& cam, bool range_is_depth, int row_begin,
-                                  int row_end, const PointArrays& out, const Eigen::Isometry3f* T) {
-  checkProjectable(cam, range.cols(), range.rows());
+std::size_t projectRangeImageRows(const RangeImage& range, const ProjectionLUT& lut, int row_begin, int row_end,
+                                  const PointArrays& out, const Eigen::Isometry3f* T) {
   const int H = static_cast<int>(range.rows());
+  if (lut.width() != range.cols() || lut.height() != H) {
+    throw std::invalid_argument("projectRangeImageRows: a " + std::to_string(lut.width()) + "x" + std::to_string(lut.height()) +
+                                " table for a " + std::to_string(range.cols()) + "x" + std::to_string(H) + " image");
+  }
   row_begin = std::clamp(row_begin, 0, H);
   row_end = std::clamp(row_end, row_begin, H);
   if (range.size() == 0 || row_begin == row_end) return 0;
-  const std::shared_ptr<const ProjectionLUT> lut = ProjectionLUT::get(cam, static_cast<int>(range.cols()), H, range_is_depth);
-  return projectRows(range, *lut, row_begin, row_end, out, T);
+  return projectRows(range, lut, row_begin, row_end, out, T);
 }
 
 }  // namespace rangemap

@@ -301,9 +301,10 @@ TEST(Projection, NegativeFocalLengthsFollowTheFormula) {
   EXPECT_THROW(zero.project3DPointsFromDepthImage(), std::invalid_argument);
 }
 
-// Bands of rows (projectRangeImageRows), projected one after another, give the whole image's
-// points, pixel indices included, in either LUT form and kernel, with bands that split the image
-// unevenly, reach past its end and are empty.
+// Bands of rows (projectRangeImageRows), projected one after another through the image's table,
+// give the whole image's points, pixel indices included, in either LUT form and kernel, with
+// bands that split the image unevenly, reach past its end and are empty; a table of another
+// size is refused.
 TEST(Projection, RowBandsConcatenateToTheWholeImage) {
   TCamera cam = makeCamera(37, 29, 40, 41, 18.2, 14.1);
   const Eigen::Isometry3f T = Pose3D(0.5, -1, 2, 0.3, 0.1, -0.2).asIsometry().cast<float>();
@@ -322,12 +323,13 @@ TEST(Projection, RowBandsConcatenateToTheWholeImage) {
       std::vector<std::uint16_t> col(size), row(size);
       const std::size_t n = projectRangeImage(obs.rangeImage, cam, depth, true,
                                               PointArrays{x.data(), y.data(), z.data(), col.data(), row.data()}, &T);
+      const std::shared_ptr<const ProjectionLUT> lut = ProjectionLUT::get(cam, 37, 29, depth);
       for (int band : {1, 5, 16, 29, 40}) {
         std::vector<float> bx(size), by(size), bz(size);
         std::vector<std::uint16_t> bcol(size), brow(size);
         std::size_t m = 0;
         for (int r = -band; r < 29 + band; r += band) {
-          m += projectRangeImageRows(obs.rangeImage, cam, depth, r, r + band,
+          m += projectRangeImageRows(obs.rangeImage, *lut, r, r + band,
                                      PointArrays{bx.data() + m, by.data() + m, bz.data() + m, bcol.data() + m, brow.data() + m}, &T);
         }
         ASSERT_EQ(m, n) << "band " << band;
@@ -337,8 +339,12 @@ TEST(Projection, RowBandsConcatenateToTheWholeImage) {
         EXPECT_EQ(bcol, col) << "band " << band;
         EXPECT_EQ(brow, row) << "band " << band;
       }
-      EXPECT_EQ(projectRangeImageRows(obs.rangeImage, cam, depth, 12, 12, PointArrays{x.data(), y.data(), z.data()}), 0u);
-      EXPECT_EQ(projectRangeImageRows(obs.rangeImage, cam, depth, 30, 90, PointArrays{x.data(), y.data(), z.data()}), 0u);
+      EXPECT_EQ(projectRangeImageRows(obs.rangeImage, *lut, 12, 12, PointArrays{x.data(), y.data(), z.data()}), 0u);
+      EXPECT_EQ(projectRangeImageRows(obs.rangeImage, *lut, 30, 90, PointArrays{x.data(), y.data(), z.data()}), 0u);
+      // A table of another image's size is refused.
+      EXPECT_THROW(projectRangeImageRows(obs.rangeImage, *ProjectionLUT::get(cam, 37, 28, depth), 0, 29,
+                                         PointArrays{x.data(), y.data(), z.data()}),
+                   std::invalid_argument);
     }
   }
   RANGEMAP_SKIP_UNLESS_CPU_RUNS(KernelLevel::avx512);

@@ -92,11 +92,13 @@ std::size_t projectRangeImage(const RangeImage& range, const TCamera& cam, bool 
                               bool use_lut, const PointArrays& out,
                               const Eigen::Isometry3f* T = nullptr);
 
-/// The same for rows [row_begin, row_end) of `range` only (its points first in `out`, pixel rows
-/// numbered in the whole image; the look-up table is the whole image's): for a caller that works
-/// on each band of rows while its points are in cache. Rows are clamped to the image.
-std::size_t projectRangeImageRows(const RangeImage& range, const TCamera& cam, bool range_is_depth, int row_begin,
-                                  int row_end, const PointArrays& out, const Eigen::Isometry3f* T = nullptr);
+/// The same for rows [row_begin, row_end) of `range` only, through `lut`, the whole image's table
+/// (ProjectionLUT::get, looked up once for all the bands): its points first in `out`, pixel rows
+/// numbered in the whole image. For a caller that works on each band of rows while its points
+/// are in cache. Rows are clamped to the image; throws std::invalid_argument if the table is not
+/// of the image's size.
+std::size_t projectRangeImageRows(const RangeImage& range, const ProjectionLUT& lut, int row_begin, int row_end,
+                                  const PointArrays& out, const Eigen::Isometry3f* T = nullptr);
 
 /// Throws std::invalid_argument unless `cam` can project an image of width × height.
 void checkProjectable(const TCamera& cam, Eigen::Index width, Eigen::Index height);
