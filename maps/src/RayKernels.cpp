@@ -71,8 +71,7 @@ void walkInRegisters(const VoxelWalk& walk, WalkMarker& marker) {
   double tx = walk.t_max[0], ty = walk.t_max[1], tz = walk.t_max[2];
   marker(VoxelIndex(x, y, z));
   for (int steps = walk.steps; steps > 0; --steps) {
-    int axis = tx < ty ? (tx < tz ? 0 : 2) : (ty < tz ? 1 : 2);
-    if ((axis == 0 && x == ex) || (axis == 1 && y == ey) || (axis == 2 && z == ez)) axis = x != ex ? 0 : (y != ey ? 1 : 2);
+    const int axis = nextWalkAxis(tx, ty, tz, x == ex, y == ey, z == ez);
     if (axis == 0) {
       x += walk.step[0], tx += walk.t_delta[0];
     } else if (axis == 1) {

@@ -39,14 +39,20 @@ inline VoxelWalk startVoxelWalk(const Eigen::Vector3d& a, const Eigen::Vector3d&
   return w;
 }
 
-/// One step to the next voxel (call only while walk.steps > 0): the axis whose border is
-/// nearest, or, when rounding picks an axis that has already reached the end's coordinate, the
-/// first that has not.
+/// The axis of a walk's next step, from its distances to the next borders (tx, ty, tz) and which
+/// axes have reached the end's coordinate: the axis whose border is nearest, or, when rounding
+/// picks one that has reached it, the first that has not.
+inline int nextWalkAxis(double tx, double ty, double tz, bool x_at_end, bool y_at_end, bool z_at_end) {
+  const int dim = tx < ty ? (tx < tz ? 0 : 2) : (ty < tz ? 1 : 2);
+  const bool at_end[3] = {x_at_end, y_at_end, z_at_end};
+  if (!at_end[dim]) return dim;
+  return !x_at_end ? 0 : (!y_at_end ? 1 : 2);
+}
+
+/// One step to the next voxel (call only while walk.steps > 0), along nextWalkAxis.
 inline void stepVoxelWalk(VoxelWalk& w) {
-  int dim = w.t_max[0] < w.t_max[1] ? (w.t_max[0] < w.t_max[2] ? 0 : 2) : (w.t_max[1] < w.t_max[2] ? 1 : 2);
-  if (w.current[dim] == w.end[dim]) {
-    dim = w.current[0] != w.end[0] ? 0 : (w.current[1] != w.end[1] ? 1 : 2);
-  }
+  const int dim = nextWalkAxis(w.t_max[0], w.t_max[1], w.t_max[2], w.current[0] == w.end[0], w.current[1] == w.end[1],
+                               w.current[2] == w.end[2]);
   w.current[dim] += w.step[dim];
   w.t_max[dim] += w.t_delta[dim];
   --w.steps;
