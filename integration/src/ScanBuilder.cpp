@@ -85,7 +85,7 @@ ScanBuildStats projectIntoScan(const Observation3DRangeScan& obs, const Eigen::M
     n = projectRangeImage(obs.rangeImage, obs.cameraParams, obs.range_is_depth, true, at(0), &Tf);
   } else {
     out.end_voxels.start(*end_voxels, out.origin);
-    checkProjectable(obs.cameraParams, obs.rangeImage.cols(), obs.rangeImage.rows());
+    // The table checks the camera, as projectRangeImage would.
     const std::shared_ptr<const ProjectionLUT> lut = ProjectionLUT::get(
         obs.cameraParams, static_cast<int>(obs.rangeImage.cols()), static_cast<int>(obs.rangeImage.rows()), obs.range_is_depth);
     for (int r = 0; r < obs.rangeImage.rows(); r += kBandRows) {

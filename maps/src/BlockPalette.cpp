@@ -26,6 +26,35 @@ void unpackCodes(const std::uint8_t* in, Codes& codes) {
   }
 }
 
+/// The fewest code bits (0, 1, 2, 4, 8) for a palette of `entries`.
+int codeBitsFor(std::size_t entries) {
+  int bits = 0;
+  while (capacityOf(bits) < entries) bits = bits == 0 ? 1 : 2 * bits;
+  return bits;
+}
+
+/// Sets a voxel's code (in a block that has codes, not plain values).
+void setCode(VoxelMap::Block& block, int offset, unsigned code) {
+  if (block.code_bits == 0) return;  // the palette holds one value: every code is 0
+  const unsigned bit = unsigned(offset) * block.code_bits;
+  const unsigned mask = (1u << block.code_bits) - 1u;
+  std::uint8_t& byte = block.codes[bit >> 3];
+  byte = std::uint8_t((byte & ~(mask << (bit & 7u))) | (code << (bit & 7u)));
+}
+
+/// Room in the block's palette for `extra` new values: compacted when full (which may free
+/// less than counted: call again with a recount), its codes widened when that is not enough.
+/// False, with the block gone over to plain floats, when it would keep more than half of
+/// kPaletteSize values alive (so a block of many values is not compacted at every new one).
+bool makeRoom(VoxelMap::Block& block, std::size_t extra) {
+  if (block.values) return false;
+  if (block.palette.size() + extra <= capacityOf(block.code_bits)) return true;
+  compactPalette(block, extra);
+  if (block.palette.size() <= kPaletteSize / 2 && block.palette.size() + extra <= kPaletteSize) return true;
+  toPlainValues(block);
+  return false;
+}
+
 }  // namespace
 
 Codes decodedCodes(const VoxelMap::Block& block) {
@@ -78,15 +107,6 @@ void toPlainValues(VoxelMap::Block& block) {
   block.code_bits = 0;
   block.palette = {0.0f};
   block.palette.shrink_to_fit();
-}
-
-bool makeRoom(VoxelMap::Block& block, std::size_t extra) {
-  if (block.values) return false;
-  if (block.palette.size() + extra <= capacityOf(block.code_bits)) return true;
-  compactPalette(block, extra);
-  if (block.palette.size() <= kPaletteSize / 2 && block.palette.size() + extra <= kPaletteSize) return true;
-  toPlainValues(block);
-  return false;
 }
 
 unsigned paletteCode(VoxelMap::Block& block, float value) {
