@@ -38,11 +38,13 @@ cmake -S . -B build/sanitize -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRANGEM
       -DRANGEMAP_BUILD_PYTHON=OFF  # an instrumented module would need the sanitizer runtime preloaded into python3
 cmake --build build/sanitize -j "$jobs"
 # Every test but the 60-frame tree comparison (90 s under ASan), whose code paths the 10-frame
-# one runs on the shipped frames, and the tiled builds of the shared TUM and KITTI data and of a synthetic city,
-# whose code paths the tiled builds of the shipped frames run; the Release stage runs them.
+# one runs on the shipped frames, the tiled builds of the shared TUM and KITTI data and of a
+# synthetic city, whose code paths the tiled builds of the shipped frames run, and the sweep of
+# six tile depths and group counts over the shipped frames (70 s under ASan), whose code paths
+# the split, hand-run and --octomap-exact tiled builds run; the Release stage runs them all.
 ASAN_OPTIONS="detect_leaks=1:abort_on_error=1" UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
   ctest --test-dir build/sanitize -j "$jobs" --output-on-failure \
-    -E '^(MapBuild\.OctomapExactEqualsThePlainPipelineOnSixtyFrames|MapBuildTiles\.Shared(Kitti|Tum).*|SynthCity\.TiledBuildsOfACityEqualTheOneProcessMap)$'
+    -E '^(MapBuild\.OctomapExactEqualsThePlainPipelineOnSixtyFrames|MapBuildTiles\.Shared(Kitti|Tum).*|MapBuildTiles\.LocalExecutorGivesTheOneProcessMapOnTheShippedTumFrames|SynthCity\.TiledBuildsOfACityEqualTheOneProcessMap)$'
 
 echo "== ThreadSanitizer: the concurrent tests (maps queried while they grow) [${SECONDS} s] =="
 # Only the test programs labelled "concurrent" are built; the maps insert on one thread there, as
