@@ -1,6 +1,8 @@
 #include "Arrays.h"
 #include "MapMethods.h"
 
+#include <rangemap/maps/RenderDepth.h>
+
 #include <pybind11/eigen.h>
 #include <pybind11/functional.h>
 #include <pybind11/stl.h>
@@ -111,6 +113,11 @@ py::dict occupiedInBox(const GuardedMap<Map>& g, const Eigen::Vector3d& lo, cons
 }
 
 template <class Map>
+DepthImage renderDepthOf(const GuardedMap<Map>& g, const TCamera& camera, const Pose3D& T_map_sensor, double max_range, int threads) {
+  return reading(g, [&](const Map& map) { return renderDepth(map, camera, T_map_sensor, max_range, threads); });
+}
+
+template <class Map>
 void addQueriesOf(MapClass<Map>& c) {
   c.def("occupancyAt", &occupancyAt<Map>, py::arg("points"), py::arg("threads") = 0,
         "Occupancy probability of the voxel holding each map-frame point: one 3-vector → float or None (unknown); an N×3 "
@@ -136,7 +143,14 @@ void addQueriesOf(MapClass<Map>& c) {
             for (const OccupiedCell& cell : cellsInBox(g, lo, hi)) visit(cell.centre_m, cell.edge_m, cell.probability);
           },
           py::arg("min"), py::arg("max"), py::arg("visit"),
-          "Calls visit(centre, edge, probability) for every occupied voxel or leaf overlapping the box (occupiedInBox is faster).");
+          "Calls visit(centre, edge, probability) for every occupied voxel or leaf overlapping the box (occupiedInBox is faster).")
+      .def("renderDepth", &renderDepthOf<Map>, py::arg("camera"), py::arg("sensor_pose"), py::arg("max_range") = -1.0,
+           py::arg("threads") = 0,
+           "The depth image (float32 nrows×ncols, metres along the sensor's +X) a pinhole camera at sensor_pose (map frame; "
+           "+X forward, +Y left, +Z up, as observations' sensor frames) sees of the map: per pixel, where its ray enters "
+           "the first occupied voxel; 0 where none lies within max_range along the ray (≤ 0: anywhere). The camera's "
+           "plumb-bob distortion is honoured; rows run on `threads` threads (0: all). ValueError for a camera that "
+           "cannot project.");
 }
 
 }  // namespace

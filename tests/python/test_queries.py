@@ -111,3 +111,40 @@ def test_bad_query_shapes(rm, tum_maps):
         voxels.occupancyAt(np.zeros((5, 2)))
     with pytest.raises(ValueError, match="one origin"):
         voxels.castRays(np.zeros((2, 3)), np.ones((3, 3)))
+
+
+def test_rendered_depth_agrees_with_per_pixel_rays(rm, tum_maps, tum_folder):
+    """renderDepth from a frame's own camera pose sees, pixel by pixel, what castRays along the
+    pixels' rays finds: nothing, or a voxel whose centre lies within a voxel diagonal of the depth."""
+    tum = rm.io.TumRgbdFolder(tum_folder, rm.io.TumRgbdOptions(colour=False))
+    sensor_pose = tum.groundTruth().at(tum.timestamp(5)) + tum[5].sensorPose
+    camera = rm.TCamera(160, 120, 130.0, 130.0, 79.5, 59.5)
+    cols, rows = np.meshgrid(np.arange(160), np.arange(120))
+    rays = np.stack([np.ones(cols.shape), -(cols - 79.5) / 130.0, -(rows - 59.5) / 130.0], axis=-1).reshape(-1, 3)
+    rotation, origin = sensor_pose.rotation(), sensor_pose.translation()
+    directions = rays @ rotation.T
+    diagonal = math.sqrt(3) * 0.05
+    for m in tum_maps:
+        depth = m.renderDepth(camera, sensor_pose)
+        assert depth.shape == (120, 160) and depth.dtype == np.float32
+        np.testing.assert_array_equal(m.renderDepth(camera, sensor_pose, threads=1), depth)
+        hits, found = m.castRays(origin, directions)
+        assert found.sum() > 10000
+        d = depth.reshape(-1).astype(np.float64)
+        centre_depth = np.where(found, (np.nan_to_num(hits) - origin) @ rotation[:, 0], 0)
+        agree = np.where(found, (d > 0) & (np.abs(centre_depth - d) <= diagonal), d == 0)
+        assert agree.mean() > 0.995
+        # Cut at 1.2 m along each ray: the same depths where the ray enters its voxel well before.
+        near = m.renderDepth(camera, sensor_pose, max_range=1.2).reshape(-1)
+        along = d * np.linalg.norm(rays, axis=1)
+        assert ((near == 0) | (near == d)).all()
+        assert (near[along > 1.2 + diagonal] == 0).all()
+        np.testing.assert_array_equal(near[(d > 0) & (along < 1.2 - diagonal)], d[(d > 0) & (along < 1.2 - diagonal)])
+        assert 0 < np.count_nonzero(near) < np.count_nonzero(d)
+
+
+def test_render_depth_refuses_a_camera_that_cannot_project(rm, tum_maps):
+    voxels, octree = tum_maps
+    for m in tum_maps:
+        with pytest.raises(ValueError, match="cannot project"):
+            m.renderDepth(rm.TCamera(160, 120, 0.0, 130.0, 79.5, 59.5), rm.Pose3D())
