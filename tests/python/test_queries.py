@@ -144,7 +144,6 @@ def test_rendered_depth_agrees_with_per_pixel_rays(rm, tum_maps, tum_folder):
 
 
 def test_render_depth_refuses_a_camera_that_cannot_project(rm, tum_maps):
-    voxels, octree = tum_maps
     for m in tum_maps:
         with pytest.raises(ValueError, match="cannot project"):
             m.renderDepth(rm.TCamera(160, 120, 0.0, 130.0, 79.5, 59.5), rm.Pose3D())
