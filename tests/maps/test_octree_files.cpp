@@ -36,7 +36,11 @@ Map tumMap(int first, int count, Map map) {
 TEST(OctreeFiles, OtRoundTripKeepsEveryByteAndContinuesExactly) {
   const test::TempDir dir;
   const fs::path half = (dir.path() / "half.ot"), whole = (dir.path() / "whole.ot"), continued = (dir.path() / "continued.ot");
-  io::writeOt(tumMap(0, 5, OccupancyOctree(options())), half.string());
+  const OccupancyOctree five = tumMap(0, 5, OccupancyOctree(options()));
+  io::writeOt(five, half.string());
+  std::ostringstream theirs;
+  ASSERT_TRUE(five.octree().write(theirs));
+  EXPECT_EQ(test::readFileBytes(half), theirs.str()) << "the bytes of OctoMap's own AbstractOcTree::write";
   io::writeOt(tumMap(0, 10, OccupancyOctree(options())), whole.string());
   OccupancyOctree loaded = io::readOt(half.string(), options());
   const fs::path again = (dir.path() / "again.ot");
@@ -92,6 +96,9 @@ TEST(OctreeFiles, ColourOtRoundTrip) {
   }
   const fs::path ot = (dir.path() / "colour.ot"), again = (dir.path() / "colour-again.ot");
   io::writeOt(map, ot.string());
+  std::ostringstream theirs;
+  ASSERT_TRUE(map.octree().write(theirs));
+  EXPECT_EQ(test::readFileBytes(ot), theirs.str()) << "the bytes of OctoMap's own AbstractOcTree::write";
   const ColourOctree loaded = io::readColourOt(ot.string(), options());
   io::writeOt(loaded, again.string());
   EXPECT_EQ(test::readFileBytes(again), test::readFileBytes(ot));

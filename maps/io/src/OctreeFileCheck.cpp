@@ -148,12 +148,6 @@ std::string octreeFileHeader(OctreeFileKind kind, std::string_view id, std::uint
   return h.str();
 }
 
-std::string withMapOrigin(std::string bytes, const Eigen::Vector3d& origin) {
-  const std::string comment = mapOriginComment(origin);
-  if (!comment.empty()) bytes.insert(bytes.find('\n') + 1, comment);
-  return bytes;
-}
-
 OctreeFileLayout checkOctreeFile(const std::string& path, std::string_view bytes, OctreeFileKind kind) {
   OctreeFileLayout layout = parseHeader(path, bytes, kind);
   if (layout.size == 0) return layout;  // an empty tree: OctoMap reads no data

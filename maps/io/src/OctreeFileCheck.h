@@ -31,8 +31,6 @@ struct OctreeFileLayout {
 /// (OctoMap's readers skip '#' lines); empty for the origin (0,0,0), so that such files stay
 /// byte for byte what OctoMap writes.
 std::string mapOriginComment(const Eigen::Vector3d& origin);
-/// `bytes`, an OctoMap file, with mapOriginComment(origin) after its first line.
-std::string withMapOrigin(std::string bytes, const Eigen::Vector3d& origin);
 
 /// The header OctoMap's writers put before a tree's nodes (first line, id, size, res, data)
 /// with mapOriginComment(origin) after the first line.

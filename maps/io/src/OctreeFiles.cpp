@@ -13,21 +13,41 @@
 namespace rangemap::io {
 namespace {
 
-void writeStream(const std::string& path, const std::ostringstream& os, const Eigen::Vector3d& map_origin) {
-  const std::string bytes = detail::withMapOrigin(os.str(), map_origin);
-  writeFileAtomically(path, std::span(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()));
+std::span<const std::uint8_t> bytesOf(const std::string& s) { return {reinterpret_cast<const std::uint8_t*>(s.data()), s.size()}; }
+
+/// A tree's file: the header OctoMap writes before its nodes (with the origin's comment), then
+/// the nodes as `write_nodes` serialises them, moved out of the stream, not copied: the nodes of
+/// a large tree are tens of MB.
+template <class WriteNodes>
+void writeTreeFile(const std::string& path, detail::OctreeFileKind kind, const octomap::AbstractOcTree& tree,
+                   const Eigen::Vector3d& map_origin, WriteNodes write_nodes) {
+  const std::string header = detail::octreeFileHeader(kind, tree.getTreeType(), tree.size(), tree.getResolution(), map_origin);
+  std::ostringstream os;
+  write_nodes(os);
+  if (!os.good()) throw FileError(path, "OctoMap could not serialise the tree");
+  const std::string nodes = std::move(os).str();
+  writeFileAtomically(path, {bytesOf(header), bytesOf(nodes)});
 }
 
-/// The bytes of OctoMap's writeBinaryConst: its header (written here, with the origin's comment)
-/// and its node data. writeBinaryConst itself prints " done." on standard error.
+/// OctoMap's writeBinaryConst (which itself prints " done." on standard error).
 void writeBinaryTree(const octomap::AbstractOccupancyOcTree& tree, const Eigen::Vector3d& map_origin, const std::string& path) {
-  std::ostringstream os;
-  os << detail::octreeFileHeader(detail::OctreeFileKind::binary, tree.getTreeType(), tree.size(), tree.getResolution(), map_origin);
-  tree.writeBinaryData(os);
-  if (!os.good()) throw FileError(path, "OctoMap could not serialise the tree");
-  const std::string bytes = os.str();
-  writeFileAtomically(path, std::span(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()));
+  writeTreeFile(path, detail::OctreeFileKind::binary, tree, map_origin, [&](std::ostream& os) { tree.writeBinaryData(os); });
 }
+
+/// OctoMap's AbstractOcTree::write.
+void writeFullTree(const octomap::AbstractOcTree& tree, const Eigen::Vector3d& map_origin, const std::string& path) {
+  writeTreeFile(path, detail::OctreeFileKind::full, tree, map_origin, [&](std::ostream& os) { tree.writeData(os); });
+}
+
+/// An input stream over bytes held elsewhere, for OctoMap's readers, which take a std::istream:
+/// an istringstream of the node data would be a second and a third copy of the file.
+class ByteViewStream : private std::streambuf, public std::istream {
+ public:
+  explicit ByteViewStream(std::string_view bytes) : std::istream(this) {
+    char* begin = const_cast<char*>(bytes.data());  // only ever read: std::streambuf's get area is char*
+    setg(begin, begin, begin + bytes.size());
+  }
+};
 
 OctreeOptions withResolution(OctreeOptions options, double resolution) {
   options.occupancy.resolution = resolution;
@@ -46,7 +66,7 @@ Map readOctreeFile(const std::string& path, const OctreeOptions& options, detail
   }
   Map map(withResolution(options, layout.resolution), layout.map_origin.value_or(Eigen::Vector3d::Zero()));
   if (layout.size > 0) {
-    std::istringstream data(bytes.substr(layout.data_offset));
+    ByteViewStream data(std::string_view(bytes).substr(layout.data_offset));
     auto& tree = map.octree();
     read_data(tree, data);
     if (tree.size() != layout.size) throw FileError(path, "OctoMap read a different tree than the file holds", layout.data_offset);
@@ -75,16 +95,8 @@ void writeBt(const OccupancyOctree& map, const std::string& path) { writeBinaryT
 
 void writeBt(const ColourOctree& map, const std::string& path) { writeBinaryTree(map.octree(), map.mapOrigin(), path); }
 
-void writeOt(const OccupancyOctree& map, const std::string& path) {
-  std::ostringstream os;
-  if (!map.octree().write(os)) throw FileError(path, "OctoMap could not serialise the tree");
-  writeStream(path, os, map.mapOrigin());
-}
+void writeOt(const OccupancyOctree& map, const std::string& path) { writeFullTree(map.octree(), map.mapOrigin(), path); }
 
-void writeOt(const ColourOctree& map, const std::string& path) {
-  std::ostringstream os;
-  if (!map.octree().write(os)) throw FileError(path, "OctoMap could not serialise the tree");
-  writeStream(path, os, map.mapOrigin());
-}
+void writeOt(const ColourOctree& map, const std::string& path) { writeFullTree(map.octree(), map.mapOrigin(), path); }
 
 }  // namespace rangemap::io
