@@ -34,6 +34,7 @@ pybind11_add_module(rangemap_python MODULE NO_EXTRAS
   src/Arrays.cpp
   src/CoreBindings.cpp
   src/ObservationBindings.cpp
+  src/PlanarScanBindings.cpp
   src/OptionsBindings.cpp
   src/MapBindings.cpp
   src/QueryBindings.cpp

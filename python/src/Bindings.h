@@ -12,6 +12,7 @@ namespace py = pybind11;
 void bindErrors(py::module_& m);
 void bindCore(py::module_& m);
 void bindObservation(py::module_& m);
+void bindPlanarScans(py::module_& m);
 void bindOptions(py::module_& m);
 void bindMaps(py::module_& m);
 void bindInsertion(py::module_& m);

@@ -8,6 +8,7 @@ PYBIND11_MODULE(_rangemap, m) {
   bindErrors(m);
   bindCore(m);
   bindObservation(m);
+  bindPlanarScans(m);
   bindOptions(m);
   bindInsertion(m);
   bindMaps(m);

@@ -157,7 +157,18 @@ void bindPoints(py::class_<Obs, std::shared_ptr<Obs>>& c) {
           "points3D_intensity",
           [](const Obs& o) { return py::array_t<float>(static_cast<py::ssize_t>(o.points3D_intensity.size()), o.points3D_intensity.data()); },
           [](Obs& o, const CArray<float>& a) { o.points3D_intensity.assign(a.data(), a.data() + a.size()); },
-          "Intensity per point (float32 N), e.g. LiDAR reflectance, or empty.");
+          "Intensity per point (float32 N), e.g. LiDAR reflectance, or empty.")
+      .def_property(
+          "freeRayEnds", [](const Obs& o) { return arrayOfVectors<float>(o.freeRayEnds); },
+          [](Obs& o, const py::object& value) {
+            const py::array a = asArray(value, "freeRayEnds");
+            const std::size_t n = rowsOfPoints(a, "freeRayEnds");
+            const CArray<float> p = CArray<float>::ensure(a);
+            o.freeRayEnds.resize(n);
+            for (std::size_t i = 0; i < n; ++i) o.freeRayEnds[i] = Eigen::Vector3f(p.data()[3 * i], p.data()[3 * i + 1], p.data()[3 * i + 2]);
+          },
+          "Sensor-frame ends of rays that saw no return but cross free space (float32 N×3): maps clear up to each, mark "
+          "nothing occupied (rangemap's own; toRangeScan3D with NoReturnRays fills them).");
 }
 
 void bindCalibration(py::class_<Obs, std::shared_ptr<Obs>>& c) {

@@ -11,6 +11,9 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include <optional>
+#include <variant>
+
 namespace rangemap::python {
 namespace {
 
@@ -97,7 +100,54 @@ py::object stopOf(const io::RawlogReader& r) {
   return d;
 }
 
+/// Iterates a rawlog's observations of every kind with the odometry so far.
+struct RawlogEntries {
+  io::RawlogReader* reader;
+  py::object owner;  // keeps the reader alive
+};
+
+/// A rawlog observation as Python takes it: a 3D or 2D scan as it is, a Velodyne or rotating
+/// scan as the 3D scan of its points (made here, without the GIL); nullptr for a rotating scan
+/// that cannot be projected.
+std::variant<std::shared_ptr<Observation3DRangeScan>, std::shared_ptr<Observation2DRangeScan>> pythonObservation(
+    io::RawlogObservation obs) {
+  if (auto* planar = std::get_if<std::shared_ptr<Observation2DRangeScan>>(&obs)) return *planar;
+  if (auto* velodyne = std::get_if<std::shared_ptr<ObservationVelodyneScan>>(&obs)) {
+    return std::make_shared<Observation3DRangeScan>((*velodyne)->toRangeScan3D());
+  }
+  if (auto* rotating = std::get_if<std::shared_ptr<ObservationRotatingScan>>(&obs)) {
+    if (!(*rotating)->canProject()) return std::shared_ptr<Observation3DRangeScan>();
+    return std::make_shared<Observation3DRangeScan>((*rotating)->toRangeScan3D());
+  }
+  return std::get<std::shared_ptr<Observation3DRangeScan>>(std::move(obs));
+}
+
+py::tuple nextEntry(RawlogEntries& e) {
+  for (;;) {
+    std::optional<io::RawlogEntry> entry;
+    std::variant<std::shared_ptr<Observation3DRangeScan>, std::shared_ptr<Observation2DRangeScan>> obs;
+    {
+      py::gil_scoped_release unlocked;
+      entry = e.reader->nextEntry();
+      if (entry) obs = pythonObservation(std::move(entry->observation));
+    }
+    if (!entry) throw py::stop_iteration();
+    const bool unprojectable = std::holds_alternative<std::shared_ptr<Observation3DRangeScan>>(obs) &&
+                               !std::get<std::shared_ptr<Observation3DRangeScan>>(obs);
+    if (unprojectable) continue;
+    return py::make_tuple(py::cast(obs), entry->odometry ? py::cast(*entry->odometry) : py::none());
+  }
+}
+
+void bindRawlogEntries(py::module_& io) {
+  py::class_<RawlogEntries>(io, "RawlogEntries", "Iterates a rawlog's observations of every kind; see RawlogReader.entries().")
+      .def("__iter__", [](RawlogEntries& e) -> RawlogEntries& { return e; }, "The iterator itself.")
+      .def("__next__", &nextEntry,
+           "The next (observation, odometry) pair (FileError naming the file and byte offset on corrupt data).");
+}
+
 void bindRawlogs(py::module_& io) {
+  bindRawlogEntries(io);
   py::class_<io::RawlogReader>(io, "RawlogReader",
                                "Reads an MRPT .rawlog (plain, gzip or zstd) one CObservation3DRangeScan at a time; iterate it.")
       .def(py::init<const std::string&>(), py::arg("path"), "Opens the rawlog (FileError naming the file).")
@@ -114,7 +164,14 @@ void bindRawlogs(py::module_& io) {
             return obs;
           },
           "The next 3D range scan (FileError naming the file and byte offset on corrupt data).")
-      .def("observationsRead", &io::RawlogReader::observationsRead, "3D range scans read so far.")
+      .def(
+          "entries", [](py::object self) { return RawlogEntries{&self.cast<io::RawlogReader&>(), self}; },
+          "Iterates the rest of the rawlog's observations of every kind as (observation, odometry): an "
+          "Observation3DRangeScan or an Observation2DRangeScan as read, a Velodyne or rotating scan as the "
+          "Observation3DRangeScan of its points (a rotating scan that cannot be projected is stepped over); odometry is "
+          "the robot's dead-reckoned Pose3D so far (the rawlog's actions composed, or its odometry observations), None "
+          "before the first. Shares the reader's position with iterating the reader itself.")
+      .def("observationsRead", &io::RawlogReader::observationsRead, "Observations read so far.")
       .def("skipped", &io::RawlogReader::skipped, "Other objects stepped over, by class.")
       .def("stopped", &stopOf, "None, or where and why reading stopped early (a class it cannot step over).")
       .def("comment", &io::RawlogReader::comment, "The rawlog's CObservationComment text.")
