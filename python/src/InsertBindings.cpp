@@ -3,6 +3,7 @@
 #include "MapMethods.h"
 
 #include <rangemap/integration/BatchInsert.h>
+#include <rangemap/observation/Observation2DRangeScan.h>
 #include <rangemap/observation/io/KittiSequence.h>
 #include <rangemap/observation/io/TumRgbdFolder.h>
 
@@ -127,7 +128,11 @@ BatchInsertResult insertFromIterable(GuardedMap<Map>& g, const py::iterable& pai
     if (it == py::iterator::sentinel()) return std::nullopt;
     const py::tuple pair = py::reinterpret_borrow<py::tuple>(*it);
     if (pair.size() != 2) throw py::value_error("insertObservations: expected (observation, robotPose) pairs");
-    PosedObservation item{pair[0].cast<ObservationPtr>(), pair[1].is_none() ? Pose3D() : pair[1].cast<Pose3D>()};
+    // A planar scan goes in as its 3D scan (rays without a return dropped), as maps take it.
+    const ObservationPtr obs = py::isinstance<Observation2DRangeScan>(pair[0])
+                                   ? std::make_shared<Observation3DRangeScan>(pair[0].cast<const Observation2DRangeScan&>().toRangeScan3D())
+                                   : pair[0].cast<ObservationPtr>();
+    PosedObservation item{obs, pair[1].is_none() ? Pose3D() : pair[1].cast<Pose3D>()};
     ++it;
     ++result.frames_inserted;
     return item;
@@ -182,7 +187,7 @@ void addInsertionOf(MapClass<Map>& c) {
            py::arg("in_flight") = 0, py::arg("max_gap") = 0.1, py::arg("noise") = RangeNoiseModel{},
            "Batch insertion with the GIL released, scans built on `threads` threads and inserted in order (the map is the same "
            "for any thread count). `observations`: a list (with a list of robotPoses), an iterable of (observation, pose) "
-           "pairs, or a TumRgbdFolder / KittiSequence, whose frames are then read on the worker threads and posed by "
+           "pairs (a pose of None: the identity; an Observation2DRangeScan goes in as toRangeScan3D()), or a TumRgbdFolder / KittiSequence, whose frames are then read on the worker threads and posed by "
            "robotPoses (a Trajectory; default: the reader's own ground truth) within max_gap seconds.");
 }
 
