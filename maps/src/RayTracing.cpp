@@ -51,7 +51,9 @@ BandSums traceRays(const TraceContext& ctx, const std::vector<RayEnd>& rays, int
   tbb::enumerable_thread_specific<BandSums> bands;
   BlockBitSet* free = updates.freeBitsCoveringTheBox();
   const std::function<void(const VoxelIndex&)> mark_listed = [&](const VoxelIndex& v) { updates.markFree(v); };
-  ThreadBits marks(free, threads);
+  // Uncertain rays set their free bits in `free` itself, from any thread.
+  const bool uncertain = std::any_of(rays.begin(), rays.end(), [](const RayEnd& r) { return r.sigma > 0.0f; });
+  ThreadBits marks(free, threads, uncertain);
   parallelFor(threads, rays.size(), kGrain, [&](const tbb::blocked_range<std::size_t>& range) {
     // Point rays go to the batch walker (eight at a time where the CPU has AVX-512): free up to
     // the end voxel, which is occupied for a hit (occupied wins over free in finish()) and free

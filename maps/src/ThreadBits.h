@@ -6,16 +6,18 @@
 
 #include <tbb/enumerable_thread_specific.h>
 
+#include <atomic>
 #include <cstddef>
 #include <optional>
 
 namespace rangemap::detail {
 
-/// Where the walkers of one scan on several threads mark their free voxels: into bit sets of
-/// each thread's own over the shared set's box, united into it at the end, when the box is
+/// Where the walkers of one scan on several threads mark their free voxels: when the box is
 /// small enough for a copy per thread to cost less than setting every new bit with an atomic
-/// OR (a full barrier on x86); into the shared set otherwise. On one thread the shared set is
-/// the walker's alone.
+/// OR (a full barrier on x86), the first thread to mark has the shared set to itself and every
+/// other thread a bit set of its own over the same box, united into the shared one at the end
+/// (on 2 threads one copy to clear and unite per scan, not two); otherwise all mark the shared
+/// set. On one thread the shared set is the walker's alone.
 class ThreadBits {
  public:
   /// Up to this size (8 MB) each thread keeps a copy: at 2 cm most TUM frames' boxes (1.5 to
@@ -26,19 +28,26 @@ class ThreadBits {
   /// 2^22 blocks (16 MB of slots) it costs a LiDAR scan less than atomic ORs into shared blocks.
   static constexpr std::size_t kMaxOwnSparseBlocks = std::size_t{1} << 22;
 
-  /// `threads` as parallelFor takes it; `shared` may be null (nothing to mark into).
-  ThreadBits(BlockBitSet* shared, int threads)
+  /// `threads` as parallelFor takes it; `shared` may be null (nothing to mark into). With
+  /// `others_write_shared` (code besides the walkers sets bits in `shared` meanwhile, with atomic
+  /// ORs) no thread has it to itself: every thread that marks takes a copy.
+  ThreadBits(BlockBitSet* shared, int threads, bool others_write_shared = false)
       : shared_(shared),
         threads_(threads),
         own_(workers(threads) > 1 && shared && worthCopying(*shared)),
-        sharing_(own_ || workers(threads) == 1 ? BitSetSharing::exclusive : BitSetSharing::shared) {}
+        sharing_(own_ || workers(threads) == 1 ? BitSetSharing::exclusive : BitSetSharing::shared),
+        shared_taken_(others_write_shared) {}
 
   /// The set the calling thread marks into, and who else writes it meanwhile.
   BlockBitSet* local() {
     if (!own_) return shared_;
-    std::optional<BlockBitSet>& mine = copies_.local();
-    if (!mine) mine.emplace(shared_->voxelMin(), shared_->voxelMax());
-    return &*mine;
+    ThreadSet& mine = copies_.local();
+    if (!mine.chosen) {
+      mine.chosen = true;
+      mine.marks_shared = !shared_taken_.exchange(true, std::memory_order_relaxed);
+      if (!mine.marks_shared) mine.copy.emplace(shared_->voxelMin(), shared_->voxelMax());
+    }
+    return mine.marks_shared ? shared_ : &*mine.copy;
   }
   BitSetSharing sharing() const { return sharing_; }
 
@@ -47,8 +56,8 @@ class ThreadBits {
   void unite() {
     if (!own_) return;
     parallelFor(threads_, shared_->blockCount(), kUniteGrain, [&](const tbb::blocked_range<std::size_t>& blocks) {
-      for (const std::optional<BlockBitSet>& mine : copies_) {
-        if (mine) shared_->uniteBlocks(*mine, blocks.begin(), blocks.end());
+      for (const ThreadSet& mine : copies_) {
+        if (mine.copy) shared_->uniteBlocks(*mine.copy, blocks.begin(), blocks.end());
       }
     });
   }
@@ -60,11 +69,18 @@ class ThreadBits {
   }
   static int workers(int threads) { return threads > 0 ? threads : tbb::this_task_arena::max_concurrency(); }
 
+  /// A thread's set: the shared one, or a copy of its own once the shared one was taken.
+  struct ThreadSet {
+    bool chosen = false, marks_shared = false;
+    std::optional<BlockBitSet> copy;
+  };
+
   BlockBitSet* shared_;
   int threads_;
   bool own_;
   BitSetSharing sharing_;
-  tbb::enumerable_thread_specific<std::optional<BlockBitSet>> copies_;
+  std::atomic<bool> shared_taken_;
+  tbb::enumerable_thread_specific<ThreadSet> copies_;
 };
 
 }  // namespace rangemap::detail
