@@ -76,6 +76,14 @@ ObservationInsertStats insertObservation(GuardedMap<Map>& g, const ObservationPt
   return stats;
 }
 
+template <class Map>
+ObservationInsertStats insertPlanarScan(GuardedMap<Map>& g, const Observation2DRangeScan& scan, const std::optional<Pose3D>& robot_pose,
+                                        const RangeNoiseModel& noise, const NoReturnRays& no_return) {
+  ObservationInsertStats stats;
+  writing(g, [&](Map& map) { insertObservationInto(map, scan, robot_pose ? &*robot_pose : nullptr, {noise}, &stats, no_return); });
+  return stats;
+}
+
 /// Frames of a TUM or KITTI reader posed by `poses`, loaded (PNG decoding, .bin reading) on the
 /// batch insertion's worker threads.
 template <class Reader>
@@ -120,7 +128,8 @@ BatchInsertResult insertFromReader(GuardedMap<Map>& g, const Reader& reader, con
 
 /// (observation, pose) pairs from a Python iterable, taken with the GIL held.
 template <class Map>
-BatchInsertResult insertFromIterable(GuardedMap<Map>& g, const py::iterable& pairs, const BatchInsertOptions& options) {
+BatchInsertResult insertFromIterable(GuardedMap<Map>& g, const py::iterable& pairs, const BatchInsertOptions& options,
+                                     const NoReturnRays& no_return) {
   BatchInsertResult result;
   py::iterator it = py::iter(pairs);
   auto next = [&]() -> std::optional<PosedObservation> {
@@ -128,9 +137,9 @@ BatchInsertResult insertFromIterable(GuardedMap<Map>& g, const py::iterable& pai
     if (it == py::iterator::sentinel()) return std::nullopt;
     const py::tuple pair = py::reinterpret_borrow<py::tuple>(*it);
     if (pair.size() != 2) throw py::value_error("insertObservations: expected (observation, robotPose) pairs");
-    // A planar scan goes in as its 3D scan (rays without a return dropped), as maps take it.
+    // A planar scan goes in as its 3D scan, as maps take it.
     const ObservationPtr obs = py::isinstance<Observation2DRangeScan>(pair[0])
-                                   ? std::make_shared<Observation3DRangeScan>(pair[0].cast<const Observation2DRangeScan&>().toRangeScan3D())
+                                   ? std::make_shared<Observation3DRangeScan>(pair[0].cast<const Observation2DRangeScan&>().toRangeScan3D(no_return))
                                    : pair[0].cast<ObservationPtr>();
     PosedObservation item{obs, pair[1].is_none() ? Pose3D() : pair[1].cast<Pose3D>()};
     ++it;
@@ -143,7 +152,7 @@ BatchInsertResult insertFromIterable(GuardedMap<Map>& g, const py::iterable& pai
 
 template <class Map>
 BatchInsertResult insertBatch(GuardedMap<Map>& g, const py::object& observations, const py::object& robot_poses, int threads,
-                              std::size_t in_flight, double max_gap, const RangeNoiseModel& noise) {
+                              std::size_t in_flight, double max_gap, const RangeNoiseModel& noise, const NoReturnRays& no_return) {
   BatchInsertOptions options;
   options.threads = threads;
   options.in_flight = in_flight;
@@ -154,7 +163,7 @@ BatchInsertResult insertBatch(GuardedMap<Map>& g, const py::object& observations
   if (py::isinstance<io::KittiSequence>(observations)) {
     return insertFromReader(g, observations.cast<const io::KittiSequence&>(), robot_poses, max_gap, options);
   }
-  if (robot_poses.is_none()) return insertFromIterable(g, observations, options);
+  if (robot_poses.is_none()) return insertFromIterable(g, observations, options, no_return);
   const auto obs = observations.cast<std::vector<ObservationPtr>>();
   const auto poses = robot_poses.cast<std::vector<Pose3D>>();
   if (obs.size() != poses.size()) {
@@ -180,14 +189,19 @@ void addInsertionOf(MapClass<Map>& c) {
         py::arg("sigmas") = py::none(),
         "Inserts a raw cloud: world-frame points (N×3 float32, read in place, or float64) seen from sensor_origin, with "
         "optional colours (uint8 N×3) and range σ (float32 N). Non-finite points are dropped and counted (scan.invalid).")
+      .def("insertObservation", &insertPlanarScan<Map>, py::arg("obs"), py::arg("robotPose") = py::none(),
+           py::arg("noise") = RangeNoiseModel{}, py::arg("no_return") = NoReturnRays{},
+           "A planar scan, as obs.toRangeScan3D(no_return): rays without a return dropped, or free rays with "
+           "no_return.as_free_space (map-build's --free-no-return).")
       .def("insertObservation", &insertObservation<Map>, py::arg("obs"), py::arg("robotPose") = py::none(),
            py::arg("noise") = RangeNoiseModel{},
            "insertObservationInto(map, obs, robotPose): points reach the map as robotPose ⊕ sensorPose ⊕ p; invalid ones are counted.")
       .def("insertObservations", &insertBatch<Map>, py::arg("observations"), py::arg("robotPoses") = py::none(), py::arg("threads") = 0,
            py::arg("in_flight") = 0, py::arg("max_gap") = 0.1, py::arg("noise") = RangeNoiseModel{},
+           py::arg("no_return") = NoReturnRays{},
            "Batch insertion with the GIL released, scans built on `threads` threads and inserted in order (the map is the same "
            "for any thread count). `observations`: a list (with a list of robotPoses), an iterable of (observation, pose) "
-           "pairs (a pose of None: the identity; an Observation2DRangeScan goes in as toRangeScan3D()), or a TumRgbdFolder / KittiSequence, whose frames are then read on the worker threads and posed by "
+           "pairs (a pose of None: the identity; an Observation2DRangeScan goes in as toRangeScan3D(no_return)), or a TumRgbdFolder / KittiSequence, whose frames are then read on the worker threads and posed by "
            "robotPoses (a Trajectory; default: the reader's own ground truth) within max_gap seconds.");
 }
 

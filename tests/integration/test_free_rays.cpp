@@ -210,3 +210,26 @@ TEST(FreeRays, RemappingReplaysThem) {
   EXPECT_EQ(stats.scan.free_rays, 4u);
   EXPECT_EQ(voxelLogOdds(remappable.map()), voxelLogOdds(fresh));
 }
+
+// A planar scan goes into any map as its 3D scan; as_free_space adds its no-return rays.
+TEST(FreeRays, APlanarScanInsertsAsItsRangeScan3D) {
+  OccupancyOptions o;
+  o.resolution = 0.1;
+  const Observation2DRangeScan s = sixRays();
+  const Pose3D robot(0.4, -0.3, 0.2, 0.3, 0, 0);
+  for (const bool as_free : {false, true}) {
+    const NoReturnRays no_return{as_free, 0.0f};
+    VoxelMap direct(VoxelMapOptions{o}), via3d(VoxelMapOptions{o});
+    ObservationInsertStats stats;
+    EXPECT_TRUE(insertObservationInto(direct, s, &robot, {}, &stats, no_return));
+    insertObservationInto(via3d, s.toRangeScan3D(no_return), &robot);
+    EXPECT_EQ(voxelLogOdds(direct), voxelLogOdds(via3d));
+    EXPECT_EQ(stats.scan.free_rays, as_free ? 4u : 0u);
+    EXPECT_EQ(stats.scan.points, 2u);
+    EXPECT_EQ(occupiedCount(direct), 2u);
+    OccupancyOctree tree({o}), tree3d({o});
+    insertObservationInto(tree, s, &robot, {}, nullptr, no_return);
+    insertObservationInto(tree3d, s.toRangeScan3D(no_return), &robot);
+    EXPECT_EQ(leafLogOdds(tree.octree()), leafLogOdds(tree3d.octree()));
+  }
+}

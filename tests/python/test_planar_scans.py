@@ -84,18 +84,17 @@ def test_maps_of_a_laser_rawlog_equal_map_builds(rm, mrpt_data, map_build, tmp_p
     for scan, odometry in entries(rm, mrpt_data / SENA):
         if odometry is None:
             continue
-        voxels.insertObservation(scan.toRangeScan3D(no_return), odometry)
+        voxels.insertObservation(scan, odometry, no_return=no_return)
         inserted += 1
     assert inserted == 224
     rm.io.write(voxels, str(tmp_path / "py.bt"))
     assert pathlib.Path(tmp_path / "py.bt").read_bytes() == pathlib.Path(tmp_path / "cpp.bt").read_bytes()
-    if not free_no_return:
-        # The batch call takes the planar scans of (scan, odometry) pairs itself.
-        batch = rm.VoxelMap(rm.VoxelMapOptions(occupancy=rm.OccupancyOptions(resolution=0.1)))
-        posed = ((scan, odometry) for scan, odometry in rm.io.RawlogReader(str(mrpt_data / SENA)).entries() if odometry is not None)
-        assert batch.insertObservations(posed).frames_inserted == 224
-        rm.io.write(batch, str(tmp_path / "batch.bt"))
-        assert pathlib.Path(tmp_path / "batch.bt").read_bytes() == pathlib.Path(tmp_path / "cpp.bt").read_bytes()
+    # The batch call takes the planar scans of (scan, odometry) pairs itself.
+    batch = rm.VoxelMap(rm.VoxelMapOptions(occupancy=rm.OccupancyOptions(resolution=0.1)))
+    posed = ((scan, odometry) for scan, odometry in rm.io.RawlogReader(str(mrpt_data / SENA)).entries() if odometry is not None)
+    assert batch.insertObservations(posed, no_return=no_return).frames_inserted == 224
+    rm.io.write(batch, str(tmp_path / "batch.bt"))
+    assert pathlib.Path(tmp_path / "batch.bt").read_bytes() == pathlib.Path(tmp_path / "cpp.bt").read_bytes()
 
 
 def test_entries_of_velodyne_and_depth_rawlogs_are_3d_scans(rm, mrpt_data):

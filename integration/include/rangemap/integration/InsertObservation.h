@@ -3,6 +3,7 @@
 #include <rangemap/integration/DepthImageInsertion.h>
 #include <rangemap/integration/MetricMap.h>
 #include <rangemap/integration/ScanBuilder.h>
+#include <rangemap/observation/Observation2DRangeScan.h>
 #include <rangemap/observation/Observation3DRangeScan.h>
 
 namespace rangemap {
@@ -40,6 +41,16 @@ bool insertObservationInto(Map& map, const Observation3DRangeScan& obs, const Po
     stats->map += inserted;
   }
   return changed;
+}
+
+/// Inserts a planar laser scan as its 3D scan (toRangeScan3D): rays without a return are dropped
+/// unless `no_return.as_free_space` makes them free rays, as MRPT's occupancy grids take them.
+/// The same map as map-build's for a 2D rawlog (`--free-no-return` for as_free_space).
+template <MetricMap Map>
+bool insertObservationInto(Map& map, const Observation2DRangeScan& scan, const Pose3D* robotPose = nullptr,
+                           const InsertObservationOptions& options = {}, ObservationInsertStats* stats = nullptr,
+                           const NoReturnRays& no_return = {}) {
+  return insertObservationInto(map, scan.toRangeScan3D(no_return), robotPose, options, stats);
 }
 
 /// The hook behind Observation3DRangeScan::insertObservationInto (found by argument-dependent
