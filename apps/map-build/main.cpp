@@ -18,6 +18,7 @@
 #if defined(__GLIBC__)
 #include <malloc.h>
 #include <sys/mman.h>
+#include <unistd.h>
 #endif
 
 namespace {
@@ -34,6 +35,8 @@ void keepScratchMemoryBetweenScans() {
 #endif
 }
 
+void* below_the_first_huge_page = nullptr;  // kept for the process's life, never touched
+
 /// Transparent huge pages for the heap, as glibc's tunable glibc.malloc.hugetlb=1 gives them
 /// (which a process cannot set for itself): the heap's first 240 MB are taken from the system
 /// at once (in pieces below the mmap threshold, so from the heap itself), advised MADV_HUGEPAGE
@@ -46,6 +49,9 @@ void adviseHugePagesForTheHeap() {
   constexpr std::size_t kPiece = std::size_t{30} << 20, kPieces = 8, kHuge = std::size_t{2} << 20;
   mallopt(M_TRIM_THRESHOLD, int((kPiece * kPieces) + (std::size_t{64} << 20)));
   void* pieces[kPieces] = {};
+  // Memory below the break has been touched in 4 KB pages already (start-up code allocated and
+  // freed ~600 KB there): a 2 MB block with one such page never becomes a huge page.
+  const auto touched_end = reinterpret_cast<std::uintptr_t>(sbrk(0));
   std::uintptr_t lo = UINTPTR_MAX, hi = 0;  // the pieces follow each other at the heap's top
   for (void*& p : pieces) {
     p = std::malloc(kPiece);
@@ -53,8 +59,18 @@ void adviseHugePagesForTheHeap() {
     lo = std::min(lo, reinterpret_cast<std::uintptr_t>(p));
     hi = std::max(hi, reinterpret_cast<std::uintptr_t>(p) + kPiece);
   }
-  const std::uintptr_t begin = (lo + kHuge - 1) & ~(kHuge - 1), end = hi & ~(kHuge - 1);
+  const std::uintptr_t begin = (std::max(lo, touched_end) + kHuge - 1) & ~(kHuge - 1), end = hi & ~(kHuge - 1);
   if (hi > 0 && end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);  // advice: failure is harmless
+  // The freed pieces coalesce into the heap's top, and malloc carves from its low end: the first
+  // scan buffers would fill the unadvised memory below `begin` in 4 KB faults (about 230 to 500:
+  // the first megabyte or two every run touches). So the first piece is kept, shrunk in place to
+  // end there: a pad never touched.
+  const bool first_is_lowest = pieces[0] && reinterpret_cast<std::uintptr_t>(pieces[0]) == lo;
+  void* pad = first_is_lowest && begin > lo ? std::realloc(pieces[0], begin - lo) : nullptr;
+  if (pad) {
+    below_the_first_huge_page = pad;
+    pieces[0] = nullptr;
+  }
   for (void* p : pieces) std::free(p);
 #endif
 }
