@@ -56,7 +56,7 @@ cmake --build build/tsan -j "$jobs" --target test_live_map
 TSAN_OPTIONS="halt_on_error=1:suppressions=$PWD/tests/tsan.supp" \
   ctest --test-dir build/tsan -L concurrent -j "$jobs" --output-on-failure
 
-echo "== libFuzzer: rawlog and simplemap readers, trajectory parser, image decoder, TUM/KITTI/external files, .bt/.ot/.pcd/.ply/.vdb readers, bounded time [${SECONDS} s] =="
+echo "== libFuzzer: rawlog and simplemap readers, trajectory parser, image decoder, TUM/KITTI/external files, scan graphs, .bt/.ot/.pcd/.ply/.vdb readers, bounded time [${SECONDS} s] =="
 fuzz_seconds="${RANGEMAP_FUZZ_SECONDS:-20}"
 cmake -S . -B build/fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" "${unity[@]}" \
       -DCMAKE_CXX_COMPILER=clang++ \
@@ -82,7 +82,7 @@ printf '1 0 0 0 0 1 0 0 0 0 1 0\n1 0 0 1.5 0 1 0 0 0 0 1 -2\n' > "$corpus/trajec
 cp tests/fuzz/seeds/image/* "$corpus/image/"
 cp data/tum_rgbd_fr1_rpy_10/depth/1305031229.528784.png "$corpus/image/depth.png"
 # The sequence target's first byte picks the file (0 depth.txt, 2 calib.txt, 3 times.txt,
-# 4 a KITTI scan, 5-8 external points and range files): one real file of each.
+# 4 a KITTI scan, 5-8 external points and range files, 9 a scan graph): one real file of each.
 { printf '\x00'; head -20 data/tum_rgbd_fr1_rpy_10/depth.txt; } > "$corpus/sequence/depth"
 { printf '\x02'; printf 'P0: 1 0 0 0 0 1 0 0 0 0 1 0\nTr: 0 -1 0 0 0 0 -1 0 1 0 0 -0.27\n'; } > "$corpus/sequence/calib"
 { printf '\x03'; printf '0.000000e+00\n1.036359e-01\n'; } > "$corpus/sequence/times"
@@ -90,6 +90,7 @@ if [ -d "$shared/kitti_odometry_00_excerpt" ]; then
   { printf '\x04'; head -c 4096 "$shared/kitti_odometry_00_excerpt/sequences/00/velodyne/000094.bin"; } > "$corpus/sequence/scan"
 fi
 { printf '\x06'; printf '1 2 3\n4 5 6\n7 8 9\n'; } > "$corpus/sequence/points_txt"
+{ printf '\x09'; cat data/octomap/spherical_scan.graph; } > "$corpus/sequence/scan_graph"
 # Small .bt, .ot, colour .ot, .pcd and .ply files (tests/fuzz/seeds/map_files: the selector
 # byte, then the file).
 cp tests/fuzz/seeds/map_files/* "$corpus/map_files/"

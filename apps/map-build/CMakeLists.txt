@@ -13,6 +13,7 @@ add_executable(map-build
   PosedFrames.cpp
   Progress.cpp
   RawlogSource.cpp
+  ScanGraphSource.cpp
   Run.cpp
   TilePlan.cpp
   TileSteps.cpp

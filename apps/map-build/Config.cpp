@@ -13,6 +13,7 @@ nlohmann::json MapBuildConfig::toJson() const {
           {"resolution", resolution},
           {"max-range", max_range},
           {"free-no-return", free_no_return},
+          {"graph-global", graph_global},
           {"threads", threads},
           {"map", map},
           {"octomap-exact", octomap_exact},
@@ -50,7 +51,8 @@ MapBuildConfig MapBuildConfig::fromJson(const nlohmann::json& j) {
   };
   get("input", c.input), get("format", c.format), get("poses", c.poses), get("outputs", c.outputs);
   get("continue", c.continue_from), get("resolution", c.resolution), get("max-range", c.max_range);
-  get("free-no-return", c.free_no_return), get("threads", c.threads), get("map", c.map);
+  get("free-no-return", c.free_no_return), get("graph-global", c.graph_global), get("threads", c.threads);
+  get("map", c.map);
   get("octomap-exact", c.octomap_exact), get("colour", c.colour), get("discretize", c.discretize);
   get("insertion", c.insertion), get("sensor-model", c.sensor_model), get("prob-hit", c.prob_hit);
   get("prob-miss", c.prob_miss), get("clamp-min", c.clamp_min), get("clamp-max", c.clamp_max);

@@ -24,7 +24,7 @@ struct TilingConfig {
 /// Everything map-build was asked to do, after the config file, --set and the command line.
 struct MapBuildConfig {
   std::string input;
-  std::string format = "auto";  ///< auto | rawlog | tum | kitti
+  std::string format = "auto";  ///< auto | rawlog | simplemap | tum | kitti | graph
   std::string poses;
   std::vector<std::string> outputs;
   std::string continue_from;  ///< --continue: an existing .ot/.bt the octree starts from
@@ -34,6 +34,7 @@ struct MapBuildConfig {
   double resolution = 0.05;
   double max_range = -1.0;
   bool free_no_return = false;  ///< 2D scans' invalid rays as free space (MRPT's grid rule)
+  bool graph_global = false;    ///< scan graphs: the nodes' points already in the world frame (graph2tree -g)
   int threads = 0;
   std::string map = "voxel";  ///< the map behind .pcd/.ply/.png: voxel | octree | points
   bool octomap_exact = false; ///< .bt/.ot from OctoMap-identical insertion

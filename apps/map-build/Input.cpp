@@ -108,7 +108,9 @@ class KittiSource : public FrameSource {
 
 }  // namespace
 
-std::unique_ptr<FrameSource> openRawlog(const MapBuildConfig& config);  // RawlogSource.cpp
+std::unique_ptr<FrameSource> openRawlog(const MapBuildConfig& config);      // RawlogSource.cpp
+std::unique_ptr<FrameSource> openScanGraph(const MapBuildConfig& config);   // ScanGraphSource.cpp
+bool looksLikeScanGraph(const std::string& path);                            // ScanGraphSource.cpp
 
 std::unique_ptr<FrameSource> openInput(const MapBuildConfig& config) {
   std::error_code ec;
@@ -120,14 +122,15 @@ std::unique_ptr<FrameSource> openInput(const MapBuildConfig& config) {
     } else if (io::KittiSequence::looksLike(config.input)) {
       format = "kitti";
     } else if (fs::is_regular_file(config.input, ec)) {
-      format = "rawlog";  // or a simplemap: told apart by content
+      format = looksLikeScanGraph(config.input) ? "graph" : "rawlog";  // a rawlog or a simplemap: told apart by content
 
     } else {
-      throw FileError(config.input, "not a rawlog, a TUM RGB-D folder (depth.txt) or a KITTI sequence (velodyne/, times.txt)");
+      throw FileError(config.input, "not a rawlog, a scan graph, a TUM RGB-D folder (depth.txt) or a KITTI sequence (velodyne/, times.txt)");
     }
   }
   if (format == "tum") return std::make_unique<TumSource>(config);
   if (format == "kitti") return std::make_unique<KittiSource>(config);
+  if (format == "graph") return openScanGraph(config);
   return openRawlog(config);  // "rawlog", "simplemap" or a file detected as either
 }
 

@@ -2,6 +2,7 @@
 
 #include "Config.h"
 
+#include <rangemap/integration/ScanBuilder.h>
 #include <rangemap/observation/Observation3DRangeScan.h>
 #include <rangemap/observation/io/Trajectory.h>
 
@@ -25,6 +26,9 @@ struct Frame {
   /// The robot pose the input gives with this frame: a rawlog's odometry (dead reckoning), a
   /// simplemap keyframe's pose. Nothing when the input has none (yet).
   std::optional<Pose3D> pose = {};
+  /// Instead of an observation: end points already in the world frame (OctoMap scan graphs,
+  /// transformed as graph2tree transforms them), made on a worker thread.
+  std::function<WorldPoints()> world_points = {};
 };
 
 /// A log of observations, read one frame at a time (memory stays bounded).

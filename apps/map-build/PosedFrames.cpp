@@ -56,7 +56,7 @@ std::function<std::optional<PosedObservation>()> posedFrames(FrameSource& source
       }
       ++counts.used;
       if (used) used(*frame, std::get<Pose3D>(pose));
-      return PosedObservation{frame->observation, std::get<Pose3D>(pose), frame->load};
+      return PosedObservation{frame->observation, std::get<Pose3D>(pose), frame->load, frame->world_points};
     }
     return std::nullopt;
   };

@@ -216,4 +216,27 @@ ScanBuildStats buildScan(const Observation3DRangeScan& obs, const Pose3D& robotP
   return stats;
 }
 
+ScanBuildStats buildScan(const WorldPoints& world, const Eigen::Vector3d& mapOrigin, const ScanFields& fields, Scan& out) {
+  out.clear();
+  const auto inMapFrame = [&](const Eigen::Vector3f& p) { return (p.cast<double>() - mapOrigin).cast<float>(); };
+  out.origin = inMapFrame(world.origin);
+  out.points.reserve(world.points.size());
+  ScanBuildStats stats;
+  for (const Eigen::Vector3f& p : world.points) {
+    if (!p.allFinite()) {
+      ++stats.invalid;
+      continue;
+    }
+    out.points.push_back(inMapFrame(p));
+  }
+  stats.points = out.points.size();
+  if (fields.sigmas) out.sigmas.assign(out.points.size(), 0.0f);
+  if (fields.end_voxels) {
+    out.end_voxels.start(*fields.end_voxels, out.origin);
+    out.end_voxels.add(out.points.data(), out.points.size());
+    out.end_voxels.finish(out);
+  }
+  return stats;
+}
+
 }  // namespace rangemap

@@ -12,12 +12,15 @@
 #include <gtest/gtest.h>
 #include <octomap/AbstractOcTree.h>
 #include <octomap/OcTree.h>
+#include <octomap/ScanGraph.h>
 #include <opencv2/imgcodecs.hpp>
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
 
 #include <csignal>
 #include <fstream>
+#include <random>
+#include <sstream>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <unordered_map>
@@ -363,4 +366,111 @@ TEST(MapBuild, TruncatedRawlogExitsOneNamingTheOffset) {
   EXPECT_THAT(r.err, HasSubstr("cut.rawlog"));
   EXPECT_THAT(r.err, HasSubstr("byte"));
   EXPECT_EQ(readAll(dir.str("m.bt")), "previous");
+}
+
+namespace {
+
+/// A graph of turned scans of a room-sized cloud, written by OctoMap's own ScanGraph.
+void writeOctomapGraph(const std::string& path) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> coord(-6.0f, 6.0f);
+  std::uniform_real_distribution<double> angle(-3.1, 3.1);
+  octomap::ScanGraph graph;
+  for (int n = 0; n < 3; ++n) {
+    auto* cloud = new octomap::Pointcloud();
+    for (int i = 0; i < 1500; ++i) cloud->push_back(coord(rng), coord(rng), coord(rng) / 3);
+    graph.addNode(cloud, octomap::pose6d(coord(rng) / 2, coord(rng) / 2, 0.3f, angle(rng) / 10, angle(rng) / 10, angle(rng)));
+    graph.connectPrevious();
+  }
+  ASSERT_TRUE(graph.writeBinary(path));
+}
+
+/// graph2tree's tree, with OctoMap alone and graph2tree's own steps: each node's cloud
+/// transformed by its pose, inserted from the transformed origin (-g: neither moves).
+std::unique_ptr<octomap::OcTree> graph2treeTree(const std::string& graph_file, double res, double max_range, bool global) {
+  octomap::ScanGraph graph;
+  EXPECT_TRUE(graph.readBinary(graph_file));
+  auto tree = std::make_unique<octomap::OcTree>(res);
+  for (octomap::ScanNode* node : graph) {
+    octomap::point3d origin = node->pose.trans();
+    if (!global) {
+      const octomap::pose6d frame = node->pose;
+      const octomap::point3d sensor = frame.inv().transform(frame.trans());
+      node->scan->transform(frame);
+      origin = frame.transform(sensor);
+    }
+    tree->insertPointCloud(*node->scan, origin, max_range, false, false);
+  }
+  return tree;
+}
+
+}  // namespace
+
+// map-build on an OctoMap scan graph builds graph2tree's tree: its .ot is graph2tree's lossless
+// map.bt.ot byte for byte, its .bt the same tree's node stream (writeBinaryConst), and that .bt,
+// read by OctoMap and saved by its writeBinary (maximum likelihood, pruned), graph2tree's .bt.
+TEST(MapBuild, ScanGraphsGiveGraph2treesTree) {
+  TempDir dir;
+  writeOctomapGraph(dir.str("room.graph"));
+  struct Case {
+    std::string graph;
+    double res, max_range;
+    bool global;
+  };
+  const std::vector<Case> cases = {{dir.str("room.graph"), 0.1, -1, false},
+                                   {dir.str("room.graph"), 0.05, 4.0, false},
+                                   {dir.str("room.graph"), 0.1, -1, true},
+                                   {test::projectData("octomap/spherical_scan.graph").string(), 0.05, -1, false}};
+  for (const Case& c : cases) {
+    const std::string what = c.graph + " at " + std::to_string(c.res) + " m, max range " + std::to_string(c.max_range) + (c.global ? ", -g" : "");
+    std::vector<std::string> args = {c.graph, "--octomap-exact", "--resolution", std::to_string(c.res), "--max-range",
+                                     std::to_string(c.max_range), "-q", "-o", dir.str("m.bt"), "-o", dir.str("m.ot")};
+    if (c.global) args.push_back("--graph-global");
+    const auto r = mapBuild(args);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const std::unique_ptr<octomap::OcTree> reference = graph2treeTree(c.graph, c.res, c.max_range, c.global);
+    EXPECT_GT(reference->getNumLeafNodes(), 1000u) << what;
+    std::ostringstream ot, bt, ml_bt;
+    reference->write(ot);
+    reference->writeBinaryConst(bt);
+    reference->writeBinary(ml_bt);  // graph2tree's own .bt (this makes the tree maximum-likelihood)
+    EXPECT_TRUE(readAll(dir.str("m.ot")) == ot.str()) << what;
+    EXPECT_TRUE(readAll(dir.str("m.bt")) == bt.str()) << what;
+    octomap::OcTree ours(c.res);
+    ASSERT_TRUE(ours.readBinary(dir.str("m.bt")));
+    std::ostringstream ours_ml;
+    ours.writeBinary(ours_ml);
+    EXPECT_TRUE(ours_ml.str() == ml_bt.str()) << what;
+  }
+  // The default voxel map takes the same points: a map OctoMap reads, occupied where they are.
+  const auto r = mapBuild({dir.str("room.graph"), "--resolution", "0.1", "-q", "-o", dir.str("v.bt")});
+  ASSERT_EQ(r.code, 0) << r.err;
+  octomap::OcTree voxels(0.1);
+  ASSERT_TRUE(voxels.readBinary(dir.str("v.bt")));
+  EXPECT_GT(voxels.getNumLeafNodes(), 1000u);
+}
+
+TEST(MapBuild, ScanGraphInfoAndErrors) {
+  TempDir dir;
+  const std::string sample = test::projectData("octomap/spherical_scan.graph").string();
+  const std::string cmd = std::string("'") + MAP_BUILD + "' --info --json '" + sample + "'";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+  EXPECT_EQ(WEXITSTATUS(::pclose(p)), 0);
+  EXPECT_THAT(out, HasSubstr("\"points\": 10201"));
+  EXPECT_THAT(out, HasSubstr("OctoMap scan graph"));
+  // The nodes carry their poses: a trajectory is a usage error.
+  const auto poses = mapBuild({sample, "--poses", shippedTum() + "/groundtruth.txt", "-o", dir.str("m.bt")});
+  EXPECT_EQ(poses.code, 2);
+  EXPECT_THAT(poses.err, HasSubstr("--poses does not apply"));
+  // A cut file: exit 1 naming the file, and no output.
+  const std::string bytes = readAll(sample);
+  std::ofstream(dir.str("cut.graph"), std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  const auto cut = mapBuild({dir.str("cut.graph"), "-o", dir.str("cut.bt")});
+  EXPECT_EQ(cut.code, 1);
+  EXPECT_THAT(cut.err, HasSubstr("cut.graph"));
+  EXPECT_THAT(cut.err, HasSubstr("truncated"));
+  EXPECT_FALSE(fs::exists(dir.str("cut.bt")));
 }

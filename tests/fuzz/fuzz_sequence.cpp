@@ -1,6 +1,7 @@
 // libFuzzer target: the text and binary files of a TUM RGB-D folder (depth.txt, rgb.txt) and of
 // a KITTI odometry sequence (calib.txt, times.txt, a velodyne .bin scan), and the external
-// storage files of an observation (points .bin/.txt, range .bin). The first input byte picks
+// storage files of an observation (points .bin/.txt, range .bin), and an OctoMap scan graph
+// (each node also put in the world frame as graph2tree puts it). The first input byte picks
 // the file, the rest is its content; whatever it holds, the reader gives frames or a FileError
 // naming the file, never a crash or another exception.
 #include "FuzzInput.h"
@@ -8,6 +9,7 @@
 #include <rangemap/files/FileError.h>
 #include <rangemap/observation/Observation3DRangeScan.h>
 #include <rangemap/observation/io/KittiSequence.h>
+#include <rangemap/observation/io/ScanGraphReader.h>
 #include <rangemap/observation/io/TumRgbdFolder.h>
 
 #include <filesystem>
@@ -78,18 +80,26 @@ void externalStorage(int which, const std::uint8_t* data, std::size_t size) {
   obs.load();
 }
 
+/// An OctoMap scan graph (which = 9), every node read and transformed.
+void scanGraph(const std::uint8_t* data, std::size_t size) {
+  rangemap::io::ScanGraphReader reader(rangemap::fuzz::writeInput(data, size));
+  while (auto node = reader.next()) (void)rangemap::io::toWorldFrameAsGraph2tree(*node);
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return 0;
-  const int which = data[0] % 9;
+  const int which = data[0] % 10;
   try {
     if (which <= 1) {
       tumFolder(which, data + 1, size - 1);
     } else if (which <= 4) {
       kittiSequence(which, data + 1, size - 1);
-    } else {
+    } else if (which <= 8) {
       externalStorage(which, data + 1, size - 1);
+    } else {
+      scanGraph(data + 1, size - 1);
     }
   } catch (const rangemap::FileError&) {
   }

@@ -20,6 +20,9 @@ struct PosedObservation {
   std::shared_ptr<const Observation3DRangeScan> observation;
   Pose3D robotPose;
   std::function<std::shared_ptr<const Observation3DRangeScan>()> load = {};
+  /// Instead of an observation: the end points in the world frame with their sensor origin,
+  /// made on a worker thread (robotPose is then not used). See WorldPoints.
+  std::function<WorldPoints()> world_points = {};
 };
 
 struct BatchInsertOptions {
@@ -89,6 +92,10 @@ ObservationInsertStats insertObservations(Map& map, const std::function<std::opt
                 tbb::filter_mode::parallel,
                 [&](std::shared_ptr<Job> job) {
                   if (options.cancelled && options.cancelled()) return job;
+                  if (job->input.world_points) {
+                    job->built = buildScan(job->input.world_points(), origin, fields, job->scan);
+                    return job;
+                  }
                   if (!job->input.observation) job->input.observation = job->input.load();
                   if (depth_images) {
                     job->input.observation->load();  // the image is inserted whole, in the last stage
@@ -104,7 +111,7 @@ ObservationInsertStats insertObservations(Map& map, const std::function<std::opt
                                                            if (options.cancelled && options.cancelled()) return;
                                                            InsertStats inserted;
                                                            bool changed = false;
-                                                           if (!depth_images ||
+                                                           if (!depth_images || job->input.world_points ||
                                                                !insertDepthImageIfWanted(map, *job->input.observation, job->input.robotPose,
                                                                                          options.insert.noise, job->built, inserted, changed)) {
                                                              map.insertScan(job->scan, &inserted);

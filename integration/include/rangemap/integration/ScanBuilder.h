@@ -5,6 +5,8 @@
 
 #include <Eigen/Core>
 
+#include <vector>
+
 namespace rangemap {
 
 /// Where the per-point range σ of the uncertainty-aware sensor model comes from.
@@ -46,5 +48,18 @@ struct ScanBuildStats {
 ScanBuildStats buildScan(const Observation3DRangeScan& obs, const Pose3D& robotPose,
                          const Eigen::Vector3d& mapOrigin, const ScanFields& fields,
                          const RangeNoiseModel& noise, Scan& out);
+
+/// End points already in the world frame and the sensor origin they were seen from, for inputs
+/// that compute them with their own arithmetic (OctoMap's scan graphs, transformed in float as
+/// graph2tree transforms them): the map then sees these floats, not a re-rounding of them.
+struct WorldPoints {
+  Eigen::Vector3f origin = Eigen::Vector3f::Zero();
+  std::vector<Eigen::Vector3f> points;
+};
+
+/// A map-frame Scan of world points: each p − mapOrigin in double, rounded to float once (p
+/// itself for a map at the world's origin); non-finite points dropped and counted invalid; σ 0
+/// when the map wants σ (nothing is known of the sensor), no colours.
+ScanBuildStats buildScan(const WorldPoints& world, const Eigen::Vector3d& mapOrigin, const ScanFields& fields, Scan& out);
 
 }  // namespace rangemap

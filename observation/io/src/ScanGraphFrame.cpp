@@ -1,0 +1,60 @@
+#include <rangemap/observation/io/ScanGraphReader.h>
+
+#include <cmath>
+
+// octomath's arithmetic, operation for operation, in float (this file is compiled with
+// -ffp-contract=off: a fused multiply-add would round differently): graph2tree's points are the
+// floats these operations give, and a tree built from any other rounding of them differs from
+// graph2tree's wherever a point lies within a rounding of a voxel border.
+namespace rangemap::io {
+namespace {
+
+struct Quat {
+  float u, x, y, z;
+};
+
+/// octomath::Quaternion::operator*, its terms in its order.
+Quat operator*(const Quat& a, const Quat& b) {
+  return {a.u * b.u - a.x * b.x - a.y * b.y - a.z * b.z, a.y * b.z - b.y * a.z + a.u * b.x + b.u * a.x,
+          a.z * b.x - b.z * a.x + a.u * b.y + b.u * a.y, a.x * b.y - b.x * a.y + a.u * b.z + b.u * a.z};
+}
+
+Quat conjugate(const Quat& q) { return {q.u, -q.x, -q.y, -q.z}; }
+
+/// octomath::Quaternion::normalized: the norm summed in double over float squares, then each
+/// part divided by it as a float.
+Quat normalized(const Quat& q) {
+  double n = 0;
+  for (const float v : {q.u, q.x, q.y, q.z}) n += v * v;
+  const auto len = float(std::sqrt(n));
+  if (!(double(len) > 0)) return q;
+  return {q.u / len, q.x / len, q.y / len, q.z / len};
+}
+
+/// octomath::Quaternion::rotate: q·(0, v)·q̄.
+Eigen::Vector3f rotate(const Quat& q, const Eigen::Vector3f& v) {
+  const Quat r = q * Quat{0, v.x(), v.y(), v.z()} * conjugate(q);
+  return {r.x, r.y, r.z};
+}
+
+/// octomath::Pose6D::transform: rotate, then add the translation.
+Eigen::Vector3f transform(const Quat& q, const Eigen::Vector3f& t, const Eigen::Vector3f& v) {
+  const Eigen::Vector3f r = rotate(q, v);
+  return {r.x() + t.x(), r.y() + t.y(), r.z() + t.z()};
+}
+
+}  // namespace
+
+Eigen::Vector3f toWorldFrameAsGraph2tree(ScanGraphNode& node, bool points_global) {
+  const Eigen::Vector3f& t = node.translation;
+  if (points_global) return t;
+  const Quat q{node.rotation[0], node.rotation[1], node.rotation[2], node.rotation[3]};
+  // Pose6D::inv(): the normalized conjugate, and the translation -t rotated by it.
+  const Quat q_inv = normalized(conjugate(q));
+  const Eigen::Vector3f t_inv = rotate(q_inv, Eigen::Vector3f(-t.x(), -t.y(), -t.z()));
+  const Eigen::Vector3f sensor_origin = transform(q_inv, t_inv, t);  // the node frame's origin, as graph2tree finds it
+  for (Eigen::Vector3f& p : node.points) p = transform(q, t, p);
+  return transform(q, t, sensor_origin);
+}
+
+}  // namespace rangemap::io
