@@ -474,3 +474,17 @@ TEST(MapBuild, ScanGraphInfoAndErrors) {
   EXPECT_THAT(cut.err, HasSubstr("truncated"));
   EXPECT_FALSE(fs::exists(dir.str("cut.bt")));
 }
+
+// Tiled builds re-read the graph's nodes by index: the merged map is the one-process map.
+TEST(MapBuild, ScanGraphInTilesIsTheOneProcessMap) {
+  TempDir dir;
+  writeOctomapGraph(dir.str("room.graph"));
+  for (const char* exact : {"--discretize=true", "--octomap-exact"}) {
+    const auto one = mapBuild({dir.str("room.graph"), exact, "--resolution", "0.1", "-q", "-o", dir.str("one.bt")});
+    ASSERT_EQ(one.code, 0) << one.err;
+    const auto tiled = mapBuild({dir.str("room.graph"), exact, "--resolution", "0.1", "-q", "-o", dir.str("tiled.bt"), "--executor",
+                                 "local", "--tile-depth", "9", "--groups", "2"});
+    ASSERT_EQ(tiled.code, 0) << tiled.err;
+    EXPECT_TRUE(readAll(dir.str("one.bt")) == readAll(dir.str("tiled.bt"))) << exact;
+  }
+}
