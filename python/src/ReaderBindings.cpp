@@ -1,9 +1,11 @@
+#include "Arrays.h"
 #include "Bindings.h"
 #include "KeywordInit.h"
 
 #include <rangemap/observation/io/KittiSequence.h>
 #include <rangemap/observation/io/RawlogReader.h>
 #include <rangemap/observation/io/RawlogWriter.h>
+#include <rangemap/observation/io/ScanGraphReader.h>
 #include <rangemap/observation/io/Trajectory.h>
 #include <rangemap/observation/io/TumRgbdFolder.h>
 
@@ -191,6 +193,45 @@ void bindRawlogs(py::module_& io) {
           "Closes the writer unless an exception is propagating.");
 }
 
+void bindScanGraphs(py::module_& io) {
+  py::class_<io::ScanGraphNode>(io, "ScanGraphNode", "A node of an OctoMap scan graph: a cloud in the node's frame and the node's pose.")
+      .def_readonly("id", &io::ScanGraphNode::id, "The node's id.")
+      .def_property_readonly(
+          "points", [](const io::ScanGraphNode& n) { return arrayOfVectors<float>(n.points); }, "N×3 float32, in the node's frame.")
+      .def_readonly("translation", &io::ScanGraphNode::translation, "The pose's translation (float32 x, y, z).")
+      .def_readonly("rotation", &io::ScanGraphNode::rotation, "The pose's quaternion, octomath's order: u (scalar), x, y, z.")
+      .def(
+          "toWorldFrame",
+          [](const io::ScanGraphNode& node, bool points_global) {
+            io::ScanGraphNode n = node;
+            const Eigen::Vector3f origin = io::toWorldFrameAsGraph2tree(n, points_global);
+            return py::make_tuple(arrayOfVectors<float>(n.points), origin);
+          },
+          py::arg("points_global") = false,
+          "(points, origin): the world-frame points (N×3 float32) and sensor origin exactly as OctoMap's graph2tree "
+          "computes them (octomath's float arithmetic); points_global is graph2tree's -g. Insert them with "
+          "insertPointCloud(points, origin) for graph2tree's tree.");
+  py::class_<io::ScanGraphReader>(io, "ScanGraphReader",
+                                  "Reads an OctoMap scan graph (.graph, plain, gzip or zstd) one node at a time; iterate it.")
+      .def(py::init<std::string>(), py::arg("path"), "Opens the graph (FileError naming the file).")
+      .def("__iter__", [](io::ScanGraphReader& r) -> io::ScanGraphReader& { return r; }, "The reader itself.")
+      .def(
+          "__next__",
+          [](io::ScanGraphReader& r) {
+            std::optional<io::ScanGraphNode> node;
+            {
+              py::gil_scoped_release unlocked;
+              node = r.next();
+            }
+            if (!node) throw py::stop_iteration();
+            return std::move(*node);
+          },
+          "The next node (FileError naming the file and byte offset on damaged data).")
+      .def("__len__", &io::ScanGraphReader::size, "The node count the file declares.")
+      .def("edges", &io::ScanGraphReader::edges, "The edge count, once every node is read.")
+      .def("path", &io::ScanGraphReader::path, "The graph's path.");
+}
+
 void bindTrajectory(py::module_& io) {
   py::enum_<io::TrajectoryFormat>(io, "TrajectoryFormat", "Trajectory file formats.")
       .value("detect", io::TrajectoryFormat::detect)
@@ -240,6 +281,7 @@ void bindReaders(py::module_& io) {
   bindTum(io);
   bindKitti(io);
   bindRawlogs(io);
+  bindScanGraphs(io);
 }
 
 }  // namespace rangemap::python
