@@ -38,29 +38,50 @@ void writeFileAtomically(const std::string& path, std::span<const std::uint8_t> 
 }
 
 void writeFileAtomically(const std::string& path, std::initializer_list<std::span<const std::uint8_t>> pieces) {
-  const std::string tmp = temporaryPathFor(path);
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
-  if (fd < 0) {
-    throw FileError(path, std::string("cannot create temporary file: ") + std::strerror(errno));
+  AtomicFileWriter file(path, 0);  // no buffer: each piece is written as it is
+  for (const std::span<const std::uint8_t> piece : pieces) file.write(piece.data(), piece.size());
+  file.commit();
+}
+
+AtomicFileWriter::AtomicFileWriter(std::string path, std::size_t buffer_bytes)
+    : path_(std::move(path)), temporary_(temporaryPathFor(path_)), capacity_(buffer_bytes), buffer_(new char[buffer_bytes]) {
+  fd_ = ::open(temporary_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw FileError(path_, std::string("cannot create temporary file: ") + std::strerror(errno));
+}
+
+AtomicFileWriter::~AtomicFileWriter() {
+  if (fd_ < 0) return;  // committed
+  ::close(fd_);
+  ::unlink(temporary_.c_str());
+}
+
+void AtomicFileWriter::flush() {
+  writeAll(fd_, std::span(reinterpret_cast<const std::uint8_t*>(buffer_.get()), used_), temporary_, written_);
+  written_ += used_;
+  used_ = 0;
+}
+
+void AtomicFileWriter::writeThrough(const void* bytes, std::size_t n) {
+  flush();
+  if (n <= capacity_) {
+    std::memcpy(buffer_.get(), bytes, n);
+    used_ = n;
+    return;
   }
-  try {
-    std::size_t offset = 0;
-    for (const std::span<const std::uint8_t> piece : pieces) {
-      writeAll(fd, piece, tmp, offset);
-      offset += piece.size();
-    }
-    if (::fsync(fd) != 0) throw FileError(tmp, std::string("fsync: ") + std::strerror(errno));
-  } catch (...) {
-    ::close(fd);
-    ::unlink(tmp.c_str());
-    throw;
-  }
-  ::close(fd);
+  writeAll(fd_, std::span(static_cast<const std::uint8_t*>(bytes), n), temporary_, written_);
+  written_ += n;
+}
+
+void AtomicFileWriter::commit() {
+  flush();
+  if (::fsync(fd_) != 0) throw FileError(temporary_, std::string("fsync: ") + std::strerror(errno));
+  ::close(fd_);
+  fd_ = -1;
   std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
+  std::filesystem::rename(temporary_, path_, ec);
   if (ec) {
-    ::unlink(tmp.c_str());
-    throw FileError(path, "cannot rename temporary file into place: " + ec.message());
+    ::unlink(temporary_.c_str());
+    throw FileError(path_, "cannot rename temporary file into place: " + ec.message());
   }
 }
 

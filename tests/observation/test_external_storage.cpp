@@ -256,6 +256,38 @@ TEST(ExternalStorage, FailedWriteLeavesExistingFileUntouched) {
   EXPECT_EQ(files, 1u);
 }
 
+// A file written as it is made: pieces smaller and larger than the buffer arrive in order; the
+// old file stands until commit(), and a writer dropped before it leaves neither a change nor a
+// temporary behind.
+TEST(ExternalStorage, AtomicFileWriterStreamsAndCommitsOrLeavesTheOldFile) {
+  TempDir dir;
+  const std::string path = dir.str("out.bin");
+  std::ofstream(path) << "old contents";
+  std::string expected;
+  {
+    AtomicFileWriter out(path, 64);
+    for (int i = 0; i < 300; ++i) {
+      const std::string piece(std::size_t(i % 97), char('a' + i % 26));
+      out.write(piece);
+      expected += piece;
+    }
+    EXPECT_EQ(out.size(), expected.size());
+    EXPECT_EQ(rangemap::test::readFileBytes(path), "old contents") << "nothing moves before commit()";
+  }
+  EXPECT_EQ(rangemap::test::readFileBytes(path), "old contents") << "dropped without commit()";
+  {
+    AtomicFileWriter out(path, 64);
+    out.write(expected);
+    out.write("!", 1);
+    out.commit();
+  }
+  EXPECT_EQ(rangemap::test::readFileBytes(path), expected + "!");
+  std::size_t files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir.path())) files += e.is_regular_file();
+  EXPECT_EQ(files, 1u) << "no temporary left";
+  EXPECT_THROW(AtomicFileWriter(dir.str("no/such/dir/f.bin")), FileError);
+}
+
 // A look-ahead hands bytes back: they are read again, in order, with the offset moved back,
 // for plain, gzip and zstd streams alike, also when the look-ahead reached the end.
 TEST(CompressedInput, UnreadBytesAreReadAgain) {

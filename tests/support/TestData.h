@@ -3,6 +3,7 @@
 #include <DataPaths.h>
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 #include <zlib.h>
 
 #include <cstdint>
@@ -53,7 +54,9 @@ class TempDir {
     for (char& ch : name) {
       if (ch == '/') ch = '_';
     }
-    path_ = std::filesystem::temp_directory_path() / name;
+    // The process id too: two test runs on one machine (a CI clone beside a working tree) must
+    // not share, and remove, each other's folders.
+    path_ = std::filesystem::temp_directory_path() / (name + "-" + std::to_string(::getpid()));
     std::filesystem::remove_all(path_);
     std::filesystem::create_directories(path_);
   }

@@ -43,52 +43,51 @@ std::string header(std::size_t n, bool colour, const char* data) {
   return h;
 }
 
-void append(std::string& out, const void* bytes, std::size_t size) { out.append(static_cast<const char*>(bytes), size); }
-
 /// std::ostream with precision max_digits10 in the classic locale, as PCL's writeASCII formats a
 /// float: printf's %.9g (round-trip; %.17g for a double), "nan" for NaN.
 template <class T>
-void appendFloat(std::string& out, T v) {
+void writeFloat(AtomicFileWriter& out, T v) {
   if (v != v) {
-    out += "nan";
+    out.write("nan");
     return;
   }
   char buf[32];
   const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, std::numeric_limits<T>::max_digits10);
-  out.append(buf, r.ptr);
+  out.write(buf, static_cast<std::size_t>(r.ptr - buf));
 }
 
+/// One line per point: x y z (and rgb as a decimal uint32).
 template <class T>
-std::string asciiFile(const MapCloud& cloud, bool colour) {
-  std::string text = header<T>(cloud.points.size(), colour, "ascii");
-  text.reserve(text.size() + cloud.points.size() * 48);
+void writeAscii(const MapCloud& cloud, bool colour, AtomicFileWriter& out) {
+  out.write(header<T>(cloud.points.size(), colour, "ascii"));
   for (std::size_t i = 0; i < cloud.points.size(); ++i) {
     const Eigen::Matrix<T, 3, 1> w = cloud.worldPointAs<T>(i);
-    appendFloat(text, w.x());
-    text += ' ';
-    appendFloat(text, w.y());
-    text += ' ';
-    appendFloat(text, w.z());
-    if (colour) text += ' ' + std::to_string(packedRgb(cloud.colours[i]));
-    text += '\n';
+    writeFloat(out, w.x());
+    out.write(" ");
+    writeFloat(out, w.y());
+    out.write(" ");
+    writeFloat(out, w.z());
+    if (colour) {
+      char buf[16] = {' '};
+      const auto r = std::to_chars(buf + 1, buf + sizeof buf, packedRgb(cloud.colours[i]));
+      out.write(buf, static_cast<std::size_t>(r.ptr - buf));
+    }
+    out.write("\n");
   }
-  return text;
 }
 
 /// Records of x y z (and rgb), little-endian (the host's, checked in observation).
 template <class T>
-std::string binaryFile(const MapCloud& cloud, bool colour) {
-  std::string out = header<T>(cloud.points.size(), colour, "binary");
-  out.reserve(out.size() + cloud.points.size() * (3 * sizeof(T) + (colour ? kRgbBytes : 0)));
+void writeBinary(const MapCloud& cloud, bool colour, AtomicFileWriter& out) {
+  out.write(header<T>(cloud.points.size(), colour, "binary"));
   for (std::size_t i = 0; i < cloud.points.size(); ++i) {
     const Eigen::Matrix<T, 3, 1> w = cloud.worldPointAs<T>(i);
-    append(out, w.data(), 3 * sizeof(T));
+    out.write(w.data(), 3 * sizeof(T));
     if (colour) {
       const std::uint32_t rgb = packedRgb(cloud.colours[i]);
-      append(out, &rgb, sizeof rgb);
+      out.write(&rgb, sizeof rgb);
     }
   }
-  return out;
 }
 
 /// Each field's values for all points one after the other (x…, y…, z…, rgb…), LZF-compressed,
@@ -136,19 +135,19 @@ void writePcd(const MapCloud& cloud, const std::string& path, PcdEncoding encodi
                               " points");
   }
   const bool doubles = cloud.needsDoublePrecision();  // float64 x y z, which PCL reads
-  std::string bytes;
-  switch (encoding) {
-  case PcdEncoding::ascii:
-    bytes = doubles ? asciiFile<double>(cloud, colour) : asciiFile<float>(cloud, colour);
-    break;
-  case PcdEncoding::binary:
-    bytes = doubles ? binaryFile<double>(cloud, colour) : binaryFile<float>(cloud, colour);
-    break;
-  case PcdEncoding::binary_compressed:
-    bytes = doubles ? compressedFile<double>(cloud, colour, path) : compressedFile<float>(cloud, colour, path);
-    break;
+  if (encoding == PcdEncoding::binary_compressed) {
+    // LZF compresses the planes whole: the one encoding that holds the file in memory, as PCL's.
+    const std::string bytes = doubles ? compressedFile<double>(cloud, colour, path) : compressedFile<float>(cloud, colour, path);
+    writeFileAtomically(path, std::span(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()));
+    return;
   }
-  writeFileAtomically(path, std::span(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()));
+  AtomicFileWriter out(path);  // streamed: no copy of the cloud in memory
+  if (encoding == PcdEncoding::ascii) {
+    doubles ? writeAscii<double>(cloud, colour, out) : writeAscii<float>(cloud, colour, out);
+  } else {
+    doubles ? writeBinary<double>(cloud, colour, out) : writeBinary<float>(cloud, colour, out);
+  }
+  out.commit();
 }
 
 }  // namespace rangemap::io

@@ -2,36 +2,53 @@
 
 #include <rangemap/files/AtomicFile.h>
 
+#include <charconv>
 #include <cstring>
 #include <limits>
-#include <sstream>
 #include <string>
-#include <type_traits>
 
 namespace rangemap::io {
 
 namespace {
 
-/// The vertices as T coordinates (float, or double for a cloud that needs it) and uchar colours.
+/// printf's %.{max_digits10}g, as an ostream with that precision prints a float.
 template <class T>
-std::string vertices(const MapCloud& cloud, PlyEncoding encoding) {
+void writeNumber(AtomicFileWriter& out, T v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, std::numeric_limits<T>::max_digits10);
+  out.write(buf, static_cast<std::size_t>(r.ptr - buf));
+}
+
+void writeNumber(AtomicFileWriter& out, int v) {
+  char buf[16];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  out.write(buf, static_cast<std::size_t>(r.ptr - buf));
+}
+
+/// The vertices as T coordinates (float, or double for a cloud that needs it) and uchar colours,
+/// streamed into the file.
+template <class T>
+void writeVertices(const MapCloud& cloud, PlyEncoding encoding, AtomicFileWriter& out) {
   const bool colour = !cloud.colours.empty();
-  std::ostringstream body;
-  body.precision(std::numeric_limits<T>::max_digits10);
   for (std::size_t i = 0; i < cloud.points.size(); ++i) {
     const Eigen::Matrix<T, 3, 1> w = cloud.worldPointAs<T>(i);
     if (encoding == PlyEncoding::ascii) {
-      body << w.x() << ' ' << w.y() << ' ' << w.z();
-      if (colour) body << ' ' << int(cloud.colours[i].r) << ' ' << int(cloud.colours[i].g) << ' ' << int(cloud.colours[i].b);
-      body << '\n';
+      for (int k = 0; k < 3; ++k) {
+        if (k > 0) out.write(" ");
+        writeNumber(out, w[k]);
+      }
+      if (colour) {
+        for (const std::uint8_t c : {cloud.colours[i].r, cloud.colours[i].g, cloud.colours[i].b}) {
+          out.write(" ");
+          writeNumber(out, int(c));
+        }
+      }
+      out.write("\n");
     } else {
-      char rec[3 * sizeof(T) + 3];
-      std::memcpy(rec, w.data(), 3 * sizeof(T));  // the host is little-endian (checked in observation)
-      if (colour) std::memcpy(rec + 3 * sizeof(T), &cloud.colours[i], 3);
-      body.write(rec, static_cast<std::streamsize>(3 * sizeof(T) + (colour ? 3 : 0)));
+      out.write(w.data(), 3 * sizeof(T));  // the host is little-endian (checked in observation)
+      if (colour) out.write(&cloud.colours[i], 3);
     }
   }
-  return body.str();
 }
 
 }  // namespace
@@ -39,17 +56,16 @@ std::string vertices(const MapCloud& cloud, PlyEncoding encoding) {
 void writePly(const MapCloud& cloud, const std::string& path, PlyEncoding encoding) {
   const bool colour = !cloud.colours.empty();
   const bool doubles = cloud.needsDoublePrecision();
-  const char* type = doubles ? "double" : "float";
-  std::ostringstream os;
-  os << "ply\nformat " << (encoding == PlyEncoding::ascii ? "ascii" : "binary_little_endian") << " 1.0\n"
-     << "comment written by rangemap\n"
-     << "element vertex " << cloud.points.size() << "\n"
-     << "property " << type << " x\nproperty " << type << " y\nproperty " << type << " z\n";
-  if (colour) os << "property uchar red\nproperty uchar green\nproperty uchar blue\n";
-  os << "end_header\n";
-  std::string bytes = os.str();
-  bytes += doubles ? vertices<double>(cloud, encoding) : vertices<float>(cloud, encoding);
-  writeFileAtomically(path, std::span(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()));
+  const std::string type = doubles ? "double" : "float";
+  std::string header = std::string("ply\nformat ") + (encoding == PlyEncoding::ascii ? "ascii" : "binary_little_endian") +
+                       " 1.0\ncomment written by rangemap\nelement vertex " + std::to_string(cloud.points.size()) + "\n";
+  for (const char* axis : {"x", "y", "z"}) header += "property " + type + " " + axis + "\n";
+  if (colour) header += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
+  header += "end_header\n";
+  AtomicFileWriter out(path);  // streamed: no copy of the cloud in memory
+  out.write(header);
+  doubles ? writeVertices<double>(cloud, encoding, out) : writeVertices<float>(cloud, encoding, out);
+  out.commit();
 }
 
 }  // namespace rangemap::io
