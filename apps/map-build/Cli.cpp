@@ -174,6 +174,9 @@ std::optional<MapBuildConfig> parseCommandLine(int argc, char** argv, int& exit_
   app.add_option("--threads", c.threads, "worker threads (0: all)")->check(CLI::Range(0, 1024));
   app.add_option("--map", c.map, "map behind .pcd/.ply/.png/.html")->check(CLI::IsMember({"voxel", "octree", "points"}));
   app.add_flag("--octomap-exact", c.octomap_exact, "build .bt/.ot exactly as OctoMap's insertPointCloud would");
+  app.add_flag("--octomap-discretize", c.octomap_discretize,
+               "with --octomap-exact: as insertPointCloud(discretize = true), graph2tree's -discretize (one ray per "
+               "distinct end voxel, cast to its centre)");
   app.add_option("--continue", c.continue_from,
                  "start from this map and keep inserting (.vdb: the voxel map exactly; .ot: its log-odds exactly; .bt: as OctoMap reads it)")
       ->check(CLI::ExistingFile);
@@ -222,6 +225,10 @@ std::optional<MapBuildConfig> parseCommandLine(int argc, char** argv, int& exit_
       }
     }
     if (!(c.clamp_min < c.clamp_max)) throw CLI::ValidationError("--clamp-min", "must be below --clamp-max");
+    if (c.octomap_discretize && !c.octomap_exact) throw CLI::ValidationError("--octomap-discretize", "needs --octomap-exact");
+    if (c.octomap_exact && app.count("--discretize") > 0) {
+      throw CLI::ValidationError("--discretize", "is the voxel map's; with --octomap-exact, --octomap-discretize is OctoMap's discretize = true");
+    }
     if (plan && c.tiling.groups == 0) c.tiling.groups = 1;
   } catch (const CLI::ParseError& e) {
     exit_code = app.exit(e) == 0 ? 0 : 2;

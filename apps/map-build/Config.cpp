@@ -17,6 +17,7 @@ nlohmann::json MapBuildConfig::toJson() const {
           {"threads", threads},
           {"map", map},
           {"octomap-exact", octomap_exact},
+          {"octomap-discretize", octomap_discretize},
           {"colour", colour},
           {"discretize", discretize},
           {"insertion", insertion},
@@ -53,7 +54,8 @@ MapBuildConfig MapBuildConfig::fromJson(const nlohmann::json& j) {
   get("continue", c.continue_from), get("resolution", c.resolution), get("max-range", c.max_range);
   get("free-no-return", c.free_no_return), get("graph-global", c.graph_global), get("threads", c.threads);
   get("map", c.map);
-  get("octomap-exact", c.octomap_exact), get("colour", c.colour), get("discretize", c.discretize);
+  get("octomap-exact", c.octomap_exact), get("octomap-discretize", c.octomap_discretize), get("colour", c.colour);
+  get("discretize", c.discretize);
   get("insertion", c.insertion), get("sensor-model", c.sensor_model), get("prob-hit", c.prob_hit);
   get("prob-miss", c.prob_miss), get("clamp-min", c.clamp_min), get("clamp-max", c.clamp_max);
   get("sigma-a", c.sigma_a), get("sigma-b", c.sigma_b), get("sigma-extent", c.sigma_extent);

@@ -38,6 +38,7 @@ struct MapBuildConfig {
   int threads = 0;
   std::string map = "voxel";  ///< the map behind .pcd/.ply/.png: voxel | octree | points
   bool octomap_exact = false; ///< .bt/.ot from OctoMap-identical insertion
+  bool octomap_discretize = false;  ///< with octomap_exact: OctoMap's insertPointCloud(discretize = true)
   bool colour = false;        ///< colour octree for .ot, colours in .pcd/.ply
   bool discretize = true;     ///< VoxelMap: one ray per distinct end voxel
   std::string insertion = "ray_casting";  ///< VoxelMap: ray_casting | projective

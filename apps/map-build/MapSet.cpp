@@ -61,7 +61,7 @@ MapSet::MapSet(const MapBuildConfig& config) : config_(config) {
     throw std::invalid_argument("--sensor-model range and --octomap-exact exclude each other: OctoMap's own insertion "
                                 "knows only the point-hit model");
   }
-  const OctreeOptions octree_options{options, false, config.threads};
+  const OctreeOptions octree_options{options, config.octomap_discretize, config.threads};
   if (exact_octree && config.colour) {
     colour_octree_ = std::make_unique<ColourOctree>(octree_options);
   } else if (exact_octree || (want_cloud && config.map == "octree")) {

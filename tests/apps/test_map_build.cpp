@@ -442,6 +442,26 @@ TEST(MapBuild, ScanGraphsGiveGraph2treesTree) {
     ours.writeBinary(ours_ml);
     EXPECT_TRUE(ours_ml.str() == ml_bt.str()) << what;
   }
+  // graph2tree -discretize: OctoMap's insertPointCloud(discretize = true), leaf for leaf.
+  {
+    octomap::ScanGraph graph;
+    ASSERT_TRUE(graph.readBinary(dir.str("room.graph")));
+    octomap::OcTree discretized(0.1);
+    for (octomap::ScanNode* node : graph) {
+      const octomap::pose6d frame = node->pose;
+      const octomap::point3d sensor = frame.inv().transform(frame.trans());
+      node->scan->transform(frame);
+      discretized.insertPointCloud(*node->scan, frame.transform(sensor), -1, false, true);
+    }
+    std::ostringstream ot;
+    discretized.write(ot);
+    const auto d = mapBuild({dir.str("room.graph"), "--octomap-exact", "--octomap-discretize", "--resolution", "0.1", "-q", "-o", dir.str("d.ot")});
+    ASSERT_EQ(d.code, 0) << d.err;
+    EXPECT_TRUE(readAll(dir.str("d.ot")) == ot.str()) << "--octomap-discretize";
+    EXPECT_EQ(mapBuild({dir.str("room.graph"), "--octomap-exact", "--discretize", "true", "-o", dir.str("x.ot")}).code, 2)
+        << "--discretize is the voxel map's: never silently ignored";
+    EXPECT_EQ(mapBuild({dir.str("room.graph"), "--octomap-discretize", "-o", dir.str("x.ot")}).code, 2);
+  }
   // The default voxel map takes the same points: a map OctoMap reads, occupied where they are.
   const auto r = mapBuild({dir.str("room.graph"), "--resolution", "0.1", "-q", "-o", dir.str("v.bt")});
   ASSERT_EQ(r.code, 0) << r.err;
@@ -479,12 +499,17 @@ TEST(MapBuild, ScanGraphInfoAndErrors) {
 TEST(MapBuild, ScanGraphInTilesIsTheOneProcessMap) {
   TempDir dir;
   writeOctomapGraph(dir.str("room.graph"));
-  for (const char* exact : {"--discretize=true", "--octomap-exact"}) {
-    const auto one = mapBuild({dir.str("room.graph"), exact, "--resolution", "0.1", "-q", "-o", dir.str("one.bt")});
+  for (const std::vector<std::string>& mode : std::vector<std::vector<std::string>>{{"--discretize=true"}, {"--octomap-exact"},
+                                                                                    {"--octomap-exact", "--octomap-discretize"}}) {
+    std::vector<std::string> args = {dir.str("room.graph"), "--resolution", "0.1", "-q"};
+    args.insert(args.end(), mode.begin(), mode.end());
+    std::vector<std::string> one_args = args, tiled_args = args;
+    one_args.insert(one_args.end(), {"-o", dir.str("one.bt")});
+    tiled_args.insert(tiled_args.end(), {"-o", dir.str("tiled.bt"), "--executor", "local", "--tile-depth", "9", "--groups", "2"});
+    const auto one = mapBuild(one_args);
     ASSERT_EQ(one.code, 0) << one.err;
-    const auto tiled = mapBuild({dir.str("room.graph"), exact, "--resolution", "0.1", "-q", "-o", dir.str("tiled.bt"), "--executor",
-                                 "local", "--tile-depth", "9", "--groups", "2"});
+    const auto tiled = mapBuild(tiled_args);
     ASSERT_EQ(tiled.code, 0) << tiled.err;
-    EXPECT_TRUE(readAll(dir.str("one.bt")) == readAll(dir.str("tiled.bt"))) << exact;
+    EXPECT_TRUE(readAll(dir.str("one.bt")) == readAll(dir.str("tiled.bt"))) << mode.back();
   }
 }
