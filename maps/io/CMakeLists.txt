@@ -8,6 +8,7 @@ rangemap_add_library(maps_io SOURCES
   ${CMAKE_CURRENT_BINARY_DIR}/HtmlViewScript.cpp
   src/MapView.cpp
   src/OctreeFileCheck.cpp
+  src/MaximumLikelihoodPrune.cpp
   src/OctreeFiles.cpp
   src/PcdFile.cpp
   src/PcdReader.cpp

@@ -407,8 +407,7 @@ std::unique_ptr<octomap::OcTree> graph2treeTree(const std::string& graph_file, d
 }  // namespace
 
 // map-build on an OctoMap scan graph builds graph2tree's tree: its .ot is graph2tree's lossless
-// map.bt.ot byte for byte, its .bt the same tree's node stream (writeBinaryConst), and that .bt,
-// read by OctoMap and saved by its writeBinary (maximum likelihood, pruned), graph2tree's .bt.
+// map.bt.ot and its .bt graph2tree's maximum-likelihood map.bt, byte for byte.
 TEST(MapBuild, ScanGraphsGiveGraph2treesTree) {
   TempDir dir;
   writeOctomapGraph(dir.str("room.graph"));
@@ -430,17 +429,11 @@ TEST(MapBuild, ScanGraphsGiveGraph2treesTree) {
     ASSERT_EQ(r.code, 0) << r.err;
     const std::unique_ptr<octomap::OcTree> reference = graph2treeTree(c.graph, c.res, c.max_range, c.global);
     EXPECT_GT(reference->getNumLeafNodes(), 1000u) << what;
-    std::ostringstream ot, bt, ml_bt;
-    reference->write(ot);
-    reference->writeBinaryConst(bt);
-    reference->writeBinary(ml_bt);  // graph2tree's own .bt (this makes the tree maximum-likelihood)
+    std::ostringstream ot, bt;
+    reference->write(ot);           // graph2tree's map.bt.ot
+    reference->writeBinary(bt);     // graph2tree's map.bt (this makes the tree maximum-likelihood)
     EXPECT_TRUE(readAll(dir.str("m.ot")) == ot.str()) << what;
     EXPECT_TRUE(readAll(dir.str("m.bt")) == bt.str()) << what;
-    octomap::OcTree ours(c.res);
-    ASSERT_TRUE(ours.readBinary(dir.str("m.bt")));
-    std::ostringstream ours_ml;
-    ours.writeBinary(ours_ml);
-    EXPECT_TRUE(ours_ml.str() == ml_bt.str()) << what;
   }
   // graph2tree -discretize: OctoMap's insertPointCloud(discretize = true), leaf for leaf.
   {

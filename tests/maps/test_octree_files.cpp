@@ -68,22 +68,79 @@ TEST(OctreeFiles, BtRoundTripAndOctoMapsOwnReader) {
   EXPECT_EQ(a.str(), b.str()) << "every node's log-odds as OctoMap's own readBinary sets them";
 }
 
-// writeBt gives the bytes of OctoMap's own writeBinaryConst, for both tree classes, without the
-// " done." that writeBinaryConst prints on standard error.
-TEST(OctreeFiles, BtIsOctoMapsWriteBinaryConstAndSilent) {
+/// OctoMap's writeBinary bytes of a copy (writeBinary makes the tree maximum-likelihood and
+/// prunes it first; it prints " done." on standard error, which is dropped).
+template <class Tree>
+std::string writeBinaryOfACopy(const Tree& tree) {
+  Tree copy(tree);
+  std::ostringstream out;
+  testing::internal::CaptureStderr();
+  EXPECT_TRUE(copy.writeBinary(out));
+  (void)testing::internal::GetCapturedStderr();
+  return out.str();
+}
+
+// writeBt gives the bytes of OctoMap's own writeBinary, for both tree classes, without changing
+// the tree and without the " done." that OctoMap prints on standard error.
+TEST(OctreeFiles, BtIsOctoMapsWriteBinaryAndSilent) {
   const test::TempDir dir;
   const OccupancyOctree plain = tumMap(0, 3, OccupancyOctree(options()));
   const ColourOctree colour = tumMap(0, 3, ColourOctree(options()));
+  std::ostringstream before;
+  plain.octree().write(before);
   const fs::path plain_bt = dir.path() / "plain.bt", colour_bt = dir.path() / "colour.bt";
   testing::internal::CaptureStderr();
   io::writeBt(plain, plain_bt.string());
   io::writeBt(colour, colour_bt.string());
   EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
-  std::ostringstream plain_ref, colour_ref;
-  ASSERT_TRUE(plain.octree().writeBinaryConst(plain_ref));
-  ASSERT_TRUE(colour.octree().writeBinaryConst(colour_ref));
-  EXPECT_EQ(test::readFileBytes(plain_bt), plain_ref.str());
-  EXPECT_EQ(test::readFileBytes(colour_bt), colour_ref.str());
+  EXPECT_EQ(test::readFileBytes(plain_bt), writeBinaryOfACopy(plain.octree()));
+  EXPECT_EQ(test::readFileBytes(colour_bt), writeBinaryOfACopy(colour.octree()));
+  std::ostringstream after;
+  plain.octree().write(after);
+  EXPECT_TRUE(before.str() == after.str()) << "the map itself is not made maximum-likelihood";
+  std::ostringstream as_it_stands;
+  plain.octree().writeBinaryConst(as_it_stands);
+  EXPECT_LT(test::readFileBytes(plain_bt).size(), as_it_stands.str().size()) << "pruned beyond the tree as it stands";
+}
+
+// OctoMap prunes level by level from the deepest and stops after the first level where nothing
+// collapses, so a node whose children became equal only by being made maximum-likelihood
+// collapses only when every level below it collapsed something. Both sides of that rule.
+TEST(OctreeFiles, BtPrunesAsOctoMapsPruneStops) {
+  const test::TempDir dir;
+  for (const bool deeper_collapse : {false, true}) {
+    octomap::OcTree tree(0.05);
+    // A node of 4x4x4 voxels, all free, one 2x2x2 corner updated twice: each 2x2x2 prunes while it
+    // is updated, the 4x4x4 node stays inner (its children's log-odds differ) until made ML.
+    for (int x = 0; x < 4; ++x)
+      for (int y = 0; y < 4; ++y)
+        for (int z = 0; z < 4; ++z) {
+          const octomap::OcTreeKey k(32768 + x, 32768 + y, 32768 + z);
+          tree.updateNode(k, false);
+          if (x < 2 && y < 2 && z < 2) tree.updateNode(k, false);
+        }
+    if (deeper_collapse) {
+      // Elsewhere, a 2x2x2 node whose voxels differ (free once or twice): it collapses at the
+      // deepest level once made ML, so pruning goes on to the level above.
+      for (int i = 0; i < 8; ++i) {
+        const octomap::OcTreeKey k(40000 + (i & 1), 40000 + ((i >> 1) & 1), 40000 + ((i >> 2) & 1));
+        tree.updateNode(k, false);
+        if (i == 0) tree.updateNode(k, false);
+      }
+    }
+    const fs::path as_written = dir.path() / "as_written.bt", ours = dir.path() / "ours.bt";
+    std::ofstream(as_written, std::ios::binary) << [&] {
+      std::ostringstream os;
+      testing::internal::CaptureStderr();
+      tree.writeBinaryConst(os);
+      (void)testing::internal::GetCapturedStderr();
+      return os.str();
+    }();
+    io::writeBt(io::readBt(as_written.string(), options()), ours.string());
+    octomap::OcTree read(0.05);
+    ASSERT_TRUE(read.readBinary(as_written.string()));
+    EXPECT_EQ(test::readFileBytes(ours), writeBinaryOfACopy(read)) << (deeper_collapse ? "pruning goes on" : "pruning stops at once");
+  }
 }
 
 TEST(OctreeFiles, ColourOtRoundTrip) {

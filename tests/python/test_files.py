@@ -149,8 +149,12 @@ def test_ot_load_and_continue_is_exact(rm, tum_folder, tmp_path):
     assert (tmp_path / "continued.ot").read_bytes() == (tmp_path / "whole.ot").read_bytes()
     rm.io.writeBt(whole, str(tmp_path / "whole.bt"))
     from_bt = rm.io.readBt(str(tmp_path / "whole.bt"))
-    np.testing.assert_array_equal(from_bt.occupiedInBox([-5, -5, -5], [5, 5, 5])["centre"],
-                                  whole.occupiedInBox([-5, -5, -5], [5, 5, 5])["centre"])
+    # The same occupied space; the .bt, pruned as OctoMap's writeBinary prunes, holds it in fewer,
+    # larger leaves.
+    ours, theirs = whole.occupiedInBox([-5, -5, -5], [5, 5, 5]), from_bt.occupiedInBox([-5, -5, -5], [5, 5, 5])
+    assert (from_bt.stateAt(ours["centre"]) == whole.stateAt(ours["centre"])).all()
+    assert (from_bt.stateAt(theirs["centre"]) == whole.stateAt(theirs["centre"])).all()
+    np.testing.assert_allclose((theirs["edge"] ** 3).sum(), (ours["edge"] ** 3).sum())
 
 
 def test_damaged_bt_is_a_file_error(rm, tmp_path):

@@ -1,10 +1,13 @@
 #include <rangemap/maps/io/OctreeFiles.h>
 
+#include "MaximumLikelihoodPrune.h"
 #include "OctreeFileCheck.h"
 
 #include <rangemap/files/AtomicFile.h>
 #include <rangemap/files/CompressedInputFile.h>
 #include <rangemap/files/FileError.h>
+
+#include <octomap/ColorOcTree.h>
 
 #include <algorithm>
 #include <sstream>
@@ -16,27 +19,48 @@ namespace {
 std::span<const std::uint8_t> bytesOf(const std::string& s) { return {reinterpret_cast<const std::uint8_t*>(s.data()), s.size()}; }
 
 /// A tree's file: the header OctoMap writes before its nodes (with the origin's comment), then
-/// the nodes as `write_nodes` serialises them, moved out of the stream, not copied: the nodes of
-/// a large tree are tens of MB.
+/// the nodes as `write_nodes` serialises them (returning the node count the header gives), moved
+/// out of the stream, not copied: the nodes of a large tree are tens of MB.
 template <class WriteNodes>
 void writeTreeFile(const std::string& path, detail::OctreeFileKind kind, const octomap::AbstractOcTree& tree,
                    const Eigen::Vector3d& map_origin, WriteNodes write_nodes) {
-  const std::string header = detail::octreeFileHeader(kind, tree.getTreeType(), tree.size(), tree.getResolution(), map_origin);
   std::ostringstream os;
-  write_nodes(os);
+  std::string nodes;
+  const std::uint64_t count = write_nodes(os, nodes);
   if (!os.good()) throw FileError(path, "OctoMap could not serialise the tree");
-  const std::string nodes = std::move(os).str();
+  const std::string header = detail::octreeFileHeader(kind, tree.getTreeType(), count, tree.getResolution(), map_origin);
   writeFileAtomically(path, {bytesOf(header), bytesOf(nodes)});
 }
 
-/// OctoMap's writeBinaryConst (which itself prints " done." on standard error).
+/// The nodes OctoMap's writeBinary writes (the tree made maximum-likelihood and pruned first),
+/// without changing the tree: an OcTree's node stream pruned as writeBinary would prune the tree
+/// (MaximumLikelihoodPrune.h), a ColorOcTree, whose nodes are equal only with equal colours too,
+/// through a copy. writeBinaryConst prints " done." on standard error; the stream is taken
+/// from writeBinaryData, which does not.
 void writeBinaryTree(const octomap::AbstractOccupancyOcTree& tree, const Eigen::Vector3d& map_origin, const std::string& path) {
-  writeTreeFile(path, detail::OctreeFileKind::binary, tree, map_origin, [&](std::ostream& os) { tree.writeBinaryData(os); });
+  writeTreeFile(path, detail::OctreeFileKind::binary, tree, map_origin, [&](std::ostringstream& os, std::string& nodes) {
+    if (const auto* colour = dynamic_cast<const octomap::ColorOcTree*>(&tree)) {
+      octomap::ColorOcTree copy(*colour);
+      copy.toMaxLikelihood();
+      copy.prune();
+      copy.writeBinaryData(os);
+      nodes = std::move(os).str();
+      return std::uint64_t(copy.size());
+    }
+    tree.writeBinaryData(os);
+    std::uint64_t count = tree.size();
+    nodes = detail::maximumLikelihoodPruned(std::move(os).str(), count);
+    return count;
+  });
 }
 
 /// OctoMap's AbstractOcTree::write.
 void writeFullTree(const octomap::AbstractOcTree& tree, const Eigen::Vector3d& map_origin, const std::string& path) {
-  writeTreeFile(path, detail::OctreeFileKind::full, tree, map_origin, [&](std::ostream& os) { tree.writeData(os); });
+  writeTreeFile(path, detail::OctreeFileKind::full, tree, map_origin, [&](std::ostringstream& os, std::string& nodes) {
+    tree.writeData(os);
+    nodes = std::move(os).str();
+    return std::uint64_t(tree.size());
+  });
 }
 
 /// An input stream over bytes held elsewhere, for OctoMap's readers, which take a std::istream:

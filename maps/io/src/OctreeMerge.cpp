@@ -3,6 +3,7 @@
 // tile's node stream copied from its fragment in turn.
 #include <rangemap/maps/io/OctreeTiles.h>
 
+#include "MaximumLikelihoodPrune.h"
 #include "OctreeFileCheck.h"
 #include "OctreeFragmentFile.h"
 
@@ -13,6 +14,7 @@
 #include <array>
 #include <filesystem>
 #include <limits>
+#include <sstream>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -177,10 +179,21 @@ void mergeOctreeFragments(const std::vector<std::string>& fragment_paths, Octree
     fragments.push_back(std::move(f));
   }
   MergedTree tree(std::move(fragments), format);
+  if (format == OctreeFileFormat::bt) {
+    // Pruned as OctoMap's writeBinary prunes, which needs the whole node stream (2 bytes an
+    // inner node): the one merge that holds its output in memory.
+    std::ostringstream merged;
+    tree.write(merged);
+    std::uint64_t nodes = tree.nodeCount();
+    const std::string stream = detail::maximumLikelihoodPruned(std::move(merged).str(), nodes);
+    const std::string header = detail::octreeFileHeader(detail::OctreeFileKind::binary, "OcTree", nodes, resolution, map_origin);
+    const auto bytesOf = [](const std::string& s) { return std::span(reinterpret_cast<const std::uint8_t*>(s.data()), s.size()); };
+    writeFileAtomically(path, {bytesOf(header), bytesOf(stream)});
+    return;
+  }
   writeFileAtomicallyWith(path, [&](const std::string& temporary) {
     std::ofstream out(temporary, std::ios::binary);
-    out << detail::octreeFileHeader(format == OctreeFileFormat::bt ? detail::OctreeFileKind::binary : detail::OctreeFileKind::full, "OcTree",
-                                   tree.nodeCount(), resolution, map_origin);
+    out << detail::octreeFileHeader(detail::OctreeFileKind::full, "OcTree", tree.nodeCount(), resolution, map_origin);
     tree.write(out);
     out.flush();
     if (!out) throw FileError(path, "cannot write the merged map (disk full?)");

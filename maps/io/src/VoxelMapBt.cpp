@@ -6,6 +6,7 @@
 #include <rangemap/maps/io/OctreeFiles.h>
 #include <rangemap/maps/io/OctreeTiles.h>
 
+#include "MaximumLikelihoodPrune.h"
 #include "OctreeFileCheck.h"
 #include "VoxelMapBt.h"
 
@@ -344,7 +345,9 @@ void writeVoxelMapBt(const VoxelMap& map, const std::string& path, const VoxelIn
   NodeStreamWriter<NodeStream::binary> writer(map, blocks, map.options().threads);
   writer.writeTree();
   const Eigen::Vector3d origin = map.mapOrigin() + centre.cast<double>() * map.resolution();
-  writeTreeFile(path, io::detail::OctreeFileKind::binary, origin, writer.nodeCount(), map.resolution(), writer.bytes());
+  std::uint64_t nodes = writer.nodeCount();
+  const std::string stream = maximumLikelihoodPruned(writer.bytes(), nodes);  // as OctoMap's writeBinary
+  writeTreeFile(path, io::detail::OctreeFileKind::binary, origin, nodes, map.resolution(), stream);
 }
 
 }  // namespace detail
