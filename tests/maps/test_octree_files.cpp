@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>
 
+#include <array>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -143,6 +144,28 @@ TEST(OctreeFiles, BtPrunesAsOctoMapsPruneStops) {
   }
 }
 
+// Trees of random clouds at several resolutions and sensor models: writeBt is writeBinary.
+TEST(OctreeFiles, BtOfRandomTreesIsOctoMapsWriteBinary) {
+  const test::TempDir dir;
+  std::mt19937 rng(17);
+  for (int trial = 0; trial < 12; ++trial) {
+    OctreeOptions o;
+    o.occupancy.resolution = std::array{0.05, 0.1, 0.2, 0.5}[std::size_t(trial % 4)];
+    o.occupancy.prob_hit = 0.6 + 0.05 * (trial % 3);
+    OccupancyOctree map(o);
+    std::uniform_real_distribution<float> u(-4.0f, 4.0f);
+    for (int s = 0; s < 1 + trial % 4; ++s) {
+      Scan scan;
+      scan.origin = Eigen::Vector3f(u(rng) / 4, u(rng) / 4, u(rng) / 8);
+      for (int i = 0; i < 400 + 300 * trial; ++i) scan.points.emplace_back(u(rng), u(rng), u(rng) / 2);
+      map.insertScan(scan);
+    }
+    const fs::path bt = dir.path() / "random.bt";
+    io::writeBt(map, bt.string());
+    ASSERT_TRUE(test::readFileBytes(bt) == writeBinaryOfACopy(map.octree())) << "trial " << trial;
+  }
+}
+
 TEST(OctreeFiles, ColourOtRoundTrip) {
   const test::TempDir dir;
   auto scans = test::tumScans();
@@ -170,6 +193,7 @@ TEST(OctreeFiles, ColourOtRoundTrip) {
 TEST(OctreeFiles, OctoMapsPublishedMapsReadAsOctoMapReadsThem) {
   const fs::path folder = test::sharedData("octomap_maps");
   if (!fs::is_directory(folder)) GTEST_SKIP() << "shared OctoMap maps not found at " << folder;
+  const test::TempDir dir;
   for (const char* name : {"fr_078_tidyup.bt", "fr_079.bt"}) {
     const fs::path path = folder / name;
     const OccupancyOctree loaded = io::readBt(path.string());
@@ -181,6 +205,9 @@ TEST(OctreeFiles, OctoMapsPublishedMapsReadAsOctoMapReadsThem) {
     reference.writeBinaryConst(b);
     EXPECT_EQ(a.str(), b.str()) << name;
     EXPECT_EQ(loaded.stateAt(Eigen::Vector3d(0, 0, 0)), loaded.stateAt(Eigen::Vector3d(0.001, 0.001, 0.001)));
+    const fs::path again = dir.path() / name;
+    io::writeBt(loaded, again.string());
+    EXPECT_TRUE(test::readFileBytes(again) == writeBinaryOfACopy(reference)) << name << ": writeBinary's bytes";
   }
 }
 
