@@ -23,10 +23,8 @@ class ScanGraphSource : public FrameSource {
     auto shared = std::make_shared<const io::ScanGraphNode>(std::move(*node));
     Frame frame{index_, double(index_), nullptr, {}, Pose3D()};  // the points carry the node's pose
     frame.world_points = [shared, global = config_.graph_global] {
-      io::ScanGraphNode n = *shared;
       WorldPoints w;
-      w.origin = io::toWorldFrameAsGraph2tree(n, global);
-      w.points = std::move(n.points);
+      w.origin = io::toWorldFrameAsGraph2tree(*shared, w.points, global);
       return w;
     };
     ++index_;

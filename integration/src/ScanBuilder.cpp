@@ -162,6 +162,17 @@ void freeRaysIntoScan(const Observation3DRangeScan& obs, const Pose3D& T, Scan& 
   stats.free_rays = out.free_ends.size();
 }
 
+/// The scan's distinct end voxels, when the map takes them found with the scan: those of the
+/// points not yet added (projection adds each band as it goes).
+void finishEndVoxels(const ScanFields& fields, Scan& out) {
+  if (!fields.end_voxels) return;
+  if (!out.end_voxels.started()) {
+    out.end_voxels.start(*fields.end_voxels, out.origin);
+    out.end_voxels.add(out.points.data(), out.points.size());
+  }
+  out.end_voxels.finish(out);
+}
+
 ScanBuildStats pointsIntoScan(const Observation3DRangeScan& obs, const Pose3D& T, const ScanFields& fields,
                               const RangeNoiseModel& noise, Scan& out) {
   const Eigen::Matrix3f R = T.rotation().cast<float>();
@@ -206,13 +217,7 @@ ScanBuildStats buildScan(const Observation3DRangeScan& obs, const Pose3D& robotP
   }
   ScanBuildStats stats = pointsIntoScan(obs, T, fields, noise, out);
   freeRaysIntoScan(obs, T, out, stats);
-  if (fields.end_voxels) {
-    if (!out.end_voxels.started()) {
-      out.end_voxels.start(*fields.end_voxels, out.origin);
-      out.end_voxels.add(out.points.data(), out.points.size());
-    }
-    out.end_voxels.finish(out);
-  }
+  finishEndVoxels(fields, out);
   return stats;
 }
 
@@ -231,11 +236,7 @@ ScanBuildStats buildScan(const WorldPoints& world, const Eigen::Vector3d& mapOri
   }
   stats.points = out.points.size();
   if (fields.sigmas) out.sigmas.assign(out.points.size(), 0.0f);
-  if (fields.end_voxels) {
-    out.end_voxels.start(*fields.end_voxels, out.origin);
-    out.end_voxels.add(out.points.data(), out.points.size());
-    out.end_voxels.finish(out);
-  }
+  finishEndVoxels(fields, out);
   return stats;
 }
 

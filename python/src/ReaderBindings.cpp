@@ -203,9 +203,9 @@ void bindScanGraphs(py::module_& io) {
       .def(
           "toWorldFrame",
           [](const io::ScanGraphNode& node, bool points_global) {
-            io::ScanGraphNode n = node;
-            const Eigen::Vector3f origin = io::toWorldFrameAsGraph2tree(n, points_global);
-            return py::make_tuple(arrayOfVectors<float>(n.points), origin);
+            std::vector<Eigen::Vector3f> world;
+            const Eigen::Vector3f origin = io::toWorldFrameAsGraph2tree(node, world, points_global);
+            return py::make_tuple(arrayOfVectors<float>(world), origin);
           },
           py::arg("points_global") = false,
           "(points, origin): the world-frame points (N×3 float32) and sensor origin exactly as OctoMap's graph2tree "

@@ -10,6 +10,9 @@ namespace {
 constexpr unsigned kInner = 3;       // the two-bit code of a child with children
 constexpr unsigned kTreeDepth = 16;  // OctoMap's
 
+/// The 16-bit record at `pos`: child i's code in bits 2i and 2i+1 (children 0-3 in the first byte).
+unsigned recordAt(std::string_view s, std::size_t pos) { return std::uint8_t(s[pos]) | (unsigned(std::uint8_t(s[pos + 1])) << 8); }
+
 /// Pass one: for every inner node in pre-order, the leaf code it collapses into when every
 /// level below it is pruned (0: it stays inner), and how many nodes collapse at each depth.
 class CollapseFinder {
@@ -32,7 +35,7 @@ class CollapseFinder {
  private:
   unsigned visit(unsigned depth) {
     if (depth >= kTreeDepth || pos_ + 2 > s_.size()) throw std::logic_error("maximumLikelihoodPruned: malformed stream");
-    const unsigned record = std::uint8_t(s_[pos_]) | (unsigned(std::uint8_t(s_[pos_ + 1])) << 8);
+    const unsigned record = recordAt(s_, pos_);
     pos_ += 2;
     const std::size_t index = collapses_into_.size();
     collapses_into_.push_back(0);
@@ -72,7 +75,7 @@ class PrunedWriter {
 
  private:
   unsigned readRecord() {
-    const unsigned record = std::uint8_t(s_[pos_]) | (unsigned(std::uint8_t(s_[pos_ + 1])) << 8);
+    const unsigned record = recordAt(s_, pos_);
     pos_ += 2;
     ++index_;
     return record;

@@ -1,4 +1,6 @@
 #include "OctreeFileCheck.h"
+
+#include <rangemap/files/AtomicFile.h>
 #include "TextHeader.h"
 
 #include <rangemap/files/FileError.h>
@@ -146,6 +148,13 @@ std::string octreeFileHeader(OctreeFileKind kind, std::string_view id, std::uint
     << "res " << resolution << "\n"
     << "data\n";
   return h.str();
+}
+
+void writeOctreeFile(const std::string& path, OctreeFileKind kind, std::string_view id, std::uint64_t nodes, double resolution,
+                     const Eigen::Vector3d& origin, std::string_view stream) {
+  const std::string header = octreeFileHeader(kind, id, nodes, resolution, origin);
+  const auto bytesOf = [](std::string_view s) { return std::span(reinterpret_cast<const std::uint8_t*>(s.data()), s.size()); };
+  writeFileAtomically(path, {bytesOf(header), bytesOf(stream)});
 }
 
 OctreeFileLayout checkOctreeFile(const std::string& path, std::string_view bytes, OctreeFileKind kind) {

@@ -37,6 +37,11 @@ std::string mapOriginComment(const Eigen::Vector3d& origin);
 std::string octreeFileHeader(OctreeFileKind kind, std::string_view id, std::uint64_t nodes, double resolution,
                              const Eigen::Vector3d& origin);
 
+/// Writes octreeFileHeader(kind, id, nodes, resolution, origin) and then `stream`, atomically,
+/// without joining them in memory (a stream is tens of MB for a large map).
+void writeOctreeFile(const std::string& path, OctreeFileKind kind, std::string_view id, std::uint64_t nodes, double resolution,
+                     const Eigen::Vector3d& origin, std::string_view stream);
+
 /// Parses the header and walks every node of `bytes`, the content of `path`. Throws FileError
 /// naming the path and the byte offset for a wrong first line, a missing or malformed id, size
 /// or resolution, a tree class other than OcTree or ColorOcTree, truncated node data, an inner

@@ -16,7 +16,6 @@
 namespace rangemap::io {
 namespace {
 
-std::span<const std::uint8_t> bytesOf(const std::string& s) { return {reinterpret_cast<const std::uint8_t*>(s.data()), s.size()}; }
 
 /// A tree's file: the header OctoMap writes before its nodes (with the origin's comment), then
 /// the nodes as `write_nodes` serialises them (returning the node count the header gives), moved
@@ -28,8 +27,7 @@ void writeTreeFile(const std::string& path, detail::OctreeFileKind kind, const o
   std::string nodes;
   const std::uint64_t count = write_nodes(os, nodes);
   if (!os.good()) throw FileError(path, "OctoMap could not serialise the tree");
-  const std::string header = detail::octreeFileHeader(kind, tree.getTreeType(), count, tree.getResolution(), map_origin);
-  writeFileAtomically(path, {bytesOf(header), bytesOf(nodes)});
+  detail::writeOctreeFile(path, kind, tree.getTreeType(), count, tree.getResolution(), map_origin, nodes);
 }
 
 /// The nodes OctoMap's writeBinary writes (the tree made maximum-likelihood and pruned first),

@@ -186,9 +186,7 @@ void mergeOctreeFragments(const std::vector<std::string>& fragment_paths, Octree
     tree.write(merged);
     std::uint64_t nodes = tree.nodeCount();
     const std::string stream = detail::maximumLikelihoodPruned(std::move(merged).str(), nodes);
-    const std::string header = detail::octreeFileHeader(detail::OctreeFileKind::binary, "OcTree", nodes, resolution, map_origin);
-    const auto bytesOf = [](const std::string& s) { return std::span(reinterpret_cast<const std::uint8_t*>(s.data()), s.size()); };
-    writeFileAtomically(path, {bytesOf(header), bytesOf(stream)});
+    detail::writeOctreeFile(path, detail::OctreeFileKind::binary, "OcTree", nodes, resolution, map_origin, stream);
     return;
   }
   writeFileAtomicallyWith(path, [&](const std::string& temporary) {

@@ -325,18 +325,6 @@ std::vector<OctreeFragment> btFragments(const VoxelMap& map, const OctreeTileSet
   return out;
 }
 
-namespace {
-
-/// OctoMap's header (first line, the origin's comment, id, size, res) and the node stream,
-/// atomically; the stream is not copied behind the header (it is 80 MB for a KITTI scan's .ot).
-void writeTreeFile(const std::string& path, io::detail::OctreeFileKind kind, const Eigen::Vector3d& origin, std::size_t nodes,
-                   double resolution, const std::string& stream) {
-  const std::string head = io::detail::octreeFileHeader(kind, "OcTree", nodes, resolution, origin);
-  const auto bytesOf = [](const std::string& s) { return std::span(reinterpret_cast<const std::uint8_t*>(s.data()), s.size()); };
-  writeFileAtomically(path, {bytesOf(head), bytesOf(stream)});
-}
-
-}  // namespace
 
 namespace detail {
 
@@ -347,7 +335,7 @@ void writeVoxelMapBt(const VoxelMap& map, const std::string& path, const VoxelIn
   const Eigen::Vector3d origin = map.mapOrigin() + centre.cast<double>() * map.resolution();
   std::uint64_t nodes = writer.nodeCount();
   const std::string stream = maximumLikelihoodPruned(writer.bytes(), nodes);  // as OctoMap's writeBinary
-  writeTreeFile(path, io::detail::OctreeFileKind::binary, origin, nodes, map.resolution(), stream);
+  writeOctreeFile(path, OctreeFileKind::binary, "OcTree", nodes, map.resolution(), origin, stream);
 }
 
 }  // namespace detail
@@ -360,7 +348,8 @@ void writeOt(const VoxelMap& map, const std::string& path, std::size_t* skipped)
   const std::vector<BlockRef> blocks = blocksInTreeOrder(map, skipped);
   NodeStreamWriter<NodeStream::full> writer(map, blocks, map.options().threads);
   writer.writeTree();
-  writeTreeFile(path, io::detail::OctreeFileKind::full, map.mapOrigin(), writer.nodeCount(), map.resolution(), writer.bytes());
+  io::detail::writeOctreeFile(path, io::detail::OctreeFileKind::full, "OcTree", writer.nodeCount(), map.resolution(), map.mapOrigin(),
+                              writer.bytes());
 }
 
 }  // namespace rangemap::io

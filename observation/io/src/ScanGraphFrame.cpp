@@ -45,16 +45,24 @@ Eigen::Vector3f transform(const Quat& q, const Eigen::Vector3f& t, const Eigen::
 
 }  // namespace
 
-Eigen::Vector3f toWorldFrameAsGraph2tree(ScanGraphNode& node, bool points_global) {
+Eigen::Vector3f toWorldFrameAsGraph2tree(const ScanGraphNode& node, std::vector<Eigen::Vector3f>& world, bool points_global) {
   const Eigen::Vector3f& t = node.translation;
-  if (points_global) return t;
+  if (points_global) {
+    if (&world != &node.points) world = node.points;
+    return t;
+  }
+  world.resize(node.points.size());
   const Quat q{node.rotation[0], node.rotation[1], node.rotation[2], node.rotation[3]};
   // Pose6D::inv(): the normalized conjugate, and the translation -t rotated by it.
   const Quat q_inv = normalized(conjugate(q));
   const Eigen::Vector3f t_inv = rotate(q_inv, Eigen::Vector3f(-t.x(), -t.y(), -t.z()));
   const Eigen::Vector3f sensor_origin = transform(q_inv, t_inv, t);  // the node frame's origin, as graph2tree finds it
-  for (Eigen::Vector3f& p : node.points) p = transform(q, t, p);
+  for (std::size_t i = 0; i < node.points.size(); ++i) world[i] = transform(q, t, node.points[i]);
   return transform(q, t, sensor_origin);
+}
+
+Eigen::Vector3f toWorldFrameAsGraph2tree(ScanGraphNode& node, bool points_global) {
+  return toWorldFrameAsGraph2tree(node, node.points, points_global);  // each point read before it is written
 }
 
 }  // namespace rangemap::io

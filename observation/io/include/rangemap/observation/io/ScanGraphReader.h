@@ -61,5 +61,7 @@ class ScanGraphReader {
 /// the points are already in the world frame and the origin is t. Transforms `node.points` in
 /// place and returns the origin.
 Eigen::Vector3f toWorldFrameAsGraph2tree(ScanGraphNode& node, bool points_global = false);
+/// The same into `world` (resized to the node's points), the node left as it is.
+Eigen::Vector3f toWorldFrameAsGraph2tree(const ScanGraphNode& node, std::vector<Eigen::Vector3f>& world, bool points_global = false);
 
 }  // namespace rangemap::io
