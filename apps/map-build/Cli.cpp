@@ -33,6 +33,8 @@ constexpr const char* kExamples = R"(Examples:
 
   # an OctoMap scan graph, as graph2tree -i scans.graph -o map.bt -res 0.1 -m 20 builds it
   map-build scans.graph --octomap-exact --resolution 0.1 --max-range 20 -o map.bt
+  # the plain-text scan log log2graph reads ("NODE x y z roll pitch yaw", then "x y z" lines)
+  map-build scans.log --octomap-exact --resolution 0.1 -o map.bt
 
   # what an input holds
   map-build --info run.rawlog --json
@@ -150,15 +152,15 @@ std::optional<TileStepArgs> parseTileStep(const std::string& step, int argc, cha
 std::optional<MapBuildConfig> parseCommandLine(int argc, char** argv, int& exit_code, bool plan) {
   MapBuildConfig c;
   CLI::App app{"map-build: builds metric maps (OctoMap .bt/.ot, .pcd, .ply, .png, a 3D view .html) from range and depth logs\n"
-               "(MRPT .rawlog and .simplemap, TUM RGB-D folders, KITTI odometry sequences, OctoMap .graph scan graphs) and their poses."};
+               "(MRPT .rawlog and .simplemap, TUM RGB-D folders, KITTI odometry sequences, OctoMap .graph scan graphs and plain-text scan logs) and their poses."};
   app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   app.footer(kExamples);
   app.set_version_flag("--version", std::string("map-build (rangemap) ") + RANGEMAP_VERSION);
-  app.add_option("input", c.input, "rawlog, simplemap or .graph file, TUM RGB-D folder or KITTI sequence folder")->required();
+  app.add_option("input", c.input, "rawlog, simplemap, .graph or scan log file, TUM RGB-D folder or KITTI sequence folder")->required();
   if (plan) app.add_option("plan_dir", c.tiling.plan_dir, "the plan folder to write")->required();
   addTilingOptions(app, c.tiling, plan);
   app.add_option("--format", c.format, "input type (default: detected from the content)")
-      ->check(CLI::IsMember({"auto", "rawlog", "simplemap", "tum", "kitti", "graph"}));
+      ->check(CLI::IsMember({"auto", "rawlog", "simplemap", "tum", "kitti", "graph", "scanlog"}));
   app.add_option("--poses", c.poses, "trajectory file (TUM: t tx ty tz qx qy qz qw; KITTI: 12 numbers), or 'odometry': a rawlog's own odometry, dead-reckoned");
   app.add_option("-o,--output", c.outputs, "output map; the extension picks the format: .bt .ot .vdb .pcd .ply .png .html, or .mapset (a folder of .bt super-tiles, for maps beyond OctoMap's keys)")
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
@@ -170,7 +172,7 @@ std::optional<MapBuildConfig> parseCommandLine(int argc, char** argv, int& exit_
                "2D laser scans: a ray without a return clears free space up to half the last valid range, as MRPT's "
                "occupancy grids do (never beyond --max-range)");
   app.add_flag("--graph-global", c.graph_global,
-               "OctoMap scan graphs: the nodes' points are already in world coordinates (graph2tree's -g)");
+               "OctoMap scan graphs and logs: the nodes' points are already in world coordinates (graph2tree's -g)");
   app.add_option("--threads", c.threads, "worker threads (0: all)")->check(CLI::Range(0, 1024));
   app.add_option("--map", c.map, "map behind .pcd/.ply/.png/.html")->check(CLI::IsMember({"voxel", "octree", "points"}));
   app.add_flag("--octomap-exact", c.octomap_exact, "build .bt/.ot exactly as OctoMap's insertPointCloud would");

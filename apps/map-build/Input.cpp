@@ -110,7 +110,9 @@ class KittiSource : public FrameSource {
 
 std::unique_ptr<FrameSource> openRawlog(const MapBuildConfig& config);      // RawlogSource.cpp
 std::unique_ptr<FrameSource> openScanGraph(const MapBuildConfig& config);   // ScanGraphSource.cpp
+std::unique_ptr<FrameSource> openScanLog(const MapBuildConfig& config);     // ScanGraphSource.cpp
 bool looksLikeScanGraph(const std::string& path);                            // ScanGraphSource.cpp
+bool looksLikeScanLog(const std::string& path);                              // ScanGraphSource.cpp
 
 std::unique_ptr<FrameSource> openInput(const MapBuildConfig& config) {
   std::error_code ec;
@@ -122,15 +124,17 @@ std::unique_ptr<FrameSource> openInput(const MapBuildConfig& config) {
     } else if (io::KittiSequence::looksLike(config.input)) {
       format = "kitti";
     } else if (fs::is_regular_file(config.input, ec)) {
-      format = looksLikeScanGraph(config.input) ? "graph" : "rawlog";  // a rawlog or a simplemap: told apart by content
+      // A rawlog or a simplemap: told apart by content, as a scan log is.
+      format = looksLikeScanGraph(config.input) ? "graph" : looksLikeScanLog(config.input) ? "scanlog" : "rawlog";
 
     } else {
-      throw FileError(config.input, "not a rawlog, a scan graph, a TUM RGB-D folder (depth.txt) or a KITTI sequence (velodyne/, times.txt)");
+      throw FileError(config.input, "not a rawlog, a scan graph or log, a TUM RGB-D folder (depth.txt) or a KITTI sequence (velodyne/, times.txt)");
     }
   }
   if (format == "tum") return std::make_unique<TumSource>(config);
   if (format == "kitti") return std::make_unique<KittiSource>(config);
   if (format == "graph") return openScanGraph(config);
+  if (format == "scanlog") return openScanLog(config);
   return openRawlog(config);  // "rawlog", "simplemap" or a file detected as either
 }
 

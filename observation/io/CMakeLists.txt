@@ -14,6 +14,7 @@ rangemap_add_library(observation_io SOURCES
   src/RawlogWriter.cpp
   src/ScanGraphFrame.cpp
   src/ScanGraphReader.cpp
+  src/ScanLogReader.cpp
   src/SimplemapReader.cpp
   src/Trajectory.cpp
   src/TumRgbdFolder.cpp)

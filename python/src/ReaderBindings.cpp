@@ -6,6 +6,7 @@
 #include <rangemap/observation/io/RawlogReader.h>
 #include <rangemap/observation/io/RawlogWriter.h>
 #include <rangemap/observation/io/ScanGraphReader.h>
+#include <rangemap/observation/io/ScanLogReader.h>
 #include <rangemap/observation/io/Trajectory.h>
 #include <rangemap/observation/io/TumRgbdFolder.h>
 
@@ -148,25 +149,37 @@ void bindRawlogEntries(py::module_& io) {
            "The next (observation, odometry) pair (FileError naming the file and byte offset on corrupt data).");
 }
 
-void bindRawlogs(py::module_& io) {
-  bindRawlogEntries(io);
-  py::class_<io::RawlogReader>(io, "RawlogReader",
-                               "Reads an MRPT .rawlog (plain, gzip or zstd) one CObservation3DRangeScan at a time; iterate it.")
-      .def(py::init<const std::string&>(), py::arg("path"), "Opens the rawlog (FileError naming the file).")
-      .def("__iter__", [](io::RawlogReader& r) -> io::RawlogReader& { return r; }, "The reader itself.")
+/// A reader as a Python iterator of what its next() gives (an optional, or a pointer, empty at
+/// the end), read with the GIL released.
+template <class T>
+T taken(std::optional<T>& item) { return std::move(*item); }
+template <class T>
+std::shared_ptr<T> taken(std::shared_ptr<T>& item) { return item; }
+
+template <class Reader>
+void bindAsIterator(py::class_<Reader>& c, const char* next_doc) {
+  c.def("__iter__", [](Reader& r) -> Reader& { return r; }, "The reader itself.")
       .def(
           "__next__",
-          [](io::RawlogReader& r) {
-            std::shared_ptr<Observation3DRangeScan> obs;
+          [](Reader& r) {
+            decltype(r.next()) item;
             {
               py::gil_scoped_release unlocked;
-              obs = r.next();
+              item = r.next();
             }
-            if (!obs) throw py::stop_iteration();
-            return obs;
+            if (!item) throw py::stop_iteration();
+            return taken(item);
           },
-          "The next 3D range scan (FileError naming the file and byte offset on corrupt data).")
-      .def(
+          next_doc);
+}
+
+void bindRawlogs(py::module_& io) {
+  bindRawlogEntries(io);
+  py::class_<io::RawlogReader> rawlog(io, "RawlogReader",
+                                      "Reads an MRPT .rawlog (plain, gzip or zstd) one CObservation3DRangeScan at a time; iterate it.");
+  rawlog.def(py::init<const std::string&>(), py::arg("path"), "Opens the rawlog (FileError naming the file).");
+  bindAsIterator(rawlog, "The next 3D range scan (FileError naming the file and byte offset on corrupt data).");
+  rawlog.def(
           "entries", [](py::object self) { return RawlogEntries{&self.cast<io::RawlogReader&>(), self}; },
           "Iterates the rest of the rawlog's observations of every kind as (observation, odometry): an "
           "Observation3DRangeScan or an Observation2DRangeScan as read, a Velodyne or rotating scan as the "
@@ -211,25 +224,23 @@ void bindScanGraphs(py::module_& io) {
           "(points, origin): the world-frame points (N×3 float32) and sensor origin exactly as OctoMap's graph2tree "
           "computes them (octomath's float arithmetic); points_global is graph2tree's -g. Insert them with "
           "insertPointCloud(points, origin) for graph2tree's tree.");
-  py::class_<io::ScanGraphReader>(io, "ScanGraphReader",
-                                  "Reads an OctoMap scan graph (.graph, plain, gzip or zstd) one node at a time; iterate it.")
-      .def(py::init<std::string>(), py::arg("path"), "Opens the graph (FileError naming the file).")
-      .def("__iter__", [](io::ScanGraphReader& r) -> io::ScanGraphReader& { return r; }, "The reader itself.")
-      .def(
-          "__next__",
-          [](io::ScanGraphReader& r) {
-            std::optional<io::ScanGraphNode> node;
-            {
-              py::gil_scoped_release unlocked;
-              node = r.next();
-            }
-            if (!node) throw py::stop_iteration();
-            return std::move(*node);
-          },
-          "The next node (FileError naming the file and byte offset on damaged data).")
-      .def("__len__", &io::ScanGraphReader::size, "The node count the file declares.")
+  py::class_<io::ScanGraphReader> graph(io, "ScanGraphReader",
+                                        "Reads an OctoMap scan graph (.graph, plain, gzip or zstd) one node at a time; iterate it.");
+  graph.def(py::init<std::string>(), py::arg("path"), "Opens the graph (FileError naming the file).");
+  bindAsIterator(graph, "The next node (FileError naming the file and byte offset on damaged data).");
+  graph.def("__len__", &io::ScanGraphReader::size, "The node count the file declares.")
       .def("edges", &io::ScanGraphReader::edges, "The edge count, once every node is read.")
       .def("path", &io::ScanGraphReader::path, "The graph's path.");
+  py::class_<io::ScanLogReader> log(io, "ScanLogReader",
+                                    "Reads OctoMap's plain-text scan log (log2graph's input: 'NODE x y z roll pitch yaw' lines, "
+                                    "each followed by its points' 'x y z' lines; plain, gzip or zstd) one node at a time, as "
+                                    "ScanGraph::readPlainASCII reads it; iterate it. Its nodes are ScanGraphNodes.");
+  log.def(py::init<std::string>(), py::arg("path"), "Opens the log (FileError naming the file).");
+  bindAsIterator(log, "The next node (FileError naming the file and line on a malformed line).");
+  log.def("nodesRead", &io::ScanLogReader::nodesRead, "The nodes returned so far.")
+      .def("path", &io::ScanLogReader::path, "The log's path.")
+      .def_static("looksLike", &io::ScanLogReader::looksLike, py::arg("path"),
+                  "Whether the file's first line OctoMap would not skip is a NODE line.");
 }
 
 void bindTrajectory(py::module_& io) {

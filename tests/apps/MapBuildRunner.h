@@ -25,11 +25,8 @@ struct Result {
   std::string err;
 };
 
-/// Runs map-build with the arguments; returns its exit code and standard error.
-inline Result mapBuild(const std::vector<std::string>& args) {
-  std::string cmd = std::string("'") + MAP_BUILD + "'";
-  for (const auto& a : args) cmd += " '" + a + "'";
-  cmd += " 2>&1 >/dev/null";
+/// A shell command's exit code and what it printed on the stream it was asked for.
+inline Result runCommand(const std::string& cmd) {
   FILE* p = ::popen(cmd.c_str(), "r");
   std::string out;
   char buf[4096];
@@ -37,6 +34,18 @@ inline Result mapBuild(const std::vector<std::string>& args) {
   const int status = ::pclose(p);
   return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), out};
 }
+
+inline std::string mapBuildCommand(const std::vector<std::string>& args) {
+  std::string cmd = std::string("'") + MAP_BUILD + "'";
+  for (const auto& a : args) cmd += " '" + a + "'";
+  return cmd;
+}
+
+/// Runs map-build with the arguments; returns its exit code and standard error.
+inline Result mapBuild(const std::vector<std::string>& args) { return runCommand(mapBuildCommand(args) + " 2>&1 >/dev/null"); }
+
+/// Runs map-build with the arguments; returns its exit code and standard output (in `err`).
+inline Result mapBuildStdout(const std::vector<std::string>& args) { return runCommand(mapBuildCommand(args) + " 2>/dev/null"); }
 
 inline std::string shippedTum() { return projectData("tum_rgbd_fr1_rpy_10").string(); }
 

@@ -4,6 +4,7 @@
 
 #include <OctoMapClouds.h>
 #include <TestData.h>
+#include <rangemap/files/AtomicFile.h>
 #include <rangemap/integration/ScanBuilder.h>
 #include <rangemap/observation/io/KittiSequence.h>
 #include <rangemap/observation/io/TumRgbdFolder.h>
@@ -20,6 +21,7 @@
 #include <csignal>
 #include <fstream>
 #include <random>
+#include <span>
 #include <sstream>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -344,13 +346,9 @@ TEST(MapBuild, InfoOnEveryMrptFile) {
       continue;
     }
     ++checked;
-    const std::string cmd = std::string("'") + MAP_BUILD + "' --info --json '" + path.string() + "'";
-    FILE* p = ::popen(cmd.c_str(), "r");
-    std::string out;
-    char buf[4096];
-    while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-    EXPECT_EQ(WEXITSTATUS(::pclose(p)), 0) << file;
-    EXPECT_THAT(out, HasSubstr(text)) << file;
+    const auto info = mapBuildStdout({"--info", "--json", path.string()});
+    EXPECT_EQ(info.code, 0) << file;
+    EXPECT_THAT(info.err, HasSubstr(text)) << file;
   }
   EXPECT_GE(checked, 5u) << "the five shipped MRPT rawlogs are always there";
 }
@@ -387,9 +385,7 @@ void writeOctomapGraph(const std::string& path) {
 
 /// graph2tree's tree, with OctoMap alone and graph2tree's own steps: each node's cloud
 /// transformed by its pose, inserted from the transformed origin (-g: neither moves).
-std::unique_ptr<octomap::OcTree> graph2treeTree(const std::string& graph_file, double res, double max_range, bool global) {
-  octomap::ScanGraph graph;
-  EXPECT_TRUE(graph.readBinary(graph_file));
+std::unique_ptr<octomap::OcTree> graph2treeTree(octomap::ScanGraph& graph, double res, double max_range, bool global) {
   auto tree = std::make_unique<octomap::OcTree>(res);
   for (octomap::ScanNode* node : graph) {
     octomap::point3d origin = node->pose.trans();
@@ -403,8 +399,72 @@ std::unique_ptr<octomap::OcTree> graph2treeTree(const std::string& graph_file, d
   }
   return tree;
 }
+std::unique_ptr<octomap::OcTree> graph2treeTree(const std::string& graph_file, double res, double max_range, bool global) {
+  octomap::ScanGraph graph;
+  EXPECT_TRUE(graph.readBinary(graph_file));
+  return graph2treeTree(graph, res, max_range, global);
+}
+
+/// A plain-text scan log (log2graph's input) of turned scans of a room-sized cloud.
+std::string octomapScanLog() {
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<float> coord(-6.0f, 6.0f);
+  std::uniform_real_distribution<float> angle(-3.1f, 3.1f);
+  std::ostringstream log;
+  log.precision(9);
+  log << "# three scans\n";
+  for (int n = 0; n < 3; ++n) {
+    log << "NODE " << coord(rng) / 2 << ' ' << coord(rng) / 2 << " 0.3 " << angle(rng) / 10 << ' ' << angle(rng) / 10 << ' ' << angle(rng) << '\n';
+    for (int i = 0; i < 1500; ++i) log << coord(rng) << ' ' << coord(rng) << ' ' << coord(rng) / 3 << '\n';
+  }
+  return log.str();
+}
 
 }  // namespace
+
+// map-build on OctoMap's plain-text scan log builds what log2graph and then graph2tree build:
+// the graph OctoMap's ScanGraph::readPlainASCII reads, inserted as graph2tree inserts it.
+TEST(MapBuild, ScanLogsGiveLog2graphAndGraph2treesTree) {
+  TempDir dir;
+  const std::string log = octomapScanLog();
+  std::ofstream(dir.str("scans.log"), std::ios::binary) << log;
+  const std::vector<std::uint8_t> gz = gzipCompress(std::span(reinterpret_cast<const std::uint8_t*>(log.data()), log.size()));
+  std::ofstream(dir.str("scans.txt.gz"), std::ios::binary).write(reinterpret_cast<const char*>(gz.data()), std::streamsize(gz.size()));
+  octomap::ScanGraph graph;
+  graph.readPlainASCII(dir.str("scans.log"));
+  ASSERT_EQ(graph.size(), 3u);
+  const std::unique_ptr<octomap::OcTree> reference = graph2treeTree(graph, 0.1, 4.0, false);
+  EXPECT_GT(reference->getNumLeafNodes(), 1000u);
+  std::ostringstream ot, bt;
+  reference->write(ot);
+  reference->writeBinary(bt);
+  for (const std::vector<std::string>& input : std::vector<std::vector<std::string>>{
+           {dir.str("scans.log")}, {dir.str("scans.txt.gz")}, {dir.str("scans.log"), "--format", "scanlog"}}) {
+    std::vector<std::string> args = input;
+    args.insert(args.end(), {"--octomap-exact", "--resolution", "0.1", "--max-range", "4", "-q", "-o", dir.str("m.bt"), "-o", dir.str("m.ot")});
+    const auto r = mapBuild(args);
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_TRUE(readAll(dir.str("m.ot")) == ot.str()) << input[0];
+    EXPECT_TRUE(readAll(dir.str("m.bt")) == bt.str()) << input[0];
+  }
+  // In tiles: the one-process map.
+  const auto tiled = mapBuild({dir.str("scans.log"), "--octomap-exact", "--resolution", "0.1", "--max-range", "4", "-q", "-o", dir.str("t.bt"),
+                               "--executor", "local", "--tile-depth", "9", "--groups", "2"});
+  ASSERT_EQ(tiled.code, 0) << tiled.err;
+  EXPECT_TRUE(readAll(dir.str("t.bt")) == bt.str());
+  // --info counts the nodes and points; a malformed line stops the run naming file and line.
+  const auto info = mapBuildStdout({"--info", "--json", dir.str("scans.log")});
+  EXPECT_EQ(info.code, 0);
+  EXPECT_THAT(info.err, HasSubstr("\"points\": 4500"));
+  EXPECT_THAT(info.err, HasSubstr("\"nodes\": 3"));
+  EXPECT_THAT(info.err, HasSubstr("OctoMap scan log"));
+  std::ofstream(dir.str("bad.log"), std::ios::binary) << log.substr(0, 2000) << "\n1 2 x\n";
+  const auto bad = mapBuild({dir.str("bad.log"), "-o", dir.str("bad.bt")});
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_THAT(bad.err, HasSubstr("bad.log"));
+  EXPECT_THAT(bad.err, HasSubstr("not a number: 'x'"));
+  EXPECT_FALSE(fs::exists(dir.str("bad.bt")));
+}
 
 // map-build on an OctoMap scan graph builds graph2tree's tree: its .ot is graph2tree's lossless
 // map.bt.ot and its .bt graph2tree's maximum-likelihood map.bt, byte for byte.
@@ -466,14 +526,10 @@ TEST(MapBuild, ScanGraphsGiveGraph2treesTree) {
 TEST(MapBuild, ScanGraphInfoAndErrors) {
   TempDir dir;
   const std::string sample = test::projectData("octomap/spherical_scan.graph").string();
-  const std::string cmd = std::string("'") + MAP_BUILD + "' --info --json '" + sample + "'";
-  FILE* p = ::popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-  EXPECT_EQ(WEXITSTATUS(::pclose(p)), 0);
-  EXPECT_THAT(out, HasSubstr("\"points\": 10201"));
-  EXPECT_THAT(out, HasSubstr("OctoMap scan graph"));
+  const auto info = mapBuildStdout({"--info", "--json", sample});
+  EXPECT_EQ(info.code, 0);
+  EXPECT_THAT(info.err, HasSubstr("\"points\": 10201"));
+  EXPECT_THAT(info.err, HasSubstr("OctoMap scan graph"));
   // The nodes carry their poses: a trajectory is a usage error.
   const auto poses = mapBuild({sample, "--poses", shippedTum() + "/groundtruth.txt", "-o", dir.str("m.bt")});
   EXPECT_EQ(poses.code, 2);

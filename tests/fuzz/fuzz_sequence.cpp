@@ -1,7 +1,7 @@
 // libFuzzer target: the text and binary files of a TUM RGB-D folder (depth.txt, rgb.txt) and of
 // a KITTI odometry sequence (calib.txt, times.txt, a velodyne .bin scan), and the external
-// storage files of an observation (points .bin/.txt, range .bin), and an OctoMap scan graph
-// (each node also put in the world frame as graph2tree puts it). The first input byte picks
+// storage files of an observation (points .bin/.txt, range .bin), and an OctoMap scan graph or
+// plain-text scan log (each node also put in the world frame as graph2tree puts it). The first input byte picks
 // the file, the rest is its content; whatever it holds, the reader gives frames or a FileError
 // naming the file, never a crash or another exception.
 #include "FuzzInput.h"
@@ -10,6 +10,7 @@
 #include <rangemap/observation/Observation3DRangeScan.h>
 #include <rangemap/observation/io/KittiSequence.h>
 #include <rangemap/observation/io/ScanGraphReader.h>
+#include <rangemap/observation/io/ScanLogReader.h>
 #include <rangemap/observation/io/TumRgbdFolder.h>
 
 #include <filesystem>
@@ -86,11 +87,17 @@ void scanGraph(const std::uint8_t* data, std::size_t size) {
   while (auto node = reader.next()) (void)rangemap::io::toWorldFrameAsGraph2tree(*node);
 }
 
+/// An OctoMap plain-text scan log (which = 10), every node read and transformed.
+void scanLog(const std::uint8_t* data, std::size_t size) {
+  rangemap::io::ScanLogReader reader(rangemap::fuzz::writeInput(data, size));
+  while (auto node = reader.next()) (void)rangemap::io::toWorldFrameAsGraph2tree(*node);
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return 0;
-  const int which = data[0] % 10;
+  const int which = data[0] % 11;
   try {
     if (which <= 1) {
       tumFolder(which, data + 1, size - 1);
@@ -98,8 +105,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       kittiSequence(which, data + 1, size - 1);
     } else if (which <= 8) {
       externalStorage(which, data + 1, size - 1);
-    } else {
+    } else if (which == 9) {
       scanGraph(data + 1, size - 1);
+    } else {
+      scanLog(data + 1, size - 1);
     }
   } catch (const rangemap::FileError&) {
   }

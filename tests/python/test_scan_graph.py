@@ -43,3 +43,39 @@ def test_a_cut_graph_raises_file_error(rm, tmp_path):
     with pytest.raises(rm.FileError, match="truncated") as e:
         list(rm.io.ScanGraphReader(str(cut)))
     assert e.value.path == str(cut)
+
+
+def _scan_log(path):
+    """A plain-text scan log (log2graph's input): two turned scans of a random room."""
+    rng = np.random.default_rng(4)
+    lines = ["# two scans"]
+    for pose in ([0.5, -0.2, 0.3, 0.05, -0.1, 1.2], [-1.0, 0.7, 0.3, 0.0, 0.08, -2.5]):
+        lines.append("NODE " + " ".join(f"{v:.9g}" for v in pose))
+        for p in rng.uniform(-5, 5, size=(800, 3)) * [1, 1, 0.3]:
+            lines.append(" ".join(f"{v:.9g}" for v in p))
+    path.write_text("\n".join(lines) + "\n")
+
+
+def test_a_python_loop_over_a_scan_log_builds_map_builds_tree(rm, map_build, tmp_path):
+    log = tmp_path / "scans.log"
+    _scan_log(log)
+    assert rm.io.ScanLogReader.looksLike(str(log))
+    map_build(log, "--octomap-exact", "--resolution", "0.1", "-o", tmp_path / "cpp.ot")
+    tree = rm.OccupancyOctree(rm.OctreeOptions(occupancy=rm.OccupancyOptions(resolution=0.1)))
+    reader = rm.io.ScanLogReader(str(log))
+    for node in reader:
+        assert node.points.shape == (800, 3)
+        points, origin = node.toWorldFrame()
+        tree.insertPointCloud(points, origin.astype(np.float64))
+    assert reader.nodesRead() == 2
+    rm.io.write(tree, str(tmp_path / "py.ot"))
+    assert (tmp_path / "py.ot").read_bytes() == (tmp_path / "cpp.ot").read_bytes()
+
+
+def test_a_malformed_scan_log_raises_file_error(rm, tmp_path):
+    bad = tmp_path / "bad.log"
+    bad.write_text("NODE 0 0 0 0 0 0\n1 2 3\n1 2 zz\n")
+    with pytest.raises(rm.FileError, match="not a number: 'zz'") as e:
+        list(rm.io.ScanLogReader(str(bad)))
+    assert e.value.path == str(bad)
+    assert not rm.io.ScanLogReader.looksLike(str(SAMPLE))

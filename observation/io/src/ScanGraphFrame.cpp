@@ -1,4 +1,7 @@
 #include <rangemap/observation/io/ScanGraphReader.h>
+#include <rangemap/observation/io/ScanLogReader.h>
+
+#include <algorithm>
 
 #include <cmath>
 
@@ -63,6 +66,22 @@ Eigen::Vector3f toWorldFrameAsGraph2tree(const ScanGraphNode& node, std::vector<
 
 Eigen::Vector3f toWorldFrameAsGraph2tree(ScanGraphNode& node, bool points_global) {
   return toWorldFrameAsGraph2tree(node, node.points, points_global);  // each point read before it is written
+}
+
+Eigen::Vector4f octomathQuaternionFromEuler(double roll, double pitch, double yaw) {
+  const double sr = std::sin(roll), sp = std::sin(pitch), sy = std::sin(yaw);
+  const double cr = std::cos(roll), cp = std::cos(pitch), cy = std::cos(yaw);
+  // The rotation matrix R = Rz(yaw)·Ry(pitch)·Rx(roll), each entry as octomath writes it.
+  const double m00 = cy * cp, m01 = cy * sp * sr - sy * cr, m02 = cy * sp * cr + sy * sr;
+  const double m10 = sy * cp, m11 = sy * sp * sr + cy * cr, m12 = sy * sp * cr - cy * sr;
+  const double m20 = -sp, m21 = cp * sr, m22 = cp * cr;
+  const auto part = [](double trace_term) { return float(std::sqrt(std::max(0., trace_term)) / 2.0); };
+  const float u = part(1 + m00 + m11 + m22);
+  const float x = part(1 + m00 - m11 - m22);
+  const float y = part(1 - m00 + m11 - m22);
+  const float z = part(1 - m00 - m11 + m22);
+  return {u, (m21 - m12) >= 0 ? std::fabs(x) : -std::fabs(x), (m02 - m20) >= 0 ? std::fabs(y) : -std::fabs(y),
+          (m10 - m01) >= 0 ? std::fabs(z) : -std::fabs(z)};
 }
 
 }  // namespace rangemap::io
