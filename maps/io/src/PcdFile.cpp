@@ -3,9 +3,10 @@
 #include <rangemap/files/AtomicFile.h>
 #include <rangemap/files/FileError.h>
 
+#include "TextNumbers.h"
+
 #include <lzf.h>
 
-#include <charconv>
 #include <cstdint>
 #include <cstring>
 #include <limits>
@@ -43,34 +44,20 @@ std::string header(std::size_t n, bool colour, const char* data) {
   return h;
 }
 
-/// std::ostream with precision max_digits10 in the classic locale, as PCL's writeASCII formats a
-/// float: printf's %.9g (round-trip; %.17g for a double), "nan" for NaN.
-template <class T>
-void writeFloat(AtomicFileWriter& out, T v) {
-  if (v != v) {
-    out.write("nan");
-    return;
-  }
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, std::numeric_limits<T>::max_digits10);
-  out.write(buf, static_cast<std::size_t>(r.ptr - buf));
-}
-
 /// One line per point: x y z (and rgb as a decimal uint32).
 template <class T>
 void writeAscii(const MapCloud& cloud, bool colour, AtomicFileWriter& out) {
   out.write(header<T>(cloud.points.size(), colour, "ascii"));
   for (std::size_t i = 0; i < cloud.points.size(); ++i) {
     const Eigen::Matrix<T, 3, 1> w = cloud.worldPointAs<T>(i);
-    writeFloat(out, w.x());
+    detail::writeRoundTrip(out, w.x());
     out.write(" ");
-    writeFloat(out, w.y());
+    detail::writeRoundTrip(out, w.y());
     out.write(" ");
-    writeFloat(out, w.z());
+    detail::writeRoundTrip(out, w.z());
     if (colour) {
-      char buf[16] = {' '};
-      const auto r = std::to_chars(buf + 1, buf + sizeof buf, packedRgb(cloud.colours[i]));
-      out.write(buf, static_cast<std::size_t>(r.ptr - buf));
+      out.write(" ");
+      detail::writeInteger(out, packedRgb(cloud.colours[i]));
     }
     out.write("\n");
   }

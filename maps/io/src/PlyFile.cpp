@@ -2,28 +2,14 @@
 
 #include <rangemap/files/AtomicFile.h>
 
-#include <charconv>
+#include "TextNumbers.h"
+
 #include <cstring>
-#include <limits>
 #include <string>
 
 namespace rangemap::io {
 
 namespace {
-
-/// printf's %.{max_digits10}g, as an ostream with that precision prints a float.
-template <class T>
-void writeNumber(AtomicFileWriter& out, T v) {
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, std::numeric_limits<T>::max_digits10);
-  out.write(buf, static_cast<std::size_t>(r.ptr - buf));
-}
-
-void writeNumber(AtomicFileWriter& out, int v) {
-  char buf[16];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  out.write(buf, static_cast<std::size_t>(r.ptr - buf));
-}
 
 /// The vertices as T coordinates (float, or double for a cloud that needs it) and uchar colours,
 /// streamed into the file.
@@ -35,12 +21,12 @@ void writeVertices(const MapCloud& cloud, PlyEncoding encoding, AtomicFileWriter
     if (encoding == PlyEncoding::ascii) {
       for (int k = 0; k < 3; ++k) {
         if (k > 0) out.write(" ");
-        writeNumber(out, w[k]);
+        detail::writeRoundTrip(out, w[k]);
       }
       if (colour) {
         for (const std::uint8_t c : {cloud.colours[i].r, cloud.colours[i].g, cloud.colours[i].b}) {
           out.write(" ");
-          writeNumber(out, int(c));
+          detail::writeInteger(out, c);
         }
       }
       out.write("\n");
