@@ -4,6 +4,7 @@
 
 #include <KittiScans.h>
 
+#include <rangemap/maps/OccupancyOctree.h>
 #include <rangemap/maps/PointCloudMap.h>
 #include <rangemap/maps/RenderDepth.h>
 #include <rangemap/maps/VoxelMap.h>
@@ -96,6 +97,19 @@ void BM_VoxelMapKitti(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_VoxelMapKitti)->Arg(0)->Arg(1)->ArgName("discretize")->Unit(benchmark::kMillisecond)->Iterations(5);
+
+// The same scan into the OctoMap-exact octree (OctoMap's tree leaf for leaf, discretize=false):
+// long LiDAR rays over the sparse block layout of the scan's bit sets.
+void BM_OctreeKitti(benchmark::State& state) {
+  const Scan scan = test::kittiVelodyneScan("000094");
+  if (scan.points.empty()) return state.SkipWithError("shared KITTI data not found");
+  for (auto _ : state) {
+    OccupancyOctree map(OctreeOptions{options(0.1), false, int(state.range(0))});
+    map.insertScan(scan);
+    benchmark::DoNotOptimize(&map);
+  }
+}
+BENCHMARK(BM_OctreeKitti)->Arg(1)->Arg(2)->ArgName("threads")->Unit(benchmark::kMillisecond)->Iterations(3);
 
 // The total bytes of the same map of that KITTI scan (the same rays: discretize off on both
 // sides), OctoMap's memoryUsage() beside VoxelMap's, as counters.

@@ -106,6 +106,8 @@ struct LaneWordMarker {
   }
 
   bool queueFull() const { return lanes.queued >= kQueue; }
+  /// Whether a stepping loop may take another step: room in the queue for a step's eight pairs.
+  static bool hasRoom(const Lanes& c) { return c.queued < kQueue; }
 
   /// Queues the words of the lanes in `m` and their bits.
   [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] void queueLaneWords(Lanes& c, __mmask8 m) {
@@ -173,6 +175,9 @@ struct GatheredWordMarker {
   GatheredWordMarker(const GatheredWordMarker&) = delete;
   GatheredWordMarker& operator=(const GatheredWordMarker&) = delete;
   [[gnu::target("avx512f,avx512vl")]] ~GatheredWordMarker() { setPendingBits(lanes); }
+
+  /// A stepping loop may always take another step: nothing is queued.
+  static constexpr bool hasRoom(const Lanes&) { return true; }
 
   /// Sets the pending voxels' bits that their words do not show set.
   [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] void setPendingBits(Lanes& c) const {

@@ -114,8 +114,10 @@ void markRayKeys(const OctoMapKeying::RayWalk* walks, std::size_t n, BlockBitSet
   };
   const BoxMarker mark{free, to_key};
 #ifdef RANGEMAP_HAVE_AVX512_RAYS
-  // The gather needs every block's words in place (boxes up to 2^26 voxels).
-  if (free && free->dense() && vectorWalkers()) return markRayKeysAvx512(walks, n, mark, sharing);
+  // 32-bit bit numbers: boxes up to 2^32 voxels.
+  if (free && (free->dense() || free->blockCount() <= kMaxLaneBlocks) && vectorWalkers()) {
+    return markRayKeysAvx512(walks, n, mark, sharing);
+  }
 #else
   (void)sharing;
 #endif

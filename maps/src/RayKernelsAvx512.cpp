@@ -150,20 +150,22 @@ void markFirstVoxels(const Walk* walks, std::size_t n, const BoxMarker& mark) {
 }
 
 /// The OctoMap walks' steps (markRayKeysAvx512), refilling lanes as walks end, until a lane's
-/// voxel lies outside the bits or no walk is left. No call inside, so the lanes and the marker's
-/// words stay in registers: a call on the refill path made the compiler keep them on the stack,
-/// stored and loaded again on every step. Lanes in exit.done are left for the caller to refill
-/// (after it has marked the outside ones, whose coordinates a refill would overwrite).
-[[gnu::target("avx512f,avx512vl"), gnu::noinline]] LaneExit stepKeyLanes(LaneRegisters& lanes, GatheredWordMarker& marker,
-                                                                         KeyWalkFeed& feed, __mmask8& active_lanes) {
+/// voxel lies outside the bits, the marker's queue is full or no walk is left. No call inside,
+/// so the lanes and the marker's words stay in registers: a call on the refill path made the
+/// compiler keep them on the stack, stored and loaded again on every step. Lanes in exit.done
+/// are left for the caller to refill (after it has marked the outside ones, whose coordinates a
+/// refill would overwrite). Marker: GatheredWordMarker on a dense set, LaneWordMarker on a sparse one.
+template <class Marker>
+[[gnu::target("avx512f,avx512vl"), gnu::noinline]] LaneExit stepKeyLanes(LaneRegisters& lanes, Marker& marker, KeyWalkFeed& feed,
+                                                                         __mmask8& active_lanes) {
   LaneRegisters r = lanes;
-  GatheredWordMarker::Lanes words = marker.lanes;
+  typename Marker::Lanes words = marker.lanes;
   KeyWalkFeed f = feed;
   __mmask8 active = active_lanes;
   const __m256i key_mask = _mm256_set1_epi32(0xFFFF);  // keys are 16-bit and wrap as OctoMap's do
   auto fill = [&](int l) __attribute__((target("avx512f,avx512vl"), always_inline)) { return f.fill(r, l); };
   LaneExit exit;
-  while (active) {
+  while (active && Marker::hasRoom(words)) {
     __mmask8 along[3];
     nearestAxisMasks(r.T, active, along);
     for (int a = 0; a < 3; ++a) {
@@ -201,7 +203,7 @@ void markFirstVoxels(const Walk* walks, std::size_t n, const BoxMarker& mark) {
   const __m256i one = _mm256_set1_epi32(1);
   auto fill = [&](int l) __attribute__((target("avx512f,avx512vl"), always_inline)) { return f.fill(r, l); };
   LaneExit exit;
-  while (active && cache.queued < LaneWordMarker::kQueue) {
+  while (active && LaneWordMarker::hasRoom(cache)) {
     __mmask8 along[3];
     nearestAxisMasks(r.T, active, along);
     // An axis that has already reached the end's coordinate gives way to the first that has not.
@@ -246,11 +248,22 @@ void markFirstVoxels(const Walk* walks, std::size_t n, const BoxMarker& mark) {
   KeyWalkFeed feed{walks, n};
   auto fill = [&](int l) __attribute__((target("avx512f,avx512vl"))) { return feed.fill(r, l); };
   __mmask8 active = fillLanes(fill);
-  GatheredWordMarker marker(*mark.free, sharing);
-  while (active) {
-    const LaneExit exit = stepKeyLanes(r, marker, feed, active);
-    if (exit.outside) forEachLane(r.C, exit.outside, [&](int x, int y, int z) { mark.outside(VoxelIndex(x, y, z)); });
-    if (exit.done) refillLanes(exit.done, active, fill);
+  auto walk = [&](auto& marker) __attribute__((target("avx512f,avx512vl"))) {
+    while (active) {
+      const LaneExit exit = stepKeyLanes(r, marker, feed, active);
+      if (exit.outside) forEachLane(r.C, exit.outside, [&](int x, int y, int z) { mark.outside(VoxelIndex(x, y, z)); });
+      if constexpr (requires { marker.setQueuedBits(); }) {
+        if (marker.queueFull()) marker.setQueuedBits();
+      }
+      if (exit.done) refillLanes(exit.done, active, fill);
+    }
+  };
+  if (mark.free->dense()) {
+    GatheredWordMarker marker(*mark.free, sharing);
+    walk(marker);
+  } else {
+    LaneWordMarker marker(*mark.free, sharing);  // no words in place to gather: queued (word, bits) pairs
+    walk(marker);
   }
 }
 

@@ -2,9 +2,8 @@
 
 // The AVX-512 kernels behind RayKernels.h (the walkers in RayKernelsAvx512.cpp, the keys and ray
 // starts they walk from in RayStartsAvx512.cpp), for its dispatch only: call them only where
-// kernelsMayUse(KernelLevel::avx512) holds; markRayKeysAvx512 only on a dense bit set (its
-// gathers need every block's words in place), markVoxelWalksAvx512 on a dense one or a sparse one
-// of up to kMaxLaneBlocks blocks (its bit numbers are 32-bit).
+// kernelsMayUse(KernelLevel::avx512) holds, and the walkers only on a dense bit set or a sparse
+// one of up to kMaxLaneBlocks blocks (their bit numbers are 32-bit).
 #include "RayKernels.h"
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))

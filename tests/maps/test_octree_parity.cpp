@@ -1,3 +1,4 @@
+#include <KittiScans.h>
 #include <OctoMapClouds.h>
 #include <SyntheticScenes.h>
 #include <TestData.h>
@@ -84,6 +85,22 @@ TEST(OctreeParity, SyntheticRoomMaxRangeDiscretized) { expectParity(roomScans(),
 TEST(OctreeParity, RealTumFrames) { expectParity(test::tumScans({.frames = 3, .stride = 2}), 0.05, -1.0, false); }
 TEST(OctreeParity, RealTumFramesDiscretized) { expectParity(test::tumScans({.frames = 3, .stride = 1}), 0.05, -1.0, true); }
 TEST(OctreeParity, RealTumFramesMaxRangeAt2cm) { expectParity(test::tumScans({.frames = 2, .stride = 4}), 0.02, 1.5, false); }
+
+// Long LiDAR-like rays in a hall far larger than a dense bit set holds (1200 × 1200 × 120 voxels
+// at 5 cm): the scan's free voxels go into the sparse block layout, walked by the same kernels.
+TEST(OctreeParity, LongRaysOverSparseBlocks) {
+  expectParity({test::roomScan({1.3f, -2.1f, 1.7f}, 30.0f, 30.0f, 6.0f, 90, 24)}, 0.05, -1.0, false);
+}
+
+// A recorded KITTI Velodyne scan (every tenth point, rays up to 80 m at 0.1 m: sparse blocks).
+TEST(OctreeParity, RecordedKittiScan) {
+  const Scan full = test::kittiVelodyneScan("000094");
+  if (full.points.empty()) GTEST_SKIP() << "shared KITTI scans not found beside the checkout; not checked";
+  Scan scan;
+  scan.origin = full.origin;
+  for (std::size_t i = 0; i < full.points.size(); i += 10) scan.points.push_back(full.points[i]);
+  expectParity({scan}, 0.1, -1.0, false);
+}
 
 TEST(OctreeParity, SameTreeForAnyThreadCount) {
   const auto scans = roomScans();

@@ -58,20 +58,28 @@ TEST(RayKernels, VectorWalkerVisitsExactlyTheScalarKeys) {
     // A box that holds only part of the keys: the rest must come out through `outside`.
     octomap::OcTreeKey o;
     ASSERT_TRUE(keying.coordToKeyChecked(origin, o));
+    // Also a box far longer in y, which keeps only the blocks crossed (the sparse layout).
     const Eigen::Vector3i lo(o[0] - 40, o[1] - 50, o[2] - 30), hi(o[0] + 60, o[1] + 45, o[2] + 70);
+    const Eigen::Vector3i far_hi = hi + Eigen::Vector3i(0, 12000, 0);
     for (const KernelLevel level : test::levelsThisCpuRuns({KernelLevel::scalar, KernelLevel::avx512})) {
       const test::ScopedKernelLevel forced(level);
-      detail::BlockBitSet bits(lo, hi);
-      std::set<Key> got, outside;
-      detail::markRayKeys(walks.data(), walks.size(), &bits,
-                          [&](const octomap::OcTreeKey& k) { outside.emplace(k[0], k[1], k[2]); });
-      bits.forEach([&](const Eigen::Vector3i& v) { got.emplace(v.x(), v.y(), v.z()); });
-      EXPECT_FALSE(outside.empty());
-      for (const Key& k : outside) {
-        EXPECT_FALSE(bits.contains({std::get<0>(k), std::get<1>(k), std::get<2>(k)}));
-        got.insert(k);
+      for (const Eigen::Vector3i& box_hi : {hi, far_hi}) {
+        for (const auto sharing : {detail::BitSetSharing::shared, detail::BitSetSharing::exclusive}) {
+          detail::BlockBitSet bits(lo, box_hi);
+          ASSERT_EQ(bits.dense(), box_hi == hi);
+          std::set<Key> got, outside;
+          detail::markRayKeys(walks.data(), walks.size(), &bits,
+                              [&](const octomap::OcTreeKey& k) { outside.emplace(k[0], k[1], k[2]); }, sharing);
+          bits.forEach([&](const Eigen::Vector3i& v) { got.emplace(v.x(), v.y(), v.z()); });
+          EXPECT_FALSE(outside.empty());
+          for (const Key& k : outside) {
+            EXPECT_FALSE(bits.contains({std::get<0>(k), std::get<1>(k), std::get<2>(k)}));
+            got.insert(k);
+          }
+          EXPECT_EQ(got, expected) << kernelLevelName(level) << (bits.dense() ? ", all blocks" : ", sparse")
+                                   << (sharing == detail::BitSetSharing::shared ? ", shared" : ", exclusive");
+        }
       }
-      EXPECT_EQ(got, expected) << kernelLevelName(level);
     }
   }
   RANGEMAP_SKIP_UNLESS_CPU_RUNS(KernelLevel::avx512);
