@@ -1,6 +1,7 @@
 find_package(nlohmann_json REQUIRED)
 add_executable(map-build
   Cli.cpp
+  CloudFolderSource.cpp
   CloudFragments.cpp
   Config.cpp
   Executors.cpp

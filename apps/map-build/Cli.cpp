@@ -36,6 +36,11 @@ constexpr const char* kExamples = R"(Examples:
   # the plain-text scan log log2graph reads ("NODE x y z roll pitch yaw", then "x y z" lines)
   map-build scans.log --octomap-exact --resolution 0.1 -o map.bt
 
+  # a folder of .pcd scans in the sensor frame, posed by their VIEWPOINTs, or by a trajectory
+  # (KITTI format: line i is file i in name order; TUM: by the time in each file's name)
+  map-build scans/ --resolution 0.1 -o map.bt
+  map-build scans/ --poses poses.txt --resolution 0.1 -o map.bt
+
   # what an input holds
   map-build --info run.rawlog --json
 
@@ -152,15 +157,15 @@ std::optional<TileStepArgs> parseTileStep(const std::string& step, int argc, cha
 std::optional<MapBuildConfig> parseCommandLine(int argc, char** argv, int& exit_code, bool plan) {
   MapBuildConfig c;
   CLI::App app{"map-build: builds metric maps (OctoMap .bt/.ot, .pcd, .ply, .png, a 3D view .html) from range and depth logs\n"
-               "(MRPT .rawlog and .simplemap, TUM RGB-D folders, KITTI odometry sequences, OctoMap .graph scan graphs and plain-text scan logs) and their poses."};
+               "(MRPT .rawlog and .simplemap, TUM RGB-D folders, KITTI odometry sequences, OctoMap .graph scan graphs and plain-text scan logs, folders of .pcd/.ply scans) and their poses."};
   app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   app.footer(kExamples);
   app.set_version_flag("--version", std::string("map-build (rangemap) ") + RANGEMAP_VERSION);
-  app.add_option("input", c.input, "rawlog, simplemap, .graph or scan log file, TUM RGB-D folder or KITTI sequence folder")->required();
+  app.add_option("input", c.input, "rawlog, simplemap, .graph or scan log file, TUM RGB-D folder, KITTI sequence folder or a folder of .pcd/.ply scans")->required();
   if (plan) app.add_option("plan_dir", c.tiling.plan_dir, "the plan folder to write")->required();
   addTilingOptions(app, c.tiling, plan);
   app.add_option("--format", c.format, "input type (default: detected from the content)")
-      ->check(CLI::IsMember({"auto", "rawlog", "simplemap", "tum", "kitti", "graph", "scanlog"}));
+      ->check(CLI::IsMember({"auto", "rawlog", "simplemap", "tum", "kitti", "graph", "scanlog", "clouds"}));
   app.add_option("--poses", c.poses, "trajectory file (TUM: t tx ty tz qx qy qz qw; KITTI: 12 numbers), or 'odometry': a rawlog's own odometry, dead-reckoned");
   app.add_option("-o,--output", c.outputs, "output map; the extension picks the format: .bt .ot .vdb .pcd .ply .png .html, or .mapset (a folder of .bt super-tiles, for maps beyond OctoMap's keys)")
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);

@@ -24,7 +24,7 @@ struct TilingConfig {
 /// Everything map-build was asked to do, after the config file, --set and the command line.
 struct MapBuildConfig {
   std::string input;
-  std::string format = "auto";  ///< auto | rawlog | simplemap | tum | kitti | graph | scanlog
+  std::string format = "auto";  ///< auto | rawlog | simplemap | tum | kitti | graph | scanlog | clouds
   std::string poses;
   std::vector<std::string> outputs;
   std::string continue_from;  ///< --continue: an existing .ot/.bt the octree starts from

@@ -113,6 +113,8 @@ std::unique_ptr<FrameSource> openScanGraph(const MapBuildConfig& config);   // S
 std::unique_ptr<FrameSource> openScanLog(const MapBuildConfig& config);     // ScanGraphSource.cpp
 bool looksLikeScanGraph(const std::string& path);                            // ScanGraphSource.cpp
 bool looksLikeScanLog(const std::string& path);                              // ScanGraphSource.cpp
+std::unique_ptr<FrameSource> openCloudFolder(const MapBuildConfig& config);  // CloudFolderSource.cpp
+bool looksLikeCloudFolder(const std::string& path);                          // CloudFolderSource.cpp
 
 std::unique_ptr<FrameSource> openInput(const MapBuildConfig& config) {
   std::error_code ec;
@@ -123,18 +125,21 @@ std::unique_ptr<FrameSource> openInput(const MapBuildConfig& config) {
       format = "tum";
     } else if (io::KittiSequence::looksLike(config.input)) {
       format = "kitti";
+    } else if (looksLikeCloudFolder(config.input)) {
+      format = "clouds";
     } else if (fs::is_regular_file(config.input, ec)) {
       // A rawlog or a simplemap: told apart by content, as a scan log is.
       format = looksLikeScanGraph(config.input) ? "graph" : looksLikeScanLog(config.input) ? "scanlog" : "rawlog";
 
     } else {
-      throw FileError(config.input, "not a rawlog, a scan graph or log, a TUM RGB-D folder (depth.txt) or a KITTI sequence (velodyne/, times.txt)");
+      throw FileError(config.input, "not a rawlog, a scan graph or log, a TUM RGB-D folder (depth.txt), a KITTI sequence (velodyne/, times.txt) or a folder of .pcd/.ply clouds");
     }
   }
   if (format == "tum") return std::make_unique<TumSource>(config);
   if (format == "kitti") return std::make_unique<KittiSource>(config);
   if (format == "graph") return openScanGraph(config);
   if (format == "scanlog") return openScanLog(config);
+  if (format == "clouds") return openCloudFolder(config);
   return openRawlog(config);  // "rawlog", "simplemap" or a file detected as either
 }
 

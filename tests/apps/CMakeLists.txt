@@ -1,5 +1,5 @@
 rangemap_add_test(test_map_build
-  SOURCES test_map_build.cpp test_map_build_options.cpp test_map_build_tiles.cpp test_synth_city.cpp
+  SOURCES test_map_build.cpp test_map_build_clouds.cpp test_map_build_options.cpp test_map_build_tiles.cpp test_synth_city.cpp
   LIBS rangemap::integration rangemap::observation_io rangemap::maps_io rangemap::pcl_io)
 target_compile_definitions(test_map_build PRIVATE MAP_BUILD="$<TARGET_FILE:map-build>" SYNTH_CITY="$<TARGET_FILE:synth-city>")
 add_dependencies(test_map_build map-build synth-city)

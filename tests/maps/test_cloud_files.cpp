@@ -138,6 +138,38 @@ TEST(CloudFiles, DamagedPcdsAreFileErrors) {
   }
 }
 
+// VIEWPOINT is PCL's sensor_origin_ and sensor_orientation_ (w first); the identity without one.
+TEST(CloudFiles, PcdViewpointIsPclsSensorPose) {
+  const test::TempDir dir;
+  pcl::PointCloud<pcl::PointXYZ> cloud;
+  cloud.push_back(pcl::PointXYZ(1, 2, 3));
+  cloud.sensor_origin_ = Eigen::Vector4f(1.5f, -2.25f, 0.75f, 0);
+  cloud.sensor_orientation_ = Eigen::Quaternionf(Eigen::AngleAxisf(0.7f, Eigen::Vector3f(1, 2, 3).normalized()));
+  const std::string path = (dir.path() / "v.pcd").string();
+  ASSERT_EQ(pcl::io::savePCDFileBinary(path, cloud), 0);
+  Pose3D read;
+  EXPECT_EQ(io::readPcd(path, &read).points.size(), 1u);
+  const Pose3D header_only = io::readPcdViewpoint(path);
+  EXPECT_EQ(header_only.rotation(), read.rotation());
+  EXPECT_EQ(header_only.translation(), read.translation());
+  EXPECT_TRUE(read.translation().isApprox(Eigen::Vector3d(1.5, -2.25, 0.75)));
+  EXPECT_TRUE(read.rotation().isApprox(cloud.sensor_orientation_.toRotationMatrix().cast<double>(), 1e-5));
+  io::writePcd(randomCloud(5, false, Eigen::Vector3d::Zero()), path);  // PCL's default VIEWPOINT
+  EXPECT_TRUE(io::readPcdViewpoint(path).rotation().isIdentity());
+  const std::string header = "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\n";
+  for (const char* viewpoint : {"VIEWPOINT 0 0 0 1 0 0\n", "VIEWPOINT 0 0 0 1.5 0 0 0\n", "VIEWPOINT 0 nan 0 1 0 0 0\n", "VIEWPOINT 0 0 0 1 0 0 x\n"}) {
+    test::writeFileBytes(path, header + viewpoint + "POINTS 1\nDATA ascii\n1 2 3\n");
+    try {
+      io::readPcdViewpoint(path);
+      ADD_FAILURE() << "accepted: " << viewpoint;
+    } catch (const FileError& e) {
+      EXPECT_EQ(e.path(), path);
+      EXPECT_NE(std::string(e.what()).find("VIEWPOINT"), std::string::npos) << e.what();
+    }
+    EXPECT_THROW(io::readPcd(path), FileError) << viewpoint;
+  }
+}
+
 TEST(CloudFiles, PlyRoundTripsAndStepsOverFaces) {
   const test::TempDir dir;
   const fs::path path = (dir.path() / "cloud.ply");

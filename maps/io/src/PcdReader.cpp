@@ -10,6 +10,7 @@
 
 #include <lzf.h>
 
+#include <cmath>
 #include <cstring>
 #include <limits>
 #include <optional>
@@ -35,7 +36,20 @@ struct PcdHeader {
   const PcdField* y = nullptr;
   const PcdField* z = nullptr;
   const PcdField* rgb = nullptr;
+  Pose3D viewpoint;
 };
+
+/// VIEWPOINT tx ty tz qw qx qy qz.
+Pose3D viewpointOf(const detail::HeaderLine& line, const std::string& path) {
+  if (line.tokens.size() != 8) throw FileError(path, "VIEWPOINT does not give seven numbers (tx ty tz qw qx qy qz)", line.offset);
+  double v[7];
+  for (int i = 0; i < 7; ++i) v[i] = detail::headerNumber<double>(line.tokens[std::size_t(i) + 1], path, "VIEWPOINT number", line.offset);
+  const Eigen::Vector4d q(v[3], v[4], v[5], v[6]);
+  if (!Eigen::Map<const Eigen::Matrix<double, 7, 1>>(v).allFinite() || !(std::abs(q.norm() - 1.0) <= 1e-3)) {
+    throw FileError(path, "VIEWPOINT is not finite or its quaternion is not of unit length", line.offset);
+  }
+  return Pose3D::FromQuaternion(v[0], v[1], v[2], v[3], v[4], v[5], v[6]);
+}
 
 void setPerField(PcdHeader& h, const detail::HeaderLine& line, const std::string& path) {
   const std::string_view key = line.tokens[0];
@@ -102,7 +116,9 @@ PcdHeader parseHeader(std::string_view bytes, const std::string& path) {
       has_points = true;
     } else if (key == "DATA") {
       h.data = value;
-    } else if (key != "VERSION" && key != "VIEWPOINT") {
+    } else if (key == "VIEWPOINT") {
+      h.viewpoint = viewpointOf(line, path);
+    } else if (key != "VERSION") {
       throw FileError(path, "not a PCD file: unknown header line \"" + std::string(key) + "\"", line.offset);
     }
   }
@@ -199,9 +215,17 @@ MapCloud asciiCloud(const PcdHeader& h, std::string_view bytes, const std::strin
 
 }  // namespace
 
-MapCloud readPcd(const std::string& path) {
+Pose3D readPcdViewpoint(const std::string& path) {
+  CompressedInputFile in(path);
+  std::string header(kLongestHeader, '\0');
+  header.resize(in.read(header.data(), header.size()));
+  return parseHeader(header, path).viewpoint;
+}
+
+MapCloud readPcd(const std::string& path, Pose3D* viewpoint) {
   const std::string bytes = readAllBytes(path);
   const PcdHeader h = parseHeader(bytes, path);
+  if (viewpoint) *viewpoint = h.viewpoint;
   if (h.data == "ascii") return asciiCloud(h, bytes, path);
   if (h.data == "binary") return binaryCloud(h, bytes, path);
   if (h.data == "binary_compressed") return compressedCloud(h, bytes, path);

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <rangemap/core/Pose3D.h>
 #include <rangemap/maps/VoxelCloud.h>
 
 #include <string>
@@ -24,7 +25,12 @@ void writePcd(const MapCloud& cloud, const std::string& path, PcdEncoding encodi
 /// rgba (PCL's B G R A bytes) are kept, in file order (NaN points included, as PCL keeps them).
 /// World coordinates beyond ±8192 m get a map origin (mapCloudOfWorldPoints). Every count is
 /// checked against the file's bytes first: a truncated or inconsistent file is a FileError
-/// naming the file and the byte offset, never a huge allocation.
-MapCloud readPcd(const std::string& path);
+/// naming the file and the byte offset, never a huge allocation. With `viewpoint`, also the
+/// sensor pose the header's VIEWPOINT gives (tx ty tz qw qx qy qz: PCL's sensor_origin_ and
+/// sensor_orientation_; the identity without one); a VIEWPOINT that is not seven finite numbers
+/// with a quaternion of unit length (within 1e-3, then normalised) is a FileError.
+MapCloud readPcd(const std::string& path, Pose3D* viewpoint = nullptr);
+/// The VIEWPOINT alone, as readPcd gives it, from the header (the data is not read).
+Pose3D readPcdViewpoint(const std::string& path);
 
 }  // namespace rangemap::io
