@@ -239,6 +239,15 @@ void bindMapReaders(py::module_& io) {
       "Reads a .pcd (ascii, binary, binary_compressed; any fields) as PCL reads it: x y z and a packed rgb as a MapCloud "
       "(UTM-sized coordinates get an origin). A damaged file is a FileError naming the file and offset.");
   io.def(
+      "readPcdViewpoint",
+      [](const std::string& path) {
+        py::gil_scoped_release unlocked;
+        return io::readPcdViewpoint(path);
+      },
+      py::arg("path"),
+      "The sensor pose a .pcd's VIEWPOINT gives (tx ty tz qw qx qy qz: PCL's sensor_origin_ and sensor_orientation_) as "
+      "a Pose3D, the identity without one; read from the header alone. A malformed VIEWPOINT is a FileError.");
+  io.def(
       "readPly",
       [](const std::string& path) {
         py::gil_scoped_release unlocked;

@@ -232,3 +232,16 @@ def test_voxel_map_ot_holds_every_known_voxels_log_odds(rm, tum_folder, tmp_path
     centres = (known["index"].astype(np.float64) + 0.5) * 0.05
     np.testing.assert_allclose(tree.occupancyAt(centres), 1.0 / (1.0 + np.exp(-known["log_odds"].astype(np.float64))),
                                rtol=1e-6)
+
+
+def test_pcd_viewpoint_is_the_sensor_pose(rm, tmp_path):
+    header = "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\n"
+    path = tmp_path / "v.pcd"
+    # w first: a quarter turn about z.
+    path.write_text(header + "VIEWPOINT 1 2 3 0.70710678118654757 0 0 0.70710678118654757\nPOINTS 1\nDATA ascii\n1 0 0\n")
+    pose = rm.io.readPcdViewpoint(str(path))
+    assert (pose.x, pose.y, pose.z) == (1.0, 2.0, 3.0)
+    assert abs(pose.yaw - np.pi / 2) < 1e-12
+    path.write_text(header + "VIEWPOINT 0 0 0 3 0 0 0\nPOINTS 1\nDATA ascii\n1 0 0\n")
+    with pytest.raises(rm.FileError, match="VIEWPOINT"):
+        rm.io.readPcdViewpoint(str(path))
