@@ -118,9 +118,7 @@ std::shared_ptr<const Observation3DRangeScan> loadCloud(const CloudFile& f) {
 
 class CloudFolderSource : public FrameSource {
  public:
-  explicit CloudFolderSource(const MapBuildConfig& c) : config_(c), files_(cloudFiles(c.input)) {
-    for (const CloudFile& f : files_) times_.push_back(f.time);
-  }
+  explicit CloudFolderSource(const MapBuildConfig& c) : config_(c), files_(cloudFiles(c.input)) {}
 
   std::optional<Frame> next() override {
     if (i_ >= files_.size()) return std::nullopt;
@@ -132,7 +130,9 @@ class CloudFolderSource : public FrameSource {
   bool framesCarryPoses() const override { return true; }
   std::optional<io::Trajectory> ownPoses() const override { return std::nullopt; }
   io::Trajectory loadPoses(const std::string& path) const override {
-    return io::Trajectory::load(path, io::TrajectoryFormat::detect, &times_);
+    std::vector<double> times;
+    for (const CloudFile& f : files_) times.push_back(f.time);
+    return io::Trajectory::load(path, io::TrajectoryFormat::detect, &times);
   }
   std::string kind() const override { return "clouds"; }
   std::optional<std::size_t> sizeHint() const override { return files_.size(); }
@@ -147,7 +147,7 @@ class CloudFolderSource : public FrameSource {
             {"format", "folder of point clouds"},
             {"observations", {{"Observation3DRangeScan", files_.size()}}},
             {"files", {files_.front().path.filename().string(), files_.back().path.filename().string()}},
-            {"time_span_s", {times_.front(), times_.back()}},
+            {"time_span_s", {files_.front().time, files_.back().time}},
             {"points", points},
             {"files_with_viewpoint", with_viewpoint}};
   }
@@ -155,7 +155,6 @@ class CloudFolderSource : public FrameSource {
  private:
   MapBuildConfig config_;
   std::vector<CloudFile> files_;
-  std::vector<double> times_;
   std::size_t i_ = 0;
 };
 

@@ -106,6 +106,10 @@ struct LaneWordMarker {
   }
 
   bool queueFull() const { return lanes.queued >= kQueue; }
+  /// Between stepping loops: sets the queued bits once the queue is full.
+  void flushIfFull() {
+    if (queueFull()) setQueuedBits();
+  }
   /// Whether a stepping loop may take another step: room in the queue for a step's eight pairs.
   static bool hasRoom(const Lanes& c) { return c.queued < kQueue; }
 
@@ -176,8 +180,9 @@ struct GatheredWordMarker {
   GatheredWordMarker& operator=(const GatheredWordMarker&) = delete;
   [[gnu::target("avx512f,avx512vl")]] ~GatheredWordMarker() { setPendingBits(lanes); }
 
-  /// A stepping loop may always take another step: nothing is queued.
+  /// A stepping loop may always take another step, and nothing waits between loops: nothing is queued.
   static constexpr bool hasRoom(const Lanes&) { return true; }
+  void flushIfFull() {}
 
   /// Sets the pending voxels' bits that their words do not show set.
   [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] void setPendingBits(Lanes& c) const {

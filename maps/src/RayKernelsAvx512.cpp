@@ -252,9 +252,7 @@ template <class Marker>
     while (active) {
       const LaneExit exit = stepKeyLanes(r, marker, feed, active);
       if (exit.outside) forEachLane(r.C, exit.outside, [&](int x, int y, int z) { mark.outside(VoxelIndex(x, y, z)); });
-      if constexpr (requires { marker.setQueuedBits(); }) {
-        if (marker.queueFull()) marker.setQueuedBits();
-      }
+      marker.flushIfFull();
       if (exit.done) refillLanes(exit.done, active, fill);
     }
   };
@@ -280,7 +278,7 @@ template <class Marker>
   while (active) {
     const LaneExit exit = stepVoxelLanes(r, marker, feed, active);
     if (exit.outside) forEachLane(r.C, exit.outside, [&](int x, int y, int z) { mark.outside(VoxelIndex(x, y, z)); });
-    if (marker.queueFull()) marker.setQueuedBits();
+    marker.flushIfFull();
     if (exit.done) refillLanes(exit.done, active, fill);
   }
 }

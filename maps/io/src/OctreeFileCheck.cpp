@@ -1,8 +1,8 @@
 #include "OctreeFileCheck.h"
 
-#include <rangemap/files/AtomicFile.h>
 #include "TextHeader.h"
 
+#include <rangemap/files/AtomicFile.h>
 #include <rangemap/files/FileError.h>
 
 #include <cmath>

@@ -16,7 +16,6 @@
 namespace rangemap::io {
 namespace {
 
-
 /// A tree's file: the header OctoMap writes before its nodes (with the origin's comment), then
 /// the nodes as `write_nodes` serialises them (returning the node count the header gives), moved
 /// out of the stream, not copied: the nodes of a large tree are tens of MB.

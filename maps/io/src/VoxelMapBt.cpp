@@ -325,7 +325,6 @@ std::vector<OctreeFragment> btFragments(const VoxelMap& map, const OctreeTileSet
   return out;
 }
 
-
 namespace detail {
 
 void writeVoxelMapBt(const VoxelMap& map, const std::string& path, const VoxelIndex& centre, const KeyBox* region, std::size_t* skipped) {

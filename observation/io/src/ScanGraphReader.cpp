@@ -73,7 +73,6 @@ std::optional<ScanGraphNode> ScanGraphReader::next() {
     const std::uint64_t m = std::min(kChunkPoints, count - done);
     const std::uint64_t at = file_.offset();
     file_.readArray(chunk, m * kPointBytes, (owner + "'s points").c_str());
-    node.points.reserve(node.points.size() + m);  // a chunk at a time: only what the file held
     for (std::uint64_t i = 0; i < m; ++i) {
       const std::uint8_t* r = chunk.data() + i * kPointBytes;
       if (int32At(r) != 3) {
