@@ -176,6 +176,15 @@ struct RayEnds {
   std::vector<octomap::point3d> discrete;
   bool discretize;
   std::size_t size() const { return discretize ? discrete.size() : scan.points.size(); }
+  /// visit(p) with a pointer to end `from` and those after it, where they lie.
+  template <class Visit>
+  void visitFrom(std::size_t from, Visit&& visit) const {
+    if (discretize) {
+      visit(discrete.data() + from);
+    } else {
+      visit(scan.points.data() + from);
+    }
+  }
   octomap::point3d operator()(std::size_t i) const {
     if (discretize) return discrete[i];
     const Eigen::Vector3f& p = scan.points[i];
@@ -187,6 +196,10 @@ struct RayEnds {
 struct FreeRayEnds {
   const Scan& scan;
   std::size_t size() const { return scan.free_ends.size(); }
+  template <class Visit>
+  void visitFrom(std::size_t from, Visit&& visit) const {
+    visit(scan.free_ends.data() + from);
+  }
   octomap::point3d operator()(std::size_t i) const {
     const Eigen::Vector3f& p = scan.free_ends[i];
     return octomap::point3d(p.x(), p.y(), p.z());
@@ -256,22 +269,25 @@ void OctoMapScanUpdate::trace(const OctoMapKeying& keying, const Ends& end_at, c
   auto trace_range = [&](const tbb::blocked_range<std::size_t>& range) {
     // The origin's key is valid, so a ray is traced exactly when its end's key is: then a hit
     // marks that key occupied; an untraced ray is counted out of bounds.
-    std::vector<octomap::point3d> ends;
-    std::vector<char> hits;
-    ends.reserve(range.size());
-    hits.reserve(range.size());
-    for (std::size_t i = range.begin(); i != range.end(); ++i) {
-      if (every_ray_uncut) {
-        ends.push_back(end_at(i));
-        hits.push_back(true);
-        continue;
+    std::size_t missed = 0;
+    if (every_ray_uncut && ends_are_hits) {
+      // Every ray is traced to its end, a hit: the ends are read where they lie.
+      end_at.visitFrom(range.begin(), [&](const auto* ends) {
+        missed = markRays(keying, origin, ends, range.size(), nullptr, marks.local(), marks.sharing(), mark_listed);
+      });
+    } else {
+      std::vector<octomap::point3d> ends;
+      std::vector<char> hits;
+      ends.reserve(range.size());
+      hits.reserve(range.size());
+      for (std::size_t i = range.begin(); i != range.end(); ++i) {
+        const Ray ray = RayTo(end_at(i), keying, origin, max_range).ray;
+        if (!ray.valid) continue;
+        ends.push_back(ray.end);
+        hits.push_back(ray.hit && ends_are_hits);
       }
-      const Ray ray = RayTo(end_at(i), keying, origin, max_range).ray;
-      if (!ray.valid) continue;
-      ends.push_back(ray.end);
-      hits.push_back(ray.hit && ends_are_hits);
+      missed = markRays(keying, origin, ends.data(), ends.size(), hits.data(), marks.local(), marks.sharing(), mark_listed);
     }
-    const std::size_t missed = markRays(keying, origin, ends, hits, marks.local(), marks.sharing(), mark_listed);
     if (missed) out_of_bounds.fetch_add(missed, std::memory_order_relaxed);
   };
   inThreadArena(threads, [&] { tbb::parallel_for(tbb::blocked_range<std::size_t>(0, end_at.size(), kOctoMapRayGrain), trace_range); });
@@ -279,22 +295,30 @@ void OctoMapScanUpdate::trace(const OctoMapKeying& keying, const Ends& end_at, c
   stats_.out_of_bounds += out_of_bounds.load();
 }
 
-std::size_t OctoMapScanUpdate::markRays(const OctoMapKeying& keying, const octomap::point3d& origin,
-                                        const std::vector<octomap::point3d>& ends, const std::vector<char>& hits,
-                                        BlockBitSet* free, BitSetSharing sharing,
+template <class Point>
+std::size_t OctoMapScanUpdate::markRays(const OctoMapKeying& keying, const octomap::point3d& origin, const Point* ends,
+                                        std::size_t n, const char* hits, BlockBitSet* free, BitSetSharing sharing,
                                         const std::function<void(const octomap::OcTreeKey&)>& outside) {
-  std::vector<OctoMapKeying::RayWalk> walks(ends.size());
-  std::unique_ptr<bool[]> traced(new bool[ends.size()]);
-  startRays(keying, origin, ends.data(), ends.size(), walks.data(), traced.get());
+  // Each thread's walks of its last batch, kept for the next: a fresh buffer per batch was
+  // written twice (initialised, then started).
+  thread_local std::vector<OctoMapKeying::RayWalk> walks;
+  thread_local std::unique_ptr<bool[]> traced;
+  thread_local std::size_t traced_room = 0;
+  walks.resize(n);
+  if (traced_room < n) {
+    traced.reset(new bool[n]);
+    traced_room = n;
+  }
+  startRays(keying, origin, ends, n, walks.data(), traced.get());
   std::size_t missed = 0, kept = 0;
   // Neighbouring pixels mostly end in the same voxel: it is marked occupied once per run.
   std::optional<octomap::OcTreeKey> last_hit;
-  for (std::size_t i = 0; i < ends.size(); ++i) {
+  for (std::size_t i = 0; i < n; ++i) {
     if (!traced[i]) {
       ++missed;
       continue;
     }
-    if (hits[i] && last_hit != walks[i].end) {
+    if ((!hits || hits[i]) && last_hit != walks[i].end) {
       voxels_->markOccupied(voxelIndexOfKey(walks[i].end));
       last_hit = walks[i].end;
     }

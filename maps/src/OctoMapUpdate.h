@@ -39,10 +39,12 @@ class OctoMapScanUpdate {
   template <class Ends>
   void trace(const OctoMapKeying& keying, const Ends& ends, const octomap::point3d& origin, double max_range,
              bool every_ray_uncut, int threads, bool ends_are_hits);
-  /// Starts the rays to `ends`, marks the hits occupied and the keys they cross free; returns
-  /// how many could not be traced (an end outside the key range).
-  std::size_t markRays(const OctoMapKeying& keying, const octomap::point3d& origin, const std::vector<octomap::point3d>& ends,
-                       const std::vector<char>& hits, BlockBitSet* free, BitSetSharing sharing,
+  /// Starts the rays to the n `ends` (point3d or Eigen::Vector3f), marks the hits occupied (all
+  /// ends when `hits` is null) and the keys they cross free; returns how many could not be
+  /// traced (an end outside the key range).
+  template <class Point>
+  std::size_t markRays(const OctoMapKeying& keying, const octomap::point3d& origin, const Point* ends, std::size_t n,
+                       const char* hits, BlockBitSet* free, BitSetSharing sharing,
                        const std::function<void(const octomap::OcTreeKey&)>& outside);
 
   std::optional<VoxelUpdateSet> voxels_;

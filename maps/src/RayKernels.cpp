@@ -99,12 +99,32 @@ PointKeys keysOfPoints(const OctoMapKeying& keying, const Eigen::Vector3f* point
   return found;
 }
 
+namespace {
+
+/// startRays of ends given as three floats each (point3d and Eigen::Vector3f alike).
+void startRaysOf(const OctoMapKeying& keying, const octomap::point3d& origin, const float* xyz, std::size_t n,
+                 OctoMapKeying::RayWalk* walks, bool* traced) {
+#ifdef RANGEMAP_HAVE_AVX512_RAYS
+  if (vectorWalkers()) return startRaysAvx512(keying, origin, xyz, n, walks, traced);
+#endif
+  for (std::size_t i = 0; i < n; ++i) {
+    const float* e = xyz + 3 * i;
+    traced[i] = keying.startRay(origin, octomap::point3d(e[0], e[1], e[2]), walks[i]);
+  }
+}
+
+}  // namespace
+
 void startRays(const OctoMapKeying& keying, const octomap::point3d& origin, const octomap::point3d* ends, std::size_t n,
                OctoMapKeying::RayWalk* walks, bool* traced) {
-#ifdef RANGEMAP_HAVE_AVX512_RAYS
-  if (vectorWalkers()) return startRaysAvx512(keying, origin, ends, n, walks, traced);
-#endif
-  for (std::size_t i = 0; i < n; ++i) traced[i] = keying.startRay(origin, ends[i], walks[i]);
+  static_assert(sizeof(octomap::point3d) == 3 * sizeof(float));
+  startRaysOf(keying, origin, n ? &ends[0](0) : nullptr, n, walks, traced);
+}
+
+void startRays(const OctoMapKeying& keying, const octomap::point3d& origin, const Eigen::Vector3f* ends, std::size_t n,
+               OctoMapKeying::RayWalk* walks, bool* traced) {
+  static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float));
+  startRaysOf(keying, origin, n ? ends[0].data() : nullptr, n, walks, traced);
 }
 
 void markRayKeys(const OctoMapKeying::RayWalk* walks, std::size_t n, BlockBitSet* free,

@@ -25,6 +25,9 @@ namespace rangemap::detail {
 /// same precision, so the walks are identical bit for bit. The origin must be inside the key range.
 void startRays(const OctoMapKeying& keying, const octomap::point3d& origin, const octomap::point3d* ends, std::size_t n,
                OctoMapKeying::RayWalk* walks, bool* traced);
+/// The same for ends held as a scan holds its points, read where they lie.
+void startRays(const OctoMapKeying& keying, const octomap::point3d& origin, const Eigen::Vector3f* ends, std::size_t n,
+               OctoMapKeying::RayWalk* walks, bool* traced);
 
 /// What keysOfPoints found: the box of the keys and how many points had none.
 struct PointKeys {

@@ -72,8 +72,8 @@ namespace rangemap::detail {
 /// to float, float division, then double borders and distances. This file is compiled without
 /// floating-point contraction, so no multiply-add is fused.
 [[gnu::target("avx512f,avx512vl")]] void startRaysAvx512(const OctoMapKeying& keying, const octomap::point3d& origin,
-                                                         const octomap::point3d* ends, std::size_t n,
-                                                         OctoMapKeying::RayWalk* walks, bool* traced) {
+                                                         const float* xyz, std::size_t n, OctoMapKeying::RayWalk* walks,
+                                                         bool* traced) {
   octomap::OcTreeKey origin_key;
   keying.coordToKeyChecked(origin, origin_key);
   const double res = keying.resolution(), factor = 1.0 / res;
@@ -90,18 +90,25 @@ namespace rangemap::detail {
     border_up[a] = _mm512_set1_pd(centre + double(half_up));
     border_down[a] = _mm512_set1_pd(centre + double(half_down));
   }
-  const __m256i lane3 = _mm256_setr_epi32(0, 3, 6, 9, 12, 15, 18, 21);
+  // Coordinate a of end l is float 3l + a of the eight ends' 24 floats, as keysOfPointsAvx512 reads them.
+  const __m512i pick[3] = {_mm512_setr_epi32(0, 3, 6, 9, 12, 15, 18, 21, 0, 0, 0, 0, 0, 0, 0, 0),
+                           _mm512_setr_epi32(1, 4, 7, 10, 13, 16, 19, 22, 0, 0, 0, 0, 0, 0, 0, 0),
+                           _mm512_setr_epi32(2, 5, 8, 11, 14, 17, 20, 23, 0, 0, 0, 0, 0, 0, 0, 0)};
   const __m512d big = _mm512_set1_pd(std::numeric_limits<double>::max()), res_d = _mm512_set1_pd(res);
   const __m256 zero = _mm256_setzero_ps();
   const __m256 sign = _mm256_set1_ps(-0.0f);
   std::size_t i = 0;
   for (; i + 8 <= n; i += 8) {
-    const float* base = &ends[i](0);
+    const float* base = xyz + 3 * i;
+    // A scan's ends are read once, from beyond the caches: fetched ~1 KB ahead (96 bytes a step).
+    _mm_prefetch(reinterpret_cast<const char*>(base + 256), _MM_HINT_T0);
+    _mm_prefetch(reinterpret_cast<const char*>(base + 272), _MM_HINT_T0);
+    const __m512 first = _mm512_loadu_ps(base), rest = _mm512_maskz_loadu_ps(0x00FF, base + 16);
     __m256 e[3], d[3];
     __mmask8 in = 0xFF;
     __m256i key[3];
     for (int a = 0; a < 3; ++a) {
-      e[a] = _mm256_i32gather_ps(base + a, lane3, 4);
+      e[a] = _mm512_castps512_ps256(_mm512_permutex2var_ps(first, pick[a], rest));
       const __m512d v = _mm512_mul_pd(scale, _mm512_cvtps_pd(e[a]));
       in = __mmask8(in & _mm512_cmp_pd_mask(v, key_low, _CMP_GE_OQ) & _mm512_cmp_pd_mask(v, key_high, _CMP_LT_OQ));
       key[a] = _mm256_add_epi32(_mm512_cvttpd_epi32(_mm512_maskz_roundscale_pd(in, v, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC)),
@@ -141,7 +148,10 @@ namespace rangemap::detail {
       w.length = lengths[l];
     }
   }
-  for (; i < n; ++i) traced[i] = keying.startRay(origin, ends[i], walks[i]);
+  for (; i < n; ++i) {
+    const float* e = xyz + 3 * i;
+    traced[i] = keying.startRay(origin, octomap::point3d(e[0], e[1], e[2]), walks[i]);
+  }
 }
 
 }  // namespace rangemap::detail
