@@ -134,12 +134,17 @@ struct LaneWordMarker {
   /// returns the lanes outside the set.
   [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] unsigned mark(Lanes& c, const __m256i (&C)[3], __mmask8 go) {
     const DenseBitIndex::LaneBits at = bit_index.of(C, go);
-    const __mmask8 moved = __mmask8(at.inside & ~_mm256_cmpeq_epi32_mask(at.word, c.word));
-    queueLaneWords(c, __mmask8(moved & _mm512_test_epi64_mask(c.bits, c.bits)));
-    c.word = _mm256_mask_mov_epi32(c.word, moved, at.word);
-    const __m512i kept = _mm512_maskz_mov_epi64(__mmask8(~moved), c.bits);
-    c.bits = _mm512_mask_or_epi64(kept, at.inside, kept, DenseBitIndex::bitOf(at.index));
+    markBits(c, at.index, at.inside);
     return unsigned(go & ~at.inside);
+  }
+  /// Marks bits `index` (in the set) of the lanes in `go`.
+  [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] void markBits(Lanes& c, __m256i index, __mmask8 go) {
+    const __m256i word = DenseBitIndex::wordOf(index);
+    const __mmask8 moved = __mmask8(go & ~_mm256_cmpeq_epi32_mask(word, c.word));
+    queueLaneWords(c, __mmask8(moved & _mm512_test_epi64_mask(c.bits, c.bits)));
+    c.word = _mm256_mask_mov_epi32(c.word, moved, word);
+    const __m512i kept = _mm512_maskz_mov_epi64(__mmask8(~moved), c.bits);
+    c.bits = _mm512_mask_or_epi64(kept, go, kept, DenseBitIndex::bitOf(index));
   }
 };
 
@@ -204,15 +209,19 @@ struct GatheredWordMarker {
   /// lanes outside the set.
   [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] unsigned mark(Lanes& c, const __m256i (&C)[3], __mmask8 go) {
     const DenseBitIndex::LaneBits at = bit_index.of(C, go);
+    markBits(c, at.index, at.inside);
+    return unsigned(go & ~at.inside);
+  }
+  /// Marks bits `index` (in the set) of the lanes in `go`.
+  [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] void markBits(Lanes& c, __m256i index, __mmask8 go) const {
     // The previous step's voxels, before their words are replaced.
     setPendingBits(c);
     // Gathered into zeros (a lane outside has nothing pending): merging into the last words
     // would chain every gather to the previous step's.
-    c.words = _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), at.inside, DenseBitIndex::halfWordOf(at.index), c.set_words, 4);
-    c.pending_index = at.index;
-    c.pending_bit = DenseBitIndex::halfWordBitOf(at.index);
-    c.pending = at.inside;
-    return unsigned(go & ~at.inside);
+    c.words = _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), go, DenseBitIndex::halfWordOf(index), c.set_words, 4);
+    c.pending_index = index;
+    c.pending_bit = DenseBitIndex::halfWordBitOf(index);
+    c.pending = go;
   }
 };
 

@@ -6,7 +6,10 @@
 
 #include "LaneMarkers.h"  // also turns off GCC 12's false uninitialised warnings in intrinsics
 
+#include <algorithm>
+#include <cstdint>
 #include <optional>
+#include <vector>
 
 namespace rangemap::detail {
 namespace {
@@ -192,6 +195,135 @@ template <class Marker>
   return exit;
 }
 
+/// The bit numbers of a BlockBitSet's all-blocks layout (DenseBitIndex's numbering) along walks
+/// that stay inside it, without their keys: a step along an axis adds the axis's unit (1, 8 or
+/// 64 bits) within a block and, where it leaves its block, that block's stride less seven units.
+/// A lane's number alone then marks, ends (at its end's number) and steps its walk: the keys,
+/// their 16-bit wrap and the test that they lie in the set were most of a step's instructions.
+struct BitNumbering {
+  int lo[3], dims[3];  // the set's blocks
+  std::uint32_t block_stride[3];  // bits from a block to the next along each axis
+
+  explicit BitNumbering(const BlockBitSet& b) {
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = b.blockMin()[a];
+      dims[a] = b.blockDims()[a];
+    }
+    block_stride[0] = 512u;
+    block_stride[1] = 512u * std::uint32_t(dims[0]);
+    block_stride[2] = block_stride[1] * std::uint32_t(dims[1]);  // mod 2^32: used only when dims[2] > 1
+  }
+  static constexpr std::uint32_t unit(int a) { return 1u << (3 * a); }
+
+  std::uint32_t of(const octomap::OcTreeKey& k) const {
+    std::uint32_t n = 0;
+    for (int a = 0; a < 3; ++a) n += std::uint32_t((int(k[a]) >> 3) - lo[a]) * block_stride[a] + (k[a] & 7u) * unit(a);
+    return n;
+  }
+
+  /// Whether every key the walk can visit lies in the set, with no wrap of the 16-bit keys: on
+  /// each axis its start, its end and two voxels past the end. An OctoMap walk moves away from
+  /// its start on each axis and can pass its end's voxel only through the border after it: its
+  /// float direction and length and double distances err by under 1e-6 relative, so a border
+  /// it crosses wrongly lies within 1e-6 of the ray's extent (below 65536·√3 voxels, under 0.12
+  /// voxel) past the end point; the end's key, floored from a product in double, may lie one
+  /// voxel before the end point's.
+  bool confines(const OctoMapKeying::RayWalk& w) const {
+    for (int a = 0; a < 3; ++a) {
+      const int from = std::min(int(w.current[a]), int(w.end[a])) - 2, to = std::max(int(w.current[a]), int(w.end[a])) + 2;
+      if (from < 8 * lo[a] || to >= 8 * (lo[a] + dims[a])) return false;
+    }
+    return true;
+  }
+};
+
+/// Per-lane state of the eight walks in flight by bit number: distances to the next border and
+/// their steps, the ray's length, the current and end voxels' numbers, and per axis what a step
+/// adds to the number inside a block and out of it, and which bits of the number, masked by
+/// the axis's seven units, show that the next step leaves the block.
+struct NumberLanes {
+  __m512d T[3], D[3], L;
+  __m256i number, end, inner[3], cross[3], last[3];
+
+  [[gnu::target("avx512f,avx512vl")]] NumberLanes() {
+    for (int a = 0; a < 3; ++a) {
+      T[a] = D[a] = _mm512_setzero_pd();
+      inner[a] = cross[a] = last[a] = _mm256_setzero_si256();
+    }
+    L = _mm512_setzero_pd();
+    number = end = _mm256_setzero_si256();
+  }
+};
+
+/// The confined walks of a batch handed to the number lanes in turn; the others' indices are
+/// listed in `unconfined` for the coordinate lanes (stepKeyLanes). Call-free, as KeyWalkFeed.
+struct NumberWalkFeed {
+  const OctoMapKeying::RayWalk* walks;
+  std::size_t n;
+  const BitNumbering* numbering;
+  std::uint32_t* unconfined;
+  std::size_t next = 0, unconfined_count = 0;
+
+  [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] bool fill(NumberLanes& r, int l) {
+    while (next < n) {
+      const OctoMapKeying::RayWalk& w = walks[next++];
+      if (w.current == w.end) continue;
+      if (!numbering->confines(w)) {
+        unconfined[unconfined_count++] = std::uint32_t(next - 1);
+        continue;
+      }
+      const auto m = __mmask8(1u << l);
+      for (int a = 0; a < 3; ++a) {
+        r.T[a] = _mm512_mask_mov_pd(r.T[a], m, _mm512_set1_pd(w.t_max[a]));
+        r.D[a] = _mm512_mask_mov_pd(r.D[a], m, _mm512_set1_pd(w.t_delta[a]));
+        const std::uint32_t u = BitNumbering::unit(a), s = std::uint32_t(w.step[a]);
+        r.inner[a] = _mm256_mask_set1_epi32(r.inner[a], m, int(s * u));
+        r.cross[a] = _mm256_mask_set1_epi32(r.cross[a], m, int(s * (numbering->block_stride[a] - 7 * u)));
+        r.last[a] = _mm256_mask_set1_epi32(r.last[a], m, w.step[a] > 0 ? int(7 * u) : 0);
+      }
+      r.L = _mm512_mask_mov_pd(r.L, m, _mm512_set1_pd(double(w.length)));
+      r.number = _mm256_mask_set1_epi32(r.number, m, int(numbering->of(w.current)));
+      r.end = _mm256_mask_set1_epi32(r.end, m, int(numbering->of(w.end)));
+      return true;
+    }
+    return false;
+  }
+};
+
+/// stepKeyLanes for confined walks (BitNumbering::confines), stepping their bit numbers: the
+/// same choice of axis, additions and end tests, on numbers that stand for the keys one to one.
+template <class Marker>
+[[gnu::target("avx512f,avx512vl"), gnu::noinline]] void stepNumberLanes(NumberLanes& lanes, Marker& marker, NumberWalkFeed& feed,
+                                                                        __mmask8& active_lanes) {
+  NumberLanes r = lanes;
+  typename Marker::Lanes words = marker.lanes;
+  NumberWalkFeed f = feed;
+  __mmask8 active = active_lanes;
+  const __m256i block_bits[3] = {_mm256_set1_epi32(7), _mm256_set1_epi32(7 << 3), _mm256_set1_epi32(7 << 6)};
+  auto fill = [&](int l) __attribute__((target("avx512f,avx512vl"), always_inline)) { return f.fill(r, l); };
+  while (active && Marker::hasRoom(words)) {
+    __mmask8 along[3];
+    nearestAxisMasks(r.T, active, along);
+    __m256i step = _mm256_setzero_si256();
+    for (int a = 0; a < 3; ++a) {
+      const __mmask8 leaves = _mm256_mask_cmpeq_epi32_mask(along[a], _mm256_and_si256(r.number, block_bits[a]), r.last[a]);
+      step = _mm256_mask_mov_epi32(step, along[a], r.inner[a]);
+      step = _mm256_mask_mov_epi32(step, leaves, r.cross[a]);
+      r.T[a] = _mm512_mask_add_pd(r.T[a], along[a], r.T[a], r.D[a]);
+    }
+    r.number = _mm256_add_epi32(r.number, step);
+    const __m512d t_min = _mm512_min_pd(_mm512_min_pd(r.T[0], r.T[1]), r.T[2]);
+    const __mmask8 go = __mmask8(_mm256_mask_cmpneq_epi32_mask(active, r.number, r.end) & _mm512_cmp_pd_mask(t_min, r.L, _CMP_LE_OQ));
+    const unsigned done = unsigned(active & ~go);
+    if (go) marker.markBits(words, r.number, go);
+    if (done) refillLanes(done, active, fill);
+  }
+  lanes = r;
+  marker.lanes = words;
+  feed = f;
+  active_lanes = active;
+}
+
 /// The VoxelMap walks' steps (markVoxelWalksAvx512) as stepKeyLanes steps OctoMap's; also hands
 /// back when the marker's queue is full.
 [[gnu::target("avx512f,avx512vl"), gnu::noinline]] LaneExit stepVoxelLanes(LaneRegisters& lanes, LaneWordMarker& marker,
@@ -238,23 +370,52 @@ template <class Marker>
 
 }  // namespace
 
+/// The walks of a batch that the marker's set confines (BitNumbering::confines), stepped by bit
+/// number; returns the indices of the others.
+template <class Marker>
+[[gnu::target("avx512f,avx512vl")]] std::vector<std::uint32_t> markConfinedWalks(const OctoMapKeying::RayWalk* walks, std::size_t n,
+                                                                               Marker& marker) {
+  const BitNumbering numbering(marker.set);
+  std::vector<std::uint32_t> unconfined(n);
+  NumberLanes r;
+  NumberWalkFeed feed{walks, n, &numbering, unconfined.data()};
+  auto fill = [&](int l) __attribute__((target("avx512f,avx512vl"))) { return feed.fill(r, l); };
+  __mmask8 active = fillLanes(fill);
+  while (active) {
+    stepNumberLanes(r, marker, feed, active);
+    marker.flushIfFull();
+  }
+  unconfined.resize(feed.unconfined_count);
+  return unconfined;
+}
+
+/// The walks listed, stepped by key, their keys outside the set handed to mark.outside.
+template <class Marker>
+[[gnu::target("avx512f,avx512vl")]] void markWalksByKey(const OctoMapKeying::RayWalk* walks, const std::vector<std::uint32_t>& listed,
+                                                        Marker& marker, const BoxMarker& mark) {
+  std::vector<OctoMapKeying::RayWalk> own(listed.size());
+  for (std::size_t i = 0; i < listed.size(); ++i) own[i] = walks[listed[i]];
+  LaneRegisters r;
+  KeyWalkFeed feed{own.data(), own.size()};
+  auto fill = [&](int l) __attribute__((target("avx512f,avx512vl"))) { return feed.fill(r, l); };
+  __mmask8 active = fillLanes(fill);
+  while (active) {
+    const LaneExit exit = stepKeyLanes(r, marker, feed, active);
+    if (exit.outside) forEachLane(r.C, exit.outside, [&](int x, int y, int z) { mark.outside(VoxelIndex(x, y, z)); });
+    marker.flushIfFull();
+    if (exit.done) refillLanes(exit.done, active, fill);
+  }
+}
+
 /// Eight rays stepped together, one per lane of double-precision vectors: the same comparisons,
 /// additions and minimum as nextRayKey, so every lane visits exactly the scalar walk's keys. A
-/// lane whose ray ends takes the next ray at once.
+/// lane whose ray ends takes the next ray at once. Walks the set confines step their voxels' bit
+/// numbers, the rest (near the set's edge or the keys') their keys.
 [[gnu::target("avx512f,avx512vl")]] void markRayKeysAvx512(const OctoMapKeying::RayWalk* walks, std::size_t n,
                                                            const BoxMarker& mark, BitSetSharing sharing) {
   markFirstVoxels<KeyWalkFeed>(walks, n, mark);
-  LaneRegisters r;
-  KeyWalkFeed feed{walks, n};
-  auto fill = [&](int l) __attribute__((target("avx512f,avx512vl"))) { return feed.fill(r, l); };
-  __mmask8 active = fillLanes(fill);
   auto walk = [&](auto& marker) __attribute__((target("avx512f,avx512vl"))) {
-    while (active) {
-      const LaneExit exit = stepKeyLanes(r, marker, feed, active);
-      if (exit.outside) forEachLane(r.C, exit.outside, [&](int x, int y, int z) { mark.outside(VoxelIndex(x, y, z)); });
-      marker.flushIfFull();
-      if (exit.done) refillLanes(exit.done, active, fill);
-    }
+    markWalksByKey(walks, markConfinedWalks(walks, n, marker), marker, mark);
   };
   if (mark.free->dense()) {
     GatheredWordMarker marker(*mark.free, sharing);

@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -83,6 +84,47 @@ TEST(RayKernels, VectorWalkerVisitsExactlyTheScalarKeys) {
     }
   }
   RANGEMAP_SKIP_UNLESS_CPU_RUNS(KernelLevel::avx512);
+}
+
+// What the vector walker's bit numbers rely on (BitNumbering::confines): an OctoMap walk's keys
+// lie, on each axis, between its start's and two past its end's. Ends on and beside voxel
+// borders (where rounding decides), rays along and close to the axes and diagonals, and rays
+// across most of the key range, where the float direction errs the most in voxels.
+TEST(RayKernels, OctoMapWalksStayWithinTwoVoxelsOfTheirEnds) {
+  const OctoMapKeying keying(0.05);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> unit(-1.0f, 1.0f);
+  std::uniform_int_distribution<int> voxel(-300, 300), far(-30000, 30000), pick(0, 4);
+  const float nudges[] = {0.0f, 1e-6f, -1e-6f, 1e-4f, -1e-4f};
+  auto nearBorder = [&](int k, float scale) { return (float(k) + nudges[pick(rng)] * scale) * 0.05f; };
+  int widest = 0, rays = 0;
+  auto check = [&](const octomap::point3d& origin, const octomap::point3d& end) {
+    octomap::OcTreeKey o, e;
+    if (!keying.coordToKeyChecked(origin, o) || !keying.coordToKeyChecked(end, e)) return;
+    ++rays;
+    keying.forEachRayKey(origin, end, [&](const octomap::OcTreeKey& k) {
+      for (int a = 0; a < 3; ++a) {
+        const int from = std::min(int(o[a]), int(e[a])), to = std::max(int(o[a]), int(e[a]));
+        widest = std::max({widest, from - int(k[a]), int(k[a]) - to});
+      }
+    });
+  };
+  for (int i = 0; i < 20000; ++i) {
+    const octomap::point3d origin(unit(rng), unit(rng), unit(rng));
+    // Short rays ending on or beside a border, some along an axis or a diagonal.
+    octomap::point3d end(nearBorder(voxel(rng), 1), nearBorder(voxel(rng), 1), nearBorder(voxel(rng), 1));
+    if (i % 5 == 1) end = octomap::point3d(end.x(), origin.y(), origin.z());
+    if (i % 5 == 2) end = origin + octomap::point3d(1, 1, 1) * (end.x() - origin.x()) + octomap::point3d(0, 1e-6f, 0);
+    check(origin, end);
+  }
+  for (int i = 0; i < 60; ++i) {
+    const octomap::point3d origin(unit(rng), unit(rng), unit(rng));
+    check(origin, octomap::point3d(nearBorder(far(rng), 100), nearBorder(far(rng), 100), nearBorder(voxel(rng), 1)));
+  }
+  EXPECT_GT(rays, 19000);
+  EXPECT_LE(widest, 2);
+  // The margin is needed: some walks pass their end's voxel.
+  EXPECT_GE(widest, 1);
 }
 
 // The same for VoxelMap's walks (first and last voxel included): random rays around negative
