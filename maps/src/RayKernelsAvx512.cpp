@@ -8,7 +8,6 @@
 
 #include <algorithm>
 #include <cstdint>
-#include <optional>
 #include <vector>
 
 namespace rangemap::detail {
@@ -141,14 +140,11 @@ struct VoxelWalkFeed {
 /// walks of a scan all start at its origin.
 template <class Feed, class Walk>
 void markFirstVoxels(const Walk* walks, std::size_t n, const BoxMarker& mark) {
-  std::optional<VoxelIndex> last;
+  const decltype(Walk::current)* last = nullptr;  // compared as the walks hold it, not as a VoxelIndex made per walk
   for (std::size_t i = 0; i < n; ++i) {
-    if (!Feed::stepsFrom(walks[i])) continue;
-    const VoxelIndex v = Feed::firstVoxel(walks[i]);
-    if (last != v) {
-      mark(v);
-      last = v;
-    }
+    if (!Feed::stepsFrom(walks[i]) || (last && *last == walks[i].current)) continue;
+    mark(Feed::firstVoxel(walks[i]));
+    last = &walks[i].current;
   }
 }
 
