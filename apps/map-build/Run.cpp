@@ -101,6 +101,8 @@ int run(const MapBuildConfig& config) {
     return 1;
   }
   if (!writeOutputs(*maps)) return 1;
+  // The summary counts the maps' leaves and memory, a walk of each whole map: only when asked for.
+  if (config.quiet && config.stats.empty()) return 0;
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   for (const auto& [reason, n] : source->skipped()) counts.skipped[reason] += n;
   const nlohmann::json summary = runSummary(config, *source, counts, totals, *maps, seconds);
