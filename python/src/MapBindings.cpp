@@ -89,7 +89,13 @@ void bindVoxelMap(py::module_& m) {
           [](const Guarded<VoxelMap>& g, const VoxelIndex& i) -> py::object {
             return colourTuple(reading(g, [&](const VoxelMap& map) { return map.colourOf(i); }));
           },
-          py::arg("index"), "The (r, g, b) running mean colour of a known voxel, or None.");
+          py::arg("index"), "The (r, g, b) running mean colour of a known voxel, or None.")
+      .def(
+          "snapshot",
+          // A write: the map marks its blocks shared, so that its next insertion copies them first.
+          [](Guarded<VoxelMap>& g) { return writing(g, [](VoxelMap& map) { return std::make_shared<Guarded<VoxelMap>>(map.snapshot()); }); },
+          "The map as it is now, as a VoxelMap of its own: cheap (the blocks are shared until either map changes one) "
+          "and behind its own lock, so queries of it never wait for insertions into this map, which it never sees.");
   addQueries(c);
   addInsertion(c);
 }
