@@ -92,6 +92,17 @@ TEST(OctreeParity, LongRaysOverSparseBlocks) {
   expectParity({test::roomScan({1.3f, -2.1f, 1.7f}, 30.0f, 30.0f, 6.0f, 90, 24)}, 0.05, -1.0, false);
 }
 
+// A room whose walls lie in the last voxels of the key range (±1638.4 m at 5 cm): the bit set's
+// box is clamped there, so walks reaching its edge are stepped by key (their 16-bit keys may
+// wrap, as OctoMap's do), the others by bit number.
+TEST(OctreeParity, RoomAtTheEdgeOfTheKeyRange) {
+  const Eigen::Vector3f corner(1635.9f, -1636.4f, 0.0f);
+  Scan scan = test::roomScan({0.3f, -0.2f, 1.2f}, 2.48f, 1.97f, 3.0f, 150, 50);
+  scan.origin += corner;
+  for (Eigen::Vector3f& p : scan.points) p += corner;
+  expectParity({scan}, 0.05, -1.0, false);
+}
+
 // A recorded KITTI Velodyne scan (every tenth point, rays up to 80 m at 0.1 m: sparse blocks).
 TEST(OctreeParity, RecordedKittiScan) {
   const Scan full = test::kittiVelodyneScan("000094");
