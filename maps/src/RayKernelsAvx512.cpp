@@ -199,15 +199,30 @@ template <class Marker>
 struct BitNumbering {
   int lo[3], dims[3];  // the set's blocks
   std::uint32_t block_stride[3];  // bits from a block to the next along each axis
+  // What a step along axis a with step s adds inside a block and out of it, and the local bits
+  // that show the next step leaves the block: [a][s + 1], looked up once per walk.
+  std::int32_t inner[3][3], cross[3][3], last[3][3];
+  // A key is held with two voxels to spare on each side where key[a] - first[a] <= span[a] (unsigned).
+  int first[3];
+  unsigned span[3];
 
   explicit BitNumbering(const BlockBitSet& b) {
     for (int a = 0; a < 3; ++a) {
       lo[a] = b.blockMin()[a];
       dims[a] = b.blockDims()[a];
+      first[a] = 8 * lo[a] + 2;
+      span[a] = unsigned(8 * dims[a] - 5);
     }
     block_stride[0] = 512u;
     block_stride[1] = 512u * std::uint32_t(dims[0]);
     block_stride[2] = block_stride[1] * std::uint32_t(dims[1]);  // mod 2^32: used only when dims[2] > 1
+    for (int a = 0; a < 3; ++a) {
+      for (int s = -1; s <= 1; ++s) {
+        inner[a][s + 1] = std::int32_t(std::uint32_t(s) * unit(a));
+        cross[a][s + 1] = std::int32_t(std::uint32_t(s) * (block_stride[a] - 7 * unit(a)));
+        last[a][s + 1] = s > 0 ? std::int32_t(7 * unit(a)) : 0;
+      }
+    }
   }
   static constexpr std::uint32_t unit(int a) { return 1u << (3 * a); }
 
@@ -217,19 +232,16 @@ struct BitNumbering {
     return n;
   }
 
-  /// Whether every key the walk can visit lies in the set, with no wrap of the 16-bit keys: on
-  /// each axis its start, its end and two voxels past the end. An OctoMap walk moves away from
-  /// its start on each axis and can pass its end's voxel only through the border after it: its
-  /// float direction and length and double distances err by under 1e-6 relative, so a border
-  /// it crosses wrongly lies within 1e-6 of the ray's extent (below 65536·√3 voxels, under 0.12
-  /// voxel) past the end point; the end's key, floored from a product in double, may lie one
-  /// voxel before the end point's.
-  bool confines(const OctoMapKeying::RayWalk& w) const {
-    for (int a = 0; a < 3; ++a) {
-      const int from = std::min(int(w.current[a]), int(w.end[a])) - 2, to = std::max(int(w.current[a]), int(w.end[a])) + 2;
-      if (from < 8 * lo[a] || to >= 8 * (lo[a] + dims[a])) return false;
-    }
-    return true;
+  /// Whether the set holds the key with two voxels to spare on every side. A walk is confined
+  /// (every key it can visit lies in the set, with no wrap of the 16-bit keys) when its start
+  /// and its end are: an OctoMap walk moves away from its start on each axis and can pass its
+  /// end's voxel only through the border after it: its float direction and length and double
+  /// distances err by under 1e-6 relative, so a border it crosses wrongly lies within 1e-6 of
+  /// the ray's extent (below 65536·√3 voxels, under 0.12 voxel) past the end point; the end's
+  /// key, floored from a product in double, may lie one voxel before the end point's.
+  bool holds(const octomap::OcTreeKey& k) const {
+    return unsigned(int(k[0]) - first[0]) <= span[0] && unsigned(int(k[1]) - first[1]) <= span[1] &&
+           unsigned(int(k[2]) - first[2]) <= span[2];
   }
 };
 
@@ -259,12 +271,21 @@ struct NumberWalkFeed {
   const BitNumbering* numbering;
   std::uint32_t* unconfined;
   std::size_t next = 0, unconfined_count = 0;
+  // The last walk's start, its number and whether the set holds it: a scan's walks share one.
+  octomap::OcTreeKey start{0, 0, 0};
+  std::uint32_t start_number = numbering->of(start);
+  bool start_held = numbering->holds(start);
 
   [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] bool fill(NumberLanes& r, int l) {
     while (next < n) {
       const OctoMapKeying::RayWalk& w = walks[next++];
       if (w.current == w.end) continue;
-      if (!numbering->confines(w)) {
+      if (w.current != start) {
+        start = w.current;
+        start_number = numbering->of(start);
+        start_held = numbering->holds(start);
+      }
+      if (!start_held || !numbering->holds(w.end)) {
         unconfined[unconfined_count++] = std::uint32_t(next - 1);
         continue;
       }
@@ -272,13 +293,13 @@ struct NumberWalkFeed {
       for (int a = 0; a < 3; ++a) {
         r.T[a] = _mm512_mask_mov_pd(r.T[a], m, _mm512_set1_pd(w.t_max[a]));
         r.D[a] = _mm512_mask_mov_pd(r.D[a], m, _mm512_set1_pd(w.t_delta[a]));
-        const std::uint32_t u = BitNumbering::unit(a), s = std::uint32_t(w.step[a]);
-        r.inner[a] = _mm256_mask_set1_epi32(r.inner[a], m, int(s * u));
-        r.cross[a] = _mm256_mask_set1_epi32(r.cross[a], m, int(s * (numbering->block_stride[a] - 7 * u)));
-        r.last[a] = _mm256_mask_set1_epi32(r.last[a], m, w.step[a] > 0 ? int(7 * u) : 0);
+        const int s = w.step[a] + 1;
+        r.inner[a] = _mm256_mask_set1_epi32(r.inner[a], m, numbering->inner[a][s]);
+        r.cross[a] = _mm256_mask_set1_epi32(r.cross[a], m, numbering->cross[a][s]);
+        r.last[a] = _mm256_mask_set1_epi32(r.last[a], m, numbering->last[a][s]);
       }
       r.L = _mm512_mask_mov_pd(r.L, m, _mm512_set1_pd(double(w.length)));
-      r.number = _mm256_mask_set1_epi32(r.number, m, int(numbering->of(w.current)));
+      r.number = _mm256_mask_set1_epi32(r.number, m, int(start_number));
       r.end = _mm256_mask_set1_epi32(r.end, m, int(numbering->of(w.end)));
       return true;
     }
@@ -286,7 +307,7 @@ struct NumberWalkFeed {
   }
 };
 
-/// stepKeyLanes for confined walks (BitNumbering::confines), stepping their bit numbers: the
+/// stepKeyLanes for confined walks (BitNumbering::holds), stepping their bit numbers: the
 /// same choice of axis, additions and end tests, on numbers that stand for the keys one to one.
 template <class Marker>
 [[gnu::target("avx512f,avx512vl"), gnu::noinline]] void stepNumberLanes(NumberLanes& lanes, Marker& marker, NumberWalkFeed& feed,
@@ -366,7 +387,7 @@ template <class Marker>
 
 }  // namespace
 
-/// The walks of a batch that the marker's set confines (BitNumbering::confines), stepped by bit
+/// The walks of a batch that the marker's set confines (BitNumbering::holds), stepped by bit
 /// number; returns the indices of the others.
 template <class Marker>
 [[gnu::target("avx512f,avx512vl")]] std::vector<std::uint32_t> markConfinedWalks(const OctoMapKeying::RayWalk* walks, std::size_t n,

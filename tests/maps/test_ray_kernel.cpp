@@ -86,7 +86,7 @@ TEST(RayKernels, VectorWalkerVisitsExactlyTheScalarKeys) {
   RANGEMAP_SKIP_UNLESS_CPU_RUNS(KernelLevel::avx512);
 }
 
-// What the vector walker's bit numbers rely on (BitNumbering::confines): an OctoMap walk's keys
+// What the vector walker's bit numbers rely on (BitNumbering::holds): an OctoMap walk's keys
 // lie, on each axis, between its start's and two past its end's. Ends on and beside voxel
 // borders (where rounding decides), rays along and close to the axes and diagonals, and rays
 // across most of the key range, where the float direction errs the most in voxels.
