@@ -6,11 +6,23 @@
 #ifdef RANGEMAP_HAVE_AVX512_RAYS
 
 #include <algorithm>
+#include <cstdint>
 #include <limits>
 
 #include "QuietIntrinsicWarnings.h"
 
 namespace rangemap::detail {
+
+/// The coordinates of eight points (the 24 floats at xyz) as three vectors, x, y and z: two
+/// contiguous loads and three permutes, cheaper than a gather per coordinate.
+[[gnu::target("avx512f,avx512vl"), gnu::always_inline]] inline void loadEightPoints(const float* xyz, __m256 (&c)[3]) {
+  // Coordinate a of point l is float 3l + a.
+  const __m512i pick[3] = {_mm512_setr_epi32(0, 3, 6, 9, 12, 15, 18, 21, 0, 0, 0, 0, 0, 0, 0, 0),
+                           _mm512_setr_epi32(1, 4, 7, 10, 13, 16, 19, 22, 0, 0, 0, 0, 0, 0, 0, 0),
+                           _mm512_setr_epi32(2, 5, 8, 11, 14, 17, 20, 23, 0, 0, 0, 0, 0, 0, 0, 0)};
+  const __m512 first = _mm512_loadu_ps(xyz), rest = _mm512_maskz_loadu_ps(0x00FF, xyz + 16);
+  for (int a = 0; a < 3; ++a) c[a] = _mm512_castps512_ps256(_mm512_permutex2var_ps(first, pick[a], rest));
+}
 
 /// keysOfPoints for eight points per step: coordToKeyChecked's operations in each lane (the float
 /// coordinate as a double, times the factor, the range test, the floor), the keys packed as
@@ -21,10 +33,6 @@ namespace rangemap::detail {
   const __m512d key_low = _mm512_set1_pd(-OctoMapKeying::kTreeMaxVal), key_high = _mm512_set1_pd(OctoMapKeying::kTreeMaxVal);
   const __m256i key_offset = _mm256_set1_epi32(OctoMapKeying::kTreeMaxVal);
   const __m512i pack_offset = _mm512_set1_epi64(kPackOffset), no_key = _mm512_set1_epi64(static_cast<long long>(kNoPointKey));
-  // Coordinate a of point l is float 3l + a of the eight points' 24 floats.
-  const __m512i pick[3] = {_mm512_setr_epi32(0, 3, 6, 9, 12, 15, 18, 21, 0, 0, 0, 0, 0, 0, 0, 0),
-                           _mm512_setr_epi32(1, 4, 7, 10, 13, 16, 19, 22, 0, 0, 0, 0, 0, 0, 0, 0),
-                           _mm512_setr_epi32(2, 5, 8, 11, 14, 17, 20, 23, 0, 0, 0, 0, 0, 0, 0, 0)};
   __m256i lo[3], hi[3];
   for (int a = 0; a < 3; ++a) {
     lo[a] = _mm256_set1_epi32(std::numeric_limits<int>::max());
@@ -32,12 +40,12 @@ namespace rangemap::detail {
   }
   std::size_t outside = 0, i = 0;
   for (; i + 8 <= n; i += 8) {
-    const float* f = points[i].data();
-    const __m512 first = _mm512_loadu_ps(f), rest = _mm512_maskz_loadu_ps(0x00FF, f + 16);
+    __m256 p[3];
+    loadEightPoints(points[i].data(), p);
     __mmask8 in = 0xFF;
     __m256i key[3];
     for (int a = 0; a < 3; ++a) {
-      const __m512d v = _mm512_mul_pd(factor, _mm512_cvtps_pd(_mm512_castps512_ps256(_mm512_permutex2var_ps(first, pick[a], rest))));
+      const __m512d v = _mm512_mul_pd(factor, _mm512_cvtps_pd(p[a]));
       in = __mmask8(in & _mm512_cmp_pd_mask(v, key_low, _CMP_GE_OQ) & _mm512_cmp_pd_mask(v, key_high, _CMP_LT_OQ));
       key[a] = _mm256_add_epi32(_mm512_cvttpd_epi32(_mm512_maskz_roundscale_pd(in, v, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC)),
                                 key_offset);
@@ -90,25 +98,22 @@ namespace rangemap::detail {
     border_up[a] = _mm512_set1_pd(centre + double(half_up));
     border_down[a] = _mm512_set1_pd(centre + double(half_down));
   }
-  // Coordinate a of end l is float 3l + a of the eight ends' 24 floats, as keysOfPointsAvx512 reads them.
-  const __m512i pick[3] = {_mm512_setr_epi32(0, 3, 6, 9, 12, 15, 18, 21, 0, 0, 0, 0, 0, 0, 0, 0),
-                           _mm512_setr_epi32(1, 4, 7, 10, 13, 16, 19, 22, 0, 0, 0, 0, 0, 0, 0, 0),
-                           _mm512_setr_epi32(2, 5, 8, 11, 14, 17, 20, 23, 0, 0, 0, 0, 0, 0, 0, 0)};
   const __m512d big = _mm512_set1_pd(std::numeric_limits<double>::max()), res_d = _mm512_set1_pd(res);
   const __m256 zero = _mm256_setzero_ps();
   const __m256 sign = _mm256_set1_ps(-0.0f);
   std::size_t i = 0;
   for (; i + 8 <= n; i += 8) {
     const float* base = xyz + 3 * i;
-    // A scan's ends are read once, from beyond the caches: fetched ~1 KB ahead (96 bytes a step).
-    _mm_prefetch(reinterpret_cast<const char*>(base + 256), _MM_HINT_T0);
-    _mm_prefetch(reinterpret_cast<const char*>(base + 272), _MM_HINT_T0);
-    const __m512 first = _mm512_loadu_ps(base), rest = _mm512_maskz_loadu_ps(0x00FF, base + 16);
+    // A scan's ends are read once, from beyond the caches: fetched ~1 KB ahead (96 bytes a step;
+    // an address, not a pointer, past the last end: a prefetch never faults).
+    const std::uintptr_t ahead = reinterpret_cast<std::uintptr_t>(base) + 1024;
+    _mm_prefetch(reinterpret_cast<const char*>(ahead), _MM_HINT_T0);
+    _mm_prefetch(reinterpret_cast<const char*>(ahead + 64), _MM_HINT_T0);
     __m256 e[3], d[3];
+    loadEightPoints(base, e);
     __mmask8 in = 0xFF;
     __m256i key[3];
     for (int a = 0; a < 3; ++a) {
-      e[a] = _mm512_castps512_ps256(_mm512_permutex2var_ps(first, pick[a], rest));
       const __m512d v = _mm512_mul_pd(scale, _mm512_cvtps_pd(e[a]));
       in = __mmask8(in & _mm512_cmp_pd_mask(v, key_low, _CMP_GE_OQ) & _mm512_cmp_pd_mask(v, key_high, _CMP_LT_OQ));
       key[a] = _mm256_add_epi32(_mm512_cvttpd_epi32(_mm512_maskz_roundscale_pd(in, v, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC)),
