@@ -195,7 +195,8 @@ template <class Marker>
 /// that stay inside it, without their keys: a step along an axis adds the axis's unit (1, 8 or
 /// 64 bits) within a block and, where it leaves its block, that block's stride less seven units.
 /// A lane's number alone then marks, ends (at its end's number) and steps its walk: the keys,
-/// their 16-bit wrap and the test that they lie in the set were most of a step's instructions.
+/// their 16-bit wrap, the number's arithmetic and the test that they lie in the set were a
+/// third of a step's instructions.
 struct BitNumbering {
   int lo[3], dims[3];  // the set's blocks
   std::uint32_t block_stride[3];  // bits from a block to the next along each axis
