@@ -95,6 +95,11 @@ class BlockBitSet {
   const std::uint64_t* denseWords() const { return words_.data(); }
   const Eigen::Vector3i& blockMin() const { return block_min_; }
   const Eigen::Vector3i& blockDims() const { return block_dims_; }
+  /// The number of v's bit (v inside the box) in the all-blocks numbering, in either layout: its
+  /// block's index times 512 plus its place in the block, as the vector kernels number bits.
+  std::size_t bitNumber(const Eigen::Vector3i& v) const {
+    return blockIndex(v) * std::size_t(kWordsPerBlock * 64) + std::size_t(localIndex(v));
+  }
   /// Thread-safe, all-blocks layout only. Sets bit i.
   void insertDenseBit(std::size_t i) { orDenseWord(i >> 6, std::uint64_t{1} << (i & 63)); }
   /// Thread-safe, in the all-blocks layout: sets bits of word w, with no atomic write when all are set.

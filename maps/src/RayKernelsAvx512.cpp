@@ -4,6 +4,7 @@
 
 #ifdef RANGEMAP_HAVE_AVX512_RAYS
 
+#include "BitNumbering.h"
 #include "LaneMarkers.h"  // also turns off GCC 12's false uninitialised warnings in intrinsics
 
 #include <algorithm>
@@ -191,61 +192,6 @@ template <class Marker>
   return exit;
 }
 
-/// The bit numbers of a BlockBitSet's all-blocks layout (DenseBitIndex's numbering) along walks
-/// that stay inside it, without their keys: a step along an axis adds the axis's unit (1, 8 or
-/// 64 bits) within a block and, where it leaves its block, that block's stride less seven units.
-/// A lane's number alone then marks, ends (at its end's number) and steps its walk: the keys,
-/// their 16-bit wrap, the number's arithmetic and the test that they lie in the set were a
-/// third of a step's instructions.
-struct BitNumbering {
-  int lo[3], dims[3];  // the set's blocks
-  std::uint32_t block_stride[3];  // bits from a block to the next along each axis
-  // What a step along axis a with step s adds inside a block and out of it, and the local bits
-  // that show the next step leaves the block: [a][s + 1], looked up once per walk.
-  std::int32_t inner[3][3], cross[3][3], last[3][3];
-  // A key is held with two voxels to spare on each side where key[a] - first[a] <= span[a] (unsigned).
-  int first[3];
-  unsigned span[3];
-
-  explicit BitNumbering(const BlockBitSet& b) {
-    for (int a = 0; a < 3; ++a) {
-      lo[a] = b.blockMin()[a];
-      dims[a] = b.blockDims()[a];
-      first[a] = 8 * lo[a] + 2;
-      span[a] = unsigned(8 * dims[a] - 5);
-    }
-    block_stride[0] = 512u;
-    block_stride[1] = 512u * std::uint32_t(dims[0]);
-    block_stride[2] = block_stride[1] * std::uint32_t(dims[1]);  // mod 2^32: used only when dims[2] > 1
-    for (int a = 0; a < 3; ++a) {
-      for (int s = -1; s <= 1; ++s) {
-        inner[a][s + 1] = std::int32_t(std::uint32_t(s) * unit(a));
-        cross[a][s + 1] = std::int32_t(std::uint32_t(s) * (block_stride[a] - 7 * unit(a)));
-        last[a][s + 1] = s > 0 ? std::int32_t(7 * unit(a)) : 0;
-      }
-    }
-  }
-  static constexpr std::uint32_t unit(int a) { return 1u << (3 * a); }
-
-  std::uint32_t of(const octomap::OcTreeKey& k) const {
-    std::uint32_t n = 0;
-    for (int a = 0; a < 3; ++a) n += std::uint32_t((int(k[a]) >> 3) - lo[a]) * block_stride[a] + (k[a] & 7u) * unit(a);
-    return n;
-  }
-
-  /// Whether the set holds the key with two voxels to spare on every side. A walk is confined
-  /// (every key it can visit lies in the set, with no wrap of the 16-bit keys) when its start
-  /// and its end are: an OctoMap walk moves away from its start on each axis and can pass its
-  /// end's voxel only through the border after it: its float direction and length and double
-  /// distances err by under 1e-6 relative, so a border it crosses wrongly lies within 1e-6 of
-  /// the ray's extent (below 65536·√3 voxels, under 0.12 voxel) past the end point; the end's
-  /// key, floored from a product in double, may lie one voxel before the end point's.
-  bool holds(const octomap::OcTreeKey& k) const {
-    return unsigned(int(k[0]) - first[0]) <= span[0] && unsigned(int(k[1]) - first[1]) <= span[1] &&
-           unsigned(int(k[2]) - first[2]) <= span[2];
-  }
-};
-
 /// Per-lane state of the eight walks in flight by bit number: distances to the next border and
 /// their steps, the ray's length, the current and end voxels' numbers, and per axis what a step
 /// adds to the number inside a block and out of it, and which bits of the number, masked by
@@ -273,9 +219,11 @@ struct NumberWalkFeed {
   std::uint32_t* unconfined;
   std::size_t next = 0, unconfined_count = 0;
   // The last walk's start, its number and whether the set holds it: a scan's walks share one.
+  // (The number of a start not held is meaningless and unused; computing it unconditionally
+  // kept the refill 3% faster a TUM frame than a test.)
   octomap::OcTreeKey start{0, 0, 0};
-  std::uint32_t start_number = numbering->of(start);
   bool start_held = numbering->holds(start);
+  std::uint32_t start_number = numbering->of(start);
 
   [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] bool fill(NumberLanes& r, int l) {
     while (next < n) {
@@ -283,8 +231,8 @@ struct NumberWalkFeed {
       if (w.current == w.end) continue;
       if (w.current != start) {
         start = w.current;
-        start_number = numbering->of(start);
         start_held = numbering->holds(start);
+        start_number = numbering->of(start);
       }
       if (!start_held || !numbering->holds(w.end)) {
         unconfined[unconfined_count++] = std::uint32_t(next - 1);
