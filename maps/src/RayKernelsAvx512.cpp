@@ -193,25 +193,26 @@ template <class Marker>
 }
 
 /// Per-lane state of the eight walks in flight by bit number: distances to the next border and
-/// their steps, the ray's length, the current and end voxels' numbers, and per axis what a step
-/// adds to the number inside a block and out of it, and which bits of the number, masked by
-/// the axis's seven units, show that the next step leaves the block.
+/// their steps, the current voxel's number, the steps left (RayWalk::steps: these walks end by
+/// meeting their end's voxel, after a known number of steps), and per axis what a step adds to
+/// the number inside a block and out of it, and which bits of the number, masked by the axis's
+/// seven units, show that the next step leaves the block.
 struct NumberLanes {
-  __m512d T[3], D[3], L;
-  __m256i number, end, inner[3], cross[3], last[3];
+  __m512d T[3], D[3];
+  __m256i number, left, inner[3], cross[3], last[3];
 
   [[gnu::target("avx512f,avx512vl")]] NumberLanes() {
     for (int a = 0; a < 3; ++a) {
       T[a] = D[a] = _mm512_setzero_pd();
       inner[a] = cross[a] = last[a] = _mm256_setzero_si256();
     }
-    L = _mm512_setzero_pd();
-    number = end = _mm256_setzero_si256();
+    number = left = _mm256_setzero_si256();
   }
 };
 
-/// The confined walks of a batch handed to the number lanes in turn; the others' indices are
-/// listed in `unconfined` for the coordinate lanes (stepKeyLanes). Call-free, as KeyWalkFeed.
+/// The confined walks of a batch whose steps are known (RayWalk::steps) handed to the number
+/// lanes in turn; the others' indices are listed in `unconfined` for the coordinate lanes
+/// (stepKeyLanes), which end walks as OctoMap does. Call-free, as KeyWalkFeed.
 struct NumberWalkFeed {
   const OctoMapKeying::RayWalk* walks;
   std::size_t n;
@@ -234,7 +235,7 @@ struct NumberWalkFeed {
         start_held = numbering->holds(start);
         start_number = numbering->of(start);
       }
-      if (!start_held || !numbering->holds(w.end)) {
+      if (w.steps == 0 || !start_held || !numbering->holds(w.end)) {
         unconfined[unconfined_count++] = std::uint32_t(next - 1);
         continue;
       }
@@ -247,17 +248,17 @@ struct NumberWalkFeed {
         r.cross[a] = _mm256_mask_set1_epi32(r.cross[a], m, numbering->cross[a][s]);
         r.last[a] = _mm256_mask_set1_epi32(r.last[a], m, numbering->last[a][s]);
       }
-      r.L = _mm512_mask_mov_pd(r.L, m, _mm512_set1_pd(double(w.length)));
       r.number = _mm256_mask_set1_epi32(r.number, m, int(start_number));
-      r.end = _mm256_mask_set1_epi32(r.end, m, int(numbering->of(w.end)));
+      r.left = _mm256_mask_set1_epi32(r.left, m, int(w.steps));
       return true;
     }
     return false;
   }
 };
 
-/// stepKeyLanes for confined walks (BitNumbering::holds), stepping their bit numbers: the
-/// same choice of axis, additions and end tests, on numbers that stand for the keys one to one.
+/// stepKeyLanes for confined walks (BitNumbering::holds) of known steps, stepping their bit
+/// numbers: the same choice of axis and additions, on numbers that stand for the keys one to
+/// one, and the walk over when its steps are taken (where OctoMap's end tests end it).
 template <class Marker>
 [[gnu::target("avx512f,avx512vl"), gnu::noinline]] void stepNumberLanes(NumberLanes& lanes, Marker& marker, NumberWalkFeed& feed,
                                                                         __mmask8& active_lanes) {
@@ -266,6 +267,7 @@ template <class Marker>
   NumberWalkFeed f = feed;
   __mmask8 active = active_lanes;
   const __m256i block_bits[3] = {_mm256_set1_epi32(7), _mm256_set1_epi32(7 << 3), _mm256_set1_epi32(7 << 6)};
+  const __m256i one = _mm256_set1_epi32(1);
   auto fill = [&](int l) __attribute__((target("avx512f,avx512vl"), always_inline)) { return f.fill(r, l); };
   while (active && Marker::hasRoom(words)) {
     __mmask8 along[3];
@@ -278,8 +280,8 @@ template <class Marker>
       r.T[a] = _mm512_mask_add_pd(r.T[a], along[a], r.T[a], r.D[a]);
     }
     r.number = _mm256_add_epi32(r.number, step);
-    const __m512d t_min = _mm512_min_pd(_mm512_min_pd(r.T[0], r.T[1]), r.T[2]);
-    const __mmask8 go = __mmask8(_mm256_mask_cmpneq_epi32_mask(active, r.number, r.end) & _mm512_cmp_pd_mask(t_min, r.L, _CMP_LE_OQ));
+    r.left = _mm256_sub_epi32(r.left, one);
+    const __mmask8 go = _mm256_mask_test_epi32_mask(active, r.left, r.left);
     const unsigned done = unsigned(active & ~go);
     if (go) marker.markBits(words, r.number, go);
     if (done) refillLanes(done, active, fill);

@@ -101,6 +101,22 @@ namespace rangemap::detail {
   const __m512d big = _mm512_set1_pd(std::numeric_limits<double>::max()), res_d = _mm512_set1_pd(res);
   const __m256 zero = _mm256_setzero_ps();
   const __m256 sign = _mm256_set1_ps(-0.0f);
+  // OctoMapKeying::sureSteps in each lane, with the same operations.
+  const __m512d margin_per_voxel = _mm512_set1_pd(1e-5), one = _mm512_set1_pd(1.0);
+  __m256i origin_keys[3];
+  for (int a = 0; a < 3; ++a) origin_keys[a] = _mm256_set1_epi32(origin_key[a]);
+  auto sureSteps = [&](__mmask8 in, const __m512d (&inside)[3], const __m256i (&key)[3], __m256 length)
+                       __attribute__((target("avx512f,avx512vl"))) {
+    const __m512d margin = _mm512_mul_pd(margin_per_voxel, _mm512_add_pd(_mm512_mul_pd(_mm512_cvtps_pd(length), scale), one));
+    const __m512d beyond = _mm512_sub_pd(one, margin);
+    __mmask8 sure = in;
+    __m256i steps = _mm256_setzero_si256();
+    for (int a = 0; a < 3; ++a) {
+      sure = __mmask8(sure & _mm512_cmp_pd_mask(inside[a], margin, _CMP_GT_OQ) & _mm512_cmp_pd_mask(inside[a], beyond, _CMP_LT_OQ));
+      steps = _mm256_add_epi32(steps, _mm256_abs_epi32(_mm256_sub_epi32(key[a], origin_keys[a])));
+    }
+    return _mm256_maskz_mov_epi32(sure, steps);
+  };
   std::size_t i = 0;
   for (; i + 8 <= n; i += 8) {
     const float* base = xyz + 3 * i;
@@ -113,19 +129,22 @@ namespace rangemap::detail {
     loadEightPoints(base, e);
     __mmask8 in = 0xFF;
     __m256i key[3];
+    __m512d inside[3];  // where each end lies in its voxel, in voxels from its lower border
     for (int a = 0; a < 3; ++a) {
       const __m512d v = _mm512_mul_pd(scale, _mm512_cvtps_pd(e[a]));
       in = __mmask8(in & _mm512_cmp_pd_mask(v, key_low, _CMP_GE_OQ) & _mm512_cmp_pd_mask(v, key_high, _CMP_LT_OQ));
-      key[a] = _mm256_add_epi32(_mm512_cvttpd_epi32(_mm512_maskz_roundscale_pd(in, v, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC)),
-                                key_offset);
+      const __m512d floor = _mm512_maskz_roundscale_pd(in, v, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
+      key[a] = _mm256_add_epi32(_mm512_cvttpd_epi32(floor), key_offset);
+      inside[a] = _mm512_sub_pd(v, floor);
       d[a] = _mm256_sub_ps(e[a], o[a]);
     }
     const __m256 norm_sq = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(d[0], d[0]), _mm256_mul_ps(d[1], d[1])), _mm256_mul_ps(d[2], d[2]));
     const __m256 length = _mm512_cvtpd_ps(_mm512_sqrt_pd(_mm512_cvtps_pd(norm_sq)));
     alignas(64) double t_max[3][8], t_delta[3][8];
-    alignas(32) int keys[3][8], steps[3][8];
+    alignas(32) int keys[3][8], steps[3][8], sure_steps[8];
     alignas(32) float lengths[8];
     _mm256_store_ps(lengths, length);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(sure_steps), sureSteps(in, inside, key, length));
     for (int a = 0; a < 3; ++a) {
       const __m256 dir = _mm256_div_ps(d[a], length);
       const __mmask8 up = _mm256_cmp_ps_mask(dir, zero, _CMP_GT_OQ), down = _mm256_cmp_ps_mask(dir, zero, _CMP_LT_OQ);
@@ -151,6 +170,7 @@ namespace rangemap::detail {
         w.t_delta[a] = t_delta[a][l];
       }
       w.length = lengths[l];
+      w.steps = std::uint32_t(sure_steps[l]);
     }
   }
   for (; i < n; ++i) {

@@ -127,6 +127,70 @@ TEST(RayKernels, OctoMapWalksStayWithinTwoVoxelsOfTheirEnds) {
   EXPECT_GE(widest, 1);
 }
 
+// What the vector walker's countdown relies on (RayWalk::steps): a walk whose end point lies
+// inside its voxel by sureEndMargin ends by meeting that voxel after exactly `steps` steps, one
+// per border between the keys. Ends just beyond and just within the margin on each side, on
+// borders, rays along axes and diagonals, short ones and ones across most of the key range.
+TEST(RayKernels, SureStepsAreTheStepsOfOctoMapWalks) {
+  const OctoMapKeying keying(0.05);
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<float> unit(-1.0f, 1.0f);
+  std::uniform_int_distribution<int> voxel(-300, 300), far(-30000, 30000), pick(0, 6);
+  int sure = 0, unsure = 0, near_margin = 0;
+  auto check = [&](const octomap::point3d& origin, const octomap::point3d& end) {
+    octomap::OcTreeKey o, e;
+    if (!keying.coordToKeyChecked(origin, o) || !keying.coordToKeyChecked(end, e) || o == e) return;
+    OctoMapKeying::RayWalk walk;
+    ASSERT_TRUE(keying.startRay(origin, end, walk));
+    if (walk.steps == 0) {
+      ++unsure;
+      return;
+    }
+    ++sure;
+    std::uint32_t taken = 1;
+    while (OctoMapKeying::nextRayKey(walk)) ++taken;
+    ASSERT_EQ(taken, walk.steps) << "origin " << origin << " end " << end;
+    ASSERT_TRUE(walk.current == walk.end) << "origin " << origin << " end " << end;  // met the end, not cut by length
+  };
+  // An end at key k on each axis, placed `m` margins (of a ray of about this length) inside its
+  // voxel from the lower or the upper border, or on a border.
+  auto endNear = [&](int kx, int ky, int kz, float length_voxels) {
+    const double margin = 1e-5 * (double(length_voxels) + 1.0);
+    const double places[] = {0.0, 0.5 * margin, 0.99 * margin, 1.05 * margin, 3 * margin, 0.5, 1e-7};
+    octomap::point3d p;
+    const int k[3] = {kx, ky, kz};
+    for (int a = 0; a < 3; ++a) {
+      const double inside = places[pick(rng)];
+      const double at = (pick(rng) % 2) ? double(k[a]) + inside : double(k[a] + 1) - inside;
+      p(a) = float(at * 0.05);
+    }
+    return p;
+  };
+  for (int i = 0; i < 20000; ++i) {
+    const octomap::point3d origin(unit(rng), unit(rng), unit(rng));
+    octomap::point3d end = endNear(voxel(rng), voxel(rng), voxel(rng), 300);
+    if (i % 5 == 1) end = octomap::point3d(end.x(), origin.y(), origin.z());
+    if (i % 5 == 2) end = origin + octomap::point3d(1, 1, 1) * (end.x() - origin.x());
+    check(origin, end);
+  }
+  for (int i = 0; i < 200; ++i) {
+    const octomap::point3d origin(unit(rng), unit(rng), unit(rng));
+    check(origin, endNear(far(rng), far(rng), voxel(rng), 40000));
+  }
+  // The ends that land just beyond the margin (float rounding moves some inside it) are sure.
+  for (int i = 0; i < 2000; ++i) {
+    const octomap::point3d origin(unit(rng), unit(rng), unit(rng));
+    const octomap::point3d end(float((voxel(rng) + 0.5) * 0.05), float((voxel(rng) + 0.5) * 0.05), float((voxel(rng) + 0.5) * 0.05));
+    OctoMapKeying::RayWalk walk;
+    if (!keying.startRay(origin, end, walk) || walk.current == walk.end) continue;
+    ++near_margin;
+    EXPECT_GT(walk.steps, 0u) << "an end at its voxel's centre is sure";
+  }
+  EXPECT_GT(sure, 4000);
+  EXPECT_GT(unsure, 10000);
+  EXPECT_GT(near_margin, 1900);
+}
+
 // The same for VoxelMap's walks (first and last voxel included): random rays around negative
 // and positive coordinates, axis-parallel and diagonal ones, zero-length ones, and a box that
 // leaves some voxels to `outside`.
@@ -207,6 +271,7 @@ TEST(RayKernels, BatchRayStartEqualsStartRay) {
         EXPECT_EQ(walks[i].t_delta[a], expected.t_delta[a]) << "ray " << i;
       }
       EXPECT_EQ(walks[i].length, expected.length) << "ray " << i;
+      EXPECT_EQ(walks[i].steps, expected.steps) << "ray " << i;
     }
   }
   RANGEMAP_SKIP_UNLESS_CPU_RUNS(KernelLevel::avx512);

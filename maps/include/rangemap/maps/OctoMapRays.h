@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <limits>
 
 namespace rangemap {
@@ -65,13 +66,41 @@ class OctoMapKeying {
     int step[3] = {0, 0, 0};
     double t_max[3] = {0, 0, 0}, t_delta[3] = {0, 0, 0};
     float length = 0;
+    /// How many steps the walk takes, when that is sure: its end point lies inside the end's
+    /// voxel by more than the walk can err (sureEndMargin), so the walk ends by meeting that
+    /// voxel after one step per border between the two keys, never by its length. 0 otherwise
+    /// (then only stepping tells where it ends).
+    std::uint32_t steps = 0;
   };
+
+  /// The margin, in voxels, by which a ray's end must lie inside its voxel on every axis for
+  /// RayWalk::steps: 1e-5 of the ray's length in voxels, plus 1e-5. A walk's float direction
+  /// and length put its line within about 4e-7 of the length of the end point, its borders lie
+  /// within 1e-7 of a voxel of OctoMap's key borders (a float half voxel), and its double
+  /// distances err by far less: the margin is some 25 times what it must cover. A ray falls
+  /// inside it with a chance of about six margins: at 5 cm, 0.2% to 0.4% of rays 1.5-3 m long.
+  double sureEndMargin(float length) const { return 1e-5 * (static_cast<double>(length) * factor_ + 1.0); }
+
+  /// RayWalk::steps for a walk whose start and end keys differ: the number of borders between
+  /// them when the end point lies inside its voxel by sureEndMargin on every axis, else 0.
+  std::uint32_t sureSteps(const octomap::point3d& end, const RayWalk& walk) const {
+    const double margin = sureEndMargin(walk.length);
+    std::uint32_t steps = 0;
+    for (unsigned i = 0; i < 3; ++i) {
+      const double scaled = factor_ * end(i);
+      const double inside = scaled - std::floor(scaled);
+      if (!(inside > margin && inside < 1.0 - margin)) return 0;
+      steps += static_cast<std::uint32_t>(std::abs(int(walk.end[i]) - int(walk.current[i])));
+    }
+    return steps;
+  }
 
   /// computeRayKeys' set-up for the ray origin → end. False when origin or end is outside the
   /// key range (OctoMap warns and returns no keys); `walk.current == walk.end` when the ray
   /// stays in one voxel (no keys). Otherwise the first key is walk.current, and nextRayKey
   /// gives the rest.
   bool startRay(const octomap::point3d& origin, const octomap::point3d& end, RayWalk& walk) const {
+    walk.steps = 0;
     if (!coordToKeyChecked(origin, walk.current) || !coordToKeyChecked(end, walk.end)) return false;
     if (walk.current == walk.end) return true;
     octomap::point3d direction = end - origin;
@@ -89,6 +118,7 @@ class OctoMapKeying {
         walk.t_delta[i] = std::numeric_limits<double>::max();
       }
     }
+    walk.steps = sureSteps(end, walk);
     return true;
   }
 
