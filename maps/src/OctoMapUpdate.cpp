@@ -302,32 +302,29 @@ std::size_t OctoMapScanUpdate::markRays(const OctoMapKeying& keying, const octom
   // Each thread's walks of its last batch, kept for the next: a fresh buffer per batch was
   // written twice (initialised, then started).
   thread_local std::vector<OctoMapKeying::RayWalk> walks;
+  thread_local std::vector<std::uint32_t> end_runs;
   thread_local std::unique_ptr<bool[]> traced;
   thread_local std::size_t traced_room = 0;
   walks.resize(n);
+  end_runs.resize(n);
   if (traced_room < n) {
     traced.reset(new bool[n]);
     traced_room = n;
   }
-  startRays(keying, origin, ends, n, walks.data(), traced.get());
-  std::size_t missed = 0, kept = 0;
-  // Neighbouring pixels mostly end in the same voxel: it is marked occupied once per run.
-  std::optional<octomap::OcTreeKey> last_hit;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!traced[i]) {
-      ++missed;
-      continue;
-    }
-    if ((!hits || hits[i]) && last_hit != walks[i].end) {
+  const RayStarts found = startRays(keying, origin, ends, n, walks.data(), traced.get(), end_runs.data());
+  if (!hits) {
+    // Neighbouring pixels mostly end in the same voxel: it is marked occupied once per run.
+    for (std::size_t r = 0; r < found.end_runs; ++r) voxels_->markOccupied(voxelIndexOfKey(walks[end_runs[r]].end));
+  } else {
+    std::optional<octomap::OcTreeKey> last_hit;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!traced[i] || !hits[i] || last_hit == walks[i].end) continue;
       voxels_->markOccupied(voxelIndexOfKey(walks[i].end));
       last_hit = walks[i].end;
     }
-    if (kept != i) walks[kept] = walks[i];
-    ++kept;
   }
-  walks.resize(kept);
-  markRayKeys(walks.data(), walks.size(), free, outside, sharing);
-  return missed;
+  markRayKeys(walks.data(), n, free, outside, sharing);  // untraced rays' walks have no step
+  return found.untraced;
 }
 
 }  // namespace rangemap::detail

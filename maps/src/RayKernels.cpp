@@ -102,29 +102,28 @@ PointKeys keysOfPoints(const OctoMapKeying& keying, const Eigen::Vector3f* point
 namespace {
 
 /// startRays of ends given as three floats each (point3d and Eigen::Vector3f alike).
-void startRaysOf(const OctoMapKeying& keying, const octomap::point3d& origin, const float* xyz, std::size_t n,
-                 OctoMapKeying::RayWalk* walks, bool* traced) {
+RayStarts startRaysOf(const OctoMapKeying& keying, const octomap::point3d& origin, const float* xyz, std::size_t n,
+                      OctoMapKeying::RayWalk* walks, bool* traced, std::uint32_t* end_runs) {
 #ifdef RANGEMAP_HAVE_AVX512_RAYS
-  if (vectorWalkers()) return startRaysAvx512(keying, origin, xyz, n, walks, traced);
+  if (vectorWalkers()) return startRaysAvx512(keying, origin, xyz, n, walks, traced, end_runs);
 #endif
-  for (std::size_t i = 0; i < n; ++i) {
-    const float* e = xyz + 3 * i;
-    traced[i] = keying.startRay(origin, octomap::point3d(e[0], e[1], e[2]), walks[i]);
-  }
+  RayStarts found;
+  for (std::size_t i = 0; i < n; ++i) startRayOf(keying, origin, xyz, i, walks, traced, end_runs, found);
+  return found;
 }
 
 }  // namespace
 
-void startRays(const OctoMapKeying& keying, const octomap::point3d& origin, const octomap::point3d* ends, std::size_t n,
-               OctoMapKeying::RayWalk* walks, bool* traced) {
+RayStarts startRays(const OctoMapKeying& keying, const octomap::point3d& origin, const octomap::point3d* ends, std::size_t n,
+                    OctoMapKeying::RayWalk* walks, bool* traced, std::uint32_t* end_runs) {
   static_assert(sizeof(octomap::point3d) == 3 * sizeof(float));
-  startRaysOf(keying, origin, n ? &ends[0](0) : nullptr, n, walks, traced);
+  return startRaysOf(keying, origin, n ? &ends[0](0) : nullptr, n, walks, traced, end_runs);
 }
 
-void startRays(const OctoMapKeying& keying, const octomap::point3d& origin, const Eigen::Vector3f* ends, std::size_t n,
-               OctoMapKeying::RayWalk* walks, bool* traced) {
+RayStarts startRays(const OctoMapKeying& keying, const octomap::point3d& origin, const Eigen::Vector3f* ends, std::size_t n,
+                    OctoMapKeying::RayWalk* walks, bool* traced, std::uint32_t* end_runs) {
   static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float));
-  startRaysOf(keying, origin, n ? ends[0].data() : nullptr, n, walks, traced);
+  return startRaysOf(keying, origin, n ? ends[0].data() : nullptr, n, walks, traced, end_runs);
 }
 
 void markRayKeys(const OctoMapKeying::RayWalk* walks, std::size_t n, BlockBitSet* free,

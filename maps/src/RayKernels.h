@@ -20,14 +20,38 @@ namespace rangemap::detail {
 /// the kernel level (rangemap/core/KernelLevel.h) allows AVX-512, one at a time otherwise; tests
 /// force the level to check that both give the same voxels.
 
+/// What startRays found besides the walks.
+struct RayStarts {
+  std::size_t untraced = 0;  // rays not traced (an end outside the key range)
+  std::size_t end_runs = 0;  // indices written to end_runs
+};
+
 /// OctoMapKeying::startRay(origin, ends[i], walks[i]) for n rays from one origin, with traced[i]
 /// its result; eight rays at a time where the CPU has AVX-512, with the same operations in the
-/// same precision, so the walks are identical bit for bit. The origin must be inside the key range.
-void startRays(const OctoMapKeying& keying, const octomap::point3d& origin, const octomap::point3d* ends, std::size_t n,
-               OctoMapKeying::RayWalk* walks, bool* traced);
+/// same precision, so the walks are identical bit for bit. An untraced ray's walk has no step
+/// (its end is set to its start). end_runs (room for n) lists, in order, each traced ray whose
+/// end key differs from the ray's before (or that is the first): the end keys of the traced
+/// rays are those of the listed ones, each run of neighbouring pixels' equal keys listed once.
+/// The origin must be inside the key range.
+RayStarts startRays(const OctoMapKeying& keying, const octomap::point3d& origin, const octomap::point3d* ends, std::size_t n,
+                    OctoMapKeying::RayWalk* walks, bool* traced, std::uint32_t* end_runs);
 /// The same for ends held as a scan holds its points, read where they lie.
-void startRays(const OctoMapKeying& keying, const octomap::point3d& origin, const Eigen::Vector3f* ends, std::size_t n,
-               OctoMapKeying::RayWalk* walks, bool* traced);
+RayStarts startRays(const OctoMapKeying& keying, const octomap::point3d& origin, const Eigen::Vector3f* ends, std::size_t n,
+                    OctoMapKeying::RayWalk* walks, bool* traced, std::uint32_t* end_runs);
+
+/// One ray's step of startRays after `walks[0..i)` (the scalar code and the vector code's tail).
+inline void startRayOf(const OctoMapKeying& keying, const octomap::point3d& origin, const float* xyz, std::size_t i,
+                       OctoMapKeying::RayWalk* walks, bool* traced, std::uint32_t* end_runs, RayStarts& found) {
+  const float* e = xyz + 3 * i;
+  OctoMapKeying::RayWalk& w = walks[i];
+  traced[i] = keying.startRay(origin, octomap::point3d(e[0], e[1], e[2]), w);
+  if (!traced[i]) {
+    w.end = w.current;
+    ++found.untraced;
+  } else if (i == 0 || !(w.end == walks[i - 1].end)) {
+    end_runs[found.end_runs++] = std::uint32_t(i);
+  }
+}
 
 /// What keysOfPoints found: the box of the keys and how many points had none.
 struct PointKeys {

@@ -34,9 +34,9 @@ constexpr std::size_t kMaxLaneBlocks = std::size_t{1} << 23;
 [[gnu::target("avx512f,avx512vl")]] PointKeys keysOfPointsAvx512(const OctoMapKeying& keying, const Eigen::Vector3f* points,
                                                                  std::size_t n, std::uint64_t* keys);
 /// `xyz`: the ends' coordinates, three floats an end.
-[[gnu::target("avx512f,avx512vl")]] void startRaysAvx512(const OctoMapKeying& keying, const octomap::point3d& origin,
-                                                         const float* xyz, std::size_t n, OctoMapKeying::RayWalk* walks,
-                                                         bool* traced);
+[[gnu::target("avx512f,avx512vl")]] RayStarts startRaysAvx512(const OctoMapKeying& keying, const octomap::point3d& origin,
+                                                              const float* xyz, std::size_t n, OctoMapKeying::RayWalk* walks,
+                                                              bool* traced, std::uint32_t* end_runs);
 [[gnu::target("avx512f,avx512vl")]] void markRayKeysAvx512(const OctoMapKeying::RayWalk* walks, std::size_t n,
                                                            const BoxMarker& mark, BitSetSharing sharing);
 [[gnu::target("avx512f,avx512vl")]] void markVoxelWalksAvx512(const VoxelWalk* walks, std::size_t n,

@@ -79,9 +79,9 @@ namespace rangemap::detail {
 /// the same precision and order: float direction, float squared norm, double square root cast
 /// to float, float division, then double borders and distances. This file is compiled without
 /// floating-point contraction, so no multiply-add is fused.
-[[gnu::target("avx512f,avx512vl")]] void startRaysAvx512(const OctoMapKeying& keying, const octomap::point3d& origin,
-                                                         const float* xyz, std::size_t n, OctoMapKeying::RayWalk* walks,
-                                                         bool* traced) {
+[[gnu::target("avx512f,avx512vl")]] RayStarts startRaysAvx512(const OctoMapKeying& keying, const octomap::point3d& origin,
+                                                              const float* xyz, std::size_t n, OctoMapKeying::RayWalk* walks,
+                                                              bool* traced, std::uint32_t* end_runs) {
   octomap::OcTreeKey origin_key;
   keying.coordToKeyChecked(origin, origin_key);
   const double res = keying.resolution(), factor = 1.0 / res;
@@ -117,6 +117,12 @@ namespace rangemap::detail {
     }
     return _mm256_maskz_mov_epi32(sure, steps);
   };
+  // Each lane's end key beside the one before it: lane 0 takes the last lane of the previous
+  // eight (at first a key no ray has).
+  const __m256i before = _mm256_setr_epi32(7, 8, 9, 10, 11, 12, 13, 14);
+  __m256i last_keys[3] = {_mm256_set1_epi32(-1), _mm256_set1_epi32(-1), _mm256_set1_epi32(-1)};
+  const __m256i lane_index = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  RayStarts found;
   std::size_t i = 0;
   for (; i + 8 <= n; i += 8) {
     const float* base = xyz + 3 * i;
@@ -138,6 +144,7 @@ namespace rangemap::detail {
       inside[a] = _mm512_sub_pd(v, floor);
       d[a] = _mm256_sub_ps(e[a], o[a]);
     }
+    for (int a = 0; a < 3; ++a) key[a] = _mm256_mask_mov_epi32(origin_keys[a], in, key[a]);  // untraced: no step
     const __m256 norm_sq = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(d[0], d[0]), _mm256_mul_ps(d[1], d[1])), _mm256_mul_ps(d[2], d[2]));
     const __m256 length = _mm512_cvtpd_ps(_mm512_sqrt_pd(_mm512_cvtps_pd(norm_sq)));
     alignas(64) double t_max[3][8], t_delta[3][8];
@@ -145,6 +152,15 @@ namespace rangemap::detail {
     alignas(32) float lengths[8];
     _mm256_store_ps(lengths, length);
     _mm256_store_si256(reinterpret_cast<__m256i*>(sure_steps), sureSteps(in, inside, key, length));
+    __mmask8 new_end = 0;
+    for (int a = 0; a < 3; ++a) {
+      new_end = __mmask8(new_end | _mm256_cmpneq_epi32_mask(key[a], _mm256_permutex2var_epi32(last_keys[a], before, key[a])));
+      last_keys[a] = key[a];
+    }
+    new_end = __mmask8(new_end & in);
+    _mm256_mask_compressstoreu_epi32(end_runs + found.end_runs, new_end, _mm256_add_epi32(lane_index, _mm256_set1_epi32(int(i))));
+    found.end_runs += std::size_t(__builtin_popcount(new_end));
+    found.untraced += std::size_t(8 - __builtin_popcount(in));
     for (int a = 0; a < 3; ++a) {
       const __m256 dir = _mm256_div_ps(d[a], length);
       const __mmask8 up = _mm256_cmp_ps_mask(dir, zero, _CMP_GT_OQ), down = _mm256_cmp_ps_mask(dir, zero, _CMP_LT_OQ);
@@ -173,10 +189,8 @@ namespace rangemap::detail {
       w.steps = std::uint32_t(sure_steps[l]);
     }
   }
-  for (; i < n; ++i) {
-    const float* e = xyz + 3 * i;
-    traced[i] = keying.startRay(origin, octomap::point3d(e[0], e[1], e[2]), walks[i]);
-  }
+  for (; i < n; ++i) startRayOf(keying, origin, xyz, i, walks, traced, end_runs, found);
+  return found;
 }
 
 }  // namespace rangemap::detail

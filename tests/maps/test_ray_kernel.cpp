@@ -247,22 +247,36 @@ TEST(RayKernels, VectorVoxelWalkerVisitsExactlyTheScalarVoxels) {
 }
 
 // The batch ray set-up gives computeRayKeys' walk bit for bit: keys, steps, distances, length,
-// and whether the ray is traced (ends outside the key range are not).
+// and whether the ray is traced (ends outside the key range are not; their walks have no
+// step), and lists the first traced ray of every run of equal end keys.
 TEST(RayKernels, BatchRayStartEqualsStartRay) {
   const OctoMapKeying keying(0.05);
   const octomap::point3d origin(0.125f, -0.3f, 1.1f);
   auto ends = awkwardEnds(origin);
   ends.push_back(octomap::point3d(5000.0f, 0.0f, 0.0f));  // beyond the key range at 5 cm
   ends.push_back(octomap::point3d(0.0f, -1700.0f, 0.0f));
+  ends.insert(ends.begin() + 3, octomap::point3d(0.0f, 0.0f, 2000.0f));  // in the vector code's first eight
   for (const KernelLevel level : test::levelsThisCpuRuns({KernelLevel::scalar, KernelLevel::avx512})) {
     const test::ScopedKernelLevel forced(level);
     std::vector<OctoMapKeying::RayWalk> walks(ends.size());
     std::unique_ptr<bool[]> traced(new bool[ends.size()]);
-    detail::startRays(keying, origin, ends.data(), ends.size(), walks.data(), traced.get());
+    std::vector<std::uint32_t> end_runs(ends.size());
+    const detail::RayStarts found = detail::startRays(keying, origin, ends.data(), ends.size(), walks.data(), traced.get(), end_runs.data());
+    end_runs.resize(found.end_runs);
+    std::size_t untraced = 0;
+    std::vector<std::uint32_t> expected_runs;
+    octomap::OcTreeKey last_end;
     for (std::size_t i = 0; i < ends.size(); ++i) {
       OctoMapKeying::RayWalk expected;
       ASSERT_EQ(traced[i], keying.startRay(origin, ends[i], expected)) << "ray " << i;
-      if (!traced[i]) continue;
+      if (!traced[i]) {
+        ++untraced;
+        EXPECT_TRUE(walks[i].current == walks[i].end) << "an untraced ray has no step: ray " << i << ", " << kernelLevelName(level);
+        last_end = walks[i].current;
+        continue;
+      }
+      if (i == 0 || !(expected.end == last_end)) expected_runs.push_back(std::uint32_t(i));
+      last_end = expected.end;
       ASSERT_TRUE(walks[i].current == expected.current && walks[i].end == expected.end) << "ray " << i;
       if (expected.current == expected.end) continue;  // no walk: the rest is not used
       for (int a = 0; a < 3; ++a) {
@@ -273,6 +287,10 @@ TEST(RayKernels, BatchRayStartEqualsStartRay) {
       EXPECT_EQ(walks[i].length, expected.length) << "ray " << i;
       EXPECT_EQ(walks[i].steps, expected.steps) << "ray " << i;
     }
+    EXPECT_EQ(found.untraced, untraced);
+    EXPECT_EQ(untraced, 3u);
+    EXPECT_EQ(end_runs, expected_runs);
+    EXPECT_LT(expected_runs.size(), ends.size() - untraced);  // some neighbours share an end voxel
   }
   RANGEMAP_SKIP_UNLESS_CPU_RUNS(KernelLevel::avx512);
 }
