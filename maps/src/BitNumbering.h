@@ -3,6 +3,7 @@
 // How the AVX-512 OctoMap walker (RayKernelsAvx512.cpp) steps walks by bit number instead of by
 // key: the numbers, the per-step increments and which walks may be stepped so.
 #include "BlockBitSet.h"
+#include "LinearBits.h"
 
 #include <rangemap/maps/OctoMapRays.h>
 
@@ -24,14 +25,22 @@ class BitNumbering {
     block_stride[0] = 512u;
     block_stride[1] = 512u * std::uint32_t(set.blockDims()[0]);
     block_stride[2] = block_stride[1] * std::uint32_t(set.blockDims()[1]);  // mod 2^32: used only when there are blocks to step to
+    holdsWithin(set);
     for (int a = 0; a < 3; ++a) {
-      first_[a] = 8 * set.blockMin()[a] + 2;
-      span_[a] = unsigned(8 * set.blockDims()[a] - 5);
       for (int s = -1; s <= 1; ++s) {
         inner[a][s + 1] = std::int32_t(std::uint32_t(s) * unit(a));
         cross[a][s + 1] = std::int32_t(std::uint32_t(s) * (block_stride[a] - 7 * unit(a)));
         last[a][s + 1] = s > 0 ? std::int32_t(7 * unit(a)) : 0;
       }
+    }
+  }
+  /// The raster-order numbers of `linear`, made like `set`: a step adds inner wherever it goes
+  /// (cross and last are not used).
+  BitNumbering(const BlockBitSet& set, const LinearBits& linear) : linear_(&linear) {
+    holdsWithin(set);
+    for (int a = 0; a < 3; ++a) {
+      for (int s = -1; s <= 1; ++s) inner[a][s + 1] = cross[a][s + 1] = std::int32_t(std::uint32_t(s) * linear.stride(a));
+      last[a][0] = last[a][1] = last[a][2] = -1;
     }
   }
 
@@ -40,8 +49,10 @@ class BitNumbering {
   /// block (last): [a][s + 1], looked up once per walk.
   std::int32_t inner[3][3], cross[3][3], last[3][3];
 
-  /// The number of a key the set holds (BlockBitSet::bitNumber).
-  std::uint32_t of(const octomap::OcTreeKey& k) const { return std::uint32_t(set_->bitNumber(voxelIndexOfKey(k))); }
+  /// The number of a key the set holds (BlockBitSet::bitNumber, or LinearBits::numberOf).
+  std::uint32_t of(const octomap::OcTreeKey& k) const {
+    return linear_ ? linear_->numberOf(voxelIndexOfKey(k)) : std::uint32_t(set_->bitNumber(voxelIndexOfKey(k)));
+  }
 
   /// Whether the set holds the key with two voxels to spare on every side. A walk is confined
   /// (every key it can visit lies in the set, with no wrap of the 16-bit keys) when its start
@@ -57,8 +68,15 @@ class BitNumbering {
 
  private:
   static constexpr std::uint32_t unit(int a) { return 1u << (3 * a); }
+  void holdsWithin(const BlockBitSet& set) {
+    for (int a = 0; a < 3; ++a) {
+      first_[a] = 8 * set.blockMin()[a] + 2;
+      span_[a] = unsigned(8 * set.blockDims()[a] - 5);
+    }
+  }
 
-  const BlockBitSet* set_;
+  const BlockBitSet* set_ = nullptr;
+  const LinearBits* linear_ = nullptr;
   // A key is held with two voxels to spare where key[a] - first_[a] <= span_[a] (unsigned).
   int first_[3];
   unsigned span_[3];

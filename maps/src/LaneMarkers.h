@@ -2,6 +2,7 @@
 
 // The AVX-512 walkers' markers (RayKernelsAvx512.cpp, their one user): how eight lanes' voxels
 // are set in a BlockBitSet, step by step.
+#include "LinearBits.h"
 #include "RayKernelsAvx512.h"
 
 #ifdef RANGEMAP_HAVE_AVX512_RAYS
@@ -87,6 +88,7 @@ struct LaneWordMarker {
     unsigned queued = 0;
   };
   BlockBitSet& set;
+  static constexpr bool kMayMarkLinearBits = false;  // marks the set itself
   bool exclusive;
   DenseBitIndex bit_index;
   Lanes lanes;
@@ -173,6 +175,8 @@ struct GatheredWordMarker {
   bool exclusive;
   DenseBitIndex bit_index;
   Lanes lanes;
+  static constexpr bool kMayMarkLinearBits = true;
+  LinearBits* linear = nullptr;  // when bits are numbered and marked there (markBits only), not in `set`
 
   [[gnu::target("avx512f,avx512vl")]] GatheredWordMarker(BlockBitSet& b, BitSetSharing sharing)
       : set(b), exclusive(sharing == BitSetSharing::exclusive), bit_index(b) {
@@ -180,6 +184,12 @@ struct GatheredWordMarker {
     lanes.words = _mm256_setzero_si256();
     lanes.pending_index = _mm256_setzero_si256();
     lanes.pending_bit = _mm256_setzero_si256();
+  }
+  /// Marks by number in this thread's raster-order twin of the dense set b.
+  [[gnu::target("avx512f,avx512vl")]] GatheredWordMarker(BlockBitSet& b, LinearBits& l)
+      : GatheredWordMarker(b, BitSetSharing::exclusive) {
+    linear = &l;
+    lanes.set_words = l.words();
   }
   GatheredWordMarker(const GatheredWordMarker&) = delete;
   GatheredWordMarker& operator=(const GatheredWordMarker&) = delete;
@@ -195,7 +205,10 @@ struct GatheredWordMarker {
       alignas(32) std::uint32_t bits[8];
       _mm256_store_si256(reinterpret_cast<__m256i*>(bits), c.pending_index);
       for (unsigned m = fresh; m; m &= m - 1) {
-        if (exclusive) {
+        if (linear) {
+          const std::uint32_t i = bits[__builtin_ctz(m)];
+          linear->words()[i >> 6] |= std::uint64_t{1} << (i & 63);
+        } else if (exclusive) {
           set.insertDenseBitExclusive(bits[__builtin_ctz(m)]);
         } else {
           set.insertDenseBit(bits[__builtin_ctz(m)]);

@@ -265,15 +265,16 @@ void OctoMapScanUpdate::trace(const OctoMapKeying& keying, const Ends& end_at, c
   const std::function<void(const octomap::OcTreeKey&)> mark_listed = [&](const octomap::OcTreeKey& k) {
     voxels_->markFree(voxelIndexOfKey(k));
   };
-  ThreadBits marks(voxels_->freeBitsCoveringTheBox(), threads);
+  FreeVoxelMarks marks(voxels_->freeBitsCoveringTheBox(), threads);
   auto trace_range = [&](const tbb::blocked_range<std::size_t>& range) {
     // The origin's key is valid, so a ray is traced exactly when its end's key is: then a hit
     // marks that key occupied; an untraced ray is counted out of bounds.
     std::size_t missed = 0;
+    const FreeVoxelMarks::Local free = marks.local();
     if (every_ray_uncut && ends_are_hits) {
       // Every ray is traced to its end, a hit: the ends are read where they lie.
       end_at.visitFrom(range.begin(), [&](const auto* ends) {
-        missed = markRays(keying, origin, ends, range.size(), nullptr, marks.local(), marks.sharing(), mark_listed);
+        missed = markRays(keying, origin, ends, range.size(), nullptr, free, mark_listed);
       });
     } else {
       std::vector<octomap::point3d> ends;
@@ -286,7 +287,7 @@ void OctoMapScanUpdate::trace(const OctoMapKeying& keying, const Ends& end_at, c
         ends.push_back(ray.end);
         hits.push_back(ray.hit && ends_are_hits);
       }
-      missed = markRays(keying, origin, ends.data(), ends.size(), hits.data(), marks.local(), marks.sharing(), mark_listed);
+      missed = markRays(keying, origin, ends.data(), ends.size(), hits.data(), free, mark_listed);
     }
     if (missed) out_of_bounds.fetch_add(missed, std::memory_order_relaxed);
   };
@@ -297,7 +298,7 @@ void OctoMapScanUpdate::trace(const OctoMapKeying& keying, const Ends& end_at, c
 
 template <class Point>
 std::size_t OctoMapScanUpdate::markRays(const OctoMapKeying& keying, const octomap::point3d& origin, const Point* ends,
-                                        std::size_t n, const char* hits, BlockBitSet* free, BitSetSharing sharing,
+                                        std::size_t n, const char* hits, const FreeVoxelMarks::Local& free,
                                         const std::function<void(const octomap::OcTreeKey&)>& outside) {
   // Each thread's walks of its last batch, kept for the next: a fresh buffer per batch was
   // written twice (initialised, then started).
@@ -323,7 +324,7 @@ std::size_t OctoMapScanUpdate::markRays(const OctoMapKeying& keying, const octom
       last_hit = walks[i].end;
     }
   }
-  markRayKeys(walks.data(), n, free, outside, sharing);  // untraced rays' walks have no step
+  markRayKeys(walks.data(), n, free.free, outside, free.sharing, free.linear);  // untraced rays' walks have no step
   return found.untraced;
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 
 #include "RayKernels.h"
+#include "ThreadBits.h"
 #include "VoxelUpdateSet.h"
 
 #include <rangemap/core/KeyBox.h>
@@ -44,7 +45,7 @@ class OctoMapScanUpdate {
   /// traced (an end outside the key range).
   template <class Point>
   std::size_t markRays(const OctoMapKeying& keying, const octomap::point3d& origin, const Point* ends, std::size_t n,
-                       const char* hits, BlockBitSet* free, BitSetSharing sharing,
+                       const char* hits, const FreeVoxelMarks::Local& free,
                        const std::function<void(const octomap::OcTreeKey&)>& outside);
 
   std::optional<VoxelUpdateSet> voxels_;

@@ -126,8 +126,17 @@ RayStarts startRays(const OctoMapKeying& keying, const octomap::point3d& origin,
   return startRaysOf(keying, origin, n ? ends[0].data() : nullptr, n, walks, traced, end_runs);
 }
 
+bool walksInLinearBits(const BlockBitSet& free) {
+#ifdef RANGEMAP_HAVE_AVX512_RAYS
+  return free.dense() && free.blockCount() * 512 <= LinearBits::kMaxVoxels && vectorWalkers();
+#else
+  (void)free;
+  return false;
+#endif
+}
+
 void markRayKeys(const OctoMapKeying::RayWalk* walks, std::size_t n, BlockBitSet* free,
-                 const std::function<void(const octomap::OcTreeKey&)>& outside, BitSetSharing sharing) {
+                 const std::function<void(const octomap::OcTreeKey&)>& outside, BitSetSharing sharing, LinearBits* linear) {
   const std::function<void(const VoxelIndex&)> to_key = [&](const VoxelIndex& v) {
     outside(keyOfVoxelIndex(v));
   };
@@ -135,10 +144,11 @@ void markRayKeys(const OctoMapKeying::RayWalk* walks, std::size_t n, BlockBitSet
 #ifdef RANGEMAP_HAVE_AVX512_RAYS
   // 32-bit bit numbers: boxes up to 2^32 voxels.
   if (free && (free->dense() || free->blockCount() <= kMaxLaneBlocks) && vectorWalkers()) {
-    return markRayKeysAvx512(walks, n, mark, sharing);
+    return markRayKeysAvx512(walks, n, mark, sharing, linear);
   }
 #else
   (void)sharing;
+  (void)linear;
 #endif
   markRayKeysScalar(walks, n, mark);
 }

@@ -1,6 +1,7 @@
 #pragma once
 
 #include "BlockBitSet.h"
+#include "LinearBits.h"
 #include "PackedVoxelIndex.h"
 
 #include <rangemap/maps/OctoMapRays.h>
@@ -84,10 +85,17 @@ enum class BitSetSharing { shared, exclusive };
 /// Marks in `free` every key that OctoMapKeying::forEachRayKey visits for each started walk
 /// (startRay's result; walks of one voxel mark nothing), and hands keys outside free's box to
 /// `outside` (all of them when `free` is null). Thread-safe on `free` (many threads may walk
-/// into it at once) unless it is declared exclusive (only this call writes it).
+/// into it at once) unless it is declared exclusive (only this call writes it). With `linear`
+/// (a LinearBits made like a dense `free`, the calling thread's own; see walksInLinearBits),
+/// the walks the vector walker steps by number are marked there instead, for
+/// LinearBits::unite to put into `free` afterwards.
 void markRayKeys(const OctoMapKeying::RayWalk* walks, std::size_t n, BlockBitSet* free,
                  const std::function<void(const octomap::OcTreeKey&)>& outside,
-                 BitSetSharing sharing = BitSetSharing::shared);
+                 BitSetSharing sharing = BitSetSharing::shared, LinearBits* linear = nullptr);
+
+/// Whether markRayKeys into `free` would mark in a LinearBits given one, and one is worth
+/// making: the vector walker on a dense set of up to LinearBits::kMaxVoxels voxels.
+bool walksInLinearBits(const BlockBitSet& free);
 
 /// Marks in `free` every voxel of each walk (startVoxelWalk's result), first and last voxel
 /// included, and hands voxels outside free's box to `outside` (all of them when `free` is

@@ -226,6 +226,7 @@ struct NumberWalkFeed {
   bool start_held = numbering->holds(start);
   std::uint32_t start_number = numbering->of(start);
 
+  template <bool kLinear>
   [[gnu::target("avx512f,avx512vl"), gnu::always_inline]] bool fill(NumberLanes& r, int l) {
     while (next < n) {
       const OctoMapKeying::RayWalk& w = walks[next++];
@@ -245,8 +246,10 @@ struct NumberWalkFeed {
         r.D[a] = _mm512_mask_mov_pd(r.D[a], m, _mm512_set1_pd(w.t_delta[a]));
         const int s = w.step[a] + 1;
         r.inner[a] = _mm256_mask_set1_epi32(r.inner[a], m, numbering->inner[a][s]);
-        r.cross[a] = _mm256_mask_set1_epi32(r.cross[a], m, numbering->cross[a][s]);
-        r.last[a] = _mm256_mask_set1_epi32(r.last[a], m, numbering->last[a][s]);
+        if constexpr (!kLinear) {
+          r.cross[a] = _mm256_mask_set1_epi32(r.cross[a], m, numbering->cross[a][s]);
+          r.last[a] = _mm256_mask_set1_epi32(r.last[a], m, numbering->last[a][s]);
+        }
       }
       r.number = _mm256_mask_set1_epi32(r.number, m, int(start_number));
       r.left = _mm256_mask_set1_epi32(r.left, m, int(w.steps));
@@ -258,8 +261,9 @@ struct NumberWalkFeed {
 
 /// stepKeyLanes for confined walks (BitNumbering::holds) of known steps, stepping their bit
 /// numbers: the same choice of axis and additions, on numbers that stand for the keys one to
-/// one, and the walk over when its steps are taken (where OctoMap's end tests end it).
-template <class Marker>
+/// one, and the walk over when its steps are taken (where OctoMap's end tests end it). kLinear:
+/// raster-order numbers (LinearBits), where a step adds the same wherever it goes.
+template <class Marker, bool kLinear>
 [[gnu::target("avx512f,avx512vl"), gnu::noinline]] void stepNumberLanes(NumberLanes& lanes, Marker& marker, NumberWalkFeed& feed,
                                                                         __mmask8& active_lanes) {
   NumberLanes r = lanes;
@@ -268,18 +272,25 @@ template <class Marker>
   __mmask8 active = active_lanes;
   const __m256i block_bits[3] = {_mm256_set1_epi32(7), _mm256_set1_epi32(7 << 3), _mm256_set1_epi32(7 << 6)};
   const __m256i one = _mm256_set1_epi32(1);
-  auto fill = [&](int l) __attribute__((target("avx512f,avx512vl"), always_inline)) { return f.fill(r, l); };
+  auto fill = [&](int l) __attribute__((target("avx512f,avx512vl"), always_inline)) { return f.template fill<kLinear>(r, l); };
   while (active && Marker::hasRoom(words)) {
     __mmask8 along[3];
     nearestAxisMasks(r.T, active, along);
-    __m256i step = _mm256_setzero_si256();
-    for (int a = 0; a < 3; ++a) {
-      const __mmask8 leaves = _mm256_mask_cmpeq_epi32_mask(along[a], _mm256_and_si256(r.number, block_bits[a]), r.last[a]);
-      step = _mm256_mask_mov_epi32(step, along[a], r.inner[a]);
-      step = _mm256_mask_mov_epi32(step, leaves, r.cross[a]);
-      r.T[a] = _mm512_mask_add_pd(r.T[a], along[a], r.T[a], r.D[a]);
+    if constexpr (kLinear) {
+      for (int a = 0; a < 3; ++a) {
+        r.number = _mm256_mask_add_epi32(r.number, along[a], r.number, r.inner[a]);
+        r.T[a] = _mm512_mask_add_pd(r.T[a], along[a], r.T[a], r.D[a]);
+      }
+    } else {
+      __m256i step = _mm256_setzero_si256();
+      for (int a = 0; a < 3; ++a) {
+        const __mmask8 leaves = _mm256_mask_cmpeq_epi32_mask(along[a], _mm256_and_si256(r.number, block_bits[a]), r.last[a]);
+        step = _mm256_mask_mov_epi32(step, along[a], r.inner[a]);
+        step = _mm256_mask_mov_epi32(step, leaves, r.cross[a]);
+        r.T[a] = _mm512_mask_add_pd(r.T[a], along[a], r.T[a], r.D[a]);
+      }
+      r.number = _mm256_add_epi32(r.number, step);
     }
-    r.number = _mm256_add_epi32(r.number, step);
     r.left = _mm256_sub_epi32(r.left, one);
     const __mmask8 go = _mm256_mask_test_epi32_mask(active, r.left, r.left);
     const unsigned done = unsigned(active & ~go);
@@ -340,21 +351,30 @@ template <class Marker>
 
 /// The walks of a batch that the marker's set confines (BitNumbering::holds), stepped by bit
 /// number; returns the indices of the others.
-template <class Marker>
+template <class Marker, bool kLinear>
 [[gnu::target("avx512f,avx512vl")]] std::vector<std::uint32_t> markConfinedWalks(const OctoMapKeying::RayWalk* walks, std::size_t n,
-                                                                               Marker& marker) {
-  const BitNumbering numbering(marker.set);
+                                                                               Marker& marker, const BitNumbering& numbering) {
   std::vector<std::uint32_t> unconfined(n);
   NumberLanes r;
   NumberWalkFeed feed{walks, n, &numbering, unconfined.data()};
-  auto fill = [&](int l) __attribute__((target("avx512f,avx512vl"))) { return feed.fill(r, l); };
+  auto fill = [&](int l) __attribute__((target("avx512f,avx512vl"))) { return feed.template fill<kLinear>(r, l); };
   __mmask8 active = fillLanes(fill);
   while (active) {
-    stepNumberLanes(r, marker, feed, active);
+    stepNumberLanes<Marker, kLinear>(r, marker, feed, active);
     marker.flushIfFull();
   }
   unconfined.resize(feed.unconfined_count);
   return unconfined;
+}
+
+/// The same numbered as the marker marks: in its raster-order bits or in its set's blocks.
+template <class Marker>
+[[gnu::target("avx512f,avx512vl")]] std::vector<std::uint32_t> markConfinedWalks(const OctoMapKeying::RayWalk* walks, std::size_t n,
+                                                                               Marker& marker) {
+  if constexpr (Marker::kMayMarkLinearBits) {
+    if (marker.linear) return markConfinedWalks<Marker, true>(walks, n, marker, BitNumbering(marker.set, *marker.linear));
+  }
+  return markConfinedWalks<Marker, false>(walks, n, marker, BitNumbering(marker.set));
 }
 
 /// The walks listed, stepped by key, their keys outside the set handed to mark.outside.
@@ -380,12 +400,16 @@ template <class Marker>
 /// lane whose ray ends takes the next ray at once. Walks the set confines step their voxels' bit
 /// numbers, the rest (near the set's edge or the keys') their keys.
 [[gnu::target("avx512f,avx512vl")]] void markRayKeysAvx512(const OctoMapKeying::RayWalk* walks, std::size_t n,
-                                                           const BoxMarker& mark, BitSetSharing sharing) {
+                                                           const BoxMarker& mark, BitSetSharing sharing, LinearBits* linear) {
   markFirstVoxels<KeyWalkFeed>(walks, n, mark);
   auto walk = [&](auto& marker) __attribute__((target("avx512f,avx512vl"))) {
     markWalksByKey(walks, markConfinedWalks(walks, n, marker), marker, mark);
   };
-  if (mark.free->dense()) {
+  if (linear && mark.free->dense()) {
+    GatheredWordMarker by_number(*mark.free, *linear);
+    GatheredWordMarker by_key(*mark.free, sharing);
+    markWalksByKey(walks, markConfinedWalks(walks, n, by_number), by_key, mark);
+  } else if (mark.free->dense()) {
     GatheredWordMarker marker(*mark.free, sharing);
     walk(marker);
   } else {

@@ -38,7 +38,7 @@ constexpr std::size_t kMaxLaneBlocks = std::size_t{1} << 23;
                                                               const float* xyz, std::size_t n, OctoMapKeying::RayWalk* walks,
                                                               bool* traced, std::uint32_t* end_runs);
 [[gnu::target("avx512f,avx512vl")]] void markRayKeysAvx512(const OctoMapKeying::RayWalk* walks, std::size_t n,
-                                                           const BoxMarker& mark, BitSetSharing sharing);
+                                                           const BoxMarker& mark, BitSetSharing sharing, LinearBits* linear);
 [[gnu::target("avx512f,avx512vl")]] void markVoxelWalksAvx512(const VoxelWalk* walks, std::size_t n,
                                                               const BoxMarker& mark, BitSetSharing sharing);
 #endif

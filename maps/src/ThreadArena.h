@@ -22,6 +22,9 @@ decltype(auto) inThreadArena(int threads, Work&& work) {
   return arena.execute(std::forward<Work>(work));
 }
 
+/// How many threads `threads` stands for (as inThreadArena takes it).
+inline int workerCount(int threads) { return threads > 0 ? threads : tbb::this_task_arena::max_concurrency(); }
+
 /// tbb::parallel_for over [0, n) in chunks of `grain`, on `threads` threads (as inThreadArena).
 template <class Body>
 void parallelFor(int threads, std::size_t n, std::size_t grain, Body&& body) {

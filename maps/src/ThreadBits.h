@@ -1,6 +1,7 @@
 #pragma once
 
 #include "BlockBitSet.h"
+#include "LinearBits.h"
 #include "RayKernels.h"
 #include "ThreadArena.h"
 
@@ -34,8 +35,8 @@ class ThreadBits {
   ThreadBits(BlockBitSet* shared, int threads, bool others_write_shared = false)
       : shared_(shared),
         threads_(threads),
-        own_(workers(threads) > 1 && shared && worthCopying(*shared)),
-        sharing_(own_ || workers(threads) == 1 ? BitSetSharing::exclusive : BitSetSharing::shared),
+        own_(workerCount(threads) > 1 && shared && worthCopying(*shared)),
+        sharing_(own_ || workerCount(threads) == 1 ? BitSetSharing::exclusive : BitSetSharing::shared),
         shared_taken_(others_write_shared) {}
 
   /// The set the calling thread marks into, and who else writes it meanwhile.
@@ -67,7 +68,6 @@ class ThreadBits {
   static bool worthCopying(const BlockBitSet& set) {
     return set.dense() ? set.denseWordCount() <= kMaxOwnWords : set.blockCount() <= kMaxOwnSparseBlocks;
   }
-  static int workers(int threads) { return threads > 0 ? threads : tbb::this_task_arena::max_concurrency(); }
 
   /// A thread's set: the shared one, or a copy of its own once the shared one was taken.
   struct ThreadSet {
@@ -81,6 +81,80 @@ class ThreadBits {
   BitSetSharing sharing_;
   std::atomic<bool> shared_taken_;
   tbb::enumerable_thread_specific<ThreadSet> copies_;
+};
+
+/// The OctoMap walker's raster-order bits (LinearBits, see markRayKeys) of one scan: one per
+/// thread that walks, made like the dense shared set and united into it at the end. Being each
+/// thread's own, they take no atomic write; what the walker still marks in the shared set
+/// itself (each batch's first voxel, the few walks stepped by key) takes atomic ORs when
+/// several threads walk.
+class ThreadLinearBits {
+ public:
+  ThreadLinearBits(BlockBitSet& shared, int threads) : shared_(shared), threads_(threads) {}
+
+  LinearBits* local() {
+    std::optional<LinearBits>& mine = bits_.local();
+    if (!mine) mine.emplace(shared_);
+    return &*mine;
+  }
+  /// Who else writes the shared set while a thread walks.
+  BitSetSharing sharing() const { return workerCount(threads_) == 1 ? BitSetSharing::exclusive : BitSetSharing::shared; }
+
+  /// Unites every thread's bits into the shared set (in parallel over its blocks). Call once,
+  /// after all marking.
+  void unite() {
+    parallelFor(threads_, shared_.blockCount(), kUniteGrain, [&](const tbb::blocked_range<std::size_t>& blocks) {
+      for (const std::optional<LinearBits>& mine : bits_) {
+        if (mine) mine->unite(shared_, blocks.begin(), blocks.end());
+      }
+    });
+  }
+
+ private:
+  static constexpr std::size_t kUniteGrain = std::size_t{1} << 9;  // blocks (4096 words) per task
+
+  BlockBitSet& shared_;
+  int threads_;
+  tbb::enumerable_thread_specific<std::optional<LinearBits>> bits_;
+};
+
+/// Where one scan's OctoMap walks mark their free voxels, thread by thread: with the vector
+/// walker on a dense set (walksInLinearBits), each thread's LinearBits beside the shared set;
+/// otherwise ThreadBits.
+class FreeVoxelMarks {
+ public:
+  FreeVoxelMarks(BlockBitSet* shared, int threads) : shared_(shared) {
+    if (shared && walksInLinearBits(*shared)) {
+      linear_.emplace(*shared, threads);
+    } else {
+      bits_.emplace(shared, threads);
+    }
+  }
+
+  /// markRayKeys' free, sharing and linear for the calling thread.
+  struct Local {
+    BlockBitSet* free;
+    BitSetSharing sharing;
+    LinearBits* linear;
+  };
+  Local local() {
+    if (linear_) return {shared_, linear_->sharing(), linear_->local()};
+    return {bits_->local(), bits_->sharing(), nullptr};
+  }
+
+  /// Puts every thread's marks into the shared set. Call once, after all marking.
+  void unite() {
+    if (linear_) {
+      linear_->unite();
+    } else {
+      bits_->unite();
+    }
+  }
+
+ private:
+  BlockBitSet* shared_;
+  std::optional<ThreadLinearBits> linear_;
+  std::optional<ThreadBits> bits_;
 };
 
 }  // namespace rangemap::detail

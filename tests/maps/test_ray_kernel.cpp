@@ -68,9 +68,14 @@ TEST(RayKernels, VectorWalkerVisitsExactlyTheScalarKeys) {
         for (const auto sharing : {detail::BitSetSharing::shared, detail::BitSetSharing::exclusive}) {
           detail::BlockBitSet bits(lo, box_hi);
           ASSERT_EQ(bits.dense(), box_hi == hi);
+          // On the dense set, also with the walks stepped by number marked in raster order.
+          const bool raster = bits.dense() && sharing == detail::BitSetSharing::shared;
+          detail::LinearBits linear(bits);
           std::set<Key> got, outside;
           detail::markRayKeys(walks.data(), walks.size(), &bits,
-                              [&](const octomap::OcTreeKey& k) { outside.emplace(k[0], k[1], k[2]); }, sharing);
+                              [&](const octomap::OcTreeKey& k) { outside.emplace(k[0], k[1], k[2]); }, sharing,
+                              raster ? &linear : nullptr);
+          if (raster) linear.unite(bits, 0, bits.blockCount());
           bits.forEach([&](const Eigen::Vector3i& v) { got.emplace(v.x(), v.y(), v.z()); });
           EXPECT_FALSE(outside.empty());
           for (const Key& k : outside) {
@@ -78,7 +83,8 @@ TEST(RayKernels, VectorWalkerVisitsExactlyTheScalarKeys) {
             got.insert(k);
           }
           EXPECT_EQ(got, expected) << kernelLevelName(level) << (bits.dense() ? ", all blocks" : ", sparse")
-                                   << (sharing == detail::BitSetSharing::shared ? ", shared" : ", exclusive");
+                                   << (sharing == detail::BitSetSharing::shared ? ", shared" : ", exclusive")
+                                   << (raster ? ", raster order" : "");
         }
       }
     }
