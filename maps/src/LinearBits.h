@@ -21,8 +21,8 @@ class LinearBits {
   /// is one cache line of 8×8×8 voxels, a raster row's cache line 512 voxels of one row: in a
   /// larger box a walk across rows leaves the nearest cache more often, and each thread's copy
   /// is more to clear and unite. By hand, against the walk by blocks: a TUM frame at 5 cm (a box
-  /// of about 0.4 M voxels) 12% faster, the synthetic room at 5 cm (1.2 M voxels) about 5% and
-  /// at 2 cm (some 40 M voxels) 6% slower.
+  /// of 0.11-0.17 M voxels) 12% faster, the synthetic room at 5 cm (1.3 M voxels) as fast, at
+  /// 2 cm (tens of millions of voxels) 6% slower.
   static constexpr std::size_t kMaxVoxels = std::size_t{1} << 20;
 
   explicit LinearBits(const BlockBitSet& like)
