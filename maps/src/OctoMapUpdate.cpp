@@ -33,10 +33,12 @@ struct Ray {
 
 constexpr std::size_t kEndPointGrain = 16384;
 
-/// Each end point's key, packed (keysOfPoints), the box of the keys, and how many had none; in
-/// parallel over fixed chunks, so the result is the same for any thread count.
+/// The end points' keys, packed (keysOfPoints: each run of one key once), the box of the keys,
+/// and how many points had none; in parallel over fixed chunks of points, so the result is the
+/// same for any thread count. Chunk c's keys are keys[c · kEndPointGrain, + written[c]).
 struct EndKeys {
   std::vector<std::uint64_t> keys;
+  std::vector<std::size_t> written;
   KeyBox box;
   std::size_t outside = 0;
 
@@ -47,7 +49,12 @@ struct EndKeys {
       const std::size_t begin = c * kEndPointGrain, end = std::min(scan.size(), begin + kEndPointGrain);
       found[c] = keysOfPoints(keying, scan.points.data() + begin, end - begin, keys.data() + begin);
     });
-    for (const PointKeys& f : found) box.add(f.box), outside += f.outside;
+    for (const PointKeys& f : found) box.add(f.box), outside += f.outside, written.push_back(f.written);
+  }
+  /// visit(key) for every key written, chunk by chunk.
+  template <class Visit>
+  void forEachInChunk(std::size_t c, Visit&& visit) const {
+    for (std::size_t i = 0; i < written[c]; ++i) visit(keys[c * kEndPointGrain + i]);
   }
 };
 
@@ -61,21 +68,14 @@ std::vector<octomap::point3d> discreteEndPoints(const OctoMapKeying& keying, con
   // Distinct end voxels: in bits when the box allows (marked in parallel), else by sorting.
   if (ends.outside < ends.keys.size() && BlockBitSet::fits(ends.box.lo, ends.box.hi)) {
     BlockBitSet distinct(ends.box.lo, ends.box.hi);
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, ends.keys.size(), kEndPointGrain), [&](const tbb::blocked_range<std::size_t>& r) {
-      // Neighbouring pixels mostly end in the same voxel: a run of one key is inserted once.
-      std::uint64_t last = kNoPointKey;
-      for (std::size_t i = r.begin(); i != r.end(); ++i) {
-        const std::uint64_t k = ends.keys[i];
-        if (k == last || k == kNoPointKey) continue;
-        distinct.insert(unpackVoxelIndex(k));
-        last = k;
-      }
+    tbb::parallel_for(std::size_t{0}, ends.written.size(), [&](std::size_t c) {
+      ends.forEachInChunk(c, [&](std::uint64_t k) { distinct.insert(unpackVoxelIndex(k)); });
     });
     distinct.forEach(add);
   } else {
     std::vector<std::uint64_t> packed;
     packed.reserve(ends.keys.size() - ends.outside);
-    std::copy_if(ends.keys.begin(), ends.keys.end(), std::back_inserter(packed), [](std::uint64_t k) { return k != kNoPointKey; });
+    for (std::size_t c = 0; c < ends.written.size(); ++c) ends.forEachInChunk(c, [&](std::uint64_t k) { packed.push_back(k); });
     std::sort(packed.begin(), packed.end());
     packed.erase(std::unique(packed.begin(), packed.end()), packed.end());
     for (std::uint64_t k : packed) add(unpackVoxelIndex(k));

@@ -95,7 +95,8 @@ PointKeys keysOfPoints(const OctoMapKeying& keying, const Eigen::Vector3f* point
   if (vectorWalkers()) return keysOfPointsAvx512(keying, points, n, keys);
 #endif
   PointKeys found;
-  for (std::size_t i = 0; i < n; ++i) keys[i] = keyOfPoint(keying, points[i], found);
+  std::uint64_t previous = kNoPointKey;
+  for (std::size_t i = 0; i < n; ++i) keyOfPointInRun(keying, points[i], previous, keys, found);
   return found;
 }
 

@@ -54,20 +54,23 @@ inline void startRayOf(const OctoMapKeying& keying, const octomap::point3d& orig
   }
 }
 
-/// What keysOfPoints found: the box of the keys and how many points had none.
+/// What keysOfPoints found: the box of the keys, how many points had none, how many keys it wrote.
 struct PointKeys {
   KeyBox box;
   std::size_t outside = 0;
+  std::size_t written = 0;
 };
-/// Written for a point without a key (outside the key range, or not a number).
+/// A point without a key (outside the key range, or not a number), as keyOfPoint gives it.
 constexpr std::uint64_t kNoPointKey = ~std::uint64_t{0};
 
-/// OctoMapKeying::coordToKeyChecked of n points: keys[i] is point i's key as
-/// packVoxelIndex(voxelIndexOfKey(key)), or kNoPointKey; eight points at a time where the CPU
-/// has AVX-512, with the same double-precision operations, so the keys are the same.
+/// OctoMapKeying::coordToKeyChecked of n points, each key as packVoxelIndex(voxelIndexOfKey(key)):
+/// keys[0, written) are, in order, the keys of the points that have one and whose key differs
+/// from the point's before (a run of neighbouring pixels in one voxel gives its key once); eight
+/// points at a time where the CPU has AVX-512, with the same double-precision operations, so
+/// the keys are the same. keys needs room for n.
 PointKeys keysOfPoints(const OctoMapKeying& keying, const Eigen::Vector3f* points, std::size_t n, std::uint64_t* keys);
 
-/// One point's step of keysOfPoints: its packed key (or kNoPointKey), added to `found`.
+/// One point's key, packed (or kNoPointKey), added to `found`'s box and count.
 inline std::uint64_t keyOfPoint(const OctoMapKeying& keying, const Eigen::Vector3f& p, PointKeys& found) {
   octomap::OcTreeKey key;
   if (!keying.coordToKeyChecked(octomap::point3d(p.x(), p.y(), p.z()), key)) {
@@ -77,6 +80,15 @@ inline std::uint64_t keyOfPoint(const OctoMapKeying& keying, const Eigen::Vector
   const VoxelIndex v = voxelIndexOfKey(key);
   found.box.add(v);
   return packVoxelIndex(v);
+}
+
+/// keysOfPoints' step for point i: its key written unless it has none or equals `previous`
+/// (the point before's key), which becomes its own.
+inline void keyOfPointInRun(const OctoMapKeying& keying, const Eigen::Vector3f& p, std::uint64_t& previous, std::uint64_t* keys,
+                            PointKeys& found) {
+  const std::uint64_t key = keyOfPoint(keying, p, found);
+  if (key != kNoPointKey && key != previous) keys[found.written++] = key;
+  previous = key;
 }
 
 /// Who else writes the bit set a walker marks into while it runs (shared: other threads too).

@@ -38,6 +38,10 @@ namespace rangemap::detail {
     lo[a] = _mm256_set1_epi32(std::numeric_limits<int>::max());
     hi[a] = _mm256_set1_epi32(std::numeric_limits<int>::min());
   }
+  // Each lane's key beside the one before it: lane 0 takes the last lane of the previous eight.
+  const __m512i before = _mm512_setr_epi64(7, 8, 9, 10, 11, 12, 13, 14);
+  __m512i last = no_key;
+  PointKeys found;
   std::size_t outside = 0, i = 0;
   for (; i + 8 <= n; i += 8) {
     __m256 p[3];
@@ -57,10 +61,13 @@ namespace rangemap::detail {
       lo[a] = _mm256_mask_min_epi32(lo[a], in, lo[a], key[a]);
       hi[a] = _mm256_mask_max_epi32(hi[a], in, hi[a], key[a]);
     }
-    _mm512_storeu_si512(keys + i, _mm512_mask_mov_epi64(no_key, in, packed));
+    const __m512i keyed = _mm512_mask_mov_epi64(no_key, in, packed);
+    const __mmask8 fresh = _mm512_mask_cmpneq_epu64_mask(in, keyed, _mm512_permutex2var_epi64(last, before, keyed));
+    _mm512_mask_compressstoreu_epi64(keys + found.written, fresh, keyed);
+    found.written += std::size_t(__builtin_popcount(fresh));
+    last = keyed;
     outside += std::size_t(8 - __builtin_popcount(in));
   }
-  PointKeys found;
   found.outside = outside;
   for (int a = 0; a < 3; ++a) {
     alignas(32) int l[8], h[8];
@@ -71,7 +78,10 @@ namespace rangemap::detail {
       found.box.hi[a] = std::max(found.box.hi[a], h[k]);
     }
   }
-  for (; i < n; ++i) keys[i] = keyOfPoint(keying, points[i], found);
+  alignas(64) std::uint64_t lanes[8];
+  _mm512_store_si512(lanes, last);
+  std::uint64_t previous = lanes[7];
+  for (; i < n; ++i) keyOfPointInRun(keying, points[i], previous, keys, found);
   return found;
 }
 

@@ -303,7 +303,8 @@ TEST(RayKernels, BatchRayStartEqualsStartRay) {
 
 // Point keys against coordToKeyChecked, point by point, with both kernels: coordinates on voxel
 // borders and at the ends of the key range (2^15 voxels either side), just beyond them, NaN and
-// infinities, in a count that is no multiple of eight (the vector kernel's scalar tail).
+// infinities, runs of points in one voxel (a key written once a run), in a count that is no
+// multiple of eight (the vector kernel's scalar tail).
 // At 0.5 m the range's ends are exact floats: ±16384 m scale to ±32768 exactly (the lower one a
 // key, the upper one not).
 void expectPointKeysEqualCoordToKeyChecked(double res);
@@ -329,25 +330,37 @@ void expectPointKeysEqualCoordToKeyChecked(double res) {
     points.emplace_back(0.3f, c, -0.2f);
     points.emplace_back(0.3f, -0.2f, c);
   }
-  points.emplace_back(1.0f, 2.0f, 3.0f);  // 2049 + 48: a tail of one point
+  // Runs of one voxel (neighbouring pixels), across the vector code's groups of eight, and a
+  // run broken by a point without a key.
+  for (int i = 0; i < 40; ++i) points.emplace_back(1.0f + 1e-4f * float(i % 7), 2.0f, 3.0f + (i < 20 ? 0.0f : 0.5f));
+  points.emplace_back(nan, 0.0f, 0.0f);
+  points.emplace_back(1.0f, 2.0f, 3.5f);
+  for (int i = 0; i < 12; ++i) points.push_back(points[std::size_t(i) * 5]);
+  points.emplace_back(1.0f, 2.0f, 3.0f);  // a tail of a few points
+  std::vector<std::uint64_t> expected_keys;
+  std::size_t outside = 0;
+  KeyBox box;
+  std::uint64_t previous = detail::kNoPointKey;
+  for (const Eigen::Vector3f& p : points) {
+    octomap::OcTreeKey expected;
+    std::uint64_t key = detail::kNoPointKey;
+    if (keying.coordToKeyChecked(octomap::point3d(p.x(), p.y(), p.z()), expected)) {
+      box.add(voxelIndexOfKey(expected));
+      key = detail::packVoxelIndex(voxelIndexOfKey(expected));
+      if (key != previous) expected_keys.push_back(key);
+    } else {
+      ++outside;
+    }
+    previous = key;
+  }
+  EXPECT_GT(outside, 10u);
+  EXPECT_LE(expected_keys.size() + outside + 38, points.size());  // the runs give their keys once
   for (const KernelLevel level : test::levelsThisCpuRuns({KernelLevel::scalar, KernelLevel::avx512})) {
     const test::ScopedKernelLevel forced(level);
     std::vector<std::uint64_t> keys(points.size());
     const detail::PointKeys found = detail::keysOfPoints(keying, points.data(), points.size(), keys.data());
-    std::size_t outside = 0;
-    KeyBox box;
-    for (std::size_t i = 0; i < points.size(); ++i) {
-      octomap::OcTreeKey expected;
-      const Eigen::Vector3f& p = points[i];
-      if (!keying.coordToKeyChecked(octomap::point3d(p.x(), p.y(), p.z()), expected)) {
-        ++outside;
-        EXPECT_EQ(keys[i], detail::kNoPointKey) << "point " << i;
-        continue;
-      }
-      box.add(voxelIndexOfKey(expected));
-      EXPECT_EQ(keys[i], detail::packVoxelIndex(voxelIndexOfKey(expected))) << "point " << i;
-    }
-    EXPECT_GT(outside, 10u);
+    keys.resize(found.written);
+    EXPECT_EQ(keys, expected_keys) << kernelLevelName(level);
     EXPECT_EQ(found.outside, outside);
     EXPECT_EQ(found.box.lo, box.lo);
     EXPECT_EQ(found.box.hi, box.hi);
