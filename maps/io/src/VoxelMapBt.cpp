@@ -270,7 +270,9 @@ class NodeStreamWriter {
     if (none || collapses) {
       bytes_.resize(at);
       nodes_ -= collapses ? 8 : 1;
-      if (kStream == NodeStream::full && collapses) appendRecord(child[0].log_odds, 0);
+      if constexpr (kStream == NodeStream::full) {
+        if (collapses) appendRecord(child[0].log_odds, 0);  // a binary stream's record has no log-odds
+      }
       return none ? Node{} : child[0];
     }
     if constexpr (kStream == NodeStream::binary) {
