@@ -58,7 +58,7 @@ TSAN_OPTIONS="halt_on_error=1:suppressions=$PWD/tests/tsan.supp" \
 
 echo "== libFuzzer: rawlog and simplemap readers, trajectory parser, image decoder, TUM/KITTI/external files, scan graphs, .bt/.ot/.pcd/.ply/.vdb readers, bounded time [${SECONDS} s] =="
 fuzz_seconds="${RANGEMAP_FUZZ_SECONDS:-20}"
-cmake -S . -B build/fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" "${unity[@]}" \
+cmake -S . -B build/fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" "${unity[@]}" -DRANGEMAP_WERROR=ON \
       -DCMAKE_CXX_COMPILER=clang++ \
       -DRANGEMAP_BUILD_FUZZERS=ON -DRANGEMAP_BUILD_TESTS=OFF -DRANGEMAP_BUILD_BENCH=OFF -DRANGEMAP_BUILD_APPS=OFF -DRANGEMAP_BUILD_PYTHON=OFF
 cmake --build build/fuzz -j "$jobs" --target fuzz_rawlog fuzz_trajectory fuzz_image fuzz_sequence fuzz_map_files fuzz_vdb
