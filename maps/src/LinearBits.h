@@ -4,7 +4,6 @@
 #include "BlockBitSet.h"
 
 #include <cstdint>
-#include <cstring>
 #include <vector>
 
 namespace rangemap::detail {
