@@ -129,7 +129,7 @@ RayStarts startRays(const OctoMapKeying& keying, const octomap::point3d& origin,
 
 bool walksInLinearBits(const BlockBitSet& free) {
 #ifdef RANGEMAP_HAVE_AVX512_RAYS
-  return free.dense() && free.blockCount() * 512 <= LinearBits::kMaxVoxels && vectorWalkers();
+  return free.dense() && (free.blockCount() << (3 * BlockBitSet::kBits)) <= LinearBits::kMaxVoxels && vectorWalkers();
 #else
   (void)free;
   return false;
