@@ -184,6 +184,8 @@ std::optional<MapBuildConfig> parseCommandLine(int argc, char** argv, int& exit_
   app.add_flag("--octomap-discretize", c.octomap_discretize,
                "with --octomap-exact: as insertPointCloud(discretize = true), graph2tree's -discretize (one ray per "
                "distinct end voxel, cast to its centre)");
+  app.add_flag("--octomap-compress-ml", c.octomap_compress_ml,
+               "with --octomap-exact: maximum-likelihood compression (lossy) after every scan, graph2tree's -compressML");
   app.add_option("--continue", c.continue_from,
                  "start from this map and keep inserting (.vdb: the voxel map exactly; .ot: its log-odds exactly; .bt: as OctoMap reads it)")
       ->check(CLI::ExistingFile);
@@ -233,6 +235,9 @@ std::optional<MapBuildConfig> parseCommandLine(int argc, char** argv, int& exit_
     }
     if (!(c.clamp_min < c.clamp_max)) throw CLI::ValidationError("--clamp-min", "must be below --clamp-max");
     if (c.octomap_discretize && !c.octomap_exact) throw CLI::ValidationError("--octomap-discretize", "needs --octomap-exact");
+    if (c.octomap_compress_ml && (!c.octomap_exact || c.colour)) {
+      throw CLI::ValidationError("--octomap-compress-ml", "needs --octomap-exact (and no --colour)");
+    }
     if (c.octomap_exact && app.count("--discretize") > 0) {
       throw CLI::ValidationError("--discretize", "is the voxel map's; with --octomap-exact, --octomap-discretize is OctoMap's discretize = true");
     }

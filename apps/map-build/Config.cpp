@@ -18,6 +18,7 @@ nlohmann::json MapBuildConfig::toJson() const {
           {"map", map},
           {"octomap-exact", octomap_exact},
           {"octomap-discretize", octomap_discretize},
+          {"octomap-compress-ml", octomap_compress_ml},
           {"colour", colour},
           {"discretize", discretize},
           {"insertion", insertion},
@@ -56,6 +57,7 @@ MapBuildConfig MapBuildConfig::fromJson(const nlohmann::json& j) {
   get("map", c.map);
   get("octomap-exact", c.octomap_exact), get("octomap-discretize", c.octomap_discretize), get("colour", c.colour);
   get("discretize", c.discretize);
+  if (j.contains("octomap-compress-ml")) get("octomap-compress-ml", c.octomap_compress_ml);  // absent in plans of earlier versions
   get("insertion", c.insertion), get("sensor-model", c.sensor_model), get("prob-hit", c.prob_hit);
   get("prob-miss", c.prob_miss), get("clamp-min", c.clamp_min), get("clamp-max", c.clamp_max);
   get("sigma-a", c.sigma_a), get("sigma-b", c.sigma_b), get("sigma-extent", c.sigma_extent);

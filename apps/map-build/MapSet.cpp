@@ -67,6 +67,9 @@ MapSet::MapSet(const MapBuildConfig& config) : config_(config) {
   } else if (exact_octree || (want_cloud && config.map == "octree")) {
     octree_ = std::make_unique<OccupancyOctree>(octree_options);
   }
+  if (config.octomap_compress_ml && !octree_) {
+    throw std::invalid_argument("--octomap-compress-ml compresses the octree: write .bt/.ot (or .pcd/.ply/.png of --map octree)");
+  }
   if ((want_octree && !exact_octree) || (want_cloud && config.map == "voxel") || want_vdb) {
     const VoxelInsertion insertion = config.insertion == "projective" ? VoxelInsertion::projective : VoxelInsertion::ray_casting;
     voxels_ = std::make_unique<VoxelMap>(VoxelMapOptions{options, config.discretize, config.colour, config.threads, insertion});
@@ -192,6 +195,7 @@ bool MapSet::insertScan(const Scan& input, InsertStats* stats) {
   };
   insert(voxels_, voxel_stats_);
   insert(octree_, octree_stats_);
+  if (octree_ && config_.octomap_compress_ml) octree_->toMaxLikelihood();
   insert(colour_octree_, colour_stats_);
   insert(points_, point_stats_);
   return changed;

@@ -23,6 +23,12 @@ bool OccupancyOctree::insertScan(const Scan& scan, InsertStats* stats) {
   return inserted.free_updates + inserted.occupied_updates > 0;
 }
 
+// The known keys stay as they are: neither step makes a voxel known or unknown.
+void OccupancyOctree::toMaxLikelihood() {
+  tree_.toMaxLikelihood();
+  tree_.prune();
+}
+
 std::optional<double> OccupancyOctree::occupancyAt(const Eigen::Vector3d& p) const { return detail::occupancyIn(tree_, p); }
 
 Occupancy OccupancyOctree::stateAt(const Eigen::Vector3d& p) const { return detail::stateIn(tree_, p); }

@@ -117,6 +117,9 @@ void bindOctrees(py::module_& m) {
   addCommon<OccupancyOctree, OctreeOptions>(c, "An empty octree.");
   addResolution(c);
   addOctreeCounts(c);
+  c.def("toMaxLikelihood", [](Guarded<OccupancyOctree>& g) { writing(g, [](OccupancyOctree& map) { map.toMaxLikelihood(); }); },
+        "OctoMap's lossy compression: every node's log-odds to the clamping bound of its state, then pruned "
+        "(graph2tree's -compressML does this after every scan).");
   addQueries(c);
   addInsertion(c);
 

@@ -384,8 +384,11 @@ void writeOctomapGraph(const std::string& path) {
 }
 
 /// graph2tree's tree, with OctoMap alone and graph2tree's own steps: each node's cloud
-/// transformed by its pose, inserted from the transformed origin (-g: neither moves).
-std::unique_ptr<octomap::OcTree> graph2treeTree(octomap::ScanGraph& graph, double res, double max_range, bool global) {
+/// transformed by its pose, inserted from the transformed origin (-g: neither moves); with
+/// -discretize insertPointCloud's discretize = true, with -compressML each scan followed by
+/// toMaxLikelihood and prune.
+std::unique_ptr<octomap::OcTree> graph2treeTree(octomap::ScanGraph& graph, double res, double max_range, bool global,
+                                                bool discretize = false, bool compress_ml = false) {
   auto tree = std::make_unique<octomap::OcTree>(res);
   for (octomap::ScanNode* node : graph) {
     octomap::point3d origin = node->pose.trans();
@@ -395,7 +398,11 @@ std::unique_ptr<octomap::OcTree> graph2treeTree(octomap::ScanGraph& graph, doubl
       node->scan->transform(frame);
       origin = frame.transform(sensor);
     }
-    tree->insertPointCloud(*node->scan, origin, max_range, false, false);
+    tree->insertPointCloud(*node->scan, origin, max_range, false, discretize);
+    if (compress_ml) {
+      tree->toMaxLikelihood();
+      tree->prune();
+    }
   }
   return tree;
 }
@@ -499,21 +506,42 @@ TEST(MapBuild, ScanGraphsGiveGraph2treesTree) {
   {
     octomap::ScanGraph graph;
     ASSERT_TRUE(graph.readBinary(dir.str("room.graph")));
-    octomap::OcTree discretized(0.1);
-    for (octomap::ScanNode* node : graph) {
-      const octomap::pose6d frame = node->pose;
-      const octomap::point3d sensor = frame.inv().transform(frame.trans());
-      node->scan->transform(frame);
-      discretized.insertPointCloud(*node->scan, frame.transform(sensor), -1, false, true);
-    }
     std::ostringstream ot;
-    discretized.write(ot);
+    graph2treeTree(graph, 0.1, -1, false, true)->write(ot);
     const auto d = mapBuild({dir.str("room.graph"), "--octomap-exact", "--octomap-discretize", "--resolution", "0.1", "-q", "-o", dir.str("d.ot")});
     ASSERT_EQ(d.code, 0) << d.err;
     EXPECT_TRUE(readAll(dir.str("d.ot")) == ot.str()) << "--octomap-discretize";
     EXPECT_EQ(mapBuild({dir.str("room.graph"), "--octomap-exact", "--discretize", "true", "-o", dir.str("x.ot")}).code, 2)
         << "--discretize is the voxel map's: never silently ignored";
     EXPECT_EQ(mapBuild({dir.str("room.graph"), "--octomap-discretize", "-o", dir.str("x.ot")}).code, 2);
+  }
+  // graph2tree -compressML: maximum likelihood and pruning after every scan, the lossless .ot
+  // and the .bt both of that tree.
+  {
+    octomap::ScanGraph graph;
+    ASSERT_TRUE(graph.readBinary(dir.str("room.graph")));
+    const std::unique_ptr<octomap::OcTree> compressed = graph2treeTree(graph, 0.1, 4.0, false, false, true);
+    std::ostringstream ot, bt;
+    compressed->write(ot);
+    compressed->writeBinary(bt);
+    const auto m = mapBuild({dir.str("room.graph"), "--octomap-exact", "--octomap-compress-ml", "--resolution", "0.1", "--max-range", "4", "-q",
+                             "-o", dir.str("ml.ot"), "-o", dir.str("ml.bt")});
+    ASSERT_EQ(m.code, 0) << m.err;
+    EXPECT_TRUE(readAll(dir.str("ml.ot")) == ot.str()) << "--octomap-compress-ml .ot";
+    EXPECT_TRUE(readAll(dir.str("ml.bt")) == bt.str()) << "--octomap-compress-ml .bt";
+    EXPECT_FALSE(readAll(dir.str("ml.ot")) == readAll(dir.str("m.ot"))) << "the compression changes the lossless tree";
+    for (const std::vector<std::string>& refused : std::vector<std::vector<std::string>>{
+             {"--octomap-compress-ml", "-o", dir.str("x.bt")},
+             {"--octomap-exact", "--octomap-compress-ml", "--colour", "-o", dir.str("x.ot")},
+             {"--octomap-exact", "--octomap-compress-ml", "-o", dir.str("x.pcd")},
+             {"--octomap-exact", "--octomap-compress-ml", "-o", dir.str("x.bt"), "--executor", "local"}}) {
+      std::vector<std::string> args = {dir.str("room.graph")};
+      args.insert(args.end(), refused.begin(), refused.end());
+      const auto r = mapBuild(args);
+      EXPECT_EQ(r.code, 2) << refused[refused.size() - 1] << ": " << r.err;
+      EXPECT_THAT(r.err, HasSubstr("compress")) << r.err;
+      EXPECT_FALSE(fs::exists(dir.str("x.bt")) || fs::exists(dir.str("x.ot")) || fs::exists(dir.str("x.pcd")));
+    }
   }
   // The default voxel map takes the same points: a map OctoMap reads, occupied where they are.
   const auto r = mapBuild({dir.str("room.graph"), "--resolution", "0.1", "-q", "-o", dir.str("v.bt")});

@@ -136,3 +136,33 @@ TEST(OctreeParity, RepeatedScansWithClampingAndPruning) {
   expectParity(scans, 0.1, -1.0, false);
   expectParity(scans, 0.1, 1.5, true);
 }
+
+// graph2tree -compressML: after every scan the tree goes to its maximum likelihood and is pruned,
+// so each later scan lands on clamping bounds and on large pruned nodes it must expand again.
+TEST(OctreeParity, MaximumLikelihoodAfterEveryScan) {
+  std::vector<Scan> scans;
+  for (int i = 0; i < 6; ++i) {
+    scans.push_back(test::roomScan({0.3f - 0.15f * float(i), -0.2f + 0.1f * float(i % 2), 1.2f}, 3.0f, 2.5f, 2.0f, 120, 45));
+  }
+  for (const bool discretize : {false, true}) {
+    OccupancyOptions options;
+    options.resolution = 0.05;
+    OccupancyOctree ours({options, discretize});
+    octomap::OcTree reference(options.resolution);
+    for (const Scan& scan : scans) {
+      ours.insertScan(scan);
+      ours.toMaxLikelihood();
+      reference.insertPointCloud(test::toOctomapCloud(scan), test::octomapOrigin(scan), -1.0, /*lazy_eval=*/false, discretize);
+      reference.toMaxLikelihood();
+      reference.prune();
+    }
+    const auto a = leaves(ours.octree()), b = leaves(reference);
+    ASSERT_GT(b.size(), 100u);
+    EXPECT_TRUE(a == b) << "discretize " << discretize;
+    EXPECT_EQ(ours.octree().size(), reference.size());
+    // The compression changed the tree: the same scans without it keep values between the bounds.
+    OccupancyOctree plain({options, discretize});
+    for (const Scan& scan : scans) plain.insertScan(scan);
+    EXPECT_NE(leaves(plain.octree()), a);
+  }
+}

@@ -46,6 +46,20 @@ def test_one_ray_has_octomaps_values(rm, one_ray_map):
     np.testing.assert_allclose(cells["edge"], [0.1])
 
 
+def test_octree_to_max_likelihood(rm):
+    """OctoMap's toMaxLikelihood: each known voxel at the clamping bound of its state."""
+    octree = rm.OccupancyOctree(rm.OctreeOptions(occupancy=rm.OccupancyOptions(resolution=0.1)))
+    octree.insertPointCloud(np.array([[1.02, 0.01, 0.01]], np.float32), [0.01, 0.01, 0.01])
+    centres = np.array([[0.05 + 0.1 * i, 0.05, 0.05] for i in range(12)])
+    states = octree.stateAt(centres)
+    octree.toMaxLikelihood()
+    np.testing.assert_array_equal(octree.stateAt(centres), states)
+    occ = octree.occupancyAt(centres)
+    np.testing.assert_allclose(occ[:10], probability(logodds(0.1192)), rtol=1e-5)
+    assert occ[10] == pytest.approx(probability(logodds(0.971)), rel=1e-5)
+    assert math.isnan(occ[11])
+
+
 @pytest.fixture(scope="module")
 def tum_maps(rm, tum_folder):
     tum = rm.io.TumRgbdFolder(tum_folder, rm.io.TumRgbdOptions(colour=False))

@@ -59,6 +59,10 @@ class OccupancyOctree {
   /// as OctoMap would have it had they never been updated: inner nodes at the maximum of their
   /// children, pruned nodes around them expanded.
   void eraseBlocks(const std::unordered_set<std::uint64_t>& keys);
+  /// OctoMap's lossy compression: every node's log-odds becomes the clamping bound of its state
+  /// (toMaxLikelihood), then subtrees of equal children collapse (prune). graph2tree's
+  /// -compressML does this after every scan; later scans then start from the bounds.
+  void toMaxLikelihood();
 
   /// End points in double precision, rounded once (OctoMap's tree from the cloud a careful user
   /// computes); per-point σ for the range-uncertainty model.
