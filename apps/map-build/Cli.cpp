@@ -184,6 +184,9 @@ std::optional<MapBuildConfig> parseCommandLine(int argc, char** argv, int& exit_
   app.add_flag("--octomap-discretize", c.octomap_discretize,
                "with --octomap-exact: as insertPointCloud(discretize = true), graph2tree's -discretize (one ray per "
                "distinct end voxel, cast to its centre)");
+  app.add_flag("--octomap-simple", c.octomap_simple,
+               "with --octomap-exact: OctoMap's insertPointCloudRays, ray by ray on one thread (graph2tree's -simple; "
+               "slow, and no --max-range or --octomap-discretize)");
   app.add_flag("--octomap-compress-ml", c.octomap_compress_ml,
                "with --octomap-exact: maximum-likelihood compression (lossy) after every scan, graph2tree's -compressML");
   app.add_option("--continue", c.continue_from,
@@ -237,6 +240,10 @@ std::optional<MapBuildConfig> parseCommandLine(int argc, char** argv, int& exit_
     if (c.octomap_discretize && !c.octomap_exact) throw CLI::ValidationError("--octomap-discretize", "needs --octomap-exact");
     if (c.octomap_compress_ml && (!c.octomap_exact || c.colour)) {
       throw CLI::ValidationError("--octomap-compress-ml", "needs --octomap-exact (and no --colour)");
+    }
+    if (c.octomap_simple && (!c.octomap_exact || c.colour || c.octomap_discretize || c.max_range >= 0 || c.free_no_return)) {
+      throw CLI::ValidationError("--octomap-simple", "needs --octomap-exact, and OctoMap's insertPointCloudRays has no --colour, "
+                                                     "--octomap-discretize, --max-range or --free-no-return");
     }
     if (c.octomap_exact && app.count("--discretize") > 0) {
       throw CLI::ValidationError("--discretize", "is the voxel map's; with --octomap-exact, --octomap-discretize is OctoMap's discretize = true");

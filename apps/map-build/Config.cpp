@@ -19,6 +19,7 @@ nlohmann::json MapBuildConfig::toJson() const {
           {"octomap-exact", octomap_exact},
           {"octomap-discretize", octomap_discretize},
           {"octomap-compress-ml", octomap_compress_ml},
+          {"octomap-simple", octomap_simple},
           {"colour", colour},
           {"discretize", discretize},
           {"insertion", insertion},
@@ -57,7 +58,9 @@ MapBuildConfig MapBuildConfig::fromJson(const nlohmann::json& j) {
   get("map", c.map);
   get("octomap-exact", c.octomap_exact), get("octomap-discretize", c.octomap_discretize), get("colour", c.colour);
   get("discretize", c.discretize);
-  if (j.contains("octomap-compress-ml")) get("octomap-compress-ml", c.octomap_compress_ml);  // absent in plans of earlier versions
+  // Absent in plans of earlier versions (and tiled builds refuse both).
+  if (j.contains("octomap-compress-ml")) get("octomap-compress-ml", c.octomap_compress_ml);
+  if (j.contains("octomap-simple")) get("octomap-simple", c.octomap_simple);
   get("insertion", c.insertion), get("sensor-model", c.sensor_model), get("prob-hit", c.prob_hit);
   get("prob-miss", c.prob_miss), get("clamp-min", c.clamp_min), get("clamp-max", c.clamp_max);
   get("sigma-a", c.sigma_a), get("sigma-b", c.sigma_b), get("sigma-extent", c.sigma_extent);

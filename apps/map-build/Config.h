@@ -39,6 +39,7 @@ struct MapBuildConfig {
   std::string map = "voxel";  ///< the map behind .pcd/.ply/.png: voxel | octree | points
   bool octomap_exact = false; ///< .bt/.ot from OctoMap-identical insertion
   bool octomap_discretize = false;  ///< with octomap_exact: OctoMap's insertPointCloud(discretize = true)
+  bool octomap_simple = false;  ///< with octomap_exact: OctoMap's insertPointCloudRays, ray by ray (graph2tree's -simple)
   bool octomap_compress_ml = false;  ///< with octomap_exact: toMaxLikelihood and prune after every scan (graph2tree's -compressML)
   bool colour = false;        ///< colour octree for .ot, colours in .pcd/.ply
   bool discretize = true;     ///< VoxelMap: one ray per distinct end voxel

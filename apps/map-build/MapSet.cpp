@@ -67,8 +67,9 @@ MapSet::MapSet(const MapBuildConfig& config) : config_(config) {
   } else if (exact_octree || (want_cloud && config.map == "octree")) {
     octree_ = std::make_unique<OccupancyOctree>(octree_options);
   }
-  if (config.octomap_compress_ml && !octree_) {
-    throw std::invalid_argument("--octomap-compress-ml compresses the octree: write .bt/.ot (or .pcd/.ply/.png of --map octree)");
+  if ((config.octomap_compress_ml || config.octomap_simple) && !octree_) {
+    throw std::invalid_argument(std::string(config.octomap_simple ? "--octomap-simple fills" : "--octomap-compress-ml compresses") +
+                                " the octree: write .bt/.ot (or .pcd/.ply/.png of --map octree)");
   }
   if ((want_octree && !exact_octree) || (want_cloud && config.map == "voxel") || want_vdb) {
     const VoxelInsertion insertion = config.insertion == "projective" ? VoxelInsertion::projective : VoxelInsertion::ray_casting;
@@ -194,7 +195,14 @@ bool MapSet::insertScan(const Scan& input, InsertStats* stats) {
     if (stats) *stats += s;
   };
   insert(voxels_, voxel_stats_);
-  insert(octree_, octree_stats_);
+  if (octree_ && config_.octomap_simple) {
+    InsertStats s;
+    changed |= octree_->insertScanRayByRay(scan, &s);
+    octree_stats_ += s;
+    if (stats) *stats += s;
+  } else {
+    insert(octree_, octree_stats_);
+  }
   if (octree_ && config_.octomap_compress_ml) octree_->toMaxLikelihood();
   insert(colour_octree_, colour_stats_);
   insert(points_, point_stats_);

@@ -187,6 +187,7 @@ void checkTileable(const MapBuildConfig& c) {
   if (cloud && c.map == "points") throw std::invalid_argument("a tiled build's .pcd/.ply/.png come from --map voxel or octree, not points");
   if (c.colour) throw std::invalid_argument("a tiled build does not keep colour (--colour)");
   if (c.octomap_compress_ml) throw std::invalid_argument("a tiled build cannot compress after every scan (--octomap-compress-ml)");
+  if (c.octomap_simple) throw std::invalid_argument("a tiled build traces scans as sets of voxels, not ray by ray (--octomap-simple)");
   if (!c.continue_from.empty()) throw std::invalid_argument("a tiled build cannot --continue a map");
   if (c.insertion == "projective") throw std::invalid_argument("a tiled build ray-casts (not --insertion projective)");
   if (c.tiling.tile_depth < 0 || c.tiling.tile_depth > OctreeTile::kMaxDepth) {

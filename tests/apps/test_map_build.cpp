@@ -383,33 +383,43 @@ void writeOctomapGraph(const std::string& path) {
   ASSERT_TRUE(graph.writeBinary(path));
 }
 
+/// graph2tree's options beyond -res and -m.
+struct Graph2treeFlags {
+  bool global = false;       ///< -g
+  bool discretize = false;   ///< -discretize
+  bool compress_ml = false;  ///< -compressML
+  bool simple = false;       ///< -simple
+};
+
 /// graph2tree's tree, with OctoMap alone and graph2tree's own steps: each node's cloud
 /// transformed by its pose, inserted from the transformed origin (-g: neither moves); with
-/// -discretize insertPointCloud's discretize = true, with -compressML each scan followed by
-/// toMaxLikelihood and prune.
-std::unique_ptr<octomap::OcTree> graph2treeTree(octomap::ScanGraph& graph, double res, double max_range, bool global,
-                                                bool discretize = false, bool compress_ml = false) {
+/// -simple by insertPointCloudRays, with -compressML each scan followed by toMaxLikelihood and prune.
+std::unique_ptr<octomap::OcTree> graph2treeTree(octomap::ScanGraph& graph, double res, double max_range, Graph2treeFlags flags = {}) {
   auto tree = std::make_unique<octomap::OcTree>(res);
   for (octomap::ScanNode* node : graph) {
     octomap::point3d origin = node->pose.trans();
-    if (!global) {
+    if (!flags.global) {
       const octomap::pose6d frame = node->pose;
       const octomap::point3d sensor = frame.inv().transform(frame.trans());
       node->scan->transform(frame);
       origin = frame.transform(sensor);
     }
-    tree->insertPointCloud(*node->scan, origin, max_range, false, discretize);
-    if (compress_ml) {
+    if (flags.simple) {
+      tree->insertPointCloudRays(*node->scan, origin, max_range, false);
+    } else {
+      tree->insertPointCloud(*node->scan, origin, max_range, false, flags.discretize);
+    }
+    if (flags.compress_ml) {
       tree->toMaxLikelihood();
       tree->prune();
     }
   }
   return tree;
 }
-std::unique_ptr<octomap::OcTree> graph2treeTree(const std::string& graph_file, double res, double max_range, bool global) {
+std::unique_ptr<octomap::OcTree> graph2treeTree(const std::string& graph_file, double res, double max_range, Graph2treeFlags flags = {}) {
   octomap::ScanGraph graph;
   EXPECT_TRUE(graph.readBinary(graph_file));
-  return graph2treeTree(graph, res, max_range, global);
+  return graph2treeTree(graph, res, max_range, flags);
 }
 
 /// A plain-text scan log (log2graph's input) of turned scans of a room-sized cloud.
@@ -440,7 +450,7 @@ TEST(MapBuild, ScanLogsGiveLog2graphAndGraph2treesTree) {
   octomap::ScanGraph graph;
   graph.readPlainASCII(dir.str("scans.log"));
   ASSERT_EQ(graph.size(), 3u);
-  const std::unique_ptr<octomap::OcTree> reference = graph2treeTree(graph, 0.1, 4.0, false);
+  const std::unique_ptr<octomap::OcTree> reference = graph2treeTree(graph, 0.1, 4.0);
   EXPECT_GT(reference->getNumLeafNodes(), 1000u);
   std::ostringstream ot, bt;
   reference->write(ot);
@@ -494,7 +504,7 @@ TEST(MapBuild, ScanGraphsGiveGraph2treesTree) {
     if (c.global) args.push_back("--graph-global");
     const auto r = mapBuild(args);
     ASSERT_EQ(r.code, 0) << r.err;
-    const std::unique_ptr<octomap::OcTree> reference = graph2treeTree(c.graph, c.res, c.max_range, c.global);
+    const std::unique_ptr<octomap::OcTree> reference = graph2treeTree(c.graph, c.res, c.max_range, {.global = c.global});
     EXPECT_GT(reference->getNumLeafNodes(), 1000u) << what;
     std::ostringstream ot, bt;
     reference->write(ot);           // graph2tree's map.bt.ot
@@ -507,7 +517,7 @@ TEST(MapBuild, ScanGraphsGiveGraph2treesTree) {
     octomap::ScanGraph graph;
     ASSERT_TRUE(graph.readBinary(dir.str("room.graph")));
     std::ostringstream ot;
-    graph2treeTree(graph, 0.1, -1, false, true)->write(ot);
+    graph2treeTree(graph, 0.1, -1, {.discretize = true})->write(ot);
     const auto d = mapBuild({dir.str("room.graph"), "--octomap-exact", "--octomap-discretize", "--resolution", "0.1", "-q", "-o", dir.str("d.ot")});
     ASSERT_EQ(d.code, 0) << d.err;
     EXPECT_TRUE(readAll(dir.str("d.ot")) == ot.str()) << "--octomap-discretize";
@@ -518,9 +528,7 @@ TEST(MapBuild, ScanGraphsGiveGraph2treesTree) {
   // graph2tree -compressML: maximum likelihood and pruning after every scan, the lossless .ot
   // and the .bt both of that tree.
   {
-    octomap::ScanGraph graph;
-    ASSERT_TRUE(graph.readBinary(dir.str("room.graph")));
-    const std::unique_ptr<octomap::OcTree> compressed = graph2treeTree(graph, 0.1, 4.0, false, false, true);
+    const std::unique_ptr<octomap::OcTree> compressed = graph2treeTree(dir.str("room.graph"), 0.1, 4.0, {.compress_ml = true});
     std::ostringstream ot, bt;
     compressed->write(ot);
     compressed->writeBinary(bt);
@@ -529,17 +537,34 @@ TEST(MapBuild, ScanGraphsGiveGraph2treesTree) {
     ASSERT_EQ(m.code, 0) << m.err;
     EXPECT_TRUE(readAll(dir.str("ml.ot")) == ot.str()) << "--octomap-compress-ml .ot";
     EXPECT_TRUE(readAll(dir.str("ml.bt")) == bt.str()) << "--octomap-compress-ml .bt";
-    EXPECT_FALSE(readAll(dir.str("ml.ot")) == readAll(dir.str("m.ot"))) << "the compression changes the lossless tree";
+    std::ostringstream uncompressed;
+    graph2treeTree(dir.str("room.graph"), 0.1, 4.0)->write(uncompressed);
+    EXPECT_FALSE(readAll(dir.str("ml.ot")) == uncompressed.str()) << "the compression changes the lossless tree";
+    // graph2tree -simple (with -compressML too): insertPointCloudRays, ray by ray.
+    for (const bool ml : {false, true}) {
+      const std::unique_ptr<octomap::OcTree> simple = graph2treeTree(dir.str("room.graph"), 0.1, -1, {.compress_ml = ml, .simple = true});
+      std::ostringstream sot;
+      simple->write(sot);
+      std::vector<std::string> args = {dir.str("room.graph"), "--octomap-exact", "--octomap-simple", "--resolution", "0.1", "-q", "-o", dir.str("s.ot")};
+      if (ml) args.push_back("--octomap-compress-ml");
+      const auto s = mapBuild(args);
+      ASSERT_EQ(s.code, 0) << s.err;
+      EXPECT_TRUE(readAll(dir.str("s.ot")) == sot.str()) << "--octomap-simple" << (ml ? " --octomap-compress-ml" : "");
+    }
     for (const std::vector<std::string>& refused : std::vector<std::vector<std::string>>{
              {"--octomap-compress-ml", "-o", dir.str("x.bt")},
              {"--octomap-exact", "--octomap-compress-ml", "--colour", "-o", dir.str("x.ot")},
              {"--octomap-exact", "--octomap-compress-ml", "-o", dir.str("x.pcd")},
-             {"--octomap-exact", "--octomap-compress-ml", "-o", dir.str("x.bt"), "--executor", "local"}}) {
+             {"--octomap-exact", "--octomap-compress-ml", "-o", dir.str("x.bt"), "--executor", "local"},
+             {"--octomap-simple", "-o", dir.str("x.bt")},
+             {"--octomap-exact", "--octomap-simple", "--max-range", "4", "-o", dir.str("x.bt")},
+             {"--octomap-exact", "--octomap-simple", "--octomap-discretize", "-o", dir.str("x.bt")},
+             {"--octomap-exact", "--octomap-simple", "-o", dir.str("x.bt"), "--executor", "local"}}) {
       std::vector<std::string> args = {dir.str("room.graph")};
       args.insert(args.end(), refused.begin(), refused.end());
       const auto r = mapBuild(args);
       EXPECT_EQ(r.code, 2) << refused[refused.size() - 1] << ": " << r.err;
-      EXPECT_THAT(r.err, HasSubstr("compress")) << r.err;
+      EXPECT_THAT(r.err, testing::AnyOf(HasSubstr("compress"), HasSubstr("simple"))) << r.err;
       EXPECT_FALSE(fs::exists(dir.str("x.bt")) || fs::exists(dir.str("x.ot")) || fs::exists(dir.str("x.pcd")));
     }
   }

@@ -12,6 +12,7 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <stdexcept>
 #include <cstdio>
 #include <string>
 #include <tuple>
@@ -165,4 +166,41 @@ TEST(OctreeParity, MaximumLikelihoodAfterEveryScan) {
     for (const Scan& scan : scans) plain.insertScan(scan);
     EXPECT_NE(leaves(plain.octree()), a);
   }
+}
+
+// graph2tree -simple: OctoMap's insertPointCloudRays, every ray's updates on their own.
+TEST(OctreeParity, RayByRayIsInsertPointCloudRays) {
+  std::vector<Scan> scans = roomScans();
+  Scan outside = scans[0];
+  outside.points.push_back({4000.0f, 0.0f, 0.0f});  // beyond the ±32768 keys of 0.1 m
+  scans.push_back(outside);
+  OccupancyOptions options;
+  options.resolution = 0.1;
+  OccupancyOctree ours({options});
+  octomap::OcTree reference(options.resolution);
+  InsertStats stats;
+  for (const Scan& scan : scans) {
+    ours.insertScanRayByRay(scan, &stats);
+    // The last scan is the first with a point outside the keys, which OctoMap would only report.
+    reference.insertPointCloudRays(test::toOctomapCloud(&scan == &scans.back() ? scans[0] : scan), test::octomapOrigin(scan));
+  }
+  const auto a = leaves(ours.octree()), b = leaves(reference);
+  ASSERT_GT(b.size(), 100u);
+  EXPECT_TRUE(a == b);
+  EXPECT_EQ(ours.octree().size(), reference.size());
+  EXPECT_EQ(stats.out_of_bounds, 1u);
+  EXPECT_EQ(stats.occupied_updates, stats.points - 1);
+  EXPECT_GT(stats.free_updates, 10 * stats.occupied_updates) << "every ray's voxels count, shared or not";
+  // Not the set-based insertion: voxels crossed by many rays took many misses.
+  OccupancyOctree set_based({options});
+  for (const Scan& scan : scans) set_based.insertScan(scan);
+  EXPECT_NE(leaves(set_based.octree()), a);
+  // What OctoMap's method cannot do is refused, not ignored.
+  OccupancyOptions cut = options;
+  cut.max_range_m = 2.0;
+  EXPECT_THROW(OccupancyOctree({cut}).insertScanRayByRay(scans[0]), std::invalid_argument);
+  EXPECT_THROW(OccupancyOctree({options, true}).insertScanRayByRay(scans[0]), std::invalid_argument);
+  Scan no_return = scans[0];
+  no_return.free_ends.push_back({1.0f, 1.0f, 1.0f});
+  EXPECT_THROW(OccupancyOctree({options}).insertScanRayByRay(no_return), std::invalid_argument);
 }

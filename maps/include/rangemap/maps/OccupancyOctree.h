@@ -47,6 +47,14 @@ class OccupancyOctree {
 
   /// Inserts one scan; returns whether any voxel was updated.
   bool insertScan(const Scan& scan, InsertStats* stats = nullptr);
+  /// Inserts one scan as octomap::OcTree::insertPointCloudRays does (graph2tree's -simple), by
+  /// OctoMap itself on one thread: ray after ray, each voxel on a ray updated as free and then its
+  /// end as occupied, so a voxel crossed by many rays takes as many updates (the stats count
+  /// every update). OctoMap's method has no maximum range, no discretization and no free-only
+  /// rays: options with max_range_m >= 0, discretize or the range_uncertainty model and scans
+  /// with free_ends are std::invalid_argument. End points outside the key range are dropped and
+  /// counted, as insertScan drops them.
+  bool insertScanRayByRay(const Scan& scan, InsertStats* stats = nullptr);
   /// What insertScan would do to the tree, recorded instead of applied: every leaf's update,
   /// node of 8×8×8 leaves by node. The tree is not changed. OctoMap's sensor model only (the
   /// range_uncertainty model is std::logic_error): a leaf's update then depends only on the scan.
