@@ -68,6 +68,15 @@ ObservationInsertStats insertPointCloud(GuardedMap<Map>& g, const py::object& po
   return stats;
 }
 
+/// OctoMap's insertPointCloudRays (graph2tree's -simple): OccupancyOctree::insertScanRayByRay.
+ObservationInsertStats insertPointCloudRays(GuardedMap<OccupancyOctree>& g, const py::object& points, const Eigen::Vector3d& sensor_origin) {
+  Scan scan;
+  ObservationInsertStats stats;
+  stats.scan = scanOfPoints(asArray(points, "insertPointCloudRays points"), sensor_origin, py::none(), py::none(), g.map.mapOrigin(), scan);
+  writing(g, [&](OccupancyOctree& map) { map.insertScanRayByRay(scan, &stats.map); });
+  return stats;
+}
+
 template <class Map>
 ObservationInsertStats insertObservation(GuardedMap<Map>& g, const ObservationPtr& obs, const std::optional<Pose3D>& robot_pose,
                                          const RangeNoiseModel& noise) {
@@ -208,7 +217,12 @@ void addInsertionOf(MapClass<Map>& c) {
 }  // namespace
 
 void addInsertion(MapClass<VoxelMap>& c) { addInsertionOf(c); }
-void addInsertion(MapClass<OccupancyOctree>& c) { addInsertionOf(c); }
+void addInsertion(MapClass<OccupancyOctree>& c) {
+  addInsertionOf(c);
+  c.def("insertPointCloudRays", &insertPointCloudRays, py::arg("points"), py::arg("sensor_origin"),
+        "OctoMap's insertPointCloudRays (graph2tree's -simple), by OctoMap on one thread: each ray's voxels updated on "
+        "their own, then its end. ValueError for an octree with a max range or discretize (that method has neither).");
+}
 void addInsertion(MapClass<ColourOctree>& c) { addInsertionOf(c); }
 void addInsertion(MapClass<PointCloudMap>& c) { addInsertionOf(c); }
 

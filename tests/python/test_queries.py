@@ -60,6 +60,21 @@ def test_octree_to_max_likelihood(rm):
     assert math.isnan(occ[11])
 
 
+def test_octree_point_cloud_rays(rm):
+    """OctoMap's insertPointCloudRays: two rays through the same voxels give them two misses each."""
+    octree = rm.OccupancyOctree(rm.OctreeOptions(occupancy=rm.OccupancyOptions(resolution=0.1)))
+    ends = np.array([[1.02, 0.01, 0.01], [1.03, 0.02, 0.02]], np.float32)
+    stats = octree.insertPointCloudRays(ends, [0.01, 0.01, 0.01])
+    assert stats.map.occupied_updates == 2 and stats.map.free_updates == 20
+    centres = np.array([[0.05 + 0.1 * i, 0.05, 0.05] for i in range(11)])
+    occ = octree.occupancyAt(centres)
+    np.testing.assert_allclose(occ[:10], probability(2 * logodds(0.4)), rtol=1e-5)
+    assert occ[10] == pytest.approx(probability(2 * logodds(0.7)), rel=1e-5)
+    cut = rm.OccupancyOctree(rm.OctreeOptions(occupancy=rm.OccupancyOptions(resolution=0.1, max_range_m=2.0)))
+    with pytest.raises(ValueError):
+        cut.insertPointCloudRays(ends, [0.01, 0.01, 0.01])
+
+
 @pytest.fixture(scope="module")
 def tum_maps(rm, tum_folder):
     tum = rm.io.TumRgbdFolder(tum_folder, rm.io.TumRgbdOptions(colour=False))
