@@ -186,7 +186,7 @@ std::optional<MapBuildConfig> parseCommandLine(int argc, char** argv, int& exit_
                "distinct end voxel, cast to its centre)");
   app.add_flag("--octomap-simple", c.octomap_simple,
                "with --octomap-exact: OctoMap's insertPointCloudRays, ray by ray on one thread (graph2tree's -simple; "
-               "slow, and no --max-range or --octomap-discretize)");
+               "no --max-range or --octomap-discretize)");
   app.add_flag("--octomap-compress-ml", c.octomap_compress_ml,
                "with --octomap-exact: maximum-likelihood compression (lossy) after every scan, graph2tree's -compressML");
   app.add_option("--continue", c.continue_from,

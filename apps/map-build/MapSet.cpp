@@ -13,6 +13,7 @@
 #include <cmath>
 #include <map>
 #include <stdexcept>
+#include <type_traits>
 
 namespace rangemap::app {
 namespace {
@@ -187,22 +188,19 @@ bool MapSet::insertScan(const Scan& input, InsertStats* stats) {
     return changed;
   }
   bool changed = false;
-  auto insert = [&](auto& map, InsertStats& own) {
+  auto insert = [&](auto& map, InsertStats& own, bool ray_by_ray = false) {
     if (!map) return;
     InsertStats s;
-    changed |= map->insertScan(scan, &s);
+    if constexpr (std::is_same_v<std::remove_reference_t<decltype(*map)>, OccupancyOctree>) {
+      changed |= ray_by_ray ? map->insertScanRayByRay(scan, &s) : map->insertScan(scan, &s);
+    } else {
+      changed |= map->insertScan(scan, &s);
+    }
     own += s;
     if (stats) *stats += s;
   };
   insert(voxels_, voxel_stats_);
-  if (octree_ && config_.octomap_simple) {
-    InsertStats s;
-    changed |= octree_->insertScanRayByRay(scan, &s);
-    octree_stats_ += s;
-    if (stats) *stats += s;
-  } else {
-    insert(octree_, octree_stats_);
-  }
+  insert(octree_, octree_stats_, config_.octomap_simple);
   if (octree_ && config_.octomap_compress_ml) octree_->toMaxLikelihood();
   insert(colour_octree_, colour_stats_);
   insert(points_, point_stats_);

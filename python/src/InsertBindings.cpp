@@ -58,23 +58,27 @@ ScanBuildStats scanOfPoints(const py::array& points, const Eigen::Vector3d& sens
   return built;
 }
 
+/// A raw cloud as a scan, inserted by `insert` (a member such as Map::insertScan).
+template <class Map>
+ObservationInsertStats insertCloudBy(bool (Map::*insert)(const Scan&, InsertStats*), const char* what, GuardedMap<Map>& g,
+                                     const py::object& points, const Eigen::Vector3d& sensor_origin, const py::object& colours,
+                                     const py::object& sigmas) {
+  Scan scan;
+  ObservationInsertStats stats;
+  stats.scan = scanOfPoints(asArray(points, what), sensor_origin, colours, sigmas, g.map.mapOrigin(), scan);
+  writing(g, [&](Map& map) { (map.*insert)(scan, &stats.map); });
+  return stats;
+}
+
 template <class Map>
 ObservationInsertStats insertPointCloud(GuardedMap<Map>& g, const py::object& points, const Eigen::Vector3d& sensor_origin,
                                         const py::object& colours, const py::object& sigmas) {
-  Scan scan;
-  ObservationInsertStats stats;
-  stats.scan = scanOfPoints(asArray(points, "insertPointCloud points"), sensor_origin, colours, sigmas, g.map.mapOrigin(), scan);
-  writing(g, [&](Map& map) { map.insertScan(scan, &stats.map); });
-  return stats;
+  return insertCloudBy(&Map::insertScan, "insertPointCloud points", g, points, sensor_origin, colours, sigmas);
 }
 
 /// OctoMap's insertPointCloudRays (graph2tree's -simple): OccupancyOctree::insertScanRayByRay.
 ObservationInsertStats insertPointCloudRays(GuardedMap<OccupancyOctree>& g, const py::object& points, const Eigen::Vector3d& sensor_origin) {
-  Scan scan;
-  ObservationInsertStats stats;
-  stats.scan = scanOfPoints(asArray(points, "insertPointCloudRays points"), sensor_origin, py::none(), py::none(), g.map.mapOrigin(), scan);
-  writing(g, [&](OccupancyOctree& map) { map.insertScanRayByRay(scan, &stats.map); });
-  return stats;
+  return insertCloudBy(&OccupancyOctree::insertScanRayByRay, "insertPointCloudRays points", g, points, sensor_origin, py::none(), py::none());
 }
 
 template <class Map>
