@@ -49,6 +49,9 @@ class FrameSource {
   virtual nlohmann::json describe() = 0;
   /// Frames skipped by the reader itself, by reason (e.g. classes a rawlog reader steps over).
   virtual std::map<std::string, std::size_t> skipped() const { return {}; }
+  /// Records of the input read past that hold no range data, by class (a rawlog's odometry,
+  /// landmarks, images): what a log that gave no frame holds instead.
+  virtual std::map<std::string, std::size_t> otherRecords() const { return {}; }
   virtual std::string kind() const = 0;
   /// How many frames the input holds, when that is known without reading it all.
   virtual std::optional<std::size_t> sizeHint() const { return std::nullopt; }

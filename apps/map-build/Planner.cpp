@@ -210,7 +210,7 @@ TilePlan planTiles(const MapBuildConfig& config) {
       batchOptions(config));
   progress.finish(counts.read);
   if (interrupted()) throw std::runtime_error("interrupted while planning");
-  if (counts.used == 0) throw FileError(config.input, "no frame could be used (" + std::to_string(counts.read) + " read)");
+  if (counts.used == 0) throw FileError(config.input, noFrameUsed(counts, *source));
 
   TilePlan plan;
   plan.config = config;

@@ -82,6 +82,26 @@ RobotPoses robotPosesOf(FrameSource& source, const MapBuildConfig& config) {
   return out;
 }
 
+std::string noFrameUsed(const FrameCounts& counts, const FrameSource& source) {
+  std::string out = "no frame could be used (" + std::to_string(counts.read) + " read";
+  std::map<std::string, std::size_t> reasons = counts.skipped;
+  for (const auto& [reason, n] : source.skipped()) reasons[reason] += n;
+  if (counts.not_selected > 0) reasons["not selected by --first/--count/--every"] += counts.not_selected;
+  const char* sep = ": ";
+  for (const auto& [reason, n] : reasons) {
+    out += sep + std::to_string(n) + " " + reason;
+    sep = "; ";
+  }
+  out += ")";
+  if (counts.read > 0) return out;
+  sep = "; the input holds ";
+  for (const auto& [record, n] : source.otherRecords()) {
+    out += sep + std::to_string(n) + " " + record;
+    sep = ", ";
+  }
+  return out;
+}
+
 BatchInsertOptions batchOptions(const MapBuildConfig& config) {
   BatchInsertOptions batch;
   batch.threads = config.threads;

@@ -129,6 +129,7 @@ class RawlogSource : public FrameSource {
   std::optional<io::Trajectory> ownPoses() const override { return std::nullopt; }
   std::string kind() const override { return "rawlog"; }
   std::map<std::string, std::size_t> skipped() const override { return skippedFrames("rawlog", reader_.stopped(), unprojectable_); }
+  std::map<std::string, std::size_t> otherRecords() const override { return reader_.skipped(); }
 
   nlohmann::json describe() override {
     std::optional<io::Trajectory> poses;
@@ -190,6 +191,7 @@ class SimplemapSource : public FrameSource {
   std::string kind() const override { return "simplemap"; }
   std::optional<std::size_t> sizeHint() const override { return std::nullopt; }
   std::map<std::string, std::size_t> skipped() const override { return skippedFrames("simplemap", reader_.stopped(), unprojectable_); }
+  std::map<std::string, std::size_t> otherRecords() const override { return reader_.skipped(); }
   nlohmann::json describe() override {
     ObservationCounts counts;
     while (auto kf = reader_.next()) {

@@ -97,7 +97,7 @@ int run(const MapBuildConfig& config) {
     return 1;
   }
   if (counts.used == 0) {
-    std::fprintf(stderr, "map-build: error: %s: no frame could be used (%zu read)\n", config.input.c_str(), counts.read);
+    std::fprintf(stderr, "map-build: error: %s: %s\n", config.input.c_str(), noFrameUsed(counts, *source).c_str());
     return 1;
   }
   if (!writeOutputs(*maps)) return 1;

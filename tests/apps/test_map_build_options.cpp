@@ -128,6 +128,25 @@ TEST(MapBuildOptions, FrameSelection) {
   EXPECT_THAT(window.err, HasSubstr("3 frames used of"));
 }
 
+// A run that can use no frame fails, writes nothing and says what became of the frames it read.
+TEST(MapBuildOptions, ARunWithoutUsableFramesSaysWhy) {
+  TempDir dir;
+  const auto beyond = mapBuild({shippedTum(), "--first", "20", "-o", dir.str("m.bt")});
+  EXPECT_EQ(beyond.code, 1) << beyond.err;
+  EXPECT_THAT(beyond.err, HasSubstr("no frame could be used (10 read: 10 not selected by --first/--count/--every)"));
+  // A trajectory that ends before the first depth frame (1305031229.53): no frame has a pose.
+  std::ofstream(dir.str("early.txt")) << "1305031100.0 0 0 0 0 0 0 1\n1305031100.1 0 0 0 0 0 0 1\n";
+  const auto early = mapBuild({shippedTum(), "--poses", dir.str("early.txt"), "-o", dir.str("m.bt")});
+  EXPECT_EQ(early.code, 1) << early.err;
+  EXPECT_THAT(early.err, HasSubstr("(10 read: 10 no pose: after the trajectory ends)"));
+  // A rawlog of landmarks and odometry only: nothing is read, and the error lists what it holds.
+  const auto landmarks = mapBuild({projectData("mrpt/kf-slam_demo.rawlog").string(), "-o", dir.str("m.bt")});
+  EXPECT_EQ(landmarks.code, 1) << landmarks.err;
+  EXPECT_THAT(landmarks.err, HasSubstr("no frame could be used (0 read); the input holds 250 CActionRobotMovement2D, "
+                                       "250 CObservationBearingRange"));
+  EXPECT_FALSE(std::filesystem::exists(dir.str("m.bt")));
+}
+
 // --colour: the .ply carries the RGB frames' colours.
 TEST(MapBuildOptions, ColourReachesThePly) {
   TempDir dir;

@@ -178,7 +178,7 @@ TEST(MrptMapBuild, OdometryPosesNeedARawlogWithOdometry) {
   RANGEMAP_REQUIRE_SHARED_DATA(path, "mrpt/tests_rgbd.rawlog");
   const auto none = mapBuild({path.string(), "--poses", "odometry", "-o", dir.str("m.bt")});
   EXPECT_EQ(none.code, 1) << none.err;
-  EXPECT_THAT(none.err, HasSubstr("no frame could be used"));
+  EXPECT_THAT(none.err, HasSubstr("no frame could be used (1 read: 1 no pose: before the log's first odometry)"));
   EXPECT_FALSE(std::filesystem::exists(dir.str("m.bt")));
 }
 
