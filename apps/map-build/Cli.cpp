@@ -2,8 +2,10 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <iostream>
 
 #ifndef RANGEMAP_VERSION
@@ -52,6 +54,20 @@ Config files are JSON objects whose keys are long option names, e.g.
   {"resolution": 0.1, "max-range": 4.0, "map": "points"}
 --set key=value sets one of them; the command line overrides both.
 Exit codes: 0 success, 1 runtime error, 2 usage error.)";
+
+/// The check of a floating-point option: a finite number for which `holds` is true. CLI11's own
+/// checks (Range, PositiveNumber) let NaN through, as every comparison with it is false, and
+/// print an open bound as the largest double.
+CLI::Validator realNumber(const std::string& what, std::function<bool(double)> holds = [](double) { return true; }) {
+  return CLI::Validator(
+      [what, holds = std::move(holds)](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        if (text.empty() || *end != '\0' || !std::isfinite(v) || !holds(v)) return "'" + text + "' is not " + what;
+        return {};
+      },
+      what);
+}
 
 /// "key": value pairs of a JSON object turned into "--key value ..." arguments.
 std::vector<std::string> jsonToArgs(const nlohmann::json& j, const std::string& source) {
@@ -171,8 +187,10 @@ std::optional<MapBuildConfig> parseCommandLine(int argc, char** argv, int& exit_
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   app.add_flag("--info", c.info, "describe the input instead of building maps");
   app.add_flag("--json", c.json, "with --info: print JSON");
-  app.add_option("--resolution", c.resolution, "voxel edge in metres")->check(CLI::Range(1e-4, 100.0));
-  app.add_option("--max-range", c.max_range, "cut rays longer than this (metres; < 0: no limit)");
+  app.add_option("--resolution", c.resolution, "voxel edge in metres")
+      ->check(realNumber("a voxel edge from 0.0001 to 100 m", [](double v) { return v >= 1e-4 && v <= 100.0; }));
+  app.add_option("--max-range", c.max_range, "cut rays longer than this (metres; < 0: no limit)")
+      ->check(realNumber("a finite range in metres (< 0: no limit)"));
   app.add_flag("--free-no-return", c.free_no_return,
                "2D laser scans: a ray without a return clears free space up to half the last valid range, as MRPT's "
                "occupancy grids do (never beyond --max-range)");
@@ -199,20 +217,27 @@ std::optional<MapBuildConfig> parseCommandLine(int argc, char** argv, int& exit_
       ->check(CLI::IsMember({"ray_casting", "projective"}));
   app.add_option("--sensor-model", c.sensor_model, "point: OctoMap's point hits; range: range-uncertainty model")
       ->check(CLI::IsMember({"point", "range"}));
-  app.add_option("--prob-hit", c.prob_hit, "occupied update probability")->check(CLI::Range(0.5, 1.0));
-  app.add_option("--prob-miss", c.prob_miss, "free update probability")->check(CLI::Range(0.0, 0.5));
-  app.add_option("--clamp-min", c.clamp_min, "lower clamping probability")->check(CLI::Range(0.0, 0.5));
-  app.add_option("--clamp-max", c.clamp_max, "upper clamping probability")->check(CLI::Range(0.5, 1.0));
-  app.add_option("--sigma-a", c.sigma_a, "range model: σ(z) = a + b·z² (metres)")->check(CLI::NonNegativeNumber);
-  app.add_option("--sigma-b", c.sigma_b, "range model: σ(z) = a + b·z² (1/metres)")->check(CLI::NonNegativeNumber);
-  app.add_option("--sigma-extent", c.sigma_extent, "range model: half-width of the hit band in σ")->check(CLI::PositiveNumber);
-  app.add_option("--intrinsics", c.intrinsics, "depth camera fx fy cx cy (pixels)")->expected(4);
-  app.add_option("--depth-factor", c.depth_factor, "TUM: depth image units per metre")->check(CLI::PositiveNumber);
-  app.add_option("--max-gap", c.max_gap, "longest gap between poses to interpolate across (seconds)")->check(CLI::PositiveNumber);
+  const auto above_half = realNumber("a probability above 0.5 and below 1", [](double p) { return p > 0.5 && p < 1.0; });
+  const auto below_half = realNumber("a probability above 0 and below 0.5", [](double p) { return p > 0.0 && p < 0.5; });
+  const auto non_negative = realNumber("a finite number >= 0", [](double v) { return v >= 0; });
+  const auto positive = realNumber("a finite number > 0", [](double v) { return v > 0; });
+  app.add_option("--prob-hit", c.prob_hit, "occupied update probability")->check(above_half);
+  app.add_option("--prob-miss", c.prob_miss, "free update probability")->check(below_half);
+  app.add_option("--clamp-min", c.clamp_min, "lower clamping probability")->check(below_half);
+  app.add_option("--clamp-max", c.clamp_max, "upper clamping probability")->check(above_half);
+  app.add_option("--sigma-a", c.sigma_a, "range model: σ(z) = a + b·z² (metres)")->check(non_negative);
+  app.add_option("--sigma-b", c.sigma_b, "range model: σ(z) = a + b·z² (1/metres)")->check(non_negative);
+  app.add_option("--sigma-extent", c.sigma_extent, "range model: half-width of the hit band in σ")->check(positive);
+  app.add_option("--intrinsics", c.intrinsics, "depth camera fx fy cx cy (pixels)")->expected(4)->check(realNumber("a finite number"));
+  app.add_option("--depth-factor", c.depth_factor, "TUM: depth image units per metre")->check(positive);
+  app.add_option("--max-gap", c.max_gap, "longest gap between poses to interpolate across (seconds)")->check(positive);
   app.add_option("--first", c.first, "first frame to use (0-based)");
   app.add_option("--count", c.count, "number of frames to use (0: all)");
-  app.add_option("--every", c.every, "use every N-th frame")->check(CLI::PositiveNumber);
-  app.add_option("--bbox", c.bbox, "keep end points inside xmin ymin zmin xmax ymax zmax (world, metres)")->expected(6);
+  app.add_option("--every", c.every, "use every N-th frame")
+      ->check(realNumber("a whole number >= 1", [](double n) { return n >= 1 && n == std::floor(n); }));
+  app.add_option("--bbox", c.bbox, "keep end points inside xmin ymin zmin xmax ymax zmax (world, metres)")
+      ->expected(6)
+      ->check(realNumber("a finite coordinate"));
   app.add_option("--pcd-encoding", c.pcd_encoding, "ascii | binary | binary_compressed")
       ->check(CLI::IsMember({"ascii", "binary", "binary_compressed"}));
   app.add_option("--ply-encoding", c.ply_encoding, "ascii | binary")->check(CLI::IsMember({"ascii", "binary"}));
@@ -237,6 +262,9 @@ std::optional<MapBuildConfig> parseCommandLine(int argc, char** argv, int& exit_
       }
     }
     if (!(c.clamp_min < c.clamp_max)) throw CLI::ValidationError("--clamp-min", "must be below --clamp-max");
+    if (c.bbox.size() == 6 && !(c.bbox[0] < c.bbox[3] && c.bbox[1] < c.bbox[4] && c.bbox[2] < c.bbox[5])) {
+      throw CLI::ValidationError("--bbox", "each minimum must be below its maximum (xmin ymin zmin xmax ymax zmax)");
+    }
     if (c.octomap_discretize && !c.octomap_exact) throw CLI::ValidationError("--octomap-discretize", "needs --octomap-exact");
     if (c.octomap_compress_ml && (!c.octomap_exact || c.colour)) {
       throw CLI::ValidationError("--octomap-compress-ml", "needs --octomap-exact (and no --colour)");

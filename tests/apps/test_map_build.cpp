@@ -274,6 +274,44 @@ TEST(MapBuild, UsageErrorsExitTwo) {
   EXPECT_EQ(mapBuild({shippedTum(), "-o", "x.bt", "--insertion", "projective", "--octomap-exact"}).code, 2);
   EXPECT_EQ(mapBuild({shippedTum(), "-o", "x.pcd", "--insertion", "projective", "--map", "points"}).code, 2);
   EXPECT_EQ(mapBuild({shippedTum(), "-o", "x.bt", "--insertion", "sideways"}).code, 2);
+}
+
+// Every number option refuses NaN and infinities, which comparisons alone let through (a NaN
+// --depth-factor or --bbox gave an empty map and exit 0), and an inverted --bbox; the error names
+// the option and what it takes.
+TEST(MapBuild, NumberOptionsRefuseNaNInfinityAndInvertedBoxes) {
+  TempDir dir;
+  const std::vector<std::pair<std::vector<std::string>, std::string>> refused = {
+      {{"--depth-factor", "nan"}, "--depth-factor: 'nan' is not a finite number > 0"},
+      {{"--sigma-a", "nan"}, "--sigma-a: 'nan' is not a finite number >= 0"},
+      {{"--sigma-b", "-inf"}, "--sigma-b: '-inf' is not a finite number >= 0"},
+      {{"--max-gap", "nan"}, "--max-gap: 'nan' is not a finite number > 0"},
+      {{"--max-range", "inf"}, "--max-range: 'inf' is not a finite range"},
+      {{"--resolution", "nan"}, "--resolution: 'nan' is not a voxel edge from 0.0001 to 100 m"},
+      {{"--resolution", "0.05m"}, "--resolution: '0.05m' is not"},
+      {{"--prob-hit", "1"}, "--prob-hit: '1' is not a probability above 0.5 and below 1"},
+      {{"--clamp-min", "nan"}, "--clamp-min: 'nan' is not a probability"},
+      {{"--every", "0"}, "--every: '0' is not a whole number >= 1"},
+      {{"--intrinsics", "525", "nan", "319.5", "239.5"}, "--intrinsics: 'nan' is not a finite number"},
+      {{"--bbox", "0", "0", "nan", "1", "1", "1"}, "--bbox: 'nan' is not a finite coordinate"},
+      {{"--bbox", "0", "0", "2", "1", "1", "1"}, "--bbox: each minimum must be below its maximum"},
+  };
+  for (const auto& [options, message] : refused) {
+    std::vector<std::string> args{shippedTum(), "-o", dir.str("m.bt")};
+    args.insert(args.end(), options.begin(), options.end());
+    const auto r = mapBuild(args);
+    EXPECT_EQ(r.code, 2) << options.front() << ": " << r.err;
+    EXPECT_THAT(r.err, HasSubstr(message)) << options.front();
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir.str("m.bt")));
+  // The same checks hold for values from a config file.
+  std::ofstream(dir.str("c.json")) << R"({"depth-factor": "nan"})";
+  const auto from_file = mapBuild({shippedTum(), "--config", dir.str("c.json"), "-o", dir.str("m.bt")});
+  EXPECT_EQ(from_file.code, 2) << from_file.err;
+  EXPECT_THAT(from_file.err, HasSubstr("--depth-factor: 'nan' is not a finite number > 0"));
+  const auto fine =
+      mapBuild({shippedTum(), "--every", "2", "--bbox", "-9", "-9", "-9", "9", "9", "9", "--sigma-a", "+0.01", "-o", dir.str("m.bt")});
+  EXPECT_EQ(fine.code, 0) << fine.err;
   EXPECT_EQ(mapBuild({"--help"}).code, 0);
   EXPECT_EQ(mapBuild({"--version"}).code, 0);
 }

@@ -5,6 +5,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 #include <numbers>
 
@@ -56,6 +57,10 @@ TEST(Trajectory, TumFileWithCommentsAndInterpolation) {
   EXPECT_EQ(why, PoseLookup::after_end);
   EXPECT_FALSE(t.at(10.5, 0.5, &why));
   EXPECT_EQ(why, PoseLookup::gap_too_large);
+  // NaN passes every comparison: refused rather than looked up before the first sample.
+  EXPECT_THROW(t.at(std::nan(""), 2.0), std::invalid_argument);
+  EXPECT_THROW(t.at(10.5, std::nan("")), std::invalid_argument);
+  EXPECT_THROW(t.at(10.5, -1.0), std::invalid_argument);
 }
 
 TEST(Trajectory, QuaternionsAreCheckedAndNormalised) {

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <unordered_map>
@@ -55,6 +56,11 @@ TEST(TumRgbdFolder, CameraFromFolderNameOrOptionsOrAClearError) {
   o.camera->cx = 320, o.camera->cy = 240;
   const TumRgbdFolder f((dir.path() / "my_run").string(), o);
   EXPECT_EQ(f.camera().fx, 500);
+  for (const double bad : {0.0, -5000.0, std::nan(""), HUGE_VAL}) {
+    TumRgbdOptions scaled = o;
+    scaled.depth_factor = bad;
+    EXPECT_THROW(TumRgbdFolder((dir.path() / "my_run").string(), scaled), std::invalid_argument) << bad;
+  }
   // The images are not there: loading names the missing file.
   try {
     f.load(0);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace rangemap::io {
 namespace {
@@ -99,6 +100,9 @@ std::optional<Pose3D> Trajectory::at(double t, double max_gap, PoseLookup* why) 
     if (why) *why = reason;
     return std::nullopt;
   };
+  // A NaN would pass every comparison below and step before the first sample.
+  if (!std::isfinite(t)) throw std::invalid_argument("Trajectory::at: the time must be finite");
+  if (!(max_gap >= 0)) throw std::invalid_argument("Trajectory::at: max_gap must be a number >= 0");
   if (poses_.empty() || t < poses_.front().time) return fail(PoseLookup::before_start);
   if (t > poses_.back().time) return fail(PoseLookup::after_end);
   const auto hi = std::lower_bound(poses_.begin(), poses_.end(), t,

@@ -6,10 +6,12 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <cctype>
 #include <sstream>
+#include <stdexcept>
 
 namespace rangemap::io {
 namespace fs = std::filesystem;
@@ -77,6 +79,9 @@ std::vector<TumRgbdFolder::Entry> TumRgbdFolder::readIndex(const std::string& pa
 
 TumRgbdFolder::TumRgbdFolder(const std::string& folder, const TumRgbdOptions& options)
     : folder_(folder), options_(options) {
+  if (!(std::isfinite(options_.depth_factor) && options_.depth_factor > 0)) {
+    throw std::invalid_argument("TumRgbdOptions: depth_factor must be a finite number > 0");
+  }
   const fs::path dir(folder);
   depth_ = readIndex((dir / "depth.txt").string());
   if (options_.colour && fs::exists(dir / "rgb.txt")) rgb_ = readIndex((dir / "rgb.txt").string());

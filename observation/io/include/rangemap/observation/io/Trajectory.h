@@ -39,7 +39,8 @@ class Trajectory {
 
   /// The pose at time t, interpolated between the samples around it; nothing (with the reason
   /// in `why`) when t is outside the trajectory or the samples around it are more than
-  /// `max_gap` seconds apart. A time equal to a sample's gives that sample.
+  /// `max_gap` seconds apart. A time equal to a sample's gives that sample. Throws
+  /// std::invalid_argument for a time that is not finite or a max_gap that is not a number >= 0.
   std::optional<Pose3D> at(double t, double max_gap, PoseLookup* why = nullptr) const;
 
   const std::vector<StampedPose>& poses() const { return poses_; }

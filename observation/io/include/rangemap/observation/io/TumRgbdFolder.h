@@ -27,7 +27,8 @@ struct TumRgbdOptions {
 /// as robotPose a point lands at T_world_cam · p_optical, TUM's own convention.
 class TumRgbdFolder {
  public:
-  /// Reads the index files; throws FileError naming the file and line on a malformed one.
+  /// Reads the index files; throws FileError naming the file and line on a malformed one, and
+  /// std::invalid_argument for a depth_factor that is not a finite number > 0.
   explicit TumRgbdFolder(const std::string& folder, const TumRgbdOptions& options = {});
 
   /// True when the folder has a depth.txt (cheap; used to detect the input type).
