@@ -57,7 +57,7 @@ void ColourOctree::forEachOccupiedInBox(const Eigen::AlignedBox3d& box, const st
   detail::forEachOccupiedIn(tree_, box, visit);
 }
 std::optional<RGB8> ColourOctree::colourAt(const Eigen::Vector3d& p) const {
-  const auto* node = tree_.search(p.x(), p.y(), p.z());
+  const auto* node = detail::leafAt(tree_, p);
   if (!node || !node->isColorSet()) return std::nullopt;
   const auto c = node->getColor();
   return RGB8{c.r, c.g, c.b};

@@ -20,10 +20,19 @@ namespace rangemap::detail {
 
 inline octomap::point3d toPoint3d(const Eigen::Vector3d& p) { return {float(p.x()), float(p.y()), float(p.z())}; }
 
+/// The leaf holding p, or null; as OctoMap's search(x, y, z) but without its error message on
+/// standard error for a point outside the keys (or NaN), one line per query of a large batch.
+template <class Tree>
+const typename Tree::NodeType* leafAt(const Tree& tree, const Eigen::Vector3d& p) {
+  octomap::OcTreeKey key;
+  if (!tree.coordToKeyChecked(p.x(), p.y(), p.z(), key)) return nullptr;
+  return tree.search(key);
+}
+
 /// The occupancy probability of the leaf holding p; nothing when p is unknown.
 template <class Tree>
 std::optional<double> occupancyIn(const Tree& tree, const Eigen::Vector3d& p) {
-  const auto* node = tree.search(p.x(), p.y(), p.z());
+  const auto* node = leafAt(tree, p);
   if (!node) return std::nullopt;
   return node->getOccupancy();
 }
@@ -31,7 +40,7 @@ std::optional<double> occupancyIn(const Tree& tree, const Eigen::Vector3d& p) {
 /// Unknown, free or occupied (by the tree's own threshold) at p.
 template <class Tree>
 Occupancy stateIn(const Tree& tree, const Eigen::Vector3d& p) {
-  const auto* node = tree.search(p.x(), p.y(), p.z());
+  const auto* node = leafAt(tree, p);
   if (!node) return Occupancy::unknown;
   return tree.isNodeOccupied(node) ? Occupancy::occupied : Occupancy::free;
 }
@@ -58,7 +67,10 @@ Eigen::AlignedBox3d knownMetricBox(const Tree& tree, const std::optional<KeyBox>
 template <class Tree>
 std::optional<Eigen::Vector3d> castRayIn(const Tree& tree, const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
                                          double max_range_m, const std::optional<KeyBox>& known_keys) {
-  if (tree.size() == 0 || !(direction.squaredNorm() > 0)) return std::nullopt;
+  // OctoMap's castRay gives false for an origin outside the keys (or NaN) too, but says so on
+  // standard error, once per ray of a batch.
+  octomap::OcTreeKey origin_key;
+  if (tree.size() == 0 || !(direction.squaredNorm() > 0) || !tree.coordToKeyChecked(toPoint3d(origin), origin_key)) return std::nullopt;
   const Eigen::AlignedBox3d known = knownMetricBox(tree, known_keys);
   const Eigen::Vector3d box_lo = known.min(), box_hi = known.max();
   const double reach = (origin.cwiseMax(box_hi) - origin.cwiseMin(box_lo)).norm() + tree.getResolution();

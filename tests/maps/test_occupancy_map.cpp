@@ -53,6 +53,21 @@ TYPED_TEST(OccupancyMapContract, StateAndProbabilityOfAKnownRoom) {
   EXPECT_DOUBLE_EQ(map.resolution(), 0.1);
 }
 
+// A point outside the keys (or NaN) is unknown, and a ray from one finds nothing; quietly (OctoMap's
+// own search and castRay write a line to standard error for each, once per query of a batch).
+TYPED_TEST(OccupancyMapContract, PointsBeyondTheKeysAreUnknownWithoutAWord) {
+  const TypeParam map = this->knownRoom();
+  const double nan = std::nan("");
+  testing::internal::CaptureStderr();
+  for (const Eigen::Vector3d& p : {Eigen::Vector3d(nan, 0, 1.5), Eigen::Vector3d(1e9, 0, 1.5), Eigen::Vector3d(0, -1e9, 1.5)}) {
+    EXPECT_EQ(map.stateAt(p), Occupancy::unknown);
+    EXPECT_FALSE(map.occupancyAt(p).has_value());
+    EXPECT_FALSE(map.castRay(p, Eigen::Vector3d::UnitX(), -1).has_value());
+  }
+  EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
+  EXPECT_TRUE(map.castRay({0.0, 0.05, 1.55}, Eigen::Vector3d::UnitX(), -1).has_value());
+}
+
 TYPED_TEST(OccupancyMapContract, CastRayMaxRangeIsInMetresToVoxelCentres) {
   const TypeParam map = this->knownRoom();
   const Eigen::Vector3d origin(0.0, 0.05, 1.55), x(1, 0, 0);
