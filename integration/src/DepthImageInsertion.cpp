@@ -16,6 +16,7 @@ DepthImageView depthImageViewOf(const Observation3DRangeScan& obs, const Pose3D&
   checkProjectable(cam, obs.rangeImage.cols(), obs.rangeImage.rows());
   if (cam.hasDistortion()) fail("the depth camera has lens distortion (use ray casting)");
   if (sigma_needed && noise.source != RangeNoiseModel::Source::std_error) fail("σ(z) = a + b·z² needs ray casting; the projection takes one σ");
+  if (sigma_needed) checkRangeNoise(noise, obs.stdError);
   DepthImageView image;
   image.depth_m = obs.rangeImage.data();
   image.rows = int(obs.rangeImage.rows());

@@ -4,11 +4,13 @@
 #include <rangemap/observation/IntensityColourSampler.h>
 
 #include <algorithm>
+#include <limits>
 #include <memory>
 #include <optional>
 
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 namespace rangemap {
 namespace {
@@ -29,7 +31,8 @@ bool isValidPoint(float x, float y, float z) {
 
 float sigmaOf(const RangeNoiseModel& noise, float std_error, float depth) {
   if (noise.source == RangeNoiseModel::Source::std_error) return std_error;
-  return static_cast<float>(noise.a + noise.b * double(depth) * double(depth));
+  // A float cannot hold every double: a + b·z² past its range is its largest value.
+  return static_cast<float>(std::min(noise.a + noise.b * double(depth) * double(depth), double(std::numeric_limits<float>::max())));
 }
 
 /// Sensor-frame points to build a scan from, with their pixels where known.
@@ -179,6 +182,7 @@ ScanBuildStats pointsIntoScan(const Observation3DRangeScan& obs, const Pose3D& T
   const Eigen::Vector3f t = T.translation().cast<float>();
   if (fields.exact_points && !fields.colours && !fields.sigmas) return exactPointsIntoScan(obs, T, out);
   if (!obs.hasPoints3D && !fields.colours && !fields.sigmas) return projectIntoScan(obs, R, t, fields.end_voxels, out);
+  if (fields.sigmas) checkRangeNoise(noise, obs.stdError);
   ScanBuildStats stats;
   const SensorPoints p = sensorPointsOf(obs, stats);
   const bool colours = fields.colours && obs.hasIntensityImage && !obs.intensityImage.empty();
@@ -205,6 +209,18 @@ ScanBuildStats pointsIntoScan(const Observation3DRangeScan& obs, const Pose3D& T
 }
 
 }  // namespace
+
+void checkRangeNoise(const RangeNoiseModel& noise, float std_error) {
+  auto usable = [](double sigma) { return std::isfinite(sigma) && sigma >= 0; };
+  if (noise.source == RangeNoiseModel::Source::std_error && !usable(std_error)) {
+    throw std::invalid_argument("range sensor model: the observation's stdError is " + std::to_string(std_error) +
+                                " (σ must be a finite number >= 0)");
+  }
+  if (noise.source == RangeNoiseModel::Source::depth_quadratic && !(usable(noise.a) && usable(noise.b))) {
+    throw std::invalid_argument("range sensor model: σ(z) = a + b·z² with a = " + std::to_string(noise.a) + ", b = " +
+                                std::to_string(noise.b) + " (both must be finite numbers >= 0)");
+  }
+}
 
 ScanBuildStats buildScan(const Observation3DRangeScan& obs, const Pose3D& robotPose, const Eigen::Vector3d& mapOrigin,
                          const ScanFields& fields, const RangeNoiseModel& noise, Scan& out) {

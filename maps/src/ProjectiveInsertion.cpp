@@ -114,6 +114,10 @@ bool VoxelMap::insertDepthImage(const DepthImageView& image, InsertStats* stats_
   checkView(image);
   InsertStats stats;
   const OccupancyOptions& o = options_.occupancy;
+  if (o.sensor_model == SensorModel::range_uncertainty && !(std::isfinite(image.sigma_m) && image.sigma_m >= 0)) {
+    throw std::invalid_argument("VoxelMap::insertDepthImage: sigma_m is " + std::to_string(image.sigma_m) +
+                                " (the range sensor model needs a finite number >= 0)");
+  }
   const auto [valid, max_depth] = validDepths(image);
   stats.points = valid;
   if (max_depth == 0) return false;

@@ -21,7 +21,11 @@ namespace {
 constexpr std::size_t kGrain = 256;  // rays per task
 
 /// An uncertain range r ± σ: free up to r − band; within ±band the update blends from a miss to
-/// a hit with the Gaussian weight of the voxel's distance to r.
+/// a hit with the Gaussian weight of the voxel's distance to r. The voxel holding the end point
+/// holds the surface, a full hit whatever σ, and every voxel the ray crosses before it is free
+/// or in the band: as σ vanishes this is the point-hit model, also when an end point lies more
+/// than a band from its voxel's centre (a σ below half a voxel once left such end voxels with no
+/// update at all).
 void traceUncertainRay(const TraceContext& ctx, const RayEnd& ray, VoxelUpdateSet& updates, BandSums& bands) {
   const double range = (ray.end - ctx.origin).norm();
   const Eigen::Vector3d dir = (ray.end - ctx.origin) / std::max(range, 1e-9);
@@ -29,17 +33,22 @@ void traceUncertainRay(const TraceContext& ctx, const RayEnd& ray, VoxelUpdateSe
   const Eigen::Vector3d far_end = ctx.origin + dir * (range + band);
   VoxelIndex far_index;
   if (!voxelIndexOf(far_end, ctx.inv_resolution, far_index)) far_index = ray.index;
+  bool past_end = false;
   walkVoxels(ctx.origin, far_end, ctx.resolution, ctx.origin_index, far_index, [&](const VoxelIndex& v) {
+    const bool end_voxel = v == ray.index;
     const double t = (voxelCentre(v, ctx.resolution) - ctx.origin).dot(dir);
-    if (t < range - band) {
+    if (!end_voxel && t > range + band && past_end) return false;
+    // A voxel crossed before the end voxel whose centre projects beyond the band (a corner) is
+    // crossed in front of the surface: free, as the point-hit model has it.
+    if (!end_voxel && (t < range - band || t > range + band)) {
       updates.markFree(v);
       return true;
     }
-    if (t > range + band) return false;
-    const double delta = (t - range) / ray.sigma;
+    past_end = past_end || end_voxel;
     updates.markOccupied(v);  // band voxels take no plain free update
     BandSum& b = bands[packVoxelIndex(v)];
-    b.sum += ctx.miss + (ctx.hit - ctx.miss) * std::exp(-0.5 * delta * delta);
+    const double delta = (t - range) / ray.sigma;
+    b.sum += end_voxel ? ctx.hit : ctx.miss + (ctx.hit - ctx.miss) * std::exp(-0.5 * delta * delta);
     ++b.count;
     return true;
   });

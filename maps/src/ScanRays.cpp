@@ -10,6 +10,8 @@
 #include <algorithm>
 #include <cmath>
 #include <optional>
+#include <stdexcept>
+#include <string>
 
 namespace rangemap::detail {
 namespace {
@@ -33,6 +35,16 @@ void discretizeRays(std::vector<RayEnd>& rays, double resolution) {
   rays.swap(unique);
 }
 
+/// A point's σ for the range sensor model; a NaN, infinite or negative one is refused rather than
+/// taken as 0 (a plain hit) or as a band over the whole map.
+float checkedSigma(float sigma, std::size_t point) {
+  if (!(std::isfinite(sigma) && sigma >= 0)) {
+    throw std::invalid_argument("range sensor model: the scan's sigma of point " + std::to_string(point) + " is " +
+                                std::to_string(sigma) + " (must be a finite number >= 0)");
+  }
+  return sigma;
+}
+
 /// The scan's rays: cut at max range, σ from the scan when the uncertainty model is on, then its
 /// free rays; points outside the addressable range are counted and dropped.
 std::vector<RayEnd> raysOf(const Scan& scan, const Eigen::Vector3d& origin, const OccupancyOptions& options,
@@ -46,7 +58,7 @@ std::vector<RayEnd> raysOf(const Scan& scan, const Eigen::Vector3d& origin, cons
       continue;
     }
     if (!ray.hit) ++stats.clipped;
-    if (uncertain && ray.hit) ray.sigma = std::max(0.0f, scan.sigmas[i]);
+    if (uncertain && ray.hit) ray.sigma = checkedSigma(scan.sigmas[i], i);
     rays.push_back(ray);
   }
   const std::vector<RayEnd> free = freeRaysOf(scan, origin, options.max_range_m, inv_resolution, stats);
@@ -107,7 +119,8 @@ KeyBox rayBox(const std::vector<RayEnd>& rays, const VoxelIndex& origin_index, d
   int band_voxels = 1;
   for (const RayEnd& r : rays) {
     box.add(r.index);
-    band_voxels = std::max(band_voxels, 1 + int(std::ceil(extent * r.sigma * inv_resolution)));
+    // Past the key range a wider band reaches nothing more, and an int could not hold it.
+    band_voxels = std::max(band_voxels, 1 + int(std::min(std::ceil(extent * r.sigma * inv_resolution), 65536.0)));
   }
   return box.widened(band_voxels);
 }

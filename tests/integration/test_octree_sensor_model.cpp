@@ -87,3 +87,82 @@ TEST(OctreeSensorModel, RangeUncertaintyChangesTheTree) {
   }
   EXPECT_GT(differing, 1000u);
 }
+
+// As σ vanishes the model becomes the point-hit one, also with exact end points (no discretize):
+// the voxel holding an end point is the surface whatever σ, though its centre lies farther than
+// a band from the measured range. (The end voxels used to get no update at all when σ was below
+// half a voxel: TUM's stdError of 0.01 m at 5 cm lost most of the surface.)
+TEST(OctreeSensorModel, AVanishingSigmaGivesThePointHitMap) {
+  VoxelMapOptions point;
+  point.occupancy.resolution = 0.05;
+  point.discretize = false;
+  VoxelMapOptions ranged = point;
+  ranged.occupancy = rangeModel();
+  VoxelMap a(point), b(ranged);
+  // The octree takes the voxel map's trace with the model on: its leaves are the point-hit voxel
+  // map's.
+  OctreeOptions uncertain;
+  uncertain.occupancy = rangeModel();
+  OccupancyOctree octree(uncertain);
+  for (std::size_t f = 0; f < 2; ++f) {
+    Observation3DRangeScan obs = test::tumDepthObservation(f);
+    obs.stdError = 1e-9f;
+    const Pose3D robot(0.3 * double(f), 0, 0, 0.2 * double(f), 0, 0);
+    insertObservationInto(a, obs, &robot);
+    insertObservationInto(b, obs, &robot);
+    insertObservationInto(octree, obs, &robot);
+  }
+  std::size_t differing = 0, occupied = 0;
+  a.forEachKnownVoxel([&](const VoxelIndex& v, const Voxel& voxel) {
+    const auto other = b.voxel(v);
+    differing += !other || other->log_odds != voxel.log_odds;
+    occupied += voxel.log_odds > 0;
+  });
+  EXPECT_GT(occupied, 2000u);
+  EXPECT_EQ(differing, 0u);
+  EXPECT_EQ(a.knownVoxelCount(), b.knownVoxelCount());
+  expectSameVoxels(a, octree.octree());
+}
+
+// The model reads σ from the observation's stdError (metadata, any value in a file) or a and b:
+// NaN, an infinity or a negative σ is refused, in ray casting and in projective insertion, and a
+// hand-made scan's sigmas are checked too. The point-hit model ignores stdError. A huge finite σ
+// is a band as wide as the map: it stays within the keys.
+TEST(OctreeSensorModel, SigmasThatAreNotFiniteNumbersAtLeastZeroAreRefused) {
+  VoxelMapOptions ranged;
+  ranged.occupancy = rangeModel();
+  VoxelMapOptions projective = ranged;
+  projective.insertion = VoxelInsertion::projective;
+  OctreeOptions tree;
+  tree.occupancy = rangeModel();
+  Observation3DRangeScan obs = test::tumDepthObservation(0);
+  for (const float bad : {std::nanf(""), HUGE_VALF, -0.01f}) {
+    obs.stdError = bad;
+    VoxelMap cast(ranged), projected(projective);
+    OccupancyOctree octree(tree);
+    EXPECT_THROW(insertObservationInto(cast, obs), std::invalid_argument) << bad;
+    EXPECT_THROW(insertObservationInto(projected, obs), std::invalid_argument) << bad;
+    EXPECT_THROW(insertObservationInto(octree, obs), std::invalid_argument) << bad;
+    VoxelMap point({OccupancyOptions{}});
+    ObservationInsertStats inserted;
+    insertObservationInto(point, obs, nullptr, {}, &inserted);
+    EXPECT_GT(inserted.map.occupied_updates, 0u) << bad;
+  }
+  obs.stdError = 0.01f;
+  for (const double bad : {std::nan(""), -1.0}) {
+    VoxelMap cast(ranged);
+    InsertObservationOptions options;
+    options.noise = {RangeNoiseModel::Source::depth_quadratic, 0.01, bad};
+    EXPECT_THROW(insertObservationInto(cast, obs, nullptr, options), std::invalid_argument) << bad;
+  }
+  Scan scan;
+  scan.origin = Eigen::Vector3f::Zero();
+  scan.points = {Eigen::Vector3f(2, 0, 0), Eigen::Vector3f(3, 1, 0)};
+  scan.sigmas = {0.01f, std::nanf("")};
+  VoxelMap by_hand(ranged);
+  EXPECT_THROW(by_hand.insertScan(scan), std::invalid_argument);
+  scan.sigmas = {0.01f, 1e30f};
+  InsertStats stats;
+  by_hand.insertScan(scan, &stats);
+  EXPECT_GT(stats.occupied_updates, 0u);
+}

@@ -20,6 +20,11 @@ struct RangeNoiseModel {
   double b = 0.0;
 };
 
+/// Throws std::invalid_argument unless the model gives every point a σ that is a finite number
+/// >= 0: the observation's stdError (metadata that only the range sensor model reads, so files
+/// may hold any value there) or a and b.
+void checkRangeNoise(const RangeNoiseModel& noise, float std_error);
+
 /// Counts of what happened to an observation's points on their way into a scan.
 struct ScanBuildStats {
   std::size_t points = 0;   ///< valid points put into the scan

@@ -66,6 +66,9 @@ struct VoxelMapOptions {
 /// l_miss + (l_hit − l_miss)·exp(−½(Δ/σ)²), Δ its distance to r along the ray: a hit at the
 /// surface, close to a miss at the band's edges. Where several rays' bands cover a voxel in one
 /// scan it gets their mean (one update per voxel and scan); a band voxel takes no plain miss.
+/// The voxel holding the end point is the surface: a full hit whatever σ (its centre may lie
+/// beyond the band when σ is below half a voxel), so that as σ vanishes the model is the
+/// point-hit one. σ must be a finite number >= 0 (std::invalid_argument otherwise).
 ///
 /// Projective insertion (insertDepthImage) takes an organised depth image instead: every
 /// voxel in the camera's view frustum is projected into the image once and compared with the
