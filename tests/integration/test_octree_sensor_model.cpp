@@ -90,8 +90,9 @@ TEST(OctreeSensorModel, RangeUncertaintyChangesTheTree) {
 
 // As σ vanishes the model becomes the point-hit one, also with exact end points (no discretize):
 // the voxel holding an end point is the surface whatever σ, though its centre lies farther than
-// a band from the measured range. (The end voxels used to get no update at all when σ was below
-// half a voxel: TUM's stdError of 0.01 m at 5 cm lost most of the surface.)
+// a band from the measured range. (Such end voxels used to get no update at all: at 5 cm the
+// TUM frame's octree kept 1367 of the point-hit model's 1670 occupied voxels with MRPT's default
+// stdError of 0.01 m, and none with 1e-9.)
 TEST(OctreeSensorModel, AVanishingSigmaGivesThePointHitMap) {
   VoxelMapOptions point;
   point.occupancy.resolution = 0.05;
