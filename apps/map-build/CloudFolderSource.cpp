@@ -124,7 +124,9 @@ class CloudFolderSource : public FrameSource {
     if (i_ >= files_.size()) return std::nullopt;
     const std::size_t k = i_++;
     // The header now, for the pose; the points on a worker thread (an ASCII file's parsing is slow).
-    return Frame{k, files_[k].time, nullptr, [f = files_[k]] { return loadCloud(f); }, viewpointOf(files_[k])};
+    Frame frame{k, files_[k].time, nullptr, [f = files_[k]] { return loadCloud(f); }, viewpointOf(files_[k])};
+    frame.place = files_[k].path.string();
+    return frame;
   }
   // The files' viewpoints, unless --poses is given (then by time; a KITTI-format file line by line).
   bool framesCarryPoses() const override { return true; }

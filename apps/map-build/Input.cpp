@@ -27,7 +27,9 @@ class TumSource : public FrameSource {
   std::optional<Frame> next() override {
     if (i_ >= folder_.size()) return std::nullopt;
     const std::size_t k = i_++;
-    return Frame{k, folder_.timestamp(k), nullptr, [this, k] { return std::shared_ptr<const Observation3DRangeScan>(folder_.load(k)); }};
+    Frame frame{k, folder_.timestamp(k), nullptr, [this, k] { return std::shared_ptr<const Observation3DRangeScan>(folder_.load(k)); }};
+    frame.place = (std::filesystem::path(folder_.folder()) / folder_.depthFile(k)).string();
+    return frame;
   }
   std::optional<io::Trajectory> ownPoses() const override { return folder_.groundTruth(); }
   std::string kind() const override { return "tum"; }

@@ -29,6 +29,9 @@ struct Frame {
   /// Instead of an observation: end points already in the world frame (OctoMap scan graphs,
   /// transformed as graph2tree transforms them), made on a worker thread.
   std::function<WorldPoints()> world_points = {};
+  /// Where the frame is, for messages (its file, or the log and the frame's number there);
+  /// empty: the input and the frame's index.
+  std::string place = {};
 };
 
 /// A log of observations, read one frame at a time (memory stays bounded).

@@ -56,7 +56,7 @@ std::function<std::optional<PosedObservation>()> posedFrames(FrameSource& source
       }
       ++counts.used;
       if (used) used(*frame, std::get<Pose3D>(pose));
-      return PosedObservation{frame->observation, std::get<Pose3D>(pose), frame->load, frame->world_points};
+      return PosedObservation{frame->observation, std::get<Pose3D>(pose), frame->load, frame->world_points, frameLabel(*frame, config.input)};
     }
     return std::nullopt;
   };
@@ -80,6 +80,10 @@ RobotPoses robotPosesOf(FrameSource& source, const MapBuildConfig& config) {
     std::fprintf(stderr, "map-build: no poses given or found: every frame at the identity robot pose\n");
   }
   return out;
+}
+
+std::string frameLabel(const Frame& frame, const std::string& input) {
+  return frame.place.empty() ? input + ", frame " + std::to_string(frame.index) : frame.place;
 }
 
 std::string noFrameUsed(const FrameCounts& counts, const FrameSource& source) {

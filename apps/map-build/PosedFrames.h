@@ -44,6 +44,9 @@ std::function<std::optional<PosedObservation>()> posedFrames(FrameSource& source
                                                              const RobotPoses& poses, FrameCounts& counts, Progress& progress,
                                                              std::function<void(const Frame&, const Pose3D&)> used = {});
 
+/// Where a frame is, for messages: its place, or the input and its index.
+std::string frameLabel(const Frame& frame, const std::string& input);
+
 /// Why no frame of the input was used, for the error that ends such a run: how many were read and
 /// what became of them (the reasons frames were skipped, with their counts, the input's records
 /// that hold no range data, and the frames --first/--count/--every left out).

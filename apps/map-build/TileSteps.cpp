@@ -98,7 +98,7 @@ std::function<std::optional<PosedObservation>()> plannedFrames(FrameSource& sour
         throw FileError(input, "frame " + std::to_string(frames[next]->index) + " of the tile plan is not in the input (was it changed?)");
       }
       const PlannedFrame& f = *frames[next++];
-      return PosedObservation{frame->observation, f.robot_pose, frame->load, frame->world_points};
+      return PosedObservation{frame->observation, f.robot_pose, frame->load, frame->world_points, frameLabel(*frame, input)};
     }
     return std::nullopt;
   };

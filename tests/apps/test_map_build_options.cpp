@@ -11,6 +11,7 @@
 #include <octomap/OcTree.h>
 #include <pcl/io/ply_io.h>
 
+#include <cmath>
 #include <csignal>
 #include <filesystem>
 #include <fstream>
@@ -126,6 +127,28 @@ TEST(MapBuildOptions, FrameSelection) {
   const auto window = mapBuild({shippedTum(), "--first", "2", "--count", "3", "-o", dir.str("window.bt")});
   ASSERT_EQ(window.code, 0) << window.err;
   EXPECT_THAT(window.err, HasSubstr("3 frames used of"));
+}
+
+// An observation the sensor model cannot take (a rawlog's NaN stdError with --sensor-model range:
+// stdError is metadata, which files may hold as anything) stops the run naming the frame, and
+// nothing is written; the point-hit model does not read it.
+TEST(MapBuildOptions, AFrameTheSensorModelCannotTakeIsNamed) {
+  TempDir dir;
+  const io::TumRgbdFolder folder(shippedTum());
+  const std::string rawlog = dir.str("nan.rawlog");
+  io::RawlogWriter writer(rawlog, "a NaN stdError in the third frame");
+  for (std::size_t f = 0; f < 3; ++f) {
+    auto obs = folder.load(f);
+    if (f == 2) obs->stdError = std::nanf("");
+    writer.write(*obs);
+  }
+  writer.close();
+  const auto ranged = mapBuild({rawlog, "--sensor-model", "range", "-o", dir.str("m.bt")});
+  EXPECT_EQ(ranged.code, 1) << ranged.err;
+  EXPECT_THAT(ranged.err, HasSubstr(rawlog + ", frame 2: range sensor model: the observation's stdError is nan"));
+  EXPECT_FALSE(std::filesystem::exists(dir.str("m.bt")));
+  const auto point = mapBuild({rawlog, "-o", dir.str("m.bt")});
+  EXPECT_EQ(point.code, 0) << point.err;
 }
 
 // A run that can use no frame fails, writes nothing and says what became of the frames it read.

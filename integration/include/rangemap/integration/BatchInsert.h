@@ -11,6 +11,7 @@
 #include <optional>
 #include <span>
 #include <stdexcept>
+#include <string>
 
 namespace rangemap {
 
@@ -23,6 +24,10 @@ struct PosedObservation {
   /// Instead of an observation: the end points in the world frame with their sensor origin,
   /// made on a worker thread (robotPose is then not used). See WorldPoints.
   std::function<WorldPoints()> world_points = {};
+  /// Where the observation comes from (a file, a record of a log), for messages: a
+  /// std::invalid_argument from building its scan (a σ the range model cannot take, say) is
+  /// thrown again with this in front.
+  std::string label = {};
 };
 
 struct BatchInsertOptions {
@@ -63,6 +68,19 @@ ObservationInsertStats insertObservations(Map& map, const std::function<std::opt
   const Eigen::Vector3d origin = map.mapOrigin();
   bool depth_images = false;
   if constexpr (DepthImageMap<Map>) depth_images = map.wantsDepthImages();
+  auto buildJobScan = [&](Job& job) {
+    if (job.input.world_points) {
+      job.built = buildScan(job.input.world_points(), origin, fields, job.scan);
+      return;
+    }
+    if (!job.input.observation) job.input.observation = job.input.load();
+    if (depth_images) {
+      job.input.observation->load();  // the image is inserted whole, in the last stage
+      return;
+    }
+    job.built = buildScan(*job.input.observation, job.input.robotPose, origin, fields, options.insert.noise, job.scan);
+    job.input.observation.reset();  // free the images as soon as the scan exists
+  };
   const int threads = options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
   tbb::task_arena arena(threads);
   arena.execute([&] {
@@ -92,18 +110,12 @@ ObservationInsertStats insertObservations(Map& map, const std::function<std::opt
                 tbb::filter_mode::parallel,
                 [&](std::shared_ptr<Job> job) {
                   if (options.cancelled && options.cancelled()) return job;
-                  if (job->input.world_points) {
-                    job->built = buildScan(job->input.world_points(), origin, fields, job->scan);
-                    return job;
+                  try {
+                    buildJobScan(*job);
+                  } catch (const std::invalid_argument& e) {
+                    if (job->input.label.empty()) throw;
+                    throw std::invalid_argument(job->input.label + ": " + e.what());
                   }
-                  if (!job->input.observation) job->input.observation = job->input.load();
-                  if (depth_images) {
-                    job->input.observation->load();  // the image is inserted whole, in the last stage
-                    return job;
-                  }
-                  job->built = buildScan(*job->input.observation, job->input.robotPose, origin, fields,
-                                         options.insert.noise, job->scan);
-                  job->input.observation.reset();  // free the images as soon as the scan exists
                   return job;
                 }) &
             tbb::make_filter<std::shared_ptr<Job>, void>(tbb::filter_mode::serial_in_order,
