@@ -112,7 +112,8 @@ std::function<std::optional<PosedObservation>()> readerFrames(const Reader& read
         continue;
       }
       ++result.frames_inserted;
-      return PosedObservation{nullptr, *pose, [&reader, k] { return std::shared_ptr<const Observation3DRangeScan>(reader.load(k)); }};
+      return PosedObservation{nullptr, *pose, [&reader, k] { return std::shared_ptr<const Observation3DRangeScan>(reader.load(k)); },
+                              {}, "frame " + std::to_string(k)};
     }
     return std::nullopt;
   };
@@ -188,7 +189,7 @@ BatchInsertResult insertBatch(GuardedMap<Map>& g, const py::object& observations
     return insertObservations(map, std::function<std::optional<PosedObservation>()>([&]() -> std::optional<PosedObservation> {
                                 if (i == obs.size()) return std::nullopt;
                                 const std::size_t k = i++;
-                                return PosedObservation{obs[k], poses[k]};
+                                return PosedObservation{obs[k], poses[k], {}, {}, "observation " + std::to_string(k)};
                               }),
                               options);
   });

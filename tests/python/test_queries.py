@@ -176,3 +176,18 @@ def test_render_depth_refuses_a_camera_that_cannot_project(rm, tum_maps):
     for m in tum_maps:
         with pytest.raises(ValueError, match="cannot project"):
             m.renderDepth(rm.TCamera(160, 120, 0.0, 130.0, 79.5, 59.5), rm.Pose3D())
+
+
+def test_range_model_refuses_a_nan_std_error_naming_the_observation(rm, tum_folder):
+    """The range model reads stdError (metadata, any value in a file): NaN is a ValueError that
+    names the observation of the batch; the point-hit model takes the same observations."""
+    tum = rm.io.TumRgbdFolder(tum_folder, rm.io.TumRgbdOptions(colour=False))
+    observations = [tum.load(0), tum.load(1)]
+    observations[1].stdError = float("nan")
+    poses = [rm.Pose3D(), rm.Pose3D()]
+    ranged = rm.VoxelMap(rm.VoxelMapOptions(occupancy=rm.OccupancyOptions(
+        resolution=0.05, sensor_model=rm.SensorModel.range_uncertainty)))
+    with pytest.raises(ValueError, match="observation 1: range sensor model: the observation's stdError is nan"):
+        ranged.insertObservations(observations, poses)
+    point = rm.VoxelMap(rm.VoxelMapOptions(occupancy=rm.OccupancyOptions(resolution=0.05)))
+    assert point.insertObservations(observations, poses).frames_inserted == 2

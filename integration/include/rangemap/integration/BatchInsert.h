@@ -150,7 +150,7 @@ ObservationInsertStats insertObservations(Map& map, std::span<const std::shared_
   return insertObservations(map, std::function<std::optional<PosedObservation>()>([&]() -> std::optional<PosedObservation> {
                               if (i == observations.size()) return std::nullopt;
                               const std::size_t k = i++;
-                              return PosedObservation{observations[k], robotPoses[k]};
+                              return PosedObservation{observations[k], robotPoses[k], {}, {}, "observation " + std::to_string(k)};
                             }),
                             options);
 }
