@@ -147,6 +147,11 @@ TEST(MapBuildOptions, AFrameTheSensorModelCannotTakeIsNamed) {
   EXPECT_EQ(ranged.code, 1) << ranged.err;
   EXPECT_THAT(ranged.err, HasSubstr(rawlog + ", frame 2: range sensor model: the observation's stdError is nan"));
   EXPECT_FALSE(std::filesystem::exists(dir.str("m.bt")));
+  // Projective insertion takes the depth image whole, in the pipeline's last stage: named too.
+  const auto projected = mapBuild({rawlog, "--sensor-model", "range", "--insertion", "projective", "-o", dir.str("m.bt")});
+  EXPECT_EQ(projected.code, 1) << projected.err;
+  EXPECT_THAT(projected.err, HasSubstr(rawlog + ", frame 2: range sensor model: the observation's stdError is nan"));
+  EXPECT_FALSE(std::filesystem::exists(dir.str("m.bt")));
   const auto point = mapBuild({rawlog, "-o", dir.str("m.bt")});
   EXPECT_EQ(point.code, 0) << point.err;
 }

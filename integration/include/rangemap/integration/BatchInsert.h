@@ -81,6 +81,16 @@ ObservationInsertStats insertObservations(Map& map, const std::function<std::opt
     job.built = buildScan(*job.input.observation, job.input.robotPose, origin, fields, options.insert.noise, job.scan);
     job.input.observation.reset();  // free the images as soon as the scan exists
   };
+  // A std::invalid_argument from building or inserting a job's scan, thrown again with the
+  // job's label in front.
+  auto labelled = [](const Job& job, const auto& step) {
+    try {
+      step();
+    } catch (const std::invalid_argument& e) {
+      if (job.input.label.empty()) throw;
+      throw std::invalid_argument(job.input.label + ": " + e.what());
+    }
+  };
   const int threads = options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
   tbb::task_arena arena(threads);
   arena.execute([&] {
@@ -110,12 +120,7 @@ ObservationInsertStats insertObservations(Map& map, const std::function<std::opt
                 tbb::filter_mode::parallel,
                 [&](std::shared_ptr<Job> job) {
                   if (options.cancelled && options.cancelled()) return job;
-                  try {
-                    buildJobScan(*job);
-                  } catch (const std::invalid_argument& e) {
-                    if (job->input.label.empty()) throw;
-                    throw std::invalid_argument(job->input.label + ": " + e.what());
-                  }
+                  labelled(*job, [&] { buildJobScan(*job); });
                   return job;
                 }) &
             tbb::make_filter<std::shared_ptr<Job>, void>(tbb::filter_mode::serial_in_order,
@@ -123,11 +128,13 @@ ObservationInsertStats insertObservations(Map& map, const std::function<std::opt
                                                            if (options.cancelled && options.cancelled()) return;
                                                            InsertStats inserted;
                                                            bool changed = false;
-                                                           if (!depth_images || job->input.world_points ||
-                                                               !insertDepthImageIfWanted(map, *job->input.observation, job->input.robotPose,
-                                                                                         options.insert.noise, job->built, inserted, changed)) {
-                                                             map.insertScan(job->scan, &inserted);
-                                                           }
+                                                           labelled(*job, [&] {
+                                                             if (!depth_images || job->input.world_points ||
+                                                                 !insertDepthImageIfWanted(map, *job->input.observation, job->input.robotPose,
+                                                                                           options.insert.noise, job->built, inserted, changed)) {
+                                                               map.insertScan(job->scan, &inserted);
+                                                             }
+                                                           });
                                                            total.scan += job->built;
                                                            total.map += inserted;
                                                            job->input = {};
