@@ -25,8 +25,8 @@ struct PosedObservation {
   /// made on a worker thread (robotPose is then not used). See WorldPoints.
   std::function<WorldPoints()> world_points = {};
   /// Where the observation comes from (a file, a record of a log), for messages: a
-  /// std::invalid_argument from building its scan (a σ the range model cannot take, say) is
-  /// thrown again with this in front.
+  /// std::invalid_argument from building or inserting its scan (a σ the range model cannot
+  /// take, say) is thrown again with this in front.
   std::string label = {};
 };
 
