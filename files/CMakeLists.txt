@@ -3,9 +3,10 @@
 rangemap_add_library(files SOURCES
   src/AtomicFile.cpp
   src/CompressedInputFile.cpp
+  src/ColourConversion.cpp
   src/FileError.cpp
   src/ImageFiles.cpp
   src/PngFastPath.cpp)
 target_link_libraries(rangemap_files
   PUBLIC opencv_core
-  PRIVATE rangemap::core opencv_imgproc PNG::PNG rangemap::deflate rangemap::turbojpeg ZLIB::ZLIB rangemap::zstd)
+  PRIVATE rangemap::core PNG::PNG rangemap::deflate rangemap::turbojpeg ZLIB::ZLIB rangemap::zstd)

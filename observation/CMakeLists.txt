@@ -15,7 +15,7 @@ rangemap_add_library(observation SOURCES
   src/RangeImage.cpp)
 target_link_libraries(rangemap_observation
   PUBLIC rangemap::core rangemap::files opencv_core
-  PRIVATE opencv_imgproc Threads::Threads)
+  PRIVATE Threads::Threads)
 # The vector kernels must round exactly like the scalar one: no multiply-add contraction.
 set_source_files_properties(src/ProjectionKernels.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 add_subdirectory(io)

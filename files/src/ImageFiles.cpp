@@ -1,10 +1,10 @@
 #include <rangemap/files/ImageFiles.h>
 
+#include <rangemap/files/ColourConversion.h>
 #include <rangemap/files/FileError.h>
 
 #include "PngFastPath.h"
 
-#include <opencv2/imgproc.hpp>
 #include <png.h>
 #include <turbojpeg.h>
 
@@ -167,16 +167,9 @@ cv::Mat toEightBit(const cv::Mat& img) {
 cv::Mat inMode(cv::Mat img, ImageMode mode) {
   if (mode == ImageMode::unchanged) return img;
   img = toEightBit(img);
-  cv::Mat out;
   const int c = img.channels();
-  if (mode == ImageMode::grey) {
-    if (c == 1) return img;
-    cv::cvtColor(img, out, c == 3 ? cv::COLOR_BGR2GRAY : cv::COLOR_BGRA2GRAY);
-  } else {
-    if (c == 3) return img;
-    cv::cvtColor(img, out, c == 1 ? cv::COLOR_GRAY2BGR : cv::COLOR_BGRA2BGR);
-  }
-  return out;
+  if (mode == ImageMode::grey) return c == 1 ? img : greyOf(img);
+  return c == 3 ? img : bgrOf(img);
 }
 
 bool isPng(std::span<const std::uint8_t> b) { return b.size() >= 8 && png_sig_cmp(b.data(), 0, 8) == 0; }
@@ -202,28 +195,54 @@ cv::Mat detail::decodePngWithLibpng(std::span<const std::uint8_t> bytes) {
   return decodePngOrThrow(bytes, false);
 }
 
-cv::Mat decodeImage(std::span<const std::uint8_t> bytes, ImageMode mode) {
-  if (isJpeg(bytes)) return decodeJpeg(bytes, mode);
+namespace {
+
+/// decodeImage, into `out` where the fast path can write it in place.
+void decodeInto(std::span<const std::uint8_t> bytes, ImageMode mode, cv::Mat& out) {
+  if (isJpeg(bytes)) {
+    out = decodeJpeg(bytes, mode);
+    return;
+  }
   if (!isPng(bytes)) throw std::runtime_error("not a PNG or JPEG image (the formats rangemap reads)");
-  cv::Mat pixels;
   // libpng converts colour to grey itself (with OpenCV's weights), so grey reads take its path.
-  if (mode != ImageMode::grey && detail::decodePngFast(bytes, pixels)) return inMode(std::move(pixels), mode);
-  return inMode(decodePngOrThrow(bytes, mode == ImageMode::grey), mode);
+  if (mode != ImageMode::grey && detail::decodePngFast(bytes, out)) {
+    out = inMode(std::move(out), mode);
+    return;
+  }
+  out = inMode(decodePngOrThrow(bytes, mode == ImageMode::grey), mode);
 }
 
-cv::Mat readImageFile(const std::string& path, ImageMode mode) {
+}  // namespace
+
+cv::Mat decodeImage(std::span<const std::uint8_t> bytes, ImageMode mode) {
+  cv::Mat pixels;
+  decodeInto(bytes, mode, pixels);
+  return pixels;
+}
+
+void readImageFile(const std::string& path, ImageMode mode, cv::Mat& out) {
   std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) throw FileError(path, "missing or unreadable image file");
   const std::streamoff size = in.tellg();
   if (size < 0 || std::uint64_t(size) > kMaxImagePixels * 8) throw FileError(path, "not a plausible image file size");
-  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(size));
+  // Kept per thread, as the decoder's own buffers are (PngFastPath.cpp), up to a size.
+  thread_local std::vector<std::uint8_t> bytes;
+  constexpr std::size_t kKeptBytes = std::size_t{16} << 20;
+  if (bytes.capacity() > kKeptBytes) std::vector<std::uint8_t>().swap(bytes);
+  bytes.resize(static_cast<std::size_t>(size));
   in.seekg(0);
   if (!in.read(reinterpret_cast<char*>(bytes.data()), size)) throw FileError(path, "cannot read the image file");
   try {
-    return decodeImage(bytes, mode);
+    decodeInto(bytes, mode, out);
   } catch (const std::runtime_error& e) {
     throw FileError(path, e.what());
   }
+}
+
+cv::Mat readImageFile(const std::string& path, ImageMode mode) {
+  cv::Mat pixels;
+  readImageFile(path, mode, pixels);
+  return pixels;
 }
 
 std::vector<std::uint8_t> encodePng(const cv::Mat& image) {

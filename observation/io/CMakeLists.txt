@@ -20,6 +20,6 @@ rangemap_add_library(observation_io SOURCES
   src/TumRgbdFolder.cpp)
 target_link_libraries(rangemap_observation_io
   PUBLIC rangemap::observation
-  PRIVATE opencv_imgproc ZLIB::ZLIB)
+  PRIVATE ZLIB::ZLIB)
 # octomath's float arithmetic, operation for operation: no fused multiply-adds.
 set_source_files_properties(src/ScanGraphFrame.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

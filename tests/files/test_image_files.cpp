@@ -9,6 +9,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <png.h>
 
+#include <algorithm>
+#include <filesystem>
 #include <fstream>
 
 using namespace rangemap;
@@ -220,4 +222,31 @@ TEST(ImageFiles, FileErrorsNameThePath) {
     EXPECT_NE(std::string(e.what()).find(bad), std::string::npos);
     EXPECT_NE(std::string(e.what()).find("not a PNG or JPEG"), std::string::npos);
   }
+}
+
+// A reader decoding frame after frame into one image reuses its pixels when the size and type
+// match, and the pixels are those of each file in turn; any other file gets an image of its own.
+TEST(ImageFiles, DecodingIntoAnImageReusesItsPixels) {
+  test::TempDir dir;
+  const std::string depth_dir = test::projectData("tum_rgbd_fr1_rpy_10/depth").string();
+  std::vector<std::string> frames;
+  for (const auto& entry : std::filesystem::directory_iterator(depth_dir)) frames.push_back(entry.path().string());
+  std::sort(frames.begin(), frames.end());
+  ASSERT_GE(frames.size(), 3u);
+  cv::Mat scratch;
+  readImageFile(frames[0], ImageMode::unchanged, scratch);
+  const std::uint8_t* pixels = scratch.data;
+  for (std::size_t i = 1; i < 3; ++i) {
+    readImageFile(frames[i], ImageMode::unchanged, scratch);
+    EXPECT_EQ(scratch.data, pixels) << frames[i];
+    expectSamePixels(scratch, cv::imread(frames[i], cv::IMREAD_UNCHANGED));
+  }
+  // Another size and type (a colour image), then a file that is no image: an error naming it.
+  const std::string small = dir.str("small.png");
+  ASSERT_TRUE(cv::imwrite(small, gradient(CV_8UC3)));
+  readImageFile(small, ImageMode::unchanged, scratch);
+  expectSamePixels(scratch, cv::imread(small, cv::IMREAD_UNCHANGED));
+  const std::string bad = dir.str("bad.png");
+  std::ofstream(bad) << "not an image";
+  EXPECT_THROW(readImageFile(bad, ImageMode::unchanged, scratch), FileError);
 }

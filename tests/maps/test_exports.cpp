@@ -16,7 +16,9 @@
 #include <pcl/point_types.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <limits>
@@ -281,6 +283,43 @@ TEST(Exports, UtmScaleCloudsKeepTheirMillimetres) {
   std::ifstream in(dir.str("local.pcd"));
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("SIZE 4 4 4 4\n"), std::string::npos);
+}
+
+// The previews' drawing (OpenCV imgproc) is a module loaded on the first preview: linked, imgproc
+// costs every process ~2 ms and ~200 page faults at start-up. Each check runs in a fresh process.
+TEST(Exports, ThePreviewModuleLoadsOnTheFirstPreviewOnly) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  EXPECT_EXIT(
+      {
+        if (test::processHolds("librangemap_preview.so")) std::exit(1);
+        TempDir dir;
+        VoxelMap map({exportOptions(0.05)});
+        map.insertScan(room());
+        io::writeTopViewPng(occupiedVoxelCentres(map), 0.05, dir.str("top.png"));
+        std::exit(test::processHolds("librangemap_preview.so") && !cv::imread(dir.str("top.png")).empty() ? 0 : 2);
+      },
+      ::testing::ExitedWithCode(0), "");
+}
+
+TEST(Exports, APreviewModuleThatCannotLoadIsAFileErrorNamingThePng) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  TempDir dir;
+  const std::string fake = dir.str("not-a-module.so");
+  std::ofstream(fake) << "not a shared object\n";
+  EXPECT_EXIT(
+      {
+        ::setenv("RANGEMAP_PREVIEW_MODULE", fake.c_str(), 1);
+        VoxelMap map({exportOptions(0.05)});
+        map.insertScan(room());
+        try {
+          io::writeSlicePng([&](const Eigen::Vector3d& p) { return map.stateAt(p); }, {-1, -1}, {1, 1}, 0.5, 0.05, dir.str("slice.png"));
+        } catch (const FileError& e) {
+          std::fprintf(stderr, "%s\n", e.what());
+          std::exit(std::filesystem::exists(dir.str("slice.png")) ? 4 : 3);
+        }
+        std::exit(0);
+      },
+      ::testing::ExitedWithCode(3), "slice\\.png.*cannot load OpenCV imgproc's preview module .*not-a-module\\.so");
 }
 
 TEST(Exports, PngPreviewsShowTheMap) {

@@ -184,28 +184,16 @@ TEST(VdbFile, AVdbOfOtherGridsOrNoVdbIsRefused) {
   EXPECT_THROW(io::readVdb(dir.str("missing.vdb")), FileError);
 }
 
-namespace {
-
-bool processHolds(const std::string& library) {
-  std::ifstream maps("/proc/self/maps");
-  for (std::string line; std::getline(maps, line);) {
-    if (line.find(library) != std::string::npos) return true;
-  }
-  return false;
-}
-
-}  // namespace
-
 // OpenVDB's half lives in a module loaded on the first .vdb (its relocations cost every process
 // tens of milliseconds at start-up otherwise). Each check runs in a fresh process of its own.
 TEST(VdbFile, OpenVdbsModuleLoadsOnTheFirstVdbOnly) {
   GTEST_FLAG_SET(death_test_style, "threadsafe");
   EXPECT_EXIT(
       {
-        if (processHolds("librangemap_vdb.so")) std::exit(1);
+        if (test::processHolds("librangemap_vdb.so")) std::exit(1);
         test::TempDir dir;
         io::writeVdb(VoxelMap(colourOptions()), dir.str("map.vdb"));
-        std::exit(processHolds("librangemap_vdb.so") ? 0 : 2);
+        std::exit(test::processHolds("librangemap_vdb.so") ? 0 : 2);
       },
       ::testing::ExitedWithCode(0), "");
 }

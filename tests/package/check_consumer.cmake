@@ -16,6 +16,13 @@ run(${CMAKE_COMMAND} -S ${CONSUMER_SOURCE_DIR}/consumer -B ${WORK_DIR}/build -G 
     -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release)
 run(${CMAKE_COMMAND} --build ${WORK_DIR}/build)
 run(${WORK_DIR}/build/consumer ${WORK_DIR})
+# OpenVDB and OpenCV imgproc are maps_io's modules, loaded when a .vdb or a preview is first
+# asked for: a program linking every component must not load them at start-up.
+run(ldd ${WORK_DIR}/build/consumer)
+string(REGEX MATCH "[^ \t]*(openvdb|opencv_imgproc|opencv_imgcodecs)[^ \t]*" unwanted "${last_output}")
+if(unwanted)
+  message(FATAL_ERROR "the consumer loads ${unwanted} at start-up:\n${last_output}")
+endif()
 message(STATUS "consumer built and ran against ${prefix}")
 
 # The maps component alone, with OpenCV, libpng and zlib out of reach: configuring fails if the

@@ -245,3 +245,15 @@ def test_pcd_viewpoint_is_the_sensor_pose(rm, tmp_path):
     path.write_text(header + "VIEWPOINT 0 0 0 3 0 0 0\nPOINTS 1\nDATA ascii\n1 0 0\n")
     with pytest.raises(rm.FileError, match="VIEWPOINT"):
         rm.io.readPcdViewpoint(str(path))
+
+
+def test_top_view_png_draws_through_the_preview_module(rm, tmp_path):
+    m = rm.VoxelMap()
+    m.insertPointCloud(np.array([[1, 0, 0], [1, 1, 0.5], [2, 1, 1]], np.float32), [0, 0, 0])
+    target = tmp_path / "top.png"
+    rm.io.writeTopViewPng(m, m.resolution, str(target))
+    assert target.read_bytes().startswith(b"\x89PNG\r\n\x1a\n")
+    # OpenCV imgproc draws it from a module loaded on the first preview, not at import.
+    assert "librangemap_preview.so" in pathlib.Path("/proc/self/maps").read_text()
+    with pytest.raises(rm.FileError, match="nothing to draw"):
+        rm.io.writeTopViewPng(rm.VoxelMap(), 0.1, str(tmp_path / "empty.png"))

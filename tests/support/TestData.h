@@ -26,6 +26,15 @@ inline void writeFileBytes(const std::string& path, const std::string& bytes) {
   writeFileBytes(path, reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size());
 }
 
+/// Whether this process has mapped a file whose path holds `library` (a module loaded on use).
+inline bool processHolds(const std::string& library) {
+  std::ifstream maps("/proc/self/maps");
+  for (std::string line; std::getline(maps, line);) {
+    if (line.find(library) != std::string::npos) return true;
+  }
+  return false;
+}
+
 /// A file's bytes as they are on disk.
 inline std::string readFileBytes(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);

@@ -4,7 +4,7 @@
 #include <rangemap/files/FileError.h>
 #include <rangemap/files/ImageFiles.h>
 
-#include <opencv2/imgproc.hpp>
+#include "PreviewModule.h"
 
 #include <cmath>
 #include <cstdio>
@@ -23,7 +23,7 @@ void checkSize(const std::string& path, double w, double h) {
 }
 
 /// A bar of a round length (1, 2, 5 × 10^k metres) about a fifth of the image wide, bottom left.
-void drawScaleBar(cv::Mat& img, double metres_per_pixel, int margin) {
+void drawScaleBar(const detail::PreviewModuleApi& draw, cv::Mat& img, double metres_per_pixel, int margin) {
   const double target = img.cols * metres_per_pixel / 5;
   const double base = std::pow(10.0, std::floor(std::log10(target)));
   double length = base;
@@ -32,11 +32,10 @@ void drawScaleBar(cv::Mat& img, double metres_per_pixel, int margin) {
   }
   const int px = std::max(1, int(std::lround(length / metres_per_pixel)));
   const cv::Point a(margin, img.rows - margin), b(margin + px, img.rows - margin);
-  cv::line(img, a, b, cv::Scalar(0, 0, 0), 3);
+  draw.line(img, a, b, 3);
   char label[32];
   std::snprintf(label, sizeof label, length >= 1 ? "%.0f m" : "%.2g m", length);
-  cv::putText(img, label, cv::Point(margin, img.rows - margin - 8), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1,
-              cv::LINE_AA);
+  draw.text(img, label, cv::Point(margin, img.rows - margin - 8), 0.5);
 }
 
 void writePng(const cv::Mat& img, const std::string& path) {
@@ -52,6 +51,7 @@ void writeTopViewPng(const MapCloud& occupied, double resolution, const std::str
   const int margin = 40;
   const double w = std::ceil((hi.x() - lo.x()) / resolution) + 1, h = std::ceil((hi.y() - lo.y()) / resolution) + 1;
   checkSize(path, w, h);
+  const detail::PreviewModuleApi& draw = detail::previewModule(path);
   // Highest occupied voxel per column.
   cv::Mat top(int(h), int(w), CV_32FC1, cv::Scalar(-INFINITY));
   for (const auto& p : occupied.points) {
@@ -71,20 +71,19 @@ void writeTopViewPng(const MapCloud& occupied, double resolution, const std::str
     }
   }
   cv::Mat coloured;
-  cv::applyColorMap(grey, coloured, cv::COLORMAP_TURBO);
+  draw.colourMap(grey, coloured);
   // Small maps are drawn with several pixels per voxel so that the preview is readable.
   const int scale = std::clamp(800 / std::max(top.cols, top.rows), 1, 16);
-  cv::resize(coloured, coloured, cv::Size(), scale, scale, cv::INTER_NEAREST);
-  cv::resize(mask, mask, cv::Size(), scale, scale, cv::INTER_NEAREST);
+  draw.enlarge(coloured, scale, coloured);
+  draw.enlarge(mask, scale, mask);
   const int width = std::max(coloured.cols + 2 * margin, 420);
   cv::Mat canvas(coloured.rows + 2 * margin, width, CV_8UC3, cv::Scalar(255, 255, 255));
   coloured.copyTo(canvas(cv::Rect(margin, margin, coloured.cols, coloured.rows)), mask);
-  drawScaleBar(canvas, resolution / scale, margin / 2);
+  drawScaleBar(draw, canvas, resolution / scale, margin / 2);
   char legend[96];
   std::snprintf(legend, sizeof legend, "top view, height %.2f m (blue) to %.2f m (red)", double(lo.z() + occupied.origin.z()),
                 double(hi.z() + occupied.origin.z()));
-  cv::putText(canvas, legend, cv::Point(margin / 2, margin / 2), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1,
-              cv::LINE_AA);
+  draw.text(canvas, legend, cv::Point(margin / 2, margin / 2), 0.45);
   writePng(canvas, path);
 }
 
@@ -92,6 +91,7 @@ void writeSlicePng(const std::function<Occupancy(const Eigen::Vector3d&)>& state
                    const Eigen::Vector2d& max, double z, double resolution, const std::string& path) {
   const double w = std::ceil((max.x() - min.x()) / resolution), h = std::ceil((max.y() - min.y()) / resolution);
   checkSize(path, w, h);
+  const detail::PreviewModuleApi& draw = detail::previewModule(path);
   const int margin = 40;
   cv::Mat canvas(int(h) + 2 * margin, int(w) + 2 * margin, CV_8UC3, cv::Scalar(255, 255, 255));
   for (int r = 0; r < int(h); ++r) {
@@ -102,12 +102,11 @@ void writeSlicePng(const std::function<Occupancy(const Eigen::Vector3d&)>& state
       canvas.at<cv::Vec3b>(margin + r, margin + c) = cv::Vec3b(v, v, v);
     }
   }
-  cv::rectangle(canvas, cv::Rect(margin - 1, margin - 1, int(w) + 2, int(h) + 2), cv::Scalar(0, 0, 255), 1);
-  drawScaleBar(canvas, resolution, margin / 2);
+  draw.frame(canvas, cv::Rect(margin - 1, margin - 1, int(w) + 2, int(h) + 2));
+  drawScaleBar(draw, canvas, resolution, margin / 2);
   char title[64];
   std::snprintf(title, sizeof title, "slice z = %.2f m (black occupied, grey unknown)", z);
-  cv::putText(canvas, title, cv::Point(margin / 2, margin / 2), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1,
-              cv::LINE_AA);
+  draw.text(canvas, title, cv::Point(margin / 2, margin / 2), 0.45);
   writePng(canvas, path);
 }
 

@@ -1,8 +1,8 @@
 #include "MrptClasses.h"
 
+#include <rangemap/files/ColourConversion.h>
 #include <rangemap/files/ImageFiles.h>
 
-#include <opencv2/imgproc.hpp>
 #include <zlib.h>
 
 #include <cstring>
@@ -93,7 +93,7 @@ MrptImage readImageV10(MrptArchive& ar, std::uint64_t at) {
   if (colour) {
     cv::Mat rgb(h, w, CV_8UC3);
     for (int r = 0; r < h; ++r) ar.readBytes(rgb.ptr(r), std::size_t(w) * 3, "RGB pixels");
-    cv::cvtColor(rgb, out.pixels, cv::COLOR_RGB2BGR);
+    out.pixels = swapRedAndBlue(rgb);
     return out;
   }
   const auto size = ar.read<std::uint32_t>("image size");

@@ -1,8 +1,8 @@
 #include <rangemap/observation/io/RawlogWriter.h>
 
+#include <rangemap/files/ColourConversion.h>
 #include <rangemap/files/FileError.h>
 
-#include <opencv2/imgproc.hpp>
 #include <zlib.h>
 #include <unistd.h>
 
@@ -130,7 +130,7 @@ struct RawlogWriter::Impl {
     buf.push_back(colour ? 1 : 0);
     if (colour) {
       cv::Mat bgr = img;
-      if (img.type() == CV_8UC4) cv::cvtColor(img, bgr, cv::COLOR_BGRA2BGR);
+      if (img.type() == CV_8UC4) bgr = bgrOf(img);
       if (bgr.type() != CV_8UC3) throw FileError(path, "colour images must be 8-bit BGR or BGRA to be written");
       // Negative dimensions: raw BGR rows follow (MRPT ≥ 1.5 with JPEG disabled).
       put<std::int32_t>(-bgr.cols), put<std::int32_t>(-bgr.rows);

@@ -100,7 +100,10 @@ TumRgbdFolder::TumRgbdFolder(const std::string& folder, const TumRgbdOptions& op
 std::shared_ptr<Observation3DRangeScan> TumRgbdFolder::load(std::size_t i) const {
   const Entry& e = depth_.at(i);
   const std::string path = (fs::path(folder_) / e.file).string();
-  const cv::Mat raw = readImageFile(path, ImageMode::unchanged);
+  // The 16-bit depth image only lives until it is scaled into the range image: one per thread,
+  // decoded into frame after frame (ImageFiles.h says why).
+  thread_local cv::Mat raw;
+  readImageFile(path, ImageMode::unchanged, raw);
   if (raw.type() != CV_16UC1) throw FileError(path, "expected a 16-bit single-channel depth image");
   auto obs = std::make_shared<Observation3DRangeScan>();
   obs->timestamp = timestampFromUnixSeconds(e.time);

@@ -34,6 +34,13 @@ cv::Mat decodeImage(std::span<const std::uint8_t> bytes, ImageMode mode);
 /// Reads and decodes a PNG or JPEG file. Throws FileError naming the path.
 cv::Mat readImageFile(const std::string& path, ImageMode mode);
 
+/// The same, into `out`: where `out` already holds an image of the file's size and type its
+/// pixels are written over (cv::Mat::create's rule), so a reader that decodes frame after frame
+/// into one image allocates nothing after the first. `out` must not share its pixels with
+/// another image. Why: a fresh image's memory is faulted in under the allocator's lock, where
+/// another thread waiting for the lock waits for the kernel to clear the page.
+void readImageFile(const std::string& path, ImageMode mode, cv::Mat& out);
+
 /// The PNG encoding of an 8-bit grey, BGR or BGRA image or a 16-bit grey one. Throws
 /// std::invalid_argument for any other pixel type.
 std::vector<std::uint8_t> encodePng(const cv::Mat& image);
