@@ -155,7 +155,8 @@ BatchInsertResult insertFromIterable(GuardedMap<Map>& g, const py::iterable& pai
     const ObservationPtr obs = py::isinstance<Observation2DRangeScan>(pair[0])
                                    ? std::make_shared<Observation3DRangeScan>(pair[0].cast<const Observation2DRangeScan&>().toRangeScan3D(no_return))
                                    : pair[0].cast<ObservationPtr>();
-    PosedObservation item{obs, pair[1].is_none() ? Pose3D() : pair[1].cast<Pose3D>()};
+    PosedObservation item{obs, pair[1].is_none() ? Pose3D() : pair[1].cast<Pose3D>(), {}, {},
+                          "observation " + std::to_string(result.frames_inserted)};
     ++it;
     ++result.frames_inserted;
     return item;

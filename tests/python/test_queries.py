@@ -189,5 +189,8 @@ def test_range_model_refuses_a_nan_std_error_naming_the_observation(rm, tum_fold
         resolution=0.05, sensor_model=rm.SensorModel.range_uncertainty)))
     with pytest.raises(ValueError, match="observation 1: range sensor model: the observation's stdError is nan"):
         ranged.insertObservations(observations, poses)
+    # The same as (observation, pose) pairs from an iterable.
+    with pytest.raises(ValueError, match="observation 1: range sensor model: the observation's stdError is nan"):
+        ranged.insertObservations(iter(zip(observations, poses)))
     point = rm.VoxelMap(rm.VoxelMapOptions(occupancy=rm.OccupancyOptions(resolution=0.05)))
     assert point.insertObservations(observations, poses).frames_inserted == 2
