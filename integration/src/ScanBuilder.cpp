@@ -87,7 +87,7 @@ ScanBuildStats projectIntoScan(const Observation3DRangeScan& obs, const Eigen::M
   if (!end_voxels) {
     n = projectRangeImage(obs.rangeImage, obs.cameraParams, obs.range_is_depth, true, at(0), &Tf);
   } else {
-    out.end_voxels.start(*end_voxels, out.origin);
+    out.end_voxels.start(*end_voxels, out.origin, out.points.size());
     // The table checks the camera, as projectRangeImage would.
     const std::shared_ptr<const ProjectionLUT> lut = ProjectionLUT::get(
         obs.cameraParams, static_cast<int>(obs.rangeImage.cols()), static_cast<int>(obs.rangeImage.rows()), obs.range_is_depth);
@@ -170,7 +170,7 @@ void freeRaysIntoScan(const Observation3DRangeScan& obs, const Pose3D& T, Scan& 
 void finishEndVoxels(const ScanFields& fields, Scan& out) {
   if (!fields.end_voxels) return;
   if (!out.end_voxels.started()) {
-    out.end_voxels.start(*fields.end_voxels, out.origin);
+    out.end_voxels.start(*fields.end_voxels, out.origin, out.points.size());
     out.end_voxels.add(out.points.data(), out.points.size());
   }
   out.end_voxels.finish(out);

@@ -1,5 +1,7 @@
 #include "DistinctEnds.h"
 
+#include "Capacity.h"
+
 #include "BlockBitSet.h"
 #include "EndVoxels.h"
 #include "PackedVoxelIndex.h"
@@ -249,7 +251,7 @@ bool distinctEndKeys(const std::uint64_t* ends, const EndBox& box, const std::ve
   BlockBitSet hits(all.lo, all.hi), cuts(all.lo, all.hi);
   for (const RayEnd& r : free) cuts.insertExclusive(r.index);
   markEnds(ends, box, threads, hits, cuts);
-  out.keys.reserve(hits.count() + cuts.count());
+  reserveGrowing(out.keys, hits.count() + cuts.count());
   hits.forEach([&](const VoxelIndex& v) { out.keys.push_back(packVoxelIndex(v)); });
   out.hits = out.keys.size();
   cuts.forEach([&](const VoxelIndex& v) { out.keys.push_back(packVoxelIndex(v)); });
@@ -258,7 +260,7 @@ bool distinctEndKeys(const std::uint64_t* ends, const EndBox& box, const std::ve
 
 void raysOfDistinctEnds(const std::vector<std::uint64_t>& keys, std::size_t hits, double resolution, std::vector<RayEnd>& rays) {
   rays.clear();
-  rays.reserve(keys.size());
+  reserveGrowing(rays, keys.size());
   for (std::size_t i = 0; i < keys.size(); ++i) {
     const VoxelIndex v = unpackVoxelIndex(keys[i]);
     rays.push_back({voxelCentre(v, resolution), v, i < hits, 0.0f});

@@ -1,12 +1,17 @@
 #include <rangemap/maps/Scan.h>
 #include <rangemap/maps/ScanEndVoxels.h>
 
+#include "Capacity.h"
 #include "DistinctEnds.h"
 
 namespace rangemap {
 
-void ScanEndVoxels::start(const EndVoxelGrid& grid, const Eigen::Vector3f& origin) {
+void ScanEndVoxels::start(const EndVoxelGrid& grid, const Eigen::Vector3f& origin, std::size_t points) {
   clear();
+  if (ends_.capacity() < points) {
+    ends_.clear();  // what it holds is the last scan's
+    ends_.reserve(points);
+  }
   grid_ = grid;
   origin_ = origin;
   // As the map computes it: the same keys, bit for bit.
@@ -15,7 +20,10 @@ void ScanEndVoxels::start(const EndVoxelGrid& grid, const Eigen::Vector3f& origi
 }
 
 void ScanEndVoxels::add(const Eigen::Vector3f* points, std::size_t n) {
-  if (ends_.size() < kept_ + n) ends_.resize(kept_ + n);
+  if (ends_.size() < kept_ + n) {
+    detail::reserveGrowing(ends_, kept_ + n);
+    ends_.resize(kept_ + n);
+  }
   const detail::EndBox run =
       detail::packEndRun(points, n, origin_.cast<double>(), grid_.max_range_m, inv_resolution_, ends_.data(), kept_);
   kept_ += run.runs.front().count;

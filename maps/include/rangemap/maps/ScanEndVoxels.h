@@ -29,8 +29,9 @@ struct EndVoxelGrid {
 /// were found must clear them (Scan::clear does).
 class ScanEndVoxels {
  public:
-  /// Begins finding the ends of rays from `origin` on `grid`, forgetting earlier ones.
-  void start(const EndVoxelGrid& grid, const Eigen::Vector3f& origin);
+  /// Begins finding the ends of rays from `origin` on `grid`, forgetting earlier ones. With the
+  /// number of points to come, room for their keys is made once, not grown band by band.
+  void start(const EndVoxelGrid& grid, const Eigen::Vector3f& origin, std::size_t points = 0);
   /// The scan's next `n` points, in order from its first.
   void add(const Eigen::Vector3f* points, std::size_t n);
   /// Once every point of the scan was added and its free ends are in place.
