@@ -1,7 +1,6 @@
 #include <rangemap/maps/Scan.h>
 #include <rangemap/maps/ScanEndVoxels.h>
 
-#include "Capacity.h"
 #include "DistinctEnds.h"
 
 namespace rangemap {
@@ -20,10 +19,7 @@ void ScanEndVoxels::start(const EndVoxelGrid& grid, const Eigen::Vector3f& origi
 }
 
 void ScanEndVoxels::add(const Eigen::Vector3f* points, std::size_t n) {
-  if (ends_.size() < kept_ + n) {
-    detail::reserveGrowing(ends_, kept_ + n);
-    ends_.resize(kept_ + n);
-  }
+  if (ends_.size() < kept_ + n) ends_.resize(kept_ + n);
   const detail::EndBox run =
       detail::packEndRun(points, n, origin_.cast<double>(), grid_.max_range_m, inv_resolution_, ends_.data(), kept_);
   kept_ += run.runs.front().count;

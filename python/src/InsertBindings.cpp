@@ -12,6 +12,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <span>
 
 namespace rangemap::python {
 namespace {
@@ -179,21 +180,14 @@ BatchInsertResult insertBatch(GuardedMap<Map>& g, const py::object& observations
     return insertFromReader(g, observations.cast<const io::KittiSequence&>(), robot_poses, max_gap, options);
   }
   if (robot_poses.is_none()) return insertFromIterable(g, observations, options, no_return);
-  const auto obs = observations.cast<std::vector<ObservationPtr>>();
+  const auto given = observations.cast<std::vector<ObservationPtr>>();
+  const std::vector<std::shared_ptr<const Observation3DRangeScan>> obs(given.begin(), given.end());
   const auto poses = robot_poses.cast<std::vector<Pose3D>>();
   if (obs.size() != poses.size()) {
     throw py::value_error("insertObservations: " + std::to_string(obs.size()) + " observations but " + std::to_string(poses.size()) + " poses");
   }
-  std::size_t i = 0;
   BatchInsertResult result;
-  result.stats = writing(g, [&](Map& map) {
-    return insertObservations(map, std::function<std::optional<PosedObservation>()>([&]() -> std::optional<PosedObservation> {
-                                if (i == obs.size()) return std::nullopt;
-                                const std::size_t k = i++;
-                                return PosedObservation{obs[k], poses[k], {}, {}, "observation " + std::to_string(k)};
-                              }),
-                              options);
-  });
+  result.stats = writing(g, [&](Map& map) { return insertObservations(map, std::span(obs), std::span(poses), options); });
   result.frames_inserted = obs.size();
   return result;
 }

@@ -286,7 +286,7 @@ TEST(Exports, UtmScaleCloudsKeepTheirMillimetres) {
 }
 
 // The previews' drawing (OpenCV imgproc) is a module loaded on the first preview: linked, imgproc
-// costs every process ~2 ms and ~200 page faults at start-up. Each check runs in a fresh process.
+// would be paid for at every process's start-up. Each check runs in a fresh process.
 TEST(Exports, ThePreviewModuleLoadsOnTheFirstPreviewOnly) {
   GTEST_FLAG_SET(death_test_style, "threadsafe");
   EXPECT_EXIT(

@@ -6,8 +6,8 @@
 
 // OpenCV imgproc's half of the PNG previews (PreviewPng.h) lives in a module of its own
 // (librangemap_preview.so), loaded on the first preview drawn: linked into every program,
-// imgproc's relocations and the interpolation tables its static initialiser fills (~200 page
-// faults, ~2 ms of every process's start on this VM) would be paid by programs that never draw.
+// imgproc's relocations and the interpolation tables its static initialiser fills would be paid
+// by programs that never draw (bench/TIME-SPLIT.md has the start-up measured by hand).
 // This is the interface between the two halves: OpenCV core's types, which both link.
 
 namespace rangemap::io::detail {

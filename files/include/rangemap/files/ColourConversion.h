@@ -3,8 +3,8 @@
 #include <opencv2/core.hpp>
 
 // The colour conversions rangemap's image readers and writers make, pixel for pixel as OpenCV's
-// cv::cvtColor makes them (tested against it), without OpenCV imgproc: linked, imgproc costs
-// every process ~2 ms of start-up (maps/io/src/PreviewModule.h). All take 8-bit images.
+// cv::cvtColor makes them (tested against it), without OpenCV imgproc: linked, imgproc is paid
+// for at every process's start-up (maps/io/src/PreviewModule.h). All take 8-bit images.
 
 namespace rangemap {
 
