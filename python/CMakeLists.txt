@@ -72,3 +72,7 @@ add_custom_target(rangemap_python_package ALL DEPENDS ${package_copies} ${RANGEM
 install(TARGETS rangemap_python LIBRARY DESTINATION ${RANGEMAP_PYTHON_INSTALL_DIR}/rangemap COMPONENT python)
 install(FILES ${package_copies} ${RANGEMAP_PYTHON_PACKAGE_DIR}/_rangemap.pyi
         DESTINATION ${RANGEMAP_PYTHON_INSTALL_DIR}/rangemap COMPONENT python)
+# The modules maps_io loads on first use (.vdb files, previews) go beside the extension, where the
+# loader looks first: the package is whole without the libraries' own install.
+install(TARGETS rangemap_vdb_module rangemap_preview_module LIBRARY DESTINATION ${RANGEMAP_PYTHON_INSTALL_DIR}/rangemap
+        COMPONENT python)
