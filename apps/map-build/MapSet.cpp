@@ -178,7 +178,14 @@ const Scan& MapSet::cropped(const Scan& scan) {
   return crop_;
 }
 
-bool MapSet::insertScan(const Scan& input, InsertStats* stats) {
+std::optional<CastScan> MapSet::castScan(const Scan& scan) const {
+  if (!endVoxelGrid()) return std::nullopt;
+  return voxels_->castScan(scan);
+}
+
+bool MapSet::insertScan(const Scan& input, InsertStats* stats) { return insertScan(input, std::nullopt, stats); }
+
+bool MapSet::insertScan(const Scan& input, std::optional<CastScan> cast, InsertStats* stats) {
   trajectory_.push_back(input.origin.cast<double>());
   const Scan& scan = cropped(input);
   if (tiles_) {
@@ -191,8 +198,11 @@ bool MapSet::insertScan(const Scan& input, InsertStats* stats) {
   auto insert = [&](auto& map, InsertStats& own, bool ray_by_ray = false) {
     if (!map) return;
     InsertStats s;
-    if constexpr (std::is_same_v<std::remove_reference_t<decltype(*map)>, OccupancyOctree>) {
+    using Map = std::remove_reference_t<decltype(*map)>;
+    if constexpr (std::is_same_v<Map, OccupancyOctree>) {
       changed |= ray_by_ray ? map->insertScanRayByRay(scan, &s) : map->insertScan(scan, &s);
+    } else if constexpr (std::is_same_v<Map, VoxelMap>) {
+      changed |= cast ? map->insertScan(scan, std::move(*cast), &s) : map->insertScan(scan, &s);
     } else {
       changed |= map->insertScan(scan, &s);
     }

@@ -27,6 +27,11 @@ class MapSet {
   explicit MapSet(const MapBuildConfig& config);
 
   bool insertScan(const Scan& scan, InsertStats* stats);
+  /// The voxel map's castScan, when it takes the scans as built (as endVoxelGrid); nothing
+  /// otherwise. Thread-safe beside insertScan.
+  std::optional<CastScan> castScan(const Scan& scan) const;
+  /// insertScan with the voxel map's rays cast already (castScan of this scan).
+  bool insertScan(const Scan& scan, std::optional<CastScan> cast, InsertStats* stats);
   /// With --insertion projective, depth images go whole to the voxel map (the only map then).
   bool wantsDepthImages() const;
   bool insertDepthImage(const DepthImageView& image, InsertStats* stats);

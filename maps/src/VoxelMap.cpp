@@ -1,6 +1,7 @@
 #include <rangemap/maps/VoxelMap.h>
 
 #include "BlockPalette.h"
+#include "CastScanRays.h"
 #include "BlockPool.h"
 #include "PackedVoxelIndex.h"
 #include "RayTracing.h"
@@ -15,6 +16,7 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <stdexcept>
 #include <unordered_map>
 
 // Storage, the occupancy update rule and ray-cast insertion; queries are in
@@ -304,15 +306,23 @@ void VoxelMap::eraseBlocks(const std::unordered_set<std::uint64_t>& keys) {
   last_block_ = nullptr;
 }
 
-bool VoxelMap::insertScan(const Scan& scan, InsertStats* stats_out) {
-  InsertStats stats;
-  stats.points = scan.size();
+bool VoxelMap::insertScan(const Scan& scan, InsertStats* stats) { return insertScan(scan, castScan(scan, end_buffer_), stats); }
+
+CastScan VoxelMap::castScan(const Scan& scan) const {
+  std::vector<std::uint64_t> end_buffer;
+  return castScan(scan, end_buffer);
+}
+
+CastScan VoxelMap::castScan(const Scan& scan, std::vector<std::uint64_t>& end_buffer) const {
+  CastScan cast;
+  CastScan::Rays& out = *cast.rays_;
+  out.caster = this;
+  out.stats.points = scan.size();
   const OccupancyOptions& o = options_.occupancy;
   detail::TraceContext c{scan.origin.cast<double>(), VoxelIndex::Zero(), o.resolution, inv_resolution_, o.sigma_extent, hit_, miss_};
   if (!voxelIndexOf(scan.origin, inv_resolution_, c.origin_index)) {
-    stats.out_of_bounds = scan.size();
-    if (stats_out) *stats_out += stats;
-    return false;
+    out.stats.out_of_bounds = scan.size();
+    return cast;
   }
   const bool uncertain = o.sensor_model == SensorModel::range_uncertainty && scan.hasSigmas();
   // Rays found where the scan was built are taken as they are (one per distinct end voxel).
@@ -320,25 +330,38 @@ bool VoxelMap::insertScan(const Scan& scan, InsertStats* stats_out) {
   const bool found = grid && !uncertain && scan.end_voxels.foundFor(scan, *grid);
   std::vector<detail::RayEnd> own;
   if (found) {
-    stats.out_of_bounds += scan.end_voxels.outOfBounds();
-    stats.clipped += scan.end_voxels.clipped();
+    out.stats.out_of_bounds += scan.end_voxels.outOfBounds();
+    out.stats.clipped += scan.end_voxels.clipped();
   } else {
-    own = detail::scanRays(scan, c.origin, o, inv_resolution_, {options_.discretize, uncertain, options_.threads}, end_buffer_, stats);
+    own = detail::scanRays(scan, c.origin, o, inv_resolution_, {options_.discretize, uncertain, options_.threads}, end_buffer, out.stats);
   }
   const std::vector<detail::RayEnd>& rays = found ? scan.end_voxels.rays() : own;
   const KeyBox box = found ? detail::rayBox(scan.end_voxels.rayVoxels(), c.origin_index)
                            : detail::rayBox(rays, c.origin_index, c.extent, inv_resolution_);
-  detail::VoxelUpdateSet updates(box.lo, box.hi);
-  const detail::BandSums bands = detail::traceRays(c, rays, options_.threads, updates);
+  out.updates.emplace(box.lo, box.hi);
+  out.bands = detail::traceRays(c, rays, options_.threads, *out.updates);
+  return cast;
+}
 
+bool VoxelMap::insertScan(const Scan& scan, CastScan cast, InsertStats* stats_out) {
+  if (!cast.rays_ || cast.rays_->caster != this) {
+    throw std::invalid_argument("VoxelMap::insertScan: the scan was cast by another map (or the cast was moved from)");
+  }
+  CastScan::Rays& in = *cast.rays_;
+  InsertStats stats = in.stats;
+  if (!in.updates) {  // the origin lies outside the map's keys
+    if (stats_out) *stats_out += stats;
+    return false;
+  }
+  const detail::VoxelUpdateSet& updates = *in.updates;
   // Band voxels take their mean update, other occupied ones a plain hit.
   const auto hit_update = [&](const VoxelIndex& v) {
-    if (bands.empty()) return hit_;
-    const auto it = bands.find(packVoxelIndex(v));
-    return it == bands.end() ? hit_ : static_cast<float>(it->second.sum / it->second.count);
+    if (in.bands.empty()) return hit_;
+    const auto it = in.bands.find(packVoxelIndex(v));
+    return it == in.bands.end() ? hit_ : static_cast<float>(it->second.sum / it->second.count);
   };
   if (recording_) {
-    recordUpdates(updates, hit_update, bands.empty(), scan, *recording_);
+    recordUpdates(updates, hit_update, in.bands.empty(), scan, *recording_);
   } else {
     applyUpdates(updates, hit_update);
     if (options_.colour && scan.hasColours()) fuseColours(scan);

@@ -21,6 +21,9 @@ rangemap_add_test(test_maps
     test_vdb_file.cpp
     test_octree_tiles.cpp
     test_octree_map_set.cpp
+    test_cast_scan.cpp
   LIBS rangemap::maps rangemap::maps_io rangemap::pcl_io opencv_imgcodecs OpenVDB::openvdb)
 # White-box tests of the maps library's internal kernels.
 target_include_directories(test_maps PRIVATE ${PROJECT_SOURCE_DIR}/maps/src)
+# A map cast from while it grows: also built and run under ThreadSanitizer (label "concurrent").
+rangemap_add_test(test_cast_scan_concurrent SOURCES test_cast_scan_concurrent.cpp LIBS rangemap::maps LABELS concurrent)

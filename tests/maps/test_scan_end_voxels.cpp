@@ -2,6 +2,7 @@
 // must make the same voxels and statistics as when it finds them itself, whatever chunks the
 // points were added in, with max-range cuts, free rays and points outside the addressable
 // range; and it must not use ends found for another grid, origin or set of points.
+#include <InsertStatsAsserts.h>
 #include <SyntheticScenes.h>
 #include <rangemap/maps/VoxelMap.h>
 
@@ -53,14 +54,6 @@ void findEnds(Scan& scan, const EndVoxelGrid& grid) {
   scan.end_voxels.finish(scan);
 }
 
-void expectSameStats(const InsertStats& a, const InsertStats& b) {
-  EXPECT_EQ(a.points, b.points);
-  EXPECT_EQ(a.out_of_bounds, b.out_of_bounds);
-  EXPECT_EQ(a.clipped, b.clipped);
-  EXPECT_EQ(a.free_updates, b.free_updates);
-  EXPECT_EQ(a.occupied_updates, b.occupied_updates);
-}
-
 }  // namespace
 
 TEST(ScanEndVoxels, FoundEndsGiveTheMapsOwnUpdates) {
@@ -79,7 +72,7 @@ TEST(ScanEndVoxels, FoundEndsGiveTheMapsOwnUpdates) {
       a.insertScan(plain, &sa);
       b.insertScan(found, &sb);
       EXPECT_EQ(contents(a), contents(b));
-      expectSameStats(sa, sb);
+      test::expectSameInsertStats(sa, sb);
     }
   }
 }
@@ -96,7 +89,7 @@ TEST(ScanEndVoxels, EndsFoundForAnotherScanOrGridAreNotUsed) {
     InsertStats stats;
     m.insertScan(scan, &stats);
     EXPECT_EQ(contents(m), contents(reference));
-    expectSameStats(stats, reference_stats);
+    test::expectSameInsertStats(stats, reference_stats);
   };
   for (const EndVoxelGrid& other : {EndVoxelGrid{0.1, 3.0}, EndVoxelGrid{0.05, -1.0}}) {
     Scan scan = plain;
@@ -140,5 +133,5 @@ TEST(ScanEndVoxels, BoxesTooLargeForBitsAreLeftToTheMap) {
   a.insertScan(scan, &sa);
   b.insertScan(found, &sb);
   EXPECT_EQ(contents(a), contents(b));
-  expectSameStats(sa, sb);
+  test::expectSameInsertStats(sa, sb);
 }

@@ -12,6 +12,8 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <variant>
 
 namespace rangemap {
 
@@ -45,10 +47,30 @@ struct BatchInsertOptions {
   std::function<bool()> cancelled = {};
 };
 
+/// A map that casts a scan's rays apart from applying them (VoxelMap::castScan, a const call that
+/// may run beside an insertion): the pipeline casts each scan on the thread that built it, and
+/// the map applies the casts in input order.
+template <class M>
+concept CastsScans = requires(M& map, const Scan& scan, InsertStats* stats) {
+  map.insertScan(scan, std::as_const(map).castScan(scan), stats);
+};
+
+namespace detail {
+template <class M>
+struct ScanCastOf {
+  using type = std::monostate;
+};
+template <CastsScans M>
+struct ScanCastOf<M> {
+  using type = decltype(std::declval<const M&>().castScan(std::declval<const Scan&>()));
+};
+}  // namespace detail
+
 /// Inserts a stream of observations: `next()` yields them in order (nothing at the end). Loading
-/// (PosedObservation::load) and scan building run on many threads while earlier ones are inserted; insertion itself runs in input
-/// order, one scan at a time, so the map is the same for any thread count. `next` is called from
-/// one thread at a time. Returns the summed statistics.
+/// (PosedObservation::load), scan building and, for a map that CastsScans, ray casting run on
+/// many threads while earlier ones are inserted; insertion itself runs in input order, one scan at
+/// a time, so the map is the same for any thread count. `next` is called from one thread at a
+/// time. Returns the summed statistics.
 template <MetricMap Map>
 ObservationInsertStats insertObservations(Map& map, const std::function<std::optional<PosedObservation>()>& next,
                                           const BatchInsertOptions& options = {}) {
@@ -56,6 +78,7 @@ ObservationInsertStats insertObservations(Map& map, const std::function<std::opt
     PosedObservation input;
     Scan scan;
     ScanBuildStats built;
+    typename detail::ScanCastOf<Map>::type cast;
   };
   ObservationInsertStats total;
   // Finished jobs are handed back to the first stage, so their scans keep their capacity: a
@@ -80,6 +103,14 @@ ObservationInsertStats insertObservations(Map& map, const std::function<std::opt
     }
     job.built = buildScan(*job.input.observation, job.input.robotPose, origin, fields, options.insert.noise, job.scan);
     job.input.observation.reset();  // free the images as soon as the scan exists
+  };
+  // Casting reads none of the map's voxels: it runs here, beside the insertion of earlier scans,
+  // so that the in-order stage only applies (on 2 threads its serial parts left the other thread
+  // idle when it also cast).
+  auto castJobScan = [&](Job& job) {
+    if constexpr (CastsScans<Map>) {
+      if (!depth_images || job.input.world_points) job.cast = std::as_const(map).castScan(job.scan);
+    }
   };
   // A std::invalid_argument from building or inserting a job's scan, thrown again with the
   // job's label in front.
@@ -120,7 +151,10 @@ ObservationInsertStats insertObservations(Map& map, const std::function<std::opt
                 tbb::filter_mode::parallel,
                 [&](std::shared_ptr<Job> job) {
                   if (options.cancelled && options.cancelled()) return job;
-                  labelled(*job, [&] { buildJobScan(*job); });
+                  labelled(*job, [&] {
+                    buildJobScan(*job);
+                    castJobScan(*job);
+                  });
                   return job;
                 }) &
             tbb::make_filter<std::shared_ptr<Job>, void>(tbb::filter_mode::serial_in_order,
@@ -132,7 +166,11 @@ ObservationInsertStats insertObservations(Map& map, const std::function<std::opt
                                                              if (!depth_images || job->input.world_points ||
                                                                  !insertDepthImageIfWanted(map, *job->input.observation, job->input.robotPose,
                                                                                            options.insert.noise, job->built, inserted, changed)) {
-                                                               map.insertScan(job->scan, &inserted);
+                                                               if constexpr (CastsScans<Map>) {
+                                                                 map.insertScan(job->scan, std::move(job->cast), &inserted);
+                                                               } else {
+                                                                 map.insertScan(job->scan, &inserted);
+                                                               }
                                                              }
                                                            });
                                                            total.scan += job->built;

@@ -3,6 +3,7 @@
 #include <rangemap/core/KeyBox.h>
 #include <rangemap/core/RGB8.h>
 #include <rangemap/core/VoxelIndex.h>
+#include <rangemap/maps/CastScan.h>
 #include <rangemap/maps/DepthImageView.h>
 #include <rangemap/maps/InsertStats.h>
 #include <rangemap/maps/OccupancyMap.h>
@@ -146,8 +147,17 @@ class VoxelMap {
   /// map's blocks as shared. Must not run concurrently with an insertion into this map.
   VoxelMap snapshot();
 
-  /// Ray-cast insertion of a scan; returns whether any voxel was updated.
+  /// Ray-cast insertion of a scan; returns whether any voxel was updated. The same as
+  /// insertScan(scan, castScan(scan)).
   bool insertScan(const Scan& scan, InsertStats* stats = nullptr);
+  /// The half of insertScan that reads none of the map's voxels: the scan's rays cast into the
+  /// voxels it makes free and occupied. Const and thread-safe, also while another thread inserts
+  /// into this map: the batch pipeline casts the next scans on the threads that build them
+  /// while the map applies earlier ones.
+  CastScan castScan(const Scan& scan) const;
+  /// The other half: applies `cast`, a castScan of `scan` by this map (the scan's colours are
+  /// fused from `scan`). Throws std::invalid_argument for a cast by another map.
+  bool insertScan(const Scan& scan, CastScan cast, InsertStats* stats = nullptr);
   /// What insertScan would do to the map, recorded instead of applied: every voxel's update,
   /// block by block, and the scan's colours. The map is not changed. A voxel's update depends
   /// only on the scan, so applying the record later gives what the insertion would have.
@@ -229,6 +239,8 @@ class VoxelMap {
   }
 
  private:
+  /// castScan with a scratch buffer for the points' end voxels (insertScan keeps one).
+  CastScan castScan(const Scan& scan, std::vector<std::uint64_t>& end_buffer) const;
   Block& blockAt(std::uint64_t key);
   /// The block holding `index`, made when missing and private to this map.
   Block& touch(const VoxelIndex& index);
