@@ -1,8 +1,8 @@
 #include <rangemap/maps/VoxelMap.h>
 
 #include "BlockPalette.h"
-#include "CastScanRays.h"
 #include "BlockPool.h"
+#include "CastScanRays.h"
 #include "PackedVoxelIndex.h"
 #include "RayTracing.h"
 #include "ScanRays.h"
