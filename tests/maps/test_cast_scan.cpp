@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -41,11 +42,12 @@ Scan withCastEndsFound(Scan scan, const VoxelMap& map) {
   scan.end_voxels.start(*grid, scan.origin, scan.size());
   scan.end_voxels.add(scan.points.data(), scan.size());
   scan.end_voxels.finish(scan);
+  EXPECT_TRUE(scan.end_voxels.foundFor(scan, *grid));
   return scan;
 }
 
-/// Three room scans from different places (the second seen before, so updates pile up), with
-/// far points cut at max range and points outside the addressable range.
+/// Three room scans from different places (overlapping, so updates pile up), with far points
+/// cut at max range, a point outside the addressable range and free rays.
 std::vector<Scan> castTestScans() {
   std::vector<Scan> scans;
   for (const Eigen::Vector3f& origin :
@@ -113,8 +115,12 @@ TEST(CastScan, InsertingTheCastGivesInsertScansMapAndStatistics) {
       EXPECT_EQ(changed_a, changed_b);
       test::expectSameInsertStats(a, b);
     }
-    EXPECT_EQ(castContents(whole), castContents(halves));
-    EXPECT_GT(whole.knownVoxelCount(), 10000u);
+    const CastContents voxels = castContents(halves);
+    EXPECT_EQ(castContents(whole), voxels);
+    EXPECT_GT(voxels.size(), 10000u);
+    const bool coloured =
+        std::any_of(voxels.begin(), voxels.end(), [](const auto& v) { return std::get<2>(v.second) != 0; });
+    EXPECT_EQ(coloured, c.options.colour);  // the colour case fuses some
   }
 }
 
