@@ -5,7 +5,7 @@ rangemap_add_library(maps SOURCES
   src/PointCloudMap.cpp
   src/VoxelCloud.cpp
   src/VoxelMap.cpp
-  src/CastScan.cpp
+  src/RayCastInsertion.cpp
   src/BlockPalette.cpp
   src/BlockPool.cpp
   src/VoxelMapQueries.cpp

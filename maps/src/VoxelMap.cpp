@@ -2,10 +2,7 @@
 
 #include "BlockPalette.h"
 #include "BlockPool.h"
-#include "CastScanRays.h"
 #include "PackedVoxelIndex.h"
-#include "RayTracing.h"
-#include "ScanRays.h"
 #include "ThreadArena.h"
 #include "VoxelMapLayout.h"
 #include "VoxelUpdateSet.h"
@@ -16,10 +13,9 @@
 #include <array>
 #include <cmath>
 #include <cstring>
-#include <stdexcept>
 #include <unordered_map>
 
-// Storage, the occupancy update rule and ray-cast insertion; queries are in
+// Storage and the occupancy update rule; ray casting is in RayCastInsertion.cpp, queries in
 // VoxelMapQueries.cpp, projective insertion in ProjectiveInsertion.cpp.
 
 namespace rangemap {
@@ -304,72 +300,6 @@ void VoxelMap::eraseBlocks(const std::unordered_set<std::uint64_t>& keys) {
   for (const auto& [key, slot] : blocks_) known_blocks_.add(unpackVoxelIndex(key));
   last_key_ = ~std::uint64_t{0};
   last_block_ = nullptr;
-}
-
-bool VoxelMap::insertScan(const Scan& scan, InsertStats* stats) { return insertScan(scan, castScan(scan, end_buffer_), stats); }
-
-CastScan VoxelMap::castScan(const Scan& scan) const {
-  std::vector<std::uint64_t> end_buffer;
-  return castScan(scan, end_buffer);
-}
-
-CastScan VoxelMap::castScan(const Scan& scan, std::vector<std::uint64_t>& end_buffer) const {
-  CastScan cast;
-  CastScan::Rays& out = *cast.rays_;
-  out.caster = this;
-  out.stats.points = scan.size();
-  const OccupancyOptions& o = options_.occupancy;
-  detail::TraceContext c{scan.origin.cast<double>(), VoxelIndex::Zero(), o.resolution, inv_resolution_, o.sigma_extent, hit_, miss_};
-  if (!voxelIndexOf(scan.origin, inv_resolution_, c.origin_index)) {
-    out.stats.out_of_bounds = scan.size();
-    return cast;
-  }
-  const bool uncertain = o.sensor_model == SensorModel::range_uncertainty && scan.hasSigmas();
-  // Rays found where the scan was built are taken as they are (one per distinct end voxel).
-  const std::optional<EndVoxelGrid> grid = endVoxelGrid();
-  const bool found = grid && !uncertain && scan.end_voxels.foundFor(scan, *grid);
-  std::vector<detail::RayEnd> own;
-  if (found) {
-    out.stats.out_of_bounds += scan.end_voxels.outOfBounds();
-    out.stats.clipped += scan.end_voxels.clipped();
-  } else {
-    own = detail::scanRays(scan, c.origin, o, inv_resolution_, {options_.discretize, uncertain, options_.threads}, end_buffer, out.stats);
-  }
-  const std::vector<detail::RayEnd>& rays = found ? scan.end_voxels.rays() : own;
-  const KeyBox box = found ? detail::rayBox(scan.end_voxels.rayVoxels(), c.origin_index)
-                           : detail::rayBox(rays, c.origin_index, c.extent, inv_resolution_);
-  out.updates.emplace(box.lo, box.hi);
-  out.bands = detail::traceRays(c, rays, options_.threads, *out.updates);
-  return cast;
-}
-
-bool VoxelMap::insertScan(const Scan& scan, CastScan cast, InsertStats* stats_out) {
-  if (!cast.rays_ || cast.rays_->caster != this) {
-    throw std::invalid_argument("VoxelMap::insertScan: the scan was cast by another map (or the cast was moved from)");
-  }
-  CastScan::Rays& in = *cast.rays_;
-  InsertStats stats = in.stats;
-  if (!in.updates) {  // the origin lies outside the map's keys
-    if (stats_out) *stats_out += stats;
-    return false;
-  }
-  const detail::VoxelUpdateSet& updates = *in.updates;
-  // Band voxels take their mean update, other occupied ones a plain hit.
-  const auto hit_update = [&](const VoxelIndex& v) {
-    if (in.bands.empty()) return hit_;
-    const auto it = in.bands.find(packVoxelIndex(v));
-    return it == in.bands.end() ? hit_ : static_cast<float>(it->second.sum / it->second.count);
-  };
-  if (recording_) {
-    recordUpdates(updates, hit_update, in.bands.empty(), scan, *recording_);
-  } else {
-    applyUpdates(updates, hit_update);
-    if (options_.colour && scan.hasColours()) fuseColours(scan);
-  }
-  stats.free_updates = updates.freeCount();
-  stats.occupied_updates = updates.occupiedCount();
-  if (stats_out) *stats_out += stats;
-  return stats.free_updates + stats.occupied_updates > 0;
 }
 
 void VoxelMap::fuseColours(const Scan& scan) {
