@@ -86,7 +86,7 @@ endfunction()
 rangemap_add_probed_bench(bench_image_files MACRO DECODE_PNG
   BASELINE_SOURCE probes/decode_png_opencv.cpp BASELINE_LIB opencv_imgcodecs
   RANGEMAP_SOURCE probes/decode_png_rangemap.cpp RANGEMAP_LIB rangemap::files
-  LIBS rangemap::maps rangemap::observation rangemap::observation_io opencv_imgcodecs)
+  LIBS rangemap::maps rangemap::observation opencv_imgcodecs)
 
 # .pcd writing, in process and as fresh processes, against PCL's PCDWriter.
 rangemap_add_probed_bench(bench_pcd_files MACRO WRITE_PCD

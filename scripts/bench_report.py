@@ -66,8 +66,6 @@ COMPARISONS = [
      "BM_RenderDepthOctreeByCastRay/iterations:3", "BM_RenderDepthOctree/threads:2/iterations:3"),
     ("decoding the 10 shipped TUM depth PNGs in process: ImageFiles (libdeflate path) vs OpenCV imread",
      "BM_DecodeTumDepthOpenCv", "BM_DecodeTumDepthRangemap"),
-    ("loading the 60 shared TUM frames in order from PNGs dropped from the page cache: TumRgbdFolder::load with adviseWillLoad 8 frames ahead vs load alone",
-     "BM_LoadColdTumFrames", "BM_LoadColdTumFramesReadAhead"),
     ("a fresh process decoding one TUM depth PNG (codec libraries loaded at start-up): ImageFiles vs OpenCV imgcodecs",
      "BM_ProcessDecodingOnePngOpenCv/iterations:20/real_time", "BM_ProcessDecodingOnePngRangemap/iterations:20/real_time"),
     ("writing a TUM frame's points as binary .pcd in process: rangemap vs pcl::PCDWriter",

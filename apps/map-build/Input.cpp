@@ -34,7 +34,6 @@ class TumSource : public FrameSource {
   std::optional<io::Trajectory> ownPoses() const override { return folder_.groundTruth(); }
   std::string kind() const override { return "tum"; }
   std::optional<std::size_t> sizeHint() const override { return folder_.size(); }
-  void adviseWillLoad(std::size_t index) const override { folder_.adviseWillLoad(index); }
   nlohmann::json describe() override {
     std::vector<double> times;
     for (std::size_t k = 0; k < folder_.size(); ++k) times.push_back(folder_.timestamp(k));
@@ -90,7 +89,6 @@ class KittiSource : public FrameSource {
   }
   std::string kind() const override { return "kitti"; }
   std::optional<std::size_t> sizeHint() const override { return seq_.size(); }
-  void adviseWillLoad(std::size_t index) const override { seq_.adviseWillLoad(index); }
   nlohmann::json describe() override {
     std::vector<double> times;
     for (std::size_t k = 0; k < seq_.size(); ++k) times.push_back(seq_.timestamp(k));

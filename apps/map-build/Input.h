@@ -34,10 +34,6 @@ struct Frame {
   std::string place = {};
 };
 
-/// How many frames past the one handed out to insertion have their files read ahead
-/// (FrameSource::adviseWillLoad): more than a few threads have in flight, a few MB of page cache.
-inline constexpr std::size_t kFramesReadAhead = 8;
-
 /// A log of observations, read one frame at a time (memory stays bounded).
 class FrameSource {
  public:
@@ -62,11 +58,6 @@ class FrameSource {
   virtual std::string kind() const = 0;
   /// How many frames the input holds, when that is known without reading it all.
   virtual std::optional<std::size_t> sizeHint() const { return std::nullopt; }
-  /// The frame at this index (Frame::index) will be loaded soon: a source whose frames are
-  /// files of their own starts reading its files into the page cache (adviseWillRead). Indices
-  /// past the end are ignored; so is the call by sources read as one stream, which the kernel
-  /// reads ahead by itself.
-  virtual void adviseWillLoad(std::size_t /*index*/) const {}
 };
 
 /// Opens the input as configured (--format, or detected from the content). Throws FileError.

@@ -16,26 +16,6 @@ const char* lookupReason(io::PoseLookup why) {
   }
 }
 
-/// Tells the source which frames --first/--count/--every select next, ahead of their loading.
-class SelectedReadAhead {
- public:
-  explicit SelectedReadAhead(const MapBuildConfig& config) : config_(config) {}
-
-  /// After the selected frame at `index` is handed out: the frames up to kFramesReadAhead
-  /// selections past it.
-  void past(const FrameSource& source, std::size_t index) {
-    const std::size_t rank = (index - config_.first) / config_.every;
-    for (; next_rank_ <= rank + kFramesReadAhead; ++next_rank_) {
-      if (config_.count > 0 && next_rank_ >= config_.count) return;
-      source.adviseWillLoad(config_.first + next_rank_ * config_.every);
-    }
-  }
-
- private:
-  const MapBuildConfig& config_;
-  std::size_t next_rank_ = 0;  // the first selection (0: the frame at --first) not advised yet
-};
-
 }  // namespace
 
 std::variant<Pose3D, const char*> RobotPoses::of(const Frame& frame, double max_gap) const {
@@ -59,8 +39,7 @@ bool selectedFrame(const MapBuildConfig& c, std::size_t index) {
 std::function<std::optional<PosedObservation>()> posedFrames(FrameSource& source, const MapBuildConfig& config,
                                                              const RobotPoses& poses, FrameCounts& counts, Progress& progress,
                                                              std::function<void(const Frame&, const Pose3D&)> used) {
-  return [&source, &config, &poses, &counts, &progress, used = std::move(used),
-          read_ahead = SelectedReadAhead(config)]() mutable -> std::optional<PosedObservation> {
+  return [&source, &config, &poses, &counts, &progress, used = std::move(used)]() -> std::optional<PosedObservation> {
     while (!interrupted()) {
       std::optional<Frame> frame = source.next();
       if (!frame) return std::nullopt;
@@ -70,7 +49,6 @@ std::function<std::optional<PosedObservation>()> posedFrames(FrameSource& source
         ++counts.not_selected;
         continue;
       }
-      read_ahead.past(source, frame->index);
       const std::variant<Pose3D, const char*> pose = poses.of(*frame, config.max_gap);
       if (const char* const* why = std::get_if<const char*>(&pose)) {
         ++counts.skipped[*why];

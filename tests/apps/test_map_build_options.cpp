@@ -2,8 +2,6 @@
 // --every/--first/--count, --colour, SIGTERM and the progress output.
 #include "MapBuildRunner.h"
 
-#include <PageCache.h>
-
 #include <TestData.h>
 #include <rangemap/observation/io/RawlogWriter.h>
 #include <rangemap/observation/io/TumRgbdFolder.h>
@@ -129,21 +127,6 @@ TEST(MapBuildOptions, FrameSelection) {
   const auto window = mapBuild({shippedTum(), "--first", "2", "--count", "3", "-o", dir.str("window.bt")});
   ASSERT_EQ(window.code, 0) << window.err;
   EXPECT_THAT(window.err, HasSubstr("3 frames used of"));
-}
-
-// The frames' files are read ahead (FrameSource::adviseWillLoad), but only those --first,
-// --count and --every select: a log on disk is not read whole for a run over a few of its frames.
-TEST(MapBuildOptions, OnlySelectedFramesAreReadAhead) {
-  TempDir dir;
-  const fs::path copy = dir.path() / "rgbd_dataset_freiburg1_rpy";
-  fs::copy(shippedTum(), copy, fs::copy_options::recursive);
-  if (!test::dropFolderFromPageCache(copy)) GTEST_SKIP() << "the page cache here keeps the files: nothing to observe";
-  const auto run = mapBuild({copy.string(), "--first", "2", "--every", "3", "--count", "2", "-o", dir.str("map.bt")});
-  ASSERT_EQ(run.code, 0) << run.err;
-  const io::TumRgbdFolder folder(copy.string());
-  const std::vector<std::string> read = {fs::path(folder.depthFile(2)).filename(), fs::path(folder.depthFile(5)).filename()};
-  EXPECT_EQ(test::cachedFilesIn(copy / "depth"), read);
-  EXPECT_TRUE(test::cachedFilesIn(copy / "rgb").empty()) << "colour is read only with --colour";
 }
 
 // An observation the sensor model cannot take (a rawlog's NaN stdError with --sensor-model range:

@@ -4,7 +4,6 @@ rangemap_add_test(test_files
     test_colour_conversion.cpp
     test_image_files.cpp
     test_png_fast_path.cpp
-    test_read_ahead.cpp
   LIBS rangemap::files rangemap::core opencv_imgcodecs opencv_imgproc ZLIB::ZLIB PNG::PNG)
 # The PNG fast path is held to the library's libpng path, a private function.
 target_include_directories(test_files PRIVATE ${PROJECT_SOURCE_DIR}/files/src)

@@ -1,4 +1,3 @@
-#include <PageCache.h>
 #include <TestData.h>
 #include <rangemap/files/FileError.h>
 #include <rangemap/observation/io/KittiSequence.h>
@@ -11,9 +10,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <string>
 #include <unordered_map>
-#include <vector>
 
 using namespace rangemap;
 using namespace rangemap::io;
@@ -160,54 +157,4 @@ TEST(KittiSequence, BadScanSizeIsAClearError) {
     EXPECT_THAT(e.what(), HasSubstr("000001.bin"));
     EXPECT_THAT(e.what(), HasSubstr("multiple of 16"));
   }
-}
-
-TEST(TumRgbdFolder, AdviseWillLoadReadsTheFramesImagesAheadAndNoOthers) {
-  TempDir dir;
-  const fs::path copy = dir.path() / "rgbd_dataset_freiburg1_rpy";
-  fs::copy(test::projectData("tum_rgbd_fr1_rpy_10"), copy, fs::copy_options::recursive);
-  const TumRgbdFolder folder(copy.string());
-  if (!test::dropFolderFromPageCache(copy)) GTEST_SKIP() << "the page cache here keeps the files: nothing to observe";
-  folder.adviseWillLoad(3);
-  const std::string depth = (copy / folder.depthFile(3)).string();
-  ASSERT_TRUE(test::waitUntilCached(depth));
-  EXPECT_EQ(test::cachedFilesIn(copy / "depth"), std::vector<std::string>{fs::path(depth).filename().string()});
-  // The one colour frame load(3) attaches (the nearest in time), read ahead with it.
-  const std::vector<std::string> colour = test::cachedFilesIn(copy / "rgb");
-  ASSERT_EQ(colour.size(), 1u);
-  ASSERT_TRUE(test::waitUntilCached((copy / "rgb" / colour[0]).string()));
-  EXPECT_LT(std::abs(std::stod(fs::path(colour[0]).stem().string()) - folder.timestamp(3)), 0.02);
-  folder.adviseWillLoad(folder.size());  // past the end: nothing
-  EXPECT_EQ(test::cachedFilesIn(copy / "depth").size(), 1u);
-}
-
-TEST(TumRgbdFolder, AdviseWillLoadWithoutColourReadsOnlyTheDepthImage) {
-  TempDir dir;
-  const fs::path copy = dir.path() / "rgbd_dataset_freiburg1_rpy";
-  fs::copy(test::projectData("tum_rgbd_fr1_rpy_10"), copy, fs::copy_options::recursive);
-  TumRgbdOptions options;
-  options.colour = false;
-  const TumRgbdFolder folder(copy.string(), options);
-  if (!test::dropFolderFromPageCache(copy)) GTEST_SKIP() << "the page cache here keeps the files: nothing to observe";
-  folder.adviseWillLoad(0);
-  ASSERT_TRUE(test::waitUntilCached((copy / folder.depthFile(0)).string()));
-  EXPECT_TRUE(test::cachedFilesIn(copy / "rgb").empty());
-}
-
-TEST(KittiSequence, AdviseWillLoadReadsThatScanAhead) {
-  TempDir dir;
-  fs::create_directories(dir.path() / "velodyne");
-  std::ofstream(dir.str("times.txt")) << "0.0\n0.1\n0.2\n";
-  std::ofstream(dir.str("calib.txt")) << "Tr: 1 0 0 0 0 1 0 0 0 0 1 0\n";
-  const std::vector<float> scan(4 * 50000, 1.5f);
-  for (const char* name : {"velodyne/000000.bin", "velodyne/000001.bin", "velodyne/000002.bin"}) {
-    std::ofstream(dir.str(name), std::ios::binary).write(reinterpret_cast<const char*>(scan.data()), std::streamsize(scan.size() * 4));
-  }
-  const KittiSequence seq(dir.str());
-  if (!test::dropFolderFromPageCache(dir.path())) GTEST_SKIP() << "the page cache here keeps the files: nothing to observe";
-  seq.adviseWillLoad(1);
-  ASSERT_TRUE(test::waitUntilCached(dir.str("velodyne/000001.bin")));
-  EXPECT_EQ(test::cachedFilesIn(dir.path() / "velodyne"), std::vector<std::string>{"000001.bin"});
-  seq.adviseWillLoad(3);  // past the end: nothing
-  EXPECT_EQ(seq.load(1)->points3D_x.size(), 50000u);
 }

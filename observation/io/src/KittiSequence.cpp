@@ -3,7 +3,6 @@
 #include "TextLines.h"
 
 #include <rangemap/files/CompressedInputFile.h>
-#include <rangemap/files/ReadAhead.h>
 
 #include <algorithm>
 #include <filesystem>
@@ -94,10 +93,6 @@ std::shared_ptr<Observation3DRangeScan> KittiSequence::load(std::size_t i) const
   }
   obs->stdError = 0.02f;
   return obs;
-}
-
-void KittiSequence::adviseWillLoad(std::size_t i) const {
-  if (i < frames_.size()) adviseWillRead(frames_[i].file);
 }
 
 Trajectory KittiSequence::lidarPoses(const std::string& poses_file) const {

@@ -3,7 +3,6 @@
 #include <rangemap/files/FileError.h>
 
 #include <rangemap/files/ImageFiles.h>
-#include <rangemap/files/ReadAhead.h>
 
 #include <algorithm>
 #include <charconv>
@@ -100,7 +99,7 @@ TumRgbdFolder::TumRgbdFolder(const std::string& folder, const TumRgbdOptions& op
 
 std::shared_ptr<Observation3DRangeScan> TumRgbdFolder::load(std::size_t i) const {
   const Entry& e = depth_.at(i);
-  const std::string path = pathOf(e);
+  const std::string path = (fs::path(folder_) / e.file).string();
   // The 16-bit depth image only lives until it is scaled into the range image: one per thread,
   // decoded into frame after frame (ImageFiles.h says why).
   thread_local cv::Mat raw;
@@ -126,28 +125,18 @@ std::shared_ptr<Observation3DRangeScan> TumRgbdFolder::load(std::size_t i) const
     float* dst = obs->rangeImage.row(r).data();
     for (int c = 0; c < raw.cols; ++c) dst[c] = static_cast<float>(src[c]) * scale;
   }
-  if (const Entry* colour = colourFrameOf(e)) {
-    obs->intensityImage = readImageFile(pathOf(*colour), ImageMode::colour);
-    obs->hasIntensityImage = true;
+  if (!rgb_.empty()) {
+    const auto it = std::min_element(rgb_.begin(), rgb_.end(), [&](const Entry& a, const Entry& b) {
+      return std::abs(a.time - e.time) < std::abs(b.time - e.time);
+    });
+    if (std::abs(it->time - e.time) <= options_.max_colour_dt) {
+      const std::string rgb_path = (fs::path(folder_) / it->file).string();
+      obs->intensityImage = readImageFile(rgb_path, ImageMode::colour);
+      obs->hasIntensityImage = true;
+    }
   }
   return obs;
 }
-
-void TumRgbdFolder::adviseWillLoad(std::size_t i) const {
-  if (i >= depth_.size()) return;
-  adviseWillRead(pathOf(depth_[i]));
-  if (const Entry* colour = colourFrameOf(depth_[i])) adviseWillRead(pathOf(*colour));
-}
-
-const TumRgbdFolder::Entry* TumRgbdFolder::colourFrameOf(const Entry& depth) const {
-  if (rgb_.empty()) return nullptr;
-  const auto it = std::min_element(rgb_.begin(), rgb_.end(), [&](const Entry& a, const Entry& b) {
-    return std::abs(a.time - depth.time) < std::abs(b.time - depth.time);
-  });
-  return std::abs(it->time - depth.time) <= options_.max_colour_dt ? &*it : nullptr;
-}
-
-std::string TumRgbdFolder::pathOf(const Entry& e) const { return (fs::path(folder_) / e.file).string(); }
 
 std::optional<Trajectory> TumRgbdFolder::groundTruth() const {
   const fs::path gt = fs::path(folder_) / "groundtruth.txt";

@@ -29,9 +29,6 @@ class KittiSequence {
   const std::vector<double>& times() const { return times_; }
   /// Throws FileError naming the file on a missing file or a size that is not a multiple of 16.
   std::shared_ptr<Observation3DRangeScan> load(std::size_t i) const;
-  /// Starts reading the i-th scan's file into the kernel's page cache and returns at once
-  /// (adviseWillRead); call it a few scans ahead of load. Nothing for an index past the end.
-  void adviseWillLoad(std::size_t i) const;
 
   /// Tr, the Velodyne → cam0 transform from calib.txt.
   const Pose3D& veloToCam0() const { return velo_to_cam0_; }

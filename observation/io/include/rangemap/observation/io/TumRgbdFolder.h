@@ -40,10 +40,6 @@ class TumRgbdFolder {
   /// The depth frame i as an observation (range image in metres, colour if available).
   /// Throws FileError naming the image on a missing or unreadable file.
   std::shared_ptr<Observation3DRangeScan> load(std::size_t i) const;
-  /// Starts reading frame i's images (those load(i) reads) into the kernel's page cache and
-  /// returns at once (adviseWillRead); call it a few frames ahead of load. Nothing for an index
-  /// past the end.
-  void adviseWillLoad(std::size_t i) const;
   const TCamera& camera() const { return camera_; }
   /// groundtruth.txt as a trajectory, or nothing when the folder has none.
   std::optional<Trajectory> groundTruth() const;
@@ -59,9 +55,6 @@ class TumRgbdFolder {
     std::string file;
   };
   static std::vector<Entry> readIndex(const std::string& path);
-  /// The colour frame load() attaches to this depth frame: the nearest in time, if close enough.
-  const Entry* colourFrameOf(const Entry& depth) const;
-  std::string pathOf(const Entry& e) const;
 
   std::string folder_;
   TumRgbdOptions options_;
