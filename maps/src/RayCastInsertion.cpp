@@ -37,7 +37,8 @@ CastScan VoxelMap::castScan(const Scan& scan) const {
 CastScan VoxelMap::castScan(const Scan& scan, std::vector<std::uint64_t>& end_buffer) const {
   CastScan cast;
   CastScan::Rays& out = *cast.rays_;
-  out.caster = this;
+  out.occupancy = options_.occupancy;
+  out.discretize = options_.discretize;
   out.stats.points = scan.size();
   const OccupancyOptions& o = options_.occupancy;
   detail::TraceContext c{
@@ -67,8 +68,13 @@ CastScan VoxelMap::castScan(const Scan& scan, std::vector<std::uint64_t>& end_bu
 }
 
 bool VoxelMap::insertScan(const Scan& scan, CastScan cast, InsertStats* stats_out) {
-  if (!cast.rays_ || cast.rays_->caster != this) {
-    throw std::invalid_argument("VoxelMap::insertScan: the scan was cast by another map (or the cast was moved from)");
+  // A cast holds voxel keys and updates made with the caster's resolution, sensor model and
+  // max range; any map with the same options would have cast the same (the scan is in map
+  // coordinates), so a moved map or a snapshot applies it too.
+  if (!cast.rays_) throw std::invalid_argument("VoxelMap::insertScan: the cast was moved from");
+  if (cast.rays_->occupancy != options_.occupancy || cast.rays_->discretize != options_.discretize) {
+    throw std::invalid_argument(
+        "VoxelMap::insertScan: the scan was cast by a map with other options (occupancy or discretize)");
   }
   CastScan::Rays& in = *cast.rays_;
   InsertStats stats = in.stats;

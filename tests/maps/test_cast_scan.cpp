@@ -2,7 +2,8 @@
 // runs on different threads: applying a cast must give insertScan's map and statistics for every
 // kind of scan (found end voxels or not, range-uncertainty bands, colours, an origin outside the
 // map's keys), casts made before any insertion must give the sequential map (casting reads no
-// voxel), and a cast by another map is refused.
+// voxel), a map of the same options applies another's cast as its own, and a cast made with
+// other options is refused.
 #include <InsertStatsAsserts.h>
 #include <SyntheticScenes.h>
 #include <rangemap/maps/VoxelMap.h>
@@ -140,17 +141,60 @@ TEST(CastScan, CastsMadeBeforeAnyInsertionGiveTheSequentialMap) {
   }
 }
 
-TEST(CastScan, ACastByAnotherMapOrMovedFromIsRefused) {
+TEST(CastScan, ACastMadeWithOtherOptionsOrMovedFromIsRefused) {
   VoxelMapOptions o;
   o.occupancy.resolution = 0.1;
-  VoxelMap a(o), b(o);
+  VoxelMap a(o);
   const Scan scan = test::roomScan({0.1f, 0.2f, 1.0f}, 3.0f, 2.0f, 2.5f, 40, 20);
-  CastScan cast = a.castScan(scan);
-  EXPECT_THROW(b.insertScan(scan, std::move(cast)), std::invalid_argument);
-  EXPECT_EQ(b.knownVoxelCount(), 0u);
+  const auto refused = [&](VoxelMapOptions other) {
+    VoxelMap b(other);
+    EXPECT_THROW(b.insertScan(scan, a.castScan(scan)), std::invalid_argument);
+    EXPECT_EQ(b.knownVoxelCount(), 0u);
+  };
+  VoxelMapOptions finer = o, ranged = o, undiscretized = o, missing = o;
+  finer.occupancy.resolution = 0.05;
+  ranged.occupancy.max_range_m = 2.0;
+  undiscretized.discretize = false;
+  missing.occupancy.prob_miss = 0.45;
+  for (const VoxelMapOptions& other : {finer, ranged, undiscretized, missing}) refused(other);
   CastScan taken = a.castScan(scan);
   CastScan keeper = std::move(taken);
   EXPECT_THROW(a.insertScan(scan, std::move(taken)),
                std::invalid_argument);  // NOLINT(bugprone-use-after-move): the point
   EXPECT_TRUE(a.insertScan(scan, std::move(keeper)));
+}
+
+// A cast depends on the options and the scan alone: another map of the same options, the
+// caster after a move, and a snapshot of it each apply it as their own insertScan would.
+TEST(CastScan, AMapWithTheSameOptionsAppliesTheCastAsItsOwn) {
+  VoxelMapOptions o;
+  o.occupancy.resolution = 0.1;
+  o.threads = 1;  // threads change nothing of a cast
+  const Scan first = test::roomScan({0.1f, 0.2f, 1.0f}, 3.0f, 2.0f, 2.5f, 40, 20);
+  const Scan second = test::roomScan({0.4f, -0.1f, 1.2f}, 3.0f, 2.0f, 2.5f, 40, 20);
+  VoxelMap expected(o);
+  expected.insertScan(first);
+  expected.insertScan(second);
+  ASSERT_GT(castContents(expected).size(), 1000u);
+
+  VoxelMapOptions two_threads = o;
+  two_threads.threads = 2;
+  VoxelMap caster(two_threads), other(o);
+  other.insertScan(first, caster.castScan(first));
+  other.insertScan(second, caster.castScan(second));
+  EXPECT_EQ(castContents(other), castContents(expected));
+  EXPECT_EQ(caster.knownVoxelCount(), 0u);
+
+  VoxelMap original(o);
+  CastScan early = original.castScan(second);
+  original.insertScan(first);
+  VoxelMap moved = std::move(original);
+  moved.insertScan(second, std::move(early));
+  EXPECT_EQ(castContents(moved), castContents(expected));
+
+  VoxelMap growing(o);
+  growing.insertScan(first);
+  VoxelMap view = growing.snapshot();
+  view.insertScan(second, growing.castScan(second));
+  EXPECT_EQ(castContents(view), castContents(expected));
 }

@@ -30,6 +30,8 @@ struct OccupancyOptions {
   SensorModel sensor_model = SensorModel::point_hit;
   double sigma_extent = 2.0;     ///< range_uncertainty: half-width of the hit band, in σ
 
+  bool operator==(const OccupancyOptions&) const = default;
+
   /// Throws std::invalid_argument naming the first parameter out of range.
   void validate() const {
     auto check = [](bool ok, const char* what) {

@@ -155,8 +155,9 @@ class VoxelMap {
   /// into this map: the batch pipeline casts the next scans on the threads that build them
   /// while the map applies earlier ones.
   CastScan castScan(const Scan& scan) const;
-  /// The other half: applies `cast`, a castScan of `scan` by this map (the scan's colours are
-  /// fused from `scan`). Throws std::invalid_argument for a cast by another map.
+  /// The other half: applies `cast`, a castScan of `scan` by this map or any map of the same
+  /// occupancy options and discretization (the scan's colours are fused from `scan`). Throws
+  /// std::invalid_argument for a cast made with other options, or one moved from.
   bool insertScan(const Scan& scan, CastScan cast, InsertStats* stats = nullptr);
   /// What insertScan would do to the map, recorded instead of applied: every voxel's update,
   /// block by block, and the scan's colours. The map is not changed. A voxel's update depends
