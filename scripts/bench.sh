@@ -6,7 +6,7 @@ cd "$(dirname "$0")/.."
 jobs="${RANGEMAP_JOBS:-2}"
 
 scripts/install-deps.sh
-cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DRANGEMAP_WERROR=ON -DRANGEMAP_BUILD_BENCH=ON >/dev/null
+cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DRANGEMAP_WERROR=ON -DCMAKE_UNITY_BUILD=OFF -DRANGEMAP_BUILD_BENCH=ON >/dev/null
 cmake --build build/release -j "$jobs" --target bench_projection bench_image_files bench_pcd_files bench_octree bench_voxel_map bench_map_build bench_python bench_live_map bench_map_files bench_remap bench_tiled_build
 mkdir -p build/bench-results
 # Repetitions in random order across a binary's benchmarks: this VM's speed drifts by tens of

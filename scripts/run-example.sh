@@ -7,7 +7,7 @@ cd "$(dirname "$0")/.."
 jobs="${RANGEMAP_JOBS:-2}"
 
 scripts/install-deps.sh
-cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_UNITY_BUILD=OFF >/dev/null
 cmake --build build/release -j "$jobs" --target map-build
 mkdir -p out
 build/release/apps/map-build/map-build data/tum_rgbd_fr1_rpy_10 \

@@ -11,9 +11,16 @@ scripts/install-deps.sh
 echo "== README's performance table against bench/RESULTS.md [${SECONDS} s] =="
 python3 scripts/readme_results.py --check
 
+# Every build below is a unity build (8 sources per compiler run: the heavy headers, gtest,
+# pybind11, OpenCV, PCL, are parsed once per batch): the Release build takes 5 minutes on two
+# cores instead of 10, the instrumented ones 5 instead of 13. A source that only compiles after
+# its batch's neighbours would pass here: scripts/run-example.sh and scripts/bench.sh compile
+# every file on its own (and reconfigure build/release so).
+unity=(-DCMAKE_UNITY_BUILD=ON -DCMAKE_UNITY_BUILD_BATCH_SIZE=8)
+
 echo "== Release build (-Wall -Wextra -Werror) [${SECONDS} s] =="
 # The benchmarks are built (and run) by scripts/bench.sh, not here: they are no test.
-cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DRANGEMAP_WERROR=ON -DRANGEMAP_BUILD_BENCH=OFF
+cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DRANGEMAP_WERROR=ON "${unity[@]}" -DRANGEMAP_BUILD_BENCH=OFF
 cmake --build build/release -j "$jobs"
 ctest --test-dir build/release -j "$jobs" --output-on-failure
 
@@ -24,11 +31,6 @@ if [ "$status" -ne 0 ] && [ "$status" -ne 77 ]; then exit "$status"; fi
 
 echo "== Function size (clang-tidy readability-function-size, 60 lines) [${SECONDS} s] =="
 scripts/check-function-size.sh
-
-# The instrumented builds below are unity builds (8 sources per compiler run: the heavy headers
-# are parsed once per batch, 5 minutes instead of 13 for this one); the Release build above
-# compiles every file on its own, so each still builds standalone.
-unity=(-DCMAKE_UNITY_BUILD=ON -DCMAKE_UNITY_BUILD_BATCH_SIZE=8)
 
 echo "== AddressSanitizer + UndefinedBehaviorSanitizer build [${SECONDS} s] =="
 # -O1 (AddressSanitizer's recommended level) and line tables only (-g1): reports still name
