@@ -3,6 +3,12 @@
 // with OpenCV and OctoMap on the same frames and poses; and on the 4 shared KITTI scans, beside
 // the same loop over OctoMap with the scans read by rangemap's reader. map-build's peak resident
 // memory is a counter (peak_MB, from the kernel's account of the process).
+//
+// Every repetition starts warm, as hyperfine's --warmup does: map-build is run once untimed
+// before its timed run, and each hand-written loop's input files are read once before its own.
+// This VM pages out file pages no process maps after about a minute unread (DAMON), so a cold
+// start would add the reads of the frames and of map-build's libraries to whichever repetition
+// came after a long gap: a constant both thread counts pay, which is not what a row compares.
 #include <rangemap/observation/io/KittiSequence.h>
 #include <rangemap/observation/io/TumRgbdFolder.h>
 
@@ -13,6 +19,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -25,6 +32,18 @@ std::string outputPath(const char* name) { return (std::filesystem::temp_directo
 /// map-build with these arguments as a fresh process; its peak memory in MiB, negative on failure.
 double runMapBuild(const std::vector<std::string>& args) { return rangemap::bench::runQuietly(MAP_BUILD, args); }
 
+/// Reads every file under `folder` once, so that the timed loop after it finds them in the page
+/// cache as map-build's timed run finds its inputs after its untimed one.
+void readFilesOnce(const std::string& folder) {
+  std::vector<char> buffer(1 << 20);
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(folder)) {
+    if (!entry.is_regular_file()) continue;
+    std::ifstream file(entry.path(), std::ios::binary);
+    while (file.read(buffer.data(), std::streamsize(buffer.size()))) {
+    }
+  }
+}
+
 // map-build's default map behind .bt is the VoxelMap (one ray per distinct end voxel, OctoMap's
 // discretize=true semantics); --octomap-exact builds OctoMap's own tree (discretize=false).
 // Threads: 0 is map-build's default (all, 2 here).
@@ -33,7 +52,7 @@ void BM_MapBuildTum60(benchmark::State& state) {
   std::vector<std::string> args{kTum, "-o", outputPath("rangemap-bench.bt"), "--resolution", state.range(2) ? "0.02" : "0.05",
                                 "--threads", std::to_string(state.range(1))};
   if (state.range(0) != 0) args.emplace_back("--octomap-exact");
-  double peak_mb = 0;
+  double peak_mb = runMapBuild(args);
   for (auto _ : state) {
     peak_mb = runMapBuild(args);
     if (peak_mb < 0) return state.SkipWithError("map-build failed");
@@ -55,6 +74,7 @@ void BM_OpenCvOctoMapLoopTum60(benchmark::State& state) {
   const rangemap::io::TumRgbdFolder folder(kTum);
   const auto trajectory = folder.groundTruth();
   const rangemap::TCamera cam = folder.camera();
+  readFilesOnce(kTum);
   for (auto _ : state) {
     octomap::OcTree tree(0.05);
     for (std::size_t i = 0; i < folder.size(); ++i) {
@@ -85,10 +105,12 @@ const std::string kKitti = std::string(RANGEMAP_SHARED_DATA_DIR) + "/kitti_odome
 void BM_MapBuildKitti(benchmark::State& state) {
   if (!std::filesystem::is_directory(kKitti)) return state.SkipWithError("shared KITTI scans not found");
   const std::string resolution = std::to_string(double(state.range(0)) / 1000.0);
-  double peak_mb = 0;
+  const std::string scans = kKitti + "/sequences/00", poses = kKitti + "/poses/00.txt";
+  const std::vector<std::string> args{scans,          "--poses",  poses,         "-o", outputPath("rangemap-kitti.bt"),
+                                      "--resolution", resolution, "--max-range", "50"};
+  double peak_mb = runMapBuild(args);
   for (auto _ : state) {
-    peak_mb = runMapBuild({kKitti + "/sequences/00", "--poses", kKitti + "/poses/00.txt", "-o", outputPath("rangemap-kitti.bt"),
-                           "--resolution", resolution, "--max-range", "50"});
+    peak_mb = runMapBuild(args);
     if (peak_mb < 0) return state.SkipWithError("map-build failed");
   }
   state.counters["peak_MB"] = peak_mb;
@@ -102,6 +124,7 @@ void BM_OctoMapLoopKitti(benchmark::State& state) {
   if (!std::filesystem::is_directory(kKitti)) return state.SkipWithError("shared KITTI scans not found");
   const rangemap::io::KittiSequence sequence(kKitti + "/sequences/00");
   const rangemap::io::Trajectory poses = sequence.lidarPoses(kKitti + "/poses/00.txt");
+  readFilesOnce(kKitti);
   for (auto _ : state) {
     octomap::OcTree tree(0.1);
     for (std::size_t i = 0; i < sequence.size(); ++i) {

@@ -221,7 +221,7 @@ def main(folder, out):
         else:
             lines.append(f"| {title} | missing | missing | — |")
     lines += ["", "## map-build: whole process", "",
-              "Wall clock and peak resident memory of the map-build process (the kernel's account, wait4, taken by bench/probes/peak_rss.cpp so that the benchmark's own memory is not counted).", "",
+              "Wall clock and peak resident memory of the map-build process (the kernel's account, wait4, taken by bench/probes/peak_rss.cpp so that the benchmark's own memory is not counted). Each timed run follows one untimed run of the same command (the hand-written loops beside them: one read of their input files), as hyperfine's --warmup does: inputs and libraries in the page cache, which this VM empties of files no process maps after about a minute.", "",
               "| run | wall clock (ms) | peak memory (MB) |", "|---|---|---|"]
     for title, bench in PEAKS:
         c = counters.get(bench, {})
