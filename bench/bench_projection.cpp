@@ -7,6 +7,7 @@
 #include <rangemap/observation/ObservationMemoryPool.h>
 
 #include <benchmark/benchmark.h>
+#include <malloc.h>
 
 #include <optional>
 #include <vector>
@@ -94,24 +95,41 @@ BENCHMARK(BM_Project3DPointsFromDepthImage)->Arg(1)->Arg(0)->ArgName("lut")->Uni
 
 // A stream of observations of one sensor: each frame allocates a 640×480 range image and a
 // 300 k point cloud, then is dropped. With the pool, buffers (and their faulted-in pages) are
-// reused; without it every frame allocates fresh memory.
-void observationLifecycle(benchmark::State& state, bool pooled) {
+// reused. Without it, what a frame costs is glibc's choice, and it depends on what ran before
+// in the random order (a heap with free room hands freed buffers out again; one without maps
+// each buffer afresh), so each unpooled case puts glibc in a stated state: its thresholds at
+// their dynamic maximum, as map-build sets them (freed buffers stay in the heap and are reused),
+// or its free pages handed back to the kernel between frames (malloc_trim, untimed), as a
+// process whose heap has no room gets each buffer mapped and faulted in page by page.
+void observationLifecycle(benchmark::State& state, bool pooled, bool trim_between_frames) {
   detail::ObservationMemoryPool::setEnabled(pooled);
   for (auto _ : state) {
-    Observation3DRangeScan obs;
-    obs.rangeImage_setSize(480, 640);
-    obs.resizePoints3DVectors(300000);
-    benchmark::DoNotOptimize(obs.points3D_x.data());
-    benchmark::DoNotOptimize(obs.rangeImage.data());
+    {
+      Observation3DRangeScan obs;
+      obs.rangeImage_setSize(480, 640);
+      obs.resizePoints3DVectors(300000);
+      benchmark::DoNotOptimize(obs.points3D_x.data());
+      benchmark::DoNotOptimize(obs.rangeImage.data());
+    }
+    if (trim_between_frames) {
+      state.PauseTiming();
+      malloc_trim(0);
+      state.ResumeTiming();
+    }
   }
   detail::ObservationMemoryPool::setEnabled(true);
 }
 
-void BM_ObservationLifecycle_Pooled(benchmark::State& state) { observationLifecycle(state, true); }
+void BM_ObservationLifecycle_Pooled(benchmark::State& state) { observationLifecycle(state, true, false); }
 BENCHMARK(BM_ObservationLifecycle_Pooled)->Unit(benchmark::kMicrosecond);
 
-void BM_ObservationLifecycle_Unpooled(benchmark::State& state) { observationLifecycle(state, false); }
-BENCHMARK(BM_ObservationLifecycle_Unpooled)->Unit(benchmark::kMicrosecond);
+void BM_ObservationLifecycle_Unpooled(benchmark::State& state) {
+  const bool heap_reused = state.range(0) != 0;
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 64 << 20);
+  observationLifecycle(state, false, !heap_reused);
+}
+BENCHMARK(BM_ObservationLifecycle_Unpooled)->Arg(0)->Arg(1)->ArgName("heap_reused")->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
