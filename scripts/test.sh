@@ -12,10 +12,10 @@ echo "== README's performance table against bench/RESULTS.md [${SECONDS} s] =="
 python3 scripts/readme_results.py --check
 
 # Every build below is a unity build (8 sources per compiler run: the heavy headers, gtest,
-# pybind11, OpenCV, PCL, are parsed once per batch): the Release build takes 5 minutes on two
-# cores instead of 10, the instrumented ones 5 instead of 13. A source that only compiles after
-# its batch's neighbours would pass here: scripts/run-example.sh and scripts/bench.sh compile
-# every file on its own (and reconfigure build/release so).
+# pybind11, OpenCV, PCL, are parsed once per batch): on two cores the Release build takes about
+# 5 minutes instead of 10. A source that only compiles after its batch's neighbours would pass
+# here: scripts/run-example.sh and scripts/bench.sh compile every file on its own (and
+# reconfigure build/release so).
 unity=(-DCMAKE_UNITY_BUILD=ON -DCMAKE_UNITY_BUILD_BATCH_SIZE=8)
 
 echo "== Release build (-Wall -Wextra -Werror) [${SECONDS} s] =="
