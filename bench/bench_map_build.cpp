@@ -52,7 +52,8 @@ void BM_MapBuildTum60(benchmark::State& state) {
   std::vector<std::string> args{kTum, "-o", outputPath("rangemap-bench.bt"), "--resolution", state.range(2) ? "0.02" : "0.05",
                                 "--threads", std::to_string(state.range(1))};
   if (state.range(0) != 0) args.emplace_back("--octomap-exact");
-  double peak_mb = runMapBuild(args);
+  if (runMapBuild(args) < 0) return state.SkipWithError("map-build failed");  // the untimed warm-up run
+  double peak_mb = 0;
   for (auto _ : state) {
     peak_mb = runMapBuild(args);
     if (peak_mb < 0) return state.SkipWithError("map-build failed");
@@ -108,7 +109,8 @@ void BM_MapBuildKitti(benchmark::State& state) {
   const std::string scans = kKitti + "/sequences/00", poses = kKitti + "/poses/00.txt";
   const std::vector<std::string> args{scans,          "--poses",  poses,         "-o", outputPath("rangemap-kitti.bt"),
                                       "--resolution", resolution, "--max-range", "50"};
-  double peak_mb = runMapBuild(args);
+  if (runMapBuild(args) < 0) return state.SkipWithError("map-build failed");  // the untimed warm-up run
+  double peak_mb = 0;
   for (auto _ : state) {
     peak_mb = runMapBuild(args);
     if (peak_mb < 0) return state.SkipWithError("map-build failed");
