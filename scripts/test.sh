@@ -48,13 +48,14 @@ ASAN_OPTIONS="detect_leaks=1:abort_on_error=1" UBSAN_OPTIONS="print_stacktrace=1
   ctest --test-dir build/sanitize -j "$jobs" --output-on-failure \
     -E '^(MapBuild\.OctomapExactEqualsThePlainPipelineOnSixtyFrames|MapBuildTiles\.Shared(Kitti|Tum).*|MapBuildTiles\.LocalExecutorGivesTheOneProcessMapOnTheShippedTumFrames|SynthCity\.TiledBuildsOfACityEqualTheOneProcessMap)$'
 
-echo "== ThreadSanitizer: the concurrent tests (maps queried and cast from while they grow) [${SECONDS} s] =="
-# Only the test programs labelled "concurrent" are built; the maps insert on one thread there, as
-# oneTBB's own hand-offs between its workers are not instrumented.
+echo "== ThreadSanitizer: the concurrent tests (maps queried and cast from while they grow, free voxels marked from several threads) [${SECONDS} s] =="
+# Only the test programs labelled "concurrent" are built; the maps insert on one thread there and
+# the walkers run on std::threads, as oneTBB's own hand-offs between its workers are not
+# instrumented.
 cmake -S . -B build/tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRANGEMAP_WERROR=ON "${unity[@]}" \
       -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DRANGEMAP_SANITIZE_THREAD=ON -DRANGEMAP_BUILD_BENCH=OFF \
       -DRANGEMAP_BUILD_PYTHON=OFF -DRANGEMAP_BUILD_APPS=OFF
-cmake --build build/tsan -j "$jobs" --target test_live_map test_cast_scan_concurrent
+cmake --build build/tsan -j "$jobs" --target test_live_map test_cast_scan_concurrent test_thread_bits_concurrent
 TSAN_OPTIONS="halt_on_error=1:suppressions=$PWD/tests/tsan.supp" \
   ctest --test-dir build/tsan -L concurrent -j "$jobs" --output-on-failure
 

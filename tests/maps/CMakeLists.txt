@@ -27,3 +27,6 @@ rangemap_add_test(test_maps
 target_include_directories(test_maps PRIVATE ${PROJECT_SOURCE_DIR}/maps/src)
 # A map cast from while it grows: also built and run under ThreadSanitizer (label "concurrent").
 rangemap_add_test(test_cast_scan_concurrent SOURCES test_cast_scan_concurrent.cpp LIBS rangemap::maps LABELS concurrent)
+# The free-voxel marks of walkers on several threads (ThreadBits), under ThreadSanitizer too.
+rangemap_add_test(test_thread_bits_concurrent SOURCES test_thread_bits_concurrent.cpp LIBS rangemap::maps TBB::tbb LABELS concurrent)
+target_include_directories(test_thread_bits_concurrent PRIVATE ${PROJECT_SOURCE_DIR}/maps/src)
