@@ -1,6 +1,7 @@
 // ThreadBits, where the walkers of one scan on several threads mark its free voxels: each thread
 // marks either the shared set (the first one alone, or all of them with atomic ORs when copies
-// would cost more) or a copy of its own. Built and run under ThreadSanitizer (label
+// would cost more) or a copy of its own; and FreeVoxelMarks, where the OctoMap walkers also keep
+// raster-order bits of their own (ThreadLinearBits). Built and run under ThreadSanitizer (label
 // "concurrent"): the walkers run on std::threads here and the copies are united with oneTBB held
 // to the calling thread, so that every access TSan sees is one of the test's threads', not
 // oneTBB's uninstrumented hand-offs. A thread given the shared set "exclusively" while another
@@ -10,6 +11,7 @@
 #include "ThreadBits.h"
 
 #include <rangemap/core/VoxelIndex.h>
+#include <rangemap/maps/OctoMapRays.h>
 #include <rangemap/maps/VoxelWalk.h>
 
 #include <gtest/gtest.h>
@@ -158,4 +160,54 @@ TEST(ThreadBitsConcurrent, ASparseBoxTooLargeForCopiesIsMarkedSharedWithBlocksAl
   EXPECT_TRUE(one.outside.empty());
   EXPECT_EQ(many.inside, one.inside);
   EXPECT_TRUE(many.outside.empty());
+}
+
+TEST(ThreadBitsConcurrent, OctoMapWalksOnThreeThreadsMarkTheKeysOneWalkerMarks) {
+  // The OctoMap-exact walker's marks (FreeVoxelMarks): on a camera-sized dense box, the shared
+  // set with atomic ORs beside each thread's raster-order bits where the vector walker runs.
+  const OctoMapKeying keying(kResolution);
+  const octomap::point3d origin(0.013f, 0.021f, 0.034f);
+  octomap::OcTreeKey o;
+  ASSERT_TRUE(keying.coordToKeyChecked(origin, o));
+  const Eigen::Vector3i lo(o[0] - 24, o[1] - 24, o[2] - 16), hi(o[0] + 24, o[1] + 24, o[2] + 16);
+  std::vector<OctoMapKeying::RayWalk> walks;
+  for (const VoxelWalk& w : shellWalks(6000, 30.0)) {
+    const Eigen::Vector3d end = (w.end.cast<double>() + Eigen::Vector3d::Constant(0.5)) * kResolution;
+    OctoMapKeying::RayWalk walk;
+    if (keying.startRay(origin, octomap::point3d(float(end.x()), float(end.y()), float(end.z())), walk))
+      walks.push_back(walk);
+  }
+  const auto to = [](VoxelList& list) {
+    return [&list](const octomap::OcTreeKey& k) { list.emplace_back(k[0], k[1], k[2]); };
+  };
+  BlockBitSet single(lo, hi);
+  VoxelList single_outside;
+  markRayKeys(walks.data(), walks.size(), &single, to(single_outside), BitSetSharing::exclusive);
+  std::sort(single_outside.begin(), single_outside.end());
+
+  BlockBitSet shared(lo, hi);
+  FreeVoxelMarks marks(&shared, kWalkers);
+  std::vector<VoxelList> outside(kWalkers);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < kWalkers; ++t) {
+    threads.emplace_back([&, t] {
+      for (std::size_t b = std::size_t(t) * 64; b < walks.size(); b += kWalkers * 64) {
+        const FreeVoxelMarks::Local mine = marks.local();
+        markRayKeys(walks.data() + b, std::min<std::size_t>(64, walks.size() - b), mine.free, to(outside[t]),
+                    mine.sharing, mine.linear);
+      }
+    });
+  }
+  for (std::thread& t : threads) t.join();
+  {
+    const tbb::global_control on_this_thread(tbb::global_control::max_allowed_parallelism, 1);
+    marks.unite();
+  }
+  VoxelList all_outside;
+  for (const VoxelList& list : outside) all_outside.insert(all_outside.end(), list.begin(), list.end());
+  std::sort(all_outside.begin(), all_outside.end());
+  EXPECT_GT(single.count(), 5000u);
+  EXPECT_GT(single_outside.size(), 1000u);
+  EXPECT_EQ(voxelsOf(shared), voxelsOf(single));
+  EXPECT_EQ(all_outside, single_outside);
 }
