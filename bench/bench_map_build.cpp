@@ -32,6 +32,18 @@ std::string outputPath(const char* name) { return (std::filesystem::temp_directo
 /// map-build with these arguments as a fresh process; its peak memory in MiB, negative on failure.
 double runMapBuild(const std::vector<std::string>& args) { return rangemap::bench::runQuietly(MAP_BUILD, args); }
 
+/// Times map-build with these arguments, each timed run after an untimed one; its peak memory
+/// as the counter peak_MB.
+void timeWarmMapBuild(benchmark::State& state, const std::vector<std::string>& args) {
+  if (runMapBuild(args) < 0) return state.SkipWithError("map-build failed");
+  double peak_mb = 0;
+  for (auto _ : state) {
+    peak_mb = runMapBuild(args);
+    if (peak_mb < 0) return state.SkipWithError("map-build failed");
+  }
+  state.counters["peak_MB"] = peak_mb;
+}
+
 /// Reads every file under `folder` once, so that the timed loop after it finds them in the page
 /// cache as map-build's timed run finds its inputs after its untimed one.
 void readFilesOnce(const std::string& folder) {
@@ -52,13 +64,7 @@ void BM_MapBuildTum60(benchmark::State& state) {
   std::vector<std::string> args{kTum, "-o", outputPath("rangemap-bench.bt"), "--resolution", state.range(2) ? "0.02" : "0.05",
                                 "--threads", std::to_string(state.range(1))};
   if (state.range(0) != 0) args.emplace_back("--octomap-exact");
-  if (runMapBuild(args) < 0) return state.SkipWithError("map-build failed");  // the untimed warm-up run
-  double peak_mb = 0;
-  for (auto _ : state) {
-    peak_mb = runMapBuild(args);
-    if (peak_mb < 0) return state.SkipWithError("map-build failed");
-  }
-  state.counters["peak_MB"] = peak_mb;
+  timeWarmMapBuild(state, args);
 }
 // At 5 cm beside the loop below; at 2 cm (fine:1) on its own, for the time and memory it takes.
 BENCHMARK(BM_MapBuildTum60)->Args({0, 0, 0})->Args({0, 1, 0})->Args({1, 0, 0})->Args({1, 1, 0})->Args({0, 0, 1})->Args({0, 1, 1})
@@ -109,13 +115,7 @@ void BM_MapBuildKitti(benchmark::State& state) {
   const std::string scans = kKitti + "/sequences/00", poses = kKitti + "/poses/00.txt";
   const std::vector<std::string> args{scans,          "--poses",  poses,         "-o", outputPath("rangemap-kitti.bt"),
                                       "--resolution", resolution, "--max-range", "50"};
-  if (runMapBuild(args) < 0) return state.SkipWithError("map-build failed");  // the untimed warm-up run
-  double peak_mb = 0;
-  for (auto _ : state) {
-    peak_mb = runMapBuild(args);
-    if (peak_mb < 0) return state.SkipWithError("map-build failed");
-  }
-  state.counters["peak_MB"] = peak_mb;
+  timeWarmMapBuild(state, args);
 }
 BENCHMARK(BM_MapBuildKitti)->Arg(100)->Arg(50)->ArgName("resolution_mm")->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 

@@ -75,36 +75,47 @@ Marked markedByOneWalker(const std::vector<VoxelWalk>& walks, const Eigen::Vecto
   return m;
 }
 
+/// Runs mark(begin, count, outside) over interleaved batches of 64 of n walks, as the pipeline's
+/// tasks take them, on kWalkers std::threads (and `alongside`, if any, on one more); then unites
+/// `marks` with oneTBB held to this thread. Returns what the walkers handed to `outside`, sorted.
+template <class Marks, class MarkBatch>
+VoxelList walkOnThreads(std::size_t n, Marks& marks, const MarkBatch& mark,
+                        const std::function<void()>& alongside = {}) {
+  std::vector<VoxelList> outside(kWalkers);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < kWalkers; ++t) {
+    threads.emplace_back([&, t] {
+      for (std::size_t b = std::size_t(t) * 64; b < n; b += kWalkers * 64)
+        mark(b, std::min<std::size_t>(64, n - b), outside[t]);
+    });
+  }
+  if (alongside) threads.emplace_back(alongside);
+  for (std::thread& t : threads) t.join();
+  {
+    const tbb::global_control on_this_thread(tbb::global_control::max_allowed_parallelism, 1);
+    marks.unite();
+  }
+  VoxelList all;
+  for (const VoxelList& list : outside) all.insert(all.end(), list.begin(), list.end());
+  std::sort(all.begin(), all.end());
+  return all;
+}
+
 /// The same walks split among kWalkers std::threads marking through one ThreadBits, while
 /// `alongside` (if any) runs on another thread.
 Marked markedByWalkers(const std::vector<VoxelWalk>& walks, const Eigen::Vector3i& lo, const Eigen::Vector3i& hi,
                        bool others_write_shared, const std::function<void(BlockBitSet&)>& alongside = {}) {
   BlockBitSet shared(lo, hi);
   ThreadBits marks(&shared, kWalkers, others_write_shared);
-  std::vector<VoxelList> outside(kWalkers);
-  std::vector<std::thread> threads;
-  for (int t = 0; t < kWalkers; ++t) {
-    threads.emplace_back([&, t] {
-      const std::function<void(const VoxelIndex&)> to_list = [&](const VoxelIndex& v) {
-        outside[t].emplace_back(v.x(), v.y(), v.z());
-      };
-      // Interleaved batches, as the pipeline's tasks take them.
-      for (std::size_t b = std::size_t(t) * 64; b < walks.size(); b += kWalkers * 64) {
-        markVoxelWalks(walks.data() + b, std::min<std::size_t>(64, walks.size() - b), marks.local(), to_list,
-                       marks.sharing());
-      }
-    });
-  }
-  if (alongside) threads.emplace_back([&] { alongside(shared); });
-  for (std::thread& t : threads) t.join();
-  {
-    const tbb::global_control on_this_thread(tbb::global_control::max_allowed_parallelism, 1);
-    marks.unite();
-  }
-  Marked m{voxelsOf(shared), {}};
-  for (const VoxelList& list : outside) m.outside.insert(m.outside.end(), list.begin(), list.end());
-  std::sort(m.outside.begin(), m.outside.end());
-  return m;
+  const auto mark = [&](std::size_t begin, std::size_t count, VoxelList& outside) {
+    const std::function<void(const VoxelIndex&)> to_list = [&](const VoxelIndex& v) {
+      outside.emplace_back(v.x(), v.y(), v.z());
+    };
+    markVoxelWalks(walks.data() + begin, count, marks.local(), to_list, marks.sharing());
+  };
+  VoxelList outside =
+      walkOnThreads(walks.size(), marks, mark, alongside ? std::function<void()>([&] { alongside(shared); }) : nullptr);
+  return {voxelsOf(shared), std::move(outside)};
 }
 
 }  // namespace
@@ -187,25 +198,11 @@ TEST(ThreadBitsConcurrent, OctoMapWalksOnThreeThreadsMarkTheKeysOneWalkerMarks) 
 
   BlockBitSet shared(lo, hi);
   FreeVoxelMarks marks(&shared, kWalkers);
-  std::vector<VoxelList> outside(kWalkers);
-  std::vector<std::thread> threads;
-  for (int t = 0; t < kWalkers; ++t) {
-    threads.emplace_back([&, t] {
-      for (std::size_t b = std::size_t(t) * 64; b < walks.size(); b += kWalkers * 64) {
-        const FreeVoxelMarks::Local mine = marks.local();
-        markRayKeys(walks.data() + b, std::min<std::size_t>(64, walks.size() - b), mine.free, to(outside[t]),
-                    mine.sharing, mine.linear);
-      }
-    });
-  }
-  for (std::thread& t : threads) t.join();
-  {
-    const tbb::global_control on_this_thread(tbb::global_control::max_allowed_parallelism, 1);
-    marks.unite();
-  }
-  VoxelList all_outside;
-  for (const VoxelList& list : outside) all_outside.insert(all_outside.end(), list.begin(), list.end());
-  std::sort(all_outside.begin(), all_outside.end());
+  const auto mark = [&](std::size_t begin, std::size_t count, VoxelList& outside) {
+    const FreeVoxelMarks::Local mine = marks.local();
+    markRayKeys(walks.data() + begin, count, mine.free, to(outside), mine.sharing, mine.linear);
+  };
+  const VoxelList all_outside = walkOnThreads(walks.size(), marks, mark);
   EXPECT_GT(single.count(), 5000u);
   EXPECT_GT(single_outside.size(), 1000u);
   EXPECT_EQ(voxelsOf(shared), voxelsOf(single));
